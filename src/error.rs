@@ -1,0 +1,56 @@
+//! The one error type of the library.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in potroll's core and I/O.
+///
+/// Every message names the file (when there is one) and what is wrong, in one line.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written (missing, permission, disk full, …).
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A model file exists but its content is not a valid model of the format its extension says.
+    #[error("{path}: {message}")]
+    BadModel { path: PathBuf, message: String },
+    /// The model's extension is not one potroll reads.
+    #[error("{path}: unsupported model format (expected .obj, .gltf, .glb or .ply)")]
+    UnsupportedFormat { path: PathBuf },
+    /// The mesh holds nothing potroll can unroll (no triangles, no area, no height, …).
+    #[error("{path}: {message}")]
+    Degenerate { path: PathBuf, message: String },
+    /// An image (texture) could not be decoded or encoded.
+    #[error("{path}: {message}")]
+    Image { path: PathBuf, message: String },
+    /// A parameter is outside the range where it makes sense.
+    #[error("invalid parameter {name}: {message}")]
+    Param { name: &'static str, message: String },
+    /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
+    #[error("{path}: {message}")]
+    Output { path: PathBuf, message: String },
+}
+
+impl Error {
+    /// Shorthand for an [`Error::Io`] on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// Shorthand for an [`Error::BadModel`] on `path`.
+    pub fn bad_model(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Error::BadModel {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,30 @@
+//! potroll: unroll the decorations painted on 3D pottery into a flat, publishable drawing.
+//!
+//! The library is a pipeline of pure stages over plain data (see `README.md`):
+//!
+//! ```text
+//! Mesh → axis → views → curve → cuts(ε) → segment → frustum → unroll → layout → bake → drawing
+//! ```
+//!
+//! I/O lives in [`io`]; the CLI and the TUI both drive [`pipeline`].
+#![forbid(unsafe_code)]
+
+pub mod axis;
+pub mod bake;
+pub mod curve;
+pub mod cuts;
+pub mod distortion;
+pub mod drawing;
+pub mod error;
+pub mod frustum;
+pub mod io;
+pub mod layout;
+pub mod mesh;
+pub mod params;
+pub mod seam;
+pub mod segment;
+pub mod synth;
+pub mod unroll;
+pub mod views;
+
+pub use error::{Error, Result};

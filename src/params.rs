@@ -1,0 +1,129 @@
+//! Every tunable of the pipeline in one place, with its default.
+//!
+//! The CLI, the TUI and session files all fill this struct; stages take the fields they need
+//! as plain arguments (tolerances included), never from a global.
+
+use serde::{Deserialize, Serialize};
+
+/// Which wall of the vessel is unrolled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    /// Triangles facing away from the axis (the painted exterior). Default.
+    #[default]
+    Outer,
+    /// Triangles facing the axis (bowls are often painted inside).
+    Inner,
+}
+
+/// How each segment's frustum is fitted to its profile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum FitKind {
+    /// The paper's fit: the radii at the segment's two ends.
+    Ends,
+    /// Area-weighted orthogonal least squares of the profile in the (height, radius) plane.
+    #[default]
+    Lsq,
+}
+
+/// The developable surface each segment is approximated by (the paper's Figure 10).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SurfaceModel {
+    /// One conical frustum per segment (the paper's method). Default.
+    #[default]
+    Frustum,
+    /// The whole pot on one cylinder (no cuts).
+    Cylinder,
+    /// One cylinder per segment.
+    PiecewiseCylinder,
+}
+
+/// Length unit of the model's coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    #[default]
+    Mm,
+    Cm,
+    M,
+}
+
+impl Units {
+    /// Millimetres per model unit.
+    pub fn mm_per_unit(self) -> f64 {
+        match self {
+            Units::Mm => 1.0,
+            Units::Cm => 10.0,
+            Units::M => 1000.0,
+        }
+    }
+}
+
+/// The parameters of one run. `Default` gives the documented defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Params {
+    /// Turn the estimated axis upside down (the mouth rule chose the wrong end).
+    pub flip: bool,
+    /// Side-view height in pixels (the gradient curve has one value per row).
+    pub view_px: u32,
+    /// ε of Eq. 1, in 0..1 of the normalised curve; `None` = automatic (see `cuts::auto_threshold`).
+    pub threshold: Option<f64>,
+    /// Cuts closer together than this percentage of the pot's height are dropped.
+    pub min_band_pct: f64,
+    /// Unroll the exterior or the interior wall.
+    pub side: Side,
+    /// Frustum fit.
+    pub fit: FitKind,
+    /// Surface model.
+    pub model: SurfaceModel,
+    /// Seam azimuth in degrees about the axis, from the input's +z direction.
+    pub seam_deg: f64,
+    /// Eq. 6: segments whose mean gradient (0..1 of the curve) is below this are merged.
+    pub plain: f64,
+    /// Apply Eq. 6 automatically.
+    pub auto_merge: bool,
+    /// Manual merges of neighbouring segments by index (bottom = 0), applied in order after
+    /// cutting and before the automatic merge. Each pair names indices as they are when the
+    /// merge is applied.
+    pub merges: Vec<(usize, usize)>,
+    /// Gap between laid-out fragments, in mm on the drawing.
+    pub gap_mm: f64,
+    /// Unit of the model's coordinates.
+    pub units: Units,
+    /// Drawing scale 1:N.
+    pub scale: f64,
+    /// Bake resolution in dots per inch on the drawing; `None` = the texture's own density
+    /// capped at 300.
+    pub dpi: Option<f64>,
+    /// Width in pixels of the PNG preview.
+    pub preview_px: u32,
+    /// Geometric tolerance of outlines and the layout, in mm on the drawing.
+    pub tolerance_mm: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            flip: false,
+            view_px: 1024,
+            threshold: None,
+            min_band_pct: 2.0,
+            side: Side::Outer,
+            fit: FitKind::Lsq,
+            model: SurfaceModel::Frustum,
+            seam_deg: 0.0,
+            plain: 0.05,
+            auto_merge: true,
+            merges: Vec::new(),
+            gap_mm: 5.0,
+            units: Units::Mm,
+            scale: 1.0,
+            dpi: None,
+            preview_px: 1200,
+            tolerance_mm: 0.05,
+        }
+    }
+}

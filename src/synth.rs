@@ -1,0 +1,223 @@
+//! Synthetic pots with exactly known geometry and decoration, for samples and tests.
+//!
+//! A pot is a surface of revolution about +z (the mouth up) given by a profile of
+//! `(h, r)` points from foot to mouth, with texture coordinates `u = φ / 2π`,
+//! `v = 1 − (h − h_min) / (h_max − h_min)` (so the texture's top row is the mouth) and an
+//! optional flat base. Its texture is painted by a function of `(φ, h)` in model units, so the
+//! ground truth of every painted edge is known exactly.
+
+use crate::mesh::{Material, Mesh, Texture};
+use glam::{DMat3, DVec2, DVec3};
+use std::sync::Arc;
+
+/// How to build a synthetic pot.
+#[derive(Clone, Debug)]
+pub struct PotSpec {
+    /// Profile `(h, r)` from foot to mouth, model units; h increasing.
+    pub profile: Vec<DVec2>,
+    /// Vertices around the axis per ring.
+    pub around: usize,
+    /// Rings inserted between consecutive profile points (≥ 1).
+    pub rings_per_span: usize,
+    /// Close the foot with a flat disc (normal pointing down).
+    pub base: bool,
+    /// Texture size in texels.
+    pub texture_size: (u32, u32),
+}
+
+/// A painter: the RGB colour at azimuth `φ` (radians, 0..2π, from local +x toward +y) and
+/// height `h` (model units).
+pub type Painter<'a> = &'a (dyn Fn(f64, f64) -> [u8; 3] + Sync);
+
+/// Builds the mesh of `spec` with a texture painted by `paint`.
+pub fn revolve(spec: &PotSpec, paint: Painter) -> Mesh {
+    let n = spec.around.max(3);
+    let prof = densify(&spec.profile, spec.rings_per_span.max(1));
+    let h_min = prof.first().map_or(0.0, |p| p.x);
+    let h_max = prof.last().map_or(1.0, |p| p.x);
+    let height = (h_max - h_min).max(f64::MIN_POSITIVE);
+    let mut mesh = Mesh::default();
+    // n + 1 columns per ring: the last duplicates the first with u = 1 (texture seam).
+    for p in &prof {
+        for j in 0..=n {
+            let phi = std::f64::consts::TAU * j as f64 / n as f64;
+            mesh.positions
+                .push(DVec3::new(p.y * phi.cos(), p.y * phi.sin(), p.x));
+            mesh.uvs.push(DVec2::new(
+                j as f64 / n as f64,
+                1.0 - (p.x - h_min) / height,
+            ));
+        }
+    }
+    let row = (n + 1) as u32;
+    for i in 0..prof.len().saturating_sub(1) as u32 {
+        for j in 0..n as u32 {
+            let a = i * row + j;
+            let b = a + 1;
+            let c = a + row;
+            let d = c + 1;
+            // Counter-clockwise seen from outside: (a, b, d) and (a, d, c).
+            mesh.triangles.push([a, b, d]);
+            mesh.triangles.push([a, d, c]);
+        }
+    }
+    if spec.base && prof.first().is_some_and(|p| p.y > 0.0) {
+        let centre = mesh.positions.len() as u32;
+        mesh.positions.push(DVec3::new(0.0, 0.0, h_min));
+        mesh.uvs.push(DVec2::new(0.5, 1.0));
+        for j in 0..n as u32 {
+            // Facing down (seen from below, counter-clockwise).
+            mesh.triangles.push([centre, j + 1, j]);
+        }
+    }
+    mesh.materials = Arc::new(vec![Material {
+        name: "painted".into(),
+        base_color: [1.0; 4],
+        texture: Some(Arc::new(paint_texture(
+            spec.texture_size,
+            h_min,
+            h_max,
+            paint,
+        ))),
+    }]);
+    mesh
+}
+
+/// Evaluates `paint` at every texel centre of a `size` texture spanning heights
+/// `h_min..h_max` (top row = `h_max`).
+pub fn paint_texture(size: (u32, u32), h_min: f64, h_max: f64, paint: Painter) -> Texture {
+    let (w, h) = (size.0.max(1), size.1.max(1));
+    let mut rgba = Vec::with_capacity((w * h * 4) as usize);
+    for y in 0..h {
+        let v = (y as f64 + 0.5) / h as f64;
+        let height = h_max - v * (h_max - h_min);
+        for x in 0..w {
+            let phi = std::f64::consts::TAU * (x as f64 + 0.5) / w as f64;
+            let c = paint(phi, height);
+            rgba.extend_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+    }
+    Texture {
+        width: w,
+        height: h,
+        rgba,
+        source: "synthetic".into(),
+    }
+}
+
+/// Inserts `k - 1` evenly spaced points between consecutive profile points.
+fn densify(profile: &[DVec2], k: usize) -> Vec<DVec2> {
+    let mut out = Vec::new();
+    for pair in profile.windows(2) {
+        for s in 0..k {
+            out.push(pair[0].lerp(pair[1], s as f64 / k as f64));
+        }
+    }
+    if let Some(last) = profile.last() {
+        out.push(*last);
+    }
+    out
+}
+
+/// A rigid motion: rotate by `angle` radians about `axis` (through the origin), then
+/// translate by `offset`.
+pub fn transform(mesh: &Mesh, axis: DVec3, angle: f64, offset: DVec3) -> Mesh {
+    let rot = DMat3::from_axis_angle(axis.normalize(), angle);
+    mesh.map_positions(|p| rot * p + offset)
+}
+
+/// Adds isotropic pseudo-random noise of standard deviation `sigma` to every vertex
+/// (deterministic for a given `seed`), like a scanner's.
+pub fn add_noise(mesh: &Mesh, sigma: f64, seed: u64) -> Mesh {
+    let mut rng = SplitMix(seed);
+    let mut out = mesh.clone();
+    for p in &mut out.positions {
+        *p += DVec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * sigma;
+    }
+    out
+}
+
+/// A small deterministic PRNG (SplitMix64) so tests and samples need no extra crate.
+#[derive(Clone, Debug)]
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn gauss(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cylinder() -> Mesh {
+        let spec = PotSpec {
+            profile: vec![DVec2::new(0.0, 10.0), DVec2::new(20.0, 10.0)],
+            around: 64,
+            rings_per_span: 4,
+            base: true,
+            texture_size: (8, 8),
+        };
+        revolve(&spec, &|_, _| [200, 100, 50])
+    }
+
+    #[test]
+    fn cylinder_area_converges_to_exact() {
+        let m = cylinder();
+        // Inscribed 64-gon: side area 2·n·r·sin(π/n)·H, base n/2·r²·sin(2π/n).
+        let n = 64.0;
+        let pi = std::f64::consts::PI;
+        let side = 2.0 * n * 10.0 * (pi / n).sin() * 20.0;
+        let base = 0.5 * n * 100.0 * (2.0 * pi / n).sin();
+        assert!((m.area() - side - base).abs() < 1e-9 * (side + base));
+    }
+
+    #[test]
+    fn outer_triangles_face_outward_and_base_down() {
+        let m = cylinder();
+        for t in 0..m.triangles.len() {
+            let [a, b, c] = m.corners(t);
+            let n = (b - a).cross(c - a);
+            let centre = (a + b + c) / 3.0;
+            if centre.truncate().length() > 5.0 && n.z.abs() < 1e-9 {
+                assert!(n.truncate().dot(centre.truncate()) > 0.0, "triangle {t}");
+            } else {
+                assert!(n.z < 0.0, "base triangle {t} faces down");
+            }
+        }
+    }
+
+    #[test]
+    fn noise_is_deterministic_and_has_the_asked_spread() {
+        let m = cylinder();
+        let a = add_noise(&m, 0.1, 7);
+        let b = add_noise(&m, 0.1, 7);
+        assert_eq!(a.positions, b.positions);
+        let var: f64 = a
+            .positions
+            .iter()
+            .zip(&m.positions)
+            .map(|(p, q)| (*p - *q).length_squared())
+            .sum::<f64>()
+            / (3.0 * m.positions.len() as f64);
+        assert!((var.sqrt() - 0.1).abs() < 0.01, "sigma {}", var.sqrt());
+    }
+}

@@ -1,0 +1,42 @@
+//! Stage 8: unroll one segment onto its frustum's development.
+
+use crate::distortion::{Distortion, distortion};
+use crate::frustum::{Frustum, Outline};
+use crate::mesh::Mesh;
+use crate::seam::split_at_seam;
+use glam::DVec2;
+
+/// One unrolled segment: its seam-split mesh and the plane position of every vertex.
+#[derive(Clone, Debug)]
+pub struct Fragment {
+    /// Index of the segment (bottom = 0).
+    pub index: usize,
+    pub frustum: Frustum,
+    /// Local coordinates; vertices on the seam are duplicated.
+    pub mesh: Mesh,
+    /// Plane position (model units, before layout) of each vertex of `mesh`.
+    pub plane: Vec<DVec2>,
+    pub outline: Outline,
+    pub distortion: Distortion,
+}
+
+/// Splits `segment` at the seam and develops it onto `frustum`.
+pub fn unroll(index: usize, segment: &Mesh, frustum: &Frustum, seam_rad: f64) -> Fragment {
+    let split = split_at_seam(segment, seam_rad);
+    let plane: Vec<DVec2> = split
+        .mesh
+        .positions
+        .iter()
+        .zip(&split.phi)
+        .map(|(p, &phi)| frustum.develop(phi, p.z, p.truncate().length()))
+        .collect();
+    let distortion = distortion(&split.mesh.positions, &plane, &split.mesh.triangles);
+    Fragment {
+        index,
+        frustum: *frustum,
+        outline: frustum.outline(),
+        mesh: split.mesh,
+        plane,
+        distortion,
+    }
+}

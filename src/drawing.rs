@@ -4,7 +4,7 @@
 //! OWNER: drawing/svg helper.
 
 use crate::bake::Baked;
-use crate::frustum::Outline;
+use crate::outline::Outline;
 use crate::unroll::Fragment;
 use glam::DVec2;
 

@@ -4,6 +4,7 @@
 
 use crate::mesh::Mesh;
 use crate::params::FitKind;
+use crate::outline::Outline;
 use glam::DVec2;
 use serde::Serialize;
 
@@ -14,23 +15,6 @@ use serde::Serialize;
 pub struct Frustum {
     pub bottom: DVec2,
     pub top: DVec2,
-}
-
-/// The outline of a developed frustum in the plane (model units, before layout).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub enum Outline {
-    /// Annular sector centred on `apex`, radii `rho_min..rho_max`, spanning `theta` radians
-    /// symmetric about the vertical through the apex; the band lies below the apex when
-    /// `apex_above` (narrowing upward), above it otherwise.
-    Sector {
-        apex: DVec2,
-        rho_min: f64,
-        rho_max: f64,
-        theta: f64,
-        apex_above: bool,
-    },
-    /// Axis-aligned rectangle (a cylinder's development).
-    Rect { min: DVec2, max: DVec2 },
 }
 
 /// Fits the frustum of `segment` (local coordinates) over heights `[h0, h1]`.
@@ -56,19 +40,6 @@ impl Frustum {
 
     /// Angle of the developed sector in radians (2π·sin α; 0 for a cylinder).
     pub fn sector_angle(&self) -> f64 {
-        unimplemented!("frustum helper")
-    }
-}
-
-impl Outline {
-    /// A closed polygon (counter-clockwise, no repeated end point) within `tol` of the outline.
-    pub fn polygon(&self, tol: f64) -> Vec<DVec2> {
-        let _ = tol;
-        unimplemented!("frustum helper")
-    }
-
-    /// Bounding box `(min, max)`.
-    pub fn bounds(&self) -> (DVec2, DVec2) {
         unimplemented!("frustum helper")
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! OWNER: layout/bake/drawing helper.
 
-use crate::frustum::Outline;
+use crate::outline::Outline;
 use glam::DVec2;
 
 /// Offsets (model units) to add to each fragment's plane coordinates, bottom fragment first.

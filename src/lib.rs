@@ -20,6 +20,7 @@ pub mod frustum;
 pub mod io;
 pub mod layout;
 pub mod mesh;
+pub mod outline;
 pub mod params;
 pub mod seam;
 pub mod segment;

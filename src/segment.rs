@@ -5,13 +5,14 @@
 use crate::mesh::Mesh;
 use crate::params::Side;
 
-/// Keeps the triangles of the wall `side`: for `Side::Outer` those whose normal points away
-/// from the axis (positive radial component), for `Side::Inner` those facing it. Triangles
-/// whose normal is (nearly) parallel to the axis — a flat base, a rim — are kept for `Outer`
-/// when they face down (the foot) … (document the rule).
-/// Input in local coordinates (z = height).
-pub fn select_side(aligned: &Mesh, side: Side) -> Mesh {
-    let _ = (aligned, side);
+/// Keeps the triangles of the wall `side` (input and output in local coordinates, z = height).
+/// A triangle faces outward when its normal has a positive component along the radial
+/// direction at its centroid, inward when negative. "Caps" — facets whose normal is within
+/// `cap_angle_deg` of the axis (a flat foot's underside, a rim's top, a bowl's floor) — belong
+/// to neither wall and are left out (document what you decide). If most of the area faces
+/// inward by winding, the winding is taken as reversed (scans are not always consistent).
+pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
+    let _ = (aligned, side, cap_angle_deg);
     unimplemented!("segment helper")
 }
 

@@ -1,7 +1,8 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
 use crate::distortion::{Distortion, distortion};
-use crate::frustum::{Frustum, Outline};
+use crate::frustum::Frustum;
+use crate::outline::Outline;
 use crate::mesh::Mesh;
 use crate::seam::split_at_seam;
 use glam::DVec2;

@@ -10,18 +10,23 @@
 #![forbid(unsafe_code)]
 
 pub mod axis;
+pub mod cli;
 pub mod bake;
 pub mod curve;
 pub mod cuts;
 pub mod distortion;
 pub mod drawing;
 pub mod error;
+pub mod export;
 pub mod frustum;
 pub mod io;
 pub mod layout;
+pub mod merge;
 pub mod mesh;
 pub mod outline;
 pub mod params;
+pub mod pipeline;
+pub mod report;
 pub mod seam;
 pub mod segment;
 pub mod synth;

@@ -164,6 +164,183 @@ impl SplitMix {
     }
 }
 
+/// The kinds of sample pot `potroll sample` makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SampleKind {
+    /// A vase with three patterned bands separated by plain clay and thin border lines.
+    Vase,
+    /// A bowl, wider at the top, with two bands.
+    Bowl,
+    /// A cylindrical beaker with two bands.
+    Beaker,
+    /// A cone narrowing upward with two bands.
+    Cone,
+}
+
+impl SampleKind {
+    /// Every kind, in the order the samples folder lists them.
+    pub const ALL: [SampleKind; 4] = [
+        SampleKind::Vase,
+        SampleKind::Bowl,
+        SampleKind::Beaker,
+        SampleKind::Cone,
+    ];
+
+    /// The name used on the command line and for file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleKind::Vase => "vase",
+            SampleKind::Bowl => "bowl",
+            SampleKind::Beaker => "beaker",
+            SampleKind::Cone => "cone",
+        }
+    }
+
+    /// Parses a name given by [`SampleKind::name`].
+    pub fn from_name(name: &str) -> Option<SampleKind> {
+        SampleKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// A painted band: the heights (mm) where its ink — the part that carries horizontal
+/// gradient — begins and ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    pub bottom: f64,
+    pub top: f64,
+    pub motif: Motif,
+}
+
+/// The motif of a band; every one has strong horizontal gradient over the band's full height.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motif {
+    /// A zigzag line running round the pot, `n` teeth.
+    Zigzag(u32),
+    /// A checkerboard, `n` cells around, square-ish.
+    Checker(u32),
+    /// Vertical stripes, `n` around.
+    Stripes(u32),
+    /// Lozenges (diamonds) touching the band's top and bottom, `n` around.
+    Lozenges(u32),
+}
+
+/// Clay (background) colour of the samples.
+pub const CLAY: [u8; 3] = [214, 172, 128];
+/// Main ink colour.
+pub const INK: [u8; 3] = [58, 32, 22];
+/// Second ink colour (border lines).
+pub const RED: [u8; 3] = [150, 48, 34];
+
+/// Paints `bands` on clay, plus thin horizontal border lines at `borders` (h ranges): border
+/// lines have no horizontal gradient, so they do not move the cuts.
+pub fn band_painter(bands: Vec<Band>, borders: Vec<(f64, f64)>) -> impl Fn(f64, f64) -> [u8; 3] + Sync {
+    move |phi, h| {
+        for b in &bands {
+            if h >= b.bottom && h <= b.top {
+                let t = (h - b.bottom) / (b.top - b.bottom);
+                let turn = phi / std::f64::consts::TAU;
+                let ink = match b.motif {
+                    Motif::Zigzag(n) => {
+                        let saw = ((turn * n as f64).fract() * 2.0 - 1.0).abs();
+                        (t - saw).abs() < 0.14
+                    }
+                    Motif::Checker(n) => {
+                        let i = (turn * n as f64).floor() as i64;
+                        let rows = ((n as f64) * (b.top - b.bottom) / 200.0).round().max(2.0);
+                        let j = (t * rows).floor().min(rows - 1.0) as i64;
+                        (i + j) % 2 == 0
+                    }
+                    Motif::Stripes(n) => (turn * n as f64).fract() < 0.35,
+                    Motif::Lozenges(n) => {
+                        let x = ((turn * n as f64).fract() - 0.5).abs() * 2.0;
+                        let y = (t - 0.5).abs() * 2.0;
+                        x + y < 0.9 && x + y > 0.45
+                            || x + y <= 0.12
+                            || (x + y >= 0.9 && x < 0.1)
+                    }
+                };
+                return if ink { INK } else { CLAY };
+            }
+        }
+        if borders.iter().any(|&(a, b)| h >= a && h <= b) {
+            return RED;
+        }
+        CLAY
+    }
+}
+
+/// The spec and bands of a sample pot (heights in mm, foot at h = 0, mouth up).
+pub fn sample_spec(kind: SampleKind) -> (PotSpec, Vec<Band>, Vec<(f64, f64)>) {
+    let p = |pts: &[(f64, f64)]| pts.iter().map(|&(h, r)| DVec2::new(h, r)).collect();
+    let band = |bottom, top, motif| Band { bottom, top, motif };
+    match kind {
+        SampleKind::Vase => (
+            PotSpec {
+                profile: p(&[
+                    (0.0, 40.0),
+                    (15.0, 50.0),
+                    (45.0, 58.0),
+                    (90.0, 62.0),
+                    (130.0, 50.0),
+                    (160.0, 36.0),
+                    (172.0, 33.0),
+                    (180.0, 37.0),
+                ]),
+                around: 96,
+                rings_per_span: 6,
+                base: true,
+                texture_size: (1024, 1024),
+            },
+            vec![
+                band(14.0, 40.0, Motif::Zigzag(16)),
+                band(62.0, 102.0, Motif::Lozenges(14)),
+                band(128.0, 156.0, Motif::Checker(24)),
+            ],
+            vec![(10.0, 11.5), (43.0, 44.5), (58.0, 59.5), (105.0, 106.5), (159.0, 160.5)],
+        ),
+        SampleKind::Bowl => (
+            PotSpec {
+                profile: p(&[(0.0, 30.0), (8.0, 45.0), (22.0, 66.0), (40.0, 82.0), (55.0, 90.0)]),
+                around: 128,
+                rings_per_span: 5,
+                base: true,
+                texture_size: (1024, 512),
+            },
+            vec![band(10.0, 22.0, Motif::Stripes(36)), band(32.0, 50.0, Motif::Zigzag(20))],
+            vec![(26.0, 27.0)],
+        ),
+        SampleKind::Beaker => (
+            PotSpec {
+                profile: p(&[(0.0, 35.0), (110.0, 35.0)]),
+                around: 72,
+                rings_per_span: 30,
+                base: true,
+                texture_size: (1024, 512),
+            },
+            vec![band(12.0, 42.0, Motif::Checker(18)), band(62.0, 98.0, Motif::Zigzag(12))],
+            vec![(50.0, 52.0)],
+        ),
+        SampleKind::Cone => (
+            PotSpec {
+                profile: p(&[(0.0, 60.0), (120.0, 25.0)]),
+                around: 96,
+                rings_per_span: 30,
+                base: true,
+                texture_size: (1024, 512),
+            },
+            vec![band(15.0, 50.0, Motif::Lozenges(12)), band(72.0, 105.0, Motif::Stripes(30))],
+            vec![(60.0, 62.0)],
+        ),
+    }
+}
+
+/// Builds sample `kind`: its mesh (mm, axis +z, foot at 0) and its bands.
+pub fn sample(kind: SampleKind) -> (Mesh, Vec<Band>) {
+    let (spec, bands, borders) = sample_spec(kind);
+    let paint = band_painter(bands.clone(), borders);
+    (revolve(&spec, &paint), bands)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,6 +354,32 @@ mod tests {
             texture_size: (8, 8),
         };
         revolve(&spec, &|_, _| [200, 100, 50])
+    }
+
+    #[test]
+    fn samples_have_their_bands_inside_the_pot_and_ink_only_there() {
+        for kind in SampleKind::ALL {
+            let (spec, bands, borders) = sample_spec(kind);
+            let top = spec.profile.last().unwrap().x;
+            let paint = band_painter(bands.clone(), borders.clone());
+            for b in &bands {
+                assert!(b.bottom > 0.0 && b.top < top, "{kind:?}");
+                // Ink somewhere in the band's lowest and highest millimetre.
+                for h in [b.bottom + 0.3, b.top - 0.3] {
+                    let inked = (0..2000).any(|i| paint(i as f64 * 0.00314, h) == INK);
+                    assert!(inked, "{kind:?} band {b:?} has no ink at {h}");
+                }
+            }
+            // Outside bands and borders: plain clay.
+            let plain = (0..200).map(|i| i as f64 * top / 200.0).filter(|h| {
+                !bands.iter().any(|b| *h >= b.bottom && *h <= b.top)
+                    && !borders.iter().any(|&(a, c)| *h >= a && *h <= c)
+            });
+            for h in plain {
+                assert!((0..100).all(|i| paint(i as f64 * 0.0628, h) == CLAY));
+            }
+            assert_eq!(SampleKind::from_name(kind.name()), Some(kind));
+        }
     }
 
     #[test]

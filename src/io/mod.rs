@@ -2,6 +2,7 @@
 
 pub mod atomic;
 pub mod gltf;
+pub mod obj_out;
 pub mod obj;
 pub mod ply;
 pub mod png;

@@ -1,0 +1,391 @@
+//! The command line: `potroll unroll`, `potroll curve`, `potroll sample`.
+
+use crate::export::export;
+use crate::io::atomic::write_all_atomic;
+use crate::io::load_model;
+use crate::io::obj_out::{mtl, textured_obj};
+use crate::params::{FitKind, Params, Side, SurfaceModel, Units};
+use crate::pipeline::{Timings, prepare, segment, unroll_all};
+use crate::synth::{SampleKind, sample};
+use crate::{Error, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Unroll the decorations painted on 3D pottery into a flat, publishable drawing.
+#[derive(Parser, Debug)]
+#[command(name = "potroll", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Unroll a textured model (OBJ+MTL, glTF/GLB, PLY) into NAME.svg, NAME.png, NAME.json and
+    /// NAME.unrolled.obj.
+    Unroll {
+        /// The model file.
+        model: PathBuf,
+        /// Output folder (created if missing) [default: beside the model].
+        #[arg(short, long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        opts: PipelineOpts,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Print the gradient curve as CSV (row, height, value), bottom row first.
+    Curve {
+        /// The model file.
+        model: PathBuf,
+        #[command(flatten)]
+        opts: PipelineOpts,
+    },
+    /// Write a synthetic sample pot (OBJ + MTL + PNG) made by potroll's own generator.
+    Sample {
+        /// Which pot.
+        kind: SampleArg,
+        /// Output folder (created if missing).
+        #[arg(short, long, value_name = "DIR", default_value = ".")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SampleArg {
+    /// Three patterned bands between plain gaps and border lines.
+    Vase,
+    /// A bowl wider at the top.
+    Bowl,
+    /// A cylindrical beaker.
+    Beaker,
+    /// A cone narrowing upward.
+    Cone,
+    /// All four.
+    All,
+}
+
+/// The options shared by every command that runs the pipeline.
+#[derive(Args, Debug, Clone)]
+pub struct PipelineOpts {
+    /// Turn the pot upside down (when the mouth rule picked the wrong end).
+    #[arg(long)]
+    pub flip: bool,
+    /// Side-view height in pixels (one curve value per row).
+    #[arg(long, value_name = "PX", default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub view_px: u32,
+    /// ε of Eq. 1 in 0..1 of the normalised gradient curve [default: automatic].
+    #[arg(long, value_name = "EPS")]
+    pub threshold: Option<f64>,
+    /// Drop cuts closer together than this, in percent of the pot's height.
+    #[arg(long, value_name = "PCT", default_value_t = 2.0)]
+    pub min_band: f64,
+    /// Which wall to unroll.
+    #[arg(long, value_enum, default_value_t = SideArg::Outer)]
+    pub side: SideArg,
+    /// Frustum fit: the radii at the segment's ends (the paper) or least squares.
+    #[arg(long, value_enum, default_value_t = FitArg::Lsq)]
+    pub fit: FitArg,
+    /// Surface model (the paper's Figure 10 baselines).
+    #[arg(long, value_enum, default_value_t = ModelArg::Frustum)]
+    pub model: ModelArg,
+    /// Seam azimuth in degrees about the axis, from the input's +z direction.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub seam_deg: f64,
+    /// Eq. 6: merge segments whose mean gradient is below this (0..1).
+    #[arg(long, value_name = "G", default_value_t = 0.05)]
+    pub plain: f64,
+    /// Merge two neighbouring segments by index (bottom = 0), e.g. `--merge 2,3`; repeatable,
+    /// applied in order before the automatic merge.
+    #[arg(long, value_name = "A,B", value_parser = parse_pair)]
+    pub merge: Vec<(usize, usize)>,
+    /// Do not merge less-textured segments automatically (Eq. 6).
+    #[arg(long)]
+    pub no_auto_merge: bool,
+    /// Gap between laid-out fragments, mm on the drawing.
+    #[arg(long, value_name = "MM", default_value_t = 5.0)]
+    pub gap: f64,
+    /// Length unit of the model's coordinates.
+    #[arg(long, value_enum, default_value_t = UnitsArg::Mm)]
+    pub units: UnitsArg,
+    /// Drawing scale, `1:N` (or just N).
+    #[arg(long, value_name = "1:N", default_value = "1:1", value_parser = parse_scale)]
+    pub scale: f64,
+    /// Bake resolution in dpi on the drawing [default: the texture's density, at most 300].
+    #[arg(long, value_name = "N")]
+    pub dpi: Option<f64>,
+    /// Width of the PNG preview in pixels.
+    #[arg(long, value_name = "PX", default_value_t = 1200, value_parser = clap::value_parser!(u32).range(16..=20000))]
+    pub preview_px: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SideArg {
+    Outer,
+    Inner,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FitArg {
+    Ends,
+    Lsq,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    Frustum,
+    Cylinder,
+    PiecewiseCylinder,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UnitsArg {
+    Mm,
+    Cm,
+    M,
+}
+
+fn parse_pair(s: &str) -> std::result::Result<(usize, usize), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected two segment indices like 2,3, got {s:?}"))?;
+    let p = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("{t:?} is not a segment index"))
+    };
+    Ok((p(a)?, p(b)?))
+}
+
+fn parse_scale(s: &str) -> std::result::Result<f64, String> {
+    let n = s.strip_prefix("1:").unwrap_or(s);
+    match n.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a scale like 1:5, got {s:?}")),
+    }
+}
+
+impl PipelineOpts {
+    /// The parameters these options ask for, checked for range.
+    pub fn params(&self) -> Result<Params> {
+        let bad = |name, message: String| Err(Error::Param { name, message });
+        if let Some(t) = self.threshold {
+            if !(0.0..=1.0).contains(&t) {
+                return bad("--threshold", format!("{t} is outside 0..1"));
+            }
+        }
+        if !(0.0..50.0).contains(&self.min_band) {
+            return bad("--min-band", format!("{} is outside 0..50 %", self.min_band));
+        }
+        if !(0.0..=1.0).contains(&self.plain) {
+            return bad("--plain", format!("{} is outside 0..1", self.plain));
+        }
+        if !(0.0..=1000.0).contains(&self.gap) {
+            return bad("--gap", format!("{} mm is outside 0..1000", self.gap));
+        }
+        if !self.seam_deg.is_finite() {
+            return bad("--seam-deg", "must be a finite angle".into());
+        }
+        if let Some(d) = self.dpi {
+            if !(1.0..=2400.0).contains(&d) {
+                return bad("--dpi", format!("{d} is outside 1..2400"));
+            }
+        }
+        Ok(Params {
+            flip: self.flip,
+            view_px: self.view_px,
+            threshold: self.threshold,
+            min_band_pct: self.min_band,
+            side: match self.side {
+                SideArg::Outer => Side::Outer,
+                SideArg::Inner => Side::Inner,
+            },
+            fit: match self.fit {
+                FitArg::Ends => FitKind::Ends,
+                FitArg::Lsq => FitKind::Lsq,
+            },
+            model: match self.model {
+                ModelArg::Frustum => SurfaceModel::Frustum,
+                ModelArg::Cylinder => SurfaceModel::Cylinder,
+                ModelArg::PiecewiseCylinder => SurfaceModel::PiecewiseCylinder,
+            },
+            seam_deg: self.seam_deg,
+            plain: self.plain,
+            auto_merge: !self.no_auto_merge,
+            merges: self.merge.clone(),
+            gap_mm: self.gap,
+            units: match self.units {
+                UnitsArg::Mm => Units::Mm,
+                UnitsArg::Cm => Units::Cm,
+                UnitsArg::M => Units::M,
+            },
+            scale: self.scale,
+            dpi: self.dpi,
+            preview_px: self.preview_px,
+            ..Params::default()
+        })
+    }
+}
+
+/// What a command ended with, for the exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input (exit 1).
+    Input(Error),
+    /// Bad usage (exit 2).
+    Usage(Error),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Param { .. } => Failure::Usage(e),
+            e => Failure::Input(e),
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> std::result::Result<(), Failure> {
+    match cli.command {
+        Command::Unroll {
+            model,
+            out,
+            opts,
+            quiet,
+        } => {
+            let params = opts.params()?;
+            let dir = out.unwrap_or_else(|| {
+                model
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+            });
+            unroll_cmd(&model, &dir, &params, quiet)?;
+        }
+        Command::Curve { model, opts } => {
+            let params = opts.params()?;
+            let loaded = load_model(&model)?;
+            let prep = prepare(&model, loaded, &params)?;
+            let mut csv = String::from("row,height,value\n");
+            for (i, (h, v)) in prep.curve.heights.iter().zip(&prep.curve.values).enumerate() {
+                csv.push_str(&format!("{i},{h:.4},{v:.6}\n"));
+            }
+            print!("{csv}");
+        }
+        Command::Sample { kind, out } => {
+            let kinds: Vec<SampleKind> = match kind {
+                SampleArg::Vase => vec![SampleKind::Vase],
+                SampleArg::Bowl => vec![SampleKind::Bowl],
+                SampleArg::Beaker => vec![SampleKind::Beaker],
+                SampleArg::Cone => vec![SampleKind::Cone],
+                SampleArg::All => SampleKind::ALL.to_vec(),
+            };
+            std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
+            for k in kinds {
+                for p in write_sample(k, &out)? {
+                    println!("{}", p.display());
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `potroll unroll`: the whole pipeline with progress on stderr.
+pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Result<()> {
+    let say = |msg: &str| {
+        if !quiet {
+            eprintln!("potroll: {msg}");
+        }
+    };
+    let start = Instant::now();
+    let name = model
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".into());
+    say(&format!("loading {}", model.display()));
+    let mut load_timing = Timings::default();
+    let loaded = load_timing.time("load", || load_model(model))?;
+    for w in &loaded.warnings {
+        say(&format!("warning: {w}"));
+    }
+    say(&format!(
+        "{} triangles; estimating the axis, rendering 4 side views at {} px",
+        loaded.mesh.triangles.len(),
+        params.view_px
+    ));
+    let n_load_warnings = loaded.warnings.len();
+    let mut prep = prepare(model, loaded, params)?;
+    prep.timings.0.splice(0..0, load_timing.0);
+    for w in prep.warnings.iter().skip(n_load_warnings) {
+        say(&format!("warning: {w}"));
+    }
+    let mut timings = Timings::default();
+    let seg = timings.time("segment", || segment(&prep, params))?;
+    let unrolled = timings.time("unroll", || unroll_all(&seg, params));
+    say(&format!(
+        "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
+        seg.threshold,
+        seg.raw_cuts.len(),
+        seg.segments.len()
+    ));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let (outputs, warnings) = export(&prep, &seg, &unrolled, params, dir, &name, timings)?;
+    for w in &warnings {
+        say(&format!("warning: {w}"));
+    }
+    for p in outputs.all() {
+        say(&format!("wrote {}", p.display()));
+    }
+    say(&format!(
+        "done in {:.2} s: L2 stretch {:.4}, symmetry residual {:.2} %",
+        start.elapsed().as_secs_f64(),
+        unrolled.distortion.l2,
+        prep.axis.residual * 100.0
+    ));
+    Ok(())
+}
+
+/// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`.
+pub fn write_sample(kind: SampleKind, dir: &Path) -> Result<Vec<PathBuf>> {
+    let (mesh, _) = sample(kind);
+    let name = kind.name();
+    let tex = mesh
+        .materials
+        .first()
+        .and_then(|m| m.texture.clone())
+        .ok_or_else(|| Error::Output {
+            path: dir.join(name),
+            message: "sample has no texture".into(),
+        })?;
+    let png_path = dir.join(format!("{name}.png"));
+    let img = image::RgbaImage::from_raw(tex.width, tex.height, tex.rgba.clone()).ok_or_else(
+        || Error::Output {
+            path: png_path.clone(),
+            message: "texture buffer has the wrong size".into(),
+        },
+    )?;
+    let rgb = image::DynamicImage::ImageRgba8(img).to_rgb8();
+    let mut png = Vec::new();
+    rgb.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| Error::Image {
+            path: png_path.clone(),
+            message: e.to_string(),
+        })?;
+    let files = vec![
+        (
+            dir.join(format!("{name}.obj")),
+            textured_obj(&mesh, &format!("{name}.mtl"), name).into_bytes(),
+        ),
+        (
+            dir.join(format!("{name}.mtl")),
+            mtl(name, &format!("{name}.png")).into_bytes(),
+        ),
+        (png_path, png),
+    ];
+    write_all_atomic(&files)?;
+    Ok(files.into_iter().map(|(p, _)| p).collect())
+}

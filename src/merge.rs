@@ -1,0 +1,128 @@
+//! Stage 9: merging neighbouring segments, by hand or by Eq. 6 of the paper.
+//!
+//! A segmentation is a list of *groups*, each a run of consecutive raw segments (the pieces
+//! between consecutive cuts, bottom = 0). Merging two neighbouring groups removes the cut
+//! between them. The paper's Eq. 6 merges a less-textured segment into the neighbour whose
+//! fitted frustum has the nearer mean radius.
+
+use crate::{Error, Result};
+use std::ops::RangeInclusive;
+
+/// A run of raw segments `first..=last` merged into one.
+pub type Group = RangeInclusive<usize>;
+
+/// One group per raw segment: no merges.
+pub fn singletons(raw_segments: usize) -> Vec<Group> {
+    (0..raw_segments).map(|i| i..=i).collect()
+}
+
+/// Merges the neighbouring groups `a` and `b` (indices into `groups`, in either order).
+/// `Err` when they are not neighbours or out of range.
+pub fn merge_pair(groups: &mut Vec<Group>, a: usize, b: usize) -> Result<()> {
+    let (lo, hi) = (a.min(b), a.max(b));
+    if hi != lo + 1 || hi >= groups.len() {
+        return Err(Error::Param {
+            name: "--merge",
+            message: format!(
+                "segments {a} and {b} are not neighbours among the {} segments (bottom = 0)",
+                groups.len()
+            ),
+        });
+    }
+    let merged = *groups[lo].start()..=*groups[hi].end();
+    groups[lo] = merged;
+    groups.remove(hi);
+    Ok(())
+}
+
+/// Eq. 6: the neighbour `i` merges into — `i + 1` when its mean radius is nearer to
+/// `mean_radius[i]` than that of `i − 1`, else `i − 1`; the only neighbour at either end.
+/// `None` when there is a single group.
+pub fn eq6_neighbour(mean_radius: &[f64], i: usize) -> Option<usize> {
+    let n = mean_radius.len();
+    if n < 2 || i >= n {
+        return None;
+    }
+    if i == 0 {
+        return Some(1);
+    }
+    if i == n - 1 {
+        return Some(n - 2);
+    }
+    let up = (mean_radius[i] - mean_radius[i + 1]).abs();
+    let down = (mean_radius[i] - mean_radius[i - 1]).abs();
+    Some(if up < down { i + 1 } else { i - 1 })
+}
+
+/// Automatic less-textured merging: while some group's mean gradient is below `plain`, the
+/// least textured one is merged into its Eq. 6 neighbour, and the merged group is measured
+/// again. `measure(group)` returns `(mean_gradient, mean_radius)` of a group (after a refit).
+pub fn auto_merge(
+    groups: &mut Vec<Group>,
+    plain: f64,
+    mut measure: impl FnMut(&Group) -> (f64, f64),
+) {
+    let mut stats: Vec<(f64, f64)> = groups.iter().map(&mut measure).collect();
+    while groups.len() > 1 {
+        let Some((i, _)) = stats
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.0 < plain)
+            .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
+        else {
+            break;
+        };
+        let radii: Vec<f64> = stats.iter().map(|s| s.1).collect();
+        let Some(j) = eq6_neighbour(&radii, i) else {
+            break;
+        };
+        let lo = i.min(j);
+        if merge_pair(groups, i, j).is_err() {
+            break;
+        }
+        stats.remove(lo + 1);
+        stats[lo] = measure(&groups[lo]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq6_picks_the_nearer_mean_radius_and_the_only_neighbour_at_the_ends() {
+        let r = [10.0, 20.0, 24.0, 40.0];
+        assert_eq!(eq6_neighbour(&r, 0), Some(1));
+        assert_eq!(eq6_neighbour(&r, 3), Some(2));
+        assert_eq!(eq6_neighbour(&r, 1), Some(2));
+        assert_eq!(eq6_neighbour(&r, 2), Some(1));
+        assert_eq!(eq6_neighbour(&[5.0], 0), None);
+    }
+
+    #[test]
+    fn merge_pair_joins_neighbours_and_refuses_others() {
+        let mut g = singletons(4);
+        merge_pair(&mut g, 2, 1).unwrap();
+        assert_eq!(g, vec![0..=0, 1..=2, 3..=3]);
+        assert!(merge_pair(&mut g, 0, 2).is_err());
+        assert!(merge_pair(&mut g, 2, 3).is_err());
+        merge_pair(&mut g, 1, 2).unwrap();
+        assert_eq!(g, vec![0..=0, 1..=3]);
+    }
+
+    #[test]
+    fn auto_merge_absorbs_plain_segments_into_the_nearer_radius() {
+        // Raw segments: textured, plain, textured, plain(top).
+        let grad = [0.5, 0.01, 0.6, 0.02];
+        let radius = [30.0, 41.0, 40.0, 20.0];
+        let mut g = singletons(4);
+        auto_merge(&mut g, 0.05, |grp| {
+            let n = (grp.end() - grp.start() + 1) as f64;
+            let gsum: f64 = grp.clone().map(|k| grad[k]).sum();
+            let rsum: f64 = grp.clone().map(|k| radius[k]).sum();
+            (gsum / n, rsum / n)
+        });
+        // Segment 1 (r 41) joins 2 (r 40), not 0 (r 30); the top joins its only neighbour.
+        assert_eq!(g, vec![0..=0, 1..=3]);
+    }
+}

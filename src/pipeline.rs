@@ -1,0 +1,413 @@
+//! The pipeline, end to end, as the CLI and the TUI both drive it.
+//!
+//! [`prepare`] runs the expensive stages once per model (axis, side views, gradient curve);
+//! [`segment`] and [`unroll_all`] are cheap and re-run on every change of ε, merges, seam or
+//! surface model; [`bake_all`] and [`draw`] make the drawing.
+
+use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
+use crate::bake::{Baked, bake, texel_size};
+use crate::curve::{GradientCurve, gradient_curve};
+use crate::cuts::{auto_threshold, find_cuts};
+use crate::distortion::{Distortion, distortion};
+use crate::drawing::{Drawing, SheetParams, build_drawing};
+use crate::frustum::{Frustum, fit};
+use crate::io::Loaded;
+use crate::layout::layout;
+use crate::merge::{Group, auto_merge, merge_pair, singletons};
+use crate::mesh::Mesh;
+use crate::params::{Params, Side, SurfaceModel};
+use crate::segment::{cut_by_planes, select_side};
+use crate::unroll::{Fragment, unroll};
+use crate::views::render_side_views;
+use crate::{Error, Result};
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Facets whose normal is within this angle (degrees) of the axis are caps (foot underside,
+/// rim top, bowl floor) and are not part of either wall.
+pub const CAP_ANGLE_DEG: f64 = 30.0;
+
+/// Residual above which the pot is reported as not rotationally symmetric.
+pub const RESIDUAL_WARNING: f64 = 0.05;
+
+/// Wall-clock time of each stage, in milliseconds, in the order they ran.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timings(pub Vec<(&'static str, f64)>);
+
+impl Timings {
+    /// Runs `f`, recording its duration under `stage`.
+    pub fn time<T>(&mut self, stage: &'static str, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let out = f();
+        self.0.push((stage, start.elapsed().as_secs_f64() * 1e3));
+        out
+    }
+}
+
+/// A model made ready for segmentation: aligned on its axis, with its gradient curve.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// Where the model came from (for messages).
+    pub path: PathBuf,
+    /// The mesh in input coordinates.
+    pub mesh: Mesh,
+    /// The axis, pointing to the mouth (after `--flip`), origin at the foot.
+    pub axis: AxisEstimate,
+    /// The frame of the axis with the seam at the input's +z (the paper's vertical cut).
+    pub frame: Frame,
+    /// The mesh in local coordinates of `frame` (z = height from the foot).
+    pub aligned: Mesh,
+    /// The pot's height in model units.
+    pub height: f64,
+    /// The wall selected for `side`.
+    pub side: Side,
+    pub wall: Mesh,
+    pub curve: GradientCurve,
+    pub warnings: Vec<String>,
+    pub timings: Timings,
+}
+
+/// Aligns `loaded` on its axis and computes the gradient curve (the expensive stages).
+/// Uses `params.flip`, `params.view_px` and `params.side`.
+pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Result<Prepared> {
+    let path = path.into();
+    let mut timings = Timings::default();
+    let Loaded { mesh, mut warnings } = loaded;
+    if mesh.triangles.is_empty() {
+        return Err(Error::Degenerate {
+            path,
+            message: "the model has no triangles".into(),
+        });
+    }
+    let axis = timings
+        .time("axis", || estimate_axis(&mesh, &AxisParams::default()))
+        .ok_or_else(|| Error::Degenerate {
+            path: path.clone(),
+            message: "the model has no surface area, so it has no axis".into(),
+        })?;
+    let axis = if params.flip { flipped(axis) } else { axis };
+    let axis = foot_origin(&mesh, axis);
+    if axis.residual > RESIDUAL_WARNING {
+        warnings.push(format!(
+            "the model is not rotationally symmetric (residual {:.1} % of the mean radius): \
+             the rollout will be approximate",
+            axis.residual * 100.0
+        ));
+    }
+    let frame = Frame::new(axis.origin, axis.direction, 0.0);
+    let aligned = timings.time("align", || mesh.map_positions(|p| frame.to_local(p)));
+    let height = aligned
+        .positions
+        .iter()
+        .map(|p| p.z)
+        .fold(0.0f64, f64::max);
+    if height <= 0.0 || !height.is_finite() {
+        return Err(Error::Degenerate {
+            path,
+            message: "the model has no height along its axis".into(),
+        });
+    }
+    if !mesh.has_texture() && mesh.colors.is_empty() {
+        warnings.push("the model has no texture and no vertex colours: no decoration to find".into());
+    }
+    let views = timings.time("views", || render_side_views(&aligned, params.view_px.max(16)));
+    let curve = timings.time("curve", || gradient_curve(&views));
+    let wall = timings.time("side", || select_side(&aligned, params.side, CAP_ANGLE_DEG));
+    if wall.triangles.is_empty() {
+        return Err(Error::Degenerate {
+            path,
+            message: format!("the model has no {:?} wall to unroll", params.side).to_lowercase(),
+        });
+    }
+    Ok(Prepared {
+        path,
+        mesh,
+        axis,
+        frame,
+        aligned,
+        height,
+        side: params.side,
+        wall,
+        curve,
+        warnings,
+        timings,
+    })
+}
+
+/// The axis turned upside down (`--flip`).
+fn flipped(mut axis: AxisEstimate) -> AxisEstimate {
+    axis.direction = -axis.direction;
+    axis.notes.push("flipped on request (--flip)".into());
+    axis
+}
+
+/// The same axis with its origin moved along it to the mesh's lowest point.
+fn foot_origin(mesh: &Mesh, mut axis: AxisEstimate) -> AxisEstimate {
+    let low = mesh
+        .positions
+        .iter()
+        .map(|p| (*p - axis.origin).dot(axis.direction))
+        .fold(f64::INFINITY, f64::min);
+    if low.is_finite() {
+        axis.origin += axis.direction * low;
+    }
+    axis
+}
+
+/// One segment after cutting and merging.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SegmentInfo {
+    /// Bottom = 0.
+    pub index: usize,
+    /// Height range, model units from the foot.
+    pub bottom: f64,
+    pub top: f64,
+    pub frustum: Frustum,
+    /// Mean of the gradient curve over the segment's heights (0..1).
+    pub mean_gradient: f64,
+    /// The raw segments (between consecutive Eq. 1 cuts) merged into this one.
+    pub merged_from: Vec<usize>,
+}
+
+/// The segmentation of a prepared model for one set of parameters.
+#[derive(Clone, Debug)]
+pub struct Segmentation {
+    /// ε used (given or automatic).
+    pub threshold: f64,
+    /// Every Eq. 1 cut, before merging (heights, model units).
+    pub raw_cuts: Vec<f64>,
+    /// The cuts that remain after merging.
+    pub cuts: Vec<f64>,
+    pub segments: Vec<SegmentInfo>,
+    /// The wall's piece of each segment (local coordinates).
+    pub pieces: Vec<Mesh>,
+}
+
+/// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
+pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
+    let recomputed;
+    let wall = if params.side == prep.side {
+        &prep.wall
+    } else {
+        recomputed = select_side(&prep.aligned, params.side, CAP_ANGLE_DEG);
+        &recomputed
+    };
+    if let Some(t) = params.threshold {
+        if !(0.0..=1.0).contains(&t) || !t.is_finite() {
+            return Err(Error::Param {
+                name: "--threshold",
+                message: format!("{t} is outside 0..1"),
+            });
+        }
+    }
+    let threshold = params
+        .threshold
+        .unwrap_or_else(|| auto_threshold(&prep.curve));
+    let raw_cuts = match params.model {
+        SurfaceModel::Cylinder => Vec::new(),
+        _ => find_cuts(
+            &prep.curve,
+            threshold,
+            params.min_band_pct / 100.0 * prep.height,
+        ),
+    };
+    let bounds = |cuts: &[f64], k: usize| {
+        let bottom = if k == 0 { 0.0 } else { cuts[k - 1] };
+        let top = cuts.get(k).copied().unwrap_or(prep.height);
+        (bottom, top)
+    };
+    let cylinder = params.model != SurfaceModel::Frustum;
+    let raw_pieces = cut_by_planes(wall, &raw_cuts);
+    let mut groups = singletons(raw_pieces.len());
+    for &(a, b) in &params.merges {
+        merge_pair(&mut groups, a, b)?;
+    }
+    if params.auto_merge && groups.len() > 1 {
+        auto_merge(&mut groups, params.plain, |g: &Group| {
+            let (bottom, _) = bounds(&raw_cuts, *g.start());
+            let (_, top) = bounds(&raw_cuts, *g.end());
+            let grad = prep.curve.mean_over(bottom, top);
+            let piece = concat(&raw_pieces[g.clone()]);
+            let radius = fit(&piece, bottom, top, params.fit, cylinder)
+                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y));
+            (grad, radius)
+        });
+    }
+    let cuts: Vec<f64> = groups.iter().skip(1).map(|g| raw_cuts[*g.start() - 1]).collect();
+    let pieces = if cuts.len() == raw_cuts.len() {
+        raw_pieces
+    } else {
+        cut_by_planes(wall, &cuts)
+    };
+    let mut segments = Vec::new();
+    let mut kept = Vec::new();
+    for (k, (piece, group)) in pieces.into_iter().zip(&groups).enumerate() {
+        let (bottom, top) = bounds(&cuts, k);
+        let Some(frustum) = fit(&piece, bottom, top, params.fit, cylinder) else {
+            continue;
+        };
+        segments.push(SegmentInfo {
+            index: segments.len(),
+            bottom,
+            top,
+            frustum,
+            mean_gradient: prep.curve.mean_over(bottom, top),
+            merged_from: group.clone().collect(),
+        });
+        kept.push(piece);
+    }
+    if segments.is_empty() {
+        return Err(Error::Degenerate {
+            path: prep.path.clone(),
+            message: "no segment has any surface to unroll".into(),
+        });
+    }
+    Ok(Segmentation {
+        threshold,
+        raw_cuts,
+        cuts,
+        segments,
+        pieces: kept,
+    })
+}
+
+/// The meshes concatenated into one (materials of the first).
+pub fn concat(meshes: &[Mesh]) -> Mesh {
+    let mut out = Mesh {
+        materials: meshes.first().map(|m| m.materials.clone()).unwrap_or_default(),
+        ..Mesh::default()
+    };
+    for m in meshes {
+        let base = out.positions.len() as u32;
+        out.positions.extend_from_slice(&m.positions);
+        out.uvs.extend_from_slice(&m.uvs);
+        out.colors.extend_from_slice(&m.colors);
+        out.triangles
+            .extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
+        if !m.tri_material.is_empty() {
+            out.tri_material.extend_from_slice(&m.tri_material);
+        } else if meshes.iter().any(|o| !o.tri_material.is_empty()) {
+            out.tri_material.extend(std::iter::repeat_n(0, m.triangles.len()));
+        }
+    }
+    if out.uvs.len() != out.positions.len() {
+        out.uvs.clear();
+    }
+    if out.colors.len() != out.positions.len() {
+        out.colors.clear();
+    }
+    out
+}
+
+/// mm on the drawing per model unit.
+pub fn mm_per_unit(params: &Params) -> f64 {
+    params.units.mm_per_unit() / params.scale.max(f64::MIN_POSITIVE)
+}
+
+/// The unrolled, laid-out fragments.
+#[derive(Clone, Debug)]
+pub struct Unrolled {
+    pub fragments: Vec<Fragment>,
+    /// Offset of each fragment's plane coordinates (model units).
+    pub offsets: Vec<DVec2>,
+    /// Distortion of the whole rollout.
+    pub distortion: Distortion,
+}
+
+/// Unrolls every segment onto its frustum (seam at `params.seam_deg`) and lays them out.
+pub fn unroll_all(seg: &Segmentation, params: &Params) -> Unrolled {
+    let seam = params.seam_deg.to_radians().rem_euclid(std::f64::consts::TAU);
+    let fragments: Vec<Fragment> = seg
+        .segments
+        .par_iter()
+        .zip(&seg.pieces)
+        .map(|(s, piece)| unroll(s.index, piece, &s.frustum, seam))
+        .collect();
+    let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
+    let per_mm = 1.0 / mm_per_unit(params);
+    let offsets = layout(&outlines, params.gap_mm * per_mm, params.tolerance_mm * per_mm);
+    let distortion = whole_distortion(&fragments);
+    Unrolled {
+        fragments,
+        offsets,
+        distortion,
+    }
+}
+
+/// Distortion of all fragments taken together.
+fn whole_distortion(fragments: &[Fragment]) -> Distortion {
+    let mut space: Vec<DVec3> = Vec::new();
+    let mut plane: Vec<DVec2> = Vec::new();
+    let mut tris: Vec<[u32; 3]> = Vec::new();
+    for f in fragments {
+        let base = space.len() as u32;
+        space.extend_from_slice(&f.mesh.positions);
+        plane.extend_from_slice(&f.plane);
+        tris.extend(f.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    distortion(&space, &plane, &tris)
+}
+
+/// Largest total baked raster, in pixels, before the resolution is lowered.
+pub const MAX_BAKE_PIXELS: f64 = 64e6;
+
+/// The bake resolution in model units per pixel: `--dpi` when given, else the texture's own
+/// density on the pot capped at 300 dpi (100 dpi without a texture); lowered (with a warning)
+/// when the rasters would exceed [`MAX_BAKE_PIXELS`].
+pub fn bake_px_size(unrolled: &Unrolled, params: &Params, warnings: &mut Vec<String>) -> f64 {
+    let mm = mm_per_unit(params);
+    let at_dpi = |dpi: f64| 25.4 / dpi / mm;
+    let mut px = match params.dpi {
+        Some(dpi) => at_dpi(dpi),
+        None => match texel_size(&unrolled.fragments) {
+            Some(t) => t.max(at_dpi(300.0)),
+            None => at_dpi(100.0),
+        },
+    };
+    let area: f64 = unrolled
+        .fragments
+        .iter()
+        .map(|f| {
+            let (lo, hi) = f.outline.bounds();
+            (hi - lo).x * (hi - lo).y
+        })
+        .sum();
+    let pixels = area / (px * px);
+    if pixels > MAX_BAKE_PIXELS {
+        px *= (pixels / MAX_BAKE_PIXELS).sqrt();
+        warnings.push(format!(
+            "baking at {:.0} dpi instead, to stay under {} megapixels",
+            25.4 / (px * mm),
+            MAX_BAKE_PIXELS / 1e6
+        ));
+    }
+    px
+}
+
+/// Bakes every fragment at `px_size` model units per pixel.
+pub fn bake_all(unrolled: &Unrolled, px_size: f64) -> Vec<Baked> {
+    unrolled
+        .fragments
+        .par_iter()
+        .map(|f| bake(f, px_size))
+        .collect()
+}
+
+/// The drawing of the laid-out, baked fragments.
+pub fn draw(unrolled: &Unrolled, baked: &[Baked], params: &Params, title: &str) -> Result<Drawing> {
+    let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
+    build_drawing(
+        &unrolled.fragments,
+        &outlines,
+        &unrolled.offsets,
+        baked,
+        &SheetParams {
+            mm_per_unit: mm_per_unit(params),
+            scale: params.scale,
+            margin_mm: 10.0,
+            title: title.to_string(),
+        },
+    )
+}

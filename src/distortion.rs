@@ -2,9 +2,36 @@
 //! angle errors.
 //!
 //! OWNER: frustum helper.
+//!
+//! For a triangle with plane corners `p_i = (s_i, t_i)` and space corners `q_i`, the affine map
+//! plane → 3D has Jacobian columns (Sander et al., Eq. 3)
+//!
+//! ```text
+//! Ss = ∂q/∂s = (q0 (t1 − t2) + q1 (t2 − t0) + q2 (t0 − t1)) / 2A
+//! St = ∂q/∂t = (q0 (s2 − s1) + q1 (s0 − s2) + q2 (s1 − s0)) / 2A
+//! ```
+//!
+//! with `A` the signed plane area. From `a = Ss·Ss`, `b = Ss·St`, `c = St·St` the singular
+//! values are `Γ, γ = √((a + c ± √((a − c)² + 4b²)) / 2)`, the triangle's L2 stretch is
+//! `√((a + c) / 2)` and its L∞ stretch is `Γ`.
+//!
+//! Before measuring, the plane map is scaled uniformly so that its total (unsigned) area equals
+//! the total 3D area: a plane scaled by `k` (`k² = ΣA_space / ΣA_plane`) divides the Jacobian
+//! by `k`, i.e. `a, b, c` by `k²`. So a uniform scale of an isometry measures as 1.
+//!
+//! Degenerate triangles — a corner index out of range, a non-finite coordinate, or an area that
+//! is zero to rounding (below `DEGENERATE_REL` times the squared longest edge, in 3D or in the
+//! plane) — carry no meaningful Jacobian and are skipped in every figure.
+//!
+//! A plain loop: one pass over even a million triangles takes milliseconds, so rayon does not
+//! pay here.
 
 use glam::{DVec2, DVec3};
 use serde::Serialize;
+
+/// A triangle whose doubled area is below this times its squared longest edge (i.e. whose
+/// smallest angle is below ~1e-12 rad) counts as degenerate. Relative, so independent of units.
+pub const DEGENERATE_REL: f64 = 1e-12;
 
 /// Distortion of a piecewise-linear map from the plane to 3D.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
@@ -21,8 +48,242 @@ pub struct Distortion {
     pub flipped: usize,
 }
 
+/// One measurable triangle.
+struct Tri {
+    /// 3D area.
+    area3: f64,
+    /// Signed plane area (positive = counter-clockwise).
+    area2: f64,
+    /// `a, b, c` of the unscaled plane → 3D Jacobian.
+    abc: [f64; 3],
+    /// Mean absolute corner-angle difference, radians (scale invariant).
+    angle_err: f64,
+}
+
 /// Distortion of the map taking `plane[i]` to `space[i]` over `triangles`.
+///
+/// * `l2 = √(Σ A3·L2² / Σ A3)` (3D areas `A3`), after the equal-area scaling;
+/// * `linf = max Γ` over triangles, after the same scaling;
+/// * `area_error` = `A3`-weighted mean of `|ln(A2'/A3)|` with `A2'` the scaled plane area;
+/// * `angle_error_deg` = `A3`-weighted mean over triangles of the mean absolute difference of
+///   the three corner angles (plane vs 3D), degrees;
+/// * `flipped` = triangles whose plane orientation (sign of the signed area) disagrees with the
+///   majority, the majority being weighted by 3D area.
+///
+/// Degenerate triangles are skipped (see the module docs). With no measurable triangle at all
+/// every figure is 0 (`Distortion::default()`).
 pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Distortion {
-    let _ = (space, plane, triangles);
-    unimplemented!("frustum helper")
+    let tris: Vec<Tri> = triangles
+        .iter()
+        .filter_map(|t| measure(space, plane, t))
+        .collect();
+    let sum3: f64 = tris.iter().map(|t| t.area3).sum();
+    let sum2: f64 = tris.iter().map(|t| t.area2.abs()).sum();
+    if tris.is_empty() || sum3 <= 0.0 || sum2 <= 0.0 {
+        return Distortion::default();
+    }
+    // The plane scaled by k (k² = ΣA3/ΣA2) divides the Jacobian by k: a, b, c are multiplied
+    // by 1/k² = `inv_k2` and the plane areas divided by it.
+    let inv_k2 = sum2 / sum3;
+    let majority: f64 = tris.iter().map(|t| t.area3 * t.area2.signum()).sum();
+    let majority_sign = if majority >= 0.0 { 1.0 } else { -1.0 };
+
+    let mut l2_acc = 0.0;
+    let mut linf: f64 = 0.0;
+    let mut area_acc = 0.0;
+    let mut angle_acc = 0.0;
+    let mut flipped = 0;
+    for t in &tris {
+        let [a, b, c] = t.abc.map(|v| v * inv_k2);
+        let big = ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0).sqrt();
+        l2_acc += t.area3 * (a + c) / 2.0;
+        linf = linf.max(big);
+        area_acc += t.area3 * (t.area2.abs() / inv_k2 / t.area3).ln().abs();
+        angle_acc += t.area3 * t.angle_err;
+        if t.area2.signum() != majority_sign {
+            flipped += 1;
+        }
+    }
+    Distortion {
+        l2: (l2_acc / sum3).sqrt(),
+        linf,
+        area_error: area_acc / sum3,
+        angle_error_deg: (angle_acc / sum3).to_degrees(),
+        flipped,
+    }
+}
+
+/// The Jacobian and areas of one triangle, or `None` when it is degenerate.
+fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Tri> {
+    let idx = tri.map(|i| i as usize);
+    let q = [space.get(idx[0])?, space.get(idx[1])?, space.get(idx[2])?].map(|v| *v);
+    let p = [plane.get(idx[0])?, plane.get(idx[1])?, plane.get(idx[2])?].map(|v| *v);
+    if !q.iter().all(|v| v.is_finite()) || !p.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let area3 = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).length();
+    let area2 = 0.5 * (p[1] - p[0]).perp_dot(p[2] - p[0]);
+    let longest3 = (0..3)
+        .map(|i| (q[(i + 1) % 3] - q[i]).length_squared())
+        .fold(0.0, f64::max);
+    let longest2 = (0..3)
+        .map(|i| (p[(i + 1) % 3] - p[i]).length_squared())
+        .fold(0.0, f64::max);
+    // Written so that NaN counts as degenerate.
+    let measurable =
+        2.0 * area3 > DEGENERATE_REL * longest3 && 2.0 * area2.abs() > DEGENERATE_REL * longest2;
+    if !measurable {
+        return None;
+    }
+    let two_a = 2.0 * area2;
+    let ss =
+        (q[0] * (p[1].y - p[2].y) + q[1] * (p[2].y - p[0].y) + q[2] * (p[0].y - p[1].y)) / two_a;
+    let st =
+        (q[0] * (p[2].x - p[1].x) + q[1] * (p[0].x - p[2].x) + q[2] * (p[1].x - p[0].x)) / two_a;
+    let angle_err = (0..3)
+        .map(|i| {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let a3 = (q[j] - q[i]).angle_between(q[k] - q[i]);
+            let a2 = (p[j] - p[i]).angle_to(p[k] - p[i]).abs();
+            (a3 - a2).abs()
+        })
+        .sum::<f64>()
+        / 3.0;
+    Some(Tri {
+        area3,
+        area2,
+        abc: [ss.dot(ss), ss.dot(st), st.dot(st)],
+        angle_err,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_near(a: f64, b: f64, tol: f64) {
+        assert!((a - b).abs() <= tol, "{a} vs {b} (tol {tol})");
+    }
+
+    /// A 2D grid of `n × n` quads (two triangles each, counter-clockwise) over the unit square.
+    fn grid(n: u32) -> (Vec<DVec2>, Vec<[u32; 3]>) {
+        let mut pts = Vec::new();
+        for i in 0..=n {
+            for j in 0..=n {
+                pts.push(DVec2::new(j as f64 / n as f64, i as f64 / n as f64));
+            }
+        }
+        let row = n + 1;
+        let mut tris = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                let a = i * row + j;
+                tris.push([a, a + 1, a + row + 1]);
+                tris.push([a, a + row + 1, a + row]);
+            }
+        }
+        (pts, tris)
+    }
+
+    /// Embeds plane points in 3D by a rotation (an isometry) so the test is not trivially planar.
+    fn embed(p: &[DVec2], f: impl Fn(DVec2) -> DVec2) -> Vec<DVec3> {
+        let rot = glam::DMat3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+        p.iter()
+            .map(|&v| {
+                let w = f(v);
+                rot * DVec3::new(w.x, w.y, 0.0) + DVec3::new(5.0, -3.0, 2.0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn isometry_measures_one() {
+        let (plane, tris) = grid(6);
+        let space = embed(&plane, |v| v);
+        let d = distortion(&space, &plane, &tris);
+        assert_near(d.l2, 1.0, 1e-12);
+        assert_near(d.linf, 1.0, 1e-12);
+        assert_near(d.area_error, 0.0, 1e-12);
+        assert_near(d.angle_error_deg, 0.0, 1e-9);
+        assert_eq!(d.flipped, 0);
+    }
+
+    #[test]
+    fn uniform_scale_is_normalised_away() {
+        let (plane, tris) = grid(5);
+        let space = embed(&plane, |v| v);
+        let doubled: Vec<DVec2> = plane.iter().map(|p| *p * 2.0).collect();
+        let d = distortion(&space, &doubled, &tris);
+        assert_near(d.l2, 1.0, 1e-12);
+        assert_near(d.linf, 1.0, 1e-12);
+        assert_near(d.area_error, 0.0, 1e-12);
+        assert_near(d.angle_error_deg, 0.0, 1e-9);
+    }
+
+    #[test]
+    fn shear_gives_the_analytic_stretch() {
+        // 3D = (s + λt, t): Ss = (1, 0), St = (λ, 1); a = 1, b = λ, c = 1 + λ²; det 1.
+        let lambda = 0.6;
+        let (plane, tris) = grid(4);
+        let space = embed(&plane, |v| DVec2::new(v.x + lambda * v.y, v.y));
+        let d = distortion(&space, &plane, &tris);
+        let (a, b, c) = (1.0, lambda, 1.0 + lambda * lambda);
+        let l2 = ((a + c) / 2.0f64).sqrt();
+        let linf = ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0f64).sqrt();
+        assert_near(d.l2, l2, 1e-12);
+        assert_near(d.linf, linf, 1e-12);
+        assert_near(d.area_error, 0.0, 1e-12);
+        assert!(d.angle_error_deg > 1.0, "a shear changes angles");
+        assert_eq!(d.flipped, 0);
+    }
+
+    #[test]
+    fn anisotropic_and_uneven_maps() {
+        // 3D = (2s, t/2): area preserved, singular values 2 and 1/2.
+        let (plane, tris) = grid(4);
+        let space = embed(&plane, |v| DVec2::new(2.0 * v.x, 0.5 * v.y));
+        let d = distortion(&space, &plane, &tris);
+        assert_near(d.linf, 2.0, 1e-12);
+        assert_near(d.l2, ((4.0 + 0.25) / 2.0f64).sqrt(), 1e-12);
+        assert_near(d.area_error, 0.0, 1e-12);
+        // Left half stretched ×3 in x, right half unchanged: 3D area 2, plane area 1, so the
+        // scaled plane areas are 2·A2 against A3 = 3·A2 (left) or A2 (right).
+        let space = embed(&plane, |v| {
+            DVec2::new(if v.x <= 0.5 { 3.0 * v.x } else { 1.0 + v.x }, v.y)
+        });
+        let d = distortion(&space, &plane, &tris);
+        let expected = (1.5 * 1.5f64.ln() + 0.5 * 2.0f64.ln()) / 2.0;
+        assert_near(d.area_error, expected, 1e-12);
+        assert_eq!(d.flipped, 0);
+    }
+
+    #[test]
+    fn a_flipped_triangle_is_counted_and_degenerates_skipped() {
+        let (mut plane, mut tris) = grid(4);
+        let space = embed(&plane, |v| v);
+        let mut space2 = space.clone();
+        // Replace one triangle by a mirrored copy in the plane (still an isometry, a reflection).
+        let base = plane.len() as u32;
+        for v in tris[5] {
+            space2.push(space[v as usize]);
+            let p = plane[v as usize];
+            plane.push(DVec2::new(p.x, -p.y));
+        }
+        tris[5] = [base, base + 1, base + 2];
+        // A degenerate triangle (repeated vertex) and one with an index out of range.
+        tris.push([0, 0, 1]);
+        tris.push([0, 1, 9999]);
+        let d = distortion(&space2, &plane, &tris);
+        assert_eq!(d.flipped, 1);
+        assert_near(d.l2, 1.0, 1e-12);
+        assert_near(d.linf, 1.0, 1e-12);
+        assert_near(d.angle_error_deg, 0.0, 1e-9);
+    }
+
+    #[test]
+    fn nothing_measurable_gives_zeros() {
+        let d = distortion(&[DVec3::ZERO; 3], &[DVec2::ZERO; 3], &[[0, 1, 2]]);
+        assert_eq!(d, Distortion::default());
+        assert_eq!(distortion(&[], &[], &[]), Distortion::default());
+    }
 }

@@ -48,7 +48,9 @@
 //! when the apex is far away (`ρ_bottom ~ r/|s|`); as `s → 0` it converges to the cylinder map
 //! `X = r̄ (φ − π)`, `Y = h` with an error `O(|s|·size)`. Only for
 //! `|s| ≤` [`CYLINDER_SLOPE_TOL`] is the cylinder map used, where the two differ by
-//! `~5·10⁻⁹` of the size. A flat disc (`s = ±∞`, `sin α = 1`) needs no special case: it
+//! `~3·10⁻⁹` of the size. (The `O(s)` gap is real geometry, not rounding: the developed
+//! bottom arc has a sagitta `≈ r̄·|s|·π²/2` at the seam, and the radii differ from `r̄` by
+//! `|s|·Δh/2`; measured `2.9·|s|·size` on a pot of height 20 and radius 10.) A flat disc (`s = ±∞`, `sin α = 1`) needs no special case: it
 //! develops into a full disc with `ρ = r`.
 //!
 //! Orientation: with `(u, w, a)` right-handed, increasing `φ` moves to the right as seen from
@@ -63,7 +65,7 @@ use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 
 /// Below this `|dr/dh|` a frustum is developed as a cylinder (rectangle). At this slope the
-/// cone map and the cylinder map differ by about `5·10⁻⁹` of the frustum's size.
+/// cone map and the cylinder map differ by about `3·10⁻⁹` of the frustum's size.
 pub const CYLINDER_SLOPE_TOL: f64 = 1e-9;
 
 /// Default band of [`fit_ends`], relative to the segment's size `max(h1 − h0, r_max)`.
@@ -279,6 +281,7 @@ fn fit_lsq(segment: &Mesh, moments: &Moments, h0: f64, h1: f64) -> Frustum {
         t_hi += w * (h1 - m.x) / d.x;
     }
     // Clamp at the apex so r ≥ 0 along the generator.
+    let (lo_unclamped, hi_unclamped) = (t_lo, t_hi);
     if d.y != 0.0 {
         let t_apex = -m.y / d.y;
         if d.y > 0.0 {
@@ -295,9 +298,11 @@ fn fit_lsq(segment: &Mesh, moments: &Moments, h0: f64, h1: f64) -> Frustum {
     };
     let mut bottom = point(t_lo);
     let mut top = point(t_hi);
-    if w == 1.0 {
-        // Exactly at the asked heights (no rounding from m + d·t).
+    // Exactly at the asked heights (no rounding from m + d·t) unless clamped at the apex.
+    if w == 1.0 && t_lo == lo_unclamped {
         bottom.x = h0;
+    }
+    if w == 1.0 && t_hi == hi_unclamped {
         top.x = h1;
     }
     Frustum { bottom, top }
@@ -773,7 +778,7 @@ mod tests {
             g7 / size,
             g8 / size
         );
-        // The bottom arc's sagitta r·s·π²/2 ≈ 4.9e-5 · s·… is the largest term: O(s·size).
+        // The gap is O(s·size): mostly the bottom arc's sagitta r·s·π²/2 at the seam.
         assert!(g6 < 5.0 * 1e-6 * size, "gap {g6}");
         assert!(g7 < 1e-6 * size, "gap {g7}");
         // Linear in s: no cancellation blow-up as the apex recedes.
@@ -848,6 +853,16 @@ mod tests {
         // A 0.25° turn moves a point 10 away by 0.044; the blend adds at most a few times that.
         eprintln!("largest end step per 0.25°: {worst:.4}");
         assert!(worst < 0.15, "jump {worst}");
+    }
+
+    #[test]
+    fn a_cone_closing_inside_the_range_stops_at_its_apex() {
+        // r = 10 − h on 0..10, asked over 0..12: the top end is the apex (10, 0), not h = 12.
+        let mesh = pot(&[(0.0, 10.0), (10.0, 0.0)], 64, 4);
+        let f = fit(&mesh, 0.0, 12.0, FitKind::Lsq, false).expect("area");
+        assert_near2(f.bottom, DVec2::new(0.0, 10.0), 1e-9);
+        assert_near2(f.top, DVec2::new(10.0, 0.0), 1e-9);
+        assert!(f.top.y >= 0.0);
     }
 
     #[test]

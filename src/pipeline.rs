@@ -317,13 +317,15 @@ pub struct Unrolled {
 }
 
 /// Unrolls every segment onto its frustum (seam at `params.seam_deg`) and lays them out.
+/// The inner wall is mirrored so that it reads as seen from inside.
 pub fn unroll_all(seg: &Segmentation, params: &Params) -> Unrolled {
+    let inside = params.side == Side::Inner;
     let seam = params.seam_deg.to_radians().rem_euclid(std::f64::consts::TAU);
     let fragments: Vec<Fragment> = seg
         .segments
         .par_iter()
         .zip(&seg.pieces)
-        .map(|(s, piece)| unroll(s.index, piece, &s.frustum, seam))
+        .map(|(s, piece)| unroll(s.index, piece, &s.frustum, seam, inside))
         .collect();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(params);

@@ -21,15 +21,27 @@ pub struct Fragment {
     pub distortion: Distortion,
 }
 
-/// Splits `segment` at the seam and develops it onto `frustum`.
-pub fn unroll(index: usize, segment: &Mesh, frustum: &Frustum, seam_rad: f64) -> Fragment {
+/// Splits `segment` at the seam and develops it onto `frustum`. The development reads
+/// correctly as seen from outside the pot; `inside` mirrors it (X → −X) so that a wall seen
+/// from inside — a bowl's painted interior — reads correctly too. The outline is symmetric
+/// about X = 0, so it is the same either way.
+pub fn unroll(
+    index: usize,
+    segment: &Mesh,
+    frustum: &Frustum,
+    seam_rad: f64,
+    inside: bool,
+) -> Fragment {
     let split = split_at_seam(segment, seam_rad);
     let plane: Vec<DVec2> = split
         .mesh
         .positions
         .iter()
         .zip(&split.phi)
-        .map(|(p, &phi)| frustum.develop(phi, p.z, p.truncate().length()))
+        .map(|(p, &phi)| {
+            let q = frustum.develop(phi, p.z, p.truncate().length());
+            if inside { DVec2::new(-q.x, q.y) } else { q }
+        })
         .collect();
     let distortion = distortion(&split.mesh.positions, &plane, &split.mesh.triangles);
     Fragment {

@@ -1,8 +1,31 @@
 //! Stage 4: the gradient curve (Sobel |Gx| summed per row inside the silhouette).
 //!
-//! OWNER: views/curve helper.
+//! For each of the four side views, the luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B`
+//! (Rec. 709 weights on the 0..255 values) is differentiated horizontally with the Sobel
+//! operator
+//!
+//! ```text
+//! Gx(x, y) = [Y(x+1, y−1) + 2 Y(x+1, y) + Y(x+1, y+1)] − [Y(x−1, y−1) + 2 Y(x−1, y) + Y(x−1, y+1)]
+//! ```
+//!
+//! and `|Gx|` is summed along each image row over the *interior* pixels only: those whose whole
+//! 3×3 neighbourhood is covered by the pot, so the silhouette's own edge against the background
+//! never counts. The four views' row sums are added (the paper's summed gradient curve, section
+//! 3.2), ordered bottom to top, and normalised by their maximum.
+//!
+//! Only the rows the pot covers in at least one view are kept, so the curve's first and last
+//! heights are the pot's ends (to within a pixel); rows at the very ends have no interior
+//! pixels and are 0.
+//!
+//! **Width normalisation.** The paper sums the gradient over the row, so a row's value grows
+//! with the pot's width there: the same decoration on a narrow neck scores lower than on the
+//! belly, and texture noise raises the floor more where the pot is wide. Dividing each row by
+//! its interior pixel count ([`gradient_curve_per_width`]) gives the mean `|Gx|` per pixel,
+//! which is independent of the radius, but it also amplifies noise in the few-pixel rows near
+//! the foot and the rim. [`gradient_curve`] keeps the paper's sum as the main curve.
 
-use crate::views::SideViews;
+use crate::views::{SideViews, View};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// One value per image row, ordered bottom to top.
@@ -30,8 +53,206 @@ impl GradientCurve {
     }
 }
 
-/// Computes the curve from the four views.
+/// Computes the curve from the four views: the paper's summed `|Gx|` per row, in luminance
+/// units (0..255) × Sobel gain before normalisation.
 pub fn gradient_curve(views: &SideViews) -> GradientCurve {
-    let _ = views;
-    unimplemented!("curve helper")
+    let rows = row_gradients(views);
+    let raw: Vec<f64> = rows.iter().map(|r| r.sum).collect();
+    finish(views, &rows, raw)
+}
+
+/// The width-normalised variant: each row's summed `|Gx|` divided by its number of interior
+/// pixels (summed over the four views), i.e. the mean `|Gx|` per interior pixel; rows without
+/// interior pixels are 0. See the module documentation for when it helps.
+pub fn gradient_curve_per_width(views: &SideViews) -> GradientCurve {
+    let rows = row_gradients(views);
+    let raw: Vec<f64> = rows
+        .iter()
+        .map(|r| {
+            if r.interior == 0 {
+                0.0
+            } else {
+                r.sum / r.interior as f64
+            }
+        })
+        .collect();
+    finish(views, &rows, raw)
+}
+
+/// What one image row (top-first index) contributes, summed over the views.
+#[derive(Clone, Copy, Debug, Default)]
+struct RowGradient {
+    /// Σ |Gx| over the interior pixels.
+    sum: f64,
+    /// Number of interior pixels.
+    interior: usize,
+    /// Does the pot cover any pixel of this row?
+    covered: bool,
+}
+
+/// Per image row (row 0 = top), the gradient summed over every view.
+fn row_gradients(views: &SideViews) -> Vec<RowGradient> {
+    let height = views.views.first().map_or(0, |v| v.height as usize);
+    let mut rows = vec![RowGradient::default(); height];
+    for view in &views.views {
+        for (acc, r) in rows.iter_mut().zip(view_row_gradients(view)) {
+            acc.sum += r.sum;
+            acc.interior += r.interior;
+            acc.covered |= r.covered;
+        }
+    }
+    rows
+}
+
+/// Per image row of one view, Σ |Gx| over its interior pixels.
+fn view_row_gradients(view: &View) -> Vec<RowGradient> {
+    let (w, h) = (view.width as usize, view.height as usize);
+    if view.mask.len() < w * h || view.rgba.len() < w * h * 4 {
+        return vec![RowGradient::default(); h];
+    }
+    let luma: Vec<f32> = view
+        .rgba
+        .chunks_exact(4)
+        .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32)
+        .collect();
+    let mask = &view.mask;
+    (0..h)
+        .into_par_iter()
+        .map(|y| {
+            let covered = mask[y * w..(y + 1) * w].contains(&true);
+            let mut row = RowGradient {
+                covered,
+                ..RowGradient::default()
+            };
+            if y == 0 || y + 1 >= h || w < 3 || !covered {
+                return row;
+            }
+            let (up, mid, down) = ((y - 1) * w, y * w, (y + 1) * w);
+            let inside = |x: usize| mask[up + x] && mask[mid + x] && mask[down + x];
+            let column = |x: usize| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x];
+            for x in 1..w - 1 {
+                if inside(x - 1) && inside(x) && inside(x + 1) {
+                    row.sum += f64::from((column(x + 1) - column(x - 1)).abs());
+                    row.interior += 1;
+                }
+            }
+            row
+        })
+        .collect()
+}
+
+/// Keeps the covered rows, orders them bottom to top and normalises by the maximum.
+fn finish(views: &SideViews, rows: &[RowGradient], raw: Vec<f64>) -> GradientCurve {
+    let covered: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].covered).collect();
+    // The pot covers rows first..=last (top-first); with no silhouette keep every row.
+    let (first, last) = match (covered.first(), covered.last()) {
+        (Some(&f), Some(&l)) => (f, l),
+        _ => (0, rows.len().saturating_sub(1)),
+    };
+    let kept = if rows.is_empty() {
+        0..0
+    } else {
+        first..last + 1
+    };
+    let raw_max = raw[kept.clone()].iter().copied().fold(0.0, f64::max);
+    let scale = if raw_max > 0.0 { 1.0 / raw_max } else { 0.0 };
+    let (mut heights, mut values) = (Vec::new(), Vec::new());
+    for row in kept.rev() {
+        heights.push(views.row_height(row));
+        values.push(raw[row] * scale);
+    }
+    GradientCurve {
+        heights,
+        values,
+        raw_max,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `w × h` view covering columns `1..=w-2`, rows `1..=h-2`, black left of column `edge`
+    /// and white from it on.
+    fn step_view(w: usize, h: usize, edge: usize) -> View {
+        let mut rgba = vec![0u8; w * h * 4];
+        let mut mask = vec![false; w * h];
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                mask[y * w + x] = true;
+                if x >= edge {
+                    rgba[(y * w + x) * 4..(y * w + x) * 4 + 4].copy_from_slice(&[255; 4]);
+                }
+            }
+        }
+        View {
+            azimuth_deg: 0.0,
+            width: w as u32,
+            height: h as u32,
+            rgba,
+            mask,
+        }
+    }
+
+    fn blank_view(w: usize, h: usize) -> View {
+        View {
+            azimuth_deg: 90.0,
+            width: w as u32,
+            height: h as u32,
+            rgba: vec![0; w * h * 4],
+            mask: vec![false; w * h],
+        }
+    }
+
+    #[test]
+    fn step_edge_counts_and_silhouette_border_does_not() {
+        // Rows 1..=4 covered; interior rows 2, 3; interior columns 2..=7. The white pixels of
+        // column 8 meet the black background at column 9: that edge must not count.
+        let views = SideViews {
+            views: vec![step_view(10, 6, 5), step_view(10, 6, 5), blank_view(10, 6)],
+            h_bottom: 100.0,
+            px_size: 0.5,
+        };
+        let c = gradient_curve(&views);
+        // Covered rows 4, 3, 2, 1 (top-first) → heights of rows 4..1, bottom to top.
+        assert_eq!(c.heights, vec![100.5, 101.0, 101.5, 102.0]);
+        assert_eq!(c.values, vec![0.0, 1.0, 1.0, 0.0]);
+        // Per view and row: |Gx| = 4·255 at columns 4 and 5.
+        let y_white = 255.0 * (0.2126f32 + 0.7152 + 0.0722) as f64;
+        assert!(
+            (c.raw_max - 2.0 * 2.0 * 4.0 * y_white).abs() < 0.01,
+            "{}",
+            c.raw_max
+        );
+        let w = gradient_curve_per_width(&views);
+        assert_eq!(w.values, vec![0.0, 1.0, 1.0, 0.0]);
+        // 12 interior pixels per row over the two views.
+        assert!((w.raw_max - c.raw_max / 12.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn uniform_views_give_a_zero_curve() {
+        let mut v = step_view(12, 8, 0);
+        v.rgba.iter_mut().for_each(|b| *b = 90);
+        let views = SideViews {
+            views: vec![v],
+            h_bottom: 0.0,
+            px_size: 1.0,
+        };
+        let c = gradient_curve(&views);
+        assert_eq!(c.raw_max, 0.0);
+        assert_eq!(c.values.len(), 6);
+        assert!(c.values.iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn mean_over_a_height_range() {
+        let c = GradientCurve {
+            heights: vec![0.0, 1.0, 2.0, 3.0],
+            values: vec![0.0, 1.0, 0.5, 0.0],
+            raw_max: 1.0,
+        };
+        assert!((c.mean_over(1.0, 2.0) - 0.75).abs() < 1e-12);
+        assert_eq!(c.mean_over(5.0, 6.0), 0.0);
+    }
 }

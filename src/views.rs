@@ -291,8 +291,9 @@ fn render_strip(
             continue;
         };
         let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-        // Edge-on (the base disc, seen from the side) or degenerate: covers no area.
-        if !(area.abs() > 1e-12) {
+        // Edge-on (the base disc, seen from the side) or degenerate: covers no area. (Corners
+        // are finite, so neither this nor the span below can be NaN.)
+        if area.abs() <= 1e-12 {
             continue;
         }
         let inv = 1.0 / area;
@@ -306,19 +307,41 @@ fn render_strip(
         let Some((x0, x1)) = centre_range(a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x), w) else {
             continue;
         };
+        // Barycentrics are affine in the pixel centre: along a row, w(x0 + k) = w(x0) + k·dw.
+        let dwa = (b.y - c.y) * inv;
+        let dwb = (c.y - a.y) * inv;
+        let dwc = -(dwa + dwb);
+        let px0 = x0 as f64 + 0.5;
         for y in y0..=y1 {
             let py = (row0 + y) as f64 + 0.5;
-            for x in x0..=x1 {
-                let px = x as f64 + 0.5;
-                // Barycentrics = signed sub-triangle areas over the whole area.
-                let wa = ((b.x - px) * (c.y - py) - (b.y - py) * (c.x - px)) * inv;
-                let wb = ((c.x - px) * (a.y - py) - (c.y - py) * (a.x - px)) * inv;
-                let wc = 1.0 - wa - wb;
-                if wa < -INSIDE_SLACK || wb < -INSIDE_SLACK || wc < -INSIDE_SLACK {
-                    continue;
+            // Signed sub-triangle areas over the whole area.
+            let wa0 = ((b.x - px0) * (c.y - py) - (b.y - py) * (c.x - px0)) * inv;
+            let wb0 = ((c.x - px0) * (a.y - py) - (c.y - py) * (a.x - px0)) * inv;
+            let wc0 = 1.0 - wa0 - wb0;
+            // The span of k where every w ≥ −slack, so no pixel outside it is tested.
+            let (mut lo, mut hi) = (0.0f64, (x1 - x0) as f64);
+            for (w0, dw) in [(wa0, dwa), (wb0, dwb), (wc0, dwc)] {
+                let k = (-INSIDE_SLACK - w0) / dw;
+                if dw > 0.0 {
+                    lo = lo.max(k);
+                } else if dw < 0.0 {
+                    hi = hi.min(k);
+                } else if w0 < -INSIDE_SLACK {
+                    hi = -1.0;
                 }
+            }
+            let (k0, k1) = (lo.ceil(), hi.floor());
+            if k0 > k1 {
+                continue;
+            }
+            let row = y * w + x0;
+            for k in k0 as usize..=k1 as usize {
+                let kf = k as f64;
+                let wa = wa0 + kf * dwa;
+                let wb = wb0 + kf * dwb;
+                let wc = 1.0 - wa - wb;
                 let z = wa * a.z + wb * b.z + wc * c.z;
-                let i = y * w + x;
+                let i = row + k;
                 if z > depth[i] {
                     depth[i] = z;
                     hit[i] = t;
@@ -384,7 +407,10 @@ mod tests {
             assert_eq!(v.rgba.len(), (v.width * v.height * 4) as usize);
             let mid = v.height as usize / 2;
             let w = v.width as usize;
-            let covered = v.mask[mid * w..(mid + 1) * w].iter().filter(|&&m| m).count();
+            let covered = v.mask[mid * w..(mid + 1) * w]
+                .iter()
+                .filter(|&&m| m)
+                .count();
             assert!(
                 (covered as f64 - expect).abs() <= 2.0,
                 "view {}: width {covered} px, expected {expect}",
@@ -438,9 +464,8 @@ mod tests {
         let sv = render_side_views(&mesh, 200);
         let w = sv.views[0].width as usize;
         let cy = sv.views[0].height as usize / 2;
-        let red_columns = |v: &View| -> Vec<usize> {
-            (0..w).filter(|&x| is_red(pixel(v, x, cy))).collect()
-        };
+        let red_columns =
+            |v: &View| -> Vec<usize> { (0..w).filter(|&x| is_red(pixel(v, x, cy))).collect() };
         let front = red_columns(&sv.views[0]);
         assert!(!front.is_empty());
         assert!(front.iter().all(|&x| x > w / 2), "β=0: red at {front:?}");
@@ -545,5 +570,10 @@ mod tests {
             sv.views[0].height,
             t0.elapsed()
         );
+        let mut untextured = mesh.clone();
+        untextured.materials = Arc::new(Vec::new());
+        let t0 = std::time::Instant::now();
+        let _ = render_side_views(&untextured, 1024);
+        eprintln!("same, untextured: {:?}", t0.elapsed());
     }
 }

@@ -73,13 +73,16 @@ pub struct Material {
     pub texture: Option<Arc<Texture>>,
 }
 
+/// The material of a mesh that names none: a light grey.
+pub static DEFAULT_MATERIAL: Material = Material {
+    name: String::new(),
+    base_color: [0.8, 0.8, 0.8, 1.0],
+    texture: None,
+};
+
 impl Default for Material {
     fn default() -> Self {
-        Material {
-            name: "default".into(),
-            base_color: [0.8, 0.8, 0.8, 1.0],
-            texture: None,
-        }
+        DEFAULT_MATERIAL.clone()
     }
 }
 
@@ -138,8 +141,7 @@ impl Mesh {
     /// texture coordinates, else the interpolated vertex colour, else the base colour.
     pub fn color_at(&self, t: usize, bary: DVec3) -> [f32; 4] {
         let m = self.tri_material.get(t).copied().unwrap_or(0) as usize;
-        let default = Material::default();
-        let mat = self.materials.get(m).unwrap_or(&default);
+        let mat = self.materials.get(m).unwrap_or(&DEFAULT_MATERIAL);
         let [i, j, k] = self.triangles[t].map(|v| v as usize);
         if let (Some(tex), false) = (&mat.texture, self.uvs.is_empty()) {
             let uv = self.uvs[i] * bary.x + self.uvs[j] * bary.y + self.uvs[k] * bary.z;

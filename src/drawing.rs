@@ -348,8 +348,7 @@ fn plane_outline(outline: &Outline, offset: DVec2) -> Result<Vec<PathCmd>> {
             apex_above,
         } => {
             let finite = apex.is_finite() && rho_min.is_finite() && rho_max.is_finite();
-            if !finite || !theta.is_finite() || rho_min < 0.0 || rho_max < rho_min || theta < 0.0
-            {
+            if !finite || !theta.is_finite() || rho_min < 0.0 || rho_max < rho_min || theta < 0.0 {
                 return Err(bad_outline(format!(
                     "sector at {apex:?} with radii {rho_min}..{rho_max} and angle {theta} is degenerate"
                 )));
@@ -485,7 +484,7 @@ fn encode_png(bake: &Baked, index: usize) -> Result<Vec<u8>> {
             bake.rgba.len()
         )));
     }
-    if !(bake.px_size.is_finite() && bake.px_size > 0.0) || !bake.top_left.is_finite() {
+    if !(bake.px_size.is_finite() && bake.px_size > 0.0 && bake.top_left.is_finite()) {
         return Err(err(format!(
             "pixel size {} at {:?} cannot be placed",
             bake.px_size, bake.top_left
@@ -677,7 +676,10 @@ pub(crate) mod tests {
         assert_near(hi.x - lo.x, 120.0, 1e-9);
         assert_near(hi.y - lo.y, 60.0 - ymin, 1e-9);
         // Apex at sheet (10 + 60, 10 + 60); outer arc split at ψ = −90°, 0, 90° → 4 pieces.
-        assert_eq!(check_arcs(&f.outline, DVec2::new(70.0, 70.0), &[30.0, 60.0]), 8);
+        assert_eq!(
+            check_arcs(&f.outline, DVec2::new(70.0, 70.0), &[30.0, 60.0]),
+            8
+        );
         // Outer arc goes left → top → right: clockwise on the page, sweep 1.
         assert!(matches!(f.outline[1], PathCmd::ArcTo { sweep: true, .. }));
         assert_near(f.label_at.y, 70.0 - 45.0, 1e-9);
@@ -700,7 +702,10 @@ pub(crate) mod tests {
             .filter(|c| matches!(c, PathCmd::MoveTo(_)))
             .count();
         assert_eq!(moves, 2, "outer circle and hole");
-        assert_eq!(check_arcs(&f.outline, DVec2::new(30.0, 30.0), &[10.0, 20.0]), 8);
+        assert_eq!(
+            check_arcs(&f.outline, DVec2::new(30.0, 30.0), &[10.0, 20.0]),
+            8
+        );
         let (lo, hi) = path_points(&f.outline);
         assert_near(lo.x, 10.0, 1e-9);
         assert_near(hi.y, 50.0, 1e-9);
@@ -727,7 +732,10 @@ pub(crate) mod tests {
         let cmds = &d.fragments[0].outline;
         let apex_on_sheet = cmds[cmds.len() - 2];
         let (lo, hi) = path_points(cmds);
-        assert_eq!(apex_on_sheet, PathCmd::LineTo(DVec2::new(0.5 * (lo.x + hi.x), lo.y)));
+        assert_eq!(
+            apex_on_sheet,
+            PathCmd::LineTo(DVec2::new(0.5 * (lo.x + hi.x), lo.y))
+        );
     }
 
     #[test]
@@ -763,7 +771,10 @@ pub(crate) mod tests {
         assert_eq!(top.image_min, DVec2::new(60.0, 10.0));
         assert_eq!(top.image_size, DVec2::new(20.0, 20.0));
         let bottom = &d.fragments[0];
-        assert_eq!(path_points(&bottom.outline), (DVec2::new(10.0, 50.0), DVec2::new(210.0, 90.0)));
+        assert_eq!(
+            path_points(&bottom.outline),
+            (DVec2::new(10.0, 50.0), DVec2::new(210.0, 90.0))
+        );
         // Scale bar 8 mm under the content; the sheet ends a margin below its texts.
         assert_eq!(d.scale_bar.origin, DVec2::new(10.0, 98.0));
         assert_near(
@@ -835,13 +846,22 @@ pub(crate) mod tests {
         let b = solid(1, 1, [0; 4], DVec2::ZERO, 1.0);
         let s = sheet(1.0, 1.0);
         assert!(matches!(
-            build_drawing(&[f.clone()], &[o], &[], &[b.clone()], &s),
-            Err(Error::Param { name: "fragments", .. })
+            build_drawing(
+                std::slice::from_ref(&f),
+                &[o],
+                &[],
+                std::slice::from_ref(&b),
+                &s
+            ),
+            Err(Error::Param {
+                name: "fragments",
+                ..
+            })
         ));
         let mut short = b.clone();
         short.rgba.pop();
         assert!(matches!(
-            build_drawing(&[f.clone()], &[o], &[DVec2::ZERO], &[short], &s),
+            build_drawing(std::slice::from_ref(&f), &[o], &[DVec2::ZERO], &[short], &s),
             Err(Error::Image { .. })
         ));
         let bad = Outline::Sector {
@@ -851,9 +871,30 @@ pub(crate) mod tests {
             theta: 1.0,
             apex_above: true,
         };
-        assert!(build_drawing(&[f.clone()], &[bad], &[DVec2::ZERO], &[b.clone()], &s).is_err());
-        let zero_scale = SheetParams { scale: 0.0, ..s.clone() };
-        assert!(build_drawing(&[f.clone()], &[o], &[DVec2::ZERO], &[b.clone()], &zero_scale).is_err());
+        assert!(
+            build_drawing(
+                std::slice::from_ref(&f),
+                &[bad],
+                &[DVec2::ZERO],
+                std::slice::from_ref(&b),
+                &s
+            )
+            .is_err()
+        );
+        let zero_scale = SheetParams {
+            scale: 0.0,
+            ..s.clone()
+        };
+        assert!(
+            build_drawing(
+                std::slice::from_ref(&f),
+                &[o],
+                &[DVec2::ZERO],
+                std::slice::from_ref(&b),
+                &zero_scale
+            )
+            .is_err()
+        );
         // An empty raster is not an error: the fragment has no image.
         let empty = solid(0, 0, [0; 4], DVec2::ZERO, 1.0);
         let d = build_drawing(&[f], &[o], &[DVec2::ZERO], &[empty], &s).expect("ok");
@@ -871,9 +912,17 @@ pub(crate) mod tests {
         };
         let mut b = solid(3, 2, [10, 20, 30, 255], DVec2::new(0.0, 2.0), 1.0);
         b.rgba[0..4].copy_from_slice(&[1, 2, 3, 0]);
-        let d = build_drawing(&[fragment(0, o)], &[o], &[DVec2::ZERO], &[b.clone()], &sheet(1.0, 1.0))
-            .expect("ok");
-        let img = image::load_from_memory(&d.fragments[0].png).expect("png").to_rgba8();
+        let d = build_drawing(
+            &[fragment(0, o)],
+            &[o],
+            &[DVec2::ZERO],
+            std::slice::from_ref(&b),
+            &sheet(1.0, 1.0),
+        )
+        .expect("ok");
+        let img = image::load_from_memory(&d.fragments[0].png)
+            .expect("png")
+            .to_rgba8();
         assert_eq!((img.width(), img.height()), (3, 2));
         assert_eq!(img.as_raw(), &b.rgba);
     }

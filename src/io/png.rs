@@ -30,7 +30,9 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
     let scale = width_px as f64 / w;
     let height_f = (h * scale).round().max(1.0);
     if height_f > u32::MAX as f64 {
-        return Err(err(format!("a {width_px} px wide preview would be too tall")));
+        return Err(err(format!(
+            "a {width_px} px wide preview would be too tall"
+        )));
     }
     let height_px = height_f as u32;
     let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(|| {
@@ -39,10 +41,8 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
         ))
     })?;
     pixmap.fill(Color::WHITE);
-    let transform = Transform::from_scale(
-        (width_px as f64 / w) as f32,
-        (height_px as f64 / h) as f32,
-    );
+    let transform =
+        Transform::from_scale((width_px as f64 / w) as f32, (height_px as f64 / h) as f32);
     resvg::render(&tree, transform, &mut pixmap.as_mut());
     pixmap
         .encode_png()
@@ -104,7 +104,10 @@ mod tests {
         let psi = 25f64.to_radians();
         let inside = apex + 75.0 * DVec2::new(psi.sin(), psi.cos());
         let p = at(inside.x, inside.y);
-        assert!(p[0] > 240 && p[1] < 20 && p[2] < 20 && p[3] == 255, "inside: {p:?}");
+        assert!(
+            p[0] > 240 && p[1] < 20 && p[2] < 20 && p[3] == 255,
+            "inside: {p:?}"
+        );
         // In the raster's corner but outside the outline (clipped away): white.
         let corner = DVec2::new(11.0, 11.0);
         assert_eq!(at(corner.x, corner.y).0, [255, 255, 255, 255]);
@@ -114,7 +117,10 @@ mod tests {
         // The outline stroke darkens the bottom of the outer arc.
         let rim = apex + DVec2::new(30.0f64.to_radians().sin(), 30.0f64.to_radians().cos()) * 100.0;
         let q = at(rim.x, rim.y);
-        assert!(q[0] < 200 && q != image::Rgba([255, 255, 255, 255]), "rim: {q:?}");
+        assert!(
+            q[0] < 200 && q != image::Rgba([255, 255, 255, 255]),
+            "rim: {q:?}"
+        );
         // The scale bar's first (black) division.
         let bar = d.scale_bar.origin + DVec2::new(1.0, 1.0);
         let b = at(bar.x, bar.y);
@@ -127,7 +133,10 @@ mod tests {
     fn bad_input_is_an_output_error() {
         assert!(matches!(svg_to_png("<svg", 100), Err(Error::Output { .. })));
         let (d, _) = red_band();
-        assert!(matches!(svg_to_png(&to_svg(&d), 0), Err(Error::Output { .. })));
+        assert!(matches!(
+            svg_to_png(&to_svg(&d), 0),
+            Err(Error::Output { .. })
+        ));
         let msg = svg_to_png("not xml", 10).err().map(|e| e.to_string());
         assert!(msg.is_some_and(|m| m.contains("could not be parsed")));
     }

@@ -6,6 +6,8 @@ pub mod obj;
 pub mod ply;
 pub mod png;
 pub mod svg;
+pub mod texture;
+pub mod validate;
 
 use crate::mesh::Mesh;
 use crate::{Error, Result};

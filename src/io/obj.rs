@@ -1,13 +1,675 @@
 //! OBJ + MTL loading (tobj, triangulated; `map_Kd` textures relative to the MTL).
 //!
-//! OWNER: io helper.
+//! Geometry comes from `tobj` (triangulated, one index per vertex so every vertex has one
+//! texture coordinate). Every object and group is merged into one [`Mesh`]; each triangle
+//! keeps its material in `tri_material`.
+//!
+//! Conventions and decisions:
+//! - OBJ's `vt` has `v` pointing up the image; the mesh convention has `(0, 0)` at the top-left,
+//!   so `v` is flipped to `1 - v`.
+//! - The MTL files are parsed here (not by tobj): `Kd` (one or three values), `d` / `Tr`
+//!   (alpha), `map_Kd` with its options (`-s 1 1 1`, `-o …`, `-clamp on`, …) skipped, quotes
+//!   stripped, backslashes read as folder separators. Texture paths are relative to the MTL
+//!   file's folder; when that path does not exist, the bare file name is tried there (exporters
+//!   often write the author's absolute path).
+//! - When a `map_Kd` texture loads, the base colour is white (alpha from `d`): exporters write
+//!   `Kd 0.8` or `Kd 1` beside a map almost always, and multiplying the painting by 0.8 would
+//!   only darken the drawing. Without a texture the base colour is `Kd` (default 0.8 grey).
+//! - Other maps (bump, specular, roughness, …) are never loaded; a warning is given only when a
+//!   referenced file is missing.
+//! - Vertex colours (`v x y z r g b`) are kept; values above 1 mean a 0–255 scale and are
+//!   divided by 255. If only some vertices carry colours, colours are dropped with a warning.
+//! - A missing or unreadable MTL or texture is a warning; the load goes on.
 
 use super::Loaded;
-use crate::Result;
-use std::path::Path;
+use super::texture::{self, MAX_TEXTURE_SIDE};
+use super::validate::check_mesh;
+use crate::mesh::{Material, Mesh, Texture};
+use crate::{Error, Result};
+use glam::{DVec2, DVec3};
+use std::borrow::Cow;
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Loads an OBJ file.
 pub fn load(path: &Path) -> Result<Loaded> {
-    let _ = path;
-    unimplemented!("io helper")
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8_lossy(&bytes);
+    let mut warnings = Vec::new();
+    let text = prescan(&text, &mut warnings).map_err(|m| Error::bad_model(path, m))?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+
+    // tobj asks for each `mtllib`; we parse the MTL ourselves and hand tobj only the names, so
+    // its material ids index `libs` one to one.
+    let libs: RefCell<Vec<MtlMaterial>> = RefCell::new(Vec::new());
+    let mtl_warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |lib| {
+        let found = load_mtl_libs(&dir, lib, &mut mtl_warnings.borrow_mut());
+        if found.is_empty() {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        let mut libs = libs.borrow_mut();
+        let start = libs.len();
+        libs.extend(found);
+        let names: Vec<tobj::Material> = libs[start..]
+            .iter()
+            .map(|m| tobj::Material {
+                name: m.name.clone(),
+                ..Default::default()
+            })
+            .collect();
+        let map = names
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (m.name.clone(), i))
+            .collect();
+        Ok((names, map))
+    })
+    .map_err(|e| Error::bad_model(path, format!("not a readable OBJ file: {e}")))?;
+    warnings.extend(mtl_warnings.into_inner());
+    let libs = libs.into_inner();
+
+    let mesh = merge_models(&models, &libs, &mut warnings);
+    check_mesh(path, &mesh)?;
+    Ok(Loaded { mesh, warnings })
+}
+
+/// One `newmtl` block of an MTL file, with the folder its file names are relative to.
+#[derive(Clone, Debug, Default)]
+struct MtlMaterial {
+    name: String,
+    kd: Option<[f32; 3]>,
+    alpha: f32,
+    map_kd: Option<String>,
+    /// Other maps (`map_Bump`, `bump`, `map_Ks`, …): key and file name.
+    other_maps: Vec<(String, String)>,
+    dir: PathBuf,
+}
+
+/// Checks face indices before tobj sees them (so an absurd index is an error with a line
+/// number, not an arithmetic overflow inside tobj) and rewrites the few legal forms tobj
+/// rejects: `vt u` (one value) and files where only some `v` lines carry colours.
+fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>, String> {
+    let (mut nv, mut nvt, mut nvn) = (0u64, 0u64, 0u64);
+    let (mut coloured, mut plain, mut short_vt) = (0u64, 0u64, false);
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                nv += 1;
+                if words.count() >= 6 {
+                    coloured += 1;
+                } else {
+                    plain += 1;
+                }
+            }
+            Some("vt") => {
+                nvt += 1;
+                short_vt |= words.count() == 1;
+            }
+            Some("vn") => nvn += 1,
+            _ => {}
+        }
+    }
+    let totals = [nv, nvt, nvn];
+    let mut so_far = [0u64; 3];
+    for (lineno, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => so_far[0] += 1,
+            Some("vt") => so_far[1] += 1,
+            Some("vn") => so_far[2] += 1,
+            Some("f") | Some("l") => {
+                for corner in words {
+                    for (k, part) in corner.split('/').enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let what = ["vertex", "texture coordinate", "normal"];
+                        let (Some(kind), Ok(x)) = (what.get(k), part.parse::<i64>()) else {
+                            return Err(format!("line {}: bad face corner '{corner}'", lineno + 1));
+                        };
+                        let ok = match x {
+                            0 => false,
+                            x if x > 0 => x.unsigned_abs() <= totals[k],
+                            x => x.unsigned_abs() <= so_far[k],
+                        };
+                        if !ok {
+                            return Err(format!(
+                                "line {}: face refers to {kind} {x}, which does not exist ({} defined)",
+                                lineno + 1,
+                                totals[k]
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let mixed_colours = coloured > 0 && plain > 0;
+    if mixed_colours {
+        warnings.push(format!(
+            "only {coloured} of {nv} vertices have colours; vertex colours ignored"
+        ));
+    }
+    if !mixed_colours && !short_vt {
+        return Ok(Cow::Borrowed(text));
+    }
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["v", x, y, z, _, _, _, ..] if mixed_colours => {
+                out.push_str(&format!("v {x} {y} {z}"));
+            }
+            ["vt", u] => out.push_str(&format!("vt {u} 0")),
+            _ => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    Ok(Cow::Owned(out))
+}
+
+/// Reads the MTL file(s) a `mtllib` line names, relative to the OBJ's folder `dir`. A line
+/// may name several files separated by spaces, or one name containing spaces.
+fn load_mtl_libs(dir: &Path, lib: &Path, warnings: &mut Vec<String>) -> Vec<MtlMaterial> {
+    let whole = clean_file_name(&lib.to_string_lossy());
+    let names: Vec<String> = if resolve(dir, &whole).is_some() || !whole.contains(' ') {
+        vec![whole]
+    } else {
+        whole.split_whitespace().map(clean_file_name).collect()
+    };
+    let mut out = Vec::new();
+    for name in names {
+        let Some(file) = resolve(dir, &name) else {
+            warnings.push(format!(
+                "material library {name} not found next to the OBJ; using vertex colours or grey"
+            ));
+            continue;
+        };
+        match std::fs::read(&file) {
+            Ok(bytes) => {
+                let mtl_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
+                out.extend(parse_mtl(&String::from_utf8_lossy(&bytes), &mtl_dir));
+            }
+            Err(e) => warnings.push(format!(
+                "material library {} could not be read: {e}",
+                file.display()
+            )),
+        }
+    }
+    out
+}
+
+/// Parses the MTL statements potroll uses; everything else is ignored.
+fn parse_mtl(text: &str, dir: &Path) -> Vec<MtlMaterial> {
+    let mut out: Vec<MtlMaterial> = Vec::new();
+    let mut has_d = false;
+    for line in text.lines() {
+        let line = line.trim();
+        let (key, rest) = line
+            .split_once(char::is_whitespace)
+            .map_or((line, ""), |(k, r)| (k, r.trim()));
+        if key == "newmtl" {
+            out.push(MtlMaterial {
+                name: rest.to_string(),
+                alpha: 1.0,
+                dir: dir.to_path_buf(),
+                ..Default::default()
+            });
+            has_d = false;
+            continue;
+        }
+        let Some(m) = out.last_mut() else { continue };
+        let numbers: Vec<f32> = rest
+            .split_whitespace()
+            .map_while(|w| w.parse::<f32>().ok())
+            .filter(|x| x.is_finite())
+            .collect();
+        match key {
+            "Kd" => match numbers.as_slice() {
+                [r, g, b, ..] => m.kd = Some([*r, *g, *b]),
+                [r] => m.kd = Some([*r; 3]),
+                _ => {}
+            },
+            "d" => {
+                if let Some(d) = numbers.first() {
+                    m.alpha = d.clamp(0.0, 1.0);
+                    has_d = true;
+                }
+            }
+            "Tr" if !has_d => {
+                if let Some(t) = numbers.first() {
+                    m.alpha = (1.0 - t).clamp(0.0, 1.0);
+                }
+            }
+            "map_Kd" => m.map_kd = map_file_name(rest),
+            _ => {
+                let lower = key.to_ascii_lowercase();
+                let is_map = lower.starts_with("map_")
+                    || ["bump", "disp", "decal", "refl", "norm"].contains(&lower.as_str());
+                if is_map && let Some(file) = map_file_name(rest) {
+                    m.other_maps.push((key.to_string(), file));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The file name of a texture statement's arguments, skipping options such as `-s 1 1 1`,
+/// `-bm 0.5`, `-clamp on`, and stripping quotes.
+fn map_file_name(args: &str) -> Option<String> {
+    let words: Vec<&str> = args.split_whitespace().collect();
+    let mut i = 0;
+    while let Some(w) = words.get(i) {
+        if !w.starts_with('-') || w.len() < 2 {
+            break;
+        }
+        // Up to this many numeric (or on/off) arguments follow each option.
+        let (max_args, numeric) = match *w {
+            "-o" | "-s" | "-t" => (3, true),
+            "-mm" => (2, true),
+            "-boost" | "-texres" | "-bm" => (1, true),
+            "-blendu" | "-blendv" | "-clamp" | "-cc" | "-imfchan" | "-type" => (1, false),
+            _ => (0, true),
+        };
+        i += 1;
+        let mut taken = 0;
+        while taken < max_args {
+            match words.get(i) {
+                Some(a) if !numeric || a.parse::<f64>().is_ok() => {
+                    i += 1;
+                    taken += 1;
+                }
+                _ => break,
+            }
+        }
+    }
+    let name = clean_file_name(&words.get(i..)?.join(" "));
+    (!name.is_empty()).then_some(name)
+}
+
+/// Strips surrounding quotes and reads backslashes as folder separators.
+fn clean_file_name(name: &str) -> String {
+    let name = name.trim();
+    let name = name
+        .strip_prefix('"')
+        .and_then(|n| n.strip_suffix('"'))
+        .or_else(|| name.strip_prefix('\'').and_then(|n| n.strip_suffix('\'')))
+        .unwrap_or(name);
+    name.replace('\\', "/")
+}
+
+/// The existing file `name` names relative to `dir`, else the bare file name in `dir`.
+fn resolve(dir: &Path, name: &str) -> Option<PathBuf> {
+    if name.is_empty() {
+        return None;
+    }
+    let direct = dir.join(name);
+    if direct.is_file() {
+        return Some(direct);
+    }
+    let base = Path::new(name).file_name()?;
+    let fallback = dir.join(base);
+    fallback.is_file().then_some(fallback)
+}
+
+/// Builds the potroll material for one MTL block, loading its `map_Kd` (cached by path).
+fn build_material(
+    m: &MtlMaterial,
+    cache: &mut HashMap<PathBuf, Option<Arc<Texture>>>,
+    warnings: &mut Vec<String>,
+) -> Material {
+    let mut texture = None;
+    if let Some(name) = &m.map_kd {
+        match resolve(&m.dir, name) {
+            None => warnings.push(format!(
+                "material {}: texture {name} not found in {}; using its colour instead",
+                m.name,
+                m.dir.display()
+            )),
+            Some(file) => {
+                texture = cache
+                    .entry(file.clone())
+                    .or_insert_with(|| {
+                        match texture::load_file(&file, MAX_TEXTURE_SIDE, warnings) {
+                            Ok(t) => Some(Arc::new(t)),
+                            Err(e) => {
+                                warnings.push(format!(
+                                    "material {}: {e}; using its colour instead",
+                                    m.name
+                                ));
+                                None
+                            }
+                        }
+                    })
+                    .clone();
+            }
+        }
+    }
+    for (key, name) in &m.other_maps {
+        if resolve(&m.dir, name).is_none() {
+            warnings.push(format!(
+                "material {}: {key} file {name} is missing (not used anyway)",
+                m.name
+            ));
+        }
+    }
+    let rgb = if texture.is_some() {
+        [1.0; 3]
+    } else {
+        m.kd.unwrap_or([0.8; 3])
+    };
+    Material {
+        name: m.name.clone(),
+        base_color: [rgb[0], rgb[1], rgb[2], m.alpha],
+        texture,
+    }
+}
+
+/// Merges tobj's models into one mesh; materials used by no triangle are not built.
+fn merge_models(models: &[tobj::Model], libs: &[MtlMaterial], warnings: &mut Vec<String>) -> Mesh {
+    let any_uv = models.iter().any(|m| has_uvs(&m.mesh));
+    let any_colour = models.iter().any(|m| has_colours(&m.mesh));
+    let colour_scale = if models
+        .iter()
+        .filter(|m| has_colours(&m.mesh))
+        .any(|m| m.mesh.vertex_color.iter().any(|&c| c > 1.0))
+    {
+        1.0 / 255.0
+    } else {
+        1.0
+    };
+
+    let mut materials: Vec<Material> = Vec::new();
+    let mut slot: HashMap<Option<usize>, u32> = HashMap::new();
+    let mut cache = HashMap::new();
+    let mut mesh = Mesh::default();
+    let mut uvless_textured = false;
+    for model in models {
+        let m = &model.mesh;
+        let lib = m.material_id.and_then(|i| libs.get(i));
+        let key = lib.map(|_| m.material_id.unwrap_or(0));
+        let mat_index = *slot.entry(key).or_insert_with(|| {
+            materials.push(match lib {
+                Some(l) => build_material(l, &mut cache, warnings),
+                None => Material::default(),
+            });
+            (materials.len() - 1) as u32
+        });
+        let Some(mat) = materials.get(mat_index as usize) else {
+            continue;
+        };
+        let base = mesh.positions.len() as u32;
+        let nv = m.positions.len() / 3;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)),
+        );
+        if any_uv {
+            if has_uvs(m) {
+                mesh.uvs.extend(
+                    m.texcoords
+                        .chunks_exact(2)
+                        .map(|t| DVec2::new(t[0] as f64, 1.0 - t[1] as f64)),
+                );
+            } else {
+                uvless_textured |= mat.texture.is_some();
+                mesh.uvs.extend(std::iter::repeat_n(DVec2::ZERO, nv));
+            }
+        }
+        if any_colour {
+            if has_colours(m) {
+                mesh.colors.extend(m.vertex_color.chunks_exact(3).map(|c| {
+                    [
+                        c[0] * colour_scale,
+                        c[1] * colour_scale,
+                        c[2] * colour_scale,
+                        1.0,
+                    ]
+                }));
+            } else {
+                mesh.colors.extend(std::iter::repeat_n(mat.base_color, nv));
+            }
+        }
+        for t in m.indices.chunks_exact(3) {
+            mesh.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
+            mesh.tri_material.push(mat_index);
+        }
+    }
+    if !any_uv && materials.iter().any(|m| m.texture.is_some()) {
+        uvless_textured = true;
+    }
+    if uvless_textured {
+        warnings.push("a textured material's faces have no texture coordinates".into());
+    }
+    if materials.len() <= 1 {
+        mesh.tri_material.clear();
+    }
+    mesh.materials = Arc::new(materials);
+    mesh
+}
+
+fn has_uvs(m: &tobj::Mesh) -> bool {
+    !m.positions.is_empty() && m.texcoords.len() / 2 == m.positions.len() / 3
+}
+
+fn has_colours(m: &tobj::Mesh) -> bool {
+    !m.positions.is_empty() && m.vertex_color.len() == m.positions.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::texture::png_bytes;
+    use crate::io::validate::test_dir;
+    use std::fs;
+
+    const QUAD: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+
+    #[test]
+    fn textured_quad_flips_v_and_uses_white_base() {
+        let d = test_dir("obj-tex");
+        fs::write(
+            d.join("tex.png"),
+            png_bytes(4, 2, |x, _| [x as u8, 0, 0, 255]),
+        )
+        .unwrap();
+        fs::write(
+            d.join("m.mtl"),
+            "newmtl paint\nKd 0.8 0.8 0.8\nmap_Kd -s 1 1 1 -bm 0.5 tex.png\n",
+        )
+        .unwrap();
+        let obj = format!(
+            "mtllib m.mtl\n{QUAD}vt 0 0\nvt 1 0\nvt 1 1\nvt 0 0.25\nusemtl paint\nf 1/1 2/2 3/3 4/4\n"
+        );
+        fs::write(d.join("m.obj"), obj).unwrap();
+        let l = load(&d.join("m.obj")).unwrap();
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        let m = &l.mesh;
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(m.positions.len(), 4);
+        assert_eq!(m.uvs.len(), 4);
+        // vertex 4 (0,1,0) had vt (0, 0.25) → (0, 0.75)
+        let i = m.positions.iter().position(|p| *p == DVec3::Y).unwrap();
+        assert_eq!(m.uvs[i], DVec2::new(0.0, 0.75));
+        let mat = &m.materials[0];
+        assert_eq!(mat.base_color, [1.0, 1.0, 1.0, 1.0]);
+        let tex = mat.texture.as_ref().unwrap();
+        assert_eq!((tex.width, tex.height), (4, 2));
+        assert!(m.has_texture());
+    }
+
+    #[test]
+    fn missing_texture_and_maps_warn_and_keep_kd() {
+        let d = test_dir("obj-missing");
+        fs::write(
+            d.join("m.mtl"),
+            "newmtl a\nKd 0.5 0.25 0.125\nd 0.5\nmap_Kd \"C:\\\\scans\\\\gone.png\"\nmap_Bump nobump.png\n",
+        )
+        .unwrap();
+        fs::write(
+            d.join("m.obj"),
+            format!("mtllib m.mtl\n{QUAD}usemtl a\nf 1 2 3 4\n"),
+        )
+        .unwrap();
+        let l = load(&d.join("m.obj")).unwrap();
+        assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
+        assert!(l.warnings[0].contains("gone.png"));
+        assert!(l.warnings[1].contains("nobump.png"));
+        assert_eq!(l.mesh.materials[0].base_color, [0.5, 0.25, 0.125, 0.5]);
+        assert!(l.mesh.materials[0].texture.is_none());
+    }
+
+    #[test]
+    fn missing_mtl_is_a_warning() {
+        let d = test_dir("obj-nomtl");
+        fs::write(
+            d.join("m.obj"),
+            format!("mtllib nothere.mtl\n{QUAD}usemtl x\nf 1 2 3\n"),
+        )
+        .unwrap();
+        let l = load(&d.join("m.obj")).unwrap();
+        assert_eq!(l.mesh.triangles.len(), 1);
+        assert_eq!(l.warnings.len(), 1);
+        assert!(l.warnings[0].contains("nothere.mtl"));
+        assert_eq!(
+            l.mesh.material(0).base_color,
+            Material::default().base_color
+        );
+    }
+
+    #[test]
+    fn texture_found_by_bare_name_in_a_subfolder_mtl() {
+        let d = test_dir("obj-sub");
+        fs::create_dir_all(d.join("mats")).unwrap();
+        fs::write(d.join("mats/t.png"), png_bytes(2, 3, |_, _| [1, 2, 3, 255])).unwrap();
+        fs::write(
+            d.join("mats/m.mtl"),
+            "newmtl a\nmap_Kd D:\\old\\path\\t.png\n",
+        )
+        .unwrap();
+        fs::write(
+            d.join("m.obj"),
+            format!("mtllib mats\\m.mtl\n{QUAD}vt 0 0\nusemtl a\nf 1/1 2/1 3/1\n"),
+        )
+        .unwrap();
+        let l = load(&d.join("m.obj")).unwrap();
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        let t = l.mesh.materials[0].texture.as_ref().unwrap();
+        assert_eq!((t.width, t.height), (2, 3));
+    }
+
+    #[test]
+    fn vertex_colours_and_two_materials_merge() {
+        let d = test_dir("obj-col");
+        fs::write(d.join("m.mtl"), "newmtl a\nKd 1 0 0\nnewmtl b\nKd 0 0 1\n").unwrap();
+        let obj = "mtllib m.mtl\nv 0 0 0 255 0 0\nv 1 0 0 0 255 0\nv 1 1 0 0 0 255\nv 0 1 0 255 255 255\n\
+                   o one\nusemtl a\nf 1 2 3\no two\nusemtl b\nf 1 3 4\n";
+        fs::write(d.join("m.obj"), obj).unwrap();
+        let l = load(&d.join("m.obj")).unwrap();
+        let m = &l.mesh;
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(m.colors.len(), m.positions.len());
+        assert_eq!(m.tri_material.len(), 2);
+        assert_eq!(m.material(0).base_color, [1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(m.material(1).base_color, [0.0, 0.0, 1.0, 1.0]);
+        // 0–255 colours are scaled; vertex (1,0,0) is green
+        let i = m.positions.iter().position(|p| *p == DVec3::X).unwrap();
+        assert_eq!(m.colors[i], [0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(m.color_at(0, DVec3::new(0.0, 1.0, 0.0))[1], 1.0);
+    }
+
+    #[test]
+    fn bad_files_are_errors_naming_the_file() {
+        let d = test_dir("obj-bad");
+        let cases = [
+            ("range.obj", format!("{QUAD}f 1 2 9\n")),
+            ("zero.obj", format!("{QUAD}f 0 1 2\n")),
+            (
+                "rel.obj",
+                format!("{QUAD}vt 0 0\nf 1/-9223372036854775807 2/1 3/1\n"),
+            ),
+            (
+                "huge.obj",
+                format!("{QUAD}vt 0 0\nf 1/9223372036854775807 2/1 3/1\n"),
+            ),
+            (
+                "nan.obj",
+                "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n".to_string(),
+            ),
+            ("empty.obj", QUAD.to_string()),
+            ("garbage.obj", "v 1 2\nf 1 2 3\n".to_string()),
+        ];
+        for (name, text) in cases {
+            fs::write(d.join(name), text).unwrap();
+            let e = load(&d.join(name)).unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.contains(name), "{msg}");
+            assert!(!msg.contains('\n'), "{msg}");
+            if name == "empty.obj" {
+                assert!(matches!(e, Error::Degenerate { .. }), "{msg}");
+            } else {
+                assert!(matches!(e, Error::BadModel { .. }), "{msg}");
+            }
+        }
+        assert!(matches!(load(&d.join("absent.obj")), Err(Error::Io { .. })));
+    }
+
+    #[test]
+    fn map_option_parsing() {
+        assert_eq!(
+            map_file_name("-s 1 1 1 tex.png").as_deref(),
+            Some("tex.png")
+        );
+        assert_eq!(
+            map_file_name("-clamp on -o 0.5 my tex.png").as_deref(),
+            Some("my tex.png")
+        );
+        assert_eq!(
+            map_file_name("\"a b\\c.jpg\"").as_deref(),
+            Some("a b/c.jpg")
+        );
+        assert_eq!(map_file_name("-bm 0.3"), None);
+    }
+
+    #[test]
+    fn real_evo_bowl_obj() {
+        let p = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/data/rl-evo-bowl/evo_bowl_col.obj"
+        ));
+        if !p.exists() {
+            eprintln!("skipping: {} absent", p.display());
+            return;
+        }
+        let t = std::time::Instant::now();
+        let l = load(p).unwrap();
+        let (lo, hi) = l.mesh.bounds().unwrap();
+        eprintln!(
+            "evo_bowl_col.obj: {} triangles, {} vertices, bounds {lo:?}..{hi:?}, textured {}, colours {}, warnings {:?}, {:?}",
+            l.mesh.triangles.len(),
+            l.mesh.positions.len(),
+            l.mesh.has_texture(),
+            !l.mesh.colors.is_empty(),
+            l.warnings,
+            t.elapsed()
+        );
+        assert!(l.mesh.triangles.len() > 1000);
+        assert!(!l.mesh.has_texture());
+        assert!(l.mesh.area() > 0.0);
+    }
 }

@@ -77,12 +77,12 @@ pub fn load(path: &Path) -> Result<Loaded> {
     };
     ctx.walk_scenes().map_err(bad)?;
     let Ctx {
-        mut warnings,
+        warnings,
         materials,
         chunks,
         ..
     } = ctx;
-    let mesh = merge(chunks, materials, &mut warnings);
+    let mesh = merge(chunks, materials);
     check_mesh(path, &mesh)?;
     Ok(Loaded { mesh, warnings })
 }
@@ -329,7 +329,7 @@ impl Ctx<'_> {
             return Err(format!("index {bad} out of range ({n} vertices)"));
         }
         let mut triangles = assemble(&indices, mode);
-        if indices.len() % 3 != 0 && mode == Mode::Triangles {
+        if !indices.len().is_multiple_of(3) && mode == Mode::Triangles {
             self.warnings.push(format!(
                 "{} trailing indices do not form a triangle; ignored",
                 indices.len() % 3
@@ -708,7 +708,7 @@ fn assemble(ix: &[u32], mode: json::mesh::Mode) -> Vec<[u32; 3]> {
 
 /// Merges the primitives into one mesh. Missing texture coordinates are filled with 0 and
 /// missing vertex colours with the primitive's base colour (which is what it would show).
-fn merge(chunks: Vec<Chunk>, materials: Vec<Material>, _warnings: &mut [String]) -> Mesh {
+fn merge(chunks: Vec<Chunk>, materials: Vec<Material>) -> Mesh {
     let any_uv = chunks.iter().any(|c| c.uvs.is_some());
     let any_colour = chunks.iter().any(|c| c.colors.is_some());
     let mut mesh = Mesh::default();
@@ -763,7 +763,7 @@ mod tests {
 
     impl Builder {
         fn view(&mut self, bytes: &[u8]) -> usize {
-            while self.bin.len() % 4 != 0 {
+            while !self.bin.len().is_multiple_of(4) {
                 self.bin.push(0);
             }
             self.views.push(
@@ -814,11 +814,11 @@ mod tests {
 
     fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
         let mut js = serde_json::to_vec(doc).unwrap();
-        while js.len() % 4 != 0 {
+        while !js.len().is_multiple_of(4) {
             js.push(b' ');
         }
         let mut bin = bin.to_vec();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = 12 + 8 + js.len() + 8 + bin.len();
@@ -1118,5 +1118,46 @@ mod tests {
         assert!(!l.mesh.has_texture());
         let (lo, hi) = l.mesh.bounds().unwrap();
         assert!((hi.y - 0.03063).abs() < 1e-4 && (lo.y + 0.03063).abs() < 1e-4);
+    }
+
+    #[test]
+    fn real_potpourri_vessel_glb() {
+        let Some(p) = real("malopolska-vessel-potpourri/vessel_for_potpourri.glb") else {
+            return;
+        };
+        let t = std::time::Instant::now();
+        let l = load(&p).unwrap();
+        report("vessel_for_potpourri.glb", &l, t.elapsed());
+        assert!(l.mesh.triangles.len() > 1000);
+    }
+
+    #[test]
+    fn corrupted_bytes_never_panic() {
+        let d = test_dir("gltf-fuzz");
+        let mut b = Builder::default();
+        let png = png_bytes(2, 2, |_, _| [10, 20, 30, 255]);
+        let iv = b.view(&png);
+        let mut doc = scene(&mut b, json!({"bufferView": iv, "mimeType": "image/png"}));
+        doc["buffers"] = json!([{"byteLength": b.bin.len()}]);
+        let good = glb(&doc, &b.bin);
+        let p = d.join("f.glb");
+        let mut loaded = 0;
+        // The embedded PNG sits at the start of the binary chunk; corrupting its header can
+        // claim a huge image, which the texture tests cover, so it is skipped here.
+        let png_at = good.len() - b.bin.len();
+        let skip_png = |i: &usize| !(png_at..png_at + png.len()).contains(i);
+        for i in (0..good.len()).filter(skip_png).step_by(2) {
+            for v in [0xFFu8, b'9'] {
+                let mut bytes = good.clone();
+                bytes[i] = v;
+                fs::write(&p, &bytes).unwrap();
+                loaded += load(&p).is_ok() as usize;
+            }
+        }
+        for i in (0..good.len()).step_by(7) {
+            fs::write(&p, &good[..i]).unwrap();
+            assert!(load(&p).is_err());
+        }
+        assert!(loaded > 0);
     }
 }

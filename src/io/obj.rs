@@ -46,6 +46,8 @@ pub fn load(path: &Path) -> Result<Loaded> {
     // its material ids index `libs` one to one.
     let libs: RefCell<Vec<MtlMaterial>> = RefCell::new(Vec::new());
     let mtl_warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    // `..Default::default()` covers the fields tobj adds behind its optional features.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,

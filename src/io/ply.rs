@@ -45,7 +45,7 @@ pub fn load(path: &Path) -> Result<Loaded> {
     let empty = Vec::new();
     let faces = ply.payload.get("face").unwrap_or(&empty);
 
-    let mut positions = Vec::with_capacity(vertices.len());
+    let mut positions: Vec<DVec3> = Vec::with_capacity(vertices.len());
     let mut colors = Vec::new();
     let mut uvs = Vec::new();
     let keys = |e: &DefaultElement, names: &[&str]| names.iter().find_map(|n| e.get(*n).cloned());
@@ -125,8 +125,8 @@ pub fn load(path: &Path) -> Result<Loaded> {
     if wedge {
         mesh.uvs.reserve(faces.len() * 3);
     } else {
-        mesh.positions = positions.clone();
-        mesh.colors = colors.clone();
+        mesh.positions = std::mem::take(&mut positions);
+        mesh.colors = std::mem::take(&mut colors);
         mesh.uvs = uvs;
     }
     let mut skipped = 0usize;
@@ -441,6 +441,23 @@ element face 1\nproperty list uchar int vertex_indices\nproperty list uchar floa
             if name == "noface.ply" {
                 assert!(matches!(e, Error::Degenerate { .. }), "{msg}");
             }
+        }
+    }
+
+    #[test]
+    fn corrupted_bytes_never_panic() {
+        let d = test_dir("ply-fuzz");
+        let good = binary(false);
+        let p = d.join("f.ply");
+        for i in 0..good.len() {
+            for v in [0x00u8, 0xFF, b'9'] {
+                let mut bytes = good.clone();
+                bytes[i] = v;
+                fs::write(&p, &bytes).unwrap();
+                let _ = load(&p);
+            }
+            fs::write(&p, &good[..i]).unwrap();
+            assert!(load(&p).is_err());
         }
     }
 }

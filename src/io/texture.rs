@@ -10,9 +10,9 @@ use std::path::Path;
 /// The largest texture side (pixels) kept as is; larger images are downscaled to fit.
 pub const MAX_TEXTURE_SIDE: u32 = 8192;
 
-/// Memory the decoder may use for one image (bytes). Large enough for a 16k × 16k RGB JPEG,
-/// which is then downscaled.
-const DECODE_BUDGET: u64 = 1 << 31;
+/// Memory the decoder may use for one image (bytes): enough for a 16k × 16k RGBA image,
+/// which is then downscaled; a header claiming more is an error, not an allocation.
+const DECODE_BUDGET: u64 = 1 << 30;
 
 /// Decodes PNG or JPEG `bytes` (format sniffed from the content) into an RGBA8 texture.
 ///

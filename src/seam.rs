@@ -3,6 +3,11 @@
 //! OWNER: segment helper.
 
 use crate::mesh::Mesh;
+use crate::segment::default_tolerance;
+use crate::segment::split::{Class, Splitter, classify};
+use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+use std::f64::consts::{PI, TAU};
 
 /// A segment split at the seam, with one azimuth per vertex.
 #[derive(Clone, Debug)]
@@ -18,7 +23,497 @@ pub struct SeamSplit {
 /// Splits every triangle of `segment` (local coordinates) that straddles the half-plane at
 /// azimuth `seam_rad` (measured from local +x toward +y), and assigns each vertex its azimuth
 /// from the seam. Vertices on the axis (r ≈ 0) take the azimuth of the opposite edge midpoint.
+///
+/// Uses the tolerance [`default_tolerance`] (relative to the bounding-box diagonal); see
+/// [`split_at_seam_tol`] for the exact rules.
 pub fn split_at_seam(segment: &Mesh, seam_rad: f64) -> SeamSplit {
-    let _ = (segment, seam_rad);
-    unimplemented!("segment helper")
+    split_at_seam_tol(segment, seam_rad, default_tolerance(segment))
+}
+
+/// Edge-cache levels of the two splitting passes.
+const LEVEL_SEAM: u32 = 0;
+const LEVEL_AXIS: u32 = 1;
+
+/// [`split_at_seam`] with an explicit tolerance `tol` (model units, ≥ 0).
+///
+/// In the seam frame `x' = x cos s + y sin s`, `y' = −x sin s + y cos s` (`s = seam_rad`), the
+/// seam is the half-plane `y' = 0, x' > 0`, and a vertex's azimuth is `φ = atan2(y', x')` in
+/// `[0, 2π)`. A vertex is *on the axis* when `r = √(x² + y²) ≤ tol`, *on the seam* when it is
+/// not on the axis, `|y'| ≤ tol` and `x' > 0`.
+///
+/// 1. **Axis pass** (a triangle around the axis spans every half-plane, so it is cut at the
+///    axis first). An edge whose ends are off the axis and whose xy-projection passes within
+///    `tol` of the axis strictly between its ends is split there (once per edge, shared by
+///    both triangles of it; the new vertex is put exactly on the axis); its triangles are
+///    split into 2 (or 3, 4 with more such edges). A triangle with no corner on the axis and
+///    the axis strictly inside its xy-projection (beyond `tol` from every edge) — a tiny cap
+///    at a pole — is split into 3 around the point where the axis pierces it. Corners within
+///    a few `tol` of the axis but beyond `tol` are not handled specially.
+/// 2. **Seam pass**. An edge crosses the seam when its ends are strictly on opposite sides of
+///    `y' = 0` (beyond `tol`) and its crossing has `x' > 0`. A triangle with such an edge is
+///    split along `y' = 0` as in the plane cut (a corner on the seam is never moved; a
+///    triangle touching the seam at a corner or an edge is not split). Triangles crossing the
+///    opposite half-plane (`x' < 0`) are left alone.
+/// 3. **Azimuths**, per triangle corner: on the seam, `φ = 2π` if the triangle has a corner
+///    with `y' < −tol`, else `0`, so seam vertices are duplicated between the two sides; on
+///    the axis, the azimuth of the midpoint of the opposite edge (unwrapped to within π of
+///    the mean of that edge's corner azimuths; the mean itself when the midpoint is on the
+///    axis, the other corner's when one end is on the axis, 0 when all three are), one vertex
+///    copy per distinct value; elsewhere `atan2(y', x')`.
+///
+/// Triangles keep their winding; attributes and materials are carried; the output holds only
+/// the vertices used.
+pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
+    let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
+    let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };
+    let (sin, cos) = seam.sin_cos();
+    let rot = move |p: DVec3| DVec2::new(p.x * cos + p.y * sin, -p.x * sin + p.y * cos);
+    // Unit vector of +y' in local coordinates.
+    let ey = DVec3::new(-sin, cos, 0.0);
+    let on_axis = |p: DVec3| p.truncate().length() <= tol;
+
+    let mut sp = Splitter::new(segment);
+    let has_mat = segment.tri_material.len() == segment.triangles.len();
+    let mat_of = |t: usize| if has_mat { segment.tri_material[t] } else { 0 };
+
+    // 1. Axis pass.
+    let mut tris: Vec<([u32; 3], u32)> = Vec::with_capacity(segment.triangles.len());
+    for (t, &tri) in segment.triangles.iter().enumerate() {
+        split_at_axis(&mut sp, tri, tol, mat_of(t), &mut tris);
+    }
+
+    // 2. Seam pass.
+    let y_of = move |p: DVec3| rot(p).y;
+    let snap = move |p: DVec3| p - ey * ey.dot(p);
+    let mut split: Vec<([u32; 3], u32)> = Vec::with_capacity(tris.len() + 64);
+    let (mut neg, mut pos) = (Vec::new(), Vec::new());
+    for &(tri, mat) in &tris {
+        if !crosses_seam(&sp, tri, &rot, tol) {
+            split.push((tri, mat));
+            continue;
+        }
+        neg.clear();
+        pos.clear();
+        sp.split_triangle(tri, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
+        split.extend(neg.iter().chain(&pos).map(|&t| (t, mat)));
+    }
+
+    // 3. Azimuths and vertex copies.
+    let verts = &sp.verts;
+    let n = verts.positions.len();
+    let mut out = Mesh {
+        materials: segment.materials.clone(),
+        ..Mesh::default()
+    };
+    let mut phi = Vec::new();
+    // Copies of each vertex: [natural azimuth (or φ = 0 on the seam), φ = 2π on the seam].
+    let mut copies = vec![[u32::MAX; 2]; n];
+    let mut axis_copies: HashMap<(u32, u64), u32> = HashMap::new();
+    let push = |out: &mut Mesh, phi: &mut Vec<f64>, v: usize, f: f64| -> u32 {
+        let i = out.positions.len() as u32;
+        out.positions.push(verts.positions[v]);
+        if !verts.uvs.is_empty() {
+            out.uvs.push(verts.uvs[v]);
+        }
+        if !verts.colors.is_empty() {
+            out.colors.push(verts.colors[v]);
+        }
+        phi.push(f);
+        i
+    };
+    for &(tri, mat) in &split {
+        let p = tri.map(|v| verts.positions[v as usize]);
+        let q = p.map(rot);
+        let far_side = q.iter().any(|q| q.y < -tol);
+        // Azimuth of each corner, None on the axis; and whether it is a seam copy.
+        let mut corner: [Option<(f64, usize)>; 3] = [None; 3];
+        for k in 0..3 {
+            if on_axis(p[k]) {
+                continue;
+            }
+            corner[k] = Some(if q[k].y.abs() <= tol && q[k].x > 0.0 {
+                if far_side { (TAU, 1) } else { (0.0, 0) }
+            } else {
+                let a = q[k].y.atan2(q[k].x);
+                (if a < 0.0 { a + TAU } else { a }, 0)
+            });
+        }
+        let mut idx = [0u32; 3];
+        for k in 0..3 {
+            let v = tri[k] as usize;
+            idx[k] = match corner[k] {
+                Some((f, variant)) => {
+                    if copies[v][variant] == u32::MAX {
+                        copies[v][variant] = push(&mut out, &mut phi, v, f);
+                    }
+                    copies[v][variant]
+                }
+                None => {
+                    let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+                    let f = axis_azimuth(p[j], p[l], corner[j], corner[l], &rot, tol);
+                    *axis_copies
+                        .entry((tri[k], f.to_bits()))
+                        .or_insert_with(|| push(&mut out, &mut phi, v, f))
+                }
+            };
+        }
+        out.triangles.push(idx);
+        if has_mat {
+            out.tri_material.push(mat);
+        }
+    }
+    SeamSplit { mesh: out, phi }
+}
+
+/// The azimuth given to an axis corner: that of the midpoint of the opposite edge `(a, b)`,
+/// whose corners have azimuths `fa`, `fb` (None on the axis).
+fn axis_azimuth(
+    a: DVec3,
+    b: DVec3,
+    fa: Option<(f64, usize)>,
+    fb: Option<(f64, usize)>,
+    rot: &dyn Fn(DVec3) -> DVec2,
+    tol: f64,
+) -> f64 {
+    match (fa, fb) {
+        (None, None) => 0.0,
+        (Some((f, _)), None) | (None, Some((f, _))) => f,
+        (Some((fa, _)), Some((fb, _))) => {
+            let mean = 0.5 * (fa + fb);
+            let m = rot(0.5 * (a + b));
+            if m.length() <= tol {
+                return mean;
+            }
+            let mut f = m.y.atan2(m.x);
+            while f - mean > PI {
+                f -= TAU;
+            }
+            while f - mean < -PI {
+                f += TAU;
+            }
+            f.clamp(0.0, TAU)
+        }
+    }
+}
+
+/// Does an edge of `tri` cross the seam half-plane (`y' = 0`, `x' > 0`)?
+fn crosses_seam(sp: &Splitter, tri: [u32; 3], rot: &dyn Fn(DVec3) -> DVec2, tol: f64) -> bool {
+    (0..3).any(|k| {
+        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        let (ql, qh) = (rot(sp.pos(lo)), rot(sp.pos(hi)));
+        let (cl, ch) = (classify(ql.y, tol), classify(qh.y, tol));
+        if cl == Class::On || ch == Class::On || cl == ch {
+            return false;
+        }
+        let t = ql.y / (ql.y - qh.y);
+        ql.x + (qh.x - ql.x) * t > 0.0
+    })
+}
+
+/// The weight along `lo → hi` at which the edge's xy-projection passes within `tol` of the
+/// axis, strictly between its ends (farther than `tol` from both), if it does.
+fn axis_crossing(lo: DVec3, hi: DVec3, tol: f64) -> Option<f64> {
+    let (p, q) = (lo.truncate(), hi.truncate());
+    if p.length() <= tol || q.length() <= tol {
+        return None;
+    }
+    let d = q - p;
+    let len2 = d.length_squared();
+    if !(len2 > 0.0) {
+        return None;
+    }
+    let t = -p.dot(d) / len2;
+    let len = len2.sqrt();
+    if t * len <= tol || (1.0 - t) * len <= tol {
+        return None;
+    }
+    ((p + d * t).length() <= tol).then_some(t)
+}
+
+/// Axis pass for one triangle (see [`split_at_seam_tol`]), appending its pieces to `out`.
+fn split_at_axis(
+    sp: &mut Splitter,
+    tri: [u32; 3],
+    tol: f64,
+    mat: u32,
+    out: &mut Vec<([u32; 3], u32)>,
+) {
+    let onto_axis = |p: DVec3| DVec3::new(0.0, 0.0, p.z);
+    // Split points on the edges (k, k + 1).
+    let mut mid = [None; 3];
+    for k in 0..3 {
+        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        if axis_crossing(sp.pos(lo), sp.pos(hi), tol).is_some() {
+            let make = |l: DVec3, h: DVec3| axis_crossing(l, h, tol).unwrap_or(0.5);
+            mid[k] = Some(sp.edge_vertex(lo, hi, LEVEL_AXIS, make, onto_axis));
+        }
+    }
+    let count = mid.iter().flatten().count();
+    if count > 0 {
+        let [a, b, c] = tri;
+        let pieces: Vec<[u32; 3]> = match mid {
+            [Some(m), None, None] => vec![[a, m, c], [m, b, c]],
+            [None, Some(m), None] => vec![[a, b, m], [a, m, c]],
+            [None, None, Some(m)] => vec![[a, b, m], [m, b, c]],
+            [Some(x), Some(y), None] => vec![[a, x, c], [x, b, y], [x, y, c]],
+            [None, Some(y), Some(z)] => vec![[a, b, z], [z, b, y], [z, y, c]],
+            [Some(x), None, Some(z)] => vec![[a, x, z], [x, b, c], [x, c, z]],
+            [Some(x), Some(y), Some(z)] => vec![[a, x, z], [x, b, y], [z, y, c], [x, y, z]],
+            [None, None, None] => vec![tri],
+        };
+        out.extend(pieces.into_iter().map(|t| (t, mat)));
+        return;
+    }
+    // Axis strictly inside the projection: fan around the piercing point.
+    let p = tri.map(|v| sp.pos(v).truncate());
+    if p.iter().any(|q| q.length() <= tol) {
+        out.push((tri, mat));
+        return;
+    }
+    let area2 = (p[1] - p[0]).perp_dot(p[2] - p[0]);
+    if area2 == 0.0 || !area2.is_finite() {
+        out.push((tri, mat));
+        return;
+    }
+    // Signed distance of the axis from each edge line, positive inside.
+    let inside = (0..3).all(|k| {
+        let (u, v) = (p[k], p[(k + 1) % 3]);
+        let e = v - u;
+        let d = e.perp_dot(-u) / e.length() * area2.signum();
+        d > tol
+    });
+    if !inside {
+        out.push((tri, mat));
+        return;
+    }
+    // Barycentric weights of the origin: λ_k ∝ the area opposite corner k.
+    let l0 = (p[1]).perp_dot(p[2]) / area2;
+    let l1 = (p[2]).perp_dot(p[0]) / area2;
+    let l2 = 1.0 - l0 - l1;
+    let m = sp.push_mix(tri[0], tri[1], l1 / (l0 + l1));
+    let centre = sp.push_mix(m, tri[2], l2);
+    let z = sp.pos(centre).z;
+    sp.verts.positions[centre as usize] = DVec3::new(0.0, 0.0, z);
+    let [a, b, c] = tri;
+    out.extend([[centre, a, b], [centre, b, c], [centre, c, a]].map(|t| (t, mat)));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{PotSpec, SplitMix, revolve, transform};
+    use std::collections::HashSet;
+
+    fn vase(around: usize, base: bool) -> Mesh {
+        let spec = PotSpec {
+            profile: vec![
+                DVec2::new(0.0, 6.0),
+                DVec2::new(5.0, 10.0),
+                DVec2::new(12.0, 8.0),
+                DVec2::new(17.0, 4.0),
+                DVec2::new(20.0, 5.0),
+            ],
+            around,
+            rings_per_span: 4,
+            base,
+            texture_size: (4, 4),
+        };
+        revolve(&spec, &|_, _| [1, 2, 3])
+    }
+
+    fn wrap(a: f64) -> f64 {
+        (a + PI).rem_euclid(TAU) - PI
+    }
+
+    fn bits(p: DVec3) -> [u64; 3] {
+        [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+    }
+
+    /// The invariants of a seam split; returns it.
+    fn check(mesh: &Mesh, seam: f64) -> SeamSplit {
+        let s = split_at_seam(mesh, seam);
+        let m = &s.mesh;
+        let tol = default_tolerance(mesh);
+        assert_eq!(s.phi.len(), m.positions.len());
+        assert_eq!(
+            m.uvs.len(),
+            if mesh.uvs.is_empty() {
+                0
+            } else {
+                m.positions.len()
+            }
+        );
+        let rel = (m.area() - mesh.area()).abs() / mesh.area();
+        assert!(rel < 1e-9, "area changed by {rel}");
+        assert!(s.phi.iter().all(|f| (0.0..=TAU).contains(f)));
+        let old: HashSet<[u64; 3]> = mesh.positions.iter().map(|&p| bits(p)).collect();
+        for (p, &f) in m.positions.iter().zip(&s.phi) {
+            let (x, y) = (
+                p.x * seam.cos() + p.y * seam.sin(),
+                -p.x * seam.sin() + p.y * seam.cos(),
+            );
+            let r = p.truncate().length();
+            if r > tol {
+                assert!(wrap(f - y.atan2(x)).abs() < 1e-9, "phi {f} at {p}");
+            }
+            if !old.contains(&bits(*p)) {
+                // New vertices only on the seam half-plane or on the axis.
+                assert!(
+                    r <= tol || (y.abs() <= tol && x > 0.0),
+                    "new vertex {p} off the seam"
+                );
+            }
+        }
+        for (t, tri) in m.triangles.iter().enumerate() {
+            let f = tri.map(|v| s.phi[v as usize]);
+            let spread = f[0].max(f[1]).max(f[2]) - f[0].min(f[1]).min(f[2]);
+            assert!(spread < PI, "triangle {t}: spread {spread}");
+            assert!(m.triangle_area(t) > 0.0, "triangle {t} has no area");
+        }
+        s
+    }
+
+    #[test]
+    fn vase_at_many_seams() {
+        let m = vase(48, true);
+        for deg in [37.0, 0.0, 37.5, 180.0, -100.0, 400.0, 359.99] {
+            check(&m, f64::to_radians(deg));
+        }
+    }
+
+    #[test]
+    fn split_counts_at_37_and_at_a_vertex_column() {
+        let m = vase(48, true);
+        // 37° lies inside column span 30°..37.5°: per ring row both triangles of that quad
+        // are split into 3 (+2 each), and the base triangle there is split through the
+        // centre into 2 (+1).
+        let rows = 4 * 4;
+        let s = check(&m, 37f64.to_radians());
+        assert_eq!(s.mesh.triangles.len(), m.triangles.len() + 2 * 2 * rows + 1);
+        // Exactly on column 5 (37.5°): nothing is split, the column's vertices are duplicated
+        // (φ = 0 and 2π).
+        let s = check(&m, 37.5f64.to_radians());
+        assert_eq!(s.mesh.triangles.len(), m.triangles.len());
+        let zero = s.phi.iter().filter(|&&f| f == 0.0).count();
+        let full = s.phi.iter().filter(|&&f| f == TAU).count();
+        assert_eq!((zero, full), (rows + 1, rows + 1));
+        // Both copies of each seam vertex sit at the same place.
+        let at = |want: f64| -> HashSet<[u64; 3]> {
+            (0..s.phi.len())
+                .filter(|&v| s.phi[v] == want)
+                .map(|v| bits(s.mesh.positions[v]))
+                .collect()
+        };
+        assert_eq!(at(0.0), at(TAU));
+    }
+
+    #[test]
+    fn base_centre_takes_the_opposite_midpoint_azimuth() {
+        let m = vase(12, true);
+        let seam = 37f64.to_radians();
+        let s = check(&m, seam);
+        let mut seen = 0;
+        for tri in &s.mesh.triangles {
+            for k in 0..3 {
+                let v = tri[k] as usize;
+                if s.mesh.positions[v].truncate().length() > 0.0 {
+                    continue;
+                }
+                let mid = 0.5
+                    * (s.mesh.positions[tri[(k + 1) % 3] as usize]
+                        + s.mesh.positions[tri[(k + 2) % 3] as usize]);
+                let want = mid.y.atan2(mid.x) - seam;
+                assert!(wrap(s.phi[v] - want).abs() < 1e-12);
+                seen += 1;
+            }
+        }
+        // 12 base triangles, one split in two through the centre.
+        assert_eq!(seen, 13);
+    }
+
+    #[test]
+    fn tiny_pole_cap_is_split_at_the_axis() {
+        let ring = |deg: f64, z: f64| {
+            let a = deg.to_radians();
+            DVec3::new(a.cos(), a.sin(), z)
+        };
+        let m = Mesh {
+            positions: vec![ring(10.0, 0.0), ring(130.0, 0.5), ring(250.0, 1.0)],
+            uvs: vec![DVec2::ZERO, DVec2::X, DVec2::Y],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        for deg in [0.0, 70.0, 200.0, 10.0] {
+            let s = check(&m, f64::to_radians(deg));
+            let on_axis = s
+                .mesh
+                .positions
+                .iter()
+                .filter(|p| p.truncate().length() == 0.0)
+                .count();
+            assert!(on_axis >= 3, "axis corner copies: {on_axis}");
+            let n = if deg == 10.0 { 3 } else { 4 };
+            assert_eq!(s.mesh.triangles.len(), n, "seam {deg}°");
+        }
+    }
+
+    #[test]
+    fn edge_through_the_axis_is_split_once() {
+        // A square split along the diagonal (1,1)–(−1,−1), which passes through the axis.
+        let m = Mesh {
+            positions: vec![
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::new(-1.0, 1.0, 0.2),
+                DVec3::new(-1.0, -1.0, 0.4),
+                DVec3::new(1.0, -1.0, 0.2),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            ..Mesh::default()
+        };
+        let s = check(&m, 0.0);
+        // Axis pass: 2 → 4 around one shared axis vertex; the seam then splits (P, 3, 0).
+        assert_eq!(s.mesh.triangles.len(), 5);
+        let centres: HashSet<[u64; 3]> = s
+            .mesh
+            .positions
+            .iter()
+            .filter(|p| p.truncate().length() == 0.0)
+            .map(|&p| bits(p))
+            .collect();
+        assert_eq!(centres.len(), 1);
+    }
+
+    #[test]
+    fn random_orientations_and_soups() {
+        let m = vase(32, true);
+        let mut rng = SplitMix(5);
+        for _ in 0..6 {
+            let r = transform(&m, DVec3::Z, rng.uniform() * TAU, DVec3::ZERO);
+            check(&r, rng.uniform() * TAU);
+        }
+        // Small triangles scattered around the axis (none contains it).
+        let mut soup = Mesh::default();
+        for t in 0..400u32 {
+            let (a, r, z) = (
+                rng.uniform() * TAU,
+                3.0 + 5.0 * rng.uniform(),
+                10.0 * rng.uniform(),
+            );
+            let c = DVec3::new(r * a.cos(), r * a.sin(), z);
+            for _ in 0..3 {
+                let p = c + DVec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * 0.7;
+                soup.positions.push(p);
+                soup.uvs.push(DVec2::new(p.x - p.z, p.y + 2.0 * p.z));
+            }
+            soup.triangles.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        for _ in 0..4 {
+            let s = check(&soup, rng.uniform() * TAU);
+            for (p, uv) in s.mesh.positions.iter().zip(&s.mesh.uvs) {
+                assert!((*uv - DVec2::new(p.x - p.z, p.y + 2.0 * p.z)).length() < 1e-9);
+            }
+        }
+    }
 }

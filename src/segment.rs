@@ -4,23 +4,510 @@
 
 use crate::mesh::Mesh;
 use crate::params::Side;
+use glam::DVec3;
+
+#[path = "split.rs"]
+pub(crate) mod split;
+
+use split::Splitter;
+
+/// Default tolerance of the cutting and seam stages, relative to the mesh size: a corner
+/// within `REL_TOL × (bounding-box diagonal)` of a plane counts as lying on it.
+pub const REL_TOL: f64 = 1e-9;
+
+/// The absolute tolerance [`REL_TOL`] gives for `mesh` (model units; 0 for an empty mesh).
+pub fn default_tolerance(mesh: &Mesh) -> f64 {
+    mesh.bounds()
+        .map_or(0.0, |(lo, hi)| REL_TOL * (hi - lo).length())
+}
 
 /// Keeps the triangles of the wall `side` (input and output in local coordinates, z = height).
-/// A triangle faces outward when its normal has a positive component along the radial
-/// direction at its centroid, inward when negative. "Caps" — facets whose normal is within
-/// `cap_angle_deg` of the axis (a flat foot's underside, a rim's top, a bowl's floor) — belong
-/// to neither wall and are left out (document what you decide). If most of the area faces
-/// inward by winding, the winding is taken as reversed (scans are not always consistent).
+///
+/// For a triangle with corners `a, b, c`, normal `n = (b − a) × (c − a)` (length twice the
+/// area) and centroid `g`, let `ρ = (g.x, g.y) / |(g.x, g.y)|` be the radial direction there:
+///
+/// - it is a **cap** — a flat foot's underside, a rim's top, a bowl's floor — when its normal is
+///   within `cap_angle_deg` of the axis, `|n.z| ≥ |n| cos(cap_angle)`, or when it has no
+///   area, or when its centroid is on the axis (`ρ` undefined). Caps belong to neither wall
+///   and are left out of both;
+/// - otherwise its radial component `s = n · ρ` (twice the area times the cosine) decides:
+///   outer wall when `σ s ≥ 0`, inner wall when `σ s < 0`.
+///
+/// `σ = ±1` is the orientation of the mesh's winding: `σ = −1` when the area-weighted sum of
+/// radial components over the non-cap triangles, `Σ s`, is negative (most of the area faces
+/// the axis by winding, so the scan's winding is taken as reversed). Since the outer wall of a
+/// vessel has more area than its inner wall, this holds whether or not the inside is scanned.
+/// `cap_angle_deg` is clamped to `0..=90` (0: only exactly horizontal facets are caps).
+/// Triangles keep their winding; attributes and materials are carried.
 pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
-    let _ = (aligned, side, cap_angle_deg);
-    unimplemented!("segment helper")
+    let cap_cos = cap_angle_deg.clamp(0.0, 90.0).to_radians().cos();
+    let radial: Vec<Option<f64>> = (0..aligned.triangles.len())
+        .map(|t| {
+            let [a, b, c] = aligned.corners(t);
+            let n = (b - a).cross(c - a);
+            let len = n.length();
+            let g = ((a + b + c) / 3.0).truncate();
+            let r = g.length();
+            if !(len > 0.0) || !(r > 0.0) || n.z.abs() >= len * cap_cos {
+                return None;
+            }
+            Some(n.truncate().dot(g / r))
+        })
+        .collect();
+    let sum: f64 = radial.iter().flatten().sum();
+    let sigma = if sum < 0.0 { -1.0 } else { 1.0 };
+    aligned.filter_triangles(|t| match radial[t] {
+        None => false,
+        Some(s) => match side {
+            Side::Outer => sigma * s >= 0.0,
+            Side::Inner => sigma * s < 0.0,
+        },
+    })
 }
 
 /// Splits `aligned` (local coordinates) by the planes `z = h` for each `h` in `cuts`
 /// (increasing) into `cuts.len() + 1` pieces, bottom first. Every crossed triangle is split
 /// exactly into two or three pieces; new vertices on an edge are created once per edge so the
 /// pieces on both sides share positions. Total area is preserved.
+///
+/// Uses the tolerance [`default_tolerance`] (relative [`REL_TOL`] of the bounding-box
+/// diagonal); see [`cut_by_planes_tol`] for the exact rules.
 pub fn cut_by_planes(aligned: &Mesh, cuts: &[f64]) -> Vec<Mesh> {
-    let _ = (aligned, cuts);
-    unimplemented!("segment helper")
+    cut_by_planes_tol(aligned, cuts, default_tolerance(aligned))
+}
+
+/// [`cut_by_planes`] with an explicit tolerance `tol` (model units, ≥ 0).
+///
+/// Rules, for plane `k` at height `h_k`, with piece `k` between `h_{k−1}` and `h_k`:
+///
+/// - a corner with `|z − h_k| ≤ tol` is *on* the plane; a triangle is crossed by it only when it
+///   has corners strictly below (`z < h_k − tol`) and strictly above (`z > h_k + tol`). A
+///   triangle with no corner strictly above goes below, one with no corner strictly below goes
+///   above (so a triangle touching a plane at a corner or an edge goes to the side of the rest
+///   of it, and a horizontal facet lying in the plane goes above);
+/// - a crossed triangle is split by [`split`] (Fig. 6: 2 pieces through a corner on the plane,
+///   else 3), the part above is split again by the next plane it crosses, and so on;
+/// - new vertices lie on the original edges' sub-segments with every attribute interpolated,
+///   are created once per `(edge, plane)` and then shared by both triangles of the edge, and
+///   their `z` is set to exactly `h_k`;
+/// - each piece is a compacted mesh (only its vertices), with `tri_material` and the shared
+///   `materials`; triangles keep their winding; input triangles that cross no plane are
+///   passed through unchanged.
+///
+/// `cuts` need not be sorted (they are sorted; a NaN counts as `+∞`, giving an empty piece).
+/// Only triangles whose z-range spans a plane are touched, found by binary search, so the
+/// cost is `O(n log k)` plus the work on crossed triangles.
+pub fn cut_by_planes_tol(aligned: &Mesh, cuts: &[f64], tol: f64) -> Vec<Mesh> {
+    let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
+    let mut h: Vec<f64> = cuts
+        .iter()
+        .map(|&c| if c.is_nan() { f64::INFINITY } else { c })
+        .collect();
+    h.sort_by(f64::total_cmp);
+    let pieces = h.len() + 1;
+    let mut splitter = Splitter::new(aligned);
+    let mut tris: Vec<Vec<[u32; 3]>> = vec![Vec::new(); pieces];
+    let mut mats: Vec<Vec<u32>> = vec![Vec::new(); pieces];
+    let has_mat = aligned.tri_material.len() == aligned.triangles.len();
+    let (mut below, mut above, mut rest) = (Vec::new(), Vec::new(), Vec::new());
+    for (t, &tri) in aligned.triangles.iter().enumerate() {
+        let mat = if has_mat { aligned.tri_material[t] } else { 0 };
+        let z = tri.map(|v| aligned.positions[v as usize].z);
+        let zmin = z[0].min(z[1]).min(z[2]);
+        let zmax = z[0].max(z[1]).max(z[2]);
+        // Planes lo..hi are strictly crossed; planes below lo have the triangle above them.
+        let lo = h.partition_point(|&c| c <= zmin + tol);
+        let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+        if lo == hi {
+            tris[lo].push(tri);
+            mats[lo].push(mat);
+            continue;
+        }
+        rest.clear();
+        rest.push(tri);
+        for (k, &hk) in h.iter().enumerate().take(hi).skip(lo) {
+            below.clear();
+            above.clear();
+            let f = move |p: DVec3| p.z - hk;
+            let snap = move |p: DVec3| DVec3::new(p.x, p.y, hk);
+            for &piece in &rest {
+                splitter.split_triangle(piece, k as u32, &f, tol, &snap, &mut below, &mut above);
+            }
+            tris[k].extend_from_slice(&below);
+            mats[k].extend(std::iter::repeat_n(mat, below.len()));
+            std::mem::swap(&mut rest, &mut above);
+        }
+        tris[hi].extend_from_slice(&rest);
+        mats[hi].extend(std::iter::repeat_n(mat, rest.len()));
+    }
+    let mut remap = vec![u32::MAX; splitter.verts.positions.len()];
+    tris.iter()
+        .zip(&mats)
+        .map(|(t, m)| {
+            let m: &[u32] = if has_mat { m } else { &[] };
+            split::assemble(&splitter.verts, t, m, &mut remap)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{PotSpec, SplitMix, revolve, transform};
+    use glam::{DVec2, DVec3};
+    use std::collections::HashSet;
+
+    fn pot(profile: &[(f64, f64)], around: usize, rings: usize, base: bool) -> Mesh {
+        let spec = PotSpec {
+            profile: profile.iter().map(|&(h, r)| DVec2::new(h, r)).collect(),
+            around,
+            rings_per_span: rings,
+            base,
+            texture_size: (4, 4),
+        };
+        revolve(&spec, &|_, _| [10, 20, 30])
+    }
+
+    fn vase() -> Mesh {
+        pot(
+            &[
+                (0.0, 6.0),
+                (5.0, 10.0),
+                (12.0, 8.0),
+                (17.0, 4.0),
+                (20.0, 5.0),
+            ],
+            48,
+            4,
+            true,
+        )
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    /// Checks the invariants of a cut: piece count, area, z-ranges, no zero-area triangle,
+    /// material count, winding (normals against the parent's are checked via area sums).
+    fn check_cut(mesh: &Mesh, cuts: &[f64]) -> Vec<Mesh> {
+        let pieces = cut_by_planes(mesh, cuts);
+        assert_eq!(pieces.len(), cuts.len() + 1);
+        let total: f64 = pieces.iter().map(Mesh::area).sum();
+        assert!(
+            rel(total, mesh.area()) < 1e-9,
+            "area {total} vs {}",
+            mesh.area()
+        );
+        let scale = default_tolerance(mesh) / REL_TOL;
+        let eps = 1e-12 * scale;
+        for (k, p) in pieces.iter().enumerate() {
+            let lo = if k == 0 {
+                f64::NEG_INFINITY
+            } else {
+                cuts[k - 1]
+            };
+            let hi = cuts.get(k).copied().unwrap_or(f64::INFINITY);
+            for q in &p.positions {
+                assert!(q.z >= lo - eps && q.z <= hi + eps, "piece {k}: z {}", q.z);
+            }
+            for t in 0..p.triangles.len() {
+                assert!(p.triangle_area(t) > 0.0, "zero-area triangle in piece {k}");
+            }
+            assert_eq!(p.uvs.len(), p.positions.len());
+            if !mesh.tri_material.is_empty() {
+                assert_eq!(p.tri_material.len(), p.triangles.len());
+            }
+            assert!(std::sync::Arc::ptr_eq(&p.materials, &mesh.materials));
+            // Compacted: every vertex used.
+            let used: HashSet<u32> = p.triangles.iter().flatten().copied().collect();
+            assert_eq!(used.len(), p.positions.len());
+        }
+        pieces
+    }
+
+    fn key(p: DVec3, uv: DVec2) -> [u64; 5] {
+        [
+            p.x.to_bits(),
+            p.y.to_bits(),
+            p.z.to_bits(),
+            uv.x.to_bits(),
+            uv.y.to_bits(),
+        ]
+    }
+
+    /// Every vertex of piece k on plane k occurs in piece k + 1 (same position and uv), and
+    /// vice versa.
+    fn check_shared(pieces: &[Mesh], cuts: &[f64]) {
+        for (k, &c) in cuts.iter().enumerate() {
+            let on = |m: &Mesh| -> HashSet<[u64; 5]> {
+                (0..m.positions.len())
+                    .filter(|&v| m.positions[v].z == c)
+                    .map(|v| key(m.positions[v], m.uvs[v]))
+                    .collect()
+            };
+            let (a, b) = (on(&pieces[k]), on(&pieces[k + 1]));
+            assert!(!a.is_empty(), "no vertex on plane {k}");
+            assert_eq!(a, b, "plane {k}: vertices not shared");
+        }
+    }
+
+    #[test]
+    fn vase_cut_preserves_area_and_shares_vertices() {
+        let m = vase();
+        for cuts in [
+            vec![2.5],
+            vec![1.3, 7.77, 14.2, 19.9],
+            // Exactly at ring heights (rings every 1.25 on 0..5, every 1.75 on 5..12).
+            vec![2.5, 5.0, 8.5, 17.0],
+            // Several planes through one band of triangles.
+            vec![5.1, 5.2, 5.3, 5.4],
+        ] {
+            let pieces = check_cut(&m, &cuts);
+            check_shared(&pieces, &cuts);
+        }
+    }
+
+    #[test]
+    fn cuts_at_ring_heights_split_nothing() {
+        let m = vase();
+        let pieces = check_cut(&m, &[5.0, 12.0, 17.0]);
+        let n: usize = pieces.iter().map(|p| p.triangles.len()).sum();
+        assert_eq!(n, m.triangles.len());
+        // The base disc (z = 0) and the first 4 ring spans: 48 + 4·96 triangles.
+        assert_eq!(pieces[0].triangles.len(), 48 + 4 * 96);
+    }
+
+    #[test]
+    fn cylinder_piece_areas_are_exact() {
+        // Lateral faces are vertical rectangles: area between two heights is linear.
+        let m = pot(&[(0.0, 10.0), (20.0, 10.0)], 40, 3, false);
+        let cuts = [0.5, 3.0, 6.6666, 13.0, 19.99];
+        let pieces = check_cut(&m, &cuts);
+        let total = m.area();
+        let mut prev = 0.0;
+        for (k, p) in pieces.iter().enumerate() {
+            let next = cuts.get(k).copied().unwrap_or(20.0);
+            let want = total * (next - prev) / 20.0;
+            assert!(
+                rel(p.area(), want) < 1e-9,
+                "piece {k}: {} vs {want}",
+                p.area()
+            );
+            prev = next;
+        }
+    }
+
+    #[test]
+    fn one_triangle_crossed_by_many_planes_is_sliced_exactly() {
+        // Base edge at z = 0, apex at z = 1: area above height h is A (1 − h)².
+        let m = Mesh {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(3.0, 0.0, 0.0),
+                DVec3::new(1.0, 1.0, 1.0),
+            ],
+            uvs: vec![DVec2::ZERO, DVec2::X, DVec2::Y],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let a = m.area();
+        let cuts = [0.1, 0.25, 0.5, 0.8, 0.95];
+        let pieces = check_cut(&m, &cuts);
+        check_shared(&pieces, &cuts);
+        let above = |h: f64| a * (1.0 - h) * (1.0 - h);
+        let mut prev = 0.0;
+        for (k, p) in pieces.iter().enumerate() {
+            let next = cuts.get(k).copied().unwrap_or(1.0);
+            let want = above(prev) - above(next);
+            assert!(rel(p.area(), want) < 1e-12, "piece {k}");
+            prev = next;
+        }
+        // Bottom: corner triangle split off the apex side → a trapezoid of 2 triangles;
+        // middle slabs: 2 triangles each; top: the apex triangle.
+        assert_eq!(pieces[0].triangles.len(), 2);
+        assert_eq!(pieces[5].triangles.len(), 1);
+    }
+
+    #[test]
+    fn corner_on_plane_gives_two_pieces_and_no_sliver() {
+        let m = Mesh {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(2.0, 0.0, 1.0),
+                DVec3::new(0.0, 2.0, 2.0),
+            ],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let pieces = cut_by_planes(&m, &[1.0]);
+        assert_eq!(pieces[0].triangles.len(), 1);
+        assert_eq!(pieces[1].triangles.len(), 1);
+        assert_eq!(pieces[0].positions.len(), 3);
+        // Plane through the lowest corner: the triangle goes whole above.
+        let pieces = cut_by_planes(&m, &[0.0, 2.0]);
+        assert_eq!(
+            pieces.iter().map(|p| p.triangles.len()).collect::<Vec<_>>(),
+            vec![0, 1, 0]
+        );
+    }
+
+    /// A random triangle soup whose uv and colour are affine functions of position, so every
+    /// interpolated attribute can be checked exactly.
+    fn soup(n: usize, seed: u64) -> Mesh {
+        let mut rng = SplitMix(seed);
+        let mut m = Mesh::default();
+        let uv = |p: DVec3| DVec2::new(p.x + 2.0 * p.y - 0.5 * p.z, 0.25 * p.z - p.x);
+        for t in 0..n {
+            let c = DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+            for _ in 0..3 {
+                let p = c + DVec3::new(rng.gauss(), rng.gauss(), rng.gauss());
+                m.positions.push(p);
+                m.uvs.push(uv(p));
+                m.colors.push([(p.z / 12.0) as f32, 0.5, 0.5, 1.0]);
+            }
+            let i = 3 * t as u32;
+            m.triangles.push([i, i + 1, i + 2]);
+            m.tri_material.push((t % 3) as u32);
+        }
+        m
+    }
+
+    #[test]
+    fn random_soup_attributes_are_interpolated() {
+        let m = soup(500, 42);
+        let cuts = [1.0, 2.5, 4.0, 4.1, 6.0, 9.0];
+        let pieces = check_cut(&m, &cuts);
+        let mut per_mat = [0.0f64; 3];
+        for p in &pieces {
+            for (q, uv) in p.positions.iter().zip(&p.uvs) {
+                let want = DVec2::new(q.x + 2.0 * q.y - 0.5 * q.z, 0.25 * q.z - q.x);
+                assert!((*uv - want).length() < 1e-9, "uv {uv} vs {want}");
+            }
+            for (q, c) in p.positions.iter().zip(&p.colors) {
+                assert!((c[0] as f64 - q.z / 12.0).abs() < 1e-5);
+            }
+            for t in 0..p.triangles.len() {
+                per_mat[p.tri_material[t] as usize] += p.triangle_area(t);
+            }
+        }
+        for (k, &a) in per_mat.iter().enumerate() {
+            let want: f64 = (0..m.triangles.len())
+                .filter(|t| t % 3 == k)
+                .map(|t| m.triangle_area(t))
+                .sum();
+            assert!(rel(a, want) < 1e-9, "material {k}");
+        }
+        // Winding kept: the summed vector area is preserved.
+        let vec_area = |m: &Mesh| -> DVec3 {
+            (0..m.triangles.len())
+                .map(|t| {
+                    let [a, b, c] = m.corners(t);
+                    (b - a).cross(c - a)
+                })
+                .sum()
+        };
+        let want = vec_area(&m);
+        let got: DVec3 = pieces.iter().map(vec_area).sum();
+        assert!((got - want).length() < 1e-9 * want.length().max(1.0));
+    }
+
+    #[test]
+    fn oblique_pots_cut_cleanly() {
+        let base = vase();
+        let mut rng = SplitMix(9);
+        for _ in 0..4 {
+            let axis = DVec3::new(rng.gauss(), rng.gauss(), rng.gauss());
+            let m = transform(&base, axis, rng.uniform() * 6.0, DVec3::new(1.0, -2.0, 3.0));
+            let (lo, hi) = m.bounds().map_or((DVec3::ZERO, DVec3::ONE), |b| b);
+            let cuts: Vec<f64> = (1..6)
+                .map(|i| lo.z + (hi.z - lo.z) * (i as f64 / 6.0 + 0.013 * rng.gauss()))
+                .collect();
+            let pieces = check_cut(&m, &cuts);
+            check_shared(&pieces, &cuts);
+        }
+    }
+
+    #[test]
+    fn unsorted_and_empty_cuts() {
+        let m = vase();
+        assert_eq!(cut_by_planes(&m, &[]).len(), 1);
+        let a = cut_by_planes(&m, &[12.0, 3.0]);
+        let b = cut_by_planes(&m, &[3.0, 12.0]);
+        assert_eq!(a[0].triangles.len(), b[0].triangles.len());
+        assert!(
+            cut_by_planes(&Mesh::default(), &[1.0])
+                .iter()
+                .all(|p| p.triangles.is_empty())
+        );
+    }
+
+    /// A pot with an outer wall (outward winding) and an inner wall (radius 1 less, winding
+    /// reversed so it faces the axis), plus the outer base disc.
+    fn double_walled() -> (Mesh, f64, f64) {
+        let outer = pot(
+            &[(0.0, 8.0), (6.0, 11.0), (14.0, 9.0), (18.0, 7.0)],
+            40,
+            3,
+            true,
+        );
+        let mut inner = pot(
+            &[(0.5, 7.0), (6.0, 10.0), (14.0, 8.0), (18.0, 6.0)],
+            40,
+            3,
+            false,
+        );
+        for t in &mut inner.triangles {
+            t.swap(1, 2);
+        }
+        let n_base = 40;
+        let outer_wall: f64 = (0..outer.triangles.len() - n_base)
+            .map(|t| outer.triangle_area(t))
+            .sum();
+        let inner_wall = inner.area();
+        let off = outer.positions.len() as u32;
+        let mut m = outer;
+        m.positions.extend_from_slice(&inner.positions);
+        m.uvs.extend_from_slice(&inner.uvs);
+        m.triangles
+            .extend(inner.triangles.iter().map(|t| t.map(|v| v + off)));
+        (m, outer_wall, inner_wall)
+    }
+
+    #[test]
+    fn select_side_separates_walls_either_winding() {
+        let (m, outer, inner) = double_walled();
+        let mut flipped = m.clone();
+        for t in &mut flipped.triangles {
+            t.swap(0, 1);
+        }
+        for mesh in [&m, &flipped] {
+            let o = select_side(mesh, Side::Outer, 30.0);
+            let i = select_side(mesh, Side::Inner, 30.0);
+            assert!(
+                rel(o.area(), outer) < 1e-12,
+                "outer {} vs {outer}",
+                o.area()
+            );
+            assert!(
+                rel(i.area(), inner) < 1e-12,
+                "inner {} vs {inner}",
+                i.area()
+            );
+        }
+    }
+
+    #[test]
+    fn select_side_cap_angle_controls_floor() {
+        // A wide bowl: its wall's normals are atan(1/2) ≈ 26.6° from the axis (pointing down
+        // and out), the base's exactly along it.
+        let n = 32.0;
+        let m = pot(&[(0.0, 2.0), (4.0, 10.0)], 32, 2, true);
+        let base = 0.5 * n * 4.0 * (std::f64::consts::TAU / n).sin();
+        for cap in [0.5, 10.0, 26.0] {
+            let outer = select_side(&m, Side::Outer, cap);
+            assert!(rel(outer.area(), m.area() - base) < 1e-9, "cap {cap}");
+            assert_eq!(select_side(&m, Side::Inner, cap).triangles.len(), 0);
+        }
+        assert_eq!(select_side(&m, Side::Outer, 27.0).triangles.len(), 0);
+    }
 }

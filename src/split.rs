@@ -1,0 +1,335 @@
+//! Splitting triangles along the zero set of a scalar field, shared by the plane cuts
+//! ([`crate::segment::cut_by_planes`]) and the seam ([`crate::seam::split_at_seam`]).
+//!
+//! A field `f` (e.g. `f(p) = p.z − h` for the plane `z = h`) classifies each corner as
+//! negative (`f < −tol`), on the level set (`|f| ≤ tol`) or positive (`f > tol`). An edge is
+//! crossed only when its two ends are strictly on opposite sides; its new vertex sits at
+//! `t = f(lo) / (f(lo) − f(hi))` from the lower-indexed end, with every attribute
+//! interpolated linearly, and is created once per `(edge, level)` so that both triangles of the
+//! edge share it. A corner on the level set is never moved and never produces a sliver: the
+//! triangle goes whole to the side of its other corners, or is split through that corner.
+
+use crate::mesh::Mesh;
+use glam::DVec3;
+use std::collections::HashMap;
+
+/// Side of a level set, from the classification of a value with a tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Class {
+    Neg,
+    On,
+    Pos,
+}
+
+/// Classifies `f` against the tolerance `tol` (≥ 0).
+pub(crate) fn classify(f: f64, tol: f64) -> Class {
+    if f > tol {
+        Class::Pos
+    } else if f < -tol {
+        Class::Neg
+    } else {
+        Class::On
+    }
+}
+
+/// A growing copy of a mesh's vertices (positions and per-vertex attributes) to which split
+/// vertices are appended, with the cache that makes each new vertex unique per
+/// `(edge, level)`. Triangles are kept by the caller.
+#[derive(Clone, Debug)]
+pub(crate) struct Splitter {
+    /// Vertices only (`triangles` and `tri_material` are left empty); `materials` is shared
+    /// with the source.
+    pub verts: Mesh,
+    cache: HashMap<(u32, u32, u32), u32>,
+}
+
+impl Splitter {
+    /// Starts from the vertices of `src`. Attribute arrays whose length does not match the
+    /// positions are dropped (they could not be interpolated consistently).
+    pub fn new(src: &Mesh) -> Splitter {
+        let n = src.positions.len();
+        let verts = Mesh {
+            positions: src.positions.clone(),
+            uvs: if src.uvs.len() == n {
+                src.uvs.clone()
+            } else {
+                Vec::new()
+            },
+            colors: if src.colors.len() == n {
+                src.colors.clone()
+            } else {
+                Vec::new()
+            },
+            triangles: Vec::new(),
+            tri_material: Vec::new(),
+            materials: src.materials.clone(),
+        };
+        Splitter {
+            verts,
+            cache: HashMap::new(),
+        }
+    }
+
+    /// Position of vertex `v`.
+    pub fn pos(&self, v: u32) -> DVec3 {
+        self.verts.positions[v as usize]
+    }
+
+    /// Appends the vertex at weight `t` from `a` toward `b` (every attribute interpolated).
+    pub fn push_mix(&mut self, a: u32, b: u32, t: f64) -> u32 {
+        let (a, b) = (a as usize, b as usize);
+        let m = &mut self.verts;
+        let i = m.positions.len() as u32;
+        let p = m.positions[a].lerp(m.positions[b], t);
+        m.positions.push(p);
+        if !m.uvs.is_empty() {
+            let uv = m.uvs[a].lerp(m.uvs[b], t);
+            m.uvs.push(uv);
+        }
+        if !m.colors.is_empty() {
+            let (ca, cb) = (m.colors[a], m.colors[b]);
+            let tf = t as f32;
+            m.colors
+                .push(std::array::from_fn(|k| ca[k] + (cb[k] - ca[k]) * tf));
+        }
+        i
+    }
+
+    /// The vertex on edge `(a, b)` for `level`, created on first use by `make(lo, hi)`, which
+    /// receives the edge's ends in canonical (increasing index) order and returns the weight
+    /// from `lo` toward `hi`; `snap` then adjusts the new position (e.g. onto the plane).
+    pub fn edge_vertex(
+        &mut self,
+        a: u32,
+        b: u32,
+        level: u32,
+        make: impl FnOnce(DVec3, DVec3) -> f64,
+        snap: impl FnOnce(DVec3) -> DVec3,
+    ) -> u32 {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        if let Some(&v) = self.cache.get(&(lo, hi, level)) {
+            return v;
+        }
+        let t = make(self.pos(lo), self.pos(hi)).clamp(0.0, 1.0);
+        let v = self.push_mix(lo, hi, t);
+        let p = snap(self.pos(v));
+        self.verts.positions[v as usize] = p;
+        self.cache.insert((lo, hi, level), v);
+        v
+    }
+
+    /// Splits triangle `tri` (indices into `verts`) along `f = 0` with tolerance `tol`,
+    /// appending the pieces with `f ≤ tol` at every corner to `neg` and those with `f ≥ −tol`
+    /// to `pos`, each with the winding of `tri`. A triangle with no corner strictly on either
+    /// side (all within `tol` of the level set) goes to `pos`. `snap` adjusts each new vertex
+    /// once when it is created (identity if nothing to do). `level` keys the edge cache: use
+    /// one value per distinct field.
+    ///
+    /// Cases (paper Fig. 6): no strict crossing → whole; one corner on the level set and the
+    /// other two strictly opposite → 2 pieces through that corner; one corner alone strictly
+    /// on its side and the other two strictly on the other → 3 pieces (a corner triangle and
+    /// a quadrilateral cut along its shorter diagonal).
+    #[allow(clippy::too_many_arguments)]
+    pub fn split_triangle(
+        &mut self,
+        tri: [u32; 3],
+        level: u32,
+        f: &dyn Fn(DVec3) -> f64,
+        tol: f64,
+        snap: &dyn Fn(DVec3) -> DVec3,
+        neg: &mut Vec<[u32; 3]>,
+        pos: &mut Vec<[u32; 3]>,
+    ) {
+        let val = tri.map(|v| f(self.pos(v)));
+        let cls = val.map(|x| classify(x, tol));
+        let any_neg = cls.contains(&Class::Neg);
+        let any_pos = cls.contains(&Class::Pos);
+        if !any_neg {
+            pos.push(tri);
+            return;
+        }
+        if !any_pos {
+            neg.push(tri);
+            return;
+        }
+        // The weight along (lo, hi) where f crosses zero, from the field at both ends.
+        let cross = |lo: DVec3, hi: DVec3| {
+            let (fl, fh) = (f(lo), f(hi));
+            fl / (fl - fh)
+        };
+        // Rotate so the odd corner is first (preserves the winding).
+        let odd = if let Some(k) = cls.iter().position(|&c| c == Class::On) {
+            k
+        } else {
+            // Two of one sign, one of the other: the lone one.
+            let negs = cls.iter().filter(|&&c| c == Class::Neg).count();
+            let lone = if negs == 1 { Class::Neg } else { Class::Pos };
+            cls.iter().position(|&c| c == lone).unwrap_or(0)
+        };
+        let [v0, v1, v2] = [tri[odd], tri[(odd + 1) % 3], tri[(odd + 2) % 3]];
+        let [c0, c1, _] = [cls[odd], cls[(odd + 1) % 3], cls[(odd + 2) % 3]];
+        if c0 == Class::On {
+            // v1 and v2 strictly opposite.
+            let m = self.edge_vertex(v1, v2, level, cross, snap);
+            let (a, b) = ([v0, v1, m], [v0, m, v2]);
+            if c1 == Class::Neg {
+                neg.push(a);
+                pos.push(b);
+            } else {
+                pos.push(a);
+                neg.push(b);
+            }
+            return;
+        }
+        let m1 = self.edge_vertex(v0, v1, level, cross, snap);
+        let m2 = self.edge_vertex(v0, v2, level, cross, snap);
+        let corner = [v0, m1, m2];
+        // Quadrilateral m1, v1, v2, m2: cut along the shorter diagonal.
+        let d1 = self.pos(m1).distance_squared(self.pos(v2));
+        let d2 = self.pos(v1).distance_squared(self.pos(m2));
+        let quad = if d1 <= d2 {
+            [[m1, v1, v2], [m1, v2, m2]]
+        } else {
+            [[m1, v1, m2], [v1, v2, m2]]
+        };
+        let (lone, rest) = if c0 == Class::Neg {
+            (neg, pos)
+        } else {
+            (pos, neg)
+        };
+        lone.push(corner);
+        rest.extend_from_slice(&quad);
+    }
+}
+
+/// Builds a mesh from the vertices of `verts` and the triangles `tris` with their materials
+/// `mats` (empty = all material 0), keeping only the vertices used (compacted, in first-use
+/// order). `remap` is scratch space of `verts.positions.len()` entries, all `u32::MAX` on
+/// entry and on return.
+pub(crate) fn assemble(verts: &Mesh, tris: &[[u32; 3]], mats: &[u32], remap: &mut [u32]) -> Mesh {
+    let mut out = Mesh {
+        materials: verts.materials.clone(),
+        ..Mesh::default()
+    };
+    let mut used = Vec::new();
+    for tri in tris {
+        let t = tri.map(|v| {
+            let v = v as usize;
+            if remap[v] == u32::MAX {
+                remap[v] = out.positions.len() as u32;
+                used.push(v);
+                out.positions.push(verts.positions[v]);
+                if !verts.uvs.is_empty() {
+                    out.uvs.push(verts.uvs[v]);
+                }
+                if !verts.colors.is_empty() {
+                    out.colors.push(verts.colors[v]);
+                }
+            }
+            remap[v]
+        });
+        out.triangles.push(t);
+    }
+    out.tri_material = mats.to_vec();
+    for v in used {
+        remap[v] = u32::MAX;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    fn tri_mesh(ps: [DVec3; 3]) -> Mesh {
+        Mesh {
+            positions: ps.to_vec(),
+            uvs: ps.iter().map(|p| DVec2::new(p.x, p.y)).collect(),
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        }
+    }
+
+    fn area(s: &Splitter, t: [u32; 3]) -> f64 {
+        let [a, b, c] = t.map(|v| s.pos(v));
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    fn normal(s: &Splitter, t: [u32; 3]) -> DVec3 {
+        let [a, b, c] = t.map(|v| s.pos(v));
+        (b - a).cross(c - a)
+    }
+
+    #[test]
+    fn three_cases_of_figure_6() {
+        let z = |p: DVec3| p.z - 0.5;
+        let id = |p: DVec3| p;
+        // Two edges crossed: 1 + 2 pieces.
+        let m = tri_mesh([
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        ]);
+        let mut s = Splitter::new(&m);
+        let (mut neg, mut pos) = (Vec::new(), Vec::new());
+        s.split_triangle([0, 1, 2], 0, &z, 1e-12, &id, &mut neg, &mut pos);
+        assert_eq!((neg.len(), pos.len()), (1, 2));
+        let n0 = normal(&s, [0, 1, 2]);
+        for &t in neg.iter().chain(&pos) {
+            assert!(normal(&s, t).dot(n0) > 0.0, "winding kept");
+        }
+        let below: f64 = neg.iter().map(|&t| area(&s, t)).sum();
+        let above: f64 = pos.iter().map(|&t| area(&s, t)).sum();
+        let total = area(&s, [0, 1, 2]);
+        assert!((below - 0.25 * total).abs() < 1e-15);
+        assert!((below + above - total).abs() < 1e-15);
+        // Corner on the plane: 2 pieces.
+        let m = tri_mesh([
+            DVec3::new(0.0, 0.0, 0.5),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        ]);
+        let mut s = Splitter::new(&m);
+        let (mut neg, mut pos) = (Vec::new(), Vec::new());
+        s.split_triangle([0, 1, 2], 0, &z, 1e-12, &id, &mut neg, &mut pos);
+        assert_eq!((neg.len(), pos.len()), (1, 1));
+        assert_eq!(s.verts.positions.len(), 4);
+        assert_eq!(s.verts.positions[3], DVec3::new(0.5, 0.5, 0.5));
+        assert_eq!(s.verts.uvs[3], DVec2::new(0.5, 0.5));
+        // Corner on the plane, rest above: whole, no sliver.
+        let m = tri_mesh([
+            DVec3::new(0.0, 0.0, 0.5 + 1e-14),
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        ]);
+        let mut s = Splitter::new(&m);
+        let (mut neg, mut pos) = (Vec::new(), Vec::new());
+        s.split_triangle([0, 1, 2], 0, &z, 1e-12, &id, &mut neg, &mut pos);
+        assert_eq!((neg.len(), pos.len()), (0, 1));
+    }
+
+    #[test]
+    fn edge_vertex_is_shared_between_neighbours() {
+        let m = Mesh {
+            positions: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(1.0, 0.0, 1.0),
+                DVec3::new(0.0, 1.0, 0.0),
+                DVec3::new(1.0, 1.0, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [2, 1, 3]],
+            ..Mesh::default()
+        };
+        let mut s = Splitter::new(&m);
+        let z = |p: DVec3| p.z - 0.3;
+        let snap = |p: DVec3| DVec3::new(p.x, p.y, 0.3);
+        let (mut neg, mut pos) = (Vec::new(), Vec::new());
+        for t in &m.triangles {
+            s.split_triangle(*t, 7, &z, 1e-12, &snap, &mut neg, &mut pos);
+        }
+        // Edges crossed: (0,1), (2,1), (2,3): three new vertices, not four.
+        assert_eq!(s.verts.positions.len(), 4 + 3);
+        assert!(s.verts.positions[4..].iter().all(|p| p.z == 0.3));
+    }
+}

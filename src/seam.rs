@@ -125,32 +125,37 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         let p = tri.map(|v| verts.positions[v as usize]);
         let q = p.map(rot);
         let far_side = q.iter().any(|q| q.y < -tol);
-        // Azimuth of each corner, None on the axis; and whether it is a seam copy.
-        let mut corner: [Option<(f64, usize)>; 3] = [None; 3];
-        for k in 0..3 {
+        // Per corner: None on the axis, else (copy variant, seam azimuth if on the seam).
+        let kind: [Option<(usize, Option<f64>)>; 3] = std::array::from_fn(|k| {
             if on_axis(p[k]) {
-                continue;
-            }
-            corner[k] = Some(if q[k].y.abs() <= tol && q[k].x > 0.0 {
-                if far_side { (TAU, 1) } else { (0.0, 0) }
+                None
+            } else if q[k].y.abs() <= tol && q[k].x > 0.0 {
+                Some(if far_side {
+                    (1, Some(TAU))
+                } else {
+                    (0, Some(0.0))
+                })
             } else {
-                let a = q[k].y.atan2(q[k].x);
-                (if a < 0.0 { a + TAU } else { a }, 0)
-            });
-        }
+                Some((0, None))
+            }
+        });
+        let azimuth = |k: usize| -> Option<f64> {
+            kind[k].map(|(_, seam)| seam.unwrap_or_else(|| natural_azimuth(q[k])))
+        };
         let mut idx = [0u32; 3];
         for k in 0..3 {
             let v = tri[k] as usize;
-            idx[k] = match corner[k] {
-                Some((f, variant)) => {
+            idx[k] = match kind[k] {
+                Some((variant, _)) => {
                     if copies[v][variant] == u32::MAX {
+                        let f = azimuth(k).unwrap_or(0.0);
                         copies[v][variant] = push(&mut out, &mut phi, v, f);
                     }
                     copies[v][variant]
                 }
                 None => {
                     let (j, l) = ((k + 1) % 3, (k + 2) % 3);
-                    let f = axis_azimuth(p[j], p[l], corner[j], corner[l], &rot, tol);
+                    let f = axis_azimuth(p[j], p[l], azimuth(j), azimuth(l), &rot, tol);
                     *axis_copies
                         .entry((tri[k], f.to_bits()))
                         .or_insert_with(|| push(&mut out, &mut phi, v, f))
@@ -170,15 +175,15 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
 fn axis_azimuth(
     a: DVec3,
     b: DVec3,
-    fa: Option<(f64, usize)>,
-    fb: Option<(f64, usize)>,
+    fa: Option<f64>,
+    fb: Option<f64>,
     rot: &dyn Fn(DVec3) -> DVec2,
     tol: f64,
 ) -> f64 {
     match (fa, fb) {
         (None, None) => 0.0,
-        (Some((f, _)), None) | (None, Some((f, _))) => f,
-        (Some((fa, _)), Some((fb, _))) => {
+        (Some(f), None) | (None, Some(f)) => f,
+        (Some(fa), Some(fb)) => {
             let mean = 0.5 * (fa + fb);
             let m = rot(0.5 * (a + b));
             if m.length() <= tol {
@@ -194,6 +199,12 @@ fn axis_azimuth(
             f.clamp(0.0, TAU)
         }
     }
+}
+
+/// `atan2(y', x')` in `[0, 2π)`.
+fn natural_azimuth(q: DVec2) -> f64 {
+    let a = q.y.atan2(q.x);
+    if a < 0.0 { a + TAU } else { a }
 }
 
 /// Does an edge of `tri` cross the seam half-plane (`y' = 0`, `x' > 0`)?
@@ -220,7 +231,7 @@ fn axis_crossing(lo: DVec3, hi: DVec3, tol: f64) -> Option<f64> {
     }
     let d = q - p;
     let len2 = d.length_squared();
-    if !(len2 > 0.0) {
+    if len2.is_nan() || len2 <= 0.0 {
         return None;
     }
     let t = -p.dot(d) / len2;

@@ -48,7 +48,8 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
             let len = n.length();
             let g = ((a + b + c) / 3.0).truncate();
             let r = g.length();
-            if !(len > 0.0) || !(r > 0.0) || n.z.abs() >= len * cap_cos {
+            let degenerate = len.is_nan() || len <= 0.0 || r.is_nan() || r <= 0.0;
+            if degenerate || n.z.abs() >= len * cap_cos {
                 return None;
             }
             Some(n.truncate().dot(g / r))
@@ -85,7 +86,7 @@ pub fn cut_by_planes(aligned: &Mesh, cuts: &[f64]) -> Vec<Mesh> {
 ///   triangle with no corner strictly above goes below, one with no corner strictly below goes
 ///   above (so a triangle touching a plane at a corner or an edge goes to the side of the rest
 ///   of it, and a horizontal facet lying in the plane goes above);
-/// - a crossed triangle is split by [`split`] (Fig. 6: 2 pieces through a corner on the plane,
+/// - a crossed triangle is split as in the paper's Fig. 6 (2 pieces through a corner on the plane,
 ///   else 3), the part above is split again by the next plane it crosses, and so on;
 /// - new vertices lie on the original edges' sub-segments with every attribute interpolated,
 ///   are created once per `(edge, plane)` and then shared by both triangles of the edge, and
@@ -509,5 +510,44 @@ mod tests {
             assert_eq!(select_side(&m, Side::Inner, cap).triangles.len(), 0);
         }
         assert_eq!(select_side(&m, Side::Outer, 27.0).triangles.len(), 0);
+    }
+
+    /// Not a test: a timing figure (`cargo test --lib cut_timing -- --ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn cut_timing() {
+        let spec = PotSpec {
+            profile: [
+                (0.0, 6.0),
+                (5.0, 10.0),
+                (12.0, 8.0),
+                (17.0, 4.0),
+                (20.0, 5.0),
+            ]
+            .iter()
+            .map(|&(h, r)| DVec2::new(h, r))
+            .collect(),
+            around: 250,
+            rings_per_span: 50,
+            base: true,
+            texture_size: (4, 4),
+        };
+        let m = revolve(&spec, &|_, _| [0, 0, 0]);
+        let cuts = [2.1, 4.3, 7.7, 11.1, 14.9, 18.2];
+        let start = std::time::Instant::now();
+        let pieces = cut_by_planes(&m, &cuts);
+        let cut = start.elapsed();
+        let start = std::time::Instant::now();
+        let seams: Vec<_> = pieces
+            .iter()
+            .map(|p| crate::seam::split_at_seam(p, 0.65))
+            .collect();
+        let seam = start.elapsed();
+        let n: usize = seams.iter().map(|s| s.mesh.triangles.len()).sum();
+        eprintln!(
+            "{} triangles: cut by {} planes {cut:?}, seam split of all pieces {seam:?} ({n} out)",
+            m.triangles.len(),
+            cuts.len()
+        );
     }
 }

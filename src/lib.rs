@@ -28,6 +28,7 @@ pub mod params;
 pub mod pipeline;
 pub mod report;
 pub mod seam;
+pub(crate) mod split;
 pub mod segment;
 pub mod synth;
 pub mod unroll;

@@ -27,7 +27,7 @@ use std::time::Instant;
 
 /// Facets whose normal is within this angle (degrees) of the axis are caps (foot underside,
 /// rim top, bowl floor) and are not part of either wall.
-pub const CAP_ANGLE_DEG: f64 = 30.0;
+pub const CAP_ANGLE_DEG: f64 = 10.0;
 
 /// Residual above which the pot is reported as not rotationally symmetric.
 pub const RESIDUAL_WARNING: f64 = 0.05;

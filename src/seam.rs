@@ -4,7 +4,7 @@
 
 use crate::mesh::Mesh;
 use crate::segment::default_tolerance;
-use crate::segment::split::{Class, Splitter, classify};
+use crate::split::{Class, Splitter, classify};
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};

@@ -6,10 +6,8 @@ use crate::mesh::Mesh;
 use crate::params::Side;
 use glam::DVec3;
 
-#[path = "split.rs"]
-pub(crate) mod split;
 
-use split::Splitter;
+use crate::split::{self, Splitter};
 
 /// Default tolerance of the cutting and seam stages, relative to the mesh size: a corner
 /// within `REL_TOL × (bounding-box diagonal)` of a plane counts as lying on it.

@@ -1,0 +1,176 @@
+//! The whole pipeline on synthetic pots whose answer is known exactly.
+
+use glam::{DVec2, DVec3};
+use potroll::io::Loaded;
+use potroll::params::{Params, SurfaceModel};
+use potroll::pipeline::{Prepared, bake_all, prepare, segment, unroll_all};
+use potroll::synth::{self, Band, PotSpec, SampleKind, revolve};
+
+fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
+    prepare(
+        "synthetic",
+        Loaded {
+            mesh,
+            warnings: vec![],
+        },
+        params,
+    )
+    .expect("prepare")
+}
+
+/// Checks the raw Eq. 1 cuts against the bands' ink extents: each band edge has a cut
+/// within 1 % of the height, no cut lies inside a band, and neighbouring bands are
+/// separated by a cut.
+fn check_cuts(kind: SampleKind, cuts: &[f64], bands: &[Band], height: f64) {
+    let tol = 0.01 * height;
+    for b in bands {
+        for edge in [b.bottom, b.top] {
+            let nearest = cuts
+                .iter()
+                .map(|c| (c - edge).abs())
+                .fold(f64::INFINITY, f64::min);
+            eprintln!("{kind:?}: band edge {edge:.2} mm, nearest cut {:.3} mm away", nearest);
+            assert!(nearest <= tol, "{kind:?}: no cut within {tol:.2} of {edge} (cuts {cuts:?})");
+        }
+        for c in cuts {
+            assert!(
+                *c <= b.bottom + tol || *c >= b.top - tol,
+                "{kind:?}: cut {c} inside band {b:?}"
+            );
+        }
+    }
+    for pair in bands.windows(2) {
+        assert!(
+            cuts.iter().any(|c| *c > pair[0].top - tol && *c < pair[1].bottom + tol),
+            "{kind:?}: bands {:?} and {:?} not separated",
+            pair[0],
+            pair[1]
+        );
+    }
+}
+
+#[test]
+fn cuts_fall_on_the_band_edges_of_every_sample() {
+    for kind in SampleKind::ALL {
+        let (mesh, bands) = synth::sample(kind);
+        let params = Params {
+            auto_merge: false,
+            ..Params::default()
+        };
+        let prep = prepared(mesh, &params);
+        let seg = segment(&prep, &params).unwrap();
+        check_cuts(kind, &seg.raw_cuts, &bands, prep.height);
+        // After the automatic merge, every band still has its own fragment.
+        let merged = segment(&prep, &Params::default()).unwrap();
+        for pair in bands.windows(2) {
+            let tol = 0.01 * prep.height;
+            assert!(
+                merged
+                    .cuts
+                    .iter()
+                    .any(|c| *c > pair[0].top - tol && *c < pair[1].bottom + tol),
+                "{kind:?}: merging joined two patterned bands (cuts {:?})",
+                merged.cuts
+            );
+        }
+    }
+}
+
+#[test]
+fn a_tilted_offset_noisy_vase_is_cut_the_same_way() {
+    let (mesh, bands) = synth::sample(SampleKind::Vase);
+    let moved = synth::transform(&mesh, DVec3::new(1.0, 2.0, 0.0), 25f64.to_radians(), DVec3::new(40.0, -70.0, 15.0));
+    let noisy = synth::add_noise(&moved, 0.05, 3);
+    let params = Params {
+        auto_merge: false,
+        ..Params::default()
+    };
+    let prep = prepared(noisy, &params);
+    let truth = synth::transform(
+        &potroll::mesh::Mesh {
+            positions: vec![DVec3::ZERO, DVec3::Z],
+            ..Default::default()
+        },
+        DVec3::new(1.0, 2.0, 0.0),
+        25f64.to_radians(),
+        DVec3::ZERO,
+    );
+    let true_axis = (truth.positions[1] - truth.positions[0]).normalize();
+    let angle = prep.axis.direction.dot(true_axis).clamp(-1.0, 1.0).acos().to_degrees();
+    assert!(angle < 0.3, "axis off by {angle}°");
+    let seg = segment(&prep, &params).unwrap();
+    check_cuts(SampleKind::Vase, &seg.raw_cuts, &bands, prep.height);
+}
+
+#[test]
+fn the_rollout_preserves_area_and_nothing_overlaps() {
+    let (mesh, _) = synth::sample(SampleKind::Vase);
+    let params = Params::default();
+    let prep = prepared(mesh, &params);
+    let seg = segment(&prep, &params).unwrap();
+    let unrolled = unroll_all(&seg, &params);
+    let fragment_area: f64 = unrolled.fragments.iter().map(|f| f.mesh.area()).sum();
+    let wall_area = prep.wall.area();
+    assert!(
+        ((fragment_area - wall_area) / wall_area).abs() < 1e-9,
+        "area {fragment_area} vs {wall_area}"
+    );
+    let tol = params.tolerance_mm;
+    for (i, a) in unrolled.fragments.iter().enumerate() {
+        for (j, b) in unrolled.fragments.iter().enumerate().skip(i + 1) {
+            let oa = a.outline.translated(unrolled.offsets[i]);
+            let ob = b.outline.translated(unrolled.offsets[j]);
+            assert!(!potroll::layout::overlaps(&oa, &ob, tol), "fragments {i} and {j} overlap");
+        }
+        assert_eq!(a.distortion.flipped, 0, "fragment {i} has folds");
+        assert!(a.distortion.linf < 1.5, "fragment {i}: L∞ {}", a.distortion.linf);
+    }
+    assert!(unrolled.distortion.l2 < 1.05, "L2 {}", unrolled.distortion.l2);
+}
+
+#[test]
+fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
+    // An "F" centred at φ = π (the middle of the rollout) on a plain cylinder, as seen from
+    // outside the pot: stem on the left (smaller φ), arms to the right, top arm at the top.
+    let pi = std::f64::consts::PI;
+    let paint = move |phi: f64, h: f64| {
+        let x = phi - pi;
+        let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
+        let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
+        let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
+        if stem || top || mid { [20, 20, 20] } else { [230, 230, 230] }
+    };
+    let spec = PotSpec {
+        profile: vec![DVec2::new(0.0, 35.0), DVec2::new(100.0, 35.0)],
+        around: 180,
+        rings_per_span: 20,
+        base: true,
+        texture_size: (1024, 512),
+    };
+    let mesh = revolve(&spec, &paint);
+    let params = Params {
+        model: SurfaceModel::Cylinder,
+        ..Params::default()
+    };
+    let prep = prepared(mesh, &params);
+    let seg = segment(&prep, &params).unwrap();
+    let unrolled = unroll_all(&seg, &params);
+    let baked = bake_all(&unrolled, 0.25);
+    assert_eq!(baked.len(), 1);
+    let b = &baked[0];
+    let r = seg.segments[0].frustum.bottom.y;
+    let ink = |x_over_r: f64, h: f64| {
+        let col = ((x_over_r * r - b.top_left.x) / b.px_size) as usize;
+        let row = ((b.top_left.y - h) / b.px_size) as usize;
+        let i = (row * b.width as usize + col) * 4;
+        b.rgba[i + 3] > 0 && b.rgba[i] < 100
+    };
+    for h in [32.0, 40.0, 56.0, 68.0] {
+        assert!(ink(-0.24, h), "stem at h {h} on the left");
+        assert!(!ink(0.24, h) || h > 62.0, "no stem on the right at h {h}");
+    }
+    assert!(ink(0.25, 66.0), "top arm reaches right");
+    assert!(ink(0.05, 49.0), "middle arm");
+    assert!(!ink(0.25, 49.0), "middle arm is shorter than the top one");
+    assert!(!ink(0.25, 40.0), "nothing right of the stem below the middle arm");
+}

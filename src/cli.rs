@@ -107,8 +107,9 @@ pub struct PipelineOpts {
     /// Gap between laid-out fragments, mm on the drawing.
     #[arg(long, value_name = "MM", default_value_t = 5.0)]
     pub gap: f64,
-    /// Length unit of the model's coordinates.
-    #[arg(long, value_enum, default_value_t = UnitsArg::Mm)]
+    /// Length unit of the model's coordinates; auto = metres for glTF (its specification)
+    /// unless implausibly large, else millimetres.
+    #[arg(long, value_enum, default_value_t = UnitsArg::Auto)]
     pub units: UnitsArg,
     /// Drawing scale, `1:N` (or just N).
     #[arg(long, value_name = "1:N", default_value = "1:1", value_parser = parse_scale)]
@@ -142,6 +143,7 @@ pub enum ModelArg {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum UnitsArg {
+    Auto,
     Mm,
     Cm,
     M,
@@ -217,9 +219,10 @@ impl PipelineOpts {
             merges: self.merge.clone(),
             gap_mm: self.gap,
             units: match self.units {
-                UnitsArg::Mm => Units::Mm,
-                UnitsArg::Cm => Units::Cm,
-                UnitsArg::M => Units::M,
+                UnitsArg::Auto => None,
+                UnitsArg::Mm => Some(Units::Mm),
+                UnitsArg::Cm => Some(Units::Cm),
+                UnitsArg::M => Some(Units::M),
             },
             scale: self.scale,
             dpi: self.dpi,
@@ -325,7 +328,7 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
     }
     let mut timings = Timings::default();
     let seg = timings.time("segment", || segment(&prep, params))?;
-    let unrolled = timings.time("unroll", || unroll_all(&seg, params));
+    let unrolled = timings.time("unroll", || unroll_all(&prep, &seg, params));
     say(&format!(
         "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
         seg.threshold,

@@ -56,7 +56,7 @@ pub fn export(
         });
     }
     let mut warnings = Vec::new();
-    let px = bake_px_size(unrolled, params, &mut warnings);
+    let px = bake_px_size(prep, unrolled, params, &mut warnings);
     let baked = timings.time("bake", || bake_all(unrolled, px));
     let title = format!(
         "{} · 1:{} · ε {:.3}",
@@ -67,7 +67,7 @@ pub fn export(
         params.scale,
         seg.threshold
     );
-    let drawing = timings.time("drawing", || draw(unrolled, &baked, params, &title))?;
+    let drawing = timings.time("drawing", || draw(prep, unrolled, &baked, params, &title))?;
     let svg = timings.time("svg", || to_svg(&drawing));
     let png = timings.time("png", || svg_to_png(&svg, params.preview_px.max(16)))?;
     let obj = timings.time("obj", || unrolled_obj(prep, unrolled));

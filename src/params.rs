@@ -91,8 +91,8 @@ pub struct Params {
     pub merges: Vec<(usize, usize)>,
     /// Gap between laid-out fragments, in mm on the drawing.
     pub gap_mm: f64,
-    /// Unit of the model's coordinates.
-    pub units: Units,
+    /// Unit of the model's coordinates; `None` = automatic (see [`resolve_units`]).
+    pub units: Option<Units>,
     /// Drawing scale 1:N.
     pub scale: f64,
     /// Bake resolution in dots per inch on the drawing; `None` = the texture's own density
@@ -119,11 +119,47 @@ impl Default for Params {
             auto_merge: true,
             merges: Vec::new(),
             gap_mm: 5.0,
-            units: Units::Mm,
+            units: None,
             scale: 1.0,
             dpi: None,
             preview_px: 1200,
             tolerance_mm: 0.05,
         }
+    }
+}
+
+/// Largest pot, in metres, that the automatic units believe: a glTF model taller than this
+/// is taken to be in millimetres (exporters often ignore glTF's metres).
+pub const MAX_METRES: f64 = 5.0;
+
+/// The unit of a model: the one asked for; else the format's own (glTF: metres by its
+/// specification) unless the model is taller than [`MAX_METRES`] in it, then millimetres;
+/// else millimetres. Returns the unit and, when it was guessed, a note saying so.
+pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -> (Units, Option<String>) {
+    match (asked, format) {
+        (Some(u), _) => (u, None),
+        (None, Some(Units::M)) if height * Units::M.mm_per_unit() > MAX_METRES * 1000.0 => (
+            Units::Mm,
+            Some(format!(
+                "glTF says metres, but the model would be {height:.0} m tall: taking millimetres (set --units)"
+            )),
+        ),
+        (None, Some(u)) => (u, None),
+        (None, None) => (Units::Mm, None),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_are_asked_or_the_formats_or_millimetres() {
+        assert_eq!(resolve_units(Some(Units::Cm), Some(Units::M), 0.3).0, Units::Cm);
+        assert_eq!(resolve_units(None, Some(Units::M), 0.3), (Units::M, None));
+        let (u, note) = resolve_units(None, Some(Units::M), 107.0);
+        assert_eq!(u, Units::Mm);
+        assert!(note.unwrap().contains("--units"));
+        assert_eq!(resolve_units(None, None, 300.0), (Units::Mm, None));
     }
 }

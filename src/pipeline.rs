@@ -15,7 +15,7 @@ use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
-use crate::params::{Params, Side, SurfaceModel};
+use crate::params::{Params, Side, SurfaceModel, Units, resolve_units};
 use crate::segment::{cut_by_planes, select_side};
 use crate::unroll::{Fragment, unroll};
 use crate::views::render_side_views;
@@ -61,6 +61,8 @@ pub struct Prepared {
     pub aligned: Mesh,
     /// The pot's height in model units.
     pub height: f64,
+    /// The model's length unit (asked for, or resolved automatically).
+    pub units: Units,
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
@@ -74,7 +76,11 @@ pub struct Prepared {
 pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Result<Prepared> {
     let path = path.into();
     let mut timings = Timings::default();
-    let Loaded { mesh, mut warnings } = loaded;
+    let Loaded {
+        mesh,
+        mut warnings,
+        units: format_units,
+    } = loaded;
     if mesh.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -109,6 +115,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no height along its axis".into(),
         });
     }
+    let (units, note) = resolve_units(params.units, format_units, height);
+    warnings.extend(note);
     if !mesh.has_texture() && mesh.colors.is_empty() {
         warnings.push("the model has no texture and no vertex colours: no decoration to find".into());
     }
@@ -128,6 +136,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         frame,
         aligned,
         height,
+        units,
         side: params.side,
         wall,
         curve,
@@ -302,8 +311,8 @@ pub fn concat(meshes: &[Mesh]) -> Mesh {
 }
 
 /// mm on the drawing per model unit.
-pub fn mm_per_unit(params: &Params) -> f64 {
-    params.units.mm_per_unit() / params.scale.max(f64::MIN_POSITIVE)
+pub fn mm_per_unit(prep: &Prepared, params: &Params) -> f64 {
+    prep.units.mm_per_unit() / params.scale.max(f64::MIN_POSITIVE)
 }
 
 /// The unrolled, laid-out fragments.
@@ -318,7 +327,7 @@ pub struct Unrolled {
 
 /// Unrolls every segment onto its frustum (seam at `params.seam_deg`) and lays them out.
 /// The inner wall is mirrored so that it reads as seen from inside.
-pub fn unroll_all(seg: &Segmentation, params: &Params) -> Unrolled {
+pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrolled {
     let inside = params.side == Side::Inner;
     let seam = params.seam_deg.to_radians().rem_euclid(std::f64::consts::TAU);
     let fragments: Vec<Fragment> = seg
@@ -328,7 +337,7 @@ pub fn unroll_all(seg: &Segmentation, params: &Params) -> Unrolled {
         .map(|(s, piece)| unroll(s.index, piece, &s.frustum, seam, inside))
         .collect();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
-    let per_mm = 1.0 / mm_per_unit(params);
+    let per_mm = 1.0 / mm_per_unit(prep, params);
     let offsets = layout(&outlines, params.gap_mm * per_mm, params.tolerance_mm * per_mm);
     let distortion = whole_distortion(&fragments);
     Unrolled {
@@ -358,8 +367,13 @@ pub const MAX_BAKE_PIXELS: f64 = 64e6;
 /// The bake resolution in model units per pixel: `--dpi` when given, else the texture's own
 /// density on the pot capped at 300 dpi (100 dpi without a texture); lowered (with a warning)
 /// when the rasters would exceed [`MAX_BAKE_PIXELS`].
-pub fn bake_px_size(unrolled: &Unrolled, params: &Params, warnings: &mut Vec<String>) -> f64 {
-    let mm = mm_per_unit(params);
+pub fn bake_px_size(
+    prep: &Prepared,
+    unrolled: &Unrolled,
+    params: &Params,
+    warnings: &mut Vec<String>,
+) -> f64 {
+    let mm = mm_per_unit(prep, params);
     let at_dpi = |dpi: f64| 25.4 / dpi / mm;
     let mut px = match params.dpi {
         Some(dpi) => at_dpi(dpi),
@@ -398,7 +412,13 @@ pub fn bake_all(unrolled: &Unrolled, px_size: f64) -> Vec<Baked> {
 }
 
 /// The drawing of the laid-out, baked fragments.
-pub fn draw(unrolled: &Unrolled, baked: &[Baked], params: &Params, title: &str) -> Result<Drawing> {
+pub fn draw(
+    prep: &Prepared,
+    unrolled: &Unrolled,
+    baked: &[Baked],
+    params: &Params,
+    title: &str,
+) -> Result<Drawing> {
     let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
     build_drawing(
         &unrolled.fragments,
@@ -406,7 +426,7 @@ pub fn draw(unrolled: &Unrolled, baked: &[Baked], params: &Params, title: &str) 
         &unrolled.offsets,
         baked,
         &SheetParams {
-            mm_per_unit: mm_per_unit(params),
+            mm_per_unit: mm_per_unit(prep, params),
             scale: params.scale,
             margin_mm: 10.0,
             title: title.to_string(),

@@ -107,7 +107,7 @@ pub fn build(
     sheet_size_mm: DVec2,
     timings: &Timings,
 ) -> Report {
-    let mm = mm_per_unit(params);
+    let mm = mm_per_unit(prep, params);
     let fit_name = match params.model {
         crate::params::SurfaceModel::Frustum => match params.fit {
             crate::params::FitKind::Lsq => "lsq",
@@ -123,7 +123,7 @@ pub fn build(
     Report {
         potroll_version: env!("CARGO_PKG_VERSION"),
         model: prep.path.display().to_string(),
-        units: params.units,
+        units: prep.units,
         scale: format!("1:{}", params.scale),
         params: params.clone(),
         triangles: prep.mesh.triangles.len(),

@@ -12,6 +12,7 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
         Loaded {
             mesh,
             warnings: vec![],
+            units: None,
         },
         params,
     )
@@ -108,7 +109,7 @@ fn the_rollout_preserves_area_and_nothing_overlaps() {
     let params = Params::default();
     let prep = prepared(mesh, &params);
     let seg = segment(&prep, &params).unwrap();
-    let unrolled = unroll_all(&seg, &params);
+    let unrolled = unroll_all(&prep, &seg, &params);
     let fragment_area: f64 = unrolled.fragments.iter().map(|f| f.mesh.area()).sum();
     let wall_area = prep.wall.area();
     assert!(
@@ -154,7 +155,7 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
     };
     let prep = prepared(mesh, &params);
     let seg = segment(&prep, &params).unwrap();
-    let unrolled = unroll_all(&seg, &params);
+    let unrolled = unroll_all(&prep, &seg, &params);
     let baked = bake_all(&unrolled, 0.25);
     assert_eq!(baked.len(), 1);
     let b = &baked[0];

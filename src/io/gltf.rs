@@ -17,6 +17,7 @@
 //! with the sRGB transfer curve (alpha unchanged).
 
 use super::Loaded;
+use crate::params::Units;
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
 use crate::mesh::{Material, Mesh, Texture};
@@ -84,7 +85,11 @@ pub fn load(path: &Path) -> Result<Loaded> {
     } = ctx;
     let mesh = merge(chunks, materials);
     check_mesh(path, &mesh)?;
-    Ok(Loaded { mesh, warnings })
+    Ok(Loaded {
+        mesh,
+        warnings,
+        units: Some(Units::M),
+    })
 }
 
 /// Splits a GLB container into its JSON chunk and optional binary chunk.

@@ -20,6 +20,8 @@ use std::path::Path;
 pub struct Loaded {
     pub mesh: Mesh,
     pub warnings: Vec<String>,
+    /// The length unit the format itself defines, if any (glTF: metres).
+    pub units: Option<crate::params::Units>,
 }
 
 /// Loads an OBJ (+MTL), glTF/GLB or PLY model, by extension (case-insensitive).

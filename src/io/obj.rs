@@ -83,7 +83,11 @@ pub fn load(path: &Path) -> Result<Loaded> {
 
     let mesh = merge_models(&models, &libs, &mut warnings);
     check_mesh(path, &mesh)?;
-    Ok(Loaded { mesh, warnings })
+    Ok(Loaded {
+        mesh,
+        warnings,
+        ..Loaded::default()
+    })
 }
 
 /// One `newmtl` block of an MTL file, with the folder its file names are relative to.

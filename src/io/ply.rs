@@ -198,7 +198,11 @@ pub fn load(path: &Path) -> Result<Loaded> {
     }
     mesh.materials = Arc::new(materials);
     check_mesh(path, &mesh)?;
-    Ok(Loaded { mesh, warnings })
+    Ok(Loaded {
+        mesh,
+        warnings,
+        ..Loaded::default()
+    })
 }
 
 fn one_line(s: &str) -> String {

@@ -1,0 +1,149 @@
+//! Area-weighted surface samples: one per triangle, or a deterministic stratified subsample
+//! when the mesh is large.
+
+use crate::mesh::Mesh;
+use glam::{DMat3, DVec3};
+use rayon::prelude::*;
+
+/// A surface sample: a point, the unit face normal there and the area it stands for
+/// (squared model units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Sample {
+    pub p: DVec3,
+    pub n: DVec3,
+    pub w: f64,
+}
+
+/// Samples the surface of `mesh`. With at most `max_samples` usable triangles every triangle
+/// gives its centroid, weighted by its area. Otherwise `max_samples` points are drawn by
+/// systematic sampling of the cumulative area (the k-th at area `(k + ½)·A/N`), each placed
+/// inside its triangle by a fixed low-discrepancy rule and weighted `A/N`, so the result is
+/// deterministic. Triangles with zero or non-finite area are skipped.
+pub(super) fn sample_surface(mesh: &Mesh, max_samples: usize) -> Vec<Sample> {
+    let n_pos = mesh.positions.len();
+    let faces: Vec<Option<([DVec3; 3], DVec3, f64)>> = mesh
+        .triangles
+        .par_iter()
+        .map(|tri| {
+            if tri.iter().any(|&v| v as usize >= n_pos) {
+                return None;
+            }
+            let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
+            let cr = (b - a).cross(c - a);
+            let len = cr.length();
+            let area = 0.5 * len;
+            (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
+        })
+        .collect();
+    let faces: Vec<([DVec3; 3], DVec3, f64)> = faces.into_iter().flatten().collect();
+    let max_samples = max_samples.max(1);
+    if faces.len() <= max_samples {
+        return faces
+            .iter()
+            .map(|([a, b, c], n, w)| Sample {
+                p: (*a + *b + *c) / 3.0,
+                n: *n,
+                w: *w,
+            })
+            .collect();
+    }
+    let mut cumulative = Vec::with_capacity(faces.len());
+    let mut total = 0.0;
+    for f in &faces {
+        total += f.2;
+        cumulative.push(total);
+    }
+    let step = total / max_samples as f64;
+    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    (0..max_samples)
+        .into_par_iter()
+        .map(|k| {
+            let target = (k as f64 + 0.5) * step;
+            let t = cumulative
+                .partition_point(|&c| c <= target)
+                .min(faces.len() - 1);
+            let ([a, b, c], n, area) = faces[t];
+            let start = cumulative[t] - area;
+            let s = ((target - start) / area).clamp(0.0, 1.0);
+            let v = (k as f64 * GOLDEN).fract();
+            // Uniform point in a triangle from (s, v) ∈ [0,1)²: (1−√s, √s(1−v), √s·v).
+            let rs = s.sqrt();
+            Sample {
+                p: a * (1.0 - rs) + b * (rs * (1.0 - v)) + c * (rs * v),
+                n,
+                w: step,
+            }
+        })
+        .collect()
+}
+
+/// Area-weighted centroid and covariance of the samples; `None` without weight.
+pub(super) fn moments(samples: &[Sample]) -> Option<(DVec3, DMat3)> {
+    let wsum: f64 = samples.iter().map(|s| s.w).sum();
+    if wsum.is_nan() || wsum <= 0.0 {
+        return None;
+    }
+    let mean = samples.iter().map(|s| s.p * s.w).sum::<DVec3>() / wsum;
+    let mut cov = DMat3::ZERO;
+    for s in samples {
+        let d = s.p - mean;
+        cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z) * s.w;
+    }
+    Some((mean, cov * (1.0 / wsum)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{PotSpec, revolve};
+    use glam::DVec2;
+
+    fn cylinder() -> Mesh {
+        let spec = PotSpec {
+            profile: vec![DVec2::new(0.0, 10.0), DVec2::new(30.0, 10.0)],
+            around: 48,
+            rings_per_span: 6,
+            base: true,
+            texture_size: (4, 4),
+        };
+        revolve(&spec, &|_, _| [0, 0, 0])
+    }
+
+    #[test]
+    fn full_and_subsampled_keep_the_area_and_stay_on_the_surface() {
+        let m = cylinder();
+        let area = m.area();
+        let all = sample_surface(&m, usize::MAX);
+        assert_eq!(all.len(), m.triangles.len());
+        let sub = sample_surface(&m, 200);
+        assert_eq!(sub.len(), 200);
+        for set in [&all, &sub] {
+            let w: f64 = set.iter().map(|s| s.w).sum();
+            assert!((w - area).abs() < 1e-9 * area);
+        }
+        // Every subsample lies on the polygonal cylinder (inscribed: r between cos(π/n)·10
+        // and 10) or on the base disc (z = 0).
+        let rmin = 10.0 * (std::f64::consts::PI / 48.0).cos() - 1e-9;
+        for s in &sub {
+            let r = s.p.truncate().length();
+            assert!(
+                s.p.z.abs() < 1e-9 || (r >= rmin && r <= 10.0 + 1e-9),
+                "{s:?}"
+            );
+        }
+        assert_eq!(sub, sample_surface(&m, 200));
+    }
+
+    #[test]
+    fn moments_of_a_cylinder_side_are_known() {
+        let mut m = cylinder();
+        m.triangles.truncate(48 * 6 * 2); // side only
+        let s = sample_surface(&m, usize::MAX);
+        let (mean, cov) = moments(&s).unwrap_or((DVec3::NAN, DMat3::ZERO));
+        assert!((mean - DVec3::new(0.0, 0.0, 15.0)).length() < 1e-9);
+        // Centroid heights are discrete (rings 5 apart, at 1/3 and 2/3), so only check the
+        // radial part: ≈ r²/2 shrunk by the centroid's distance from the axis.
+        assert!((cov.x_axis.x - cov.y_axis.y).abs() < 1e-9);
+        assert!(cov.x_axis.x > 45.0 && cov.x_axis.x < 50.0);
+    }
+}

@@ -1,0 +1,431 @@
+//! The radius-spread objective and its robust Levenberg–Marquardt minimisation.
+//!
+//! For an axis line `(c, a)` every sample `p` has a height `h = (p−c)·a`, a radial vector
+//! `q = (p−c) − h·a` and a radius `r = |q|`. The samples are grouped by height slice
+//! (`slices` equal slices over the samples' height range) and by wall side (the face normal
+//! pointing away from or toward the axis, so an inner wall is not mixed with the outer one).
+//! In each group the profile is modelled as a straight line `r ≈ r̄ + s·(h − h̄)` (weighted
+//! least squares), so an exact surface of revolution has zero residual however coarse the
+//! slices are, and a sloping wall is not mistaken for spread. The residual of a sample is
+//! `e = r − r̄ − s·(h − h̄)`, and its geometric weight is `area · n_r²` where `n_r` is the
+//! radial component of its normal: `n_r·e` is then the orthogonal distance to the profile,
+//! and flat parts (a base, a rim top), whose radius does not follow the height, drop out.
+//!
+//! The minimised objective is `Σ wᵢ ρᵢ eᵢ²` over four parameters (two for the direction,
+//! two for the position perpendicular to it) by Gauss–Newton with Marquardt damping; the
+//! per-group line fits are eliminated by variable projection (Jacobian columns projected off
+//! each group's `{1, h − h̄}`). `ρᵢ` are iteratively reweighted robust weights, Huber
+//! (`k = 1.345 σ`) for the first [`HUBER_ITERS`] iterations then Tukey's biweight
+//! (`c = 4.685 σ`), with `σ = 1.4826 · median|e|`: a handle or a relief sits far from the
+//! profile and gets weight zero.
+
+// Index loops over parallel per-sample arrays read more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
+use super::Line;
+use super::linalg::solve_spd4;
+use super::sample::Sample;
+use glam::DVec3;
+
+/// A wall side (outer or inner) of a slice with less than this share of the slice's weight
+/// is left out.
+pub(super) const MIN_SIDE_SHARE: f64 = 0.2;
+
+/// Iterations with Huber weights before switching to Tukey's biweight.
+pub(super) const HUBER_ITERS: usize = 3;
+
+/// Where the refinement ended.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Refined {
+    pub line: Line,
+    /// Robust residual scale `σ` over the mean radius (dimensionless).
+    pub scale: f64,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// Per-sample geometry relative to a line, and the grouping.
+struct Geometry {
+    h: Vec<f64>,
+    r: Vec<f64>,
+    q: Vec<DVec3>,
+    /// `area · n_r²`, 0 for samples on the axis.
+    geo: Vec<f64>,
+    group: Vec<usize>,
+    groups: usize,
+}
+
+fn geometry(samples: &[Sample], line: &Line, slices: usize) -> Geometry {
+    let n = samples.len();
+    let mut h = Vec::with_capacity(n);
+    let mut r = Vec::with_capacity(n);
+    let mut q = Vec::with_capacity(n);
+    let mut geo = Vec::with_capacity(n);
+    let mut side = Vec::with_capacity(n);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in samples {
+        let d = s.p - line.c;
+        let hh = d.dot(line.a);
+        let qq = d - line.a * hh;
+        let rr = qq.length();
+        let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
+        lo = lo.min(hh);
+        hi = hi.max(hh);
+        h.push(hh);
+        r.push(rr);
+        q.push(qq);
+        geo.push(if rr > 0.0 { s.w * nr * nr } else { 0.0 });
+        side.push(usize::from(nr < 0.0));
+    }
+    let slices = slices.max(1);
+    let span = hi - lo;
+    let inv = if span > 0.0 {
+        slices as f64 / span
+    } else {
+        0.0
+    };
+    let group: Vec<usize> = h
+        .iter()
+        .zip(&side)
+        .map(|(&hh, &sd)| {
+            let k = (((hh - lo) * inv) as usize).min(slices - 1);
+            2 * k + sd
+        })
+        .collect();
+    // A wall side holding a small share of its slice is not a wall (the inside of a handle,
+    // a stray facet): fitting a profile to it alone would let it pull the axis.
+    let mut side_w = vec![0.0; 2 * slices];
+    for (k, w) in group.iter().zip(&geo) {
+        side_w[*k] += w;
+    }
+    for (k, w) in group.iter().zip(geo.iter_mut()) {
+        let slice_w = side_w[k & !1] + side_w[k | 1];
+        if side_w[*k] < MIN_SIDE_SHARE * slice_w {
+            *w = 0.0;
+        }
+    }
+    Geometry {
+        h,
+        r,
+        q,
+        geo,
+        group,
+        groups: 2 * slices,
+    }
+}
+
+/// A group's weighted line fit `r ≈ r_mean + slope·(h − h_mean)`.
+#[derive(Clone, Copy, Debug, Default)]
+struct GroupFit {
+    sw: f64,
+    h_mean: f64,
+    r_mean: f64,
+    /// `Σ w (h − h̄)²`; the slope is fitted only when this is clearly positive.
+    shh: f64,
+    slope: f64,
+}
+
+fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
+    let mut f = vec![GroupFit::default(); g.groups];
+    for i in 0..g.h.len() {
+        let k = &mut f[g.group[i]];
+        k.sw += w[i];
+        k.h_mean += w[i] * g.h[i];
+        k.r_mean += w[i] * g.r[i];
+    }
+    for k in &mut f {
+        if k.sw > 0.0 {
+            k.h_mean /= k.sw;
+            k.r_mean /= k.sw;
+        }
+    }
+    let mut shr = vec![0.0; g.groups];
+    for i in 0..g.h.len() {
+        let k = g.group[i];
+        let dh = g.h[i] - f[k].h_mean;
+        f[k].shh += w[i] * dh * dh;
+        shr[k] += w[i] * dh * (g.r[i] - f[k].r_mean);
+    }
+    for (k, fit) in f.iter_mut().enumerate() {
+        // A group at (numerically) one height gets a mean only.
+        let spread = fit.shh / fit.sw.max(f64::MIN_POSITIVE);
+        let scale = fit.r_mean.abs().max(fit.h_mean.abs()).max(1.0);
+        if fit.sw > 0.0 && spread > 1e-20 * scale * scale {
+            fit.slope = shr[k] / fit.shh;
+        } else {
+            fit.shh = 0.0;
+        }
+    }
+    f
+}
+
+fn residuals(g: &Geometry, f: &[GroupFit]) -> Vec<f64> {
+    (0..g.h.len())
+        .map(|i| {
+            let k = &f[g.group[i]];
+            g.r[i] - k.r_mean - k.slope * (g.h[i] - k.h_mean)
+        })
+        .collect()
+}
+
+fn objective(e: &[f64], w: &[f64]) -> f64 {
+    e.iter().zip(w).map(|(e, w)| w * e * e).sum()
+}
+
+/// Weighted median of `|e|` (weights `w`), 0 without weight.
+fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
+    let mut v: Vec<(f64, f64)> = e
+        .iter()
+        .zip(w)
+        .filter(|(e, w)| **w > 0.0 && e.is_finite())
+        .map(|(e, w)| (e.abs(), *w))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = v.iter().map(|x| x.1).sum();
+    let mut acc = 0.0;
+    for (x, w) in &v {
+        acc += w;
+        if acc >= 0.5 * total {
+            return *x;
+        }
+    }
+    0.0
+}
+
+fn mean_radius(g: &Geometry) -> f64 {
+    let sw: f64 = g.geo.iter().sum();
+    if sw > 0.0 {
+        g.geo.iter().zip(&g.r).map(|(w, r)| w * r).sum::<f64>() / sw
+    } else {
+        0.0
+    }
+}
+
+/// Robust weights `geo · ρ(e/σ)` and the scale `σ` (floored at `1e-7` of the mean radius so
+/// an exact pot does not divide by zero).
+fn robust_weights(g: &Geometry, e: &[f64], tukey: bool) -> (Vec<f64>, f64) {
+    let rbar = mean_radius(g);
+    let sigma = (1.4826 * weighted_median_abs(e, &g.geo)).max(1e-7 * rbar.max(f64::MIN_POSITIVE));
+    let w = g
+        .geo
+        .iter()
+        .zip(e)
+        .map(|(&geo, &e)| {
+            let u = e.abs() / sigma;
+            let rho = if tukey {
+                let t = u / 4.685;
+                if t < 1.0 { (1.0 - t * t).powi(2) } else { 0.0 }
+            } else if u <= 1.345 {
+                1.0
+            } else {
+                1.345 / u
+            };
+            geo * rho
+        })
+        .collect();
+    (w, sigma)
+}
+
+/// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
+/// less than `angle_tol` radians and the line by less than `angle_tol · size` (model units),
+/// after the Huber warm-up, or after `max_iter` iterations.
+pub(super) fn refine(
+    samples: &[Sample],
+    start: Line,
+    slices: usize,
+    angle_tol: f64,
+    size: f64,
+    max_iter: usize,
+) -> Refined {
+    let mut line = start;
+    let mut g = geometry(samples, &line, slices);
+    let fits = fit_groups(&g, &g.geo);
+    let e = residuals(&g, &fits);
+    let (mut w, mut sigma) = robust_weights(&g, &e, false);
+    let mut lambda = 1e-3;
+    let mut converged = false;
+    let mut iterations = 0;
+    for it in 0..max_iter {
+        iterations = it + 1;
+        let fits = fit_groups(&g, &w);
+        let e = residuals(&g, &fits);
+        let f0 = objective(&e, &w);
+        let (e1, e2) = line.a.any_orthonormal_pair();
+        // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2.
+        let mut jac = Vec::with_capacity(samples.len());
+        let mut sj = vec![[0.0f64; 4]; g.groups];
+        let mut shj = vec![[0.0f64; 4]; g.groups];
+        for i in 0..samples.len() {
+            let (r, h) = (g.r[i], g.h[i]);
+            let j = if r > 0.0 && w[i] > 0.0 {
+                let (q1, q2) = (g.q[i].dot(e1), g.q[i].dot(e2));
+                let s = fits[g.group[i]].slope;
+                [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
+            } else {
+                [0.0; 4]
+            };
+            let k = g.group[i];
+            let dh = h - fits[k].h_mean;
+            for c in 0..4 {
+                sj[k][c] += w[i] * j[c];
+                shj[k][c] += w[i] * dh * j[c];
+            }
+            jac.push(j);
+        }
+        let mut nm = [[0.0f64; 4]; 4];
+        let mut grad = [0.0f64; 4];
+        for i in 0..samples.len() {
+            if w[i] <= 0.0 {
+                continue;
+            }
+            let k = g.group[i];
+            let fit = &fits[k];
+            let dh = g.h[i] - fit.h_mean;
+            let mut j = jac[i];
+            for c in 0..4 {
+                j[c] -= sj[k][c] / fit.sw;
+                if fit.shh > 0.0 {
+                    j[c] -= dh * shj[k][c] / fit.shh;
+                }
+            }
+            for a in 0..4 {
+                grad[a] += w[i] * j[a] * e[i];
+                for b in 0..4 {
+                    nm[a][b] += w[i] * j[a] * j[b];
+                }
+            }
+        }
+        let mut accepted = None;
+        for _ in 0..16 {
+            let mut damped = nm;
+            for (d, row) in damped.iter_mut().enumerate() {
+                row[d] += lambda * nm[d][d] + 1e-300;
+            }
+            let Some(step) = solve_spd4(damped, grad.map(|x| -x)) else {
+                lambda *= 4.0;
+                continue;
+            };
+            let trial = Line {
+                c: line.c + e1 * step[2] + e2 * step[3],
+                a: (line.a + e1 * step[0] + e2 * step[1]).normalize(),
+            };
+            if !trial.c.is_finite() || !trial.a.is_finite() {
+                lambda *= 4.0;
+                continue;
+            }
+            let gt = geometry(samples, &trial, slices);
+            let ft = fit_groups(&gt, &w);
+            let et = residuals(&gt, &ft);
+            if objective(&et, &w) <= f0 {
+                lambda = (lambda / 3.0).max(1e-12);
+                accepted = Some((trial, gt, et, step));
+                break;
+            }
+            lambda *= 4.0;
+        }
+        let tukey = it + 1 >= HUBER_ITERS;
+        match accepted {
+            Some((trial, gt, et, step)) => {
+                line = trial.recentred(&gt.h);
+                let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
+                    && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
+                (w, sigma) = robust_weights(&gt, &et, tukey);
+                g = geometry(samples, &line, slices);
+                if small && it + 1 > HUBER_ITERS {
+                    converged = true;
+                    break;
+                }
+            }
+            None => {
+                // No descent at any damping: a minimum for these weights.
+                (w, sigma) = robust_weights(&g, &e, tukey);
+                lambda = 1e-3;
+                if it + 1 > HUBER_ITERS {
+                    converged = true;
+                    break;
+                }
+            }
+        }
+    }
+    let rbar = mean_radius(&g);
+    Refined {
+        line,
+        scale: if rbar > 0.0 {
+            sigma / rbar
+        } else {
+            f64::INFINITY
+        },
+        iterations,
+        converged,
+    }
+}
+
+/// The symmetry residual of `line` (see the module doc of [`crate::axis`]): the RMS, weighted
+/// by `area · n_r²`, of the deviation of the radius from each group's line fit, over the
+/// weighted mean radius. Not robust, so handles and relief raise it.
+pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
+    let g = geometry(samples, line, slices);
+    let fits = fit_groups(&g, &g.geo);
+    let e = residuals(&g, &fits);
+    let sw: f64 = g.geo.iter().sum();
+    let rbar = mean_radius(&g);
+    if sw > 0.0 && rbar > 0.0 {
+        (objective(&e, &g.geo) / sw).sqrt() / rbar
+    } else {
+        f64::INFINITY
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::axis::sample::sample_surface;
+    use crate::synth::{PotSpec, revolve};
+    use glam::DVec2;
+
+    fn cone() -> Vec<Sample> {
+        let spec = PotSpec {
+            profile: vec![DVec2::new(0.0, 20.0), DVec2::new(40.0, 30.0)],
+            around: 64,
+            rings_per_span: 20,
+            base: true,
+            texture_size: (4, 4),
+        };
+        sample_surface(&revolve(&spec, &|_, _| [0, 0, 0]), usize::MAX)
+    }
+
+    #[test]
+    fn exact_cone_has_zero_residual_and_a_tilted_axis_does_not() {
+        let s = cone();
+        let truth = Line {
+            c: DVec3::ZERO,
+            a: DVec3::Z,
+        };
+        let r0 = symmetry_residual(&s, &truth, 16);
+        // Not exactly 0: the centroids of a ring's two kinds of triangles sit at slightly
+        // different fractions of the chord, O((2π/n)²·Δr/r).
+        assert!(r0 < 1e-5, "residual on the true axis {r0}");
+        let tilted = Line {
+            c: DVec3::ZERO,
+            a: DVec3::new(0.02, 0.0, 1.0).normalize(),
+        };
+        assert!(symmetry_residual(&s, &tilted, 16) > 1e-3);
+    }
+
+    #[test]
+    fn refine_returns_to_the_true_axis() {
+        let s = cone();
+        let start = Line {
+            c: DVec3::new(0.8, -0.5, 3.0),
+            a: DVec3::new(0.05, 0.03, 1.0).normalize(),
+        };
+        let out = refine(&s, start, 16, 1e-9, 40.0, 60);
+        assert!(out.converged, "{out:?}");
+        assert!(out.line.a.dot(DVec3::Z).abs() > (1e-7f64).cos(), "{out:?}");
+        let d = out
+            .line
+            .distance_to(DVec3::ZERO)
+            .max(out.line.distance_to(DVec3::Z * 40.0));
+        assert!(d < 1e-6, "{out:?}");
+    }
+}

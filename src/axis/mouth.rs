@@ -77,19 +77,19 @@ pub(super) fn orient(samples: &[Sample], line: &Line) -> (DVec3, String) {
     let (bc, tc) = (bottom >= CLOSED_COVERAGE, top >= CLOSED_COVERAGE);
     let cover = format!(
         "near-axis flat area covers {:.0}% / {:.0}% of the ends",
-        100.0 * bottom.min(9.99),
-        100.0 * top.min(9.99)
+        100.0 * bottom.min(9.99) + 0.0,
+        100.0 * top.min(9.99) + 0.0
     );
     if bc && !tc {
         return (
             a,
-            format!("mouth: the other end is closed by a base ({cover})"),
+            format!("mouth: the open end; the foot is closed by a base ({cover})"),
         );
     }
     if tc && !bc {
         return (
             -a,
-            format!("mouth: the other end is closed by a base ({cover})"),
+            format!("mouth: the open end; the foot is closed by a base ({cover})"),
         );
     }
     let why = if bc {

@@ -3,8 +3,8 @@
 //! OWNER: frustum helper.
 
 use crate::mesh::Mesh;
-use crate::params::FitKind;
 use crate::outline::Outline;
+use crate::params::FitKind;
 use glam::DVec2;
 use serde::Serialize;
 

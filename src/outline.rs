@@ -286,3 +286,317 @@ fn arc_chords(rho: f64, theta: f64, tol: f64) -> usize {
     let n = by_tol.max(by_quarter).clamp(1.0, 1e8) as usize;
     n + (n & 1)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sector(rho_min: f64, rho_max: f64, theta: f64, apex_above: bool) -> Outline {
+        Outline::Sector {
+            apex: DVec2::new(3.0, -2.0),
+            rho_min,
+            rho_max,
+            theta,
+            apex_above,
+        }
+    }
+
+    fn cases() -> Vec<Outline> {
+        let mut out = Vec::new();
+        for above in [true, false] {
+            out.push(sector(10.0, 25.0, 1.2, above));
+            out.push(sector(40.0, 45.0, 3.9, above));
+            out.push(sector(0.0, 20.0, 2.0, above));
+            out.push(sector(5.0, 20.0, TAU, above));
+            out.push(sector(0.0, 20.0, TAU, above));
+        }
+        out.push(Outline::Rect {
+            min: DVec2::new(-3.0, 1.0),
+            max: DVec2::new(4.0, 2.5),
+        });
+        out
+    }
+
+    fn seg_dist(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+        let ab = b - a;
+        let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+        p.distance(a + t * ab)
+    }
+
+    /// Distance from `p` to the exact boundary (a full annulus keeps its cut along the seam).
+    fn boundary_dist(o: &Outline, p: DVec2) -> f64 {
+        match *o {
+            Outline::Rect { min, max } => {
+                let c = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];
+                (0..4)
+                    .map(|i| seg_dist(p, c[i], c[(i + 1) % 4]))
+                    .fold(f64::INFINITY, f64::min)
+            }
+            Outline::Sector {
+                apex,
+                rho_min,
+                rho_max,
+                theta,
+                apex_above,
+            } => {
+                let v = p - apex;
+                let r = v.length();
+                let axis = if apex_above { -1.0 } else { 1.0 };
+                let psi = v.x.atan2(axis * v.y);
+                let half = 0.5 * theta.min(TAU);
+                let mut d = f64::INFINITY;
+                if psi.abs() <= half {
+                    d = d.min((r - rho_max).abs());
+                    if rho_min > 0.0 {
+                        d = d.min((r - rho_min).abs());
+                    }
+                }
+                for end in [-half, half] {
+                    let dir = sector_dir(end, apex_above);
+                    for rho in [rho_min, rho_max] {
+                        d = d.min(p.distance(apex + rho * dir));
+                    }
+                    if !(is_full_turn(theta) && rho_min == 0.0) {
+                        d = d.min(seg_dist(p, apex + rho_min * dir, apex + rho_max * dir));
+                    }
+                }
+                d
+            }
+        }
+    }
+
+    /// Dense points of the exact boundary.
+    fn boundary_samples(o: &Outline, n: usize) -> Vec<DVec2> {
+        match *o {
+            Outline::Rect { min, max } => {
+                let c = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];
+                (0..4 * n)
+                    .map(|k| c[k / n].lerp(c[(k / n + 1) % 4], (k % n) as f64 / n as f64))
+                    .collect()
+            }
+            Outline::Sector {
+                apex,
+                rho_min,
+                rho_max,
+                theta,
+                apex_above,
+            } => {
+                let disc = is_full_turn(theta) && rho_min == 0.0;
+                let theta = theta.min(TAU);
+                let mut out = Vec::new();
+                for k in 0..=n {
+                    let psi = theta * (k as f64 / n as f64 - 0.5);
+                    let dir = sector_dir(psi, apex_above);
+                    out.push(apex + rho_max * dir);
+                    if disc {
+                        continue;
+                    }
+                    out.push(apex + rho_min * dir);
+                    let edge = sector_dir(0.5 * theta, apex_above);
+                    let rho = rho_min + (rho_max - rho_min) * k as f64 / n as f64;
+                    out.push(apex + rho * edge);
+                    out.push(apex + rho * DVec2::new(-edge.x, edge.y));
+                }
+                out
+            }
+        }
+    }
+
+    fn signed_area(poly: &[DVec2]) -> f64 {
+        let n = poly.len();
+        0.5 * (0..n)
+            .map(|i| poly[i].perp_dot(poly[(i + 1) % n]))
+            .sum::<f64>()
+    }
+
+    fn inside_even_odd(p: DVec2, poly: &[DVec2]) -> bool {
+        let n = poly.len();
+        let mut inside = false;
+        for i in 0..n {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    #[test]
+    fn polygon_is_ccw_and_within_tol_both_ways() {
+        for tol in [0.5, 0.01] {
+            for o in cases() {
+                let poly = o.polygon(tol);
+                let area = signed_area(&poly);
+                assert!(area > 0.0, "{o:?}: not counter-clockwise");
+                assert_ne!(poly.first(), poly.last(), "{o:?}: repeated end point");
+                // Polygon → exact: vertices on the outline, every edge point within tol.
+                let n = poly.len();
+                for i in 0..n {
+                    let (a, b) = (poly[i], poly[(i + 1) % n]);
+                    assert!(boundary_dist(&o, a) < 1e-9, "{o:?}: vertex {a} off outline");
+                    for k in 1..8 {
+                        let q = a.lerp(b, k as f64 / 8.0);
+                        assert!(
+                            boundary_dist(&o, q) <= tol * (1.0 + 1e-9),
+                            "{o:?} tol {tol}"
+                        );
+                    }
+                }
+                // Exact → polygon.
+                for q in boundary_samples(&o, 400) {
+                    let d = (0..n)
+                        .map(|i| seg_dist(q, poly[i], poly[(i + 1) % n]))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(d <= tol * (1.0 + 1e-9), "{o:?}: {q} is {d} from polygon");
+                }
+                // Area close to exact, within perimeter × tol.
+                let (lo, hi) = o.bounds();
+                let perimeter = 4.0 * (hi - lo).max_element() * 2.0;
+                assert!((area - o.area()).abs() <= perimeter * tol, "{o:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn polygon_region_matches_contains_away_from_boundary() {
+        let tol = 0.05;
+        for o in cases() {
+            let poly = o.polygon(tol);
+            let (lo, hi) = o.bounds();
+            let (lo, hi) = (lo - DVec2::splat(1.0), hi + DVec2::splat(1.0));
+            let mut checked = 0;
+            for i in 0..61 {
+                for j in 0..61 {
+                    let p = lo + (hi - lo) * DVec2::new(i as f64 / 60.0, j as f64 / 60.0);
+                    if boundary_dist(&o, p) <= 2.0 * tol {
+                        continue;
+                    }
+                    assert_eq!(inside_even_odd(p, &poly), o.contains(p), "{o:?} at {p}");
+                    checked += 1;
+                }
+            }
+            assert!(checked > 1000);
+        }
+    }
+
+    #[test]
+    fn polygon_midpoints_and_chord_count() {
+        let o = sector(10.0, 25.0, 1.2, false);
+        let poly = o.polygon(0.01);
+        // Both arcs have their ψ' = 0 point as a vertex.
+        assert!(poly.contains(&o.top_centre()));
+        assert!(poly.contains(&o.bottom_centre()));
+        // Chord–sagitta: outer arc needs ⌈1.2 / (2·acos(1 − 0.01/25))⌉ = 22 chords.
+        let step = 2.0 * (1.0f64 - 0.01 / 25.0).acos();
+        let need = (1.2 / step).ceil() as usize;
+        assert_eq!(need, 22);
+        let inner = (1.2 / (2.0 * (1.0f64 - 0.01 / 10.0).acos())).ceil() as usize;
+        let inner = inner + inner % 2;
+        assert_eq!(poly.len(), need + 1 + inner + 1);
+        assert!(o.polygon(0.1).len() < poly.len());
+    }
+
+    #[test]
+    fn bounds_exact_both_orientations() {
+        let s2 = 0.5f64.sqrt();
+        let apex = DVec2::new(3.0, -2.0);
+        let check = |o: Outline, lo: DVec2, hi: DVec2| {
+            let (l, h) = o.bounds();
+            assert!(
+                l.distance(lo) < 1e-12 && h.distance(hi) < 1e-12,
+                "{o:?}: {l} {h}"
+            );
+        };
+        let q = std::f64::consts::FRAC_PI_2;
+        check(
+            sector(1.0, 2.0, q, true),
+            apex + DVec2::new(-2.0 * s2, -2.0),
+            apex + DVec2::new(2.0 * s2, -s2),
+        );
+        check(
+            sector(1.0, 2.0, q, false),
+            apex + DVec2::new(-2.0 * s2, s2),
+            apex + DVec2::new(2.0 * s2, 2.0),
+        );
+        // Wider than a half turn: the sideways extremes and the raised tips count.
+        check(
+            sector(1.0, 2.0, 1.5 * PI, true),
+            apex + DVec2::new(-2.0, -2.0),
+            apex + DVec2::new(2.0, 2.0 * s2),
+        );
+        check(
+            sector(1.0, 2.0, 1.5 * PI, false),
+            apex + DVec2::new(-2.0, -2.0 * s2),
+            apex + DVec2::new(2.0, 2.0),
+        );
+        check(
+            sector(0.0, 2.0, q, false),
+            apex + DVec2::new(-2.0 * s2, 0.0),
+            apex + DVec2::new(2.0 * s2, 2.0),
+        );
+        check(
+            sector(1.0, 2.0, TAU, true),
+            apex - DVec2::splat(2.0),
+            apex + DVec2::splat(2.0),
+        );
+        // Against dense sampling for every case.
+        for o in cases() {
+            let (lo, hi) = o.bounds();
+            let pts = boundary_samples(&o, 20000);
+            let (slo, shi) = pts
+                .iter()
+                .fold((pts[0], pts[0]), |(a, b), p| (a.min(*p), b.max(*p)));
+            assert!(
+                slo.cmpge(lo - 1e-12).all() && shi.cmple(hi + 1e-12).all(),
+                "{o:?}"
+            );
+            assert!(slo.distance(lo) < 1e-5 && shi.distance(hi) < 1e-5, "{o:?}");
+        }
+    }
+
+    #[test]
+    fn contains_sector_and_rect() {
+        let apex = DVec2::new(3.0, -2.0);
+        let below = sector(1.0, 2.0, 1.0, true);
+        assert!(below.contains(apex + DVec2::new(0.0, -1.5)));
+        assert!(below.contains(apex + DVec2::new(0.0, -1.0)));
+        assert!(!below.contains(apex + DVec2::new(0.0, 1.5)));
+        assert!(!below.contains(apex + DVec2::new(0.0, -0.9)));
+        assert!(!below.contains(apex + DVec2::new(0.0, -2.1)));
+        let edge = 1.5 * sector_dir(0.5, true);
+        assert!(below.contains(apex + edge));
+        assert!(!below.contains(apex + 1.5 * sector_dir(0.52, true)));
+        let above = sector(1.0, 2.0, 1.0, false);
+        assert!(above.contains(apex + DVec2::new(0.0, 1.5)));
+        assert!(!above.contains(apex + DVec2::new(0.0, -1.5)));
+        // Wide sectors reach past the sides.
+        let wide = sector(1.0, 2.0, 1.5 * PI, true);
+        assert!(wide.contains(apex + DVec2::new(1.5, 0.1)));
+        assert!(!wide.contains(apex + DVec2::new(0.0, 1.5)));
+        let fan = sector(0.0, 2.0, 1.0, false);
+        assert!(fan.contains(apex));
+        let annulus = sector(1.0, 2.0, TAU, false);
+        assert!(annulus.contains(apex + DVec2::new(0.0, -1.5)));
+        assert!(!annulus.contains(apex));
+        let disc = sector(0.0, 2.0, TAU, false);
+        assert!(disc.contains(apex) && disc.contains(apex + DVec2::new(-1.0, -1.0)));
+        let rect = Outline::Rect {
+            min: DVec2::new(0.0, 0.0),
+            max: DVec2::new(2.0, 1.0),
+        };
+        assert!(rect.contains(DVec2::new(2.0, 0.5)) && !rect.contains(DVec2::new(2.01, 0.5)));
+    }
+
+    #[test]
+    fn translated_moves_everything() {
+        let d = DVec2::new(-1.5, 7.0);
+        for o in cases() {
+            let t = o.translated(d);
+            let ((a, b), (c, e)) = (o.bounds(), t.bounds());
+            assert!((c - a - d).length() < 1e-12 && (e - b - d).length() < 1e-12);
+            assert_eq!(t.top_centre(), o.top_centre() + d);
+            assert!(t.contains(o.top_centre() + d));
+            assert!((t.area() - o.area()).abs() < 1e-9);
+        }
+    }
+}

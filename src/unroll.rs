@@ -2,8 +2,8 @@
 
 use crate::distortion::{Distortion, distortion};
 use crate::frustum::Frustum;
-use crate::outline::Outline;
 use crate::mesh::Mesh;
+use crate::outline::Outline;
 use crate::seam::split_at_seam;
 use glam::DVec2;
 

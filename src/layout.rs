@@ -317,3 +317,209 @@ fn inside_polygon_shifted(p: DVec2, poly: &[DVec2], shift: DVec2) -> bool {
     }
     inside
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{PI, TAU};
+
+    /// The development of the frustum band from `(h0, r0)` to `(h1, r1)`, placed as the
+    /// frustum stage does: symmetric about X = 0, bottom-arc midpoint at Y = h0.
+    fn band(h0: f64, r0: f64, h1: f64, r1: f64) -> Outline {
+        if r0 == r1 {
+            return Outline::Rect {
+                min: DVec2::new(-PI * r0, h0),
+                max: DVec2::new(PI * r0, h1),
+            };
+        }
+        let sin_a = if h1 == h0 {
+            1.0
+        } else {
+            let s = (r1 - r0) / (h1 - h0);
+            s.abs() / (1.0 + s * s).sqrt()
+        };
+        let (rho0, rho1) = (r0 / sin_a, r1 / sin_a);
+        let theta = TAU * sin_a;
+        if r1 > r0 {
+            Outline::Sector {
+                apex: DVec2::new(0.0, h0 - rho0),
+                rho_min: rho0,
+                rho_max: rho1,
+                theta,
+                apex_above: false,
+            }
+        } else {
+            Outline::Sector {
+                apex: DVec2::new(0.0, h0 + rho0),
+                rho_min: rho1,
+                rho_max: rho0,
+                theta,
+                apex_above: true,
+            }
+        }
+    }
+
+    /// Lays out `outlines` and checks every promise of [`layout`].
+    fn check(outlines: &[Outline], gap: f64, tol: f64) -> Vec<DVec2> {
+        let offsets = layout(outlines, gap, tol);
+        assert_eq!(offsets.len(), outlines.len());
+        let placed: Vec<Outline> = outlines
+            .iter()
+            .zip(&offsets)
+            .map(|(o, d)| o.translated(*d))
+            .collect();
+        // Bottom one unmoved (its outline is already centred), all centred on X = 0.
+        assert!(offsets[0].length() < 1e-9, "bottom moved by {}", offsets[0]);
+        for o in &placed {
+            let (lo, hi) = o.bounds();
+            assert!((lo.x + hi.x).abs() < 1e-9, "{o:?} not centred");
+        }
+        for i in 0..placed.len() {
+            for j in 0..i {
+                assert!(
+                    !overlaps(&placed[i], &placed[j], tol),
+                    "{i} overlaps {j} after layout"
+                );
+            }
+        }
+        for i in 1..placed.len() {
+            let (below, above) = (&placed[i - 1], &placed[i]);
+            let along = above.bottom_centre().y - below.top_centre().y;
+            assert!(along >= gap - tol, "centre-line gap {along} below {gap}");
+            // Tight: a little lower (but not below the start) it would collide.
+            let start = below.top_centre().y - outlines[i].bottom_centre().y;
+            let rise = offsets[i].y - gap - start;
+            assert!(rise >= 0.0, "fragment {i} went below its start");
+            if rise > 0.0 {
+                let lower = DVec2::new(offsets[i].x, start + (rise - 2.0 * tol).max(0.0));
+                let probe = outlines[i].translated(lower);
+                assert!(
+                    (0..i).any(|j| overlaps(&probe, &placed[j], tol)),
+                    "fragment {i} could sit lower"
+                );
+            }
+        }
+        offsets
+    }
+
+    fn touching(lower: &Outline, upper: &Outline) -> Outline {
+        upper.translated(DVec2::new(
+            0.0,
+            lower.top_centre().y - upper.bottom_centre().y,
+        ))
+    }
+
+    #[test]
+    fn vase_stack_is_separated_centred_and_tight() {
+        // Widening foot, cylinder, narrowing shoulder, widening neck (a waist at the join).
+        let outlines = [
+            band(0.0, 50.0, 40.0, 70.0),
+            band(40.0, 70.0, 70.0, 70.0),
+            band(70.0, 70.0, 110.0, 40.0),
+            band(110.0, 40.0, 130.0, 55.0),
+        ];
+        // The shoulder and the neck collide when merely touching at their centres.
+        assert!(overlaps(
+            &outlines[2],
+            &touching(&outlines[2], &outlines[3]),
+            0.01
+        ));
+        let offsets = check(&outlines, 2.0, 0.01);
+        // The cylinder sits on the foot's top centre: nothing else is in its way.
+        let start = outlines[0].top_centre().y - outlines[1].bottom_centre().y;
+        assert!((offsets[1].y - start - 2.0).abs() < 0.01 + 1e-9);
+        // The neck had to rise.
+        let placed2 = outlines[2].translated(offsets[2]);
+        let start3 = placed2.top_centre().y - outlines[3].bottom_centre().y;
+        assert!(offsets[3].y - 2.0 - start3 > 1.0);
+    }
+
+    #[test]
+    fn nested_looking_sectors_are_pushed_apart() {
+        // A gentle flare under a strong one: the upper band's drooping ends cut the lower.
+        let outlines = [band(0.0, 50.0, 30.0, 55.0), band(30.0, 55.0, 45.0, 80.0)];
+        assert!(overlaps(
+            &outlines[0],
+            &touching(&outlines[0], &outlines[1]),
+            0.001
+        ));
+        for (gap, tol) in [(1.0, 0.01), (0.0, 0.001), (5.0, 0.1)] {
+            let offsets = check(&outlines, gap, tol);
+            assert!(offsets[1].y - gap > 1.0);
+        }
+    }
+
+    #[test]
+    fn base_disc_and_lid_annulus_lay_out() {
+        // A flat base (a full disc), a wall, a flat shoulder ring (a full annulus), a neck.
+        let outlines = [
+            band(0.0, 0.0, 0.0, 50.0),
+            band(0.0, 50.0, 60.0, 60.0),
+            band(60.0, 60.0, 60.0, 20.0),
+            band(60.0, 20.0, 80.0, 20.0),
+        ];
+        assert!(matches!(outlines[0], Outline::Sector { theta, .. } if theta == TAU));
+        check(&outlines, 1.0, 0.01);
+    }
+
+    #[test]
+    fn off_centre_bottom_is_centred_and_uneven_input_is_safe() {
+        let rect = Outline::Rect {
+            min: DVec2::new(2.0, 5.0),
+            max: DVec2::new(6.0, 7.0),
+        };
+        let offsets = layout(&[rect, rect], 0.5, 0.01);
+        assert_eq!(offsets[0], DVec2::new(-4.0, 0.0));
+        // Rectangles on top of each other touch along a whole edge: they rise by ~0, then gap.
+        assert!((offsets[1].y - (2.0 + 0.5)).abs() <= 0.01 + 1e-12);
+        assert!(layout(&[], 1.0, 0.1).is_empty());
+        // Zero/negative tolerances and gaps neither hang nor overlap.
+        let outlines = [band(0.0, 50.0, 30.0, 55.0), band(30.0, 55.0, 45.0, 80.0)];
+        let offsets = layout(&outlines, -1.0, 0.0);
+        let placed: Vec<Outline> = outlines
+            .iter()
+            .zip(&offsets)
+            .map(|(o, d)| o.translated(*d))
+            .collect();
+        assert!(!overlaps(&placed[0], &placed[1], 0.01 * 1e-7 * 80.0));
+    }
+
+    #[test]
+    fn overlaps_detects_crossing_containment_and_separation() {
+        let big = Outline::Rect {
+            min: DVec2::new(0.0, 0.0),
+            max: DVec2::new(10.0, 10.0),
+        };
+        let small = Outline::Rect {
+            min: DVec2::new(4.0, 4.0),
+            max: DVec2::new(5.0, 5.0),
+        };
+        assert!(overlaps(&big, &small, 0.1) && overlaps(&small, &big, 0.1));
+        assert!(!overlaps(
+            &big,
+            &small.translated(DVec2::new(20.0, 0.0)),
+            0.1
+        ));
+        // A disc inside an annulus's hole does not overlap it; one on the ring does.
+        let ring = Outline::Sector {
+            apex: DVec2::ZERO,
+            rho_min: 5.0,
+            rho_max: 8.0,
+            theta: TAU,
+            apex_above: true,
+        };
+        let disc = Outline::Sector {
+            apex: DVec2::ZERO,
+            rho_min: 0.0,
+            rho_max: 2.0,
+            theta: TAU,
+            apex_above: false,
+        };
+        assert!(!overlaps(&ring, &disc, 0.01) && !overlaps(&disc, &ring, 0.01));
+        let on_ring = disc.translated(DVec2::new(0.0, -6.5));
+        assert!(overlaps(&ring, &on_ring, 0.01) && overlaps(&on_ring, &ring, 0.01));
+        // Crossing sectors.
+        let a = band(0.0, 50.0, 30.0, 55.0);
+        assert!(overlaps(&a, &a.translated(DVec2::new(3.0, 10.0)), 0.01));
+    }
+}

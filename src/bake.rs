@@ -408,3 +408,372 @@ impl<'a> RasterTri<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frustum::Frustum;
+    use crate::outline::Outline;
+    use std::f64::consts::TAU;
+    use std::sync::Arc;
+
+    const RED: [u8; 4] = [255, 0, 0, 255];
+    const BLUE: [u8; 4] = [0, 0, 255, 255];
+
+    fn texture(width: u32, height: u32, texels: &[[u8; 4]]) -> Arc<Texture> {
+        Arc::new(Texture {
+            width,
+            height,
+            rgba: texels.concat(),
+            source: "test".into(),
+        })
+    }
+
+    fn fragment(mesh: Mesh, plane: Vec<DVec2>, outline: Outline) -> Fragment {
+        Fragment {
+            index: 0,
+            frustum: Frustum {
+                bottom: DVec2::new(0.0, 1.0),
+                top: DVec2::new(1.0, 1.0),
+            },
+            mesh,
+            plane,
+            outline,
+            distortion: Default::default(),
+        }
+    }
+
+    fn rect(w: f64, h: f64) -> Outline {
+        Outline::Rect {
+            min: DVec2::ZERO,
+            max: DVec2::new(w, h),
+        }
+    }
+
+    /// A flat `w × h` quad in the x–z plane, two triangles sharing the diagonal (0,0)–(w,h),
+    /// uv spanning the texture (v down), plane = (x, z).
+    fn quad(w: f64, h: f64, materials: Vec<Material>) -> (Mesh, Vec<DVec2>) {
+        let plane = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(w, 0.0),
+            DVec2::new(w, h),
+            DVec2::new(0.0, h),
+        ];
+        let mesh = Mesh {
+            positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
+            uvs: plane
+                .iter()
+                .map(|p| DVec2::new(p.x / w, 1.0 - p.y / h))
+                .collect(),
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            tri_material: vec![0, materials.len().saturating_sub(1) as u32],
+            materials: Arc::new(materials),
+            ..Mesh::default()
+        };
+        (mesh, plane)
+    }
+
+    fn textured(tex: Arc<Texture>) -> Material {
+        Material {
+            name: "tex".into(),
+            base_color: [1.0; 4],
+            texture: Some(tex),
+        }
+    }
+
+    fn flat(c: [f32; 4]) -> Material {
+        Material {
+            name: "flat".into(),
+            base_color: c,
+            texture: None,
+        }
+    }
+
+    fn px(b: &Baked, col: u32, row: u32) -> [u8; 4] {
+        b.pixel(col, row).unwrap_or([1, 2, 3, 4])
+    }
+
+    #[test]
+    fn texel_centres_give_texel_colours_unmirrored() {
+        // 4 × 2 texels, all different; the quad maps one texel onto one pixel.
+        let texels: Vec<[u8; 4]> = (0..8u8).map(|k| [k * 30, 200 - k * 20, k, 255]).collect();
+        let (mesh, plane) = quad(4.0, 2.0, vec![textured(texture(4, 2, &texels))]);
+        let b = bake(&fragment(mesh, plane, rect(4.0, 2.0)), 1.0);
+        assert_eq!(
+            (b.width, b.height, b.top_left),
+            (4, 2, DVec2::new(0.0, 2.0))
+        );
+        for row in 0..2 {
+            for col in 0..4 {
+                // Row 0 is the top (max Y) = texture row 0 (v = 0); X grows with u.
+                assert_eq!(px(&b, col, row), texels[(row * 4 + col) as usize]);
+            }
+        }
+        assert_eq!(b.pixel_centre(3, 0), DVec2::new(3.5, 1.5));
+    }
+
+    #[test]
+    fn bilinear_blends_between_the_two_colours() {
+        let (mesh, plane) = quad(2.0, 1.0, vec![textured(texture(2, 1, &[RED, BLUE]))]);
+        let f = fragment(mesh, plane, rect(2.0, 1.0));
+        let b = bake(&f, 1.0);
+        assert_eq!((px(&b, 0, 0), px(&b, 1, 0)), (RED, BLUE));
+        // At px 0.5, u = 0.125 + 0.25·i; red weight 1 − 2·(periodic distance to u = 0.25).
+        let b = bake(&f, 0.5);
+        assert_eq!((b.width, b.height), (4, 2));
+        for row in 0..2 {
+            for (col, red) in [0.75f64, 0.75, 0.25, 0.25].into_iter().enumerate() {
+                let p = px(&b, col as u32, row);
+                let want = (255.0 * red).round() as i32;
+                assert!((p[0] as i32 - want).abs() <= 1, "{p:?} at {col}");
+                assert!((p[2] as i32 - (255 - want)).abs() <= 1, "{p:?} at {col}");
+                assert_eq!((p[1], p[3]), (0, 255));
+            }
+        }
+    }
+
+    #[test]
+    fn transparent_outside_mesh_and_outline() {
+        let (mesh, plane) = quad(2.0, 1.0, vec![flat([0.0, 1.0, 0.0, 1.0])]);
+        // Outline larger than the mesh: pixels off the mesh stay clear.
+        let outline = Outline::Rect {
+            min: DVec2::new(-1.0, -1.0),
+            max: DVec2::new(3.0, 2.0),
+        };
+        let b = bake(&fragment(mesh.clone(), plane.clone(), outline), 0.5);
+        assert_eq!((b.width, b.height), (8, 6));
+        for row in 0..b.height {
+            for col in 0..b.width {
+                let c = b.pixel_centre(col, row);
+                let on_mesh = c.x > 0.0 && c.x < 2.0 && c.y > 0.0 && c.y < 1.0;
+                let want = if on_mesh { [0, 255, 0, 255] } else { [0; 4] };
+                assert_eq!(px(&b, col, row), want, "at {c}");
+            }
+        }
+        // Outline smaller than the mesh (a disc): pixels outside it stay clear.
+        let disc = Outline::Sector {
+            apex: DVec2::new(1.0, 0.5),
+            rho_min: 0.0,
+            rho_max: 0.5,
+            theta: TAU,
+            apex_above: false,
+        };
+        let b = bake(&fragment(mesh, plane, disc), 0.05);
+        assert_eq!((b.width, b.height), (20, 20));
+        let mut opaque = 0;
+        for row in 0..b.height {
+            for col in 0..b.width {
+                let inside = b.pixel_centre(col, row).distance(DVec2::new(1.0, 0.5)) <= 0.5;
+                assert_eq!(px(&b, col, row)[3] == 255, inside);
+                opaque += inside as usize;
+            }
+        }
+        assert!((opaque as f64 - 400.0 * std::f64::consts::FRAC_PI_4).abs() < 12.0);
+    }
+
+    #[test]
+    fn shared_diagonal_has_no_holes_welded_or_not() {
+        let materials = vec![flat([1.0, 0.0, 0.0, 1.0]), flat([0.0, 0.0, 1.0, 1.0])];
+        let (mesh, plane) = quad(8.0, 8.0, materials);
+        // Unwelded copy: the second triangle gets its own copies of the diagonal's ends.
+        let mut loose = mesh.clone();
+        loose
+            .positions
+            .extend([DVec3::ZERO, DVec3::new(8.0, 0.0, 8.0)]);
+        loose
+            .uvs
+            .extend([DVec2::new(0.0, 1.0), DVec2::new(1.0, 0.0)]);
+        loose.triangles[1] = [4, 5, 3];
+        let mut loose_plane = plane.clone();
+        loose_plane.extend([DVec2::ZERO, DVec2::new(8.0, 8.0)]);
+        for (mesh, plane) in [(mesh, plane), (loose, loose_plane)] {
+            let b = bake(&fragment(mesh, plane, rect(8.0, 8.0)), 0.5);
+            assert_eq!((b.width, b.height), (16, 16));
+            for row in 0..16 {
+                for col in 0..16 {
+                    // Centres with col + row = 15 lie exactly on the diagonal; they go to the
+                    // triangle above it (the edge's left side), like the rest of that half.
+                    let want = if col + row <= 15 { BLUE } else { RED };
+                    assert_eq!(px(&b, col, row), want, "at {col},{row}");
+                }
+            }
+        }
+    }
+
+    /// How many triangles claim each pixel centre (through the rasteriser's own tests).
+    fn claims(f: &Fragment, px_size: f64, width: usize, height: usize) -> Vec<u8> {
+        let (lo, hi) = f.outline.bounds();
+        let top_left = DVec2::new(lo.x, hi.y);
+        let mut count = vec![0u8; width * height];
+        for t in 0..f.mesh.triangles.len() {
+            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
+                continue;
+            };
+            for row in 0..height {
+                let y = top_left.y - (row as f64 + 0.5) * px_size;
+                let terms = tri.edges.map(|e| e.row_term(y));
+                for col in 0..width {
+                    let p = pixel_centre(top_left, px_size, col, row);
+                    if (0..3).all(|k| tri.edges[k].weight(terms[k], p.x).is_some()) {
+                        count[row * width + col] += 1;
+                    }
+                }
+            }
+        }
+        count
+    }
+
+    #[test]
+    fn jittered_grid_is_covered_exactly_once() {
+        // A 10 × 10 grid over [0, 5]², vertices on pixel centres (px 0.125) or jittered,
+        // diagonals alternating; every interior centre must be claimed by exactly one triangle.
+        let px_size = 0.125;
+        let n = 10;
+        let top_left = DVec2::new(0.0, 5.0);
+        let mut plane = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let mut p = DVec2::new(i as f64 * 0.5, j as f64 * 0.5);
+                if i > 0 && i < n && j > 0 && j < n {
+                    p = if (i + j) % 3 == 0 {
+                        // Exactly a pixel centre, computed as the rasteriser does.
+                        pixel_centre(top_left, px_size, 4 * i, 40 - 4 * j)
+                    } else {
+                        p + 0.1 * DVec2::new((i as f64 * 7.3).sin(), (j as f64 * 3.1).cos())
+                    };
+                }
+                plane.push(p);
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = |a: usize, b: usize| ((j + b) * (n + 1) + i + a) as u32;
+                if (i + j) % 2 == 0 {
+                    triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
+                    triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
+                } else {
+                    // Clockwise on purpose: orientation must not matter.
+                    triangles.push([v(0, 0), v(0, 1), v(1, 0)]);
+                    triangles.push([v(1, 0), v(0, 1), v(1, 1)]);
+                }
+            }
+        }
+        let mesh = Mesh {
+            positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
+            triangles,
+            ..Mesh::default()
+        };
+        let f = fragment(mesh, plane, rect(5.0, 5.0));
+        let count = claims(&f, px_size, 40, 40);
+        assert!(count.iter().all(|&c| c == 1), "{count:?}");
+        let b = bake(&f, px_size);
+        assert!(b.rgba.chunks(4).all(|p| p[3] == 255));
+    }
+
+    #[test]
+    fn shade_matches_color_at() {
+        let tex = texture(2, 2, &[RED, BLUE, [0, 255, 0, 255], [10, 20, 30, 128]]);
+        let (mut mesh, _) = quad(3.0, 2.0, vec![textured(tex), flat([0.2, 0.4, 0.6, 0.8])]);
+        let mut no_tex = mesh.clone();
+        no_tex.uvs.clear();
+        no_tex.colors = vec![
+            [1.0, 0.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0, 0.5],
+            [0.5; 4],
+        ];
+        mesh.tri_material = vec![0, 1];
+        let mut plain = no_tex.clone();
+        plain.colors.clear();
+        for m in [&mesh, &no_tex, &plain] {
+            for t in 0..2 {
+                let corners = m.triangles[t].map(|v| v as usize);
+                let Some(shade) = Shade::new(m, t, corners) else {
+                    panic!("no shade");
+                };
+                for bary in [
+                    DVec3::new(0.2, 0.3, 0.5),
+                    DVec3::new(1.0, 0.0, 0.0),
+                    DVec3::splat(1.0 / 3.0),
+                ] {
+                    assert_eq!(shade.at(bary), m.color_at(t, bary));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_sizes_give_empty_images() {
+        let (mesh, plane) = quad(2.0, 1.0, vec![]);
+        let f = fragment(mesh, plane, rect(2.0, 1.0));
+        for s in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let b = bake(&f, s);
+            assert_eq!((b.width, b.height, b.rgba.len()), (0, 0, 0));
+        }
+        // No materials at all: the default grey, like color_at.
+        let b = bake(&f, 1.0);
+        assert_eq!(px(&b, 0, 0), [204, 204, 204, 255]);
+    }
+
+    #[test]
+    fn texel_size_is_area_weighted_median() {
+        // 4 × 2 model units over an 8 × 4 texture: 0.5 units per texel.
+        let tex = texture(8, 4, &[RED; 32]);
+        let (mesh, plane) = quad(4.0, 2.0, vec![textured(tex.clone())]);
+        let big = fragment(mesh, plane, rect(4.0, 2.0));
+        assert!((texel_size(std::slice::from_ref(&big)).unwrap_or(0.0) - 0.5).abs() < 1e-12);
+        // A smaller fragment at 0.1 units per texel does not outweigh it...
+        let (mesh, plane) = quad(0.8, 0.4, vec![textured(tex.clone())]);
+        let small = fragment(mesh, plane, rect(0.8, 0.4));
+        let both = [big.clone(), small];
+        assert!((texel_size(&both).unwrap_or(0.0) - 0.5).abs() < 1e-12);
+        // ...but a larger one does.
+        let (mesh, plane) = quad(40.0, 20.0, vec![textured(tex)]);
+        let huge = fragment(mesh, plane, rect(40.0, 20.0));
+        assert!((texel_size(&[big, huge]).unwrap_or(0.0) - 5.0).abs() < 1e-12);
+        // No texture: None.
+        let (mesh, plane) = quad(4.0, 2.0, vec![flat([1.0; 4])]);
+        assert_eq!(texel_size(&[fragment(mesh, plane, rect(4.0, 2.0))]), None);
+        assert_eq!(texel_size(&[]), None);
+    }
+
+    /// Throughput figure, not a test: `cargo test --lib bake_throughput -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn bake_throughput() {
+        let tex = texture(2, 2, &[RED, BLUE, BLUE, RED]);
+        let (w, h) = (800.0, 300.0);
+        let n = 200;
+        let mut plane = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                plane.push(DVec2::new(w * i as f64 / n as f64, h * j as f64 / n as f64));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = |a: usize, b: usize| ((j + b) * (n + 1) + i + a) as u32;
+                triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
+                triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
+            }
+        }
+        let mesh = Mesh {
+            positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
+            uvs: plane
+                .iter()
+                .map(|p| DVec2::new(p.x / w, 1.0 - p.y / h))
+                .collect(),
+            triangles,
+            materials: Arc::new(vec![textured(tex)]),
+            ..Mesh::default()
+        };
+        let f = fragment(mesh, plane, rect(w, h));
+        let start = std::time::Instant::now();
+        let b = bake(&f, 0.1);
+        let s = start.elapsed().as_secs_f64();
+        let mp = (b.width as f64 * b.height as f64) / 1e6;
+        eprintln!("{}×{}: {:.2} s, {:.1} MP/s", b.width, b.height, s, mp / s);
+    }
+}

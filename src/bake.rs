@@ -11,6 +11,7 @@
 //! to it; nothing is allocated per pixel.
 
 use crate::mesh::{Material, Mesh, Texture};
+use crate::outline::Outline;
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -68,7 +69,7 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
         px_size,
     };
     let extent = hi - lo;
-    if !(px_size > 0.0 && px_size.is_finite()) || !extent.is_finite() {
+    if !(px_size > 0.0 && px_size.is_finite() && extent.is_finite()) {
         return empty;
     }
     let width = (extent.x / px_size).ceil().clamp(1.0, u32::MAX as f64) as usize;
@@ -80,7 +81,17 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     let mesh = &fragment.mesh;
     let tris: Vec<RasterTri> = (0..mesh.triangles.len())
         .into_par_iter()
-        .filter_map(|t| RasterTri::new(mesh, &fragment.plane, t, top_left, px_size, height))
+        .filter_map(|t| {
+            RasterTri::new(
+                mesh,
+                &fragment.outline,
+                &fragment.plane,
+                t,
+                top_left,
+                px_size,
+                height,
+            )
+        })
         .collect();
     let bands = height.div_ceil(BAND_ROWS);
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
@@ -181,9 +192,44 @@ fn pixel_centre(top_left: DVec2, px_size: f64, col: usize, row: usize) -> DVec2 
     )
 }
 
+/// Is the triangle `verts` surely inside `outline` (conservative: false when unsure)?
+/// Rectangles and discs are convex; a sector also needs every edge to stay out of the inner
+/// disc, and its wedge is convex only up to a half turn.
+fn triangle_within(outline: &Outline, verts: [DVec2; 3]) -> bool {
+    if !verts.iter().all(|v| outline.contains(*v)) {
+        return false;
+    }
+    match *outline {
+        Outline::Rect { .. } => true,
+        Outline::Sector {
+            apex,
+            rho_min,
+            theta,
+            ..
+        } => {
+            let wedge_convex =
+                theta <= std::f64::consts::PI || theta >= std::f64::consts::TAU - 1e-9;
+            let clear_of_hole = (0..3).all(|k| {
+                let (a, b) = (verts[k], verts[(k + 1) % 3]);
+                let ab = b - a;
+                let t = ((apex - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                apex.distance(a + t * ab) >= rho_min
+            });
+            let signs = (0..3).map(|k| (verts[(k + 1) % 3] - verts[k]).perp_dot(apex - verts[k]));
+            let (mut pos, mut neg) = (false, false);
+            for d in signs {
+                pos |= d > 0.0;
+                neg |= d < 0.0;
+            }
+            let apex_outside = pos && neg;
+            wedge_convex && clear_of_hole && (rho_min <= 0.0 || apex_outside)
+        }
+    }
+}
+
 /// What every band needs to fill pixels.
 struct Ctx<'a> {
-    outline: &'a crate::outline::Outline,
+    outline: &'a Outline,
     top_left: DVec2,
     px_size: f64,
     width: usize,
@@ -295,12 +341,15 @@ struct RasterTri<'a> {
     edges: [Edge; 3],
     /// Inclusive pixel row range (clamped to the image).
     rows: (usize, usize),
+    /// The whole triangle is inside the outline (no per-pixel clipping needed).
+    within: bool,
     shade: Shade<'a>,
 }
 
 impl<'a> RasterTri<'a> {
     fn new(
         mesh: &'a Mesh,
+        outline: &Outline,
         plane: &[DVec2],
         t: usize,
         top_left: DVec2,
@@ -334,6 +383,7 @@ impl<'a> RasterTri<'a> {
         }
         let rows = (first.max(0.0) as usize, last.min(max_row) as usize);
         Some(RasterTri {
+            within: triangle_within(outline, verts),
             verts,
             edges,
             rows,
@@ -396,7 +446,7 @@ impl<'a> RasterTri<'a> {
                     continue;
                 };
                 let sum = w0 + w1 + w2;
-                if !(sum > 0.0) || !ctx.outline.contains(p) {
+                if sum.is_nan() || sum <= 0.0 || (!self.within && !ctx.outline.contains(p)) {
                     continue;
                 }
                 let colour = self.shade.at(DVec3::new(w0, w1, w2) / sum);
@@ -413,7 +463,6 @@ impl<'a> RasterTri<'a> {
 mod tests {
     use super::*;
     use crate::frustum::Frustum;
-    use crate::outline::Outline;
     use std::f64::consts::TAU;
     use std::sync::Arc;
 
@@ -572,6 +621,69 @@ mod tests {
     }
 
     #[test]
+    fn clipping_respects_hole_and_wide_wedge() {
+        let apex = DVec2::new(1.0, 1.0);
+        let outlines = [
+            Outline::Sector {
+                apex,
+                rho_min: 0.4,
+                rho_max: 0.9,
+                theta: TAU,
+                apex_above: true,
+            },
+            Outline::Sector {
+                apex,
+                rho_min: 0.3,
+                rho_max: 0.9,
+                theta: 4.5,
+                apex_above: false,
+            },
+            Outline::Sector {
+                apex,
+                rho_min: 0.0,
+                rho_max: 0.9,
+                theta: 2.0,
+                apex_above: true,
+            },
+        ];
+        // One quad whose two big triangles cover every outline (and its hole) whole.
+        let (mesh, plane) = quad(2.0, 2.0, vec![flat([1.0; 4])]);
+        for o in outlines {
+            let b = bake(&fragment(mesh.clone(), plane.clone(), o), 0.02);
+            let mut opaque = 0usize;
+            for row in 0..b.height {
+                for col in 0..b.width {
+                    let inside = o.contains(b.pixel_centre(col, row));
+                    assert_eq!(px(&b, col, row)[3] == 255, inside, "{o:?}");
+                    opaque += inside as usize;
+                }
+            }
+            let area = opaque as f64 * 0.02 * 0.02;
+            assert!((area - o.area()).abs() < 0.02 * o.area(), "{o:?}: {area}");
+        }
+        // Small triangles well inside skip the per-pixel test; ones crossing the hole don't.
+        let ring = outlines[0];
+        let inside = [
+            DVec2::new(1.0, 0.3),
+            DVec2::new(1.1, 0.3),
+            DVec2::new(1.0, 0.4),
+        ];
+        assert!(triangle_within(&ring, inside));
+        let across = [
+            DVec2::new(0.3, 1.0),
+            DVec2::new(1.7, 0.9),
+            DVec2::new(1.7, 1.1),
+        ];
+        assert!(!triangle_within(&ring, across));
+        let around = [
+            DVec2::new(1.0, 1.5),
+            DVec2::new(0.5, 0.6),
+            DVec2::new(1.5, 0.6),
+        ];
+        assert!(!triangle_within(&ring, around));
+    }
+
+    #[test]
     fn shared_diagonal_has_no_holes_welded_or_not() {
         let materials = vec![flat([1.0, 0.0, 0.0, 1.0]), flat([0.0, 0.0, 1.0, 1.0])];
         let (mesh, plane) = quad(8.0, 8.0, materials);
@@ -606,7 +718,9 @@ mod tests {
         let top_left = DVec2::new(lo.x, hi.y);
         let mut count = vec![0u8; width * height];
         for t in 0..f.mesh.triangles.len() {
-            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
+            let Some(tri) =
+                RasterTri::new(&f.mesh, &f.outline, &f.plane, t, top_left, px_size, height)
+            else {
                 continue;
             };
             for row in 0..height {

@@ -273,7 +273,7 @@ fn effective_tol(tol: f64, size: f64) -> f64 {
 /// Even number of chords for an arc of radius `rho` over `theta` radians staying within `tol`
 /// (chord–sagitta rule), at least two and at least one per quarter turn.
 fn arc_chords(rho: f64, theta: f64, tol: f64) -> usize {
-    if !(rho > 0.0) || !(theta > 0.0) {
+    if rho.is_nan() || theta.is_nan() || rho <= 0.0 || theta <= 0.0 {
         return 2;
     }
     let step = if tol >= rho {

@@ -279,7 +279,7 @@ impl Shade<'_> {
     fn at(&self, bary: DVec3) -> [f32; 4] {
         match self {
             Shade::Texture { texture, uv, base } => {
-                let c = texture.sample_bilinear(uv[0] * bary.x + uv[1] * bary.y + uv[2] * bary.z);
+                let c = sample_bilinear(texture, uv[0] * bary.x + uv[1] * bary.y + uv[2] * bary.z);
                 [
                     c[0] * base[0],
                     c[1] * base[1],
@@ -297,6 +297,68 @@ impl Shade<'_> {
             Shade::Flat(c) => *c,
         }
     }
+}
+
+/// `k / 255` as f32 for every byte `k` (the same IEEE division `Texture::texel` does).
+const UNIT: [f32; 256] = {
+    let mut table = [0.0f32; 256];
+    let mut k = 0;
+    while k < 256 {
+        table[k] = k as f32 / 255.0;
+        k += 1;
+    }
+    table
+};
+
+/// [`Texture::sample_bilinear`], bit for bit, without its four integer remainders per texel
+/// in the common case (the wrap is a compare-and-add when the index is at most one period
+/// out of range).
+fn sample_bilinear(tex: &Texture, uv: DVec2) -> [f32; 4] {
+    let fx = uv.x * tex.width as f64 - 0.5;
+    let fy = uv.y * tex.height as f64 - 0.5;
+    if !fx.is_finite() || !fy.is_finite() || tex.width == 0 || tex.height == 0 {
+        return [0.0; 4];
+    }
+    let x0 = fx.floor();
+    let y0 = fy.floor();
+    let tx = (fx - x0) as f32;
+    let ty = (fy - y0) as f32;
+    let (w, h) = (tex.width as i64, tex.height as i64);
+    let wrap = |v: i64, n: i64| {
+        if (0..n).contains(&v) {
+            v
+        } else if (-n..0).contains(&v) {
+            v + n
+        } else if (n..2 * n).contains(&v) {
+            v - n
+        } else {
+            v.rem_euclid(n)
+        }
+    };
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
+    let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
+    let row = tex.width as usize;
+    let texel = |x: usize, y: usize| -> [f32; 4] {
+        let i = (y * row + x) * 4;
+        match tex.rgba.get(i..i + 4) {
+            Some(p) => [
+                UNIT[p[0] as usize],
+                UNIT[p[1] as usize],
+                UNIT[p[2] as usize],
+                UNIT[p[3] as usize],
+            ],
+            None => [0.0; 4],
+        }
+    };
+    let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
+    let mut out = [0.0f32; 4];
+    for k in 0..4 {
+        let top = a[k] + (b[k] - a[k]) * tx;
+        let bottom = c[k] + (d[k] - c[k]) * tx;
+        out[k] = top + (bottom - top) * ty;
+    }
+    out
 }
 
 /// One edge in canonical direction `from → from + dir` (lexicographically increasing).
@@ -818,6 +880,24 @@ mod tests {
     }
 
     #[test]
+    fn fast_bilinear_is_bit_identical() {
+        let texels: Vec<[u8; 4]> = (0..15u8)
+            .map(|k| [k * 17, 255 - k * 13, k * k, 200])
+            .collect();
+        let tex = texture(5, 3, &texels);
+        for i in -40..80 {
+            for j in -30..50 {
+                let uv = DVec2::new(i as f64 * 0.037 + 0.001, j as f64 * 0.051 - 0.002);
+                assert_eq!(sample_bilinear(&tex, uv), tex.sample_bilinear(uv), "{uv}");
+            }
+        }
+        let far = DVec2::new(-123.4, 987.6);
+        assert_eq!(sample_bilinear(&tex, far), tex.sample_bilinear(far));
+        let nan = DVec2::new(f64::NAN, 0.5);
+        assert_eq!(sample_bilinear(&tex, nan), [0.0; 4]);
+    }
+
+    #[test]
     fn bad_sizes_give_empty_images() {
         let (mesh, plane) = quad(2.0, 1.0, vec![]);
         let f = fragment(mesh, plane, rect(2.0, 1.0));
@@ -883,11 +963,19 @@ mod tests {
             materials: Arc::new(vec![textured(tex)]),
             ..Mesh::default()
         };
-        let f = fragment(mesh, plane, rect(w, h));
-        let start = std::time::Instant::now();
-        let b = bake(&f, 0.1);
-        let s = start.elapsed().as_secs_f64();
-        let mp = (b.width as f64 * b.height as f64) / 1e6;
-        eprintln!("{}×{}: {:.2} s, {:.1} MP/s", b.width, b.height, s, mp / s);
+        let mut f = fragment(mesh, plane, rect(w, h));
+        for label in ["textured", "flat"] {
+            let start = std::time::Instant::now();
+            let b = bake(&f, 0.1);
+            let s = start.elapsed().as_secs_f64();
+            let mp = (b.width as f64 * b.height as f64) / 1e6;
+            eprintln!(
+                "{label} {}×{}: {s:.2} s, {:.1} MP/s",
+                b.width,
+                b.height,
+                mp / s
+            );
+            f.mesh.materials = Arc::new(vec![flat([0.5; 4])]);
+        }
     }
 }

@@ -26,7 +26,8 @@ pub enum Command {
     /// NAME.unrolled.obj.
     Unroll {
         /// The model file.
-        model: PathBuf,
+        #[arg(value_name = "MODEL")]
+        path: PathBuf,
         /// Output folder (created if missing) [default: beside the model].
         #[arg(short, long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -39,7 +40,8 @@ pub enum Command {
     /// Print the gradient curve as CSV (row, height, value), bottom row first.
     Curve {
         /// The model file.
-        model: PathBuf,
+        #[arg(value_name = "MODEL")]
+        path: PathBuf,
         #[command(flatten)]
         opts: PipelineOpts,
     },
@@ -82,6 +84,10 @@ pub struct PipelineOpts {
     /// Drop cuts closer together than this, in percent of the pot's height.
     #[arg(long, value_name = "PCT", default_value_t = 2.0)]
     pub min_band: f64,
+    /// Running median over the gradient curve before thresholding, percent of the height
+    /// (0 = none).
+    #[arg(long, value_name = "PCT", default_value_t = 1.0)]
+    pub smooth: f64,
     /// Which wall to unroll.
     #[arg(long, value_enum, default_value_t = SideArg::Outer)]
     pub side: SideArg,
@@ -92,11 +98,16 @@ pub struct PipelineOpts {
     #[arg(long, value_enum, default_value_t = ModelArg::Frustum)]
     pub model: ModelArg,
     /// Seam azimuth in degrees about the axis, from the input's +z direction.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub seam_deg: f64,
-    /// Eq. 6: merge segments whose mean gradient is below this (0..1).
-    #[arg(long, value_name = "G", default_value_t = 0.05)]
-    pub plain: f64,
+    /// Eq. 6: merge segments whose mean gradient is below this (0..1) [default: ε].
+    #[arg(long, value_name = "G")]
+    pub plain: Option<f64>,
     /// Merge two neighbouring segments by index (bottom = 0), e.g. `--merge 2,3`; repeatable,
     /// applied in order before the automatic merge.
     #[arg(long, value_name = "A,B", value_parser = parse_pair)]
@@ -173,16 +184,20 @@ impl PipelineOpts {
     /// The parameters these options ask for, checked for range.
     pub fn params(&self) -> Result<Params> {
         let bad = |name, message: String| Err(Error::Param { name, message });
-        if let Some(t) = self.threshold {
-            if !(0.0..=1.0).contains(&t) {
-                return bad("--threshold", format!("{t} is outside 0..1"));
-            }
+        if let Some(t) = self.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
+            return bad("--threshold", format!("{t} is outside 0..1"));
         }
         if !(0.0..50.0).contains(&self.min_band) {
-            return bad("--min-band", format!("{} is outside 0..50 %", self.min_band));
+            return bad(
+                "--min-band",
+                format!("{} is outside 0..50 %", self.min_band),
+            );
         }
-        if !(0.0..=1.0).contains(&self.plain) {
-            return bad("--plain", format!("{} is outside 0..1", self.plain));
+        if !(0.0..=20.0).contains(&self.smooth) {
+            return bad("--smooth", format!("{} is outside 0..20 %", self.smooth));
+        }
+        if let Some(p) = self.plain.filter(|p| !(0.0..=1.0).contains(p)) {
+            return bad("--plain", format!("{p} is outside 0..1"));
         }
         if !(0.0..=1000.0).contains(&self.gap) {
             return bad("--gap", format!("{} mm is outside 0..1000", self.gap));
@@ -190,16 +205,15 @@ impl PipelineOpts {
         if !self.seam_deg.is_finite() {
             return bad("--seam-deg", "must be a finite angle".into());
         }
-        if let Some(d) = self.dpi {
-            if !(1.0..=2400.0).contains(&d) {
-                return bad("--dpi", format!("{d} is outside 1..2400"));
-            }
+        if let Some(d) = self.dpi.filter(|d| !(1.0..=2400.0).contains(d)) {
+            return bad("--dpi", format!("{d} is outside 1..2400"));
         }
         Ok(Params {
             flip: self.flip,
             view_px: self.view_px,
             threshold: self.threshold,
             min_band_pct: self.min_band,
+            smooth_pct: self.smooth,
             side: match self.side {
                 SideArg::Outer => Side::Outer,
                 SideArg::Inner => Side::Inner,
@@ -254,7 +268,7 @@ impl From<Error> for Failure {
 pub fn run(cli: Cli) -> std::result::Result<(), Failure> {
     match cli.command {
         Command::Unroll {
-            model,
+            path: model,
             out,
             opts,
             quiet,
@@ -268,12 +282,18 @@ pub fn run(cli: Cli) -> std::result::Result<(), Failure> {
             });
             unroll_cmd(&model, &dir, &params, quiet)?;
         }
-        Command::Curve { model, opts } => {
+        Command::Curve { path: model, opts } => {
             let params = opts.params()?;
             let loaded = load_model(&model)?;
             let prep = prepare(&model, loaded, &params)?;
             let mut csv = String::from("row,height,value\n");
-            for (i, (h, v)) in prep.curve.heights.iter().zip(&prep.curve.values).enumerate() {
+            for (i, (h, v)) in prep
+                .curve
+                .heights
+                .iter()
+                .zip(&prep.curve.values)
+                .enumerate()
+            {
                 csv.push_str(&format!("{i},{h:.4},{v:.6}\n"));
             }
             print!("{csv}");
@@ -365,12 +385,13 @@ pub fn write_sample(kind: SampleKind, dir: &Path) -> Result<Vec<PathBuf>> {
             message: "sample has no texture".into(),
         })?;
     let png_path = dir.join(format!("{name}.png"));
-    let img = image::RgbaImage::from_raw(tex.width, tex.height, tex.rgba.clone()).ok_or_else(
-        || Error::Output {
-            path: png_path.clone(),
-            message: "texture buffer has the wrong size".into(),
-        },
-    )?;
+    let img =
+        image::RgbaImage::from_raw(tex.width, tex.height, tex.rgba.clone()).ok_or_else(|| {
+            Error::Output {
+                path: png_path.clone(),
+                message: "texture buffer has the wrong size".into(),
+            }
+        })?;
     let rgb = image::DynamicImage::ImageRgba8(img).to_rgb8();
     let mut png = Vec::new();
     rgb.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)

@@ -10,8 +10,8 @@
 #![forbid(unsafe_code)]
 
 pub mod axis;
-pub mod cli;
 pub mod bake;
+pub mod cli;
 pub mod curve;
 pub mod cuts;
 pub mod distortion;
@@ -28,8 +28,8 @@ pub mod params;
 pub mod pipeline;
 pub mod report;
 pub mod seam;
-pub(crate) mod split;
 pub mod segment;
+pub(crate) mod split;
 pub mod synth;
 pub mod unroll;
 pub mod views;

@@ -54,25 +54,34 @@ pub fn eq6_neighbour(mean_radius: &[f64], i: usize) -> Option<usize> {
     Some(if up < down { i + 1 } else { i - 1 })
 }
 
-/// Automatic less-textured merging: while some group's mean gradient is below `plain`, the
-/// least textured one is merged into its Eq. 6 neighbour, and the merged group is measured
-/// again. `measure(group)` returns `(mean_gradient, mean_radius)` of a group (after a refit).
+/// Automatic less-textured merging (Eq. 6). A group is *plain* while every raw segment in it
+/// has a mean gradient (`raw_gradient[k]`) below `plain`; a group holding any textured raw
+/// segment is textured and never starts a merge, so a plain gap is absorbed once and the
+/// decorated bands on either side of it stay apart. While a plain group is left, the least
+/// textured one merges into its Eq. 6 neighbour; `mean_radius(group)` is the mean radius of
+/// the group's refitted frustum.
 pub fn auto_merge(
     groups: &mut Vec<Group>,
     plain: f64,
-    mut measure: impl FnMut(&Group) -> (f64, f64),
+    raw_gradient: &[f64],
+    mut mean_radius: impl FnMut(&Group) -> f64,
 ) {
-    let mut stats: Vec<(f64, f64)> = groups.iter().map(&mut measure).collect();
+    let level = |g: &Group| {
+        g.clone()
+            .map(|k| raw_gradient.get(k).copied().unwrap_or(0.0))
+            .fold(0.0f64, f64::max)
+    };
+    let mut radii: Vec<f64> = groups.iter().map(&mut mean_radius).collect();
     while groups.len() > 1 {
-        let Some((i, _)) = stats
+        let Some((i, _)) = groups
             .iter()
+            .map(level)
             .enumerate()
-            .filter(|(_, s)| s.0 < plain)
-            .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
+            .filter(|(_, g)| *g < plain)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
         else {
             break;
         };
-        let radii: Vec<f64> = stats.iter().map(|s| s.1).collect();
         let Some(j) = eq6_neighbour(&radii, i) else {
             break;
         };
@@ -80,8 +89,8 @@ pub fn auto_merge(
         if merge_pair(groups, i, j).is_err() {
             break;
         }
-        stats.remove(lo + 1);
-        stats[lo] = measure(&groups[lo]);
+        radii.remove(lo + 1);
+        radii[lo] = mean_radius(&groups[lo]);
     }
 }
 
@@ -115,14 +124,30 @@ mod tests {
         // Raw segments: textured, plain, textured, plain(top).
         let grad = [0.5, 0.01, 0.6, 0.02];
         let radius = [30.0, 41.0, 40.0, 20.0];
-        let mut g = singletons(4);
-        auto_merge(&mut g, 0.05, |grp| {
+        let mean_radius = |grp: &Group| {
             let n = (grp.end() - grp.start() + 1) as f64;
-            let gsum: f64 = grp.clone().map(|k| grad[k]).sum();
-            let rsum: f64 = grp.clone().map(|k| radius[k]).sum();
-            (gsum / n, rsum / n)
-        });
+            grp.clone().map(|k| radius[k]).sum::<f64>() / n
+        };
+        let mut g = singletons(4);
+        auto_merge(&mut g, 0.05, &grad, mean_radius);
         // Segment 1 (r 41) joins 2 (r 40), not 0 (r 30); the top joins its only neighbour.
         assert_eq!(g, vec![0..=0, 1..=3]);
+    }
+
+    #[test]
+    fn textured_groups_never_absorb_each_other() {
+        // Two plain gaps between three bands, and plain ends: five merges at most, bands apart.
+        let grad = [0.0, 0.5, 0.01, 0.6, 0.02, 0.7, 0.0];
+        let radius = [10.0, 20.0, 30.0, 40.0, 30.0, 20.0, 10.0];
+        let mut g = singletons(7);
+        auto_merge(&mut g, 0.1, &grad, |grp| radius[*grp.start()]);
+        assert_eq!(g.len(), 3, "{g:?}");
+        for grp in &g {
+            assert_eq!(grp.clone().filter(|k| grad[*k] >= 0.1).count(), 1, "{g:?}");
+        }
+        // Nothing is plain: nothing merges.
+        let mut g = singletons(3);
+        auto_merge(&mut g, 0.1, &[0.5, 0.4, 0.3], |_| 1.0);
+        assert_eq!(g.len(), 3);
     }
 }

@@ -73,6 +73,10 @@ pub struct Params {
     pub threshold: Option<f64>,
     /// Cuts closer together than this percentage of the pot's height are dropped.
     pub min_band_pct: f64,
+    /// Window of the running median applied to the gradient curve before thresholding, in
+    /// percent of the pot's height (0 = none). Removes the one-row spikes that wavy border
+    /// lines and scan noise leave, without moving the edges of bands.
+    pub smooth_pct: f64,
     /// Unroll the exterior or the interior wall.
     pub side: Side,
     /// Frustum fit.
@@ -81,8 +85,11 @@ pub struct Params {
     pub model: SurfaceModel,
     /// Seam azimuth in degrees about the axis, from the input's +z direction.
     pub seam_deg: f64,
-    /// Eq. 6: segments whose mean gradient (0..1 of the curve) is below this are merged.
-    pub plain: f64,
+    /// Eq. 6: segments whose mean gradient (0..1 of the curve) is below this are merged;
+    /// `None` = ε itself: a segment whose curve lies below the threshold on average is one
+    /// of the gaps Eq. 1 cuts out between decorated bands (on real scans the plain clay has a
+    /// noise floor well above any fixed small value).
+    pub plain: Option<f64>,
     /// Apply Eq. 6 automatically.
     pub auto_merge: bool,
     /// Manual merges of neighbouring segments by index (bottom = 0), applied in order after
@@ -111,11 +118,12 @@ impl Default for Params {
             view_px: 1024,
             threshold: None,
             min_band_pct: 2.0,
+            smooth_pct: 1.0,
             side: Side::Outer,
             fit: FitKind::Lsq,
             model: SurfaceModel::Frustum,
             seam_deg: 0.0,
-            plain: 0.05,
+            plain: None,
             auto_merge: true,
             merges: Vec::new(),
             gap_mm: 5.0,
@@ -135,7 +143,11 @@ pub const MAX_METRES: f64 = 5.0;
 /// The unit of a model: the one asked for; else the format's own (glTF: metres by its
 /// specification) unless the model is taller than [`MAX_METRES`] in it, then millimetres;
 /// else millimetres. Returns the unit and, when it was guessed, a note saying so.
-pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -> (Units, Option<String>) {
+pub fn resolve_units(
+    asked: Option<Units>,
+    format: Option<Units>,
+    height: f64,
+) -> (Units, Option<String>) {
     match (asked, format) {
         (Some(u), _) => (u, None),
         (None, Some(Units::M)) if height * Units::M.mm_per_unit() > MAX_METRES * 1000.0 => (
@@ -155,7 +167,10 @@ mod tests {
 
     #[test]
     fn units_are_asked_or_the_formats_or_millimetres() {
-        assert_eq!(resolve_units(Some(Units::Cm), Some(Units::M), 0.3).0, Units::Cm);
+        assert_eq!(
+            resolve_units(Some(Units::Cm), Some(Units::M), 0.3).0,
+            Units::Cm
+        );
         assert_eq!(resolve_units(None, Some(Units::M), 0.3), (Units::M, None));
         let (u, note) = resolve_units(None, Some(Units::M), 107.0);
         assert_eq!(u, Units::Mm);

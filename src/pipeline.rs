@@ -7,7 +7,7 @@
 use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
 use crate::curve::{GradientCurve, gradient_curve};
-use crate::cuts::{auto_threshold, find_cuts};
+use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, distortion};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, fit};
@@ -66,6 +66,9 @@ pub struct Prepared {
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
+    /// The gradient curve as the paper sums it.
+    pub raw_curve: GradientCurve,
+    /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
     pub curve: GradientCurve,
     pub warnings: Vec<String>,
     pub timings: Timings,
@@ -104,11 +107,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let frame = Frame::new(axis.origin, axis.direction, 0.0);
     let aligned = timings.time("align", || mesh.map_positions(|p| frame.to_local(p)));
-    let height = aligned
-        .positions
-        .iter()
-        .map(|p| p.z)
-        .fold(0.0f64, f64::max);
+    let height = aligned.positions.iter().map(|p| p.z).fold(0.0f64, f64::max);
     if height <= 0.0 || !height.is_finite() {
         return Err(Error::Degenerate {
             path,
@@ -118,10 +117,14 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
     if !mesh.has_texture() && mesh.colors.is_empty() {
-        warnings.push("the model has no texture and no vertex colours: no decoration to find".into());
+        warnings
+            .push("the model has no texture and no vertex colours: no decoration to find".into());
     }
-    let views = timings.time("views", || render_side_views(&aligned, params.view_px.max(16)));
-    let curve = timings.time("curve", || gradient_curve(&views));
+    let views = timings.time("views", || {
+        render_side_views(&aligned, params.view_px.max(16))
+    });
+    let raw_curve = timings.time("curve", || gradient_curve(&views));
+    let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
     let wall = timings.time("side", || select_side(&aligned, params.side, CAP_ANGLE_DEG));
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
@@ -139,6 +142,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         units,
         side: params.side,
         wall,
+        raw_curve,
         curve,
         warnings,
         timings,
@@ -203,13 +207,11 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         recomputed = select_side(&prep.aligned, params.side, CAP_ANGLE_DEG);
         &recomputed
     };
-    if let Some(t) = params.threshold {
-        if !(0.0..=1.0).contains(&t) || !t.is_finite() {
-            return Err(Error::Param {
-                name: "--threshold",
-                message: format!("{t} is outside 0..1"),
-            });
-        }
+    if let Some(t) = params.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
+        return Err(Error::Param {
+            name: "--threshold",
+            message: format!("{t} is outside 0..1"),
+        });
     }
     let threshold = params
         .threshold
@@ -234,17 +236,26 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         merge_pair(&mut groups, a, b)?;
     }
     if params.auto_merge && groups.len() > 1 {
-        auto_merge(&mut groups, params.plain, |g: &Group| {
+        let raw_gradient: Vec<f64> = (0..raw_pieces.len())
+            .map(|k| {
+                let (bottom, top) = bounds(&raw_cuts, k);
+                prep.curve.mean_over(bottom, top)
+            })
+            .collect();
+        let plain = params.plain.unwrap_or(threshold);
+        auto_merge(&mut groups, plain, &raw_gradient, |g: &Group| {
             let (bottom, _) = bounds(&raw_cuts, *g.start());
             let (_, top) = bounds(&raw_cuts, *g.end());
-            let grad = prep.curve.mean_over(bottom, top);
             let piece = concat(&raw_pieces[g.clone()]);
-            let radius = fit(&piece, bottom, top, params.fit, cylinder)
-                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y));
-            (grad, radius)
+            fit(&piece, bottom, top, params.fit, cylinder)
+                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
         });
     }
-    let cuts: Vec<f64> = groups.iter().skip(1).map(|g| raw_cuts[*g.start() - 1]).collect();
+    let cuts: Vec<f64> = groups
+        .iter()
+        .skip(1)
+        .map(|g| raw_cuts[*g.start() - 1])
+        .collect();
     let pieces = if cuts.len() == raw_cuts.len() {
         raw_pieces
     } else {
@@ -285,7 +296,10 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
 /// The meshes concatenated into one (materials of the first).
 pub fn concat(meshes: &[Mesh]) -> Mesh {
     let mut out = Mesh {
-        materials: meshes.first().map(|m| m.materials.clone()).unwrap_or_default(),
+        materials: meshes
+            .first()
+            .map(|m| m.materials.clone())
+            .unwrap_or_default(),
         ..Mesh::default()
     };
     for m in meshes {
@@ -298,7 +312,8 @@ pub fn concat(meshes: &[Mesh]) -> Mesh {
         if !m.tri_material.is_empty() {
             out.tri_material.extend_from_slice(&m.tri_material);
         } else if meshes.iter().any(|o| !o.tri_material.is_empty()) {
-            out.tri_material.extend(std::iter::repeat_n(0, m.triangles.len()));
+            out.tri_material
+                .extend(std::iter::repeat_n(0, m.triangles.len()));
         }
     }
     if out.uvs.len() != out.positions.len() {
@@ -329,7 +344,10 @@ pub struct Unrolled {
 /// The inner wall is mirrored so that it reads as seen from inside.
 pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrolled {
     let inside = params.side == Side::Inner;
-    let seam = params.seam_deg.to_radians().rem_euclid(std::f64::consts::TAU);
+    let seam = params
+        .seam_deg
+        .to_radians()
+        .rem_euclid(std::f64::consts::TAU);
     let fragments: Vec<Fragment> = seg
         .segments
         .par_iter()
@@ -338,7 +356,11 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
         .collect();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(prep, params);
-    let offsets = layout(&outlines, params.gap_mm * per_mm, params.tolerance_mm * per_mm);
+    let offsets = layout(
+        &outlines,
+        params.gap_mm * per_mm,
+        params.tolerance_mm * per_mm,
+    );
     let distortion = whole_distortion(&fragments);
     Unrolled {
         fragments,

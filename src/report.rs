@@ -117,7 +117,11 @@ pub fn build(
     };
     let mut timings_ms = serde_json::Map::new();
     for (stage, ms) in prep.timings.0.iter().chain(&timings.0) {
-        let v = timings_ms.get(*stage).and_then(|v| v.as_f64()).unwrap_or(0.0) + ms;
+        let v = timings_ms
+            .get(*stage)
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0)
+            + ms;
         timings_ms.insert(stage.to_string(), serde_json::json!(round3(v)));
     }
     Report {

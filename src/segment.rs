@@ -6,7 +6,6 @@ use crate::mesh::Mesh;
 use crate::params::Side;
 use glam::DVec3;
 
-
 use crate::split::{self, Splitter};
 
 /// Default tolerance of the cutting and seam stages, relative to the mesh size: a corner

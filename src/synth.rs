@@ -233,7 +233,10 @@ pub const RED: [u8; 3] = [150, 48, 34];
 
 /// Paints `bands` on clay, plus thin horizontal border lines at `borders` (h ranges): border
 /// lines have no horizontal gradient, so they do not move the cuts.
-pub fn band_painter(bands: Vec<Band>, borders: Vec<(f64, f64)>) -> impl Fn(f64, f64) -> [u8; 3] + Sync {
+pub fn band_painter(
+    bands: Vec<Band>,
+    borders: Vec<(f64, f64)>,
+) -> impl Fn(f64, f64) -> [u8; 3] + Sync {
     move |phi, h| {
         for b in &bands {
             if h >= b.bottom && h <= b.top {
@@ -254,9 +257,7 @@ pub fn band_painter(bands: Vec<Band>, borders: Vec<(f64, f64)>) -> impl Fn(f64, 
                     Motif::Lozenges(n) => {
                         let x = ((turn * n as f64).fract() - 0.5).abs() * 2.0;
                         let y = (t - 0.5).abs() * 2.0;
-                        x + y < 0.9 && x + y > 0.45
-                            || x + y <= 0.12
-                            || (x + y >= 0.9 && x < 0.1)
+                        x + y < 0.9 && x + y > 0.45 || x + y <= 0.12 || (x + y >= 0.9 && x < 0.1)
                     }
                 };
                 return if ink { INK } else { CLAY };
@@ -296,17 +297,32 @@ pub fn sample_spec(kind: SampleKind) -> (PotSpec, Vec<Band>, Vec<(f64, f64)>) {
                 band(62.0, 102.0, Motif::Lozenges(14)),
                 band(128.0, 156.0, Motif::Checker(24)),
             ],
-            vec![(10.0, 11.5), (43.0, 44.5), (58.0, 59.5), (105.0, 106.5), (159.0, 160.5)],
+            vec![
+                (10.0, 11.5),
+                (43.0, 44.5),
+                (58.0, 59.5),
+                (105.0, 106.5),
+                (159.0, 160.5),
+            ],
         ),
         SampleKind::Bowl => (
             PotSpec {
-                profile: p(&[(0.0, 30.0), (8.0, 45.0), (22.0, 66.0), (40.0, 82.0), (55.0, 90.0)]),
+                profile: p(&[
+                    (0.0, 30.0),
+                    (8.0, 45.0),
+                    (22.0, 66.0),
+                    (40.0, 82.0),
+                    (55.0, 90.0),
+                ]),
                 around: 128,
                 rings_per_span: 5,
                 base: true,
                 texture_size: (1024, 512),
             },
-            vec![band(10.0, 22.0, Motif::Stripes(36)), band(32.0, 50.0, Motif::Zigzag(20))],
+            vec![
+                band(10.0, 22.0, Motif::Stripes(36)),
+                band(32.0, 50.0, Motif::Zigzag(20)),
+            ],
             vec![(26.0, 27.0)],
         ),
         SampleKind::Beaker => (
@@ -317,7 +333,10 @@ pub fn sample_spec(kind: SampleKind) -> (PotSpec, Vec<Band>, Vec<(f64, f64)>) {
                 base: true,
                 texture_size: (1024, 512),
             },
-            vec![band(12.0, 42.0, Motif::Checker(18)), band(62.0, 98.0, Motif::Zigzag(12))],
+            vec![
+                band(12.0, 42.0, Motif::Checker(18)),
+                band(62.0, 98.0, Motif::Zigzag(12)),
+            ],
             vec![(50.0, 52.0)],
         ),
         SampleKind::Cone => (
@@ -328,7 +347,10 @@ pub fn sample_spec(kind: SampleKind) -> (PotSpec, Vec<Band>, Vec<(f64, f64)>) {
                 base: true,
                 texture_size: (1024, 512),
             },
-            vec![band(15.0, 50.0, Motif::Lozenges(12)), band(72.0, 105.0, Motif::Stripes(30))],
+            vec![
+                band(15.0, 50.0, Motif::Lozenges(12)),
+                band(72.0, 105.0, Motif::Stripes(30)),
+            ],
             vec![(60.0, 62.0)],
         ),
     }

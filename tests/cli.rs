@@ -9,9 +9,17 @@ fn check_outputs(dir: &Path, name: &str) -> serde_json::Value {
     let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default())
         .expect("the SVG parses with usvg");
     assert!(tree.size().width() > 10.0 && tree.size().height() > 10.0);
-    let png = image::open(dir.join(format!("{name}.png"))).expect("the PNG decodes").to_rgba8();
-    let non_white = png.pixels().filter(|p| p.0[0] < 250 || p.0[1] < 250 || p.0[2] < 250).count();
-    assert!(non_white > 1000, "the preview shows something ({non_white} non-white pixels)");
+    let png = image::open(dir.join(format!("{name}.png")))
+        .expect("the PNG decodes")
+        .to_rgba8();
+    let non_white = png
+        .pixels()
+        .filter(|p| p.0[0] < 250 || p.0[1] < 250 || p.0[2] < 250)
+        .count();
+    assert!(
+        non_white > 1000,
+        "the preview shows something ({non_white} non-white pixels)"
+    );
     let obj = std::fs::read_to_string(dir.join(format!("{name}.unrolled.obj"))).unwrap();
     assert!(obj.lines().any(|l| l.starts_with("v ")));
     assert!(obj.lines().any(|l| l.starts_with("vt ")));
@@ -39,8 +47,19 @@ fn check_outputs(dir: &Path, name: &str) -> serde_json::Value {
 fn unroll_a_sample_writes_the_four_outputs() {
     let dir = temp_dir("unroll-vase");
     let model = root().join("samples/vase.obj");
-    let out = potroll(&["unroll", model.to_str().unwrap(), "-o", dir.to_str().unwrap(), "--view-px", "512"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--view-px",
+        "512",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(
         names(&dir),
         ["vase.json", "vase.png", "vase.svg", "vase.unrolled.obj"]
@@ -58,7 +77,10 @@ fn missing_file_is_one_line_exit_1_and_no_output() {
     let out = potroll(&["unroll", "/no/such/pot.obj", "-o", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("potroll: loading")).collect();
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("potroll: loading"))
+        .collect();
     assert_eq!(lines.len(), 1, "{err}");
     assert!(lines[0].contains("/no/such/pot.obj"), "{err}");
     assert!(names(&dir).is_empty());
@@ -74,17 +96,40 @@ fn garbage_model_fails_cleanly_and_keeps_the_earlier_good_output() {
     }
     let out_dir = dir.join("out");
     std::fs::create_dir_all(&out_dir).unwrap();
-    let args = ["unroll", model.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--view-px", "256", "-q"];
+    let args = [
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--view-px",
+        "256",
+        "-q",
+    ];
     let ok = potroll(&args);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
-    let before: Vec<Vec<u8>> = names(&out_dir).iter().map(|n| std::fs::read(out_dir.join(n)).unwrap()).collect();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let before: Vec<Vec<u8>> = names(&out_dir)
+        .iter()
+        .map(|n| std::fs::read(out_dir.join(n)).unwrap())
+        .collect();
     std::fs::write(&model, b"v 0 0 0\nv 1 0 nan\nf 1 2 7\n").unwrap();
     let bad = potroll(&args);
-    assert_eq!(bad.status.code(), Some(1), "{}", String::from_utf8_lossy(&bad.stderr));
+    assert_eq!(
+        bad.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
     let err = String::from_utf8_lossy(&bad.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("pot.obj"), "{err}");
-    let after: Vec<Vec<u8>> = names(&out_dir).iter().map(|n| std::fs::read(out_dir.join(n)).unwrap()).collect();
+    let after: Vec<Vec<u8>> = names(&out_dir)
+        .iter()
+        .map(|n| std::fs::read(out_dir.join(n)).unwrap())
+        .collect();
     assert_eq!(before, after, "the earlier outputs are untouched");
 }
 
@@ -110,7 +155,12 @@ fn bad_usage_exits_2() {
         vec!["frobnicate"],
     ] {
         let out = potroll(&args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 
@@ -118,15 +168,26 @@ fn bad_usage_exits_2() {
 fn curve_prints_one_csv_row_per_view_row() {
     let model = root().join("samples/beaker.obj");
     let out = potroll(&["curve", model.to_str().unwrap(), "--view-px", "200"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let csv = String::from_utf8(out.stdout).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("row,height,value"));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    assert!(rows.len() >= 150 && rows.len() <= 200, "{} rows", rows.len());
-    assert!(rows.windows(2).all(|w| w[1][1] > w[0][1]), "heights increase");
+    assert!(
+        rows.len() >= 150 && rows.len() <= 200,
+        "{} rows",
+        rows.len()
+    );
+    assert!(
+        rows.windows(2).all(|w| w[1][1] > w[0][1]),
+        "heights increase"
+    );
     let max = rows.iter().map(|r| r[2]).fold(0.0, f64::max);
     assert!((max - 1.0).abs() < 1e-9, "normalised to a maximum of 1");
 }
@@ -153,8 +214,17 @@ fn dragon_jar_unrolls_into_at_least_three_fragments() {
         return;
     };
     let dir = temp_dir("dragon");
-    let out = potroll(&["unroll", model.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json = check_outputs(&dir, "dragon");
     let n = json["segments"].as_array().unwrap().len();
     eprintln!("dragon: {n} fragments, threshold {}", json["threshold"]);

@@ -30,8 +30,14 @@ fn check_cuts(kind: SampleKind, cuts: &[f64], bands: &[Band], height: f64) {
                 .iter()
                 .map(|c| (c - edge).abs())
                 .fold(f64::INFINITY, f64::min);
-            eprintln!("{kind:?}: band edge {edge:.2} mm, nearest cut {:.3} mm away", nearest);
-            assert!(nearest <= tol, "{kind:?}: no cut within {tol:.2} of {edge} (cuts {cuts:?})");
+            eprintln!(
+                "{kind:?}: band edge {edge:.2} mm, nearest cut {:.3} mm away",
+                nearest
+            );
+            assert!(
+                nearest <= tol,
+                "{kind:?}: no cut within {tol:.2} of {edge} (cuts {cuts:?})"
+            );
         }
         for c in cuts {
             assert!(
@@ -42,7 +48,8 @@ fn check_cuts(kind: SampleKind, cuts: &[f64], bands: &[Band], height: f64) {
     }
     for pair in bands.windows(2) {
         assert!(
-            cuts.iter().any(|c| *c > pair[0].top - tol && *c < pair[1].bottom + tol),
+            cuts.iter()
+                .any(|c| *c > pair[0].top - tol && *c < pair[1].bottom + tol),
             "{kind:?}: bands {:?} and {:?} not separated",
             pair[0],
             pair[1]
@@ -80,7 +87,12 @@ fn cuts_fall_on_the_band_edges_of_every_sample() {
 #[test]
 fn a_tilted_offset_noisy_vase_is_cut_the_same_way() {
     let (mesh, bands) = synth::sample(SampleKind::Vase);
-    let moved = synth::transform(&mesh, DVec3::new(1.0, 2.0, 0.0), 25f64.to_radians(), DVec3::new(40.0, -70.0, 15.0));
+    let moved = synth::transform(
+        &mesh,
+        DVec3::new(1.0, 2.0, 0.0),
+        25f64.to_radians(),
+        DVec3::new(40.0, -70.0, 15.0),
+    );
     let noisy = synth::add_noise(&moved, 0.05, 3);
     let params = Params {
         auto_merge: false,
@@ -97,7 +109,13 @@ fn a_tilted_offset_noisy_vase_is_cut_the_same_way() {
         DVec3::ZERO,
     );
     let true_axis = (truth.positions[1] - truth.positions[0]).normalize();
-    let angle = prep.axis.direction.dot(true_axis).clamp(-1.0, 1.0).acos().to_degrees();
+    let angle = prep
+        .axis
+        .direction
+        .dot(true_axis)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees();
     assert!(angle < 0.3, "axis off by {angle}°");
     let seg = segment(&prep, &params).unwrap();
     check_cuts(SampleKind::Vase, &seg.raw_cuts, &bands, prep.height);
@@ -121,12 +139,23 @@ fn the_rollout_preserves_area_and_nothing_overlaps() {
         for (j, b) in unrolled.fragments.iter().enumerate().skip(i + 1) {
             let oa = a.outline.translated(unrolled.offsets[i]);
             let ob = b.outline.translated(unrolled.offsets[j]);
-            assert!(!potroll::layout::overlaps(&oa, &ob, tol), "fragments {i} and {j} overlap");
+            assert!(
+                !potroll::layout::overlaps(&oa, &ob, tol),
+                "fragments {i} and {j} overlap"
+            );
         }
         assert_eq!(a.distortion.flipped, 0, "fragment {i} has folds");
-        assert!(a.distortion.linf < 1.5, "fragment {i}: L∞ {}", a.distortion.linf);
+        assert!(
+            a.distortion.linf < 1.5,
+            "fragment {i}: L∞ {}",
+            a.distortion.linf
+        );
     }
-    assert!(unrolled.distortion.l2 < 1.05, "L2 {}", unrolled.distortion.l2);
+    assert!(
+        unrolled.distortion.l2 < 1.05,
+        "L2 {}",
+        unrolled.distortion.l2
+    );
 }
 
 #[test]
@@ -139,7 +168,11 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
         let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
         let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
         let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
-        if stem || top || mid { [20, 20, 20] } else { [230, 230, 230] }
+        if stem || top || mid {
+            [20, 20, 20]
+        } else {
+            [230, 230, 230]
+        }
     };
     let spec = PotSpec {
         profile: vec![DVec2::new(0.0, 35.0), DVec2::new(100.0, 35.0)],
@@ -173,5 +206,8 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
     assert!(ink(0.25, 66.0), "top arm reaches right");
     assert!(ink(0.05, 49.0), "middle arm");
     assert!(!ink(0.25, 49.0), "middle arm is shorter than the top one");
-    assert!(!ink(0.25, 40.0), "nothing right of the stem below the middle arm");
+    assert!(
+        !ink(0.25, 40.0),
+        "nothing right of the stem below the middle arm"
+    );
 }

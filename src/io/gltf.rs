@@ -17,10 +17,10 @@
 //! with the sRGB transfer curve (alpha unchanged).
 
 use super::Loaded;
-use crate::params::Units;
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
 use crate::mesh::{Material, Mesh, Texture};
+use crate::params::Units;
 use crate::{Error, Result};
 use base64::Engine;
 use glam::{DMat4, DQuat, DVec2, DVec3};

@@ -2,8 +2,8 @@
 
 pub mod atomic;
 pub mod gltf;
-pub mod obj_out;
 pub mod obj;
+pub mod obj_out;
 pub mod ply;
 pub mod png;
 pub mod svg;

@@ -9,7 +9,12 @@ use std::fmt::Write;
 /// as the vertices, so lengths can be compared triangle by triangle).
 pub fn unrolled_obj(prep: &Prepared, unrolled: &Unrolled) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# potroll {}: unrolled {}", env!("CARGO_PKG_VERSION"), prep.path.display());
+    let _ = writeln!(
+        s,
+        "# potroll {}: unrolled {}",
+        env!("CARGO_PKG_VERSION"),
+        prep.path.display()
+    );
     let _ = writeln!(
         s,
         "# v: input coordinates; vt: unrolled plane position (model units, laid out)"
@@ -38,7 +43,11 @@ pub fn unrolled_obj(prep: &Prepared, unrolled: &Unrolled) -> String {
 /// (texture coordinates written OBJ-style, v up).
 pub fn textured_obj(mesh: &Mesh, mtl_name: &str, material: &str) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# made by potroll {} (potroll sample)", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(
+        s,
+        "# made by potroll {} (potroll sample)",
+        env!("CARGO_PKG_VERSION")
+    );
     let _ = writeln!(s, "mtllib {mtl_name}\nusemtl {material}");
     for p in &mesh.positions {
         let _ = writeln!(s, "v {} {} {}", num4(p.x), num4(p.y), num4(p.z));

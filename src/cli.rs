@@ -33,6 +33,10 @@ pub enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         opts: PipelineOpts,
+        /// Take every parameter from a session file the TUI saved (options given on the
+        /// command line still win), reproducing its export.
+        #[arg(long, value_name = "FILE")]
+        session: Option<PathBuf>,
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
@@ -264,16 +268,25 @@ impl From<Error> for Failure {
     }
 }
 
-/// Runs a parsed command line.
-pub fn run(cli: Cli) -> std::result::Result<(), Failure> {
+/// Runs a parsed command line; `matches` tells which options were given explicitly.
+pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Failure> {
     match cli.command {
         Command::Unroll {
             path: model,
             out,
             opts,
+            session,
             quiet,
         } => {
-            let params = opts.params()?;
+            let mut params = opts.params()?;
+            if let Some(file) = session {
+                let explicit = |id: &str| {
+                    matches.subcommand_matches("unroll").is_some_and(|m| {
+                        m.value_source(id) == Some(clap::parser::ValueSource::CommandLine)
+                    })
+                };
+                params = overlay(crate::session::load(&file)?.params, params, explicit);
+            }
             let dir = out.unwrap_or_else(|| {
                 model
                     .parent()
@@ -315,6 +328,30 @@ pub fn run(cli: Cli) -> std::result::Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The parameters of a session, with those given explicitly on the command line
+/// (`explicit(option id)`) taken from `cli` instead.
+pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) -> Params {
+    let mut p = session;
+    macro_rules! take {
+        ($($id:literal => $field:ident),* $(,)?) => {
+            $(if explicit($id) { p.$field = cli.$field.clone(); })*
+        };
+    }
+    take!(
+        "flip" => flip, "view_px" => view_px, "threshold" => threshold,
+        "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
+        "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
+        "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
+    );
+    if explicit("merge") {
+        p.merges = cli.merges.clone();
+    }
+    if explicit("no_auto_merge") {
+        p.auto_merge = cli.auto_merge;
+    }
+    p
 }
 
 /// `potroll unroll`: the whole pipeline with progress on stderr.

@@ -29,6 +29,7 @@ pub mod pipeline;
 pub mod report;
 pub mod seam;
 pub mod segment;
+pub mod session;
 pub(crate) mod split;
 pub mod synth;
 pub mod unroll;

@@ -59,11 +59,14 @@ pub fn eq6_neighbour(mean_radius: &[f64], i: usize) -> Option<usize> {
 /// segment is textured and never starts a merge, so a plain gap is absorbed once and the
 /// decorated bands on either side of it stay apart. While a plain group is left, the least
 /// textured one merges into its Eq. 6 neighbour; `mean_radius(group)` is the mean radius of
-/// the group's refitted frustum.
+/// the group's refitted frustum. A raw cut `k` (between raw segments `k` and `k + 1`) with
+/// `protected[k]` is never removed: a plain group whose Eq. 6 neighbour lies across one merges
+/// with its other neighbour, or stays as it is.
 pub fn auto_merge(
     groups: &mut Vec<Group>,
     plain: f64,
     raw_gradient: &[f64],
+    protected: &[bool],
     mut mean_radius: impl FnMut(&Group) -> f64,
 ) {
     let level = |g: &Group| {
@@ -71,19 +74,36 @@ pub fn auto_merge(
             .map(|k| raw_gradient.get(k).copied().unwrap_or(0.0))
             .fold(0.0f64, f64::max)
     };
+    // The raw cut between group `lo` and group `lo + 1`.
+    let open =
+        |groups: &[Group], lo: usize| !protected.get(*groups[lo].end()).copied().unwrap_or(false);
     let mut radii: Vec<f64> = groups.iter().map(&mut mean_radius).collect();
+    let mut stuck = vec![false; groups.len()];
     while groups.len() > 1 {
         let Some((i, _)) = groups
             .iter()
             .map(level)
             .enumerate()
-            .filter(|(_, g)| *g < plain)
+            .filter(|(i, g)| *g < plain && !stuck[*i])
             .min_by(|a, b| a.1.total_cmp(&b.1))
         else {
             break;
         };
-        let Some(j) = eq6_neighbour(&radii, i) else {
+        let Some(first) = eq6_neighbour(&radii, i) else {
             break;
+        };
+        let other = if first > i {
+            i.checked_sub(1)
+        } else {
+            Some(i + 1).filter(|&k| k < groups.len())
+        };
+        let Some(j) = [Some(first), other]
+            .into_iter()
+            .flatten()
+            .find(|&j| open(groups, i.min(j)))
+        else {
+            stuck[i] = true;
+            continue;
         };
         let lo = i.min(j);
         if merge_pair(groups, i, j).is_err() {
@@ -91,6 +111,8 @@ pub fn auto_merge(
         }
         radii.remove(lo + 1);
         radii[lo] = mean_radius(&groups[lo]);
+        stuck.remove(lo + 1);
+        stuck[lo] = false;
     }
 }
 
@@ -129,7 +151,7 @@ mod tests {
             grp.clone().map(|k| radius[k]).sum::<f64>() / n
         };
         let mut g = singletons(4);
-        auto_merge(&mut g, 0.05, &grad, mean_radius);
+        auto_merge(&mut g, 0.05, &grad, &[false; 3], mean_radius);
         // Segment 1 (r 41) joins 2 (r 40), not 0 (r 30); the top joins its only neighbour.
         assert_eq!(g, vec![0..=0, 1..=3]);
     }
@@ -140,14 +162,32 @@ mod tests {
         let grad = [0.0, 0.5, 0.01, 0.6, 0.02, 0.7, 0.0];
         let radius = [10.0, 20.0, 30.0, 40.0, 30.0, 20.0, 10.0];
         let mut g = singletons(7);
-        auto_merge(&mut g, 0.1, &grad, |grp| radius[*grp.start()]);
+        auto_merge(&mut g, 0.1, &grad, &[], |grp| radius[*grp.start()]);
         assert_eq!(g.len(), 3, "{g:?}");
         for grp in &g {
             assert_eq!(grp.clone().filter(|k| grad[*k] >= 0.1).count(), 1, "{g:?}");
         }
         // Nothing is plain: nothing merges.
         let mut g = singletons(3);
-        auto_merge(&mut g, 0.1, &[0.5, 0.4, 0.3], |_| 1.0);
+        auto_merge(&mut g, 0.1, &[0.5, 0.4, 0.3], &[], |_| 1.0);
         assert_eq!(g.len(), 3);
+    }
+
+    #[test]
+    fn protected_cuts_are_never_removed() {
+        // Plain 1 would join 2 (nearer radius), but cut 1 is protected: it joins 0 instead.
+        let grad = [0.5, 0.01, 0.6];
+        let radius = [30.0, 41.0, 40.0];
+        let mut g = singletons(3);
+        auto_merge(&mut g, 0.05, &grad, &[false, true], |grp| {
+            radius[*grp.start()]
+        });
+        assert_eq!(g, vec![0..=1, 2..=2]);
+        // Both neighbours protected: it stays.
+        let mut g = singletons(3);
+        auto_merge(&mut g, 0.05, &grad, &[true, true], |grp| {
+            radius[*grp.start()]
+        });
+        assert_eq!(g, singletons(3));
     }
 }

@@ -96,6 +96,13 @@ pub struct Params {
     /// cutting and before the automatic merge. Each pair names indices as they are when the
     /// merge is applied.
     pub merges: Vec<(usize, usize)>,
+    /// Raw Eq. 1 cuts switched off by hand (heights from the foot, model units): a raw cut
+    /// within [`CUT_MATCH_FRAC`] of the height of one listed here is removed, merging the
+    /// segments on either side, before the index merges.
+    pub disabled_cuts: Vec<f64>,
+    /// Raw cuts that the automatic merge must keep (heights, matched the same way): set when a
+    /// merged segment is split again by hand.
+    pub kept_cuts: Vec<f64>,
     /// Gap between laid-out fragments, in mm on the drawing.
     pub gap_mm: f64,
     /// Unit of the model's coordinates; `None` = automatic (see [`resolve_units`]).
@@ -126,6 +133,8 @@ impl Default for Params {
             plain: None,
             auto_merge: true,
             merges: Vec::new(),
+            disabled_cuts: Vec::new(),
+            kept_cuts: Vec::new(),
             gap_mm: 5.0,
             units: None,
             scale: 1.0,
@@ -134,6 +143,16 @@ impl Default for Params {
             tolerance_mm: 0.05,
         }
     }
+}
+
+/// A cut listed in [`Params::disabled_cuts`] or [`Params::kept_cuts`] matches a raw cut this
+/// close to it, as a fraction of the pot's height (cuts move a little as ε changes).
+pub const CUT_MATCH_FRAC: f64 = 0.005;
+
+/// Is `h` within [`CUT_MATCH_FRAC`] × `height` of one of `list`?
+pub fn cut_listed(list: &[f64], h: f64, height: f64) -> bool {
+    list.iter()
+        .any(|c| (c - h).abs() <= CUT_MATCH_FRAC * height)
 }
 
 /// Largest pot, in metres, that the automatic units believe: a glTF model taller than this

@@ -15,7 +15,7 @@ use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
-use crate::params::{Params, Side, SurfaceModel, Units, resolve_units};
+use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::segment::{cut_by_planes, select_side};
 use crate::unroll::{Fragment, unroll};
 use crate::views::render_side_views;
@@ -232,6 +232,11 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let cylinder = params.model != SurfaceModel::Frustum;
     let raw_pieces = cut_by_planes(wall, &raw_cuts);
     let mut groups = singletons(raw_pieces.len());
+    for k in (0..raw_cuts.len()).rev() {
+        if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
+            merge_pair(&mut groups, k, k + 1)?;
+        }
+    }
     for &(a, b) in &params.merges {
         merge_pair(&mut groups, a, b)?;
     }
@@ -243,13 +248,23 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             })
             .collect();
         let plain = params.plain.unwrap_or(threshold);
-        auto_merge(&mut groups, plain, &raw_gradient, |g: &Group| {
-            let (bottom, _) = bounds(&raw_cuts, *g.start());
-            let (_, top) = bounds(&raw_cuts, *g.end());
-            let piece = concat(&raw_pieces[g.clone()]);
-            fit(&piece, bottom, top, params.fit, cylinder)
-                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
-        });
+        let protected: Vec<bool> = raw_cuts
+            .iter()
+            .map(|&h| cut_listed(&params.kept_cuts, h, prep.height))
+            .collect();
+        auto_merge(
+            &mut groups,
+            plain,
+            &raw_gradient,
+            &protected,
+            |g: &Group| {
+                let (bottom, _) = bounds(&raw_cuts, *g.start());
+                let (_, top) = bounds(&raw_cuts, *g.end());
+                let piece = concat(&raw_pieces[g.clone()]);
+                fit(&piece, bottom, top, params.fit, cylinder)
+                    .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
+            },
+        );
     }
     let cuts: Vec<f64> = groups
         .iter()

@@ -32,6 +32,7 @@ pub mod segment;
 pub mod session;
 pub(crate) mod split;
 pub mod synth;
+pub mod tui;
 pub mod unroll;
 pub mod views;
 

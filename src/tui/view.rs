@@ -1,0 +1,3 @@
+//! Rendering: a pure function of [`crate::tui::app::App`].
+//!
+//! OWNER: tui-view helper.

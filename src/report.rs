@@ -45,7 +45,10 @@ pub struct AxisReport {
 #[derive(Serialize)]
 pub struct CurveRow {
     pub height: f64,
+    /// The curve ε is applied to (after the running median).
     pub value: f64,
+    /// The paper's raw sum, normalised.
+    pub raw: f64,
 }
 
 #[derive(Serialize)]
@@ -144,7 +147,8 @@ pub fn build(
             .heights
             .iter()
             .zip(&prep.curve.values)
-            .map(|(&height, &value)| CurveRow { height, value })
+            .zip(&prep.raw_curve.values)
+            .map(|((&height, &value), &raw)| CurveRow { height, value, raw })
             .collect(),
         raw_cuts: seg.raw_cuts.clone(),
         cuts: seg

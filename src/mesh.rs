@@ -212,6 +212,40 @@ impl Mesh {
         out
     }
 
+    /// The meshes joined into one: vertices and triangles concatenated, materials listed one
+    /// after the other (triangle material indices offset accordingly). Texture coordinates and
+    /// colours are kept only when every part has them.
+    pub fn join(parts: &[&Mesh]) -> Mesh {
+        let mut materials: Vec<Material> = Vec::new();
+        let mut out = Mesh::default();
+        let all_uv = parts.iter().all(|m| m.uvs.len() == m.positions.len());
+        let all_col = parts.iter().all(|m| m.colors.len() == m.positions.len());
+        for m in parts {
+            let base = out.positions.len() as u32;
+            let mat_base = materials.len() as u32;
+            if m.materials.is_empty() {
+                materials.push(Material::default());
+            } else {
+                materials.extend(m.materials.iter().cloned());
+            }
+            out.positions.extend_from_slice(&m.positions);
+            if all_uv {
+                out.uvs.extend_from_slice(&m.uvs);
+            }
+            if all_col {
+                out.colors.extend_from_slice(&m.colors);
+            }
+            out.triangles
+                .extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
+            out.tri_material.extend(
+                (0..m.triangles.len())
+                    .map(|t| mat_base + m.tri_material.get(t).copied().unwrap_or(0)),
+            );
+        }
+        out.materials = Arc::new(materials);
+        out
+    }
+
     /// Appends vertex `v` of `src` interpolated with weight `t` toward vertex `w`
     /// (`t = 0` gives `v`), returning its new index. Used by the splitting stages.
     pub fn push_lerp(&mut self, src: &Mesh, v: usize, w: usize, t: f64) -> u32 {

@@ -260,7 +260,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             |g: &Group| {
                 let (bottom, _) = bounds(&raw_cuts, *g.start());
                 let (_, top) = bounds(&raw_cuts, *g.end());
-                let piece = concat(&raw_pieces[g.clone()]);
+                let parts: Vec<&Mesh> = raw_pieces[g.clone()].iter().collect();
+                let piece = Mesh::join(&parts);
                 fit(&piece, bottom, top, params.fit, cylinder)
                     .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
             },
@@ -306,38 +307,6 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         segments,
         pieces: kept,
     })
-}
-
-/// The meshes concatenated into one (materials of the first).
-pub fn concat(meshes: &[Mesh]) -> Mesh {
-    let mut out = Mesh {
-        materials: meshes
-            .first()
-            .map(|m| m.materials.clone())
-            .unwrap_or_default(),
-        ..Mesh::default()
-    };
-    for m in meshes {
-        let base = out.positions.len() as u32;
-        out.positions.extend_from_slice(&m.positions);
-        out.uvs.extend_from_slice(&m.uvs);
-        out.colors.extend_from_slice(&m.colors);
-        out.triangles
-            .extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
-        if !m.tri_material.is_empty() {
-            out.tri_material.extend_from_slice(&m.tri_material);
-        } else if meshes.iter().any(|o| !o.tri_material.is_empty()) {
-            out.tri_material
-                .extend(std::iter::repeat_n(0, m.triangles.len()));
-        }
-    }
-    if out.uvs.len() != out.positions.len() {
-        out.uvs.clear();
-    }
-    if out.colors.len() != out.positions.len() {
-        out.colors.clear();
-    }
-    out
 }
 
 /// mm on the drawing per model unit.

@@ -211,3 +211,75 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
         "nothing right of the stem below the middle arm"
     );
 }
+
+#[test]
+fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
+    // A thick-walled beaker: a plain outer wall and an inner wall (reversed winding) painted
+    // with an "F" that reads correctly as seen from inside: from the axis, looking at φ = π,
+    // decreasing φ is to the right, so the stem is at larger φ and the arms reach to smaller φ.
+    let pi = std::f64::consts::PI;
+    let outer = revolve(
+        &PotSpec {
+            profile: vec![DVec2::new(0.0, 40.0), DVec2::new(100.0, 40.0)],
+            around: 180,
+            rings_per_span: 20,
+            base: true,
+            texture_size: (64, 64),
+        },
+        &|_, _| [230, 230, 230],
+    );
+    let paint = move |phi: f64, h: f64| {
+        let x = pi - phi;
+        let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
+        let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
+        let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
+        if stem || top || mid {
+            [20, 20, 20]
+        } else {
+            [230, 230, 230]
+        }
+    };
+    let mut inner = revolve(
+        &PotSpec {
+            profile: vec![DVec2::new(5.0, 35.0), DVec2::new(100.0, 35.0)],
+            around: 180,
+            rings_per_span: 20,
+            base: false,
+            texture_size: (1024, 512),
+        },
+        &paint,
+    );
+    for t in &mut inner.triangles {
+        t.swap(1, 2);
+    }
+    let inner_area = inner.area();
+    let pot = potroll::mesh::Mesh::join(&[&outer, &inner]);
+    let params = Params {
+        side: potroll::params::Side::Inner,
+        model: SurfaceModel::Cylinder,
+        ..Params::default()
+    };
+    let prep = prepared(pot, &params);
+    let seg = segment(&prep, &params).unwrap();
+    let unrolled = unroll_all(&prep, &seg, &params);
+    let area: f64 = unrolled.fragments.iter().map(|f| f.mesh.area()).sum();
+    assert!(
+        (area - inner_area).abs() < 1e-9 * inner_area,
+        "{area} vs {inner_area}"
+    );
+    assert_eq!(unrolled.distortion.flipped, 0);
+    let baked = bake_all(&unrolled, 0.25);
+    let b = &baked[0];
+    let r = seg.segments[0].frustum.bottom.y;
+    let ink = |x_over_r: f64, h: f64| {
+        let col = ((x_over_r * r - b.top_left.x) / b.px_size) as usize;
+        let row = ((b.top_left.y - h) / b.px_size) as usize;
+        let i = (row * b.width as usize + col) * 4;
+        b.rgba[i + 3] > 0 && b.rgba[i] < 100
+    };
+    for h in [32.0, 40.0, 56.0] {
+        assert!(ink(-0.24, h), "stem at h {h} on the left");
+    }
+    assert!(ink(0.25, 66.0), "top arm reaches right");
+    assert!(!ink(0.25, 49.0), "middle arm is shorter");
+}

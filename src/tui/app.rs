@@ -59,7 +59,9 @@ pub enum Effect {
     /// Re-run `prepare` (flip) off the UI thread, then [`App::prepared`].
     Reprepare,
     /// Render the preview of the current state off the UI thread (stale ones are dropped).
-    RenderPreview { generation: u64 },
+    RenderPreview {
+        generation: u64,
+    },
     /// Write the four outputs of the current state.
     Export,
     Quit,

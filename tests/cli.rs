@@ -230,3 +230,114 @@ fn dragon_jar_unrolls_into_at_least_three_fragments() {
     eprintln!("dragon: {n} fragments, threshold {}", json["threshold"]);
     assert!(n >= 3, "{n} fragments");
 }
+
+#[test]
+fn every_surface_model_and_fit_runs_and_cylinder_is_one_piece() {
+    let model = root().join("samples/cone.obj");
+    for (args, pieces) in [
+        (&["--model", "frustum", "--fit", "ends"][..], None),
+        (&["--model", "piecewise-cylinder"][..], None),
+        (&["--model", "cylinder"][..], Some(1)),
+        (
+            &[
+                "--seam-deg",
+                "-45",
+                "--no-auto-merge",
+                "--scale",
+                "1:2",
+                "--dpi",
+                "72",
+            ][..],
+            None,
+        ),
+    ] {
+        let dir = temp_dir(&format!("model-{}", args.join("").replace([':', '-'], "")));
+        let mut all = vec![
+            "unroll",
+            model.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "-q",
+            "--view-px",
+            "300",
+        ];
+        all.extend_from_slice(args);
+        let out = potroll(&all);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json = check_outputs(&dir, "cone");
+        let n = json["segments"].as_array().unwrap().len();
+        if let Some(p) = pieces {
+            assert_eq!(n, p, "{args:?}");
+        } else {
+            assert!(n >= 2, "{args:?}: {n} segments");
+        }
+    }
+}
+
+#[test]
+fn a_pot_without_an_inner_wall_says_so_for_side_inner() {
+    let dir = temp_dir("inner");
+    let model = root().join("samples/beaker.obj");
+    let out = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "-q",
+        "--side",
+        "inner",
+        "--view-px",
+        "200",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("beaker.obj") && err.contains("inner wall"),
+        "{err}"
+    );
+    assert!(names(&dir).is_empty());
+}
+
+#[test]
+fn help_lists_every_option_with_its_default() {
+    let out = potroll(&["unroll", "--help"]);
+    let help = String::from_utf8_lossy(&out.stdout);
+    for opt in [
+        "--out",
+        "--flip",
+        "--view-px",
+        "--threshold",
+        "--min-band",
+        "--smooth",
+        "--side",
+        "--fit",
+        "--model",
+        "--seam-deg",
+        "--plain",
+        "--merge",
+        "--no-auto-merge",
+        "--gap",
+        "--units",
+        "--scale",
+        "--dpi",
+        "--preview-px",
+        "--session",
+        "--quiet",
+    ] {
+        assert!(help.contains(opt), "--help lacks {opt}");
+    }
+    for default in [
+        "[default: 1024]",
+        "[default: 2]",
+        "[default: lsq]",
+        "[default: frustum]",
+        "[default: 1:1]",
+        "[default: auto]",
+    ] {
+        assert!(help.contains(default), "--help lacks {default}");
+    }
+}

@@ -10,7 +10,7 @@
 //! cracks, no double hits. Rows are processed in parallel bands, each with the triangles binned
 //! to it; nothing is allocated per pixel.
 
-use crate::mesh::{Material, Mesh, Texture};
+use crate::mesh::{Material, Mesh, Shade};
 use crate::outline::Outline;
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
@@ -179,7 +179,7 @@ fn weighted_median(samples: &mut [(f64, f64)]) -> Option<f64> {
     samples.last().map(|s| s.0)
 }
 
-/// The material [`Mesh::color_at`] uses for triangle `t` (None: the default grey).
+/// The material [`Mesh::shade`] uses for triangle `t` (None: the default grey).
 fn material_of(mesh: &Mesh, t: usize) -> Option<&Material> {
     let m = mesh.tri_material.get(t).copied().unwrap_or(0) as usize;
     mesh.materials.get(m)
@@ -233,132 +233,6 @@ struct Ctx<'a> {
     top_left: DVec2,
     px_size: f64,
     width: usize,
-}
-
-/// How a triangle is coloured: [`Mesh::color_at`] resolved once per triangle.
-enum Shade<'a> {
-    Texture {
-        texture: &'a Texture,
-        uv: [DVec2; 3],
-        base: [f32; 4],
-    },
-    Vertex([[f32; 4]; 3]),
-    Flat([f32; 4]),
-}
-
-impl Shade<'_> {
-    fn new(mesh: &Mesh, t: usize, corners: [usize; 3]) -> Option<Shade<'_>> {
-        let material = material_of(mesh, t);
-        if let (Some(m), false) = (material, mesh.uvs.is_empty())
-            && let Some(texture) = m.texture.as_deref()
-        {
-            let uv = [
-                *mesh.uvs.get(corners[0])?,
-                *mesh.uvs.get(corners[1])?,
-                *mesh.uvs.get(corners[2])?,
-            ];
-            return Some(Shade::Texture {
-                texture,
-                uv,
-                base: m.base_color,
-            });
-        }
-        if !mesh.colors.is_empty() {
-            return Some(Shade::Vertex([
-                *mesh.colors.get(corners[0])?,
-                *mesh.colors.get(corners[1])?,
-                *mesh.colors.get(corners[2])?,
-            ]));
-        }
-        Some(Shade::Flat(
-            material.map_or(Material::default().base_color, |m| m.base_color),
-        ))
-    }
-
-    /// The colour at barycentric coordinates `bary`, computed exactly as `Mesh::color_at`.
-    fn at(&self, bary: DVec3) -> [f32; 4] {
-        match self {
-            Shade::Texture { texture, uv, base } => {
-                let c = sample_bilinear(texture, uv[0] * bary.x + uv[1] * bary.y + uv[2] * bary.z);
-                [
-                    c[0] * base[0],
-                    c[1] * base[1],
-                    c[2] * base[2],
-                    c[3] * base[3],
-                ]
-            }
-            Shade::Vertex([a, b, c]) => {
-                let mut out = [0.0f32; 4];
-                for n in 0..4 {
-                    out[n] = a[n] * bary.x as f32 + b[n] * bary.y as f32 + c[n] * bary.z as f32;
-                }
-                out
-            }
-            Shade::Flat(c) => *c,
-        }
-    }
-}
-
-/// `k / 255` as f32 for every byte `k` (the same IEEE division `Texture::texel` does).
-const UNIT: [f32; 256] = {
-    let mut table = [0.0f32; 256];
-    let mut k = 0;
-    while k < 256 {
-        table[k] = k as f32 / 255.0;
-        k += 1;
-    }
-    table
-};
-
-/// [`Texture::sample_bilinear`], bit for bit, without its four integer remainders per texel
-/// in the common case (the wrap is a compare-and-add when the index is at most one period
-/// out of range).
-fn sample_bilinear(tex: &Texture, uv: DVec2) -> [f32; 4] {
-    let fx = uv.x * tex.width as f64 - 0.5;
-    let fy = uv.y * tex.height as f64 - 0.5;
-    if !fx.is_finite() || !fy.is_finite() || tex.width == 0 || tex.height == 0 {
-        return [0.0; 4];
-    }
-    let x0 = fx.floor();
-    let y0 = fy.floor();
-    let tx = (fx - x0) as f32;
-    let ty = (fy - y0) as f32;
-    let (w, h) = (tex.width as i64, tex.height as i64);
-    let wrap = |v: i64, n: i64| {
-        if (0..n).contains(&v) {
-            v
-        } else if (-n..0).contains(&v) {
-            v + n
-        } else if (n..2 * n).contains(&v) {
-            v - n
-        } else {
-            v.rem_euclid(n)
-        }
-    };
-    let (x0, y0) = (x0 as i64, y0 as i64);
-    let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
-    let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
-    let row = tex.width as usize;
-    let texel = |x: usize, y: usize| -> [f32; 4] {
-        let i = (y * row + x) * 4;
-        match tex.rgba.get(i..i + 4) {
-            Some(p) => [
-                UNIT[p[0] as usize],
-                UNIT[p[1] as usize],
-                UNIT[p[2] as usize],
-                UNIT[p[3] as usize],
-            ],
-            None => [0.0; 4],
-        }
-    };
-    let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
-    let mut out = [0.0f32; 4];
-    for k in 0..4 {
-        let top = a[k] + (b[k] - a[k]) * tx;
-        let bottom = c[k] + (d[k] - c[k]) * tx;
-        out[k] = top + (bottom - top) * ty;
-    }
-    out
 }
 
 /// One edge in canonical direction `from → from + dir` (lexicographically increasing).
@@ -449,7 +323,7 @@ impl<'a> RasterTri<'a> {
             verts,
             edges,
             rows,
-            shade: Shade::new(mesh, t, corners)?,
+            shade: mesh.shade(t)?,
         })
     }
 
@@ -525,6 +399,7 @@ impl<'a> RasterTri<'a> {
 mod tests {
     use super::*;
     use crate::frustum::Frustum;
+    use crate::mesh::Texture;
     use std::f64::consts::TAU;
     use std::sync::Arc;
 
@@ -845,56 +720,6 @@ mod tests {
         assert!(count.iter().all(|&c| c == 1), "{count:?}");
         let b = bake(&f, px_size);
         assert!(b.rgba.chunks(4).all(|p| p[3] == 255));
-    }
-
-    #[test]
-    fn shade_matches_color_at() {
-        let tex = texture(2, 2, &[RED, BLUE, [0, 255, 0, 255], [10, 20, 30, 128]]);
-        let (mut mesh, _) = quad(3.0, 2.0, vec![textured(tex), flat([0.2, 0.4, 0.6, 0.8])]);
-        let mut no_tex = mesh.clone();
-        no_tex.uvs.clear();
-        no_tex.colors = vec![
-            [1.0, 0.0, 0.0, 1.0],
-            [0.0, 1.0, 0.0, 1.0],
-            [0.0, 0.0, 1.0, 0.5],
-            [0.5; 4],
-        ];
-        mesh.tri_material = vec![0, 1];
-        let mut plain = no_tex.clone();
-        plain.colors.clear();
-        for m in [&mesh, &no_tex, &plain] {
-            for t in 0..2 {
-                let corners = m.triangles[t].map(|v| v as usize);
-                let Some(shade) = Shade::new(m, t, corners) else {
-                    panic!("no shade");
-                };
-                for bary in [
-                    DVec3::new(0.2, 0.3, 0.5),
-                    DVec3::new(1.0, 0.0, 0.0),
-                    DVec3::splat(1.0 / 3.0),
-                ] {
-                    assert_eq!(shade.at(bary), m.color_at(t, bary));
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn fast_bilinear_is_bit_identical() {
-        let texels: Vec<[u8; 4]> = (0..15u8)
-            .map(|k| [k * 17, 255 - k * 13, k * k, 200])
-            .collect();
-        let tex = texture(5, 3, &texels);
-        for i in -40..80 {
-            for j in -30..50 {
-                let uv = DVec2::new(i as f64 * 0.037 + 0.001, j as f64 * 0.051 - 0.002);
-                assert_eq!(sample_bilinear(&tex, uv), tex.sample_bilinear(uv), "{uv}");
-            }
-        }
-        let far = DVec2::new(-123.4, 987.6);
-        assert_eq!(sample_bilinear(&tex, far), tex.sample_bilinear(far));
-        let nan = DVec2::new(f64::NAN, 0.5);
-        assert_eq!(sample_bilinear(&tex, nan), [0.0; 4]);
     }
 
     #[test]

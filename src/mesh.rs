@@ -38,22 +38,48 @@ impl Texture {
         ]
     }
 
-    /// Bilinear sample at texture coordinates `uv` (texel centres at half-integers).
+    /// Bilinear sample at texture coordinates `uv` (texel centres at half-integers), wrapping
+    /// at the edges. The wrap is a compare-and-add in the common case (an index at most one
+    /// period out of range); this sits in the inner loop of both rasterisers.
     pub fn sample_bilinear(&self, uv: DVec2) -> [f32; 4] {
         let fx = uv.x * self.width as f64 - 0.5;
         let fy = uv.y * self.height as f64 - 0.5;
-        if !fx.is_finite() || !fy.is_finite() {
+        if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
             return [0.0; 4];
         }
         let x0 = fx.floor();
         let y0 = fy.floor();
         let tx = (fx - x0) as f32;
         let ty = (fy - y0) as f32;
+        let wrap = |v: i64, n: i64| {
+            if (0..n).contains(&v) {
+                v
+            } else if (-n..0).contains(&v) {
+                v + n
+            } else if (n..2 * n).contains(&v) {
+                v - n
+            } else {
+                v.rem_euclid(n)
+            }
+        };
+        let (w, h) = (self.width as i64, self.height as i64);
         let (x0, y0) = (x0 as i64, y0 as i64);
-        let a = self.texel(x0, y0);
-        let b = self.texel(x0 + 1, y0);
-        let c = self.texel(x0, y0 + 1);
-        let d = self.texel(x0 + 1, y0 + 1);
+        let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
+        let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
+        let row = self.width as usize;
+        let texel = |x: usize, y: usize| -> [f32; 4] {
+            let i = (y * row + x) * 4;
+            match self.rgba.get(i..i + 4) {
+                Some(p) => [
+                    UNIT[p[0] as usize],
+                    UNIT[p[1] as usize],
+                    UNIT[p[2] as usize],
+                    UNIT[p[3] as usize],
+                ],
+                None => [0.0; 4],
+            }
+        };
+        let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
         let mut out = [0.0f32; 4];
         for k in 0..4 {
             let top = a[k] + (b[k] - a[k]) * tx;
@@ -61,6 +87,58 @@ impl Texture {
             out[k] = top + (bottom - top) * ty;
         }
         out
+    }
+}
+
+/// `k / 255` as f32 for every byte `k`.
+const UNIT: [f32; 256] = {
+    let mut table = [0.0f32; 256];
+    let mut k = 0;
+    while k < 256 {
+        table[k] = k as f32 / 255.0;
+        k += 1;
+    }
+    table
+};
+
+/// How one triangle is coloured, resolved once so a rasteriser can shade many pixels of it
+/// cheaply (see [`Mesh::shade`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Shade<'a> {
+    /// Texture × base colour at the interpolated texture coordinates.
+    Texture {
+        texture: &'a Texture,
+        uv: [DVec2; 3],
+        base: [f32; 4],
+    },
+    /// Interpolated vertex colours.
+    Vertex([[f32; 4]; 3]),
+    /// One colour.
+    Flat([f32; 4]),
+}
+
+impl Shade<'_> {
+    /// The colour at barycentric coordinates `bary` (summing to 1).
+    pub fn at(&self, bary: DVec3) -> [f32; 4] {
+        match self {
+            Shade::Texture { texture, uv, base } => {
+                let c = texture.sample_bilinear(uv[0] * bary.x + uv[1] * bary.y + uv[2] * bary.z);
+                [
+                    c[0] * base[0],
+                    c[1] * base[1],
+                    c[2] * base[2],
+                    c[3] * base[3],
+                ]
+            }
+            Shade::Vertex([a, b, c]) => {
+                let mut out = [0.0f32; 4];
+                for n in 0..4 {
+                    out[n] = a[n] * bary.x as f32 + b[n] * bary.y as f32 + c[n] * bary.z as f32;
+                }
+                out
+            }
+            Shade::Flat(c) => *c,
+        }
     }
 }
 
@@ -136,28 +214,39 @@ impl Mesh {
         !self.uvs.is_empty() && self.materials.iter().any(|m| m.texture.is_some())
     }
 
-    /// The surface colour of triangle `t` at barycentric coordinates `bary` (summing to 1):
-    /// texture × base colour when the triangle's material has a texture and the mesh has
-    /// texture coordinates, else the interpolated vertex colour, else the base colour.
-    pub fn color_at(&self, t: usize, bary: DVec3) -> [f32; 4] {
+    /// How triangle `t` is coloured: texture × base colour when its material has a texture
+    /// and the mesh has texture coordinates, else the vertex colours, else the base colour.
+    /// `None` for a triangle index or corner out of range.
+    pub fn shade(&self, t: usize) -> Option<Shade<'_>> {
         let m = self.tri_material.get(t).copied().unwrap_or(0) as usize;
         let mat = self.materials.get(m).unwrap_or(&DEFAULT_MATERIAL);
-        let [i, j, k] = self.triangles[t].map(|v| v as usize);
-        if let (Some(tex), false) = (&mat.texture, self.uvs.is_empty()) {
-            let uv = self.uvs[i] * bary.x + self.uvs[j] * bary.y + self.uvs[k] * bary.z;
-            let c = tex.sample_bilinear(uv);
-            let b = mat.base_color;
-            return [c[0] * b[0], c[1] * b[1], c[2] * b[2], c[3] * b[3]];
+        let corners = self.triangles.get(t)?.map(|v| v as usize);
+        if let (Some(texture), false) = (mat.texture.as_deref(), self.uvs.is_empty()) {
+            let uv = [
+                *self.uvs.get(corners[0])?,
+                *self.uvs.get(corners[1])?,
+                *self.uvs.get(corners[2])?,
+            ];
+            return Some(Shade::Texture {
+                texture,
+                uv,
+                base: mat.base_color,
+            });
         }
         if !self.colors.is_empty() {
-            let (a, b, c) = (self.colors[i], self.colors[j], self.colors[k]);
-            let mut out = [0.0f32; 4];
-            for n in 0..4 {
-                out[n] = a[n] * bary.x as f32 + b[n] * bary.y as f32 + c[n] * bary.z as f32;
-            }
-            return out;
+            return Some(Shade::Vertex([
+                *self.colors.get(corners[0])?,
+                *self.colors.get(corners[1])?,
+                *self.colors.get(corners[2])?,
+            ]));
         }
-        mat.base_color
+        Some(Shade::Flat(mat.base_color))
+    }
+
+    /// The surface colour of triangle `t` at barycentric coordinates `bary` (summing to 1),
+    /// as [`Mesh::shade`] says; transparent black for a triangle out of range.
+    pub fn color_at(&self, t: usize, bary: DVec3) -> [f32; 4] {
+        self.shade(t).map_or([0.0; 4], |s| s.at(bary))
     }
 
     /// Axis-aligned bounding box `(min, max)`, or `None` for a mesh with no vertices.
@@ -294,6 +383,76 @@ mod tests {
         assert_eq!(t.sample_bilinear(DVec2::new(0.75, 0.25))[0], 1.0);
         let mid = t.sample_bilinear(DVec2::new(0.5, 0.25))[0];
         assert!((mid - 0.5).abs() < 1e-6);
+    }
+
+    /// The textbook bilinear sample with `rem_euclid` wrapping, to check the fast path.
+    fn reference_bilinear(t: &Texture, uv: DVec2) -> [f32; 4] {
+        let fx = uv.x * t.width as f64 - 0.5;
+        let fy = uv.y * t.height as f64 - 0.5;
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = ((fx - x0) as f32, (fy - y0) as f32);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (a, b) = (t.texel(x0, y0), t.texel(x0 + 1, y0));
+        let (c, d) = (t.texel(x0, y0 + 1), t.texel(x0 + 1, y0 + 1));
+        let mut out = [0.0f32; 4];
+        for k in 0..4 {
+            let top = a[k] + (b[k] - a[k]) * tx;
+            let bottom = c[k] + (d[k] - c[k]) * tx;
+            out[k] = top + (bottom - top) * ty;
+        }
+        out
+    }
+
+    #[test]
+    fn fast_wrapping_is_the_textbook_bilinear_bit_for_bit() {
+        let rgba: Vec<u8> = (0..15u8)
+            .flat_map(|k| [k * 17, 255 - k * 13, k * k, 200])
+            .collect();
+        let t = Texture {
+            width: 5,
+            height: 3,
+            rgba,
+            source: "test".into(),
+        };
+        for i in -40..80 {
+            for j in -30..50 {
+                let uv = DVec2::new(i as f64 * 0.037 + 0.001, j as f64 * 0.051 - 0.002);
+                assert_eq!(t.sample_bilinear(uv), reference_bilinear(&t, uv), "{uv}");
+            }
+        }
+        let far = DVec2::new(-123.4, 987.6);
+        assert_eq!(t.sample_bilinear(far), reference_bilinear(&t, far));
+        assert_eq!(t.sample_bilinear(DVec2::new(f64::NAN, 0.5)), [0.0; 4]);
+    }
+
+    #[test]
+    fn shade_picks_texture_then_vertex_colours_then_base() {
+        let t = checker();
+        let mut m = Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+            uvs: vec![
+                DVec2::new(0.25, 0.25),
+                DVec2::new(0.75, 0.25),
+                DVec2::new(0.25, 0.75),
+            ],
+            colors: vec![[1.0, 0.0, 0.0, 1.0]; 3],
+            triangles: vec![[0, 1, 2]],
+            materials: Arc::new(vec![Material {
+                name: "m".into(),
+                base_color: [1.0, 0.5, 1.0, 1.0],
+                texture: Some(Arc::new(t)),
+            }]),
+            ..Mesh::default()
+        };
+        let corner = DVec3::new(0.0, 1.0, 0.0);
+        assert_eq!(m.color_at(0, corner), [1.0, 0.5, 1.0, 1.0]);
+        m.uvs.clear();
+        assert_eq!(m.color_at(0, corner), [1.0, 0.0, 0.0, 1.0]);
+        m.colors.clear();
+        assert_eq!(m.color_at(0, corner), [1.0, 0.5, 1.0, 1.0]);
+        assert_eq!(m.color_at(5, corner), [0.0; 4]);
+        m.materials = Arc::new(Vec::new());
+        assert_eq!(m.color_at(0, corner), DEFAULT_MATERIAL.base_color);
     }
 
     #[test]

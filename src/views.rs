@@ -23,7 +23,7 @@
 //! the strips their bounding box touches, and strips are rendered in parallel (rayon), so no
 //! work is shared between threads and nothing is allocated per pixel.
 
-use crate::mesh::{Material, Mesh, Texture};
+use crate::mesh::Mesh;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -85,10 +85,9 @@ impl SideViews {
 /// than tall). A mesh without triangles gives four empty views with `px_size = 1`.
 pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
-    let shader = Shader::new(aligned);
     let views = AZIMUTHS_DEG
         .par_iter()
-        .map(|&beta| render_view(aligned, &shader, &frame, beta))
+        .map(|&beta| render_view(aligned, &frame, beta))
         .collect();
     SideViews {
         views,
@@ -162,47 +161,8 @@ impl ImageFrame {
     }
 }
 
-/// [`Mesh::color_at`] with the material lookup done once, not per pixel.
-struct Shader<'a> {
-    mesh: &'a Mesh,
-    default: Material,
-}
-
-impl<'a> Shader<'a> {
-    fn new(mesh: &'a Mesh) -> Self {
-        Shader {
-            mesh,
-            default: Material::default(),
-        }
-    }
-
-    /// The same colour as `mesh.color_at(t, bary)`.
-    fn color(&self, t: usize, bary: DVec3) -> [f32; 4] {
-        let mesh = self.mesh;
-        let m = mesh.tri_material.get(t).copied().unwrap_or(0) as usize;
-        let mat = mesh.materials.get(m).unwrap_or(&self.default);
-        let [i, j, k] = mesh.triangles[t].map(|v| v as usize);
-        if let (Some(tex), false) = (&mat.texture, mesh.uvs.is_empty()) {
-            let tex: &Texture = tex;
-            let uv: DVec2 = mesh.uvs[i] * bary.x + mesh.uvs[j] * bary.y + mesh.uvs[k] * bary.z;
-            let c = tex.sample_bilinear(uv);
-            let b = mat.base_color;
-            return [c[0] * b[0], c[1] * b[1], c[2] * b[2], c[3] * b[3]];
-        }
-        if !mesh.colors.is_empty() {
-            let (a, b, c) = (mesh.colors[i], mesh.colors[j], mesh.colors[k]);
-            let mut out = [0.0f32; 4];
-            for n in 0..4 {
-                out[n] = a[n] * bary.x as f32 + b[n] * bary.y as f32 + c[n] * bary.z as f32;
-            }
-            return out;
-        }
-        mat.base_color
-    }
-}
-
 /// Renders one view.
-fn render_view(mesh: &Mesh, shader: &Shader, frame: &ImageFrame, beta_deg: f64) -> View {
+fn render_view(mesh: &Mesh, frame: &ImageFrame, beta_deg: f64) -> View {
     let beta = beta_deg.to_radians();
     let dir = DVec3::new(beta.cos(), beta.sin(), 0.0);
     let right = DVec3::new(-beta.sin(), beta.cos(), 0.0);
@@ -239,7 +199,7 @@ fn render_view(mesh: &Mesh, shader: &Shader, frame: &ImageFrame, beta_deg: f64) 
             .zip(bins.par_iter())
             .enumerate()
             .for_each(|(s, ((rgba, mask), bin))| {
-                render_strip(mesh, shader, &screen, bin, s * STRIP_ROWS, w, rgba, mask);
+                render_strip(mesh, &screen, bin, s * STRIP_ROWS, w, rgba, mask);
             });
     }
     View {
@@ -274,7 +234,6 @@ fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
 #[allow(clippy::too_many_arguments)]
 fn render_strip(
     mesh: &Mesh,
-    shader: &Shader,
     screen: &[DVec3],
     bin: &[u32],
     row0: usize,
@@ -357,7 +316,7 @@ fn render_strip(
         let (wa, wb) = (bary[i].x.max(0.0), bary[i].y.max(0.0));
         let wc = (1.0 - wa - wb).max(0.0);
         let sum = wa + wb + wc;
-        let c = shader.color(t as usize, DVec3::new(wa, wb, wc) / sum);
+        let c = mesh.color_at(t as usize, DVec3::new(wa, wb, wc) / sum);
         let p = &mut rgba[i * 4..i * 4 + 4];
         for k in 0..3 {
             p[k] = (c[k].clamp(0.0, 1.0) * 255.0).round() as u8;
@@ -500,28 +459,6 @@ mod tests {
                     let p = &v.rgba[i * 4..i * 4 + 4];
                     assert!(p[2] < 10, "view {}: inner wall visible", v.azimuth_deg);
                 }
-            }
-        }
-    }
-
-    #[test]
-    fn shader_matches_mesh_color_at() {
-        let mesh = cylinder(20.0, 40.0, 16, &|phi, h| {
-            [(phi * 40.0) as u8, (h * 6.0) as u8, 77]
-        });
-        let mut colored = mesh.clone();
-        colored.materials = Arc::new(Vec::new());
-        colored.colors = (0..mesh.positions.len())
-            .map(|i| [i as f32 / 500.0, 0.5, 0.25, 1.0])
-            .collect();
-        let mut plain = colored.clone();
-        plain.colors.clear();
-        plain.tri_material = vec![3; plain.triangles.len()];
-        for m in [&mesh, &colored, &plain] {
-            let shader = Shader::new(m);
-            for t in (0..m.triangles.len()).step_by(7) {
-                let b = DVec3::new(0.2, 0.3, 0.5);
-                assert_eq!(shader.color(t, b), m.color_at(t, b));
             }
         }
     }

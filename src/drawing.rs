@@ -453,19 +453,7 @@ fn map_cmd(cmd: &PathCmd, s: f64, to_sheet: &impl Fn(DVec2) -> DVec2) -> PathCmd
 /// A point inside the band for the fragment's number (plane, before layout): the middle of
 /// the sector's symmetry line (ψ = 0, ρ halfway), or the rectangle's centre.
 fn label_point(outline: &Outline) -> DVec2 {
-    match *outline {
-        Outline::Rect { min, max } => 0.5 * (min + max),
-        Outline::Sector {
-            apex,
-            rho_min,
-            rho_max,
-            apex_above,
-            ..
-        } => {
-            let rho = 0.5 * (rho_min + rho_max);
-            apex + DVec2::new(0.0, if apex_above { -rho } else { rho })
-        }
-    }
+    0.5 * (outline.top_centre() + outline.bottom_centre())
 }
 
 /// `bake` as PNG bytes (deterministic: fixed encoder settings). Empty for an empty raster.

@@ -19,6 +19,14 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
     .expect("prepare")
 }
 
+/// Is the baked pixel at plane position (x, y) opaque and dark?
+fn inked(b: &potroll::bake::Baked, x: f64, y: f64) -> bool {
+    let col = ((x - b.top_left.x) / b.px_size) as usize;
+    let row = ((b.top_left.y - y) / b.px_size) as usize;
+    let i = (row * b.width as usize + col) * 4;
+    b.rgba[i + 3] > 0 && b.rgba[i] < 100
+}
+
 /// Checks the raw Eq. 1 cuts against the bands' ink extents: each band edge has a cut
 /// within 1 % of the height, no cut lies inside a band, and neighbouring bands are
 /// separated by a cut.
@@ -193,12 +201,7 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
     assert_eq!(baked.len(), 1);
     let b = &baked[0];
     let r = seg.segments[0].frustum.bottom.y;
-    let ink = |x_over_r: f64, h: f64| {
-        let col = ((x_over_r * r - b.top_left.x) / b.px_size) as usize;
-        let row = ((b.top_left.y - h) / b.px_size) as usize;
-        let i = (row * b.width as usize + col) * 4;
-        b.rgba[i + 3] > 0 && b.rgba[i] < 100
-    };
+    let ink = |x_over_r: f64, h: f64| inked(b, x_over_r * r, h);
     for h in [32.0, 40.0, 56.0, 68.0] {
         assert!(ink(-0.24, h), "stem at h {h} on the left");
         assert!(!ink(0.24, h) || h > 62.0, "no stem on the right at h {h}");
@@ -271,12 +274,7 @@ fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
     let baked = bake_all(&unrolled, 0.25);
     let b = &baked[0];
     let r = seg.segments[0].frustum.bottom.y;
-    let ink = |x_over_r: f64, h: f64| {
-        let col = ((x_over_r * r - b.top_left.x) / b.px_size) as usize;
-        let row = ((b.top_left.y - h) / b.px_size) as usize;
-        let i = (row * b.width as usize + col) * 4;
-        b.rgba[i + 3] > 0 && b.rgba[i] < 100
-    };
+    let ink = |x_over_r: f64, h: f64| inked(b, x_over_r * r, h);
     for h in [32.0, 40.0, 56.0] {
         assert!(ink(-0.24, h), "stem at h {h} on the left");
     }

@@ -578,66 +578,9 @@ mod real_tests {
         }
     }
 
-    fn obj_mesh(path: &Path) -> Option<Mesh> {
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
-        };
-        let (models, _) = tobj::load_obj(path, &opts).ok()?;
-        let mut m = Mesh::default();
-        for model in models {
-            let base = m.positions.len() as u32;
-            for p in model.mesh.positions.chunks_exact(3) {
-                m.positions
-                    .push(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
-            }
-            for t in model.mesh.indices.chunks_exact(3) {
-                m.triangles.push([base + t[0], base + t[1], base + t[2]]);
-            }
-        }
-        Some(m)
-    }
-
-    /// The triangles of every mesh node of the default scene, in scene coordinates.
-    fn glb_mesh(path: &Path) -> Option<Mesh> {
-        let bytes = std::fs::read(path).ok()?;
-        let g = gltf::Gltf::from_slice(&bytes).ok()?;
-        let buffers = gltf::import_buffers(&g.document, None, g.blob.clone()).ok()?;
-        let scene = g
-            .document
-            .default_scene()
-            .or_else(|| g.document.scenes().next())?;
-        let mut m = Mesh::default();
-        let mut stack: Vec<(gltf::Node, glam::DMat4)> =
-            scene.nodes().map(|n| (n, glam::DMat4::IDENTITY)).collect();
-        while let Some((node, parent)) = stack.pop() {
-            let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
-            let world = parent * local;
-            stack.extend(node.children().map(|c| (c, world)));
-            let Some(mesh) = node.mesh() else {
-                continue;
-            };
-            for prim in mesh.primitives() {
-                let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-                let base = m.positions.len() as u32;
-                let Some(pos) = reader.read_positions() else {
-                    continue;
-                };
-                m.positions.extend(pos.map(|p| {
-                    world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
-                }));
-                let n = m.positions.len() as u32 - base;
-                let idx: Vec<u32> = match reader.read_indices() {
-                    Some(i) => i.into_u32().collect(),
-                    None => (0..n).collect(),
-                };
-                for t in idx.chunks_exact(3) {
-                    m.triangles.push([base + t[0], base + t[1], base + t[2]]);
-                }
-            }
-        }
-        Some(m)
+    /// The model as potroll's own loaders read it.
+    fn load(path: &Path) -> Option<Mesh> {
+        crate::io::load_model(path).ok().map(|l| l.mesh)
     }
 
     fn report(name: &str, est: &AxisEstimate) {
@@ -655,7 +598,7 @@ mod real_tests {
         let Some(p) = data("rl-evo-bowl/evo_bowl_col.obj") else {
             return;
         };
-        let Some(m) = obj_mesh(&p) else {
+        let Some(m) = load(&p) else {
             panic!("cannot read {}", p.display());
         };
         let Some(est) = estimate_axis(&m, &AxisParams::default()) else {
@@ -676,7 +619,7 @@ mod real_tests {
             let Some(p) = data(rel) else {
                 continue;
             };
-            let Some(m) = glb_mesh(&p) else {
+            let Some(m) = load(&p) else {
                 panic!("cannot read {}", p.display());
             };
             let Some(est) = estimate_axis(&m, &AxisParams::default()) else {

@@ -1206,6 +1206,30 @@ mod tests {
     }
 
     #[test]
+    fn flipping_back_before_the_model_arrives_cancels_the_re_prepare() {
+        let mut app = fresh();
+        app.selected = 1;
+        update(&mut app, Action::MergeAbove);
+        let before = (app.params.clone(), shape(&app.seg));
+        update(&mut app, Action::Flip);
+        let effects = update(&mut app, Action::Flip);
+        assert!(!app.reprepare_pending());
+        assert_eq!(app.busy, None);
+        assert_eq!(effects[0], Effect::SaveSession);
+        assert!(!effects.contains(&Effect::Reprepare));
+        assert!(!app.params.flip);
+        let tol = CUT_MATCH_FRAC * app.prep.height;
+        for (a, b) in app.params.disabled_cuts.iter().zip(&before.0.disabled_cuts) {
+            assert!((a - b).abs() < tol * 1e-6);
+        }
+        assert_eq!(shape(&app.seg), before.1);
+        assert_eq!(app.selected, 1);
+        // The first job's model arrives late: dropped.
+        assert!(app.prepared(prep(true)).is_empty());
+        assert!(Arc::ptr_eq(&app.prep, &prep(false)));
+    }
+
+    #[test]
     fn quit_asks_once_when_unexported() {
         let mut app = fresh();
         assert!(app.unexported());

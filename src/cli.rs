@@ -1,4 +1,5 @@
-//! The command line: `potroll unroll`, `potroll curve`, `potroll sample`.
+//! The command line: `potroll unroll`, `potroll curve`, `potroll sample`, `potroll tui`
+//! (and `potroll MODEL`, short for `potroll tui MODEL`).
 
 use crate::export::export;
 use crate::io::atomic::write_all_atomic;
@@ -14,10 +15,43 @@ use std::time::Instant;
 
 /// Unroll the decorations painted on 3D pottery into a flat, publishable drawing.
 #[derive(Parser, Debug)]
-#[command(name = "potroll", version, about, long_about = None)]
+#[command(
+    name = "potroll",
+    version,
+    about,
+    long_about = None,
+    args_conflicts_with_subcommands = true,
+    arg_required_else_help = true
+)]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// Open MODEL in the interactive TUI (short for `potroll tui MODEL`).
+    #[arg(id = "model_file", value_name = "MODEL")]
+    pub model: Option<PathBuf>,
+    #[command(
+        flatten,
+        next_help_heading = "Options of `potroll MODEL` (see `potroll tui --help`)"
+    )]
+    pub tui: TuiArgs,
+}
+
+/// The options of the TUI besides the model.
+#[derive(Args, Debug, Clone)]
+pub struct TuiArgs {
+    /// Session file, saved after every change and restored on start [default: MODEL's stem +
+    /// .potroll.toml beside it].
+    #[arg(long, value_name = "FILE")]
+    pub session: Option<PathBuf>,
+    /// Export folder (created if missing) [default: beside the model].
+    #[arg(short, long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Colour theme: dark, light, high-contrast, or the path of a theme file (NO_COLOR set:
+    /// no colours).
+    #[arg(long, value_name = "NAME|PATH")]
+    pub theme: Option<String>,
+    #[command(flatten)]
+    pub opts: PipelineOpts,
 }
 
 #[derive(Subcommand, Debug)]
@@ -48,6 +82,15 @@ pub enum Command {
         path: PathBuf,
         #[command(flatten)]
         opts: PipelineOpts,
+    },
+    /// Tune the cuts interactively in the terminal, preview the layout and export (the
+    /// command-line options give the starting parameters when there is no session file yet).
+    Tui {
+        /// The model file.
+        #[arg(value_name = "MODEL")]
+        path: PathBuf,
+        #[command(flatten)]
+        args: TuiArgs,
     },
     /// Write a synthetic sample pot (OBJ + MTL + PNG) made by potroll's own generator.
     Sample {
@@ -270,7 +313,30 @@ impl From<Error> for Failure {
 
 /// Runs a parsed command line; `matches` tells which options were given explicitly.
 pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Failure> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        let Some(model) = cli.model else {
+            return Err(Failure::Usage(Error::Param {
+                name: "MODEL",
+                message: "give a model file or a command (see potroll --help)".into(),
+            }));
+        };
+        // `potroll frobnicate` is a mistyped command, not a missing model.
+        let model_ext = model.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+            ["obj", "gltf", "glb", "ply"].contains(&e.to_ascii_lowercase().as_str())
+        });
+        if !model_ext && !model.exists() {
+            return Err(Failure::Usage(Error::Param {
+                name: "MODEL",
+                message: format!(
+                    "{:?} is neither a command nor a model file (.obj, .gltf, .glb, .ply)",
+                    model.display().to_string()
+                ),
+            }));
+        }
+        return tui_cmd(model, cli.tui);
+    };
+    match command {
+        Command::Tui { path, args } => tui_cmd(path, args)?,
         Command::Unroll {
             path: model,
             out,
@@ -327,6 +393,19 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
         }
     }
+    Ok(())
+}
+
+/// `potroll tui MODEL` (and `potroll MODEL`).
+fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
+    let params = args.opts.params()?;
+    crate::tui::run(crate::tui::TuiOptions {
+        model,
+        session: args.session,
+        out_dir: args.out,
+        theme: args.theme,
+        params,
+    })?;
     Ok(())
 }
 

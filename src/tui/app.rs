@@ -59,7 +59,9 @@ pub enum Effect {
     /// Re-run `prepare` (flip) off the UI thread, then [`App::prepared`].
     Reprepare,
     /// Render the preview of the current state off the UI thread (stale ones are dropped).
-    RenderPreview { generation: u64 },
+    RenderPreview {
+        generation: u64,
+    },
     /// Write the four outputs of the current state.
     Export,
     Quit,
@@ -147,3 +149,114 @@ impl App {
         self.exported.as_ref() != Some(&self.params)
     }
 }
+
+// TEMPORARY STUB (tuiview): replaced by the tuilogic branch
+// A minimal `update` and the `App` methods the runtime and the view call, so that this branch
+// compiles and its tests run; the tuilogic branch provides the real ones.
+impl App {
+    /// ε in use (given or automatic).
+    pub fn epsilon(&self) -> f64 {
+        self.seg.threshold
+    }
+
+    /// A re-prepared model (after a flip) replaces the old one.
+    pub fn prepared(&mut self, prep: Arc<Prepared>) {
+        self.prep = prep;
+        if let Err(e) = self.recompute() {
+            self.message = format!("error: {e}");
+        }
+        self.preview_generation += 1;
+    }
+
+    /// An export finished: remember its parameters and list the files.
+    pub fn exported_to(&mut self, outputs: &crate::export::Outputs) {
+        self.exported = Some(self.params.clone());
+        let names: Vec<String> = outputs
+            .all()
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        self.message = format!("exported {}", names.join(" · "));
+    }
+}
+
+/// Applies `action` to `app` (stub: enough for the view and runtime tests).
+pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
+    let changed = |app: &mut App, before: Params| {
+        if let Err(e) = app.recompute() {
+            app.params = before;
+            app.message = format!("error: {e}");
+            return Vec::new();
+        }
+        app.undo.push(before);
+        app.preview_generation += 1;
+        vec![
+            Effect::SaveSession,
+            Effect::RenderPreview {
+                generation: app.preview_generation,
+            },
+        ]
+    };
+    let before = app.params.clone();
+    match action {
+        Action::SelectUp => {
+            app.selected = (app.selected + 1).min(app.seg.segments.len().saturating_sub(1));
+            Vec::new()
+        }
+        Action::SelectDown => {
+            app.selected = app.selected.saturating_sub(1);
+            Vec::new()
+        }
+        Action::EpsUp | Action::EpsDown | Action::EpsUpFine | Action::EpsDownFine => {
+            let step = match action {
+                Action::EpsUp => 0.05,
+                Action::EpsDown => -0.05,
+                Action::EpsUpFine => 0.01,
+                _ => -0.01,
+            };
+            app.params.threshold = Some((app.epsilon() + step).clamp(0.0, 1.0));
+            changed(app, before)
+        }
+        Action::MergeAbove | Action::MergeBelow => {
+            let s = app.selected;
+            let pair = if action == Action::MergeAbove {
+                (s, s + 1)
+            } else {
+                (s.saturating_sub(1), s)
+            };
+            if pair.0 == pair.1 || pair.1 >= app.seg.segments.len() {
+                app.message = "nothing to merge with".into();
+                return Vec::new();
+            }
+            app.params.merges.push(pair);
+            changed(app, before)
+        }
+        Action::TogglePreview => {
+            app.show_preview = !app.show_preview;
+            app.preview_generation += 1;
+            vec![Effect::RenderPreview {
+                generation: app.preview_generation,
+            }]
+        }
+        Action::Help => {
+            app.show_help = !app.show_help;
+            Vec::new()
+        }
+        Action::Export => vec![Effect::Export],
+        Action::Flip => {
+            app.params.flip = !app.params.flip;
+            vec![Effect::SaveSession, Effect::Reprepare]
+        }
+        Action::Quit if app.unexported() && !app.confirm_quit => {
+            app.confirm_quit = true;
+            app.message = "unexported changes: q again to quit, e to export".into();
+            Vec::new()
+        }
+        Action::Quit | Action::ForceQuit => {
+            app.should_quit = true;
+            vec![Effect::Quit]
+        }
+        _ => Vec::new(),
+    }
+}
+// END TEMPORARY STUB (tuiview)

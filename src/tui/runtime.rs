@@ -2,9 +2,35 @@
 //! (quit, error, panic — also in a rayon worker — and SIGTERM); the event loop; background
 //! jobs reporting back by channel.
 //!
+//! Threads: the UI thread owns the terminal and the [`App`]; loading and preparing the model,
+//! rendering the preview and exporting run on their own threads and send a [`Msg`] back. A
+//! panic on another thread is caught there and shown on the message line; only a panic on
+//! the UI thread ends the TUI (after restoring the terminal).
+//!
 //! OWNER: tui-view helper.
 
-use std::path::PathBuf;
+use crate::export::{Outputs, export};
+use crate::io::{Loaded, load_model};
+use crate::pipeline::{Prepared, Timings, prepare};
+use crate::session::{self, Session};
+use crate::tui::app::{Action, App, Effect, update};
+use crate::tui::keys;
+use crate::tui::preview::{self, PreviewImage, PreviewJob, panic_message};
+use crate::tui::theme::{Theme, no_color_env};
+use crate::tui::view;
+use crate::{Error, Result};
+use crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
+use crossterm::{cursor, execute, terminal};
+use ratatui::Terminal;
+use ratatui::backend::CrosstermBackend;
+use ratatui::layout::Rect;
+use std::io::Stdout;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Sender};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::thread::{self, ThreadId};
+use std::time::Duration;
 
 /// Options of `potroll tui`.
 #[derive(Clone, Debug)]
@@ -20,8 +46,594 @@ pub struct TuiOptions {
     pub params: crate::params::Params,
 }
 
+/// How often the loop wakes without input (spinner, signals, finished jobs).
+const TICK: Duration = Duration::from_millis(100);
+
+/// What the background threads report.
+enum Msg {
+    /// The loader moved on to another stage.
+    Stage(&'static str),
+    /// The model was loaded (kept for re-preparing after a flip).
+    Loaded(Arc<Loaded>),
+    /// `prepare` finished (first time, or after a flip).
+    Prepared(std::result::Result<Prepared, String>),
+    Preview(u64, std::result::Result<PreviewImage, String>),
+    Exported(std::result::Result<(Outputs, Vec<String>), String>),
+}
+
 /// Runs the TUI until the user quits.
-pub fn run(options: TuiOptions) -> crate::Result<()> {
-    let _ = options;
-    unimplemented!("tui-view helper")
+///
+/// Everything that can fail before the screen is taken over is checked first (theme, session
+/// file, model file present), so those errors print as for any other command.
+pub fn run(options: TuiOptions) -> Result<()> {
+    let theme = Theme::load(options.theme.as_deref(), no_color_env())?;
+    let model = options.model.clone();
+    if !model.is_file() {
+        return Err(if model.is_dir() {
+            Error::bad_model(&model, "is a folder, not a model file")
+        } else {
+            Error::io(
+                &model,
+                std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+            )
+        });
+    }
+    let session_path = options
+        .session
+        .clone()
+        .unwrap_or_else(|| session::default_path(&model));
+    let (params, restored) = if session_path.exists() {
+        (session::load(&session_path)?.params, true)
+    } else {
+        (options.params.clone(), false)
+    };
+    let out_dir = options.out_dir.clone().unwrap_or_else(|| {
+        model
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    });
+
+    let quit_signal = Arc::new(AtomicBool::new(false));
+    for sig in [
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+        signal_hook::consts::SIGINT,
+    ] {
+        signal_hook::flag::register(sig, Arc::clone(&quit_signal))
+            .map_err(|e| Error::io("signal handler", e))?;
+    }
+    // Background panics are reported by the job, not printed over the screen. Building the
+    // global pool fails harmlessly when it already exists.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .panic_handler(|p| record_background_panic(panic_message(&p)))
+        .build_global();
+    install_panic_hook();
+    let mut guard = TerminalGuard::enter()?;
+    let result = event_loop(
+        &mut guard.terminal,
+        &theme,
+        Setup {
+            model,
+            session_path,
+            out_dir,
+            params,
+            restored,
+        },
+        &quit_signal,
+    );
+    drop(guard);
+    // Back to the default hook: the terminal is ours no more.
+    let _ = std::panic::take_hook();
+    result
+}
+
+/// What the event loop starts from.
+struct Setup {
+    model: PathBuf,
+    session_path: PathBuf,
+    out_dir: PathBuf,
+    params: crate::params::Params,
+    restored: bool,
+}
+
+/// The jobs in flight (for the spinner and to refuse a second export).
+#[derive(Default)]
+struct Jobs {
+    preparing: bool,
+    preview: bool,
+    exporting: bool,
+}
+
+impl Jobs {
+    fn busy(&self) -> Option<String> {
+        if self.preparing {
+            Some("re-preparing the model".into())
+        } else if self.exporting {
+            Some("exporting".into())
+        } else if self.preview {
+            Some("rendering preview".into())
+        } else {
+            None
+        }
+    }
+}
+
+type Term = Terminal<CrosstermBackend<Stdout>>;
+
+fn event_loop(
+    terminal: &mut Term,
+    theme: &Theme,
+    setup: Setup,
+    quit_signal: &AtomicBool,
+) -> Result<()> {
+    let (tx, rx) = mpsc::channel::<Msg>();
+    let file = setup
+        .model
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    spawn_loader(setup.model.clone(), setup.params.clone(), tx.clone());
+    let (preview_tx, preview_rx) = mpsc::channel::<PreviewJob>();
+    {
+        let tx = tx.clone();
+        thread::Builder::new()
+            .name("potroll-preview".into())
+            .spawn(move || {
+                preview::worker(preview_rx, |generation, result| {
+                    let _ = tx.send(Msg::Preview(generation, result));
+                })
+            })
+            .map_err(|e| Error::io("preview thread", e))?;
+    }
+    let mut app: Option<App> = None;
+    let mut loaded: Option<Arc<Loaded>> = None;
+    let mut stage: &'static str = "loading";
+    let mut loading_message = String::new();
+    let mut jobs = Jobs::default();
+    // The last preview asked for: (generation, width, height), to ask again on a resize only.
+    let mut asked: Option<(u64, u32, u32)> = None;
+    let mut tick = 0usize;
+    let mut dirty = true;
+    loop {
+        if quit_signal.load(Ordering::Relaxed) {
+            return Ok(());
+        }
+        if let Some(a) = app.as_mut() {
+            a.busy = jobs.busy();
+        }
+        if dirty || jobs.busy().is_some() || app.is_none() {
+            terminal
+                .draw(|f| match &app {
+                    Some(a) => view::view(f, a, theme, tick),
+                    None => view::view_loading(f, &file, stage, &loading_message, theme, tick),
+                })
+                .map_err(|e| Error::io("terminal", e))?;
+            dirty = false;
+        }
+        if event::poll(TICK).map_err(|e| Error::io("terminal", e))? {
+            dirty = true;
+            match event::read().map_err(|e| Error::io("terminal", e))? {
+                Event::Key(k) if k.kind != KeyEventKind::Release => {
+                    let ctrl_c =
+                        k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL);
+                    if ctrl_c {
+                        return Ok(());
+                    }
+                    let Some(a) = app.as_mut() else {
+                        if matches!(k.code, KeyCode::Char('q') | KeyCode::Esc) {
+                            return Ok(());
+                        }
+                        continue;
+                    };
+                    let Some(action) = keys::action_for(&k) else {
+                        continue;
+                    };
+                    if action == Action::ForceQuit {
+                        return Ok(());
+                    }
+                    for effect in update(a, action) {
+                        let ctx = Ctx {
+                            tx: &tx,
+                            preview_tx: &preview_tx,
+                            loaded: loaded.as_ref(),
+                            jobs: &mut jobs,
+                            asked: &mut asked,
+                            screen: screen(terminal),
+                        };
+                        if run_effect(effect, a, ctx) {
+                            return Ok(());
+                        }
+                    }
+                    if a.should_quit {
+                        return Ok(());
+                    }
+                }
+                Event::Resize(..) => {
+                    if let Some(a) = app.as_mut() {
+                        ask_preview(a, &preview_tx, &mut jobs, &mut asked, screen(terminal));
+                    }
+                }
+                _ => {}
+            }
+        }
+        while let Ok(msg) = rx.try_recv() {
+            dirty = true;
+            match msg {
+                Msg::Stage(s) => stage = s,
+                Msg::Loaded(l) => loaded = Some(l),
+                Msg::Prepared(Err(e)) => {
+                    if app.is_none() {
+                        return Err(Error::Degenerate {
+                            path: setup.model.clone(),
+                            message: e,
+                        });
+                    }
+                    jobs.preparing = false;
+                    if let Some(a) = app.as_mut() {
+                        a.message = format!("error: {e}");
+                    }
+                }
+                Msg::Prepared(Ok(prep)) => {
+                    let prep = Arc::new(prep);
+                    match app.as_mut() {
+                        Some(a) => {
+                            jobs.preparing = false;
+                            a.prepared(prep);
+                            ask_preview(a, &preview_tx, &mut jobs, &mut asked, screen(terminal));
+                        }
+                        None => {
+                            let mut a = App::new(
+                                setup.model.clone(),
+                                setup.session_path.clone(),
+                                setup.out_dir.clone(),
+                                Arc::clone(&prep),
+                                setup.params.clone(),
+                            )?;
+                            a.message = first_message(&a, &prep, setup.restored);
+                            ask_preview(
+                                &mut a,
+                                &preview_tx,
+                                &mut jobs,
+                                &mut asked,
+                                screen(terminal),
+                            );
+                            app = Some(a);
+                        }
+                    }
+                }
+                Msg::Preview(generation, result) => {
+                    let Some(a) = app.as_mut() else { continue };
+                    if generation < a.preview_generation {
+                        continue;
+                    }
+                    jobs.preview = false;
+                    match result {
+                        Ok(img) => a.preview = Some(img),
+                        Err(e) => a.message = format!("error: preview failed: {e}"),
+                    }
+                }
+                Msg::Exported(result) => {
+                    jobs.exporting = false;
+                    let Some(a) = app.as_mut() else { continue };
+                    match result {
+                        Ok((outputs, warnings)) => {
+                            a.exported_to(&outputs);
+                            for w in warnings {
+                                a.message.push_str(&format!(" · warning: {w}"));
+                            }
+                        }
+                        Err(e) => a.message = format!("error: export failed: {e}"),
+                    }
+                }
+            }
+        }
+        if app.is_none() {
+            loading_message = take_background_panic().unwrap_or(loading_message);
+        }
+        tick = tick.wrapping_add(1);
+    }
+}
+
+/// The message shown once the model is ready.
+fn first_message(app: &App, prep: &Prepared, restored: bool) -> String {
+    let mut parts = Vec::new();
+    if restored {
+        parts.push(format!(
+            "session restored from {}",
+            app.session_path.display()
+        ));
+    }
+    for w in &prep.warnings {
+        parts.push(format!("warning: {w}"));
+    }
+    if parts.is_empty() {
+        parts.push("ready: ↑↓ select, +/- move ε, e export, ? help".into());
+    }
+    parts.join(" · ")
+}
+
+fn screen(terminal: &Term) -> Rect {
+    terminal
+        .size()
+        .map(|s| Rect::new(0, 0, s.width, s.height))
+        .unwrap_or_default()
+}
+
+/// What an effect needs besides the app.
+struct Ctx<'a> {
+    tx: &'a Sender<Msg>,
+    preview_tx: &'a Sender<PreviewJob>,
+    loaded: Option<&'a Arc<Loaded>>,
+    jobs: &'a mut Jobs,
+    asked: &'a mut Option<(u64, u32, u32)>,
+    screen: Rect,
+}
+
+/// Runs one effect; true when the TUI must end.
+fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
+    match effect {
+        Effect::Quit => return true,
+        Effect::SaveSession => {
+            let s = Session::new(&app.model_path, app.params.clone());
+            if let Err(e) = session::save(&app.session_path, &s) {
+                app.message = format!("error: session not saved: {e}");
+            }
+        }
+        Effect::RenderPreview { .. } => {
+            ask_preview(app, ctx.preview_tx, ctx.jobs, ctx.asked, ctx.screen);
+        }
+        Effect::Reprepare => {
+            let Some(loaded) = ctx.loaded.cloned() else {
+                app.message = "error: the model is not loaded yet".into();
+                return false;
+            };
+            ctx.jobs.preparing = true;
+            let (tx, path, params) = (ctx.tx.clone(), app.model_path.clone(), app.params.clone());
+            spawn("potroll-prepare", move || {
+                let r = caught(|| {
+                    prepare(&path, (*loaded).clone(), &params).map_err(|e| e.to_string())
+                });
+                let _ = tx.send(Msg::Prepared(r));
+            });
+        }
+        Effect::Export => {
+            if ctx.jobs.exporting {
+                app.message = "an export is already running".into();
+                return false;
+            }
+            ctx.jobs.exporting = true;
+            let tx = ctx.tx.clone();
+            let (prep, seg, unrolled, params, dir) = (
+                Arc::clone(&app.prep),
+                app.seg.clone(),
+                app.unrolled.clone(),
+                app.params.clone(),
+                app.out_dir.clone(),
+            );
+            let name = app
+                .model_path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "model".into());
+            spawn("potroll-export", move || {
+                let r = caught(|| {
+                    std::fs::create_dir_all(&dir)
+                        .map_err(|e| Error::io(&dir, e))
+                        .and_then(|()| {
+                            export(
+                                &prep,
+                                &seg,
+                                &unrolled,
+                                &params,
+                                &dir,
+                                &name,
+                                Timings::default(),
+                            )
+                        })
+                        .map_err(|e| e.to_string())
+                });
+                let _ = tx.send(Msg::Exported(r));
+            });
+        }
+    }
+    false
+}
+
+/// Asks the preview worker for the current state at the preview's size (nothing when the
+/// preview is hidden or this exact one was asked for already).
+fn ask_preview(
+    app: &mut App,
+    tx: &Sender<PreviewJob>,
+    jobs: &mut Jobs,
+    asked: &mut Option<(u64, u32, u32)>,
+    screen: Rect,
+) {
+    let Some(area) = view::preview_area(screen, app) else {
+        return;
+    };
+    let (w, h) = (area.width as u32, 2 * area.height as u32);
+    if w == 0 || h == 0 || *asked == Some((app.preview_generation, w, h)) {
+        return;
+    }
+    *asked = Some((app.preview_generation, w, h));
+    jobs.preview = true;
+    preview::request(
+        tx,
+        PreviewJob {
+            generation: app.preview_generation,
+            prep: Arc::clone(&app.prep),
+            unrolled: app.unrolled.clone(),
+            params: app.params.clone(),
+            width: w,
+            height: h,
+        },
+    );
+}
+
+/// Loads and prepares the model off the UI thread.
+fn spawn_loader(model: PathBuf, params: crate::params::Params, tx: Sender<Msg>) {
+    spawn("potroll-load", move || {
+        let r = caught(|| {
+            let loaded = Arc::new(load_model(&model).map_err(|e| e.to_string())?);
+            let _ = tx.send(Msg::Loaded(Arc::clone(&loaded)));
+            let _ = tx.send(Msg::Stage("rendering side views of"));
+            prepare(&model, (*loaded).clone(), &params).map_err(|e| e.to_string())
+        });
+        let _ = tx.send(Msg::Prepared(r));
+    });
+}
+
+/// Spawns a named background thread (a failure to spawn is reported as a panic would be).
+fn spawn(name: &str, f: impl FnOnce() + Send + 'static) {
+    if let Err(e) = thread::Builder::new().name(name.into()).spawn(f) {
+        record_background_panic(format!("cannot start the {name} thread: {e}"));
+    }
+}
+
+/// Runs `f`, turning a panic into an error message.
+fn caught<T>(f: impl FnOnce() -> std::result::Result<T, String>) -> std::result::Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .unwrap_or_else(|p| Err(panic_message(&p)))
+}
+
+/// The thread that owns the terminal: a panic there restores it before printing.
+static UI_THREAD: OnceLock<ThreadId> = OnceLock::new();
+/// The last panic message of a background thread (shown, not printed over the screen).
+static BACKGROUND_PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+fn record_background_panic(message: String) {
+    if let Ok(mut slot) = BACKGROUND_PANIC.lock() {
+        *slot = Some(message);
+    }
+}
+
+fn take_background_panic() -> Option<String> {
+    BACKGROUND_PANIC.lock().ok().and_then(|mut s| s.take())
+}
+
+/// A panic on the UI thread restores the terminal, then prints as usual; a panic elsewhere
+/// (a job, a rayon worker) is only recorded: the job catches it and reports an error, and
+/// if it reaches the UI thread through rayon, the [`TerminalGuard`] restores the terminal as
+/// it unwinds.
+fn install_panic_hook() {
+    let _ = UI_THREAD.set(thread::current().id());
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if UI_THREAD.get() == Some(&thread::current().id()) {
+            restore_terminal();
+            default(info);
+        } else {
+            let text = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let at = info
+                .location()
+                .map(|l| format!(" at {}:{}", l.file(), l.line()))
+                .unwrap_or_default();
+            record_background_panic(format!("internal error: {text}{at}"));
+        }
+    }));
+}
+
+/// Leaves raw mode and the alternate screen and shows the cursor (harmless when repeated).
+fn restore_terminal() {
+    let _ = terminal::disable_raw_mode();
+    let _ = execute!(
+        std::io::stdout(),
+        terminal::LeaveAlternateScreen,
+        cursor::Show
+    );
+}
+
+/// Owns the terminal while the TUI runs; dropping it (also while unwinding) restores it.
+struct TerminalGuard {
+    terminal: Term,
+}
+
+impl TerminalGuard {
+    fn enter() -> Result<TerminalGuard> {
+        let err = |e| Error::io("terminal", e);
+        terminal::enable_raw_mode().map_err(err)?;
+        if let Err(e) = execute!(
+            std::io::stdout(),
+            terminal::EnterAlternateScreen,
+            cursor::Hide
+        ) {
+            restore_terminal();
+            return Err(err(e));
+        }
+        match Terminal::new(CrosstermBackend::new(std::io::stdout())) {
+            Ok(terminal) => Ok(TerminalGuard { terminal }),
+            Err(e) => {
+                restore_terminal();
+                Err(err(e))
+            }
+        }
+    }
+}
+
+impl Drop for TerminalGuard {
+    fn drop(&mut self) {
+        restore_terminal();
+        if thread::panicking() {
+            if let Some(m) = take_background_panic() {
+                eprintln!("potroll: {m}");
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn busy_names_the_most_important_job() {
+        let mut j = Jobs::default();
+        assert_eq!(j.busy(), None);
+        j.preview = true;
+        assert_eq!(j.busy().as_deref(), Some("rendering preview"));
+        j.exporting = true;
+        assert_eq!(j.busy().as_deref(), Some("exporting"));
+        j.preparing = true;
+        assert_eq!(j.busy().as_deref(), Some("re-preparing the model"));
+    }
+
+    #[test]
+    fn caught_turns_a_panic_into_an_error() {
+        let r: std::result::Result<(), String> = caught(|| panic!("boom"));
+        assert_eq!(r, Err("internal error: boom".into()));
+        assert_eq!(caught(|| Ok::<_, String>(3)), Ok(3));
+    }
+
+    #[test]
+    fn the_first_message_lists_warnings() {
+        // Built without a terminal: only the text is checked.
+        let (mesh, _) = crate::synth::sample(crate::synth::SampleKind::Beaker);
+        let params = crate::params::Params {
+            view_px: 64,
+            ..Default::default()
+        };
+        let loaded = Loaded {
+            mesh,
+            warnings: vec!["odd".into()],
+            units: None,
+        };
+        let prep = prepare("b.obj", loaded, &params).unwrap();
+        let app = App::new(
+            "b.obj".into(),
+            "b.potroll.toml".into(),
+            ".".into(),
+            Arc::new(prep.clone()),
+            params,
+        )
+        .unwrap();
+        let m = first_message(&app, &prep, true);
+        assert!(m.starts_with("session restored from b.potroll.toml"), "{m}");
+        assert!(m.contains("warning: odd"), "{m}");
+    }
 }

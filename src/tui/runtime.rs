@@ -56,7 +56,7 @@ enum Msg {
     /// The model was loaded (kept for re-preparing after a flip).
     Loaded(Arc<Loaded>),
     /// `prepare` finished (first time, or after a flip).
-    Prepared(std::result::Result<Prepared, String>),
+    Prepared(std::result::Result<Box<Prepared>, String>),
     Preview(u64, std::result::Result<PreviewImage, String>),
     Exported(std::result::Result<(Outputs, Vec<String>), String>),
 }
@@ -275,7 +275,7 @@ fn event_loop(
                     }
                 }
                 Msg::Prepared(Ok(prep)) => {
-                    let prep = Arc::new(prep);
+                    let prep = Arc::new(*prep);
                     match app.as_mut() {
                         Some(a) => {
                             jobs.preparing = false;
@@ -392,7 +392,9 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
             let (tx, path, params) = (ctx.tx.clone(), app.model_path.clone(), app.params.clone());
             spawn("potroll-prepare", move || {
                 let r = caught(|| {
-                    prepare(&path, (*loaded).clone(), &params).map_err(|e| e.to_string())
+                    prepare(&path, (*loaded).clone(), &params)
+                        .map(Box::new)
+                        .map_err(|e| e.to_string())
                 });
                 let _ = tx.send(Msg::Prepared(r));
             });
@@ -478,7 +480,9 @@ fn spawn_loader(model: PathBuf, params: crate::params::Params, tx: Sender<Msg>) 
             let loaded = Arc::new(load_model(&model).map_err(|e| e.to_string())?);
             let _ = tx.send(Msg::Loaded(Arc::clone(&loaded)));
             let _ = tx.send(Msg::Stage("rendering side views of"));
-            prepare(&model, (*loaded).clone(), &params).map_err(|e| e.to_string())
+            prepare(&model, (*loaded).clone(), &params)
+                .map(Box::new)
+                .map_err(|e| e.to_string())
         });
         let _ = tx.send(Msg::Prepared(r));
     });
@@ -579,10 +583,10 @@ impl TerminalGuard {
 impl Drop for TerminalGuard {
     fn drop(&mut self) {
         restore_terminal();
-        if thread::panicking() {
-            if let Some(m) = take_background_panic() {
-                eprintln!("potroll: {m}");
-            }
+        if thread::panicking()
+            && let Some(m) = take_background_panic()
+        {
+            eprintln!("potroll: {m}");
         }
     }
 }

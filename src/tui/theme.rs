@@ -243,7 +243,7 @@ impl Theme {
     pub fn segment(&self, index: usize, selected: bool) -> Color {
         if selected {
             self.selection
-        } else if index % 2 == 0 {
+        } else if index.is_multiple_of(2) {
             self.segment_a
         } else {
             self.segment_b

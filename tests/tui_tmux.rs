@@ -1,0 +1,304 @@
+//! The TUI end to end, in a real terminal: tmux runs `potroll tui` in a detached 80×24
+//! pane; keys are sent, the pane is read back. Skips (with a note) when tmux is absent.
+
+mod common;
+use common::*;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// A tmux server of our own (unique socket), killed when dropped.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn run(&self, args: &[&str]) -> Output {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("run tmux")
+    }
+
+    fn pane(&self) -> String {
+        String::from_utf8_lossy(&self.run(&["capture-pane", "-p", "-t", "t"]).stdout).into_owned()
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", "t"];
+        args.extend_from_slice(keys);
+        assert!(self.run(&args).status.success());
+    }
+
+    /// Waits (up to `secs`) until the pane satisfies `ok`; returns the last capture.
+    fn wait(&self, secs: u64, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        let start = Instant::now();
+        loop {
+            let p = self.pane();
+            if ok(&p) {
+                return p;
+            }
+            if start.elapsed() > Duration::from_secs(secs) {
+                panic!("timed out waiting for {what}; the pane shows:\n{p}");
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.run(&["kill-server"]);
+    }
+}
+
+/// The ε shown in the header ("ε 0.123").
+fn epsilon(pane: &str) -> Option<String> {
+    let line = pane.lines().next()?;
+    let at = line.find("ε ")?;
+    Some(
+        line[at + "ε ".len()..]
+            .split_whitespace()
+            .next()?
+            .to_string(),
+    )
+}
+
+/// Does the pane hold a line that ends with `text` (after a prompt, perhaps), not just the
+/// typed command that prints it?
+fn has_line(pane: &str, text: &str) -> bool {
+    pane.lines()
+        .any(|l| l.trim_end().ends_with(text) && !l.contains("echo"))
+}
+
+/// The status the shell echoed after potroll ended ("potroll-exit=N"; the typed command's
+/// own "potroll-exit=$?" does not count).
+fn exit_status(pane: &str) -> Option<u32> {
+    pane.match_indices("potroll-exit=").find_map(|(at, m)| {
+        let digits: String = pane[at + m.len()..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit())
+            .collect();
+        digits.parse().ok()
+    })
+}
+
+fn tmux_present() -> bool {
+    Command::new("tmux")
+        .arg("-V")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// A tmux server with an 80×24 shell pane running `potroll tui samples/vase.obj` with a
+/// fresh session file and export folder; returns them too.
+fn start(
+    tag: &str,
+    socket: &str,
+) -> (
+    Tmux,
+    std::path::PathBuf,
+    std::path::PathBuf,
+    std::path::PathBuf,
+) {
+    let dir = temp_dir(tag);
+    let out = dir.join("out");
+    let session = dir.join("vase.potroll.toml");
+    let model = root().join("samples/vase.obj");
+    let tmux = Tmux {
+        socket: format!("potroll-test-{}-{socket}", std::process::id()),
+    };
+    // A plain shell; potroll runs in it so that the shell shows again after.
+    let started = tmux.run(&[
+        "new-session",
+        "-d",
+        "-s",
+        "t",
+        "-x",
+        "80",
+        "-y",
+        "24",
+        "env",
+        "PS1=$ ",
+        "TERM=xterm-256color",
+        "sh",
+    ]);
+    assert!(started.status.success(), "{started:?}");
+    tmux.wait(10, "the shell prompt", |p| p.contains('$'));
+    let cmd = format!(
+        "{} tui {} --session {} -o {}; echo potroll-exit=$?",
+        env!("CARGO_BIN_EXE_potroll"),
+        model.display(),
+        session.display(),
+        out.display()
+    );
+    tmux.keys(&[&cmd, "Enter"]);
+    (tmux, dir, session, out)
+}
+
+/// Waits until the TUI shows the curve and the table; returns the pane.
+fn wait_for_tui(tmux: &Tmux) -> String {
+    tmux.wait(60, "the curve and the table", |p| {
+        p.contains("gradient curve") && p.contains("segments") && p.contains('⣿')
+    })
+}
+
+/// Is the pane's terminal back in cooked mode with echo? (Asks the shell.)
+fn tty_cooked(tmux: &Tmux) -> bool {
+    tmux.keys(&[
+        "case \"$(stty -a)\" in *-icanon*|*-echo\\ *) echo tty-raw;; *) echo tty-cooked;; esac",
+        "Enter",
+    ]);
+    let tty = tmux.wait(10, "the tty check", |p| {
+        has_line(p, "tty-raw") || has_line(p, "tty-cooked")
+    });
+    has_line(&tty, "tty-cooked")
+}
+
+#[test]
+fn sigterm_ends_the_tui_cleanly() {
+    if !tmux_present() {
+        eprintln!("skipped: tmux is not installed (apt-get install tmux to run this test)");
+        return;
+    }
+    let (tmux, dir, _, _) = start("tui-term", "b");
+    wait_for_tui(&tmux);
+    let shell = String::from_utf8_lossy(
+        &tmux
+            .run(&["display", "-p", "-t", "t", "#{pane_pid}"])
+            .stdout,
+    )
+    .trim()
+    .to_string();
+    let ps = Command::new("ps")
+        .args(["-o", "pid=", "--ppid", &shell])
+        .output()
+        .unwrap();
+    let pid = String::from_utf8_lossy(&ps.stdout).trim().to_string();
+    assert!(!pid.is_empty(), "potroll runs under the shell {shell}");
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let ended = tmux.wait(10, "potroll to end", |p| exit_status(p).is_some());
+    assert_eq!(exit_status(&ended), Some(0), "{ended}");
+    assert!(
+        !ended.contains("gradient curve"),
+        "the alternate screen is gone: {ended}"
+    );
+    assert!(tty_cooked(&tmux));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tui_in_tmux_tunes_exports_and_restores_the_terminal() {
+    if !tmux_present() {
+        eprintln!("skipped: tmux is not installed (apt-get install tmux to run this test)");
+        return;
+    }
+    let (tmux, dir, session, out) = start("tui-tmux", "a");
+    let first = wait_for_tui(&tmux);
+    assert!(first.contains("vase.obj"), "{first}");
+    let eps0 = epsilon(&first).expect("ε in the header");
+    assert!(!session.exists(), "nothing is saved before a change");
+
+    tmux.keys(&["+"]);
+    let after_eps = tmux.wait(10, "ε to change", |p| {
+        epsilon(p).is_some_and(|e| e != eps0)
+    });
+    let eps1 = epsilon(&after_eps).unwrap();
+    let saved = std::fs::read_to_string(&session).expect("the session is saved on a change");
+    let threshold: f64 = saved
+        .lines()
+        .find_map(|l| l.strip_prefix("threshold = "))
+        .expect("the session holds ε")
+        .parse()
+        .unwrap();
+    assert_eq!(
+        format!("{threshold:.3}"),
+        eps1,
+        "the session holds the ε shown"
+    );
+    assert!(saved.contains("model = \"vase.obj\""), "{saved}");
+
+    tmux.keys(&["]"]);
+    let start = Instant::now();
+    while std::fs::read_to_string(&session).unwrap() == saved {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "`]` changes the session: {}",
+            tmux.pane()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+
+    tmux.keys(&["e"]);
+    let exported = tmux.wait(60, "the export message", |p| p.contains("vase.svg"));
+    let last = exported
+        .lines()
+        .rfind(|l| !l.trim().is_empty())
+        .unwrap_or("");
+    assert!(
+        last.contains("vase.svg"),
+        "the paths are on the bottom line: {exported}"
+    );
+    for name in ["vase.svg", "vase.png", "vase.json", "vase.unrolled.obj"] {
+        let p = out.join(name);
+        assert!(
+            p.metadata().is_ok_and(|m| m.len() > 0),
+            "{} was written",
+            p.display()
+        );
+    }
+
+    // Quit (a second q confirms if the TUI asks first).
+    tmux.keys(&["q"]);
+    let start = Instant::now();
+    let mut asked_again = false;
+    let ended = loop {
+        let p = tmux.pane();
+        if exit_status(&p).is_some() {
+            break p;
+        }
+        if !asked_again && start.elapsed() > Duration::from_secs(2) {
+            tmux.keys(&["q"]);
+            asked_again = true;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "potroll did not quit: {p}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_eq!(exit_status(&ended), Some(0), "exit status 0: {ended}");
+    assert!(
+        !ended.contains("gradient curve"),
+        "the alternate screen is gone: {ended}"
+    );
+    // The terminal is back in cooked mode with echo.
+    assert!(tty_cooked(&tmux));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tui_refuses_a_missing_model_before_taking_the_terminal() {
+    let dir = temp_dir("tui-missing");
+    let missing = dir.join("nope.obj");
+    let out = potroll(&["tui", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nope.obj"));
+    // `potroll MODEL` is the same command.
+    let out = potroll(&[missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    // A word that is no model and no command is a usage error.
+    let out = potroll(&["frobnicate"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = potroll(&["tui", "x.obj", "--theme", "no-such-theme"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("high-contrast"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

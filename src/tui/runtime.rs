@@ -304,10 +304,14 @@ fn event_loop(
                 }
                 Msg::Preview(generation, result) => {
                     let Some(a) = app.as_mut() else { continue };
+                    // The newest job asked for is done: nothing is pending any more (even
+                    // when its result is stale because the preview was hidden meanwhile).
+                    if asked.is_none_or(|(g, _, _)| generation >= g) {
+                        jobs.preview = false;
+                    }
                     if generation < a.preview_generation {
                         continue;
                     }
-                    jobs.preview = false;
                     match result {
                         Ok(img) => a.preview = Some(img),
                         Err(e) => a.message = format!("error: preview failed: {e}"),

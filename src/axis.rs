@@ -573,7 +573,7 @@ mod real_tests {
         if p.exists() {
             Some(p)
         } else {
-            eprintln!("skipped: {} is absent", p.display());
+            crate::test_support::skip(&format!("{} is absent", p.display()));
             None
         }
     }

@@ -37,3 +37,15 @@ pub mod unroll;
 pub mod views;
 
 pub use error::{Error, Result};
+
+/// Support for the test suites (not part of the API).
+#[doc(hidden)]
+pub mod test_support {
+    use std::io::Write;
+
+    /// Says why a test is skipped, on the real standard error so that `cargo test` shows it
+    /// even though it captures what tests print.
+    pub fn skip(reason: &str) {
+        let _ = writeln!(std::io::stderr(), "skipped: {reason}");
+    }
+}

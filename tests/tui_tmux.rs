@@ -159,7 +159,9 @@ fn tty_cooked(tmux: &Tmux) -> bool {
 #[test]
 fn sigterm_ends_the_tui_cleanly() {
     if !tmux_present() {
-        eprintln!("skipped: tmux is not installed (apt-get install tmux to run this test)");
+        potroll::test_support::skip(
+            "tmux is not installed (apt-get install tmux to run this test)",
+        );
         return;
     }
     let (tmux, dir, _, _) = start("tui-term", "b");
@@ -197,7 +199,9 @@ fn sigterm_ends_the_tui_cleanly() {
 #[test]
 fn tui_in_tmux_tunes_exports_and_restores_the_terminal() {
     if !tmux_present() {
-        eprintln!("skipped: tmux is not installed (apt-get install tmux to run this test)");
+        potroll::test_support::skip(
+            "tmux is not installed (apt-get install tmux to run this test)",
+        );
         return;
     }
     let (tmux, dir, session, out) = start("tui-tmux", "a");

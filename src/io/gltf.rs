@@ -1054,7 +1054,7 @@ mod tests {
         if p.exists() {
             Some(p)
         } else {
-            eprintln!("skipping: {} absent", p.display());
+            crate::test_support::skip(&format!("{} is absent", p.display()));
             None
         }
     }

@@ -659,7 +659,7 @@ mod tests {
             "/../shared/data/rl-evo-bowl/evo_bowl_col.obj"
         ));
         if !p.exists() {
-            eprintln!("skipping: {} absent", p.display());
+            crate::test_support::skip(&format!("{} is absent", p.display()));
             return;
         }
         let t = std::time::Instant::now();

@@ -15,10 +15,10 @@ pub fn shared(rel: &str) -> Option<PathBuf> {
     if p.exists() {
         Some(p)
     } else {
-        eprintln!(
-            "skipped: {} is not present (the real scans live in ../shared/data)",
+        potroll::test_support::skip(&format!(
+            "{} is not present (the real scans live in ../shared/data)",
             p.display()
-        );
+        ));
         None
     }
 }

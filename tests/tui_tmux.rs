@@ -259,6 +259,28 @@ fn tui_in_tmux_tunes_exports_and_restores_the_terminal() {
         );
     }
 
+    // The session file reproduces the TUI's export: `unroll --session` gives the same SVG.
+    let again = dir.join("again");
+    let cli = potroll(&[
+        "unroll",
+        root().join("samples/vase.obj").to_str().unwrap(),
+        "--session",
+        session.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    assert!(
+        std::fs::read(out.join("vase.svg")).unwrap()
+            == std::fs::read(again.join("vase.svg")).unwrap(),
+        "unroll --session reproduces the TUI's SVG byte for byte"
+    );
+
     // Quit (a second q confirms if the TUI asks first).
     tmux.keys(&["q"]);
     let start = Instant::now();

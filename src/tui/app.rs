@@ -138,7 +138,8 @@ pub struct App {
     pub selected: usize,
     pub undo: Vec<Params>,
     pub redo: Vec<Params>,
-    /// The parameters of the last export (None: never exported).
+    /// The parameters of the last export; at start, those the TUI opened with (nothing to
+    /// lose yet). Quitting asks first when `params` differ from them.
     pub exported: Option<Params>,
     /// The last message for the status bar.
     pub message: String,
@@ -174,6 +175,8 @@ impl App {
         let seg = crate::pipeline::segment(&prep, &params)?;
         let unrolled = crate::pipeline::unroll_all(&prep, &seg, &params);
         let prep_flip = params.flip;
+        // Nothing to lose yet: the state as opened counts as exported.
+        let opened = Some(params.clone());
         Ok(App {
             model_path,
             session_path,
@@ -185,7 +188,7 @@ impl App {
             selected: 0,
             undo: Vec::new(),
             redo: Vec::new(),
-            exported: None,
+            exported: opened,
             message: String::new(),
             show_help: false,
             show_preview: true,
@@ -1232,6 +1235,11 @@ mod tests {
     #[test]
     fn quit_asks_once_when_unexported() {
         let mut app = fresh();
+        // Nothing changed since opening: quits at once.
+        assert!(!app.unexported());
+        assert_eq!(update(&mut app, Action::Quit), vec![Effect::Quit]);
+        let mut app = fresh();
+        update(&mut app, Action::EpsUp);
         assert!(app.unexported());
         assert!(update(&mut app, Action::Quit).is_empty());
         assert!(app.confirm_quit && !app.should_quit);

@@ -19,6 +19,19 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
     .expect("prepare")
 }
 
+/// An "F" 0.6 rad wide and 40 mm tall, in dark ink on light clay: `x` runs left to right
+/// across it as the viewer sees it (stem at x ≈ −0.24, arms reaching right), `h` up.
+fn f_glyph(x: f64, h: f64) -> [u8; 3] {
+    let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
+    let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
+    let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
+    if stem || top || mid {
+        [20, 20, 20]
+    } else {
+        [230, 230, 230]
+    }
+}
+
 /// Is the baked pixel at plane position (x, y) opaque and dark?
 fn inked(b: &potroll::bake::Baked, x: f64, y: f64) -> bool {
     let col = ((x - b.top_left.x) / b.px_size) as usize;
@@ -171,17 +184,7 @@ fn an_asymmetric_glyph_reads_the_same_way_in_the_rollout() {
     // An "F" centred at φ = π (the middle of the rollout) on a plain cylinder, as seen from
     // outside the pot: stem on the left (smaller φ), arms to the right, top arm at the top.
     let pi = std::f64::consts::PI;
-    let paint = move |phi: f64, h: f64| {
-        let x = phi - pi;
-        let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
-        let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
-        let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
-        if stem || top || mid {
-            [20, 20, 20]
-        } else {
-            [230, 230, 230]
-        }
-    };
+    let paint = move |phi: f64, h: f64| f_glyph(phi - pi, h);
     let spec = PotSpec {
         profile: vec![DVec2::new(0.0, 35.0), DVec2::new(100.0, 35.0)],
         around: 180,
@@ -231,17 +234,7 @@ fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
         },
         &|_, _| [230, 230, 230],
     );
-    let paint = move |phi: f64, h: f64| {
-        let x = pi - phi;
-        let stem = (-0.30..-0.18).contains(&x) && (30.0..70.0).contains(&h);
-        let top = (-0.30..0.30).contains(&x) && (62.0..70.0).contains(&h);
-        let mid = (-0.30..0.10).contains(&x) && (46.0..52.0).contains(&h);
-        if stem || top || mid {
-            [20, 20, 20]
-        } else {
-            [230, 230, 230]
-        }
-    };
+    let paint = move |phi: f64, h: f64| f_glyph(pi - phi, h);
     let mut inner = revolve(
         &PotSpec {
             profile: vec![DVec2::new(5.0, 35.0), DVec2::new(100.0, 35.0)],

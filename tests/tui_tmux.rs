@@ -156,6 +156,17 @@ fn tty_cooked(tmux: &Tmux) -> bool {
     has_line(&tty, "tty-cooked")
 }
 
+/// potroll exited with status 0, its alternate screen is gone and the terminal is back in
+/// cooked mode with echo.
+fn assert_ended_cleanly(tmux: &Tmux, ended: &str) {
+    assert_eq!(exit_status(ended), Some(0), "exit status 0: {ended}");
+    assert!(
+        !ended.contains("gradient curve"),
+        "the alternate screen is gone: {ended}"
+    );
+    assert!(tty_cooked(tmux));
+}
+
 #[test]
 fn sigterm_ends_the_tui_cleanly() {
     if !tmux_present() {
@@ -187,12 +198,7 @@ fn sigterm_ends_the_tui_cleanly() {
             .success()
     );
     let ended = tmux.wait(10, "potroll to end", |p| exit_status(p).is_some());
-    assert_eq!(exit_status(&ended), Some(0), "{ended}");
-    assert!(
-        !ended.contains("gradient curve"),
-        "the alternate screen is gone: {ended}"
-    );
-    assert!(tty_cooked(&tmux));
+    assert_ended_cleanly(&tmux, &ended);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -300,13 +306,7 @@ fn tui_in_tmux_tunes_exports_and_restores_the_terminal() {
         );
         std::thread::sleep(Duration::from_millis(100));
     };
-    assert_eq!(exit_status(&ended), Some(0), "exit status 0: {ended}");
-    assert!(
-        !ended.contains("gradient curve"),
-        "the alternate screen is gone: {ended}"
-    );
-    // The terminal is back in cooked mode with echo.
-    assert!(tty_cooked(&tmux));
+    assert_ended_cleanly(&tmux, &ended);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

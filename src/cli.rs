@@ -3,8 +3,8 @@
 
 use crate::export::export;
 use crate::io::atomic::write_all_atomic;
-use crate::io::load_model;
 use crate::io::obj_out::{mtl, textured_obj};
+use crate::io::{list_objects, load_model_objects, select_object};
 use crate::params::{FitKind, Params, Side, SurfaceModel, Units};
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
@@ -74,6 +74,9 @@ pub enum Command {
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
+        /// List the objects of the file (name, triangles, share of the area) and exit.
+        #[arg(long)]
+        list_objects: bool,
     },
     /// Print the gradient curve as CSV (row, height, value), bottom row first.
     Curve {
@@ -178,6 +181,10 @@ pub struct PipelineOpts {
     /// Width of the PNG preview in pixels.
     #[arg(long, value_name = "PX", default_value_t = 1200, value_parser = clap::value_parser!(u32).range(16..=20000))]
     pub preview_px: u32,
+    /// The object of a multi-object file to unroll (a glTF node or OBJ `o`/`g` name, see
+    /// `unroll --list-objects`) [default: the largest by surface area].
+    #[arg(long, value_name = "NAME")]
+    pub object: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -288,6 +295,7 @@ impl PipelineOpts {
             scale: self.scale,
             dpi: self.dpi,
             preview_px: self.preview_px,
+            object: self.object.clone(),
             ..Params::default()
         })
     }
@@ -343,7 +351,13 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             opts,
             session,
             quiet,
+            list_objects: list,
         } => {
+            if list {
+                let (loaded, objects) = load_model_objects(&model)?;
+                print!("{}", objects_table(&loaded, &objects));
+                return Ok(());
+            }
             let mut params = opts.params()?;
             if let Some(file) = session {
                 let explicit = |id: &str| {
@@ -363,7 +377,13 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
         }
         Command::Curve { path: model, opts } => {
             let params = opts.params()?;
-            let loaded = load_model(&model)?;
+            let (loaded, objects) = load_model_objects(&model)?;
+            let (mut loaded, note) =
+                select_object(loaded, &objects, params.object.as_deref(), &model)?;
+            if let Some(note) = note {
+                eprintln!("potroll: {note}");
+                loaded.warnings.push(note);
+            }
             let prep = prepare(&model, loaded, &params)?;
             let mut csv = String::from("row,height,value\n");
             for (i, (h, v)) in prep
@@ -423,6 +443,7 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
+        "object" => object,
     );
     if explicit("merge") {
         p.merges = cli.merges.clone();
@@ -447,7 +468,10 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         .unwrap_or_else(|| "model".into());
     say(&format!("loading {}", model.display()));
     let mut load_timing = Timings::default();
-    let loaded = load_timing.time("load", || load_model(model))?;
+    let (loaded, objects) = load_timing.time("load", || load_model_objects(model))?;
+    let (mut loaded, note) = select_object(loaded, &objects, params.object.as_deref(), model)?;
+    // The note travels with the load warnings: printed here, kept in the report.
+    loaded.warnings.extend(note);
     for w in &loaded.warnings {
         say(&format!("warning: {w}"));
     }
@@ -486,6 +510,22 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         prep.axis.residual * 100.0
     ));
     Ok(())
+}
+
+/// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %` (S the
+/// share of the surface area), in file order.
+pub fn objects_table(loaded: &crate::io::Loaded, objects: &[crate::io::Object]) -> String {
+    list_objects(&loaded.mesh, objects)
+        .iter()
+        .map(|o| {
+            format!(
+                "{}\t{} triangles\t{:.1} %\n",
+                o.name,
+                o.triangles,
+                o.share * 100.0
+            )
+        })
+        .collect()
 }
 
 /// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`.

@@ -116,6 +116,9 @@ pub struct Params {
     pub preview_px: u32,
     /// Geometric tolerance of outlines and the layout, in mm on the drawing.
     pub tolerance_mm: f64,
+    /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
+    /// the largest by surface area (see `io::select_object`).
+    pub object: Option<String>,
 }
 
 impl Default for Params {
@@ -141,6 +144,7 @@ impl Default for Params {
             dpi: None,
             preview_px: 1200,
             tolerance_mm: 0.05,
+            object: None,
         }
     }
 }

@@ -8,7 +8,8 @@
 //!
 //! What is read: every triangle primitive of the nodes of the default scene (all scenes when
 //! none is named; all root nodes when there are no scenes), with the node transforms applied,
-//! merged into one [`Mesh`] in world space. Strips and fans are converted to triangles;
+//! merged into one [`Mesh`] in world space, each node with a mesh recorded as an [`Object`]
+//! (named after the node, else its mesh, else `node N`). Strips and fans are converted to triangles;
 //! points and lines are skipped with a warning. Texture coordinates come from the set the
 //! material's base-colour texture names; `COLOR_0` becomes vertex colours.
 //!
@@ -16,9 +17,9 @@
 //! colour is a display (sRGB-encoded) value like the texture it multiplies; both are encoded
 //! with the sRGB transfer curve (alpha unchanged).
 
-use super::Loaded;
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
+use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh, Texture};
 use crate::params::Units;
 use crate::{Error, Result};
@@ -44,8 +45,13 @@ fn extension_supported(name: &str) -> bool {
         || name == "KHR_materials_sheen"
 }
 
-/// Loads a .gltf or .glb file.
+/// Loads a .gltf or .glb file (every object merged).
 pub fn load(path: &Path) -> Result<Loaded> {
+    load_objects(path).map(|(loaded, _)| loaded)
+}
+
+/// Loads a .gltf or .glb file and the objects it holds (see [`Object`]).
+pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let bad = |m: String| Error::bad_model(path, m);
     let (json_bytes, blob) = if bytes.starts_with(b"glTF") {
@@ -75,21 +81,41 @@ pub fn load(path: &Path) -> Result<Loaded> {
         materials: Vec::new(),
         material_slot: HashMap::new(),
         chunks: Vec::new(),
+        nodes: Vec::new(),
     };
     ctx.walk_scenes().map_err(bad)?;
     let Ctx {
         warnings,
         materials,
         chunks,
+        nodes,
         ..
     } = ctx;
+    // Chunk k's triangles start at first[k] in the merged mesh (merge keeps chunk order).
+    let mut first = Vec::with_capacity(chunks.len() + 1);
+    first.push(0usize);
+    for c in &chunks {
+        first.push(first[first.len() - 1] + c.triangles.len());
+    }
+    let objects = nodes
+        .into_iter()
+        .filter_map(|(name, r)| {
+            Some(Object {
+                name,
+                triangles: *first.get(r.start)?..*first.get(r.end)?,
+            })
+        })
+        .collect();
     let mesh = merge(chunks, materials);
     check_mesh(path, &mesh)?;
-    Ok(Loaded {
-        mesh,
-        warnings,
-        units: Some(Units::M),
-    })
+    Ok((
+        Loaded {
+            mesh,
+            warnings,
+            units: Some(Units::M),
+        },
+        objects,
+    ))
 }
 
 /// Splits a GLB container into its JSON chunk and optional binary chunk.
@@ -228,6 +254,9 @@ struct Ctx<'a> {
     /// texture-coordinate set its base-colour texture reads.
     material_slot: HashMap<Option<usize>, (u32, Option<u32>)>,
     chunks: Vec<Chunk>,
+    /// One entry per visited node with a mesh: its object name and the range of `chunks`
+    /// its primitives produced.
+    nodes: Vec<(String, std::ops::Range<usize>)>,
 }
 
 impl Ctx<'_> {
@@ -280,10 +309,18 @@ impl Ctx<'_> {
                 let mesh = root
                     .get(m)
                     .ok_or_else(|| format!("node {n} refers to missing mesh {}", m.value()))?;
+                let start = self.chunks.len();
                 for (p, prim) in mesh.primitives.iter().enumerate() {
                     self.primitive(prim, &world)
                         .map_err(|e| format!("mesh {} primitive {p}: {e}", m.value()))?;
                 }
+                let name = [node.name.as_deref(), mesh.name.as_deref()]
+                    .into_iter()
+                    .flatten()
+                    .map(str::trim)
+                    .find(|s| !s.is_empty())
+                    .map_or_else(|| format!("node {n}"), str::to_string);
+                self.nodes.push((name, start..self.chunks.len()));
             }
             for c in node.children.iter().flatten().rev() {
                 stack.push((c.value(), world, depth + 1));
@@ -971,6 +1008,36 @@ mod tests {
     }
 
     #[test]
+    fn nodes_with_meshes_are_objects() {
+        let d = test_dir("gltf-objects");
+        let mut b = Builder::default();
+        let png = png_bytes(3, 5, |_, _| [10, 20, 30, 255]);
+        let iv = b.view(&png);
+        let mut doc = scene(&mut b, json!({"bufferView": iv, "mimeType": "image/png"}));
+        doc["buffers"] = json!([{"byteLength": b.bin.len()}]);
+        fs::write(d.join("s.glb"), glb(&doc, &b.bin)).unwrap();
+        let (_, objects) = load_objects(&d.join("s.glb")).unwrap();
+        // unnamed: "node N" by the node's index; node 1 (no mesh) and node 3 (not in the
+        // scene) are none
+        let o = |name: &str, triangles| Object {
+            name: name.into(),
+            triangles,
+        };
+        assert_eq!(objects, vec![o("node 0", 0..2), o("node 2", 2..3)]);
+        // node name first, else the mesh name; a second primitive stays with its node
+        doc["nodes"][0]["name"] = json!("pot");
+        doc["meshes"][1]["name"] = json!("lid");
+        let prim = doc["meshes"][0]["primitives"][0].clone();
+        doc["meshes"][0]["primitives"] = json!([prim.clone(), prim]);
+        fs::write(d.join("n.glb"), glb(&doc, &b.bin)).unwrap();
+        let (l, objects) = load_objects(&d.join("n.glb")).unwrap();
+        assert_eq!(objects, vec![o("pot", 0..4), o("lid", 4..5)]);
+        let (one, note) = crate::io::select_object(l, &objects, None, &d.join("n.glb")).unwrap();
+        assert!(note.unwrap().contains("\"pot\""));
+        assert_eq!(one.mesh.triangles.len(), 4);
+    }
+
+    #[test]
     fn strips_fans_and_mirrors() {
         assert_eq!(
             assemble(&[0, 1, 2, 3], json::mesh::Mode::TriangleStrip),
@@ -1108,6 +1175,20 @@ mod tests {
         // the ten nodes are spread along x by their translations (about ±0.35 … 0.40)
         let (lo, hi) = l.mesh.bounds().unwrap();
         assert!(hi.x - lo.x > 0.7, "{lo:?} {hi:?}");
+        let (_, objects) = crate::io::load_model_objects(&p).unwrap();
+        for o in crate::io::list_objects(&l.mesh, &objects) {
+            eprintln!(
+                "  {}: {} triangles, {:.1} %",
+                o.name,
+                o.triangles,
+                o.share * 100.0
+            );
+        }
+        assert!(objects.len() >= 5, "{objects:?}");
+        assert_eq!(
+            objects.last().map(|o| o.triangles.end),
+            Some(l.mesh.triangles.len())
+        );
     }
 
     #[test]

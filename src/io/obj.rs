@@ -2,7 +2,8 @@
 //!
 //! Geometry comes from `tobj` (triangulated, one index per vertex so every vertex has one
 //! texture coordinate). Every object and group is merged into one [`Mesh`]; each triangle
-//! keeps its material in `tri_material`.
+//! keeps its material in `tri_material`, and each `o` / `g` model is recorded as an
+//! [`Object`] (tobj's model name).
 //!
 //! Conventions and decisions:
 //! - OBJ's `vt` has `v` pointing up the image; the mesh convention has `(0, 0)` at the top-left,
@@ -21,9 +22,9 @@
 //!   divided by 255. If only some vertices carry colours, colours are dropped with a warning.
 //! - A missing or unreadable MTL or texture is a warning; the load goes on.
 
-use super::Loaded;
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
+use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh, Texture};
 use crate::{Error, Result};
 use glam::{DVec2, DVec3};
@@ -34,8 +35,13 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Loads an OBJ file.
+/// Loads an OBJ file (every object merged).
 pub fn load(path: &Path) -> Result<Loaded> {
+    load_objects(path).map(|(loaded, _)| loaded)
+}
+
+/// Loads an OBJ file and the objects it holds (see [`Object`]).
+pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let text = String::from_utf8_lossy(&bytes);
     let mut warnings = Vec::new();
@@ -81,13 +87,16 @@ pub fn load(path: &Path) -> Result<Loaded> {
     warnings.extend(mtl_warnings.into_inner());
     let libs = libs.into_inner();
 
-    let mesh = merge_models(&models, &libs, &mut warnings);
+    let (mesh, objects) = merge_models(&models, &libs, &mut warnings);
     check_mesh(path, &mesh)?;
-    Ok(Loaded {
-        mesh,
-        warnings,
-        ..Loaded::default()
-    })
+    Ok((
+        Loaded {
+            mesh,
+            warnings,
+            ..Loaded::default()
+        },
+        objects,
+    ))
 }
 
 /// One `newmtl` block of an MTL file, with the folder its file names are relative to.
@@ -385,8 +394,14 @@ fn build_material(
     }
 }
 
-/// Merges tobj's models into one mesh; materials used by no triangle are not built.
-fn merge_models(models: &[tobj::Model], libs: &[MtlMaterial], warnings: &mut Vec<String>) -> Mesh {
+/// Merges tobj's models into one mesh; materials used by no triangle are not built. Each
+/// model becomes an object named as tobj names it (from `o` / `g`); consecutive models of
+/// the same name are one object (tobj starts a new model at every `usemtl`).
+fn merge_models(
+    models: &[tobj::Model],
+    libs: &[MtlMaterial],
+    warnings: &mut Vec<String>,
+) -> (Mesh, Vec<Object>) {
     let any_uv = models.iter().any(|m| has_uvs(&m.mesh));
     let any_colour = models.iter().any(|m| has_colours(&m.mesh));
     let colour_scale = if models
@@ -404,7 +419,9 @@ fn merge_models(models: &[tobj::Model], libs: &[MtlMaterial], warnings: &mut Vec
     let mut cache = HashMap::new();
     let mut mesh = Mesh::default();
     let mut uvless_textured = false;
+    let mut objects: Vec<Object> = Vec::new();
     for model in models {
+        let first = mesh.triangles.len();
         let m = &model.mesh;
         let lib = m.material_id.and_then(|i| libs.get(i));
         let key = lib.map(|_| m.material_id.unwrap_or(0));
@@ -455,6 +472,14 @@ fn merge_models(models: &[tobj::Model], libs: &[MtlMaterial], warnings: &mut Vec
             mesh.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
             mesh.tri_material.push(mat_index);
         }
+        let end = mesh.triangles.len();
+        match objects.last_mut() {
+            Some(o) if o.name == model.name && o.triangles.end == first => o.triangles.end = end,
+            _ => objects.push(Object {
+                name: model.name.clone(),
+                triangles: first..end,
+            }),
+        }
     }
     if !any_uv && materials.iter().any(|m| m.texture.is_some()) {
         uvless_textured = true;
@@ -466,7 +491,7 @@ fn merge_models(models: &[tobj::Model], libs: &[MtlMaterial], warnings: &mut Vec
         mesh.tri_material.clear();
     }
     mesh.materials = Arc::new(materials);
-    mesh
+    (mesh, objects)
 }
 
 fn has_uvs(m: &tobj::Mesh) -> bool {
@@ -597,6 +622,33 @@ mod tests {
         let i = m.positions.iter().position(|p| *p == DVec3::X).unwrap();
         assert_eq!(m.colors[i], [0.0, 1.0, 0.0, 1.0]);
         assert_eq!(m.color_at(0, DVec3::new(0.0, 1.0, 0.0))[1], 1.0);
+    }
+
+    #[test]
+    fn o_and_g_models_are_objects() {
+        let d = test_dir("obj-objects");
+        fs::write(d.join("m.mtl"), "newmtl a\nKd 1 0 0\nnewmtl b\nKd 0 0 1\n").unwrap();
+        // "cup" changes material half way (tobj splits it; it stays one object), "saucer"
+        // is a group, and the second "cup" is another object of the same name
+        let obj = format!(
+            "mtllib m.mtl\n{QUAD}o cup\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n\
+             g saucer\nf 1 2 4\nf 2 3 4\nf 1 2 3\no cup\nf 1 3 4\n"
+        );
+        fs::write(d.join("m.obj"), obj).unwrap();
+        let (l, objects) = crate::io::load_model_objects(&d.join("m.obj")).unwrap();
+        let o = |name: &str, triangles| Object {
+            name: name.into(),
+            triangles,
+        };
+        assert_eq!(
+            objects,
+            vec![o("cup", 0..2), o("saucer", 2..5), o("cup #2", 5..6)]
+        );
+        assert_eq!(l.mesh.triangles.len(), 6);
+        let (s, note) =
+            crate::io::select_object(l, &objects, Some("saucer"), &d.join("m.obj")).unwrap();
+        assert!(note.is_none());
+        assert_eq!(s.mesh.triangles.len(), 3);
     }
 
     #[test]

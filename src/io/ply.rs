@@ -12,9 +12,9 @@
 //! folder; one material per file (`texnumber` picks it, default the first). A missing or
 //! undecodable texture is a warning.
 
-use super::Loaded;
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
+use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh};
 use crate::{Error, Result};
 use glam::{DVec2, DVec3};
@@ -22,8 +22,13 @@ use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::Path;
 use std::sync::Arc;
 
-/// Loads a PLY file.
+/// Loads a PLY file (every object merged).
 pub fn load(path: &Path) -> Result<Loaded> {
+    load_objects(path).map(|(loaded, _)| loaded)
+}
+
+/// Loads a PLY file and the objects it holds (see [`Object`]).
+pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let bad = |m: String| Error::bad_model(path, m);
     let parser = ply_rs_bw::parser::Parser::<DefaultElement>::new();
@@ -198,11 +203,21 @@ pub fn load(path: &Path) -> Result<Loaded> {
     }
     mesh.materials = Arc::new(materials);
     check_mesh(path, &mesh)?;
-    Ok(Loaded {
-        mesh,
-        warnings,
-        ..Loaded::default()
-    })
+    // PLY has no notion of objects: the file is one, named after it.
+    let objects = vec![Object {
+        name: path
+            .file_stem()
+            .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned()),
+        triangles: 0..mesh.triangles.len(),
+    }];
+    Ok((
+        Loaded {
+            mesh,
+            warnings,
+            ..Loaded::default()
+        },
+        objects,
+    ))
 }
 
 fn one_line(s: &str) -> String {
@@ -285,6 +300,13 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n\
         assert!(l.warnings.is_empty(), "{:?}", l.warnings);
         let m = &l.mesh;
         assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+        assert_eq!(
+            load_objects(&d.join("q.ply")).unwrap().1,
+            vec![Object {
+                name: "q".into(),
+                triangles: 0..2
+            }]
+        );
         assert_eq!(m.positions[2], DVec3::new(1.0, 1.0, 0.0));
         assert_eq!(m.colors[1], [0.0, 1.0, 0.0, 1.0]);
         assert_eq!(m.uvs[3], DVec2::new(0.0, 0.75));

@@ -10,7 +10,7 @@
 //! OWNER: tui-view helper.
 
 use crate::export::{Outputs, export};
-use crate::io::{Loaded, load_model};
+use crate::io::{Loaded, load_model_objects, select_object};
 use crate::pipeline::{Prepared, Timings, prepare};
 use crate::session::{self, Session};
 use crate::tui::app::{Action, App, Effect, update};
@@ -481,7 +481,13 @@ fn ask_preview(
 fn spawn_loader(model: PathBuf, params: crate::params::Params, tx: Sender<Msg>) {
     spawn("potroll-load", move || {
         let r = caught(|| {
-            let loaded = Arc::new(load_model(&model).map_err(|e| e.to_string())?);
+            let (loaded, objects) = load_model_objects(&model).map_err(|e| e.to_string())?;
+            let (mut loaded, note) =
+                select_object(loaded, &objects, params.object.as_deref(), &model)
+                    .map_err(|e| e.to_string())?;
+            // Shown on the message line with the other warnings once the model is ready.
+            loaded.warnings.extend(note);
+            let loaded = Arc::new(loaded);
             let _ = tx.send(Msg::Loaded(Arc::clone(&loaded)));
             let _ = tx.send(Msg::Stage("rendering side views of"));
             prepare(&model, (*loaded).clone(), &params)

@@ -327,6 +327,8 @@ fn help_lists_every_option_with_its_default() {
         "--preview-px",
         "--session",
         "--quiet",
+        "--object",
+        "--list-objects",
     ] {
         assert!(help.contains(opt), "--help lacks {opt}");
     }
@@ -340,4 +342,116 @@ fn help_lists_every_option_with_its_default() {
     ] {
         assert!(help.contains(default), "--help lacks {default}");
     }
+}
+
+const TEA_SET: &str = "polyhaven-tea-set-01/tea_set_01_1k.gltf";
+
+#[test]
+fn list_objects_prints_one_line_per_object_and_unrolls_nothing() {
+    let Some(model) = shared(TEA_SET) else {
+        return;
+    };
+    let out = potroll(&["unroll", model.to_str().unwrap(), "--list-objects"]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprint!("{text}");
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split('\t').collect()).collect();
+    assert!(rows.len() >= 5, "{text}");
+    let mut total = 0.0;
+    for r in &rows {
+        assert_eq!(r.len(), 3, "{r:?}");
+        assert!(r[1].ends_with(" triangles"), "{r:?}");
+        total += r[2].trim_end_matches(" %").parse::<f64>().unwrap();
+    }
+    assert!(
+        (total - 100.0).abs() < 0.1 * rows.len() as f64,
+        "shares sum to {total}"
+    );
+    assert!(rows.iter().any(|r| r[0].contains("teapot")), "{text}");
+}
+
+#[test]
+fn tea_set_unrolls_its_largest_object_and_object_picks_another() {
+    let Some(model) = shared(TEA_SET) else {
+        return;
+    };
+    let dir = temp_dir("tea-set");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "unroll",
+            model.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = potroll(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        (check_outputs(&dir, "tea_set_01_1k"), err)
+    };
+    let figures = |json: &serde_json::Value| {
+        (
+            json["symmetry_residual"].as_f64().unwrap(),
+            json["layout"]["width_mm"].as_f64().unwrap(),
+            json["layout"]["fragments"].as_array().unwrap().len(),
+            json["distortion"]["whole"]["l2"].as_f64().unwrap(),
+        )
+    };
+    // No --object: the teapot, the largest by area; its spout and handle keep the residual
+    // well above a plain pot's, but it is one vessel of a sensible size (not one "pot"
+    // through the whole set).
+    let (json, err) = run(&[]);
+    assert!(
+        err.contains("10 objects in the file: unrolling the largest, \"tea_set_01_teapot_01\""),
+        "{err}"
+    );
+    assert!(
+        json["warnings"]
+            .to_string()
+            .contains("tea_set_01_teapot_01")
+    );
+    let (residual, width, n, l2) = figures(&json);
+    eprintln!("teapot: residual {residual:.4}, width {width:.0} mm, {n} fragments, L2 {l2:.3}");
+    assert!(residual < 0.2, "residual {residual}");
+    assert!(width > 100.0 && width < 1000.0, "width {width} mm");
+    // A cup: symmetric but for its handle.
+    let (json, err) = run(&["--object", "tea_set_01_cup_small_01"]);
+    assert!(!err.contains("objects in the file"), "{err}");
+    let (residual, width, n, l2) = figures(&json);
+    eprintln!("cup: residual {residual:.4}, width {width:.0} mm, {n} fragments, L2 {l2:.3}");
+    assert!(residual < 0.05, "residual {residual}");
+    assert!(width > 100.0 && width < 1000.0, "width {width} mm");
+    assert_eq!(json["triangles"].as_u64(), Some(4156));
+}
+
+#[test]
+fn unknown_object_is_one_line_naming_the_file() {
+    let Some(model) = shared(TEA_SET) else {
+        return;
+    };
+    let dir = temp_dir("tea-set-unknown");
+    let out = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--object",
+        "mug",
+    ]);
+    assert!(matches!(out.status.code(), Some(1 | 2)), "{:?}", out.status);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("potroll: loading"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("tea_set_01_1k.gltf"), "{err}");
+    assert!(
+        lines[0].contains("\"mug\"") && lines[0].contains("tea_set_01_teapot_01"),
+        "{err}"
+    );
+    assert!(names(&dir).is_empty());
+    // the curve command takes it too
+    let out = potroll(&["curve", model.to_str().unwrap(), "--object", "mug"]);
+    assert!(matches!(out.status.code(), Some(1 | 2)), "{:?}", out.status);
 }

@@ -23,11 +23,15 @@
 //! is zero to rounding (below `DEGENERATE_REL` times the squared longest edge, in 3D or in the
 //! plane) — carry no meaningful Jacobian and are skipped in every figure.
 //!
-//! A plain loop: one pass over even a million triangles takes milliseconds, so rayon does not
-//! pay here.
+//! The per-triangle measurements (the costly part) run in parallel for large meshes; the
+//! sums over them are sequential, so the figures do not depend on the thread count.
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use serde::Serialize;
+
+/// From this many triangles on, they are measured in parallel.
+const PAR_MIN: usize = 8192;
 
 /// A triangle whose doubled area is below this times its squared longest edge (i.e. whose
 /// smallest angle is below ~1e-12 rad) counts as degenerate. Relative, so independent of units.
@@ -48,8 +52,9 @@ pub struct Distortion {
     pub flipped: usize,
 }
 
-/// One measurable triangle.
-struct Tri {
+/// One measurable triangle (opaque: see [`measure_all`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Measured {
     /// 3D area.
     area3: f64,
     /// Signed plane area (positive = counter-clockwise).
@@ -73,10 +78,30 @@ struct Tri {
 /// Degenerate triangles are skipped (see the module docs). With no measurable triangle at all
 /// every figure is 0 (`Distortion::default()`).
 pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Distortion {
-    let tris: Vec<Tri> = triangles
-        .iter()
-        .filter_map(|t| measure(space, plane, t))
-        .collect();
+    summarize(&measure_all(space, plane, triangles))
+}
+
+/// The measurements of the measurable triangles of a map (see [`distortion`]), in order.
+/// Concatenating the lists of several maps and [`summarize`]-ing them gives the
+/// distortion of the maps taken together, exactly as [`distortion`] on the joined arrays.
+pub fn measure_all(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Vec<Measured> {
+    // Measured in parallel (order kept; the sums are sequential: the same figures either way).
+    if triangles.len() >= PAR_MIN {
+        triangles
+            .par_iter()
+            .with_min_len(PAR_MIN / 2)
+            .filter_map(|t| measure(space, plane, t))
+            .collect()
+    } else {
+        triangles
+            .iter()
+            .filter_map(|t| measure(space, plane, t))
+            .collect()
+    }
+}
+
+/// The distortion figures of measured triangles (see [`distortion`]).
+pub fn summarize(tris: &[Measured]) -> Distortion {
     let sum3: f64 = tris.iter().map(|t| t.area3).sum();
     let sum2: f64 = tris.iter().map(|t| t.area2.abs()).sum();
     if tris.is_empty() || sum3 <= 0.0 || sum2 <= 0.0 {
@@ -93,7 +118,7 @@ pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> D
     let mut area_acc = 0.0;
     let mut angle_acc = 0.0;
     let mut flipped = 0;
-    for t in &tris {
+    for t in tris {
         let [a, b, c] = t.abc.map(|v| v * inv_k2);
         let big = ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0).sqrt();
         l2_acc += t.area3 * (a + c) / 2.0;
@@ -114,7 +139,7 @@ pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> D
 }
 
 /// The Jacobian and areas of one triangle, or `None` when it is degenerate.
-fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Tri> {
+fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Measured> {
     let idx = tri.map(|i| i as usize);
     let q = [space.get(idx[0])?, space.get(idx[1])?, space.get(idx[2])?].map(|v| *v);
     let p = [plane.get(idx[0])?, plane.get(idx[1])?, plane.get(idx[2])?].map(|v| *v);
@@ -140,21 +165,30 @@ fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Tri> {
         (q[0] * (p[1].y - p[2].y) + q[1] * (p[2].y - p[0].y) + q[2] * (p[0].y - p[1].y)) / two_a;
     let st =
         (q[0] * (p[2].x - p[1].x) + q[1] * (p[0].x - p[2].x) + q[2] * (p[1].x - p[0].x)) / two_a;
-    let angle_err = (0..3)
-        .map(|i| {
-            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-            let a3 = (q[j] - q[i]).angle_between(q[k] - q[i]);
-            let a2 = (p[j] - p[i]).angle_to(p[k] - p[i]).abs();
-            (a3 - a2).abs()
-        })
-        .sum::<f64>()
-        / 3.0;
-    Some(Tri {
+    // Signed corner-angle differences (3D − plane) at corners 0 and 1, each from one atan2
+    // of the rotation between the two corner directions; the three angles of a triangle sum
+    // to π in both, so the difference at corner 2 is minus their sum.
+    let d0 = angle_difference(q[1] - q[0], q[2] - q[0], p[1] - p[0], p[2] - p[0]);
+    let d1 = angle_difference(q[2] - q[1], q[0] - q[1], p[2] - p[1], p[0] - p[1]);
+    let angle_err = (d0.abs() + d1.abs() + (d0 + d1).abs()) / 3.0;
+    Some(Measured {
         area3,
         area2,
         abc: [ss.dot(ss), ss.dot(st), st.dot(st)],
         angle_err,
     })
+}
+
+/// `θ3 − θ2` (radians, in `(−π, π]`) for the 3D angle `θ3` between `u` and `v` and the
+/// unsigned plane angle `θ2` between `s` and `t`, both in `[0, π]`: with `(c, σ)` the cosine
+/// and sine of each angle, `θ3 − θ2 = atan2(σ3 c2 − c3 σ2, c3 c2 + σ3 σ2)`. Only one `atan2`
+/// and no `acos` (which is ill-conditioned near 0 and π). The vectors are non-zero (the
+/// triangle is not degenerate).
+fn angle_difference(u: DVec3, v: DVec3, s: DVec2, t: DVec2) -> f64 {
+    let (c3, s3) = (u.dot(v), u.cross(v).length());
+    let (c2, s2) = (s.dot(t), s.perp_dot(t).abs());
+    // Both pairs carry a positive factor (|u||v|, |s||t|), which atan2 ignores.
+    (s3 * c2 - c3 * s2).atan2(c3 * c2 + s3 * s2)
 }
 
 #[cfg(test)]
@@ -278,6 +312,18 @@ mod tests {
         assert_near(d.l2, 1.0, 1e-12);
         assert_near(d.linf, 1.0, 1e-12);
         assert_near(d.angle_error_deg, 0.0, 1e-9);
+    }
+
+    #[test]
+    fn angle_difference_matches_the_corner_angles() {
+        let mut rng = crate::synth::SplitMix(7);
+        for _ in 0..200 {
+            let mut r = || rng.uniform() * 2.0 - 1.0;
+            let (u, v) = (DVec3::new(r(), r(), r()), DVec3::new(r(), r(), r()));
+            let (s, t) = (DVec2::new(r(), r()), DVec2::new(r(), r()));
+            let expected = u.angle_between(v) - s.angle_to(t).abs();
+            assert_near(angle_difference(u, v, s, t), expected, 1e-9);
+        }
     }
 
     #[test]

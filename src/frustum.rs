@@ -98,8 +98,31 @@ pub struct Frustum {
 /// [`fit_ends`] with a band of [`ENDS_BAND_REL`] of the segment's size, and falls back to the
 /// least-squares fit when `h1 − h0` is below two bands (a flat ring has no two ends in `h`).
 pub fn fit(segment: &Mesh, h0: f64, h1: f64, kind: FitKind, cylinder: bool) -> Option<Frustum> {
+    let terms = ProfileTerms::of(segment);
+    fit_parts(
+        std::slice::from_ref(segment),
+        std::slice::from_ref(&terms),
+        h0,
+        h1,
+        kind,
+        cylinder,
+    )
+}
+
+/// [`fit`] of the union of `parts` (as [`Mesh::join`] would make it, bottom first) without
+/// joining them, from each part's [`ProfileTerms`] (`terms[i]` of `parts[i]`). The sums run
+/// over the parts' triangles in order, so the result is bit for bit that of `fit` on the
+/// joined mesh.
+pub fn fit_parts(
+    parts: &[Mesh],
+    terms: &[ProfileTerms],
+    h0: f64,
+    h1: f64,
+    kind: FitKind,
+    cylinder: bool,
+) -> Option<Frustum> {
     let (h0, h1) = if h0 <= h1 { (h0, h1) } else { (h1, h0) };
-    let moments = Moments::of(segment)?;
+    let moments = Moments::of(terms)?;
     if cylinder {
         let r = moments.mean.y.max(0.0);
         return Some(Frustum {
@@ -108,17 +131,55 @@ pub fn fit(segment: &Mesh, h0: f64, h1: f64, kind: FitKind, cylinder: bool) -> O
         });
     }
     match kind {
-        FitKind::Lsq => Some(fit_lsq(segment, &moments, h0, h1)),
+        FitKind::Lsq => Some(fit_lsq(parts, &moments, h0, h1)),
         FitKind::Ends => {
-            let r_max = profile_points(segment).map(|p| p.y).fold(0.0, f64::max);
+            let r_max = parts_points(parts).map(|p| p.y).fold(0.0, f64::max);
             let band = ENDS_BAND_REL * (h1 - h0).max(r_max);
             if h1 - h0 < 2.0 * band {
-                Some(fit_lsq(segment, &moments, h0, h1))
+                Some(fit_lsq(parts, &moments, h0, h1))
             } else {
-                fit_ends(segment, h0, h1, band)
+                fit_ends_parts(parts, h0, h1, band)
             }
         }
     }
+}
+
+/// The per-triangle terms of a mesh that the least-squares fit sums: each triangle's `(h, r)`
+/// corners and 3D area, and its facing normal. Computed once per piece (square roots and
+/// cross products), they make refitting runs of pieces ([`fit_parts`]) cheap.
+#[derive(Clone, Debug, Default)]
+pub struct ProfileTerms {
+    /// As [`profile_triangles`] gives them.
+    tris: Vec<([DVec2; 3], f64)>,
+    /// Finite facing normals `(n.z, n·radial)` of every triangle with valid corners.
+    facing: Vec<DVec2>,
+}
+
+impl ProfileTerms {
+    /// The terms of `segment`.
+    pub fn of(segment: &Mesh) -> ProfileTerms {
+        let tris = profile_triangles(segment).collect();
+        let facing = segment
+            .triangles
+            .iter()
+            .filter_map(|t| {
+                let [Some(a), Some(b), Some(c)] = t.map(|i| segment.positions.get(i as usize))
+                else {
+                    return None;
+                };
+                let n = (*b - *a).cross(*c - *a);
+                let radial = ((*a + *b + *c) / 3.0).truncate().normalize_or_zero();
+                let f = DVec2::new(n.z, n.truncate().dot(radial));
+                f.is_finite().then_some(f)
+            })
+            .collect();
+        ProfileTerms { tris, facing }
+    }
+}
+
+/// `(h, r)` of every referenced vertex of every part, in order.
+fn parts_points(parts: &[Mesh]) -> impl Iterator<Item = DVec2> + '_ {
+    parts.iter().flat_map(profile_points)
 }
 
 /// The paper's fit: `r0` = mean radius of the vertices with `|h − h0| ≤ band`, `r1` likewise
@@ -126,16 +187,21 @@ pub fn fit(segment: &Mesh, h0: f64, h1: f64, kind: FitKind, cylinder: bool) -> O
 /// `band` of the height closest to that end are used instead. The mean is over vertices (not
 /// weighted by edge length). `None` when the segment has no referenced vertex.
 pub fn fit_ends(segment: &Mesh, h0: f64, h1: f64, band: f64) -> Option<Frustum> {
+    fit_ends_parts(std::slice::from_ref(segment), h0, h1, band)
+}
+
+/// [`fit_ends`] of the union of `parts`.
+fn fit_ends_parts(parts: &[Mesh], h0: f64, h1: f64, band: f64) -> Option<Frustum> {
     let band = band.max(0.0);
     let radius_at = |h_end: f64| -> Option<f64> {
-        let nearest = profile_points(segment)
+        let nearest = parts_points(parts)
             .map(|p| (p.x - h_end).abs())
             .fold(f64::INFINITY, f64::min);
         if !nearest.is_finite() {
             return None;
         }
         let reach = nearest + band;
-        let (sum, count) = profile_points(segment)
+        let (sum, count) = parts_points(parts)
             .filter(|p| (p.x - h_end).abs() <= reach)
             .fold((0.0, 0usize), |(s, n), p| (s + p.y, n + 1));
         (count > 0).then(|| sum / count as f64)
@@ -179,13 +245,14 @@ struct Moments {
 }
 
 impl Moments {
-    /// `None` when the mesh has no area.
-    fn of(segment: &Mesh) -> Option<Moments> {
+    /// `None` when the parts have no area.
+    fn of(terms: &[ProfileTerms]) -> Option<Moments> {
+        let tris = || terms.iter().flat_map(|t| &t.tris);
         let mut area = 0.0;
         let mut first = DVec2::ZERO;
-        for (hr, a) in profile_triangles(segment) {
+        for (hr, a) in tris() {
             area += a;
-            first += a * (hr[0] + hr[1] + hr[2]) / 3.0;
+            first += *a * (hr[0] + hr[1] + hr[2]) / 3.0;
         }
         let has_area = area > 0.0 && area.is_finite();
         if !has_area {
@@ -195,18 +262,10 @@ impl Moments {
         // Second pass about the centroid (no cancellation for pots far from the origin).
         let mut cov = [0.0; 3];
         let mut facing = DVec2::ZERO;
-        for t in &segment.triangles {
-            let [Some(a), Some(b), Some(c)] = t.map(|i| segment.positions.get(i as usize)) else {
-                continue;
-            };
-            let n = (*b - *a).cross(*c - *a);
-            let radial = ((*a + *b + *c) / 3.0).truncate().normalize_or_zero();
-            let f = DVec2::new(n.z, n.truncate().dot(radial));
-            if f.is_finite() {
-                facing += f;
-            }
+        for f in terms.iter().flat_map(|t| &t.facing) {
+            facing += *f;
         }
-        for (hr, a) in profile_triangles(segment) {
+        for (hr, a) in tris() {
             let u = hr.map(|v| v - mean);
             let sum = u[0] + u[1] + u[2];
             let w = a / 12.0;
@@ -257,7 +316,7 @@ impl Moments {
 }
 
 /// The least-squares generator, its extent chosen as described in the module docs.
-fn fit_lsq(segment: &Mesh, moments: &Moments, h0: f64, h1: f64) -> Frustum {
+fn fit_lsq(parts: &[Mesh], moments: &Moments, h0: f64, h1: f64) -> Frustum {
     let m = moments.mean;
     let d = moments.direction();
     // Weight of the h-ends extent: 1 for steep lines, 0 for flat ones, smooth in between.
@@ -265,7 +324,7 @@ fn fit_lsq(segment: &Mesh, moments: &Moments, h0: f64, h1: f64) -> Frustum {
     let w = smoothstep(FLAT_DEG_LO, FLAT_DEG_HI, from_horizontal);
     let (mut t_lo, mut t_hi) = (0.0, 0.0);
     if w < 1.0 {
-        let (lo, hi) = profile_points(segment)
+        let (lo, hi) = parts_points(parts)
             .map(|p| (p - m).dot(d))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
                 (lo.min(t), hi.max(t))

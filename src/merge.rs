@@ -6,6 +6,7 @@
 //! fitted frustum has the nearer mean radius.
 
 use crate::{Error, Result};
+use rayon::prelude::*;
 use std::ops::RangeInclusive;
 
 /// A run of raw segments `first..=last` merged into one.
@@ -67,7 +68,7 @@ pub fn auto_merge(
     plain: f64,
     raw_gradient: &[f64],
     protected: &[bool],
-    mut mean_radius: impl FnMut(&Group) -> f64,
+    mean_radius: impl Fn(&Group) -> f64 + Sync,
 ) {
     let level = |g: &Group| {
         g.clone()
@@ -77,7 +78,8 @@ pub fn auto_merge(
     // The raw cut between group `lo` and group `lo + 1`.
     let open =
         |groups: &[Group], lo: usize| !protected.get(*groups[lo].end()).copied().unwrap_or(false);
-    let mut radii: Vec<f64> = groups.iter().map(&mut mean_radius).collect();
+    // The first fits are independent: in parallel (the same values in the same order).
+    let mut radii: Vec<f64> = groups.par_iter().map(&mean_radius).collect();
     let mut stuck = vec![false; groups.len()];
     while groups.len() > 1 {
         let Some((i, _)) = groups

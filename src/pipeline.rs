@@ -8,19 +8,19 @@ use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
 use crate::curve::{GradientCurve, gradient_curve};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
-use crate::distortion::{Distortion, distortion};
+use crate::distortion::{Distortion, Measured, summarize};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
-use crate::frustum::{Frustum, fit};
+use crate::frustum::{Frustum, ProfileTerms, fit, fit_parts};
 use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::segment::{cut_by_planes, select_side};
-use crate::unroll::{Fragment, unroll};
+use crate::unroll::{Fragment, unroll_measured};
 use crate::views::render_side_views;
 use crate::{Error, Result};
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -240,7 +240,10 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     for &(a, b) in &params.merges {
         merge_pair(&mut groups, a, b)?;
     }
+    // Per raw piece, computed once: what every Eq. 6 refit of a run of pieces sums.
+    let mut raw_terms: Vec<ProfileTerms> = Vec::new();
     if params.auto_merge && groups.len() > 1 {
+        raw_terms = raw_pieces.par_iter().map(ProfileTerms::of).collect();
         let raw_gradient: Vec<f64> = (0..raw_pieces.len())
             .map(|k| {
                 let (bottom, top) = bounds(&raw_cuts, k);
@@ -260,10 +263,15 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             |g: &Group| {
                 let (bottom, _) = bounds(&raw_cuts, *g.start());
                 let (_, top) = bounds(&raw_cuts, *g.end());
-                let parts: Vec<&Mesh> = raw_pieces[g.clone()].iter().collect();
-                let piece = Mesh::join(&parts);
-                fit(&piece, bottom, top, params.fit, cylinder)
-                    .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
+                fit_parts(
+                    &raw_pieces[g.clone()],
+                    &raw_terms[g.clone()],
+                    bottom,
+                    top,
+                    params.fit,
+                    cylinder,
+                )
+                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
             },
         );
     }
@@ -272,16 +280,36 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .skip(1)
         .map(|g| raw_cuts[*g.start() - 1])
         .collect();
-    let pieces = if cuts.len() == raw_cuts.len() {
-        raw_pieces
+    let (pieces, terms) = if cuts.len() == raw_cuts.len() {
+        (raw_pieces, raw_terms)
     } else {
-        cut_by_planes(wall, &cuts)
+        (cut_by_planes(wall, &cuts), Vec::new())
     };
+    // Fit every final piece (in parallel; reusing the raw pieces' terms when nothing merged).
+    let fits: Vec<Option<Frustum>> = pieces
+        .par_iter()
+        .enumerate()
+        .map(|(k, piece)| {
+            let (bottom, top) = bounds(&cuts, k);
+            let parts = std::slice::from_ref(piece);
+            match terms.get(k) {
+                Some(t) => fit_parts(
+                    parts,
+                    std::slice::from_ref(t),
+                    bottom,
+                    top,
+                    params.fit,
+                    cylinder,
+                ),
+                None => fit(piece, bottom, top, params.fit, cylinder),
+            }
+        })
+        .collect();
     let mut segments = Vec::new();
     let mut kept = Vec::new();
-    for (k, (piece, group)) in pieces.into_iter().zip(&groups).enumerate() {
+    for (k, ((piece, group), frustum)) in pieces.into_iter().zip(&groups).zip(fits).enumerate() {
         let (bottom, top) = bounds(&cuts, k);
-        let Some(frustum) = fit(&piece, bottom, top, params.fit, cylinder) else {
+        let Some(frustum) = frustum else {
             continue;
         };
         segments.push(SegmentInfo {
@@ -332,12 +360,12 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
         .seam_deg
         .to_radians()
         .rem_euclid(std::f64::consts::TAU);
-    let fragments: Vec<Fragment> = seg
+    let (fragments, measured): (Vec<Fragment>, Vec<Vec<Measured>>) = seg
         .segments
         .par_iter()
         .zip(&seg.pieces)
-        .map(|(s, piece)| unroll(s.index, piece, &s.frustum, seam, inside))
-        .collect();
+        .map(|(s, piece)| unroll_measured(s.index, piece, &s.frustum, seam, inside))
+        .unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(prep, params);
     let offsets = layout(
@@ -345,26 +373,13 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
         params.gap_mm * per_mm,
         params.tolerance_mm * per_mm,
     );
-    let distortion = whole_distortion(&fragments);
+    // All fragments taken together: their measurements, concatenated in order.
+    let distortion = summarize(&measured.concat());
     Unrolled {
         fragments,
         offsets,
         distortion,
     }
-}
-
-/// Distortion of all fragments taken together.
-fn whole_distortion(fragments: &[Fragment]) -> Distortion {
-    let mut space: Vec<DVec3> = Vec::new();
-    let mut plane: Vec<DVec2> = Vec::new();
-    let mut tris: Vec<[u32; 3]> = Vec::new();
-    for f in fragments {
-        let base = space.len() as u32;
-        space.extend_from_slice(&f.mesh.positions);
-        plane.extend_from_slice(&f.plane);
-        tris.extend(f.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
-    }
-    distortion(&space, &plane, &tris)
 }
 
 /// Largest total baked raster, in pixels, before the resolution is lowered.

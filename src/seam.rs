@@ -250,6 +250,18 @@ fn split_at_axis(
     mat: u32,
     out: &mut Vec<([u32; 3], u32)>,
 ) {
+    // Fast path: a triangle whose xy-projection lies strictly on one side of a line `x = ±tol`
+    // or `y = ±tol` has no edge passing within `tol` of the axis and cannot contain it.
+    let xy = tri.map(|v| sp.pos(v).truncate());
+    let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
+    if clear(&|q| q.x > tol)
+        || clear(&|q| q.x < -tol)
+        || clear(&|q| q.y > tol)
+        || clear(&|q| q.y < -tol)
+    {
+        out.push((tri, mat));
+        return;
+    }
     let onto_axis = |p: DVec3| DVec3::new(0.0, 0.0, p.z);
     // Split points on the edges (k, k + 1).
     let mut mid = [None; 3];

@@ -1,6 +1,6 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
-use crate::distortion::{Distortion, distortion};
+use crate::distortion::{Distortion, Measured, measure_all, summarize};
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
 use crate::outline::Outline;
@@ -32,6 +32,19 @@ pub fn unroll(
     seam_rad: f64,
     inside: bool,
 ) -> Fragment {
+    unroll_measured(index, segment, frustum, seam_rad, inside).0
+}
+
+/// [`unroll`], also returning the distortion measurements of the fragment's triangles, so
+/// that the distortion of several fragments together can be summed without measuring again
+/// ([`crate::distortion::summarize`] of their concatenation).
+pub fn unroll_measured(
+    index: usize,
+    segment: &Mesh,
+    frustum: &Frustum,
+    seam_rad: f64,
+    inside: bool,
+) -> (Fragment, Vec<Measured>) {
     let split = split_at_seam(segment, seam_rad);
     let plane: Vec<DVec2> = split
         .mesh
@@ -43,13 +56,15 @@ pub fn unroll(
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();
-    let distortion = distortion(&split.mesh.positions, &plane, &split.mesh.triangles);
-    Fragment {
+    let measured = measure_all(&split.mesh.positions, &plane, &split.mesh.triangles);
+    let distortion = summarize(&measured);
+    let fragment = Fragment {
         index,
         frustum: *frustum,
         outline: frustum.outline(),
         mesh: split.mesh,
         plane,
         distortion,
-    }
+    };
+    (fragment, measured)
 }

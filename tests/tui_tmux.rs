@@ -328,3 +328,35 @@ fn tui_refuses_a_missing_model_before_taking_the_terminal() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("high-contrast"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_lost_terminal_ends_the_tui() {
+    if !tmux_present() {
+        potroll::test_support::skip(
+            "tmux is not installed (apt-get install tmux to run this test)",
+        );
+        return;
+    }
+    // Killing tmux closes the terminal under the TUI (as a dropped ssh session does): it must
+    // end, not live on reading a dead terminal.
+    let (tmux, dir, session, _) = start("tui-lost", "c");
+    wait_for_tui(&tmux);
+    let alive = || {
+        Command::new("pgrep")
+            .arg("-f")
+            .arg(session.to_str().unwrap())
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    assert!(alive(), "potroll runs");
+    let _ = tmux.run(&["kill-server"]);
+    let start = Instant::now();
+    while alive() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "potroll still runs 10 s after its terminal went away"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

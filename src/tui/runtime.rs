@@ -103,6 +103,7 @@ pub fn run(options: TuiOptions) -> Result<()> {
         signal_hook::flag::register(sig, Arc::clone(&quit_signal))
             .map_err(|e| Error::io("signal handler", e))?;
     }
+    spawn_signal_watchdog(Arc::clone(&quit_signal));
     // Background panics are reported by the job, not printed over the screen. Building the
     // global pool fails harmlessly when it already exists.
     let _ = rayon::ThreadPoolBuilder::new()
@@ -554,6 +555,26 @@ fn install_panic_hook() {
 }
 
 /// Leaves raw mode and the alternate screen and shows the cursor (harmless when repeated).
+/// How long the event loop has to notice a quit signal before the watchdog ends the process.
+const SIGNAL_GRACE: Duration = Duration::from_secs(2);
+
+/// Ends the process when a quit signal is not honoured in time. When the terminal itself
+/// goes away (SIGHUP from a closed ssh session or a killed tmux), reading it can spin inside
+/// crossterm without returning to the loop; without this the TUI would live on, burning a
+/// core. The session file is already saved after every change, so nothing is lost.
+fn spawn_signal_watchdog(quit_signal: Arc<AtomicBool>) {
+    let _ = thread::Builder::new()
+        .name("potroll-signal-watchdog".into())
+        .spawn(move || {
+            while !quit_signal.load(Ordering::Relaxed) {
+                thread::sleep(TICK);
+            }
+            thread::sleep(SIGNAL_GRACE);
+            restore_terminal();
+            std::process::exit(1);
+        });
+}
+
 fn restore_terminal() {
     let _ = terminal::disable_raw_mode();
     let _ = execute!(

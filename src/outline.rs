@@ -197,28 +197,26 @@ impl Outline {
     /// The midpoint of the top boundary (on the vertical through the apex, or the rectangle's
     /// centre line): where the fragment above touches this one on the pot.
     pub fn top_centre(&self) -> DVec2 {
-        match *self {
-            Outline::Rect { min, max } => DVec2::new(0.5 * (min.x + max.x), min.y.max(max.y)),
-            Outline::Sector {
-                apex,
-                rho_min,
-                rho_max,
-                apex_above,
-                ..
-            } => {
-                if apex_above {
-                    apex - DVec2::new(0.0, rho_min)
-                } else {
-                    apex + DVec2::new(0.0, rho_max)
-                }
-            }
-        }
+        self.end_centre(true)
     }
 
     /// The midpoint of the bottom boundary (see [`Outline::top_centre`]).
     pub fn bottom_centre(&self) -> DVec2 {
+        self.end_centre(false)
+    }
+
+    /// The midpoint of the top (`top`) or bottom boundary. A band below its apex has its top
+    /// on the inner arc; a band above its apex, on the outer one.
+    fn end_centre(&self, top: bool) -> DVec2 {
         match *self {
-            Outline::Rect { min, max } => DVec2::new(0.5 * (min.x + max.x), min.y.min(max.y)),
+            Outline::Rect { min, max } => DVec2::new(
+                0.5 * (min.x + max.x),
+                if top {
+                    min.y.max(max.y)
+                } else {
+                    min.y.min(max.y)
+                },
+            ),
             Outline::Sector {
                 apex,
                 rho_min,
@@ -226,11 +224,8 @@ impl Outline {
                 apex_above,
                 ..
             } => {
-                if apex_above {
-                    apex - DVec2::new(0.0, rho_max)
-                } else {
-                    apex + DVec2::new(0.0, rho_min)
-                }
+                let rho = if top == apex_above { rho_min } else { rho_max };
+                apex + DVec2::new(0.0, if apex_above { -rho } else { rho })
             }
         }
     }

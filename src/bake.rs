@@ -1,7 +1,5 @@
 //! Stage 11: rasterise each fragment's decoration into its 2D outline.
 //!
-//! OWNER: layout/bake/drawing helper.
-//!
 //! Rasterisation samples pixel centres. Each triangle edge is evaluated in one canonical
 //! direction (from its lexicographically smaller end point, by position), so two triangles
 //! sharing an edge compute exactly opposite values; a centre exactly on the edge goes to the

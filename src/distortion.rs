@@ -1,8 +1,6 @@
 //! The distortion of a rollout after Sander et al. 2001 (L2 and L∞ stretch), plus area and
 //! angle errors.
 //!
-//! OWNER: frustum helper.
-//!
 //! For a triangle with plane corners `p_i = (s_i, t_i)` and space corners `q_i`, the affine map
 //! plane → 3D has Jacobian columns (Sander et al., Eq. 3)
 //!

@@ -15,8 +15,6 @@
 //! vertical (ψ a multiple of π/2), so each piece spans at most 90°: the SVG endpoint
 //! parameterisation stays well conditioned for sectors close to a full turn, and the bounding
 //! box of the path is the bounding box of its vertices in every renderer.
-//!
-//! OWNER: drawing/svg helper.
 
 pub mod glyphs;
 

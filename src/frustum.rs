@@ -1,7 +1,5 @@
 //! Stage 7: fitting a conical frustum to a segment, and its exact development (Eqs. 2–5).
 //!
-//! OWNER: frustum helper.
-//!
 //! Everything happens in the `(h, r)` half-plane of the local frame: `h = z` (height along the
 //! axis), `r = √(x² + y²)` (distance from the axis), model units. A frustum is the surface swept
 //! by its *generator*, a straight segment of that half-plane, about the axis.

@@ -1,7 +1,5 @@
 //! Stage 10: place the fragments bottom-up without overlaps, centred on one vertical axis.
 //!
-//! OWNER: layout/bake/drawing helper.
-//!
 //! Each outline is sampled once as a polygon (within `tol`, [`Outline::polygon`]); moving a
 //! fragment vertically only shifts its polygon, so the intersection tests during the search
 //! reuse it. Placed edges live in a uniform hash grid, cut into pieces no longer than a cell,

@@ -1,7 +1,5 @@
 //! The outline of a developed fragment (annular sector or rectangle) and its geometry:
 //! sampling as a polygon, bounds, containment.
-//!
-//! OWNER: layout/bake helper.
 
 use glam::DVec2;
 use serde::Serialize;

@@ -1,6 +1,4 @@
 //! Splitting a segment along the seam half-plane so that no triangle spans it.
-//!
-//! OWNER: segment helper.
 
 use crate::mesh::Mesh;
 use crate::segment::default_tolerance;

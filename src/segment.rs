@@ -1,6 +1,4 @@
 //! Stage 6: cut the aligned mesh by horizontal planes (the paper's Figure 6) and pick a wall.
-//!
-//! OWNER: segment helper.
 
 use crate::mesh::Mesh;
 use crate::params::Side;

@@ -1,6 +1,4 @@
 //! The PNG preview: the SVG rasterised by resvg.
-//!
-//! OWNER: drawing/svg helper.
 
 use crate::{Error, Result};
 use resvg::tiny_skia::{Color, Pixmap, Transform};

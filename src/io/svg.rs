@@ -17,8 +17,6 @@
 //! Only presentation attributes are used (no `<style>`, no `style=`), colours are 6-digit hex,
 //! numbers go through [`format_number`] (≤ 4 decimals, deterministic). Attributes are printed
 //! sorted by name, so equal drawings give equal bytes.
-//!
-//! OWNER: drawing/svg helper.
 
 use crate::drawing::{
     BAR_TEXT_MM, Drawing, DrawnFragment, LABEL_HEIGHT_MM, PathCmd, ScaleBar, format_number, glyphs,

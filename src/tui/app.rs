@@ -1,8 +1,6 @@
 //! The TUI's state and its update function (pure: no terminal, no threads, no I/O except
 //! through the returned [`Effect`]s, so it is tested without a terminal).
 //!
-//! OWNER: tui-logic helper.
-//!
 //! # Semantics of the edits
 //!
 //! Every edit goes through [`update`]: the current [`Params`] are pushed on the undo stack (the

@@ -1,8 +1,6 @@
 //! The one key table: it binds keys to actions and feeds the help screen, so the two never
 //! disagree.
 //!
-//! OWNER: tui-logic helper.
-//!
 //! [`BINDINGS`] lists, for every [`Action`], the key chords that trigger it and the help text
 //! shown by `?`. [`action_for`] reads the same table, and the `keys` label of each row is the
 //! chords' labels joined by `/` (a test checks it), so the help can never name a key that does

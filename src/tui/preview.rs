@@ -1,8 +1,6 @@
 //! The layout preview: the SVG rasterised by resvg (off the UI thread) and drawn with
 //! half-block cells (works in any terminal over ssh). Sixel / Kitty graphics are not
 //! implemented: half blocks are what every terminal shows.
-//!
-//! OWNER: tui-view helper.
 
 use crate::params::Params;
 use crate::pipeline::{Prepared, Unrolled, bake_all, bake_px_size, draw};

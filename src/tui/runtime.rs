@@ -6,8 +6,6 @@
 //! rendering the preview and exporting run on their own threads and send a [`Msg`] back. A
 //! panic on another thread is caught there and shown on the message line; only a panic on
 //! the UI thread ends the TUI (after restoring the terminal).
-//!
-//! OWNER: tui-view helper.
 
 use crate::export::{Outputs, export};
 use crate::io::{Loaded, load_model_objects, select_object};

@@ -4,8 +4,6 @@
 //! Height runs up the screen in the curve, the pot and the table alike: the curve and the
 //! pot share the same rows and the same height bounds, so a cut is one horizontal line across
 //! both. Every message goes to the bottom line.
-//!
-//! OWNER: tui-view helper.
 
 use crate::params::SurfaceModel;
 use crate::pipeline::RESIDUAL_WARNING;

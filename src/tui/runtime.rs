@@ -3,7 +3,7 @@
 //! jobs reporting back by channel.
 //!
 //! Threads: the UI thread owns the terminal and the [`App`]; loading and preparing the model,
-//! rendering the preview and exporting run on their own threads and send a [`Msg`] back. A
+//! rendering the preview and exporting run on their own threads and send a `Msg` back. A
 //! panic on another thread is caught there and shown on the message line; only a panic on
 //! the UI thread ends the TUI (after restoring the terminal).
 

@@ -50,6 +50,11 @@ pub struct TuiArgs {
     /// no colours).
     #[arg(long, value_name = "NAME|PATH")]
     pub theme: Option<String>,
+    /// How the preview is drawn: kitty or sixel graphics where the terminal answers the
+    /// query (auto; half blocks inside tmux or when it does not answer), one of them forced,
+    /// or half blocks only (`g` cycles at run time).
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = crate::tui::graphics::GraphicsChoice::Auto)]
+    pub graphics: crate::tui::graphics::GraphicsChoice,
     #[command(flatten)]
     pub opts: PipelineOpts,
 }
@@ -425,6 +430,7 @@ fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
         out_dir: args.out,
         theme: args.theme,
         params,
+        graphics: args.graphics,
     })?;
     Ok(())
 }

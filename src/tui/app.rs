@@ -45,11 +45,15 @@
 //!   after an ε change or a split the segment holding the old selection's middle.
 //! - **Quit** with unexported changes asks once (`confirm_quit`); any other key cancels the
 //!   question. Ctrl-c always quits.
+//! - **Graphics** (`g`) cycles the preview's drawing through `graphics_modes` (half blocks,
+//!   and Kitty / Sixel where the terminal offers them); it is not an edit (no undo, no
+//!   session), only a new preview generation.
 
 use crate::cuts::auto_threshold;
 use crate::merge::{eq6_neighbour, merge_pair, singletons};
 use crate::params::{CUT_MATCH_FRAC, Params, SurfaceModel, Units, cut_listed};
 use crate::pipeline::{Prepared, SegmentInfo, Segmentation, Unrolled};
+use crate::tui::graphics::{GraphicsMode, next_mode};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -93,6 +97,8 @@ pub enum Action {
     Flip,
     /// Show / hide the preview.
     TogglePreview,
+    /// Cycle the preview's drawing: half blocks / Kitty / Sixel (those available).
+    CycleGraphics,
     /// Write the four files.
     Export,
     Undo,
@@ -152,6 +158,16 @@ pub struct App {
     pub preview_generation: u64,
     /// The last preview received: RGBA pixels with their size.
     pub preview: Option<crate::tui::preview::PreviewImage>,
+    /// How the preview is drawn, one of `graphics_modes`.
+    pub graphics: GraphicsMode,
+    /// The drawings the terminal offers (half blocks always; Kitty / Sixel when detected or
+    /// asked for), in the order `g` cycles through them.
+    pub graphics_modes: Vec<GraphicsMode>,
+    /// A cell's size in pixels (width, height), for the terminal images.
+    pub cell_px: (u16, u16),
+    /// Why only half blocks are offered, when detection says (shown when `g` has nothing to
+    /// cycle to).
+    pub graphics_note: Option<String>,
     /// The `flip` that `prep` was prepared with. While it differs from `params.flip` a
     /// re-prepare is pending ([`App::reprepare_pending`]) and `seg` shows the old orientation.
     pub prep_flip: bool,
@@ -195,6 +211,10 @@ impl App {
             busy: None,
             preview_generation: 0,
             preview: None,
+            graphics: GraphicsMode::Blocks,
+            graphics_modes: vec![GraphicsMode::Blocks],
+            cell_px: crate::tui::graphics::FALLBACK_CELL_PX,
+            graphics_note: None,
             prep_flip,
             focus_after_prepare: None,
         })
@@ -400,6 +420,25 @@ pub fn update(app: &mut App, action: Action) -> Vec<Effect> {
                 }]
             } else {
                 Vec::new()
+            }
+        }
+        Action::CycleGraphics => {
+            let next = next_mode(&app.graphics_modes, app.graphics);
+            if next == app.graphics {
+                app.message = app.graphics_note.clone().unwrap_or_else(|| {
+                    "the preview can only use half blocks here (the terminal offered no \
+                     graphics; --graphics kitty|sixel forces one)"
+                        .into()
+                });
+                return Vec::new();
+            }
+            app.graphics = next;
+            app.message = format!("preview: {}", next.name());
+            // A new generation: the image for the new drawing is asked for (when shown).
+            if app.reprepare_pending() {
+                Vec::new()
+            } else {
+                app.preview_effects()
             }
         }
         Action::Export => {
@@ -799,6 +838,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
         Action::SelectUp
         | Action::SelectDown
         | Action::TogglePreview
+        | Action::CycleGraphics
         | Action::Export
         | Action::Undo
         | Action::Redo
@@ -1266,6 +1306,38 @@ mod tests {
         app.exported_to(&out);
         update(&mut app, Action::SeamRight);
         assert!(update(&mut app, Action::Quit).is_empty());
+    }
+
+    #[test]
+    fn g_cycles_the_preview_drawings_the_terminal_offers() {
+        use crate::tui::graphics::GraphicsMode as M;
+        let mut app = fresh();
+        // Half blocks only: `g` says why and changes nothing.
+        let g0 = app.preview_generation;
+        assert!(update(&mut app, Action::CycleGraphics).is_empty());
+        assert_eq!((app.graphics, app.preview_generation), (M::Blocks, g0));
+        assert!(app.message.contains("half blocks"), "{}", app.message);
+        app.graphics_modes = vec![M::Blocks, M::Kitty, M::Sixel];
+        let mut seen = Vec::new();
+        for _ in 0..3 {
+            let effects = update(&mut app, Action::CycleGraphics);
+            seen.push(app.graphics);
+            assert_eq!(
+                effects,
+                vec![Effect::RenderPreview {
+                    generation: app.preview_generation
+                }]
+            );
+            assert!(app.message.contains(app.graphics.name()));
+        }
+        assert_eq!(seen, [M::Kitty, M::Sixel, M::Blocks]);
+        assert_eq!(app.preview_generation, g0 + 3);
+        // Not an edit: nothing to undo or save, nothing unexported.
+        assert!(app.undo.is_empty() && !app.unexported());
+        // Hidden preview: the mode changes, nothing is rendered.
+        update(&mut app, Action::TogglePreview);
+        assert!(update(&mut app, Action::CycleGraphics).is_empty());
+        assert_eq!(app.graphics, M::Kitty);
     }
 
     #[test]

@@ -214,6 +214,12 @@ pub const BINDINGS: &[Binding] = &[
         help: "show/hide the preview",
     },
     Binding {
+        keys: "g",
+        chords: &[Chord::ch('g')],
+        action: Action::CycleGraphics,
+        help: "cycle preview graphics",
+    },
+    Binding {
         keys: "e",
         chords: &[Chord::ch('e')],
         action: Action::Export,
@@ -347,6 +353,7 @@ mod tests {
             Action::CycleModel,
             Action::Flip,
             Action::TogglePreview,
+            Action::CycleGraphics,
             Action::Export,
             Action::Undo,
             Action::Redo,

@@ -5,6 +5,7 @@
 //! The TUI re-implements no stage: it drives [`crate::pipeline`] and [`crate::export`].
 
 pub mod app;
+pub mod graphics;
 pub mod keys;
 pub mod preview;
 pub mod runtime;

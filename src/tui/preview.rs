@@ -1,8 +1,10 @@
 //! The layout preview: the SVG rasterised by resvg (off the UI thread) and drawn with
-//! half-block cells (works in any terminal over ssh). Sixel / Kitty graphics are not
-//! implemented: half blocks are what every terminal shows.
+//! half-block cells (works in any terminal over ssh), or, as an option, also rasterised at
+//! the cells' pixel size and encoded as a Kitty or Sixel image on the same worker
+//! ([`crate::tui::graphics`]), so the UI thread only writes bytes.
 
 use crate::params::Params;
+use crate::tui::graphics::{self, Encoded, GraphicsMode};
 use crate::pipeline::{Prepared, Unrolled, bake_all, bake_px_size, draw};
 use crate::{Error, Result};
 use ratatui::buffer::Buffer;
@@ -22,6 +24,9 @@ pub struct PreviewImage {
     pub width: u32,
     pub height: u32,
     pub rgba: Vec<u8>,
+    /// The same layout as a terminal image over the preview's cells, when a graphics mode
+    /// was asked for (and encoding worked).
+    pub graphics: Option<Encoded>,
 }
 
 impl PreviewImage {
@@ -52,10 +57,27 @@ pub fn render(
     width: u32,
     height: u32,
 ) -> Result<PreviewImage> {
-    let err = |message: String| Error::Output {
+    let tree = layout_tree(prep, unrolled, params)?;
+    let rgba = rasterise(&tree, width, height)?;
+    Ok(PreviewImage {
+        generation,
+        width: width.max(1),
+        height: height.max(1),
+        rgba,
+        graphics: None,
+    })
+}
+
+/// The error of a preview that could not be made.
+fn preview_error(message: String) -> Error {
+    Error::Output {
         path: PathBuf::from("preview"),
         message,
-    };
+    }
+}
+
+/// The layout SVG of `unrolled` at [`PREVIEW_DPI`], parsed.
+fn layout_tree(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Result<usvg::Tree> {
     let low = Params {
         dpi: Some(PREVIEW_DPI),
         ..params.clone()
@@ -64,11 +86,17 @@ pub fn render(
     let baked = bake_all(unrolled, px);
     let drawing = draw(prep, unrolled, &baked, &low, "")?;
     let svg = crate::io::svg::to_svg(&drawing);
-    let tree = usvg::Tree::from_str(&svg, &usvg::Options::default())
-        .map_err(|e| err(format!("the SVG could not be parsed: {e}")))?;
+    usvg::Tree::from_str(&svg, &usvg::Options::default())
+        .map_err(|e| preview_error(format!("the SVG could not be parsed: {e}")))
+}
+
+/// `tree` fitted and centred on white paper in a `width × height` RGBA8 image (at least
+/// 1 × 1), transparent around the sheet. tiny-skia's premultiplied colours are divided by
+/// alpha, so the antialiased edge of the sheet keeps its colour.
+fn rasterise(tree: &usvg::Tree, width: u32, height: u32) -> Result<Vec<u8>> {
     let (w, h) = (tree.size().width(), tree.size().height());
     let mut pixmap = Pixmap::new(width.max(1), height.max(1))
-        .ok_or_else(|| err(format!("cannot allocate a {width}×{height} preview")))?;
+        .ok_or_else(|| preview_error(format!("cannot allocate a {width}×{height} preview")))?;
     if w > 0.0 && h > 0.0 {
         let s = (width as f32 / w).min(height as f32 / h);
         let (dx, dy) = ((width as f32 - w * s) / 2.0, (height as f32 - h * s) / 2.0);
@@ -77,9 +105,9 @@ pub fn render(
             ((w * s).round() as u32).max(1),
             ((h * s).round() as u32).max(1),
         )
-        .ok_or_else(|| err("cannot allocate the preview sheet".into()))?;
+        .ok_or_else(|| preview_error("cannot allocate the preview sheet".into()))?;
         paper.fill(resvg::tiny_skia::Color::WHITE);
-        resvg::render(&tree, Transform::from_scale(s, s), &mut paper.as_mut());
+        resvg::render(tree, Transform::from_scale(s, s), &mut paper.as_mut());
         pixmap.draw_pixmap(
             dx.round() as i32,
             dy.round() as i32,
@@ -89,14 +117,64 @@ pub fn render(
             None,
         );
     }
-    // tiny-skia stores premultiplied alpha; the paper is opaque, the surround fully clear,
-    // so demultiplying is a no-op where it matters.
-    Ok(PreviewImage {
-        generation,
-        width: pixmap.width(),
-        height: pixmap.height(),
-        rgba: pixmap.data().to_vec(),
-    })
+    let mut rgba = pixmap.take();
+    for p in rgba.chunks_exact_mut(4) {
+        let a = p[3] as u32;
+        if a > 0 && a < 255 {
+            for c in &mut p[..3] {
+                *c = ((*c as u32 * 255 + a / 2) / a).min(255) as u8;
+            }
+        }
+    }
+    Ok(rgba)
+}
+
+/// The largest terminal image rendered, in pixels (width × height); a larger cell area is
+/// rendered smaller (Kitty scales it up onto the cells, Sixel shows it smaller).
+pub const MAX_GRAPHICS_PIXELS: u64 = 4_000_000;
+
+/// The pixel size of a `cols × rows` cell image with `cell_px` cells, within
+/// [`MAX_GRAPHICS_PIXELS`] (the aspect kept).
+pub fn graphics_px(cols: u16, rows: u16, cell_px: (u16, u16)) -> (u32, u32) {
+    let w = cols as u64 * cell_px.0.max(1) as u64;
+    let h = rows as u64 * cell_px.1.max(1) as u64;
+    let n = w * h;
+    if n <= MAX_GRAPHICS_PIXELS {
+        return (w.max(1) as u32, h.max(1) as u32);
+    }
+    let s = (MAX_GRAPHICS_PIXELS as f64 / n as f64).sqrt();
+    (
+        ((w as f64 * s) as u32).max(1),
+        ((h as f64 * s) as u32).max(1),
+    )
+}
+
+/// Renders a job: the half-block image, and the terminal image when one is asked for (its
+/// encoding error goes to the caller like any other).
+pub fn render_job(job: &PreviewJob) -> Result<PreviewImage> {
+    let tree = layout_tree(&job.prep, &job.unrolled, &job.params)?;
+    let rgba = rasterise(&tree, job.width, job.height)?;
+    let mut img = PreviewImage {
+        generation: job.generation,
+        width: job.width.max(1),
+        height: job.height.max(1),
+        rgba,
+        graphics: None,
+    };
+    if let Some(g) = job.graphics.filter(|g| g.mode != GraphicsMode::Blocks) {
+        let (w, h) = graphics_px(g.cols, g.rows, g.cell_px);
+        let big = PreviewImage {
+            width: w,
+            height: h,
+            rgba: rasterise(&tree, w, h)?,
+            ..img.clone()
+        };
+        img.graphics = Some(match g.mode {
+            GraphicsMode::Sixel => graphics::sixel_encode(&big, g.cols, g.rows),
+            _ => graphics::kitty_encode(&big, g.cols, g.rows)?,
+        });
+    }
+    Ok(img)
 }
 
 /// The half-block drawing of a preview: each cell shows two pixels, `▀` in the upper one's
@@ -162,6 +240,18 @@ pub struct PreviewJob {
     pub params: Params,
     pub width: u32,
     pub height: u32,
+    /// A terminal image wanted besides the half blocks.
+    pub graphics: Option<GraphicsJob>,
+}
+
+/// A terminal image to make for a preview job: the mode, the cells it covers, the pixel size
+/// of a cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GraphicsJob {
+    pub mode: GraphicsMode,
+    pub cols: u16,
+    pub rows: u16,
+    pub cell_px: (u16, u16),
 }
 
 /// The preview worker's loop: renders jobs from `jobs` until the channel closes, keeping
@@ -177,16 +267,7 @@ pub fn worker(
             job = newer;
         }
         let generation = job.generation;
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            render(
-                &job.prep,
-                &job.unrolled,
-                &job.params,
-                generation,
-                job.width,
-                job.height,
-            )
-        }));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| render_job(&job)));
         let result = match result {
             Ok(Ok(img)) => Ok(img),
             Ok(Err(e)) => Err(e.to_string()),
@@ -227,6 +308,7 @@ mod tests {
             width: w,
             height: h,
             rgba,
+            graphics: None,
         }
     }
 

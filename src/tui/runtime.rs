@@ -12,7 +12,12 @@ use crate::io::{Loaded, load_model_objects, select_object};
 use crate::pipeline::{Prepared, Timings, prepare};
 use crate::session::{self, Session};
 use crate::tui::app::{Action, App, Effect, update};
+use crate::tui::graphics::{
+    self, Detection, GraphicsChoice, GraphicsMode, Placement, parse_replies, query_terminal,
+    query_timeout, should_query,
+};
 use crate::tui::keys;
+use crate::tui::preview::GraphicsJob;
 use crate::tui::preview::{self, PreviewImage, PreviewJob, panic_message};
 use crate::tui::theme::{Theme, no_color_env};
 use crate::tui::view;
@@ -42,6 +47,8 @@ pub struct TuiOptions {
     pub theme: Option<String>,
     /// Initial parameters (from the command line) used when there is no session file yet.
     pub params: crate::params::Params,
+    /// How the preview may be drawn (`--graphics`).
+    pub graphics: GraphicsChoice,
 }
 
 /// How often the loop wakes without input (spinner, signals, finished jobs).
@@ -109,6 +116,13 @@ pub fn run(options: TuiOptions) -> Result<()> {
         .build_global();
     install_panic_hook();
     let mut guard = TerminalGuard::enter()?;
+    // Asked in raw mode before the loop reads keys; whatever a terminal that does not
+    // understand the query printed is cleared with the screen.
+    let detection = detect(options.graphics);
+    guard
+        .terminal
+        .clear()
+        .map_err(|e| Error::io("terminal", e))?;
     let result = event_loop(
         &mut guard.terminal,
         &theme,
@@ -118,6 +132,7 @@ pub fn run(options: TuiOptions) -> Result<()> {
             out_dir,
             params,
             restored,
+            detection,
         },
         &quit_signal,
     );
@@ -134,7 +149,46 @@ struct Setup {
     out_dir: PathBuf,
     params: crate::params::Params,
     restored: bool,
+    /// The preview drawings the terminal offers.
+    detection: Detection,
 }
+
+/// Asks the terminal which graphics it draws (unless `choice` or tmux rule it out) and
+/// decides the preview modes; see [`graphics::decide`].
+fn detect(choice: GraphicsChoice) -> Detection {
+    let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
+    let tmux = set("TMUX");
+    let replies = should_query(choice, tmux)
+        .then(|| query_terminal(query_timeout(set("SSH_TTY") || set("SSH_CONNECTION"))))
+        .flatten()
+        .map(|bytes| parse_replies(&bytes));
+    graphics::decide(choice, tmux, replies.as_ref(), window_cell_px())
+}
+
+/// A cell's size in pixels from the tty's window size, when it reports pixels.
+fn window_cell_px() -> Option<(u16, u16)> {
+    let w = terminal::window_size().ok()?;
+    if w.columns == 0 || w.rows == 0 {
+        return None;
+    }
+    let cell = (w.width / w.columns, w.height / w.rows);
+    (cell.0 > 0 && cell.1 > 0).then_some(cell)
+}
+
+/// Writes `bytes` to the terminal (nothing when empty).
+fn write_terminal(bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    if bytes.is_empty() {
+        return Ok(());
+    }
+    let mut out = std::io::stdout().lock();
+    out.write_all(bytes)
+        .and_then(|()| out.flush())
+        .map_err(|e| Error::io("terminal", e))
+}
+
+/// A Kitty image is on the screen (so that leaving deletes it).
+static KITTY_SHOWN: AtomicBool = AtomicBool::new(false);
 
 /// The jobs in flight (for the spinner and to refuse a second export).
 #[derive(Default)]
@@ -194,6 +248,7 @@ fn event_loop(
     let mut asked: Option<(u64, u32, u32)> = None;
     let mut tick = 0usize;
     let mut dirty = true;
+    let mut placement = Placement::default();
     loop {
         if quit_signal.load(Ordering::Relaxed) {
             return Ok(());
@@ -209,6 +264,10 @@ fn event_loop(
                 })
                 .map_err(|e| Error::io("terminal", e))?;
             dirty = false;
+            let screen = screen(terminal);
+            let want = app.as_ref().and_then(|a| view::graphic_shown(screen, a));
+            write_terminal(&placement.update(want))?;
+            KITTY_SHOWN.store(placement.kitty_shown(), Ordering::Relaxed);
         }
         if event::poll(TICK).map_err(|e| Error::io("terminal", e))? {
             dirty = true;
@@ -249,7 +308,13 @@ fn event_loop(
                     }
                 }
                 Event::Resize(..) => {
+                    // Ratatui clears the screen on the next draw: the image goes too.
+                    write_terminal(&placement.forget())?;
+                    KITTY_SHOWN.store(false, Ordering::Relaxed);
                     if let Some(a) = app.as_mut() {
+                        if let Some(cell) = window_cell_px() {
+                            a.cell_px = cell;
+                        }
                         ask_preview(a, &preview_tx, &mut jobs, &mut asked, screen(terminal));
                     }
                 }
@@ -289,6 +354,10 @@ fn event_loop(
                                 Arc::clone(&prep),
                                 setup.params.clone(),
                             )?;
+                            a.graphics = setup.detection.initial;
+                            a.graphics_modes = setup.detection.modes.clone();
+                            a.cell_px = setup.detection.cell_px;
+                            a.graphics_note = setup.detection.note.clone();
                             a.message = first_message(&a, &prep, setup.restored);
                             ask_preview(
                                 &mut a,
@@ -472,6 +541,12 @@ fn ask_preview(
             params: app.params.clone(),
             width: w,
             height: h,
+            graphics: (app.graphics != GraphicsMode::Blocks).then_some(GraphicsJob {
+                mode: app.graphics,
+                cols: area.width,
+                rows: area.height,
+                cell_px: app.cell_px,
+            }),
         },
     );
 }
@@ -574,6 +649,9 @@ fn spawn_signal_watchdog(quit_signal: Arc<AtomicBool>) {
 }
 
 fn restore_terminal() {
+    if KITTY_SHOWN.swap(false, Ordering::Relaxed) {
+        let _ = write_terminal(&graphics::kitty_delete());
+    }
     let _ = terminal::disable_raw_mode();
     let _ = execute!(
         std::io::stdout(),

@@ -9,6 +9,7 @@ use crate::params::SurfaceModel;
 use crate::pipeline::RESIDUAL_WARNING;
 use crate::tui::app::{Action, App};
 use crate::tui::keys;
+use crate::tui::graphics::{Encoded, GraphicsMode};
 use crate::tui::preview::HalfBlocks;
 use crate::tui::theme::Theme;
 use ratatui::Frame;
@@ -98,6 +99,26 @@ pub fn areas(area: Rect, segments: usize, show_preview: bool) -> Option<Areas> {
 pub fn preview_area(screen: Rect, app: &App) -> Option<Rect> {
     let a = areas(screen, app.seg.segments.len(), app.show_preview)?;
     a.preview.map(|p| Block::bordered().inner(p))
+}
+
+/// The terminal image to show over the preview's inner area `inner`: the encoded one of the
+/// current preview when a graphics mode is on, it was made for this mode and exactly these
+/// cells, and no help covers it. `None`: the preview is drawn in half blocks.
+pub fn graphic_for(app: &App, inner: Rect) -> Option<&Encoded> {
+    if app.graphics == GraphicsMode::Blocks || app.show_help {
+        return None;
+    }
+    let e = app.preview.as_ref()?.graphics.as_ref()?;
+    (e.mode == app.graphics && (e.cols, e.rows) == (inner.width, inner.height)).then_some(e)
+}
+
+/// The image the terminal should show after drawing `app` on a `screen`-sized terminal:
+/// (preview generation, cells, image), `None` for none (see [`graphic_for`]). The view
+/// leaves those cells to it (`skip`), the runtime writes it.
+pub fn graphic_shown(screen: Rect, app: &App) -> Option<(u64, Rect, &Encoded)> {
+    let inner = preview_area(screen, app)?;
+    let e = graphic_for(app, inner)?;
+    Some((app.preview.as_ref()?.generation, inner, e))
 }
 
 /// Draws the whole screen for `app`. `tick` advances the busy spinner.
@@ -695,6 +716,16 @@ fn preview(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .border_style(theme.dim_style());
     let inner = block.inner(area);
     frame.render_widget(block, area);
+    if graphic_for(app, inner).is_some() {
+        // The terminal image goes here after the draw: ratatui leaves these cells alone.
+        let buf = frame.buffer_mut();
+        for y in inner.top()..inner.bottom() {
+            for x in inner.left()..inner.right() {
+                buf[(x, y)].set_symbol(" ").set_skip(true);
+            }
+        }
+        return;
+    }
     match &app.preview {
         Some(img) => frame.render_widget(
             HalfBlocks {
@@ -949,6 +980,7 @@ mod tests {
                     }
                 })
                 .collect(),
+            graphics: None,
         });
         let t = render(&app, &dark(), 160, 48);
         insta::assert_snapshot!("main_160x48", text(&t));

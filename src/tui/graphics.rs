@@ -338,40 +338,67 @@ pub fn kitty_encode(img: &PreviewImage, cols: u16, rows: u16) -> Result<Encoded>
     })
 }
 
-/// The six levels of each channel in the colour cube of the Sixel palette.
-const CUBE: [u8; 6] = [0, 51, 102, 153, 204, 255];
-/// Palette entries: 216 cube colours (index `36 r + 6 g + b`), then 24 greys `8 + 10 k`.
-pub const PALETTE_LEN: usize = 240;
+/// The most colours a Sixel palette holds here (what most Sixel terminals offer).
+pub const MAX_COLOURS: usize = 256;
 
-/// The colour of palette entry `index` (see [`PALETTE_LEN`]); `None` past the end.
-pub fn palette_rgb(index: u8) -> Option<[u8; 3]> {
-    let i = index as usize;
-    if i < 216 {
-        Some([CUBE[i / 36], CUBE[i / 6 % 6], CUBE[i % 6]])
-    } else if i < PALETTE_LEN {
-        let g = 8 + 10 * (i - 216) as u8;
-        Some([g, g, g])
-    } else {
-        None
-    }
+/// The 15-bit colour bin of `rgb` (5 bits per channel).
+fn bin(rgb: [u8; 3]) -> usize {
+    ((rgb[0] as usize >> 3) << 10) | ((rgb[1] as usize >> 3) << 5) | (rgb[2] as usize >> 3)
 }
 
-/// The palette entry nearest to `rgb` (squared RGB distance): the nearest cube colour
-/// (each channel rounded to a multiple of 51) or the nearest grey, whichever is nearer.
-pub fn quantise(rgb: [u8; 3]) -> u8 {
-    let level = |c: u8| ((c as u16 + 25) / 51) as u8;
-    let cube = 36 * level(rgb[0]) + 6 * level(rgb[1]) + level(rgb[2]);
-    let mean = (rgb[0] as u16 + rgb[1] as u16 + rgb[2] as u16) / 3;
-    let k = ((mean.saturating_sub(3)) / 10).min(23) as u8;
-    let grey = 216 + k;
-    let dist = |i: u8| {
-        palette_rgb(i).map_or(u32::MAX, |p| {
-            (0..3)
-                .map(|c| (p[c] as i32 - rgb[c] as i32).pow(2) as u32)
-                .sum()
-        })
-    };
-    if dist(grey) < dist(cube) { grey } else { cube }
+/// An image's Sixel palette, by popularity: the opaque pixels are counted in 32 × 32 × 32
+/// colour bins; the [`MAX_COLOURS`] fullest bins (ties: lower bin first) become the entries,
+/// each the mean colour of its pixels; a pixel of another bin takes the entry nearest (squared
+/// RGB distance) to its bin's mean. A layout is mostly flat paper, clay and ink, so its few
+/// colours come out as they are; a busy texture loses detail gracefully.
+#[derive(Clone, Debug)]
+pub struct Palette {
+    /// The entries, fullest bin first.
+    pub colours: Vec<[u8; 3]>,
+    /// Bin → entry.
+    lookup: Vec<u16>,
+}
+
+impl Palette {
+    /// The palette of the pixels of `img` with alpha ≥ 128.
+    pub fn of(img: &PreviewImage) -> Palette {
+        let mut count = vec![0u32; 1 << 15];
+        let mut sum = vec![[0u64; 3]; 1 << 15];
+        for p in img.rgba.chunks_exact(4).filter(|p| p[3] >= 128) {
+            let k = bin([p[0], p[1], p[2]]);
+            count[k] += 1;
+            for c in 0..3 {
+                sum[k][c] += p[c] as u64;
+            }
+        }
+        let mean = |k: usize| {
+            let n = count[k].max(1) as u64;
+            sum[k].map(|s| ((s + n / 2) / n) as u8)
+        };
+        let mut bins: Vec<usize> = (0..1 << 15).filter(|&k| count[k] > 0).collect();
+        bins.sort_by(|&a, &b| count[b].cmp(&count[a]).then(a.cmp(&b)));
+        let kept = bins.len().min(MAX_COLOURS);
+        let colours: Vec<[u8; 3]> = bins[..kept].iter().map(|&k| mean(k)).collect();
+        let mut lookup = vec![0u16; 1 << 15];
+        for (e, &k) in bins[..kept].iter().enumerate() {
+            lookup[k] = e as u16;
+        }
+        for &k in &bins[kept..] {
+            let m = mean(k);
+            let d = |c: &[u8; 3]| -> u32 {
+                (0..3).map(|i| (c[i] as i32 - m[i] as i32).pow(2) as u32).sum()
+            };
+            lookup[k] = (0..colours.len())
+                .min_by_key(|&e| d(&colours[e]))
+                .unwrap_or(0) as u16;
+        }
+        Palette { colours, lookup }
+    }
+
+    /// The entry a pixel of colour `rgb` is drawn with.
+    pub fn index(&self, rgb: [u8; 3]) -> usize {
+        self.lookup[bin(rgb)] as usize
+    }
 }
 
 /// A channel 0..=255 as the percentage Sixel palettes use.
@@ -380,49 +407,44 @@ pub fn percent(c: u8) -> u8 {
 }
 
 /// `img` as a Sixel image: DCS `ESC P 0;1;0 q` (pixels left unpainted stay transparent),
-/// raster attributes `"1;1;w;h`, the palette entries used (`#n;2;r;g;b`, percent), then bands
+/// raster attributes `"1;1;w;h`, its [`Palette`] (`#n;2;r;g;b`, percent), then bands
 /// of six rows: per colour present in the band `#n` and one character `?`+bits per column
 /// (bit k = row k of the band), runs of four or more as `!count` + character, trailing empty
 /// columns left out, `$` between colours and `-` between bands. Pixels with alpha < 128 are
 /// not painted. Bands = ⌈h / 6⌉. `cols × rows` are the cells the image is meant to cover.
 pub fn sixel_encode(img: &PreviewImage, cols: u16, rows: u16) -> Encoded {
     let (w, h) = (img.width as usize, img.height as usize);
-    let index: Vec<Option<u8>> = (0..w * h)
+    let palette = Palette::of(img);
+    let n_colours = palette.colours.len();
+    let index: Vec<Option<usize>> = (0..w * h)
         .map(|i| {
             let p = img.rgba.get(4 * i..4 * i + 4)?;
-            (p[3] >= 128).then(|| quantise([p[0], p[1], p[2]]))
+            (p[3] >= 128).then(|| palette.index([p[0], p[1], p[2]]))
         })
         .collect();
-    let mut used = [false; PALETTE_LEN];
-    for &i in index.iter().flatten() {
-        used[i as usize] = true;
-    }
     let mut out = format!("\x1bP0;1;0q\"1;1;{w};{h}").into_bytes();
-    for (n, _) in used.iter().enumerate().filter(|(_, u)| **u) {
-        if let Some(p) = palette_rgb(n as u8) {
-            let (r, g, b) = (percent(p[0]), percent(p[1]), percent(p[2]));
-            out.extend_from_slice(format!("#{n};2;{r};{g};{b}").as_bytes());
-        }
+    for (n, p) in palette.colours.iter().enumerate() {
+        let (r, g, b) = (percent(p[0]), percent(p[1]), percent(p[2]));
+        out.extend_from_slice(format!("#{n};2;{r};{g};{b}").as_bytes());
     }
     let bands = h.div_ceil(6);
-    let mut lines: Vec<Option<Vec<u8>>> = vec![None; PALETTE_LEN];
+    let mut lines: Vec<Option<Vec<u8>>> = vec![None; n_colours];
     for band in 0..bands {
         for line in lines.iter_mut().flatten() {
             line.fill(0);
         }
-        let mut present = [false; PALETTE_LEN];
+        let mut present = vec![false; n_colours];
         for dy in 0..6.min(h - 6 * band) {
             let y = 6 * band + dy;
             for x in 0..w {
                 if let Some(c) = index[y * w + x] {
-                    let c = c as usize;
                     present[c] = true;
                     lines[c].get_or_insert_with(|| vec![0; w])[x] |= 1 << dy;
                 }
             }
         }
         let mut first = true;
-        for c in (0..PALETTE_LEN).filter(|&c| present[c]) {
+        for c in (0..n_colours).filter(|&c| present[c]) {
             let Some(bits) = lines[c].as_ref() else {
                 continue;
             };
@@ -800,58 +822,66 @@ mod tests {
         }
     }
 
+    /// Decodes `img`'s Sixel image and checks every pixel: its palette colour (percent) where
+    /// opaque, nothing where transparent; and the band count.
+    fn check_sixel_round_trip(img: &PreviewImage) -> Palette {
+        let e = sixel_encode(img, 3, 3);
+        let d = decode_sixel(&e.bytes);
+        let (w, h) = (img.width as usize, img.height as usize);
+        assert_eq!((d.width, d.height), (w, h));
+        assert_eq!(d.bands, h.div_ceil(6));
+        let palette = Palette::of(img);
+        assert!(palette.colours.len() <= MAX_COLOURS);
+        for (k, p) in img.rgba.chunks_exact(4).enumerate() {
+            let want = (p[3] >= 128).then(|| {
+                let q = palette.colours[palette.index([p[0], p[1], p[2]])];
+                [percent(q[0]), percent(q[1]), percent(q[2])]
+            });
+            assert_eq!(d.pixels[k], want, "pixel ({}, {})", k % w, k / w);
+        }
+        palette
+    }
+
     #[test]
-    fn sixel_decodes_back_to_the_quantised_colours() {
-        // A colour ramp with a transparent hole, 23 × 17 (the last band is partial).
+    fn sixel_decodes_back_to_the_palette_colours() {
+        // Few colours, a transparent hole, 23 × 17 (the last band is partial): every colour
+        // is its own entry, so the pixels come back exactly (in percent).
+        let colours = [[200, 150, 110], [30, 20, 10], [255, 255, 255], [180, 40, 30]];
         let img = image(23, 17, |x, y| {
             let hole = (5..9).contains(&x) && (4..11).contains(&y);
-            [11 * x as u8, 15 * y as u8, (x * y) as u8, if hole { 0 } else { 255 }]
+            let c = colours[((x / 3 + y) % 4) as usize];
+            [c[0], c[1], c[2], if hole { 0 } else { 255 }]
         });
-        let e = sixel_encode(&img, 3, 3);
-        let d = decode_sixel(&e.bytes);
-        assert_eq!((d.width, d.height), (23, 17));
-        assert_eq!(d.bands, 17usize.div_ceil(6));
-        for y in 0..17u32 {
-            for x in 0..23u32 {
-                let i = 4 * (y * 23 + x) as usize;
-                let p = &img.rgba[i..i + 4];
-                let want = (p[3] >= 128).then(|| {
-                    let q = palette_rgb(quantise([p[0], p[1], p[2]])).unwrap();
-                    [percent(q[0]), percent(q[1]), percent(q[2])]
-                });
-                assert_eq!(d.pixels[(y * 23 + x) as usize], want, "({x}, {y})");
-            }
+        let palette = check_sixel_round_trip(&img);
+        assert_eq!(palette.colours.len(), 4);
+        for c in colours {
+            assert_eq!(palette.colours[palette.index(c)], c);
         }
+        // A ramp with more colours than the palette holds: still ≤ 256 entries, each pixel
+        // drawn with its entry.
+        let img = image(64, 40, |x, y| [4 * x as u8, 6 * y as u8, (x * y % 256) as u8, 255]);
+        let palette = check_sixel_round_trip(&img);
+        assert_eq!(palette.colours.len(), MAX_COLOURS);
     }
 
     #[test]
     fn a_uniform_sixel_image_is_one_run_per_band() {
         let img = image(100, 12, |_, _| [255, 255, 255, 255]);
-        let e = sixel_encode(&img, 3, 3);
+        let e = sixel_encode(&img, 10, 1);
         let s = String::from_utf8(e.bytes.clone()).unwrap();
-        let white = quantise([255, 255, 255]);
-        assert_eq!(palette_rgb(white), Some([255, 255, 255]));
-        let want = format!(
-            "\x1bP0;1;0q\"1;1;100;12#{white};2;100;100;100#{white}!100~-#{white}!100~\x1b\\"
+        assert_eq!(
+            s,
+            "\x1bP0;1;0q\"1;1;100;12#0;2;100;100;100#0!100~-#0!100~\x1b\\"
         );
-        assert_eq!(s, want);
+        assert_eq!((e.mode, e.cols, e.rows), (GraphicsMode::Sixel, 10, 1));
         // Short runs are written out, long ones counted.
         let mut out = Vec::new();
         run_length(&[1, 1, 1, 2, 2, 2, 2, 0], &mut out);
         assert_eq!(out, b"@@@!4A?");
-    }
-
-    #[test]
-    fn quantise_picks_exact_palette_colours_and_near_ones() {
-        for i in 0..PALETTE_LEN as u8 {
-            let p = palette_rgb(i).unwrap();
-            assert_eq!(palette_rgb(quantise(p)), Some(p), "entry {i}");
-        }
-        assert_eq!(palette_rgb(PALETTE_LEN as u8), None);
-        // A mid grey goes to the grey ramp (128 → 128), not to the cube's 102 or 153.
-        assert_eq!(palette_rgb(quantise([128, 128, 128])), Some([128, 128, 128]));
-        assert_eq!(palette_rgb(quantise([250, 10, 60])), Some([255, 0, 51]));
         assert_eq!((percent(0), percent(255), percent(128)), (0, 100, 50));
+        // Fully transparent: a palette of nothing and empty bands.
+        let clear = sixel_encode(&image(5, 7, |_, _| [0; 4]), 1, 1);
+        assert_eq!(clear.bytes, b"\x1bP0;1;0q\"1;1;5;7-\x1b\\");
     }
 
     #[test]

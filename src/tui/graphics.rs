@@ -386,7 +386,9 @@ impl Palette {
         for &k in &bins[kept..] {
             let m = mean(k);
             let d = |c: &[u8; 3]| -> u32 {
-                (0..3).map(|i| (c[i] as i32 - m[i] as i32).pow(2) as u32).sum()
+                (0..3)
+                    .map(|i| (c[i] as i32 - m[i] as i32).pow(2) as u32)
+                    .sum()
             };
             lookup[k] = (0..colours.len())
                 .min_by_key(|&e| d(&colours[e]))
@@ -759,15 +761,20 @@ mod tests {
         let mut palette = std::collections::HashMap::new();
         let mut pixels = vec![None; width * height];
         let (mut x, mut band, mut colour) = (0usize, 0usize, None::<usize>);
-        let mut paint = |x: usize, band: usize, bits: u8, colour: usize, palette: &std::collections::HashMap<usize, [u8; 3]>| {
-            for dy in 0..6 {
-                if bits & (1 << dy) != 0 {
-                    let y = 6 * band + dy;
-                    assert!(x < width && y < height, "pixel ({x}, {y}) outside");
-                    pixels[y * width + x] = Some(palette[&colour]);
+        let mut paint =
+            |x: usize,
+             band: usize,
+             bits: u8,
+             colour: usize,
+             palette: &std::collections::HashMap<usize, [u8; 3]>| {
+                for dy in 0..6 {
+                    if bits & (1 << dy) != 0 {
+                        let y = 6 * band + dy;
+                        assert!(x < width && y < height, "pixel ({x}, {y}) outside");
+                        pixels[y * width + x] = Some(palette[&colour]);
+                    }
                 }
-            }
-        };
+            };
         while i < b.len() {
             match b[i] {
                 b'#' => {
@@ -846,7 +853,12 @@ mod tests {
     fn sixel_decodes_back_to_the_palette_colours() {
         // Few colours, a transparent hole, 23 × 17 (the last band is partial): every colour
         // is its own entry, so the pixels come back exactly (in percent).
-        let colours = [[200, 150, 110], [30, 20, 10], [255, 255, 255], [180, 40, 30]];
+        let colours = [
+            [200, 150, 110],
+            [30, 20, 10],
+            [255, 255, 255],
+            [180, 40, 30],
+        ];
         let img = image(23, 17, |x, y| {
             let hole = (5..9).contains(&x) && (4..11).contains(&y);
             let c = colours[((x / 3 + y) % 4) as usize];
@@ -859,7 +871,9 @@ mod tests {
         }
         // A ramp with more colours than the palette holds: still ≤ 256 entries, each pixel
         // drawn with its entry.
-        let img = image(64, 40, |x, y| [4 * x as u8, 6 * y as u8, (x * y % 256) as u8, 255]);
+        let img = image(64, 40, |x, y| {
+            [4 * x as u8, 6 * y as u8, (x * y % 256) as u8, 255]
+        });
         let palette = check_sixel_round_trip(&img);
         assert_eq!(palette.colours.len(), MAX_COLOURS);
     }
@@ -904,7 +918,12 @@ mod tests {
         let r = parse_replies(b"jk\x1b[A\x1bO\x1b_Gi=31;OK\x07q\x1b[?64;4c");
         assert!(r.kitty_ok && r.sixel());
         // Garbage and a cut-off answer: nothing, and not complete.
-        for g in [&b"hello \xff\x00\x1b"[..], b"\x1b[?62;4", b"\x1b_Gi=31;OK", b""] {
+        for g in [
+            &b"hello \xff\x00\x1b"[..],
+            b"\x1b[?62;4",
+            b"\x1b_Gi=31;OK",
+            b"",
+        ] {
             assert_eq!(parse_replies(g).da1, None, "{g:?}");
             assert!(!reply_complete(g));
         }
@@ -932,11 +951,17 @@ mod tests {
         assert_eq!(d.modes, vec![M::Blocks, M::Kitty]);
         // DA1 with 4 and a CSI 16 t answer → Sixel.
         let d = decide(C::Auto, false, Some(&sixel), None);
-        assert_eq!((d.modes.clone(), d.initial), (vec![M::Blocks, M::Sixel], M::Sixel));
+        assert_eq!(
+            (d.modes.clone(), d.initial),
+            (vec![M::Blocks, M::Sixel], M::Sixel)
+        );
         assert_eq!(d.cell_px, (9, 18));
         // DA1 without 4 → blocks, quietly.
         let d = decide(C::Auto, false, Some(&plain), Some((8, 16)));
-        assert_eq!((d.modes.clone(), d.initial, d.note), (vec![M::Blocks], M::Blocks, None));
+        assert_eq!(
+            (d.modes.clone(), d.initial, d.note),
+            (vec![M::Blocks], M::Blocks, None)
+        );
         // tmux: auto does not ask; a forced protocol is used anyway.
         assert!(!should_query(C::Auto, true) && should_query(C::Auto, false));
         assert!(should_query(C::Kitty, true) && !should_query(C::Blocks, false));
@@ -944,9 +969,15 @@ mod tests {
         assert_eq!(d.initial, M::Blocks);
         assert!(d.note.unwrap().contains("tmux"));
         let d = decide(C::Sixel, true, None, None);
-        assert_eq!((d.modes.clone(), d.initial), (vec![M::Blocks, M::Sixel], M::Sixel));
+        assert_eq!(
+            (d.modes.clone(), d.initial),
+            (vec![M::Blocks, M::Sixel], M::Sixel)
+        );
         let d = decide(C::Kitty, false, None, None);
-        assert_eq!((d.modes.clone(), d.initial), (vec![M::Blocks, M::Kitty], M::Kitty));
+        assert_eq!(
+            (d.modes.clone(), d.initial),
+            (vec![M::Blocks, M::Kitty], M::Kitty)
+        );
         let d = decide(C::Blocks, false, Some(&kitty), None);
         assert_eq!(d.modes, vec![M::Blocks]);
         // Cycling.
@@ -976,7 +1007,10 @@ mod tests {
         let out = String::from_utf8(p.update(Some((1, rect, &kitty)))).unwrap();
         assert_eq!(out, "\x1b[0m\x1b[3;4H    \x1b[4;4H    \x1b[3;4H<K>");
         assert!(p.kitty_shown());
-        assert!(p.update(Some((1, rect, &kitty))).is_empty(), "same image: nothing");
+        assert!(
+            p.update(Some((1, rect, &kitty))).is_empty(),
+            "same image: nothing"
+        );
         let out = String::from_utf8(p.update(Some((2, rect, &sixel)))).unwrap();
         assert!(out.starts_with(&String::from_utf8(kitty_delete()).unwrap()));
         assert!(out.ends_with("\x1b[3;4H<S>"));

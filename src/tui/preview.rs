@@ -4,8 +4,8 @@
 //! ([`crate::tui::graphics`]), so the UI thread only writes bytes.
 
 use crate::params::Params;
-use crate::tui::graphics::{self, Encoded, GraphicsMode};
 use crate::pipeline::{Prepared, Unrolled, bake_all, bake_px_size, draw};
+use crate::tui::graphics::{self, Encoded, GraphicsMode};
 use crate::{Error, Result};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -391,5 +391,43 @@ mod tests {
         let edge_cols = img.pixel(0, 20).is_some() && img.pixel(59, 20).is_some();
         assert!(edge_rows || edge_cols);
         assert_eq!(clear + paper + ink, 2400);
+        // With a terminal image asked for: the half blocks as before, and the image for the
+        // cells at their pixel size.
+        let job = |mode| PreviewJob {
+            generation: 9,
+            prep: Arc::new(prep.clone()),
+            unrolled: unrolled.clone(),
+            params: params.clone(),
+            width: 60,
+            height: 40,
+            graphics: Some(GraphicsJob {
+                mode,
+                cols: 60,
+                rows: 20,
+                cell_px: (4, 8),
+            }),
+        };
+        for mode in [GraphicsMode::Kitty, GraphicsMode::Sixel] {
+            let out = render_job(&job(mode)).unwrap();
+            assert_eq!(out.rgba, img.rgba, "the half blocks do not change");
+            let e = out.graphics.unwrap();
+            assert_eq!((e.mode, e.cols, e.rows), (mode, 60, 20));
+            let head = match mode {
+                GraphicsMode::Sixel => "\x1bP0;1;0q\"1;1;240;160#",
+                _ => "\x1b_Ga=T,f=100,",
+            };
+            assert!(e.bytes.starts_with(head.as_bytes()), "{mode:?}");
+        }
+        let blocks = render_job(&job(GraphicsMode::Blocks)).unwrap();
+        assert_eq!((blocks.graphics, blocks.generation), (None, 9));
+    }
+
+    #[test]
+    fn graphics_pixels_are_the_cells_within_a_cap() {
+        assert_eq!(graphics_px(90, 37, (10, 20)), (900, 740));
+        let (w, h) = graphics_px(400, 200, (20, 40));
+        assert!(w as u64 * h as u64 <= MAX_GRAPHICS_PIXELS);
+        assert!((w as f64 / h as f64 - 1.0).abs() < 0.01, "{w}×{h}");
+        assert_eq!(graphics_px(0, 5, (0, 0)), (1, 5));
     }
 }

@@ -8,8 +8,8 @@
 use crate::params::SurfaceModel;
 use crate::pipeline::RESIDUAL_WARNING;
 use crate::tui::app::{Action, App};
-use crate::tui::keys;
 use crate::tui::graphics::{Encoded, GraphicsMode};
+use crate::tui::keys;
 use crate::tui::preview::HalfBlocks;
 use crate::tui::theme::Theme;
 use ratatui::Frame;
@@ -984,6 +984,62 @@ mod tests {
         });
         let t = render(&app, &dark(), 160, 48);
         insta::assert_snapshot!("main_160x48", text(&t));
+    }
+
+    #[test]
+    fn a_terminal_image_leaves_its_cells_to_the_terminal() {
+        use crate::tui::graphics::{Encoded, GraphicsMode};
+        let mut app = vase_app();
+        let screen = Rect::new(0, 0, 160, 48);
+        let inner = preview_area(screen, &app).unwrap();
+        let encoded = |mode, cols, rows| Encoded {
+            mode,
+            cols,
+            rows,
+            bytes: b"img".to_vec(),
+        };
+        app.preview = Some(crate::tui::preview::PreviewImage {
+            generation: 4,
+            width: inner.width as u32,
+            height: 2 * inner.height as u32,
+            rgba: vec![0; 4 * inner.width as usize * 2 * inner.height as usize],
+            graphics: Some(encoded(GraphicsMode::Kitty, inner.width, inner.height)),
+        });
+        let skipped = |app: &App| {
+            let mut t = Terminal::new(TestBackend::new(160, 48)).unwrap();
+            // The frame as drawn (the backend never receives skipped cells).
+            let buf = t.draw(|f| view(f, app, &dark(), 0)).unwrap().buffer.clone();
+            let all = (inner.top()..inner.bottom())
+                .all(|y| (inner.left()..inner.right()).all(|x| buf[(x, y)].skip));
+            let none_outside = buf
+                .content()
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.skip)
+                .all(|(i, _)| inner.contains(buf.pos_of(i).into()));
+            (all, none_outside)
+        };
+        // Half blocks: the image is ignored, no cell is skipped.
+        assert_eq!(graphic_shown(screen, &app), None);
+        assert!(!skipped(&app).0);
+        // Kitty on, image made for these cells: exactly the preview's cells are skipped.
+        app.graphics = GraphicsMode::Kitty;
+        let (g, rect, e) = graphic_shown(screen, &app).unwrap();
+        assert_eq!((g, rect, e.bytes.as_slice()), (4, inner, &b"img"[..]));
+        assert_eq!(skipped(&app), (true, true));
+        // The help covers it; another mode or another size is not shown.
+        app.show_help = true;
+        assert_eq!(graphic_shown(screen, &app), None);
+        assert!(!skipped(&app).0);
+        app.show_help = false;
+        app.graphics = GraphicsMode::Sixel;
+        assert_eq!(graphic_shown(screen, &app), None);
+        app.graphics = GraphicsMode::Kitty;
+        if let Some(p) = app.preview.as_mut() {
+            p.graphics = Some(encoded(GraphicsMode::Kitty, inner.width - 1, inner.height));
+        }
+        assert_eq!(graphic_shown(screen, &app), None);
+        assert!(!skipped(&app).0);
     }
 
     #[test]

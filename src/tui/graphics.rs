@@ -552,47 +552,6 @@ impl Placement {
     }
 }
 
-/// `O_NONBLOCK` of the platforms where reading the tty without blocking is known to work
-/// through `std` alone (`None` elsewhere: the terminal is not asked, and `auto` keeps half
-/// blocks).
-#[cfg(all(
-    any(target_os = "linux", target_os = "android"),
-    not(any(
-        target_arch = "mips",
-        target_arch = "mips64",
-        target_arch = "sparc",
-        target_arch = "sparc64"
-    ))
-))]
-const O_NONBLOCK: Option<i32> = Some(0o4000);
-#[cfg(any(
-    target_os = "macos",
-    target_os = "ios",
-    target_os = "freebsd",
-    target_os = "openbsd",
-    target_os = "netbsd",
-    target_os = "dragonfly"
-))]
-const O_NONBLOCK: Option<i32> = Some(0x0004);
-#[cfg(not(any(
-    all(
-        any(target_os = "linux", target_os = "android"),
-        not(any(
-            target_arch = "mips",
-            target_arch = "mips64",
-            target_arch = "sparc",
-            target_arch = "sparc64"
-        ))
-    ),
-    target_os = "macos",
-    target_os = "ios",
-    target_os = "freebsd",
-    target_os = "openbsd",
-    target_os = "netbsd",
-    target_os = "dragonfly"
-)))]
-const O_NONBLOCK: Option<i32> = None;
-
 /// Writes [`QUERY`] to stdout and reads the answer from `/dev/tty` (opened non-blocking, so
 /// no read can outlive the call and steal a later key) until the DA1 reply has arrived or
 /// `timeout` has passed. The terminal must be in raw mode. `None`: no complete answer (or no
@@ -602,10 +561,9 @@ pub fn query_terminal(timeout: Duration) -> Option<Vec<u8>> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::OpenOptionsExt;
-        let flags = O_NONBLOCK?;
         let mut tty = std::fs::OpenOptions::new()
             .read(true)
-            .custom_flags(flags)
+            .custom_flags(libc::O_NONBLOCK)
             .open("/dev/tty")
             .ok()?;
         {
@@ -641,7 +599,7 @@ pub fn query_terminal(timeout: Duration) -> Option<Vec<u8>> {
     }
     #[cfg(not(unix))]
     {
-        let _ = (timeout, O_NONBLOCK);
+        let _ = timeout;
         None
     }
 }

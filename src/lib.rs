@@ -19,6 +19,7 @@ pub mod drawing;
 pub mod error;
 pub mod export;
 pub mod frustum;
+pub mod handles;
 pub mod io;
 pub mod layout;
 pub mod merge;

@@ -363,6 +363,61 @@ pub fn sample(kind: SampleKind) -> (Mesh, Vec<Band>) {
     (revolve(&spec, &paint), bands)
 }
 
+/// A loop handle: half a torus standing out of a pot whose axis is +z, as a separate mesh
+/// (no welding to the body, as modellers make them). Its centre line is the half circle of
+/// radius `loop_radius` about the point at distance `attach_radius` from the axis, height
+/// `centre_h` and azimuth `phi` (radians), in the plane through the axis, bulging outward; the
+/// tube has radius `tube`. Both ends sit at `attach_radius` (heights `centre_h ± loop_radius`),
+/// so with `attach_radius` the wall's radius there they are buried in the wall. `around` ×
+/// `along` quads, open ends, outward normals; texture coordinates all (0.5, 0.5) and the
+/// materials of `like`, so that it can be joined to `like` with [`Mesh::join`].
+#[allow(clippy::too_many_arguments)]
+pub fn loop_handle(
+    like: &Mesh,
+    attach_radius: f64,
+    centre_h: f64,
+    phi: f64,
+    loop_radius: f64,
+    tube: f64,
+    around: usize,
+    along: usize,
+) -> Mesh {
+    let (around, along) = (around.max(3), along.max(1));
+    let radial = DVec3::new(phi.cos(), phi.sin(), 0.0);
+    let tangent = DVec3::new(-phi.sin(), phi.cos(), 0.0);
+    let centre = radial * attach_radius + DVec3::Z * centre_h;
+    let mut mesh = Mesh {
+        materials: like.materials.clone(),
+        ..Mesh::default()
+    };
+    for i in 0..=along {
+        let theta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / along as f64;
+        let out = radial * theta.cos() + DVec3::Z * theta.sin();
+        let spine = centre + out * loop_radius;
+        for j in 0..around {
+            let psi = std::f64::consts::TAU * j as f64 / around as f64;
+            mesh.positions
+                .push(spine + (out * psi.cos() + tangent * psi.sin()) * tube);
+            mesh.uvs.push(DVec2::splat(0.5));
+            if !like.colors.is_empty() {
+                mesh.colors.push([0.5, 0.5, 0.5, 1.0]);
+            }
+        }
+    }
+    let n = around as u32;
+    for i in 0..along as u32 {
+        for j in 0..n {
+            let a = i * n + j;
+            let b = i * n + (j + 1) % n;
+            let (c, d) = (a + n, b + n);
+            mesh.triangles.push([a, b, d]);
+            mesh.triangles.push([a, d, c]);
+        }
+    }
+    mesh.tri_material = vec![0; mesh.triangles.len()];
+    mesh
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,646 @@
+//! Handles, spouts and lugs: the parts of a pot that stand off its surface of revolution.
+//!
+//! The paper's method unrolls a surface of revolution; a handle is not one, and unrolled on
+//! the body's frustum it folds over the decoration and ruins the distortion figures. This stage
+//! finds such parts on the aligned mesh (local coordinates, z = height, azimuth
+//! `φ = atan2(y, x)`) so that the pipeline can leave them out of the views, the curve and the
+//! rollout, and list them in the report.
+//!
+//! **Profile.** The heights are split into `S` slices and the azimuths into `A` sectors
+//! (both from [`HandleParams`], fewer on small meshes so that a cell still holds triangles). In
+//! every (slice, sector) cell the largest centroid radius is the outer wall there, or a handle;
+//! the *profile* of a slice, `R(k)`, is the median of those maxima over the slice's non-empty
+//! sectors, so parts covering less than half the circumference do not move it. Slices with
+//! fewer than a quarter of their sectors filled take the profile of the nearest full slice.
+//!
+//! **Offset.** A triangle with centroid `g` (radius `ρ = |g.xy|`, in slice `k`) stands off by
+//! `d = ρ − max(R(k−1), R(k), R(k+1))`: the envelope of three slices keeps the body's own
+//! facets at a steep change of profile (a flange, a foot ring) from counting. Only outward
+//! offsets count: the inner wall and the inside of the mouth are never handles.
+//!
+//! **Hysteresis.** With `r = max_k R(k)`, triangles with `d > weak_frac · r` are *candidates*;
+//! candidates joined through shared (welded) vertices form regions, and a region is a handle
+//! when one of its triangles stands off by more than `strong_frac · r` and its area is at
+//! least `min_area_frac` of the mesh's. So a handle's roots, which are close to the wall, go
+//! with it, while relief and scan noise (small offsets everywhere) are left alone.
+//!
+//! **Separate parts.** A modelled handle or spout is often a separate mesh pushed into the body,
+//! whose buried part does not stand off at all. A connected component other than the largest
+//! that touches a handle and covers less than `max_coverage` of the sectors is taken whole.
+//!
+//! Vertices are welded by position (to `weld_frac` of the bounding-box diagonal) before any
+//! connectivity is taken, so unwelded texture seams do not split a handle or the body. Meshes
+//! with fewer than [`MIN_TRIANGLES`] triangles are too coarse to tell a handle from the body:
+//! nothing is flagged.
+
+use crate::mesh::Mesh;
+use glam::DVec3;
+use serde::Serialize;
+use std::collections::{HashMap, HashSet};
+use std::f64::consts::TAU;
+
+/// Below this many triangles no handle is looked for.
+pub const MIN_TRIANGLES: usize = 200;
+
+/// Tunables of [`detect_handles`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HandleParams {
+    /// Height slices of the profile (at most; fewer on small meshes).
+    pub slices: usize,
+    /// Azimuth sectors (at most; fewer on small meshes).
+    pub sectors: usize,
+    /// Offset, as a fraction of the largest profile radius, that makes a triangle a candidate.
+    pub weak_frac: f64,
+    /// Offset, as a fraction of the largest profile radius, that a handle must reach somewhere.
+    pub strong_frac: f64,
+    /// Smallest handle, as a fraction of the mesh's area.
+    pub min_area_frac: f64,
+    /// A separate part touching a handle is taken whole when it covers less than this
+    /// fraction of the sectors.
+    pub max_coverage: f64,
+    /// Vertices closer than this fraction of the bounding-box diagonal are the same vertex.
+    pub weld_frac: f64,
+}
+
+impl Default for HandleParams {
+    fn default() -> Self {
+        HandleParams {
+            slices: 96,
+            sectors: 72,
+            weak_frac: 0.03,
+            strong_frac: 0.10,
+            min_area_frac: 0.002,
+            max_coverage: 0.5,
+            weld_frac: 1e-7,
+        }
+    }
+}
+
+/// One handle (or spout, lug, separate ornament) left out of the rollout.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Handle {
+    /// Triangles of the aligned mesh it is made of.
+    pub triangles: usize,
+    /// Surface area, squared model units.
+    pub area: f64,
+    /// Lowest and highest corner, model units from the foot.
+    pub height_range: [f64; 2],
+    /// Azimuth range of its corners about the axis, degrees counter-clockwise from the seam
+    /// direction: `[from, to]` with `from` in `0..360` and `to ≥ from` (above 360 when it
+    /// spans the seam); the smallest such arc.
+    pub angle_range_deg: [f64; 2],
+    /// Largest outward offset of a centroid from the profile, model units.
+    pub max_offset: f64,
+    /// A separate connected part of the mesh (a modelled handle), not grown out of the body.
+    pub separate: bool,
+}
+
+/// What [`detect_handles`] found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Handles {
+    /// Per triangle of the aligned mesh: is it part of a handle?
+    pub flagged: Vec<bool>,
+    /// The handles, largest area first.
+    pub handles: Vec<Handle>,
+}
+
+impl Handles {
+    /// Number of flagged triangles.
+    pub fn count(&self) -> usize {
+        self.flagged.iter().filter(|&&f| f).count()
+    }
+
+    /// Is triangle `t` part of a handle? (`false` for an index out of range.)
+    pub fn is_flagged(&self, t: usize) -> bool {
+        self.flagged.get(t).copied().unwrap_or(false)
+    }
+}
+
+/// Finds the handles of `aligned` (local coordinates of the axis frame, z = height); see the
+/// module documentation for the method. Triangles with an index out of range or a corner that
+/// is not finite are never flagged.
+pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
+    let n = aligned.triangles.len();
+    let mut out = Handles {
+        flagged: vec![false; n],
+        handles: Vec::new(),
+    };
+    if n < MIN_TRIANGLES {
+        return out;
+    }
+    let Some(tris) = triangle_data(aligned) else {
+        return out;
+    };
+    let valid: Vec<&Tri> = tris.iter().flatten().collect();
+    let (h_min, h_max) = valid
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, t| {
+            (a.0.min(t.z_range[0]), a.1.max(t.z_range[1]))
+        });
+    let span = h_max - h_min;
+    if !(span > 0.0) || valid.len() < MIN_TRIANGLES {
+        return out;
+    }
+    // About four triangles per cell on the outer wall (half the mesh, say): cells ≈ n / 8.
+    let cells = (valid.len() / 8).max(16);
+    let sectors = ((cells as f64).sqrt() as usize).clamp(8, params.sectors.max(8));
+    let slices = (cells / sectors).clamp(4, params.slices.max(4));
+    let slice_of = |z: f64| (((z - h_min) / span * slices as f64) as usize).min(slices - 1);
+    let sector_of = |phi: f64| ((phi.rem_euclid(TAU) / TAU * sectors as f64) as usize) % sectors;
+
+    // Per (slice, sector): the largest centroid radius.
+    let mut cell_max = vec![f64::NEG_INFINITY; slices * sectors];
+    for t in &valid {
+        let c = slice_of(t.centroid.z) * sectors + sector_of(t.phi);
+        cell_max[c] = cell_max[c].max(t.rho);
+    }
+    let mut profile: Vec<Option<f64>> = cell_max
+        .chunks(sectors)
+        .map(|row| {
+            let mut filled: Vec<f64> = row.iter().copied().filter(|r| r.is_finite()).collect();
+            if filled.len() * 4 < sectors {
+                return None;
+            }
+            filled.sort_by(f64::total_cmp);
+            Some(filled[filled.len() / 2])
+        })
+        .collect();
+    fill_nearest(&mut profile);
+    let profile: Vec<f64> = profile.into_iter().map(|r| r.unwrap_or(0.0)).collect();
+    let r_scale = profile.iter().copied().fold(0.0f64, f64::max);
+    if !(r_scale > 0.0) {
+        return out;
+    }
+    let envelope: Vec<f64> = (0..slices)
+        .map(|k| {
+            let lo = k.saturating_sub(1);
+            let hi = (k + 1).min(slices - 1);
+            profile[lo..=hi].iter().copied().fold(0.0f64, f64::max)
+        })
+        .collect();
+    let offset: Vec<f64> = tris
+        .iter()
+        .map(|t| {
+            t.as_ref().map_or(f64::NEG_INFINITY, |t| {
+                t.rho - envelope[slice_of(t.centroid.z)]
+            })
+        })
+        .collect();
+    let weak = params.weak_frac * r_scale;
+    let strong = params.strong_frac * r_scale;
+
+    // Connectivity over welded vertices: the whole mesh, and the candidates alone.
+    let weld = weld_vertices(aligned, params.weld_frac);
+    let mut whole = UnionFind::new(weld.count);
+    let mut cand = UnionFind::new(weld.count);
+    for (t, tri) in aligned.triangles.iter().enumerate() {
+        if tris[t].is_none() {
+            continue;
+        }
+        let [a, b, c] = tri.map(|v| weld.id[v as usize]);
+        whole.union(a, b);
+        whole.union(b, c);
+        if offset[t] > weak {
+            cand.union(a, b);
+            cand.union(b, c);
+        }
+    }
+    let root = |uf: &mut UnionFind, t: usize| uf.find(weld.id[aligned.triangles[t][0] as usize]);
+
+    // Candidate regions: area and whether they reach the strong offset.
+    let total_area: f64 = valid.iter().map(|t| t.area).sum();
+    let mut regions: HashMap<u32, (f64, bool)> = HashMap::new();
+    for t in 0..n {
+        if offset[t] > weak {
+            let e = regions.entry(root(&mut cand, t)).or_insert((0.0, false));
+            e.0 += tris[t].as_ref().map_or(0.0, |t| t.area);
+            e.1 |= offset[t] > strong;
+        }
+    }
+    let min_area = params.min_area_frac * total_area;
+    let is_handle = |&(area, strong): &(f64, bool)| strong && area >= min_area;
+    for t in 0..n {
+        if offset[t] > weak && regions.get(&root(&mut cand, t)).is_some_and(is_handle) {
+            out.flagged[t] = true;
+        }
+    }
+
+    // Separate parts: the largest by area is the body; a smaller one that touches a handle
+    // and covers few sectors is taken whole.
+    let mut parts: HashMap<u32, Part> = HashMap::new();
+    for t in 0..n {
+        let Some(tri) = &tris[t] else { continue };
+        let p = parts.entry(root(&mut whole, t)).or_insert_with(|| Part {
+            sectors: vec![false; sectors],
+            ..Part::default()
+        });
+        p.area += tri.area;
+        p.sectors[sector_of(tri.phi)] = true;
+        p.touches_handle |= out.flagged[t];
+    }
+    let body = parts
+        .iter()
+        .max_by(|a, b| a.1.area.total_cmp(&b.1.area))
+        .map(|(k, _)| *k);
+    let taken: HashSet<u32> = parts
+        .iter()
+        .filter(|(k, p)| {
+            Some(**k) != body
+                && p.touches_handle
+                && (p.sectors.iter().filter(|&&s| s).count() as f64)
+                    < params.max_coverage * sectors as f64
+        })
+        .map(|(k, _)| *k)
+        .collect();
+    for t in 0..n {
+        if tris[t].is_some() && taken.contains(&root(&mut whole, t)) {
+            out.flagged[t] = true;
+        }
+    }
+
+    // Group the flagged triangles into handles (connected through flagged triangles).
+    let mut groups = UnionFind::new(weld.count);
+    for t in (0..n).filter(|&t| out.flagged[t]) {
+        let [a, b, c] = aligned.triangles[t].map(|v| weld.id[v as usize]);
+        groups.union(a, b);
+        groups.union(b, c);
+    }
+    let mut acc: HashMap<u32, Acc> = HashMap::new();
+    for t in (0..n).filter(|&t| out.flagged[t]) {
+        let Some(tri) = &tris[t] else { continue };
+        let g = acc.entry(root(&mut groups, t)).or_default();
+        g.triangles += 1;
+        g.area += tri.area;
+        g.z_min = g.z_min.min(tri.z_range[0]);
+        g.z_max = g.z_max.max(tri.z_range[1]);
+        g.max_offset = g.max_offset.max(offset[t]);
+        g.separate |= taken.contains(&root(&mut whole, t));
+        g.phis.extend(aligned.triangles[t].map(|v| {
+            let p = aligned.positions[v as usize];
+            p.y.atan2(p.x).rem_euclid(TAU)
+        }));
+    }
+    out.handles = acc
+        .into_values()
+        .map(|g| Handle {
+            triangles: g.triangles,
+            area: g.area,
+            height_range: [g.z_min, g.z_max],
+            angle_range_deg: smallest_arc_deg(g.phis),
+            max_offset: g.max_offset.max(0.0),
+            separate: g.separate,
+        })
+        .collect();
+    out.handles.sort_by(|a, b| b.area.total_cmp(&a.area));
+    out
+}
+
+/// What the detection needs of one triangle.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    centroid: DVec3,
+    /// Distance of the centroid from the axis.
+    rho: f64,
+    /// Azimuth of the centroid, radians.
+    phi: f64,
+    area: f64,
+    z_range: [f64; 2],
+}
+
+/// Per triangle, its data, or `None` when an index is out of range or a corner not finite.
+/// `None` overall when the mesh has no usable triangle.
+fn triangle_data(mesh: &Mesh) -> Option<Vec<Option<Tri>>> {
+    let tris: Vec<Option<Tri>> = mesh
+        .triangles
+        .iter()
+        .map(|tri| {
+            let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+            let (a, b, c) = (a?, b?, c?);
+            if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+                return None;
+            }
+            let centroid = (a + b + c) / 3.0;
+            Some(Tri {
+                centroid,
+                rho: centroid.truncate().length(),
+                phi: centroid.y.atan2(centroid.x),
+                area: 0.5 * (b - a).cross(c - a).length(),
+                z_range: [a.z.min(b.z).min(c.z), a.z.max(b.z).max(c.z)],
+            })
+        })
+        .collect();
+    tris.iter().any(Option::is_some).then_some(tris)
+}
+
+/// Replaces every `None` by the nearest `Some` (the lower one on a tie); all `None` stays.
+fn fill_nearest(v: &mut [Option<f64>]) {
+    let known: Vec<usize> = (0..v.len()).filter(|&k| v[k].is_some()).collect();
+    if known.is_empty() {
+        return;
+    }
+    for k in 0..v.len() {
+        if v[k].is_none() {
+            let j = known.partition_point(|&j| j < k);
+            let below = j.checked_sub(1).map(|i| known[i]);
+            let above = known.get(j).copied();
+            let pick = match (below, above) {
+                (Some(b), Some(a)) => {
+                    if k - b <= a - k {
+                        b
+                    } else {
+                        a
+                    }
+                }
+                (Some(b), None) => b,
+                (None, Some(a)) => a,
+                (None, None) => continue,
+            };
+            v[k] = v[pick];
+        }
+    }
+}
+
+/// The smallest arc (degrees) containing every azimuth of `phis` (radians in `0..2π`):
+/// `[from, to]` with `from` in `0..360` and `to ≥ from`.
+fn smallest_arc_deg(mut phis: Vec<f64>) -> [f64; 2] {
+    phis.retain(|p| p.is_finite());
+    phis.sort_by(f64::total_cmp);
+    let (Some(&first), Some(&last)) = (phis.first(), phis.last()) else {
+        return [0.0, 0.0];
+    };
+    // The arc starts just after the largest gap between consecutive azimuths.
+    let (mut gap, mut start) = (first + TAU - last, 0usize);
+    for k in 1..phis.len() {
+        let g = phis[k] - phis[k - 1];
+        if g > gap {
+            gap = g;
+            start = k;
+        }
+    }
+    let from = phis[start];
+    let width = TAU - gap;
+    [from.to_degrees(), (from + width).to_degrees()]
+}
+
+#[derive(Default)]
+struct Part {
+    area: f64,
+    sectors: Vec<bool>,
+    touches_handle: bool,
+}
+
+struct Acc {
+    triangles: usize,
+    area: f64,
+    z_min: f64,
+    z_max: f64,
+    max_offset: f64,
+    separate: bool,
+    phis: Vec<f64>,
+}
+
+impl Default for Acc {
+    fn default() -> Self {
+        Acc {
+            triangles: 0,
+            area: 0.0,
+            z_min: f64::INFINITY,
+            z_max: f64::NEG_INFINITY,
+            max_offset: f64::NEG_INFINITY,
+            separate: false,
+            phis: Vec::new(),
+        }
+    }
+}
+
+/// Welded vertex ids: `id[v]` for every vertex, `count` distinct.
+struct Weld {
+    id: Vec<u32>,
+    count: usize,
+}
+
+/// Gives vertices whose positions round to the same cell of side `frac` × the bounding-box
+/// diagonal the same id (non-finite positions each get their own).
+fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
+    let cell = mesh
+        .bounds()
+        .map_or(1.0, |(lo, hi)| (hi - lo).length() * frac)
+        .max(f64::MIN_POSITIVE);
+    let mut map: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut id = Vec::with_capacity(mesh.positions.len());
+    let mut count = 0u32;
+    for p in &mesh.positions {
+        let key = p
+            .is_finite()
+            .then(|| (*p / cell).round().as_i64vec3().to_array());
+        let v = match key {
+            Some(k) => *map.entry(k).or_insert_with(|| {
+                count += 1;
+                count - 1
+            }),
+            None => {
+                count += 1;
+                count - 1
+            }
+        };
+        id.push(v);
+    }
+    Weld {
+        id,
+        count: count as usize,
+    }
+}
+
+/// Union–find with path halving and union by size.
+struct UnionFind {
+    parent: Vec<u32>,
+    size: Vec<u32>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let p = self.parent[x as usize];
+            self.parent[x as usize] = self.parent[p as usize];
+            x = p;
+        }
+        x
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        if self.size[a as usize] < self.size[b as usize] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b as usize] = a;
+        self.size[a as usize] += self.size[b as usize];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::axis::{AxisParams, estimate_axis};
+    use crate::synth::{SampleKind, add_noise, loop_handle, sample, transform};
+
+    /// The sample vase with a loop handle at azimuth 1 rad, joined as a separate part; the
+    /// handle's triangles are the last ones.
+    fn vase_with_handle() -> (Mesh, usize) {
+        let (vase, _) = sample(SampleKind::Vase);
+        let body = vase.triangles.len();
+        let handle = loop_handle(&vase, 56.0, 110.0, 1.0, 30.0, 5.0, 16, 40);
+        (Mesh::join(&[&vase, &handle]), body)
+    }
+
+    /// (precision, recall) of `found` against the triangles `truth` says.
+    fn precision_recall(found: &Handles, truth: impl Fn(usize) -> bool) -> (f64, f64) {
+        let n = found.flagged.len();
+        let tp = (0..n).filter(|&t| found.flagged[t] && truth(t)).count() as f64;
+        let flagged = found.count() as f64;
+        let real = (0..n).filter(|&t| truth(t)).count() as f64;
+        (tp / flagged.max(1.0), tp / real.max(1.0))
+    }
+
+    #[test]
+    fn a_plain_pot_has_no_handles_even_with_noise() {
+        for kind in SampleKind::ALL {
+            let (m, _) = sample(kind);
+            let noisy = add_noise(&m, 0.3, 11);
+            for mesh in [&m, &noisy] {
+                let h = detect_handles(mesh, &HandleParams::default());
+                assert_eq!(h.count(), 0, "{kind:?}: {:?}", h.handles);
+            }
+        }
+    }
+
+    #[test]
+    fn a_loop_handle_is_found_whole_and_nothing_else() {
+        let (m, body) = vase_with_handle();
+        let h = detect_handles(&m, &HandleParams::default());
+        let (p, r) = precision_recall(&h, |t| t >= body);
+        eprintln!(
+            "separate loop handle: precision {p:.4}, recall {r:.4}, {:?}",
+            h.handles
+        );
+        assert_eq!(h.handles.len(), 1);
+        assert!(p == 1.0 && r == 1.0);
+        let handle = &h.handles[0];
+        assert!(handle.separate);
+        // Centre line from h = 80 to 140, tube radius 5.
+        assert!((handle.height_range[0] - 75.0).abs() < 0.5, "{handle:?}");
+        assert!((handle.height_range[1] - 145.0).abs() < 0.5, "{handle:?}");
+        // Azimuth 1 rad = 57.3°, half-width asin(5 / 56) at the ends at least.
+        let mid = 0.5 * (handle.angle_range_deg[0] + handle.angle_range_deg[1]);
+        assert!((mid - 1f64.to_degrees()).abs() < 0.5, "{handle:?}");
+        // The loop reaches 56 + 30 + 5 = 91 mm from the axis where the wall is at 56 mm.
+        assert!((handle.max_offset - 35.0).abs() < 2.0, "{handle:?}");
+    }
+
+    #[test]
+    fn a_lug_grown_out_of_the_wall_is_found_with_its_roots() {
+        // Push the vase's wall out by up to 12 mm in a patch around azimuth 3 rad, h 60..100
+        // (a moulded lug, connected to the body through its own vertices).
+        let (mut m, _) = sample(SampleKind::Vase);
+        let bump = |p: DVec3| {
+            let dphi = (p.y.atan2(p.x) - 3.0 + std::f64::consts::PI).rem_euclid(TAU)
+                - std::f64::consts::PI;
+            let s = (1.0 - (dphi / 0.3).powi(2)).max(0.0)
+                * (1.0 - ((p.z - 80.0) / 20.0).powi(2)).max(0.0);
+            12.0 * s
+        };
+        let base_r = |p: DVec3| p.truncate().length();
+        let mut moved = vec![0.0; m.positions.len()];
+        for (k, p) in m.positions.iter_mut().enumerate() {
+            let d = bump(*p);
+            if base_r(*p) > 1.0 && d > 0.0 {
+                let radial = p.truncate().normalize();
+                *p += DVec3::new(radial.x, radial.y, 0.0) * d;
+                moved[k] = d;
+            }
+        }
+        let h = detect_handles(&m, &HandleParams::default());
+        // Precision against the whole lug (a corner moved at all), recall against its core
+        // (every corner pushed out by more than 2 mm).
+        let lug = |t: usize| m.triangles[t].iter().any(|&v| moved[v as usize] > 0.0);
+        let core = |t: usize| m.triangles[t].iter().all(|&v| moved[v as usize] > 2.0);
+        let (p, _) = precision_recall(&h, lug);
+        let (_, r) = precision_recall(&h, core);
+        eprintln!("lug: precision {p:.3}, recall {r:.3}, {:?}", h.handles);
+        assert_eq!(h.handles.len(), 1);
+        assert!(!h.handles[0].separate);
+        assert!(p == 1.0 && r > 0.9, "precision {p}, recall {r}");
+    }
+
+    #[test]
+    fn the_axis_is_not_thrown_off_by_a_handle() {
+        let (m, body) = vase_with_handle();
+        let axis = DVec3::new(0.3, 1.0, -0.2).normalize();
+        let rot = glam::DQuat::from_rotation_arc(DVec3::Z, axis);
+        let (ax, angle) = rot.to_axis_angle();
+        let moved = transform(&m, ax, angle, DVec3::new(5.0, -3.0, 12.0));
+        let Some(est) = estimate_axis(&moved, &AxisParams::default()) else {
+            panic!("no axis");
+        };
+        let err = est.direction.dot(axis).clamp(-1.0, 1.0).acos().to_degrees();
+        eprintln!("axis error with a handle: {err:.4}°");
+        assert!(err < 0.1, "axis off by {err}°");
+        // And the handle is still found in the estimated frame.
+        let frame = crate::axis::Frame::new(est.origin, est.direction, 0.0);
+        let aligned = moved.map_positions(|p| frame.to_local(p));
+        let h = detect_handles(&aligned, &HandleParams::default());
+        let (p, r) = precision_recall(&h, |t| t >= body);
+        eprintln!("in the estimated frame: precision {p:.4}, recall {r:.4}");
+        assert!(p == 1.0 && r == 1.0);
+    }
+
+    #[test]
+    fn small_meshes_are_left_alone() {
+        let m = Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let h = detect_handles(&m, &HandleParams::default());
+        assert_eq!(h.flagged, vec![false]);
+        assert!(h.handles.is_empty());
+        assert_eq!(
+            detect_handles(&Mesh::default(), &HandleParams::default()).count(),
+            0
+        );
+    }
+
+    #[test]
+    fn arcs_and_gaps() {
+        let d = |v: f64| v.to_radians();
+        let [a, b] = smallest_arc_deg(vec![d(350.0), d(10.0), d(5.0)]);
+        assert!(
+            (a - 350.0).abs() < 1e-9 && (b - 370.0).abs() < 1e-9,
+            "{a} {b}"
+        );
+        let [a, b] = smallest_arc_deg(vec![d(20.0), d(40.0)]);
+        assert!((a - 20.0).abs() < 1e-9 && (b - 40.0).abs() < 1e-9);
+        let mut v = vec![None, Some(1.0), None, None, Some(4.0), None];
+        fill_nearest(&mut v);
+        assert_eq!(
+            v,
+            vec![
+                Some(1.0),
+                Some(1.0),
+                Some(1.0),
+                Some(4.0),
+                Some(4.0),
+                Some(4.0)
+            ]
+        );
+    }
+}

@@ -185,6 +185,13 @@ pub struct PipelineOpts {
     /// `unroll --list-objects`) [default: the largest by surface area].
     #[arg(long, value_name = "NAME")]
     pub object: Option<String>,
+    /// Unroll handles, spouts and lugs with the body instead of leaving them out.
+    #[arg(long)]
+    pub keep_handles: bool,
+    /// Leave out facets tilted more than DEG from their band's frustum (they would collapse
+    /// onto slivers); 90 keeps every facet.
+    #[arg(long, value_name = "DEG", default_value_t = 75.0)]
+    pub max_tilt: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -259,6 +266,12 @@ impl PipelineOpts {
         if !self.seam_deg.is_finite() {
             return bad("--seam-deg", "must be a finite angle".into());
         }
+        if !(0.0..=90.0).contains(&self.max_tilt) {
+            return bad(
+                "--max-tilt",
+                format!("{} is outside 0..90 degrees", self.max_tilt),
+            );
+        }
         if let Some(d) = self.dpi.filter(|d| !(1.0..=2400.0).contains(d)) {
             return bad("--dpi", format!("{d} is outside 1..2400"));
         }
@@ -296,6 +309,8 @@ impl PipelineOpts {
             dpi: self.dpi,
             preview_px: self.preview_px,
             object: self.object.clone(),
+            keep_handles: self.keep_handles,
+            max_tilt_deg: self.max_tilt,
             ..Params::default()
         })
     }
@@ -443,10 +458,13 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
-        "object" => object,
+        "object" => object, "max_tilt" => max_tilt_deg,
     );
     if explicit("merge") {
         p.merges = cli.merges.clone();
+    }
+    if explicit("keep_handles") {
+        p.keep_handles = cli.keep_handles;
     }
     if explicit("no_auto_merge") {
         p.auto_merge = cli.auto_merge;
@@ -496,6 +514,17 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         seg.segments.len()
     ));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let tilted = seg
+        .segments
+        .iter()
+        .map(|s| s.tilted.triangles)
+        .sum::<usize>();
+    if tilted > 0 {
+        say(&format!(
+            "{tilted} facets tilted more than {}° from their band's frustum left out (--max-tilt)",
+            params.max_tilt_deg
+        ));
+    }
     let (outputs, warnings) = export(&prep, &seg, &unrolled, params, dir, &name, timings)?;
     for w in &warnings {
         say(&format!("warning: {w}"));

@@ -18,6 +18,7 @@ pub mod distortion;
 pub mod drawing;
 pub mod error;
 pub mod export;
+pub mod facets;
 pub mod frustum;
 pub mod handles;
 pub mod io;

@@ -119,6 +119,13 @@ pub struct Params {
     /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
     /// the largest by surface area (see `io::select_object`).
     pub object: Option<String>,
+    /// Unroll handles, spouts and lugs with the body instead of leaving them out (see
+    /// `handles`).
+    pub keep_handles: bool,
+    /// Facets whose normal is more than this many degrees from their segment's frustum normal
+    /// are left out of the rollout (they would collapse onto slivers; see `facets`); 90 keeps
+    /// every facet.
+    pub max_tilt_deg: f64,
 }
 
 impl Default for Params {
@@ -145,6 +152,8 @@ impl Default for Params {
             preview_px: 1200,
             tolerance_mm: 0.05,
             object: None,
+            keep_handles: false,
+            max_tilt_deg: 75.0,
         }
     }
 }

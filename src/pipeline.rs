@@ -11,6 +11,7 @@ use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, Measured, summarize};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, ProfileTerms, fit, fit_parts};
+use crate::handles::{HandleParams, Handles, detect_handles};
 use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
@@ -59,6 +60,10 @@ pub struct Prepared {
     pub frame: Frame,
     /// The mesh in local coordinates of `frame` (z = height from the foot).
     pub aligned: Mesh,
+    /// The handles found on `aligned` (none with `params.keep_handles`).
+    pub handles: Handles,
+    /// `aligned` without the handles: what the views, the curve and the walls are made of.
+    pub body: Mesh,
     /// The pot's height in model units.
     pub height: f64,
     /// The model's length unit (asked for, or resolved automatically).
@@ -120,12 +125,23 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         warnings
             .push("the model has no texture and no vertex colours: no decoration to find".into());
     }
-    let views = timings.time("views", || {
-        render_side_views(&aligned, params.view_px.max(16))
-    });
+    let handles = if params.keep_handles {
+        Handles::default()
+    } else {
+        timings.time("handles", || {
+            detect_handles(&aligned, &HandleParams::default())
+        })
+    };
+    let body = if handles.count() == 0 {
+        aligned.clone()
+    } else {
+        warnings.push(crate::handles::summary(&handles, aligned.triangles.len()));
+        aligned.filter_triangles(|t| !handles.is_flagged(t))
+    };
+    let views = timings.time("views", || render_side_views(&body, params.view_px.max(16)));
     let raw_curve = timings.time("curve", || gradient_curve(&views));
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let wall = timings.time("side", || select_side(&aligned, params.side, CAP_ANGLE_DEG));
+    let wall = timings.time("side", || select_side(&body, params.side, CAP_ANGLE_DEG));
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -138,6 +154,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         axis,
         frame,
         aligned,
+        handles,
+        body,
         height,
         units,
         side: params.side,
@@ -182,6 +200,8 @@ pub struct SegmentInfo {
     pub mean_gradient: f64,
     /// The raw segments (between consecutive Eq. 1 cuts) merged into this one.
     pub merged_from: Vec<usize>,
+    /// Facets left out for standing across the frustum (`params.max_tilt_deg`).
+    pub tilted: crate::facets::Tilted,
 }
 
 /// The segmentation of a prepared model for one set of parameters.
@@ -204,7 +224,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let wall = if params.side == prep.side {
         &prep.wall
     } else {
-        recomputed = select_side(&prep.aligned, params.side, CAP_ANGLE_DEG);
+        recomputed = select_side(&prep.body, params.side, CAP_ANGLE_DEG);
         &recomputed
     };
     if let Some(t) = params.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
@@ -312,6 +332,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         let Some(frustum) = frustum else {
             continue;
         };
+        let (piece, tilted) = crate::facets::drop_tilted(&piece, &frustum, params.max_tilt_deg);
         segments.push(SegmentInfo {
             index: segments.len(),
             bottom,
@@ -319,6 +340,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             frustum,
             mean_gradient: prep.curve.mean_over(bottom, top),
             merged_from: group.clone().collect(),
+            tilted,
         });
         kept.push(piece);
     }

@@ -20,6 +20,11 @@ pub struct Report {
     pub triangles: usize,
     pub axis: AxisReport,
     pub symmetry_residual: f64,
+    /// The parts left out of the rollout as handles (empty with `--keep-handles`).
+    pub handles: Vec<crate::handles::Handle>,
+    /// Did the views show any decoration (any gradient in the curve)? `false` for a plain
+    /// pot: the rollout is then only the outlines.
+    pub decoration_found: bool,
     pub threshold: f64,
     pub curve: Vec<CurveRow>,
     pub raw_cuts: Vec<f64>,
@@ -75,6 +80,8 @@ pub struct SegmentReport {
     pub mean_gradient: f64,
     pub merged_from: Vec<usize>,
     pub triangles: usize,
+    /// Facets left out for standing across the frustum (`--max-tilt`).
+    pub tilted: crate::facets::Tilted,
 }
 
 #[derive(Serialize)]
@@ -141,6 +148,8 @@ pub fn build(
             notes: prep.axis.notes.clone(),
         },
         symmetry_residual: prep.axis.residual,
+        handles: prep.handles.handles.clone(),
+        decoration_found: prep.raw_curve.raw_max > 0.0,
         threshold: seg.threshold,
         curve: prep
             .curve
@@ -175,6 +184,7 @@ pub fn build(
                 mean_gradient: s.mean_gradient,
                 merged_from: s.merged_from.clone(),
                 triangles: piece.triangles.len(),
+                tilted: s.tilted,
             })
             .collect(),
         layout: LayoutReport {

@@ -1,0 +1,135 @@
+//! Facets that a segment's frustum cannot carry: those standing across it.
+//!
+//! Development maps a point at `(φ, h, r)` to the plane through its closest point on the
+//! frustum's generator (see [`Frustum::develop`]). A facet lying along the frustum keeps its
+//! shape; one standing across it — a horizontal ledge or the underside of a flange on a steep
+//! band, the rim of a lid seen edge-on, the sides of relief — collapses onto a sliver, and a few
+//! such slivers dominate the distortion (the stretch grows like `1 / cos θ` with `θ` the angle
+//! between the facet's normal and the frustum's). They carry little decoration that could be
+//! read in the drawing anyway, so they are left out and counted.
+//!
+//! The frustum's unit normal at azimuth `φ`, for the generator `g = top − bottom = (Δh, Δr)`,
+//! is `N = (Δh ρ̂ − Δr ẑ) / |g|` with `ρ̂ = (cos φ, sin φ, 0)`; a facet with unit normal `n`
+//! (either orientation) has `cos θ = |n · N|`. A flat ring (`Δh = 0`) has `N = ±ẑ`.
+
+use crate::frustum::Frustum;
+use crate::mesh::Mesh;
+use glam::DVec3;
+use serde::Serialize;
+
+/// What was left out of one segment.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Tilted {
+    /// Facets left out.
+    pub triangles: usize,
+    /// Their area, squared model units.
+    pub area: f64,
+}
+
+/// Angle in degrees between the normal of triangle `t` of `piece` (local coordinates) and the
+/// frustum's normal at its centroid's azimuth, in `0..=90` (either orientation); `None` for
+/// a degenerate triangle (no normal), a corner out of range, or a centroid on the axis.
+pub fn tilt_deg(piece: &Mesh, t: usize, frustum: &Frustum) -> Option<f64> {
+    let [a, b, c] = piece
+        .triangles
+        .get(t)?
+        .map(|v| piece.positions.get(v as usize).copied());
+    let (a, b, c) = (a?, b?, c?);
+    let n = (b - a).cross(c - a).try_normalize()?;
+    let radial = ((a + b + c) / 3.0).truncate().try_normalize()?;
+    let g = frustum.top - frustum.bottom;
+    let normal = (DVec3::new(radial.x, radial.y, 0.0) * g.x - DVec3::Z * g.y).try_normalize()?;
+    Some(n.dot(normal).abs().min(1.0).acos().to_degrees())
+}
+
+/// `piece` without the facets tilted more than `max_deg` degrees from `frustum`
+/// ([`tilt_deg`]), and what was left out. Degenerate facets are kept (they carry no area and
+/// the distortion measure skips them). `max_deg ≥ 90` keeps everything.
+pub fn drop_tilted(piece: &Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
+    if max_deg >= 90.0 || max_deg.is_nan() {
+        return (piece.clone(), Tilted::default());
+    }
+    let drop: Vec<bool> = (0..piece.triangles.len())
+        .map(|t| tilt_deg(piece, t, frustum).is_some_and(|d| d > max_deg))
+        .collect();
+    let mut tilted = Tilted::default();
+    for (t, _) in drop.iter().enumerate().filter(|(_, d)| **d) {
+        tilted.triangles += 1;
+        tilted.area += piece.triangle_area(t);
+    }
+    if tilted.triangles == 0 {
+        return (piece.clone(), tilted);
+    }
+    (piece.filter_triangles(|t| !drop[t]), tilted)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    /// One facet at azimuth 0, radius 10: normal along `n` (unit), spanning 1 unit.
+    fn facet(n: DVec3) -> Mesh {
+        let n = n.normalize();
+        let e1 = n.cross(DVec3::Y).try_normalize().unwrap_or(DVec3::X);
+        let e2 = n.cross(e1);
+        let c = DVec3::new(10.0, 0.0, 5.0);
+        Mesh {
+            positions: vec![
+                c - e1 * 0.5 - e2 * 0.3,
+                c + e1 * 0.5 - e2 * 0.3,
+                c + e2 * 0.6,
+            ],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        }
+    }
+
+    #[test]
+    fn tilt_is_the_angle_between_normals() {
+        let cylinder = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(10.0, 10.0),
+        };
+        // Facing out: 0°; facing up (a ledge): 90°; 30° up: 30°; facing in: 0° as well.
+        let cases = [
+            (DVec3::X, 0.0),
+            (DVec3::Z, 90.0),
+            (
+                DVec3::new(30f64.to_radians().cos(), 0.0, 30f64.to_radians().sin()),
+                30.0,
+            ),
+            (-DVec3::X, 0.0),
+        ];
+        for (n, want) in cases {
+            let got = tilt_deg(&facet(n), 0, &cylinder).unwrap();
+            assert!((got - want).abs() < 1e-9, "{n}: {got} vs {want}");
+        }
+        // A cone narrowing upward at 45°: its normal points out and up at 45°.
+        let cone = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(5.0, 5.0),
+        };
+        let up45 = DVec3::new(1.0, 0.0, 1.0);
+        assert!(tilt_deg(&facet(up45), 0, &cone).unwrap().abs() < 1e-9);
+        assert!((tilt_deg(&facet(DVec3::X), 0, &cone).unwrap() - 45.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn only_the_facets_beyond_the_limit_are_dropped() {
+        let cylinder = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(10.0, 10.0),
+        };
+        let wall = facet(DVec3::X);
+        let ledge = facet(DVec3::Z);
+        let both = Mesh::join(&[&wall, &ledge]);
+        let (kept, tilted) = drop_tilted(&both, &cylinder, 60.0);
+        assert_eq!(kept.triangles.len(), 1);
+        assert_eq!(tilted.triangles, 1);
+        assert!((tilted.area - ledge.area()).abs() < 1e-12);
+        assert!((kept.area() - wall.area()).abs() < 1e-12);
+        let (all, none) = drop_tilted(&both, &cylinder, 90.0);
+        assert_eq!((all.triangles.len(), none.triangles), (2, 0));
+    }
+}

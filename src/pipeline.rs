@@ -121,10 +121,6 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
-    if !mesh.has_texture() && mesh.colors.is_empty() {
-        warnings
-            .push("the model has no texture and no vertex colours: no decoration to find".into());
-    }
     let handles = if params.keep_handles {
         Handles::default()
     } else {
@@ -140,6 +136,16 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     };
     let views = timings.time("views", || render_side_views(&body, params.view_px.max(16)));
     let raw_curve = timings.time("curve", || gradient_curve(&views));
+    if raw_curve.raw_max <= 0.0 {
+        let why = if !mesh.has_texture() && mesh.colors.is_empty() {
+            "the model has no texture and no vertex colours"
+        } else {
+            "its colours do not change across the side views"
+        };
+        warnings.push(format!(
+            "no decoration found ({why}): the rollout is a plain one, outlines only"
+        ));
+    }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
     let wall = timings.time("side", || select_side(&body, params.side, CAP_ANGLE_DEG));
     if wall.triangles.is_empty() {

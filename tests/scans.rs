@@ -1,0 +1,170 @@
+//! The real scans of `../shared/data` through the whole program (skipped, with a printed
+//! reason, when the folder is absent). Each freezes what potroll gives today, with tolerances.
+
+mod common;
+
+use common::{potroll, shared, temp_dir};
+use serde_json::Value;
+use std::path::Path;
+
+/// Runs `potroll unroll MODEL -o DIR EXTRA…` and returns (report, stderr).
+fn unroll(model: &Path, dir: &Path, extra: &[&str]) -> (Value, String) {
+    let mut args = vec![
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = potroll(&args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{}: {stderr}", model.display());
+    let stem = model.file_stem().unwrap().to_str().unwrap();
+    let json = std::fs::read_to_string(dir.join(format!("{stem}.json"))).unwrap();
+    (serde_json::from_str(&json).unwrap(), stderr)
+}
+
+fn l2(r: &Value) -> f64 {
+    r["distortion"]["whole"]["l2"].as_f64().unwrap()
+}
+
+fn cut_heights(r: &Value) -> Vec<f64> {
+    r["cuts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["height"].as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn dragon_jar_gives_its_four_fragments_at_the_recorded_heights() {
+    let Some(model) = shared("cma-jar-dragon-1986-85/dragon.glb") else {
+        return;
+    };
+    let dir = temp_dir("scan-dragon");
+    let (r, _) = unroll(&model, &dir, &["-q"]);
+    let height = r["segments"].as_array().unwrap().last().unwrap()["top"]
+        .as_f64()
+        .unwrap();
+    let cuts = cut_heights(&r);
+    eprintln!(
+        "dragon: ε {:.3}, {} raw cuts, cuts {cuts:?} of height {height:.4} m, L2 {:.4}",
+        r["threshold"],
+        r["raw_cuts"].as_array().unwrap().len(),
+        l2(&r)
+    );
+    // Recorded on potroll's own run (automatic ε 0.318, 8 raw cuts, Eq. 6 merging): the foot
+    // band, the lotus-petal band's edges and the shoulder.
+    assert!((height - 0.3985).abs() < 0.002, "height {height}");
+    let recorded = [0.1327, 0.1749, 0.3440];
+    assert_eq!(r["segments"].as_array().unwrap().len(), 4);
+    assert_eq!(cuts.len(), recorded.len(), "{cuts:?}");
+    for (got, want) in cuts.iter().zip(recorded) {
+        assert!((got - want).abs() < 0.01 * height, "cut {got} vs {want}");
+    }
+    assert_eq!(r["raw_cuts"].as_array().unwrap().len(), 8);
+    assert!(r["handles"].as_array().unwrap().is_empty(), "no handles");
+    assert_eq!(r["decoration_found"], true);
+    assert!(l2(&r) < 1.03, "L2 {}", l2(&r));
+}
+
+#[test]
+fn potpourri_vessel_loses_its_handles_and_tilted_facets_and_unrolls_sensibly() {
+    let Some(model) = shared("malopolska-vessel-potpourri/vessel_for_potpourri.glb") else {
+        return;
+    };
+    let dir = temp_dir("scan-potpourri");
+    let (r, stderr) = unroll(&model, &dir, &[]);
+    let handles = r["handles"].as_array().unwrap();
+    eprintln!(
+        "potpourri: L2 {:.4}, {} fragments, {} handles",
+        l2(&r),
+        r["segments"].as_array().unwrap().len(),
+        handles.len()
+    );
+    for h in handles {
+        eprintln!("  {h}");
+    }
+    assert!(stderr.contains("left out of the rollout"), "{stderr}");
+    // The two moulded side handles, opposite each other, on the upper body (the model is
+    // 273 mm tall in its file's units).
+    let side: Vec<&Value> = handles
+        .iter()
+        .filter(|h| h["height_range"][1].as_f64().unwrap() > 150.0)
+        .collect();
+    assert_eq!(side.len(), 2, "{handles:?}");
+    let mid = |h: &Value| {
+        let a = &h["angle_range_deg"];
+        0.5 * (a[0].as_f64().unwrap() + a[1].as_f64().unwrap())
+    };
+    let apart = (mid(side[0]) - mid(side[1])).rem_euclid(360.0);
+    assert!((apart - 180.0).abs() < 15.0, "handles {apart}° apart");
+    // Before: L2 221 (handles and collapsed shoulder facets unrolled).
+    assert!(l2(&r) < 1.2, "L2 {}", l2(&r));
+    let tilted: u64 = r["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["tilted"]["triangles"].as_u64().unwrap())
+        .sum();
+    assert!(tilted > 0);
+    // Each switch alone is what keeps the figure sane: with both off it is the old one.
+    let (old, _) = unroll(&model, &dir, &["-q", "--keep-handles", "--max-tilt", "90"]);
+    eprintln!(
+        "potpourri with --keep-handles --max-tilt 90: L2 {:.2}",
+        l2(&old)
+    );
+    assert!(old["handles"].as_array().unwrap().is_empty());
+    assert!(l2(&old) > 50.0, "L2 {}", l2(&old));
+}
+
+#[test]
+fn teapot_without_spout_and_handle_unrolls_with_less_stretch() {
+    let Some(model) = shared("polyhaven-tea-set-01/tea_set_01_1k.gltf") else {
+        return;
+    };
+    let dir = temp_dir("scan-teapot");
+    let (kept, _) = unroll(&model, &dir, &["-q", "--keep-handles", "--max-tilt", "90"]);
+    let (handles_only, _) = unroll(&model, &dir, &["-q", "--max-tilt", "90"]);
+    let (r, _) = unroll(&model, &dir, &["-q"]);
+    eprintln!(
+        "teapot L2: kept {:.4}, handles removed {:.4}, and tilted facets {:.4}",
+        l2(&kept),
+        l2(&handles_only),
+        l2(&r)
+    );
+    let handles = r["handles"].as_array().unwrap();
+    // The spout and the handle, on opposite sides.
+    assert_eq!(handles.len(), 2, "{handles:?}");
+    assert!(l2(&kept) > 5.0);
+    assert!(l2(&handles_only) < 0.2 * l2(&kept));
+    assert!(l2(&r) < 1.2, "L2 {}", l2(&r));
+}
+
+#[test]
+fn plain_bowl_says_no_decoration_and_still_writes_a_rollout() {
+    let Some(model) = shared("rl-evo-bowl/evo_bowl.gltf") else {
+        return;
+    };
+    let dir = temp_dir("scan-bowl");
+    let (r, stderr) = unroll(&model, &dir, &[]);
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("no decoration found"))
+        .unwrap_or_else(|| panic!("no warning in {stderr}"));
+    assert!(line.starts_with("potroll: warning:"), "{line}");
+    assert_eq!(r["decoration_found"], false);
+    assert!(
+        r["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("no decoration found"))
+    );
+    assert_eq!(r["segments"].as_array().unwrap().len(), 1);
+    for ext in ["svg", "png", "unrolled.obj"] {
+        assert!(dir.join(format!("evo_bowl.{ext}")).is_file(), "{ext}");
+    }
+    assert!(l2(&r) < 1.1, "L2 {}", l2(&r));
+}

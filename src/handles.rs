@@ -426,14 +426,14 @@ impl Default for Acc {
 }
 
 /// Welded vertex ids: `id[v]` for every vertex, `count` distinct.
-struct Weld {
-    id: Vec<u32>,
-    count: usize,
+pub(crate) struct Weld {
+    pub(crate) id: Vec<u32>,
+    pub(crate) count: usize,
 }
 
 /// Gives vertices whose positions round to the same cell of side `frac` × the bounding-box
 /// diagonal the same id (non-finite positions each get their own).
-fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
+pub(crate) fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
     let cell = mesh
         .bounds()
         .map_or(1.0, |(lo, hi)| (hi - lo).length() * frac)

@@ -32,6 +32,7 @@ pub mod report;
 pub mod seam;
 pub mod segment;
 pub mod session;
+pub mod shape;
 pub(crate) mod split;
 pub mod synth;
 pub mod tui;

@@ -172,6 +172,9 @@ pub fn cut_listed(list: &[f64], h: f64, height: f64) -> bool {
 /// is taken to be in millimetres (exporters often ignore glTF's metres).
 pub const MAX_METRES: f64 = 5.0;
 
+/// Smallest pot, in millimetres, that the automatic units believe without a note.
+pub const MIN_MM: f64 = 5.0;
+
 /// The unit of a model: the one asked for; else the format's own (glTF: metres by its
 /// specification) unless the model is taller than [`MAX_METRES`] in it, then millimetres;
 /// else millimetres. Returns the unit and, when it was guessed, a note saying so.
@@ -189,6 +192,13 @@ pub fn resolve_units(
             )),
         ),
         (None, Some(u)) => (u, None),
+        (None, None) if height < MIN_MM => (
+            Units::Mm,
+            Some(format!(
+                "taking millimetres, but the model would be only {height:.3} mm tall: if it is \
+                 in metres or centimetres, set --units m or --units cm"
+            )),
+        ),
         (None, None) => (Units::Mm, None),
     }
 }
@@ -208,5 +218,9 @@ mod tests {
         assert_eq!(u, Units::Mm);
         assert!(note.unwrap().contains("--units"));
         assert_eq!(resolve_units(None, None, 300.0), (Units::Mm, None));
+        let (u, note) = resolve_units(None, None, 0.18);
+        assert_eq!(u, Units::Mm);
+        assert!(note.unwrap().contains("--units m"));
+        assert_eq!(resolve_units(Some(Units::M), None, 0.18), (Units::M, None));
     }
 }

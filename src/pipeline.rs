@@ -30,6 +30,12 @@ use std::time::Instant;
 /// rim top, bowl floor) and are not part of either wall.
 pub const CAP_ANGLE_DEG: f64 = 10.0;
 
+/// A mesh thinner than this fraction of its extent is flat (see `shape`).
+pub const FLAT_REL: f64 = 1e-6;
+
+/// Principal moments closer than this fraction make a mesh isotropic (see `shape`).
+pub const ISOTROPIC_REL: f64 = 0.05;
+
 /// Residual above which the pot is reported as not rotationally symmetric.
 pub const RESIDUAL_WARNING: f64 = 0.05;
 
@@ -95,6 +101,24 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no triangles".into(),
         });
     }
+    match crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL) {
+        crate::shape::Shape::Flat => {
+            let n = mesh.triangles.len();
+            return Err(Error::Degenerate {
+                path,
+                message: format!(
+                    "the model is flat ({n} triangle{} in one plane): no height to unroll",
+                    if n == 1 { "" } else { "s" }
+                ),
+            });
+        }
+        crate::shape::Shape::Isotropic => warnings.push(
+            "the model's inertia is the same about every axis (a sphere? a cube?): any axis \
+             is right by inertia alone, so the one its surface fits best was taken"
+                .into(),
+        ),
+        _ => {}
+    }
     let axis = timings
         .time("axis", || estimate_axis(&mesh, &AxisParams::default()))
         .ok_or_else(|| Error::Degenerate {
@@ -121,6 +145,13 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
+    let holes = crate::shape::interior_boundary_edges(&aligned, 0.02);
+    if holes > 0 {
+        warnings.push(format!(
+            "the mesh has holes ({holes} open edges away from its rim and foot): they stay \
+             gaps in the rollout"
+        ));
+    }
     let handles = if params.keep_handles {
         Handles::default()
     } else {

@@ -1,0 +1,211 @@
+//! Odd but valid shapes, told apart before and after the axis estimate so that they get a
+//! clear answer: a flat mesh has no height to unroll; a mesh whose inertia is isotropic (a
+//! sphere, a cube) has no preferred axis; a mesh with holes unrolls with gaps.
+//!
+//! **Inertia.** The area-weighted covariance of the triangle corners,
+//! `C = Σ_t (A_t / 3) Σ_{i=1..3} (v_i − m)(v_i − m)ᵀ / Σ_t A_t` with `m` the same weighted mean,
+//! has eigenvalues `λ0 ≤ λ1 ≤ λ2` (squared model units): the mesh is *flat* when
+//! `λ0 ≤ flat_rel² · λ2` (its thickness is below `flat_rel` of its extent) and *isotropic*
+//! when `λ2 − λ0 ≤ iso_rel · λ2`.
+
+use crate::mesh::Mesh;
+use glam::{DMat3, DVec3};
+use std::collections::HashMap;
+
+/// What [`classify`] says of a mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// No triangle has area.
+    Empty,
+    /// Every corner lies in one plane (to `flat_rel`): nothing to unroll.
+    Flat,
+    /// The three principal moments agree (to `iso_rel`): any axis is as good as another by
+    /// inertia alone.
+    Isotropic,
+    /// Anything else.
+    Ordinary,
+}
+
+/// The eigenvalues `λ0 ≤ λ1 ≤ λ2` of the surface's covariance (see the module
+/// doc); `None` when no triangle has a finite, positive area.
+pub fn inertia(mesh: &Mesh) -> Option<[f64; 3]> {
+    let mut tris = Vec::new();
+    for tri in &mesh.triangles {
+        let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+        let (Some(a), Some(b), Some(c)) = (a, b, c) else {
+            continue;
+        };
+        let area = 0.5 * (b - a).cross(c - a).length();
+        if area.is_finite() && area > 0.0 {
+            tris.push((area, [a, b, c]));
+        }
+    }
+    let total: f64 = tris.iter().map(|t| t.0).sum();
+    if tris.is_empty() || !(total > 0.0) || !total.is_finite() {
+        return None;
+    }
+    // About a rough centre first, for precision; then the exact second moment of each
+    // triangle, ∫ x xᵀ dA = A/12 (Σ vᵢ vᵢᵀ + s sᵀ) with s = Σ vᵢ.
+    let o = tris[0].1[0];
+    let outer = |d: DVec3| DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    let mut first = DVec3::ZERO;
+    let mut second = DMat3::ZERO;
+    for (w, corners) in &tris {
+        let v = corners.map(|c| c - o);
+        let s = v[0] + v[1] + v[2];
+        first += s * (*w / 3.0);
+        second += (outer(v[0]) + outer(v[1]) + outer(v[2]) + outer(s)) * (*w / 12.0);
+    }
+    let mean = first / total;
+    let cov = second * (1.0 / total) - outer(mean);
+    Some(sym_eigenvalues(cov))
+}
+
+/// Classifies `mesh` by its inertia (see the module doc for `flat_rel` and `iso_rel`).
+pub fn classify(mesh: &Mesh, flat_rel: f64, iso_rel: f64) -> Shape {
+    let Some([l0, _, l2]) = inertia(mesh) else {
+        return Shape::Empty;
+    };
+    if l0 <= flat_rel * flat_rel * l2 {
+        Shape::Flat
+    } else if l2 - l0 <= iso_rel * l2 {
+        Shape::Isotropic
+    } else {
+        Shape::Ordinary
+    }
+}
+
+/// Eigenvalues of a symmetric 3×3 matrix, ascending (the trigonometric closed form).
+fn sym_eigenvalues(m: DMat3) -> [f64; 3] {
+    let (a, b, c) = (m.x_axis.x, m.y_axis.y, m.z_axis.z);
+    let (d, e, f) = (m.y_axis.x, m.z_axis.y, m.z_axis.x);
+    let p1 = d * d + e * e + f * f;
+    let mut out = if p1 <= 1e-30 * (a * a + b * b + c * c) {
+        [a, b, c]
+    } else {
+        let q = (a + b + c) / 3.0;
+        let p2 = (a - q).powi(2) + (b - q).powi(2) + (c - q).powi(2) + 2.0 * p1;
+        let p = (p2 / 6.0).sqrt();
+        let bm = (m - DMat3::from_diagonal(DVec3::splat(q))) * (1.0 / p);
+        let r = (bm.determinant() / 2.0).clamp(-1.0, 1.0);
+        let phi = r.acos() / 3.0;
+        let big = q + 2.0 * p * phi.cos();
+        let small = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+        [small, 3.0 * q - big - small, big]
+    };
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+/// Vertices closer than this fraction of the bounding-box diagonal are one vertex.
+const WELD_FRAC: f64 = 1e-7;
+
+/// Edges of `aligned` (local coordinates, z = height) used by exactly one triangle, after
+/// welding vertices closer than 1e-7 of the bounding-box diagonal, that lie away from both ends: neither end of the edge
+/// within `end_frac × (z_max − z_min)` of the lowest or highest point. A whole pot has none
+/// (its open rims lie at its ends); every one is the border of a hole.
+pub fn interior_boundary_edges(aligned: &Mesh, end_frac: f64) -> usize {
+    let weld = crate::handles::weld_vertices(aligned, WELD_FRAC).id;
+    let mut uses: HashMap<(u32, u32), (u32, [u32; 2])> = HashMap::new();
+    for tri in &aligned.triangles {
+        if tri.iter().any(|&v| v as usize >= weld.len()) {
+            continue;
+        }
+        for k in 0..3 {
+            let (v, w) = (tri[k], tri[(k + 1) % 3]);
+            let (a, b) = (weld[v as usize], weld[w as usize]);
+            if a == b {
+                continue;
+            }
+            let e = uses.entry((a.min(b), a.max(b))).or_insert((0, [v, w]));
+            e.0 += 1;
+        }
+    }
+    let (lo, hi) = aligned
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.z), hi.max(p.z))
+        });
+    let margin = end_frac * (hi - lo);
+    let inside = |v: u32| {
+        let z = aligned.positions[v as usize].z;
+        z > lo + margin && z < hi - margin
+    };
+    uses.values()
+        .filter(|(n, [v, w])| *n == 1 && inside(*v) && inside(*w))
+        .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{SampleKind, sample};
+
+    fn mesh(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Mesh {
+        Mesh {
+            positions,
+            triangles,
+            ..Mesh::default()
+        }
+    }
+
+    #[test]
+    fn eigenvalues_of_known_matrices() {
+        let diag = DMat3::from_diagonal(DVec3::new(3.0, 1.0, 2.0));
+        assert_eq!(sym_eigenvalues(diag), [1.0, 2.0, 3.0]);
+        // [[2,1,0],[1,2,0],[0,0,5]]: 1, 3, 5.
+        let m = DMat3::from_cols(
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(1.0, 2.0, 0.0),
+            DVec3::new(0.0, 0.0, 5.0),
+        );
+        let e = sym_eigenvalues(m);
+        for (got, want) in e.iter().zip([1.0, 3.0, 5.0]) {
+            assert!((got - want).abs() < 1e-12, "{e:?}");
+        }
+    }
+
+    #[test]
+    fn flat_isotropic_and_ordinary() {
+        let tri = mesh(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]);
+        assert_eq!(classify(&tri, 1e-6, 0.05), Shape::Flat);
+        let none = mesh(vec![DVec3::ZERO, DVec3::X, DVec3::X * 2.0], vec![[0, 1, 2]]);
+        assert_eq!(classify(&none, 1e-6, 0.05), Shape::Empty);
+        // A cube's surface: isotropic.
+        let mut p = Vec::new();
+        for k in 0..8 {
+            p.push(DVec3::new(
+                (k & 1) as f64,
+                ((k >> 1) & 1) as f64,
+                (k >> 2) as f64,
+            ));
+        }
+        let quads = [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ];
+        let t: Vec<[u32; 3]> = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        assert_eq!(classify(&mesh(p, t), 1e-6, 0.05), Shape::Isotropic);
+        let (vase, _) = sample(SampleKind::Vase);
+        assert_eq!(classify(&vase, 1e-6, 0.05), Shape::Ordinary);
+    }
+
+    #[test]
+    fn holes_have_interior_boundary_edges_and_whole_pots_none() {
+        let (vase, _) = sample(SampleKind::Vase);
+        // The texture seam duplicates vertices, welded by position: no boundary but the rim.
+        assert_eq!(interior_boundary_edges(&vase, 0.02), 0);
+        let n = vase.triangles.len();
+        // One quad (two triangles) out of the middle: a hole with four edges.
+        let holed = vase.filter_triangles(|t| t != n / 2 && t != n / 2 + 1);
+        assert_eq!(interior_boundary_edges(&holed, 0.02), 4);
+    }
+}

@@ -150,7 +150,7 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
             (a.0.min(t.z_range[0]), a.1.max(t.z_range[1]))
         });
     let span = h_max - h_min;
-    if !(span > 0.0) || valid.len() < MIN_TRIANGLES {
+    if span.is_nan() || span <= 0.0 || valid.len() < MIN_TRIANGLES {
         return out;
     }
     // About four triangles per cell on the outer wall (half the mesh, say): cells ≈ n / 8.
@@ -180,7 +180,7 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
     fill_nearest(&mut profile);
     let profile: Vec<f64> = profile.into_iter().map(|r| r.unwrap_or(0.0)).collect();
     let r_scale = profile.iter().copied().fold(0.0f64, f64::max);
-    if !(r_scale > 0.0) {
+    if r_scale.is_nan() || r_scale <= 0.0 {
         return out;
     }
     let envelope: Vec<f64> = (0..slices)
@@ -231,8 +231,8 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
     }
     let min_area = params.min_area_frac * total_area;
     let is_handle = |&(area, strong): &(f64, bool)| strong && area >= min_area;
-    for t in 0..n {
-        if offset[t] > weak && regions.get(&root(&mut cand, t)).is_some_and(is_handle) {
+    for (t, &d) in offset.iter().enumerate() {
+        if d > weak && regions.get(&root(&mut cand, t)).is_some_and(is_handle) {
             out.flagged[t] = true;
         }
     }
@@ -240,8 +240,8 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
     // Separate parts: the largest by area is the body; a smaller one that touches a handle
     // and covers few sectors is taken whole.
     let mut parts: HashMap<u32, Part> = HashMap::new();
-    for t in 0..n {
-        let Some(tri) = &tris[t] else { continue };
+    for (t, tri) in tris.iter().enumerate() {
+        let Some(tri) = tri else { continue };
         let p = parts.entry(root(&mut whole, t)).or_insert_with(|| Part {
             sectors: vec![false; sectors],
             ..Part::default()
@@ -264,8 +264,8 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
         })
         .map(|(k, _)| *k)
         .collect();
-    for t in 0..n {
-        if tris[t].is_some() && taken.contains(&root(&mut whole, t)) {
+    for (t, tri) in tris.iter().enumerate() {
+        if tri.is_some() && taken.contains(&root(&mut whole, t)) {
             out.flagged[t] = true;
         }
     }

@@ -41,7 +41,7 @@ pub fn inertia(mesh: &Mesh) -> Option<[f64; 3]> {
         }
     }
     let total: f64 = tris.iter().map(|t| t.0).sum();
-    if tris.is_empty() || !(total > 0.0) || !total.is_finite() {
+    if tris.is_empty() || total.is_nan() || total <= 0.0 || !total.is_finite() {
         return None;
     }
     // About a rough centre first, for precision; then the exact second moment of each

@@ -223,7 +223,7 @@ fn a_sphere_unrolls_and_says_any_axis_is_right() {
     let (r, stderr) = succeeds(&textured(&dir, "sphere", &m, tex), &[]);
     assert!(stderr.contains("a sphere?"), "{stderr}");
     assert!(warned(&r, "any axis is right"));
-    assert!(r["segments"].as_array().unwrap().len() >= 1);
+    assert!(!r["segments"].as_array().unwrap().is_empty());
 }
 
 #[test]

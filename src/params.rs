@@ -119,6 +119,13 @@ pub struct Params {
     /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
     /// the largest by surface area (see `io::select_object`).
     pub object: Option<String>,
+    /// Unroll handles, spouts and lugs with the body instead of leaving them out (see
+    /// `handles`).
+    pub keep_handles: bool,
+    /// Facets whose normal is more than this many degrees from their segment's frustum normal
+    /// are left out of the rollout (they would collapse onto slivers; see `facets`); 90 keeps
+    /// every facet.
+    pub max_tilt_deg: f64,
 }
 
 impl Default for Params {
@@ -145,6 +152,8 @@ impl Default for Params {
             preview_px: 1200,
             tolerance_mm: 0.05,
             object: None,
+            keep_handles: false,
+            max_tilt_deg: 75.0,
         }
     }
 }
@@ -163,6 +172,9 @@ pub fn cut_listed(list: &[f64], h: f64, height: f64) -> bool {
 /// is taken to be in millimetres (exporters often ignore glTF's metres).
 pub const MAX_METRES: f64 = 5.0;
 
+/// Smallest pot, in millimetres, that the automatic units believe without a note.
+pub const MIN_MM: f64 = 5.0;
+
 /// The unit of a model: the one asked for; else the format's own (glTF: metres by its
 /// specification) unless the model is taller than [`MAX_METRES`] in it, then millimetres;
 /// else millimetres. Returns the unit and, when it was guessed, a note saying so.
@@ -180,6 +192,13 @@ pub fn resolve_units(
             )),
         ),
         (None, Some(u)) => (u, None),
+        (None, None) if height < MIN_MM => (
+            Units::Mm,
+            Some(format!(
+                "taking millimetres, but the model would be only {height:.3} mm tall: if it is \
+                 in metres or centimetres, set --units m or --units cm"
+            )),
+        ),
         (None, None) => (Units::Mm, None),
     }
 }
@@ -199,5 +218,9 @@ mod tests {
         assert_eq!(u, Units::Mm);
         assert!(note.unwrap().contains("--units"));
         assert_eq!(resolve_units(None, None, 300.0), (Units::Mm, None));
+        let (u, note) = resolve_units(None, None, 0.18);
+        assert_eq!(u, Units::Mm);
+        assert!(note.unwrap().contains("--units m"));
+        assert_eq!(resolve_units(Some(Units::M), None, 0.18), (Units::M, None));
     }
 }

@@ -11,6 +11,7 @@ use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, Measured, summarize};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, ProfileTerms, fit, fit_parts};
+use crate::handles::{HandleParams, Handles, detect_handles};
 use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
@@ -28,6 +29,12 @@ use std::time::Instant;
 /// Facets whose normal is within this angle (degrees) of the axis are caps (foot underside,
 /// rim top, bowl floor) and are not part of either wall.
 pub const CAP_ANGLE_DEG: f64 = 10.0;
+
+/// A mesh thinner than this fraction of its extent is flat (see `shape`).
+pub const FLAT_REL: f64 = 1e-6;
+
+/// Principal moments closer than this fraction make a mesh isotropic (see `shape`).
+pub const ISOTROPIC_REL: f64 = 0.05;
 
 /// Residual above which the pot is reported as not rotationally symmetric.
 pub const RESIDUAL_WARNING: f64 = 0.05;
@@ -59,6 +66,10 @@ pub struct Prepared {
     pub frame: Frame,
     /// The mesh in local coordinates of `frame` (z = height from the foot).
     pub aligned: Mesh,
+    /// The handles found on `aligned` (none with `params.keep_handles`).
+    pub handles: Handles,
+    /// `aligned` without the handles: what the views, the curve and the walls are made of.
+    pub body: Mesh,
     /// The pot's height in model units.
     pub height: f64,
     /// The model's length unit (asked for, or resolved automatically).
@@ -90,6 +101,24 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no triangles".into(),
         });
     }
+    match crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL) {
+        crate::shape::Shape::Flat => {
+            let n = mesh.triangles.len();
+            return Err(Error::Degenerate {
+                path,
+                message: format!(
+                    "the model is flat ({n} triangle{} in one plane): no height to unroll",
+                    if n == 1 { "" } else { "s" }
+                ),
+            });
+        }
+        crate::shape::Shape::Isotropic => warnings.push(
+            "the model's inertia is the same about every axis (a sphere? a cube?): any axis \
+             is right by inertia alone, so the one its surface fits best was taken"
+                .into(),
+        ),
+        _ => {}
+    }
     let axis = timings
         .time("axis", || estimate_axis(&mesh, &AxisParams::default()))
         .ok_or_else(|| Error::Degenerate {
@@ -116,16 +145,40 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
-    if !mesh.has_texture() && mesh.colors.is_empty() {
-        warnings
-            .push("the model has no texture and no vertex colours: no decoration to find".into());
+    let holes = crate::shape::interior_boundary_edges(&aligned, 0.02);
+    if holes > 0 {
+        warnings.push(format!(
+            "the mesh has holes ({holes} open edges away from its rim and foot): they stay \
+             gaps in the rollout"
+        ));
     }
-    let views = timings.time("views", || {
-        render_side_views(&aligned, params.view_px.max(16))
-    });
+    let handles = if params.keep_handles {
+        Handles::default()
+    } else {
+        timings.time("handles", || {
+            detect_handles(&aligned, &HandleParams::default())
+        })
+    };
+    let body = if handles.count() == 0 {
+        aligned.clone()
+    } else {
+        warnings.push(crate::handles::summary(&handles, aligned.triangles.len()));
+        aligned.filter_triangles(|t| !handles.is_flagged(t))
+    };
+    let views = timings.time("views", || render_side_views(&body, params.view_px.max(16)));
     let raw_curve = timings.time("curve", || gradient_curve(&views));
+    if raw_curve.raw_max <= 0.0 {
+        let why = if !mesh.has_texture() && mesh.colors.is_empty() {
+            "the model has no texture and no vertex colours"
+        } else {
+            "its colours do not change across the side views"
+        };
+        warnings.push(format!(
+            "no decoration found ({why}): the rollout is a plain one, outlines only"
+        ));
+    }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let wall = timings.time("side", || select_side(&aligned, params.side, CAP_ANGLE_DEG));
+    let wall = timings.time("side", || select_side(&body, params.side, CAP_ANGLE_DEG));
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -138,6 +191,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         axis,
         frame,
         aligned,
+        handles,
+        body,
         height,
         units,
         side: params.side,
@@ -182,6 +237,8 @@ pub struct SegmentInfo {
     pub mean_gradient: f64,
     /// The raw segments (between consecutive Eq. 1 cuts) merged into this one.
     pub merged_from: Vec<usize>,
+    /// Facets left out for standing across the frustum (`params.max_tilt_deg`).
+    pub tilted: crate::facets::Tilted,
 }
 
 /// The segmentation of a prepared model for one set of parameters.
@@ -204,7 +261,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let wall = if params.side == prep.side {
         &prep.wall
     } else {
-        recomputed = select_side(&prep.aligned, params.side, CAP_ANGLE_DEG);
+        recomputed = select_side(&prep.body, params.side, CAP_ANGLE_DEG);
         &recomputed
     };
     if let Some(t) = params.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
@@ -312,6 +369,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         let Some(frustum) = frustum else {
             continue;
         };
+        let (piece, tilted) = crate::facets::drop_tilted(&piece, &frustum, params.max_tilt_deg);
         segments.push(SegmentInfo {
             index: segments.len(),
             bottom,
@@ -319,6 +377,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             frustum,
             mean_gradient: prep.curve.mean_over(bottom, top),
             merged_from: group.clone().collect(),
+            tilted,
         });
         kept.push(piece);
     }

@@ -26,6 +26,7 @@ pub mod mesh;
 pub mod outline;
 pub mod params;
 pub mod pipeline;
+pub mod profile;
 pub mod report;
 pub mod seam;
 pub mod segment;

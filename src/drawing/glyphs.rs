@@ -1,5 +1,7 @@
-//! A tiny hand-made stroke font for the drawing's numbers: digits, `c`, `m`, `:`, `.`, `-`
-//! and space.
+//! A tiny hand-made stroke font for the drawing's texts: digits, capitals `A`–`Z`, the
+//! lower-case letters (as small capitals, except the dedicated `c` and `m` of "cm" / "mm"),
+//! `ε`, `ø`/`Ø` (diameter), and `: . , - _ / ( ) · = + ?` and space. A character the font
+//! lacks is drawn as `?`.
 //!
 //! Why strokes and not `<text>`: resvg is built without its `text` feature (the machine has no
 //! fonts), so `<text>` would be invisible in the PNG preview, and fonts differ between Inkscape
@@ -14,11 +16,14 @@ use glam::DVec2;
 const GRID: f64 = 6.0;
 /// Space between glyphs, grid units.
 const SPACING: f64 = 1.5;
+/// Height of the small capitals standing in for lower-case letters, grid units (the x-height
+/// of `c` and `m`).
+const X_HEIGHT: f64 = 4.0;
 
 type Stroke = &'static [(f64, f64)];
 
 /// The strokes of `c` and its ink width (grid units); `None` for characters the font lacks.
-fn glyph(c: char) -> Option<(&'static [Stroke], f64)> {
+fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
     const ZERO: &[Stroke] = &[&[
         (1.0, 0.0),
         (3.0, 0.0),
@@ -136,6 +141,196 @@ fn glyph(c: char) -> Option<(&'static [Stroke], f64)> {
     const COLON: &[Stroke] = &[&[(0.5, 2.2), (0.5, 2.6)], &[(0.5, 5.6), (0.5, 6.0)]];
     const DOT: &[Stroke] = &[&[(0.5, 5.6), (0.5, 6.0)]];
     const MINUS: &[Stroke] = &[&[(0.5, 3.5), (3.5, 3.5)]];
+
+    const A: &[Stroke] = &[
+        &[(0.0, 6.0), (2.0, 0.0), (4.0, 6.0)],
+        &[(0.7, 4.0), (3.3, 4.0)],
+    ];
+    const B: &[Stroke] = &[
+        &[
+            (0.0, 6.0),
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (4.0, 1.0),
+            (4.0, 2.0),
+            (3.0, 3.0),
+            (0.0, 3.0),
+        ],
+        &[(3.0, 3.0), (4.0, 4.0), (4.0, 5.0), (3.0, 6.0), (0.0, 6.0)],
+    ];
+    const CAP_C: &[Stroke] = &[&[
+        (4.0, 1.0),
+        (3.0, 0.0),
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (0.0, 5.0),
+        (1.0, 6.0),
+        (3.0, 6.0),
+        (4.0, 5.0),
+    ]];
+    const D: &[Stroke] = &[&[
+        (0.0, 0.0),
+        (2.5, 0.0),
+        (4.0, 1.5),
+        (4.0, 4.5),
+        (2.5, 6.0),
+        (0.0, 6.0),
+        (0.0, 0.0),
+    ]];
+    const E: &[Stroke] = &[
+        &[(4.0, 0.0), (0.0, 0.0), (0.0, 6.0), (4.0, 6.0)],
+        &[(0.0, 3.0), (3.0, 3.0)],
+    ];
+    const F: &[Stroke] = &[
+        &[(4.0, 0.0), (0.0, 0.0), (0.0, 6.0)],
+        &[(0.0, 3.0), (3.0, 3.0)],
+    ];
+    const G: &[Stroke] = &[&[
+        (4.0, 1.0),
+        (3.0, 0.0),
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (0.0, 5.0),
+        (1.0, 6.0),
+        (3.0, 6.0),
+        (4.0, 5.0),
+        (4.0, 3.5),
+        (2.5, 3.5),
+    ]];
+    const H: &[Stroke] = &[
+        &[(0.0, 0.0), (0.0, 6.0)],
+        &[(4.0, 0.0), (4.0, 6.0)],
+        &[(0.0, 3.0), (4.0, 3.0)],
+    ];
+    const I: &[Stroke] = &[
+        &[(1.0, 0.0), (1.0, 6.0)],
+        &[(0.0, 0.0), (2.0, 0.0)],
+        &[(0.0, 6.0), (2.0, 6.0)],
+    ];
+    const J: &[Stroke] = &[&[(4.0, 0.0), (4.0, 5.0), (3.0, 6.0), (1.0, 6.0), (0.0, 5.0)]];
+    const K: &[Stroke] = &[
+        &[(0.0, 0.0), (0.0, 6.0)],
+        &[(4.0, 0.0), (0.0, 3.5)],
+        &[(1.3, 2.4), (4.0, 6.0)],
+    ];
+    const L: &[Stroke] = &[&[(0.0, 0.0), (0.0, 6.0), (4.0, 6.0)]];
+    const CAP_M: &[Stroke] = &[&[(0.0, 6.0), (0.0, 0.0), (2.0, 3.5), (4.0, 0.0), (4.0, 6.0)]];
+    const N: &[Stroke] = &[&[(0.0, 6.0), (0.0, 0.0), (4.0, 6.0), (4.0, 0.0)]];
+    const O: &[Stroke] = ZERO;
+    const P: &[Stroke] = &[&[
+        (0.0, 6.0),
+        (0.0, 0.0),
+        (3.0, 0.0),
+        (4.0, 1.0),
+        (4.0, 2.5),
+        (3.0, 3.5),
+        (0.0, 3.5),
+    ]];
+    const Q: &[Stroke] = &[
+        &[
+            (1.0, 0.0),
+            (3.0, 0.0),
+            (4.0, 1.0),
+            (4.0, 5.0),
+            (3.0, 6.0),
+            (1.0, 6.0),
+            (0.0, 5.0),
+            (0.0, 1.0),
+            (1.0, 0.0),
+        ],
+        &[(2.5, 4.5), (4.0, 6.0)],
+    ];
+    const R: &[Stroke] = &[
+        &[
+            (0.0, 6.0),
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (4.0, 1.0),
+            (4.0, 2.5),
+            (3.0, 3.5),
+            (0.0, 3.5),
+        ],
+        &[(2.0, 3.5), (4.0, 6.0)],
+    ];
+    const S: &[Stroke] = &[&[
+        (4.0, 1.0),
+        (3.0, 0.0),
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (0.0, 2.0),
+        (1.0, 3.0),
+        (3.0, 3.0),
+        (4.0, 4.0),
+        (4.0, 5.0),
+        (3.0, 6.0),
+        (1.0, 6.0),
+        (0.0, 5.0),
+    ]];
+    const T: &[Stroke] = &[&[(0.0, 0.0), (4.0, 0.0)], &[(2.0, 0.0), (2.0, 6.0)]];
+    const U: &[Stroke] = &[&[
+        (0.0, 0.0),
+        (0.0, 5.0),
+        (1.0, 6.0),
+        (3.0, 6.0),
+        (4.0, 5.0),
+        (4.0, 0.0),
+    ]];
+    const V: &[Stroke] = &[&[(0.0, 0.0), (2.0, 6.0), (4.0, 0.0)]];
+    const W: &[Stroke] = &[&[(0.0, 0.0), (1.0, 6.0), (2.0, 2.5), (3.0, 6.0), (4.0, 0.0)]];
+    const X: &[Stroke] = &[&[(0.0, 0.0), (4.0, 6.0)], &[(4.0, 0.0), (0.0, 6.0)]];
+    const Y: &[Stroke] = &[
+        &[(0.0, 0.0), (2.0, 3.0), (4.0, 0.0)],
+        &[(2.0, 3.0), (2.0, 6.0)],
+    ];
+    const Z: &[Stroke] = &[&[(0.0, 0.0), (4.0, 0.0), (0.0, 6.0), (4.0, 6.0)]];
+    const EPSILON: &[Stroke] = &[
+        &[
+            (3.5, 2.5),
+            (3.0, 2.0),
+            (1.0, 2.0),
+            (0.0, 2.8),
+            (0.8, 4.0),
+            (0.0, 5.2),
+            (1.0, 6.0),
+            (3.0, 6.0),
+            (3.5, 5.5),
+        ],
+        &[(0.8, 4.0), (2.5, 4.0)],
+    ];
+    const DIAMETER: &[Stroke] = &[
+        &[
+            (1.0, 1.0),
+            (3.0, 1.0),
+            (4.0, 2.0),
+            (4.0, 5.0),
+            (3.0, 6.0),
+            (1.0, 6.0),
+            (0.0, 5.0),
+            (0.0, 2.0),
+            (1.0, 1.0),
+        ],
+        &[(0.0, 6.5), (4.0, 0.5)],
+    ];
+    const COMMA: &[Stroke] = &[&[(0.5, 5.4), (0.5, 6.0), (0.0, 7.0)]];
+    const UNDERSCORE: &[Stroke] = &[&[(0.0, 6.5), (4.0, 6.5)]];
+    const SLASH: &[Stroke] = &[&[(0.0, 6.0), (3.0, 0.0)]];
+    const LPAREN: &[Stroke] = &[&[(1.5, 0.0), (0.3, 1.5), (0.3, 4.5), (1.5, 6.0)]];
+    const RPAREN: &[Stroke] = &[&[(0.0, 0.0), (1.2, 1.5), (1.2, 4.5), (0.0, 6.0)]];
+    const MIDDOT: &[Stroke] = &[&[(0.5, 3.3), (0.5, 3.7)]];
+    const EQUALS: &[Stroke] = &[&[(0.5, 2.5), (3.5, 2.5)], &[(0.5, 4.5), (3.5, 4.5)]];
+    const PLUS: &[Stroke] = &[&[(0.5, 3.5), (3.5, 3.5)], &[(2.0, 2.0), (2.0, 5.0)]];
+    const QUESTION: &[Stroke] = &[
+        &[
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (3.0, 0.0),
+            (4.0, 1.0),
+            (4.0, 2.0),
+            (2.0, 3.5),
+            (2.0, 4.5),
+        ],
+        &[(2.0, 5.6), (2.0, 6.0)],
+    ];
     Some(match c {
         '0' => (ZERO, 4.0),
         '1' => (ONE, 4.0),
@@ -153,7 +348,87 @@ fn glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         '.' => (DOT, 1.0),
         '-' => (MINUS, 4.0),
         ' ' => (&[], 2.5),
+        'A' => (A, 4.0),
+        'B' => (B, 4.0),
+        'C' => (CAP_C, 4.0),
+        'D' => (D, 4.0),
+        'E' => (E, 4.0),
+        'F' => (F, 4.0),
+        'G' => (G, 4.0),
+        'H' => (H, 4.0),
+        'I' => (I, 2.0),
+        'J' => (J, 4.0),
+        'K' => (K, 4.0),
+        'L' => (L, 4.0),
+        'M' => (CAP_M, 4.0),
+        'N' => (N, 4.0),
+        'O' => (O, 4.0),
+        'P' => (P, 4.0),
+        'Q' => (Q, 4.0),
+        'R' => (R, 4.0),
+        'S' => (S, 4.0),
+        'T' => (T, 4.0),
+        'U' => (U, 4.0),
+        'V' => (V, 4.0),
+        'W' => (W, 4.0),
+        'X' => (X, 4.0),
+        'Y' => (Y, 4.0),
+        'Z' => (Z, 4.0),
+        'ε' => (EPSILON, 3.5),
+        'ø' | 'Ø' | '⌀' => (DIAMETER, 4.0),
+        ',' => (COMMA, 1.0),
+        '_' => (UNDERSCORE, 4.0),
+        '/' => (SLASH, 3.0),
+        '(' => (LPAREN, 1.5),
+        ')' => (RPAREN, 1.2),
+        '·' => (MIDDOT, 1.0),
+        '=' => (EQUALS, 4.0),
+        '+' => (PLUS, 4.0),
+        '?' => (QUESTION, 4.0),
         _ => return None,
+    })
+}
+
+/// A glyph as set: its strokes, drawn scaled by `scale` about the baseline's left end, and
+/// its advance width (grid units, scaled).
+#[derive(Clone, Copy)]
+struct Glyph {
+    strokes: &'static [Stroke],
+    width: f64,
+    scale: f64,
+}
+
+/// The glyph of `c`: its own, or for a lower-case letter without one the capital shrunk to
+/// [`X_HEIGHT`] (small capitals); `None` when the font lacks it.
+fn glyph(c: char) -> Option<Glyph> {
+    if let Some((strokes, width)) = base_glyph(c) {
+        return Some(Glyph {
+            strokes,
+            width,
+            scale: 1.0,
+        });
+    }
+    let upper = c
+        .to_uppercase()
+        .next()
+        .filter(|u| *u != c && c.is_lowercase())?;
+    let (strokes, width) = base_glyph(upper)?;
+    let scale = X_HEIGHT / GRID;
+    Some(Glyph {
+        strokes,
+        width: width * scale,
+        scale,
+    })
+}
+
+/// The glyph of `c`, or `?` for a character the font lacks.
+fn glyph_or_question(c: char) -> Glyph {
+    glyph(c).unwrap_or_else(|| {
+        glyph('?').unwrap_or(Glyph {
+            strokes: &[],
+            width: 2.5,
+            scale: 1.0,
+        })
     })
 }
 
@@ -163,12 +438,12 @@ pub fn covers(text: &str) -> bool {
 }
 
 /// Width in mm of `text` set at cap height `height_mm` (ink extent: no trailing spacing).
-/// Characters the font lacks take the width of a space.
+/// Characters the font lacks take the width of `?`.
 pub fn text_width(text: &str, height_mm: f64) -> f64 {
     let mut width = 0.0;
     let mut first = true;
     for c in text.chars() {
-        let w = glyph(c).map_or(2.5, |g| g.1);
+        let w = glyph_or_question(c).width;
         if !first {
             width += SPACING;
         }
@@ -184,22 +459,25 @@ pub fn stroke_width(height_mm: f64) -> f64 {
 }
 
 /// The strokes (polylines, mm on the sheet, y down) of `text` with cap height `height_mm`,
-/// its left end at `x` and its baseline at `y`. Characters the font lacks are left blank.
+/// its left end at `x` and its baseline at `y`. Characters the font lacks are drawn as `?`.
 pub fn text_strokes(text: &str, x: f64, y: f64, height_mm: f64) -> Vec<Vec<DVec2>> {
     let unit = height_mm / GRID;
     let mut pen = 0.0;
     let mut out = Vec::new();
     for c in text.chars() {
-        let (strokes, w) = glyph(c).unwrap_or((&[], 2.5));
-        for stroke in strokes {
+        let g = glyph_or_question(c);
+        for stroke in g.strokes {
             out.push(
                 stroke
                     .iter()
-                    .map(|&(gx, gy)| DVec2::new(x + (pen + gx) * unit, y + (gy - GRID) * unit))
+                    .map(|&(gx, gy)| {
+                        let (gx, gy) = (gx * g.scale, GRID - (GRID - gy) * g.scale);
+                        DVec2::new(x + (pen + gx) * unit, y + (gy - GRID) * unit)
+                    })
                     .collect(),
             );
         }
-        pen += w + SPACING;
+        pen += g.width + SPACING;
     }
     out
 }
@@ -221,17 +499,33 @@ mod tests {
 
     #[test]
     fn every_glyph_stays_in_its_cell() {
-        for c in "0123456789cm:.- ".chars() {
-            let (strokes, w) = glyph(c).unwrap_or_else(|| panic!("missing glyph {c:?}"));
-            for s in strokes {
+        let all = "0123456789cm:.- ABCDEFGHIJKLMNOPQRSTUVWXYZabdefghijklnopqrstuvwxyzε()·=+?/";
+        for c in all.chars() {
+            let g = glyph(c).unwrap_or_else(|| panic!("missing glyph {c:?}"));
+            for s in g.strokes {
                 assert!(s.len() >= 2, "{c:?}: a stroke needs two points");
                 for &(x, y) in s.iter() {
-                    assert!((0.0..=w).contains(&x) && (0.0..=GRID).contains(&y), "{c:?}");
+                    let (x, y) = (x * g.scale, GRID - (GRID - y) * g.scale);
+                    assert!(
+                        (0.0..=g.width + 1e-12).contains(&x) && (0.0..=GRID).contains(&y),
+                        "{c:?}"
+                    );
                 }
             }
         }
+        // The descenders of `,` and `_` (and the slash of `ø`) may leave the cell downward.
+        for c in [',', '_', 'ø'] {
+            assert!(glyph(c).is_some());
+        }
         assert!(covers("10 cm 1:2.5"));
-        assert!(!covers("10 in"));
+        assert!(covers("Vase_01.obj 2026-12-13 ε 0.123 ø 74 mm"));
+        assert!(!covers("10 ∞"));
+        // A missing character takes the place and shape of `?`.
+        assert_eq!(text_width("∞", 6.0), text_width("?", 6.0));
+        assert_eq!(
+            text_strokes("∞", 0.0, 0.0, 6.0),
+            text_strokes("?", 0.0, 0.0, 6.0)
+        );
     }
 
     #[test]
@@ -248,6 +542,18 @@ mod tests {
         assert!((min.y - 14.0).abs() < 1e-12 && (max.y - 20.0).abs() < 1e-12);
         // 4 + 1.5 + 1 + 1.5 + 4 + 1.5 + 4 grid units at 1 mm each.
         assert!((text_width(text, h) - 17.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lower_case_letters_are_small_capitals_on_the_baseline() {
+        let pts = |t: &str| -> Vec<DVec2> { text_strokes(t, 0.0, 10.0, 6.0).concat() };
+        let (upper, lower) = (pts("E"), pts("e"));
+        let top = |p: &[DVec2]| p.iter().map(|q| q.y).fold(f64::INFINITY, f64::min);
+        let bottom = |p: &[DVec2]| p.iter().map(|q| q.y).fold(f64::NEG_INFINITY, f64::max);
+        assert!((top(&upper) - 4.0).abs() < 1e-12);
+        assert!((top(&lower) - 6.0).abs() < 1e-12, "x-height 4 of 6");
+        assert!((bottom(&lower) - 10.0).abs() < 1e-12, "on the baseline");
+        assert!((text_width("e", 6.0) - 4.0 * 4.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]

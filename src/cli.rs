@@ -5,7 +5,7 @@ use crate::export::export;
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
 use crate::io::{list_objects, load_model_objects, select_object};
-use crate::params::{FitKind, Params, Side, SurfaceModel, Units};
+use crate::params::{FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units};
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
 use crate::{Error, Result};
@@ -185,6 +185,38 @@ pub struct PipelineOpts {
     /// `unroll --list-objects`) [default: the largest by surface area].
     #[arg(long, value_name = "NAME")]
     pub object: Option<String>,
+    /// Sheet layout: the profile left of the rollout (landscape) or above it (portrait).
+    #[arg(long, value_enum, default_value_t = SheetArg::Landscape)]
+    pub sheet: SheetArg,
+    /// Paper: fit (sized to the content), A4 or A3 (the largest standard scale not above
+    /// --scale at which the sheet fits: 1:1, 1:2, 1:2.5, 1:3, 1:4, 1:5, 1:10).
+    #[arg(long, value_name = "PAPER", default_value = "fit", value_parser = parse_paper)]
+    pub paper: Paper,
+    /// Also write the sheet as NAME.pdf.
+    #[arg(long)]
+    pub pdf: bool,
+    /// Date in the title block, YYYY-MM-DD [default: today, UTC].
+    #[arg(long, value_name = "YYYY-MM-DD", value_parser = parse_date)]
+    pub date: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SheetArg {
+    Landscape,
+    Portrait,
+}
+
+fn parse_paper(s: &str) -> std::result::Result<Paper, String> {
+    match s.to_ascii_lowercase().as_str() {
+        "fit" => Ok(Paper::Fit),
+        "a4" => Ok(Paper::A4),
+        "a3" => Ok(Paper::A3),
+        _ => Err(format!("expected fit, A4 or A3, got {s:?}")),
+    }
+}
+
+fn parse_date(s: &str) -> std::result::Result<String, String> {
+    crate::export::check_date(s).map(|()| s.to_string())
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -296,6 +328,13 @@ impl PipelineOpts {
             dpi: self.dpi,
             preview_px: self.preview_px,
             object: self.object.clone(),
+            sheet: match self.sheet {
+                SheetArg::Landscape => Orientation::Landscape,
+                SheetArg::Portrait => Orientation::Portrait,
+            },
+            paper: self.paper,
+            pdf: self.pdf,
+            date: self.date.clone(),
             ..Params::default()
         })
     }
@@ -443,7 +482,7 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
-        "object" => object,
+        "object" => object, "sheet" => sheet, "paper" => paper, "pdf" => pdf, "date" => date,
     );
     if explicit("merge") {
         p.merges = cli.merges.clone();

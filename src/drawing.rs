@@ -17,6 +17,7 @@
 //! box of the path is the bounding box of its vertices in every renderer.
 
 pub mod glyphs;
+pub mod sheet;
 
 use crate::bake::Baked;
 use crate::outline::Outline;
@@ -140,6 +141,10 @@ pub struct Drawing {
     pub scale_bar: ScaleBar,
     /// Free text for the title (file name, scale).
     pub title: String,
+    /// The profile drawing ([`sheet::compose`]); `None` for a rollout alone.
+    pub profile: Option<sheet::DrawnProfile>,
+    /// The title block ([`sheet::compose`]); `None` for a rollout alone.
+    pub title_block: Option<sheet::TitleBlock>,
 }
 
 /// Inputs of [`build_drawing`] beyond the fragments.
@@ -235,6 +240,8 @@ pub fn build_drawing(
         fragments: drawn,
         scale_bar,
         title: sheet.title.clone(),
+        profile: None,
+        title_block: None,
     })
 }
 

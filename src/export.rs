@@ -1,15 +1,32 @@
-//! Writing a run's four outputs (SVG, PNG, JSON, OBJ) together, atomically. Shared by the
-//! CLI and the TUI.
+//! Writing a run's outputs (SVG, PNG, JSON, OBJ, and the PDF on request) together,
+//! atomically. Shared by the CLI and the TUI.
+//!
+//! The SVG is the publication sheet ([`crate::drawing::sheet`]): the profile and the rollout
+//! at one scale, a scale bar and a title block (file, scale, date, ε). On A4/A3 the scale is
+//! the largest of [`STANDARD_SCALES`] not above `params.scale` at which the sheet fits.
 
+use crate::drawing::sheet::{
+    DrawnProfile, ProfileMarks, STANDARD_SCALES, SheetLayout, compose, draw_profile, fits,
+    paper_size,
+};
+use crate::drawing::{Drawing, format_number};
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::unrolled_obj;
+use crate::io::pdf::svg_to_pdf;
 use crate::io::png::svg_to_png;
 use crate::io::svg::to_svg;
-use crate::params::Params;
-use crate::pipeline::{Prepared, Segmentation, Timings, Unrolled, bake_all, bake_px_size, draw};
+use crate::params::{Paper, Params};
+use crate::pipeline::{
+    Prepared, Segmentation, Timings, Unrolled, bake_all, bake_px_size, draw, mm_per_unit, relayout,
+};
+use crate::profile::Profile;
 use crate::{Error, Result, report};
 use glam::DVec2;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+
+/// Margin around the sheet's content, mm.
+pub const SHEET_MARGIN_MM: f64 = 10.0;
 
 /// The files one export writes.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,22 +35,27 @@ pub struct Outputs {
     pub png: PathBuf,
     pub json: PathBuf,
     pub obj: PathBuf,
+    /// The sheet as PDF (`--pdf`).
+    pub pdf: Option<PathBuf>,
 }
 
 impl Outputs {
-    /// The four paths for model stem `name` in `dir`.
+    /// The four paths for model stem `name` in `dir` (no PDF).
     pub fn new(dir: &Path, name: &str) -> Outputs {
         Outputs {
             svg: dir.join(format!("{name}.svg")),
             png: dir.join(format!("{name}.png")),
             json: dir.join(format!("{name}.json")),
             obj: dir.join(format!("{name}.unrolled.obj")),
+            pdf: None,
         }
     }
 
-    /// All four, in the order they are listed to the user.
-    pub fn all(&self) -> [&PathBuf; 4] {
-        [&self.svg, &self.png, &self.json, &self.obj]
+    /// All of them, in the order they are listed to the user.
+    pub fn all(&self) -> Vec<&PathBuf> {
+        let mut v = vec![&self.svg, &self.png, &self.json, &self.obj];
+        v.extend(self.pdf.as_ref());
+        v
     }
 }
 
@@ -56,22 +78,70 @@ pub fn export(
         });
     }
     let mut warnings = Vec::new();
+    let date = match &params.date {
+        Some(d) => {
+            check_date(d).map_err(|message| Error::Param {
+                name: "--date",
+                message,
+            })?;
+            d.clone()
+        }
+        None => today_utc(),
+    };
+    let file = prep
+        .path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let profile = timings.time("profile", || crate::pipeline::profile(prep, params));
+    let marks = ProfileMarks {
+        cuts: seg.cuts.clone(),
+        segments: seg
+            .segments
+            .iter()
+            .map(|s| (s.index, s.bottom, s.top))
+            .collect(),
+        real_mm_per_unit: prep.units.mm_per_unit(),
+    };
+    let sheet_of = |p: &Params| SheetLayout {
+        orientation: p.sheet,
+        paper: p.paper,
+        margin_mm: SHEET_MARGIN_MM,
+        title_rows: vec![
+            ("file".into(), file.clone()),
+            ("scale".into(), format!("1:{}", format_number(p.scale))),
+            ("date".into(), date.clone()),
+            ("ε".into(), format!("{:.3}", seg.threshold)),
+        ],
+    };
+    let (params, unrolled) = timings.time("scale", || {
+        choose_scale(prep, unrolled, params, &profile, &marks, &sheet_of)
+    })?;
+    let (params, unrolled) = (params.as_ref(), unrolled.as_ref());
     let px = bake_px_size(prep, unrolled, params, &mut warnings);
     let baked = timings.time("bake", || bake_all(unrolled, px));
     let title = format!(
-        "{} · 1:{} · ε {:.3}",
-        prep.path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        params.scale,
+        "{file} · 1:{} · ε {:.3}",
+        format_number(params.scale),
         seg.threshold
     );
-    let drawing = timings.time("drawing", || draw(prep, unrolled, &baked, params, &title))?;
+    let drawing = timings.time("drawing", || -> Result<Drawing> {
+        let rollout = draw(prep, unrolled, &baked, params, &title)?;
+        let drawn = profile_block(&profile, &marks, prep, params);
+        compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
+    })?;
     let svg = timings.time("svg", || to_svg(&drawing));
     let png = timings.time("png", || svg_to_png(&svg, params.preview_px.max(16)))?;
+    let pdf = if params.pdf {
+        Some(timings.time("pdf", || svg_to_pdf(&svg))?)
+    } else {
+        None
+    };
     let obj = timings.time("obj", || unrolled_obj(prep, unrolled));
-    let out = Outputs::new(dir, name);
+    let mut out = Outputs::new(dir, name);
+    if pdf.is_some() {
+        out.pdf = Some(dir.join(format!("{name}.pdf")));
+    }
     let mut all_warnings = prep.warnings.clone();
     all_warnings.extend(warnings.iter().cloned());
     let mut rep = report::build(
@@ -87,11 +157,163 @@ pub fn export(
         path: out.json.clone(),
         message: e.to_string(),
     })?;
-    write_all_atomic(&[
+    let mut files = vec![
         (out.svg.clone(), svg.into_bytes()),
         (out.png.clone(), png),
         (out.json.clone(), json.into_bytes()),
         (out.obj.clone(), obj.into_bytes()),
-    ])?;
+    ];
+    if let (Some(path), Some(bytes)) = (&out.pdf, pdf) {
+        files.push((path.clone(), bytes));
+    }
+    write_all_atomic(&files)?;
     Ok((out, warnings))
+}
+
+/// The profile drawn at the scale of `params`, its block at the origin.
+fn profile_block(
+    profile: &Profile,
+    marks: &ProfileMarks,
+    prep: &Prepared,
+    params: &Params,
+) -> Option<(DrawnProfile, DVec2)> {
+    draw_profile(profile, marks, mm_per_unit(prep, params), DVec2::ZERO)
+}
+
+fn no_fit(params: &Params) -> Error {
+    let (w, h) = paper_size(params.paper, params.sheet).map_or((0.0, 0.0), |s| (s.x, s.y));
+    Error::Param {
+        name: "--paper",
+        message: format!(
+            "the sheet does not fit {:?} {} ({w} × {h} mm) even at 1:{};              try --paper A3, the other --sheet or --paper fit",
+            params.paper,
+            format!("{:?}", params.sheet).to_lowercase(),
+            format_number(STANDARD_SCALES[STANDARD_SCALES.len() - 1].max(params.scale)),
+        ),
+    }
+}
+
+/// The parameters (and layout) to draw with: `params` as given for [`Paper::Fit`]; on a
+/// fixed paper, the largest standard scale not above `params.scale` at which the sheet fits
+/// (the layout redone at that scale, since its gap is in mm on the drawing). The fitting test
+/// builds the drawing without rasters (their size does not change the sheet's).
+fn choose_scale<'a>(
+    prep: &Prepared,
+    unrolled: &'a Unrolled,
+    params: &'a Params,
+    profile: &Profile,
+    marks: &ProfileMarks,
+    sheet_of: &dyn Fn(&Params) -> SheetLayout,
+) -> Result<(Cow<'a, Params>, Cow<'a, Unrolled>)> {
+    if params.paper == Paper::Fit {
+        return Ok((Cow::Borrowed(params), Cow::Borrowed(unrolled)));
+    }
+    let empty: Vec<crate::bake::Baked> = unrolled
+        .fragments
+        .iter()
+        .map(|_| crate::bake::Baked {
+            width: 0,
+            height: 0,
+            rgba: Vec::new(),
+            top_left: DVec2::ZERO,
+            px_size: 1.0,
+        })
+        .collect();
+    for n in STANDARD_SCALES
+        .into_iter()
+        .filter(|&n| n >= params.scale * (1.0 - 1e-9))
+    {
+        let p = Params {
+            scale: n,
+            ..params.clone()
+        };
+        let offsets = relayout(prep, unrolled, &p);
+        let candidate = Unrolled {
+            offsets,
+            ..unrolled.clone()
+        };
+        let rollout = draw(prep, &candidate, &empty, &p, "")?;
+        let size = profile_block(profile, marks, prep, &p).map_or(DVec2::ZERO, |b| b.1);
+        if fits(&rollout, size, &sheet_of(&p)) {
+            return Ok((Cow::Owned(p), Cow::Owned(candidate)));
+        }
+    }
+    Err(no_fit(params))
+}
+
+/// Checks a `YYYY-MM-DD` date (Gregorian calendar, years 1..9999).
+pub fn check_date(s: &str) -> std::result::Result<(), String> {
+    let bad = || format!("expected a date like 2026-03-31, got {s:?}");
+    let parts: Vec<&str> = s.split('-').collect();
+    let [y, m, d] = parts.as_slice() else {
+        return Err(bad());
+    };
+    if y.len() != 4 || m.len() != 2 || d.len() != 2 {
+        return Err(bad());
+    }
+    let num = |t: &str| t.parse::<u32>().map_err(|_| bad());
+    let (y, m, d) = (num(y)?, num(m)?, num(d)?);
+    let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    let days = match m {
+        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
+        4 | 6 | 9 | 11 => 30,
+        2 if leap => 29,
+        2 => 28,
+        _ => return Err(bad()),
+    };
+    if y == 0 || d == 0 || d > days {
+        return Err(bad());
+    }
+    Ok(())
+}
+
+/// The civil date (proleptic Gregorian) of day `days` since 1970-01-01, as `YYYY-MM-DD`
+/// (H. Hinnant's days-to-civil algorithm).
+pub fn date_of_days(days: i64) -> String {
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// Today's date in UTC (reads the clock).
+pub fn today_utc() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    date_of_days((secs / 86_400) as i64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dates_are_checked_and_computed() {
+        assert_eq!(date_of_days(0), "1970-01-01");
+        assert_eq!(date_of_days(59), "1970-03-01");
+        assert_eq!(date_of_days(11_016), "2000-02-29");
+        assert_eq!(date_of_days(20_000), "2024-10-04");
+        assert_eq!(date_of_days(-1), "1969-12-31");
+        for ok in ["2026-12-13", "2000-02-29", "1999-12-31"] {
+            assert!(check_date(ok).is_ok(), "{ok}");
+        }
+        for bad in [
+            "2026-13-01",
+            "1900-02-29",
+            "2026-4-01",
+            "2026-04-31",
+            "today",
+            "0000-01-01",
+        ] {
+            assert!(check_date(bad).is_err(), "{bad}");
+        }
+        assert!(check_date(&today_utc()).is_ok());
+    }
 }

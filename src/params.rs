@@ -61,6 +61,30 @@ impl Units {
     }
 }
 
+/// How the profile and the rollout share the sheet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Orientation {
+    /// Profile left of the rollout (a landscape sheet). Default.
+    #[default]
+    Landscape,
+    /// Profile above the rollout (a portrait sheet).
+    Portrait,
+}
+
+/// The paper the sheet is drawn for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Paper {
+    /// Sized to the content. Default.
+    #[default]
+    #[serde(rename = "fit")]
+    Fit,
+    /// ISO A4, 210 × 297 mm.
+    A4,
+    /// ISO A3, 297 × 420 mm.
+    A3,
+}
+
 /// The parameters of one run. `Default` gives the documented defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -119,6 +143,15 @@ pub struct Params {
     /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
     /// the largest by surface area (see `io::select_object`).
     pub object: Option<String>,
+    /// Profile beside (landscape) or above (portrait) the rollout.
+    pub sheet: Orientation,
+    /// Paper size; on A4/A3 the drawing scale is the largest standard one, at most `scale`,
+    /// at which the sheet fits.
+    pub paper: Paper,
+    /// Also write the sheet as PDF.
+    pub pdf: bool,
+    /// The date in the title block, `YYYY-MM-DD`; `None` = today (UTC).
+    pub date: Option<String>,
 }
 
 impl Default for Params {
@@ -145,6 +178,10 @@ impl Default for Params {
             preview_px: 1200,
             tolerance_mm: 0.05,
             object: None,
+            sheet: Orientation::Landscape,
+            paper: Paper::Fit,
+            pdf: false,
+            date: None,
         }
     }
 }

@@ -454,3 +454,38 @@ pub fn draw(
         },
     )
 }
+
+/// Rows the profile is sliced at (over the pot's height).
+pub const PROFILE_ROWS: usize = 512;
+
+/// An inner wall smaller than this share of the outer wall's area is taken for scan debris,
+/// not a wall: the profile then has no section.
+pub const MIN_INNER_SHARE: f64 = 0.05;
+
+/// The pot's profile (outer wall, and the inner one when the mesh has it), simplified to
+/// `params.tolerance_mm` on the drawing.
+pub fn profile(prep: &Prepared, params: &Params) -> crate::profile::Profile {
+    let other = match prep.side {
+        Side::Outer => Side::Inner,
+        Side::Inner => Side::Outer,
+    };
+    let other_wall = select_side(&prep.aligned, other, CAP_ANGLE_DEG);
+    let (outer, inner) = match prep.side {
+        Side::Outer => (&prep.wall, &other_wall),
+        Side::Inner => (&other_wall, &prep.wall),
+    };
+    let tol = params.tolerance_mm / mm_per_unit(prep, params);
+    crate::profile::profile(outer, inner, PROFILE_ROWS, tol, MIN_INNER_SHARE)
+}
+
+/// The layout offsets of `unrolled`'s fragments for the gap and tolerance of `params` (which
+/// are in mm on the drawing, so they change with the scale).
+pub fn relayout(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Vec<DVec2> {
+    let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
+    let per_mm = 1.0 / mm_per_unit(prep, params);
+    layout(
+        &outlines,
+        params.gap_mm * per_mm,
+        params.tolerance_mm * per_mm,
+    )
+}

@@ -5,6 +5,7 @@ pub mod gltf;
 pub mod obj;
 pub mod obj_out;
 pub mod objects;
+pub mod pdf;
 pub mod ply;
 pub mod png;
 pub mod svg;

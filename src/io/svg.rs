@@ -7,7 +7,14 @@
 //!   needs), clipped by the fragment's exact outline (`<clipPath>` in `<defs>`, even-odd);
 //! - `outlines`: the exact outlines, stroke only, arcs as `A` commands;
 //! - `labels`: the fragment numbers;
-//! - `scale-bar`: the alternating bar, its length and the drawing's scale.
+//! - `profile` (on a sheet): the section (left half, filled black; or the outer wall as a
+//!   line for a scan without an inner wall), the exterior silhouette (right half), the axis
+//!   (dash-dot), the cut planes with the fragment numbers, the rim diameter and the height;
+//! - `scale-bar`: the alternating bar, its length and the drawing's scale;
+//! - `title-block` (on a sheet): file, scale, date and ε in a framed table.
+//!
+//! Layers other stages add per fragment (vector line work, the distortion map) go between
+//! `decoration` and `outlines`; sheet furniture stays on top.
 //!
 //! Texts are drawn as stroked paths from the stroke font of [`crate::drawing::glyphs`], not as
 //! `<text>`: resvg is built without text support, and outlines render identically in resvg,
@@ -18,6 +25,9 @@
 //! numbers go through [`format_number`] (≤ 4 decimals, deterministic). Attributes are printed
 //! sorted by name, so equal drawings give equal bytes.
 
+use crate::drawing::sheet::{
+    DrawnProfile, PROFILE_LABEL_MM, PROFILE_TEXT_MM, TITLE_TEXT_MM, TitleBlock,
+};
 use crate::drawing::{
     BAR_TEXT_MM, Drawing, DrawnFragment, LABEL_HEIGHT_MM, PathCmd, ScaleBar, format_number, glyphs,
 };
@@ -32,6 +42,12 @@ const WHITE: &str = "#ffffff";
 const OUTLINE_STROKE_MM: f64 = 0.25;
 /// Stroke width of the scale bar's frame and divisions, mm.
 const BAR_STROKE_MM: f64 = 0.15;
+/// Stroke width of the profile's section line and silhouette, mm.
+const PROFILE_STROKE_MM: f64 = 0.35;
+/// Stroke width of the axis, the cut planes and the title block's frame, mm.
+const THIN_STROKE_MM: f64 = 0.18;
+/// Dash-dot pattern of the axis, mm: long dash, gap, dot, gap.
+const AXIS_DASH: &str = "6 1.5 0.6 1.5";
 
 /// The SVG document for `drawing`, as a string.
 pub fn to_svg(drawing: &Drawing) -> String {
@@ -101,8 +117,139 @@ pub fn to_svg(drawing: &Drawing) -> String {
             LABEL_HEIGHT_MM,
         ));
     }
-    doc = doc.add(labels).add(scale_bar(&drawing.scale_bar));
+    doc = doc.add(labels);
+    if let Some(p) = &drawing.profile {
+        doc = doc.add(profile_layer(p));
+    }
+    doc = doc.add(scale_bar(&drawing.scale_bar));
+    if let Some(t) = &drawing.title_block {
+        doc = doc.add(title_block(t));
+    }
     doc.to_string()
+}
+
+/// An open (`close = false`) or closed polyline as path data.
+fn line_data(points: &[DVec2], close: bool) -> String {
+    let mut d = polyline_data(std::slice::from_ref(&points.to_vec()));
+    if close && !points.is_empty() {
+        d.push_str(" Z");
+    }
+    d
+}
+
+/// The `profile` layer (see the module doc).
+fn profile_layer(p: &DrawnProfile) -> Group {
+    let mut g = layer("profile")
+        .set("fill", "none")
+        .set("stroke", BLACK)
+        .set("stroke-linejoin", "round")
+        .set("stroke-linecap", "round");
+    if !p.section.is_empty() {
+        g = g.add(
+            Path::new()
+                .set("id", "profile-section")
+                .set("inkscape:label", "section")
+                .set("fill", BLACK)
+                .set("stroke-width", format_number(PROFILE_STROKE_MM))
+                .set("d", line_data(&p.section, true)),
+        );
+    }
+    if !p.section_line.is_empty() {
+        g = g.add(
+            Path::new()
+                .set("id", "profile-section")
+                .set("inkscape:label", "section (outer wall)")
+                .set("stroke-width", format_number(2.0 * PROFILE_STROKE_MM))
+                .set("d", line_data(&p.section_line, false)),
+        );
+    }
+    g = g.add(
+        Path::new()
+            .set("id", "profile-silhouette")
+            .set("inkscape:label", "exterior")
+            .set("stroke-width", format_number(PROFILE_STROKE_MM))
+            .set("d", line_data(&p.silhouette, false)),
+    );
+    g = g.add(
+        Path::new()
+            .set("id", "profile-axis")
+            .set("inkscape:label", "axis")
+            .set("stroke-width", format_number(THIN_STROKE_MM))
+            .set("stroke-linecap", "butt")
+            .set("stroke-dasharray", AXIS_DASH)
+            .set("d", line_data(&p.axis, false)),
+    );
+    let cuts: Vec<Vec<DVec2>> = p.cuts.iter().map(|c| c.to_vec()).collect();
+    if !cuts.is_empty() {
+        g = g.add(
+            Path::new()
+                .set("id", "profile-cuts")
+                .set("inkscape:label", "cut planes")
+                .set("stroke-width", format_number(THIN_STROKE_MM))
+                .set("d", polyline_data(&cuts)),
+        );
+    }
+    for (k, (text, at)) in p.labels.iter().enumerate() {
+        let strokes = glyphs::centred_strokes(text, *at, PROFILE_LABEL_MM);
+        g = g.add(text_group(
+            format!("profile-label-{k}"),
+            text,
+            &strokes,
+            PROFILE_LABEL_MM,
+        ));
+    }
+    for (k, (text, at)) in p.texts.iter().enumerate() {
+        let strokes = glyphs::centred_strokes(text, *at, PROFILE_TEXT_MM);
+        g = g.add(text_group(
+            format!("profile-text-{k}"),
+            text,
+            &strokes,
+            PROFILE_TEXT_MM,
+        ));
+    }
+    g
+}
+
+/// The `title-block` layer: a frame with a rule under every row and between the columns.
+fn title_block(t: &TitleBlock) -> Group {
+    let mut g = layer("title-block");
+    let (o, s) = (t.origin, t.size);
+    let mut rules = vec![vec![
+        o,
+        o + DVec2::new(s.x, 0.0),
+        o + s,
+        o + DVec2::new(0.0, s.y),
+        o,
+    ]];
+    for k in 1..t.rows.len() {
+        let y = o.y + s.y * k as f64 / t.rows.len() as f64;
+        rules.push(vec![DVec2::new(o.x, y), DVec2::new(o.x + s.x, y)]);
+    }
+    rules.push(vec![
+        o + DVec2::new(t.label_width, 0.0),
+        o + DVec2::new(t.label_width, s.y),
+    ]);
+    g = g.add(
+        Path::new()
+            .set("id", "title-block-frame")
+            .set("fill", WHITE)
+            .set("stroke", BLACK)
+            .set("stroke-width", format_number(THIN_STROKE_MM))
+            .set("d", polyline_data(&rules)),
+    );
+    for (k, (label, value)) in t.rows.iter().enumerate() {
+        for (column, text) in [(false, label), (true, value)] {
+            let at = t.text_at(k, column);
+            let strokes = glyphs::text_strokes(text, at.x, at.y, TITLE_TEXT_MM);
+            g = g.add(text_group(
+                format!("title-{k}-{}", if column { "value" } else { "label" }),
+                text,
+                &strokes,
+                TITLE_TEXT_MM,
+            ));
+        }
+    }
+    g
 }
 
 /// A top-level Inkscape layer.

@@ -1,0 +1,550 @@
+//! The publication sheet: the profile drawing beside (landscape) or above (portrait) the
+//! rollout, one scale bar and a title block, all in mm at one scale.
+//!
+//! Arrangement (`m` the margin, `G` = [`BLOCK_GAP_MM`]):
+//!
+//! ```text
+//! landscape:  profile at (m, m), rollout at (m + w_profile + G, m)
+//! portrait:   profile at (m, m), rollout at (m, m + h_profile + G)
+//! ```
+//!
+//! and below both, `BAR_GAP_MM` lower (on a fixed paper: at the bottom margin), the scale bar
+//! at the left margin and the title block flush with the right margin. `Paper::Fit` sizes the
+//! sheet to that content; A4 and A3 fix it (ISO 216, portrait 210 × 297 and 297 × 420 mm,
+//! swapped for landscape) and the content must fit inside the margins.
+//!
+//! Profile mapping. A profile point `(r, h)` (model units) of the right half is drawn at
+//! `(x_axis + s·r, y_top + s·(h_max − h))`, the left half at `x_axis − s·r`, `s` the sheet's
+//! mm per model unit.
+
+use super::glyphs;
+use super::{BAR_GAP_MM, Drawing, PathCmd, format_number};
+use crate::params::{Orientation, Paper};
+use crate::profile::Profile;
+use glam::DVec2;
+
+/// Gap between the profile and the rollout, mm.
+pub const BLOCK_GAP_MM: f64 = 15.0;
+/// Cap height of the profile's texts and fragment numbers, mm.
+pub const PROFILE_TEXT_MM: f64 = 2.5;
+/// Cap height of the profile's fragment numbers, mm.
+pub const PROFILE_LABEL_MM: f64 = 3.0;
+/// How far the cut lines reach past the silhouette, and the gap before the numbers, mm.
+pub const CUT_OVERHANG_MM: f64 = 3.0;
+/// How far the axis reaches past the foot and the rim, mm.
+pub const AXIS_OVERHANG_MM: f64 = 4.0;
+/// Cap height of the title block's texts, mm.
+pub const TITLE_TEXT_MM: f64 = 2.5;
+/// Height of one title-block row, mm.
+pub const TITLE_ROW_MM: f64 = 5.0;
+/// Inner padding of a title-block cell, mm.
+pub const TITLE_PAD_MM: f64 = 1.5;
+/// The standard reductions tried on a fixed paper, as N of 1:N, largest scale first.
+pub const STANDARD_SCALES: [f64; 7] = [1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 10.0];
+
+/// The profile as drawn, mm on the sheet (y down).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DrawnProfile {
+    /// The closed section of the left half (filled black); empty without an inner wall.
+    pub section: Vec<DVec2>,
+    /// The outer wall of the left half as a line, when there is no section to fill.
+    pub section_line: Vec<DVec2>,
+    /// The exterior silhouette of the right half (open polyline, axis to axis).
+    pub silhouette: Vec<DVec2>,
+    /// The axis, from below the foot to above the rim (dash-dot).
+    pub axis: [DVec2; 2],
+    /// The cut planes: horizontal lines over the right half.
+    pub cuts: Vec<[DVec2; 2]>,
+    /// Fragment numbers (text, centre of its ink box) right of the silhouette.
+    pub labels: Vec<(String, DVec2)>,
+    /// Rim diameter and height (text, centre) below the foot.
+    pub texts: Vec<(String, DVec2)>,
+}
+
+/// The title block: rows of (label, value), framed, mm on the sheet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TitleBlock {
+    /// Top-left corner.
+    pub origin: DVec2,
+    /// Width of the label column.
+    pub label_width: f64,
+    pub size: DVec2,
+    pub rows: Vec<(String, String)>,
+}
+
+impl TitleBlock {
+    /// A block of `rows` at the origin, sized to its texts.
+    pub fn new(rows: Vec<(String, String)>) -> TitleBlock {
+        let col = |f: fn(&(String, String)) -> &String| {
+            rows.iter()
+                .map(|r| glyphs::text_width(f(r), TITLE_TEXT_MM))
+                .fold(0.0, f64::max)
+                + 2.0 * TITLE_PAD_MM
+        };
+        let label_width = col(|r| &r.0);
+        let value_width = col(|r| &r.1);
+        TitleBlock {
+            origin: DVec2::ZERO,
+            label_width,
+            size: DVec2::new(label_width + value_width, TITLE_ROW_MM * rows.len() as f64),
+            rows,
+        }
+    }
+
+    /// Left end of the baseline of row `k`'s label (`value = false`) or value.
+    pub fn text_at(&self, k: usize, value: bool) -> DVec2 {
+        let x = if value { self.label_width } else { 0.0 } + TITLE_PAD_MM;
+        let y = TITLE_ROW_MM * k as f64 + 0.5 * (TITLE_ROW_MM + TITLE_TEXT_MM);
+        self.origin + DVec2::new(x, y)
+    }
+}
+
+/// What the profile drawing needs besides the profile.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProfileMarks {
+    /// Heights of the cut planes, model units from the foot.
+    pub cuts: Vec<f64>,
+    /// Each fragment's number and height range (model units).
+    pub segments: Vec<(usize, f64, f64)>,
+    /// Real millimetres per model unit (for the printed dimensions).
+    pub real_mm_per_unit: f64,
+}
+
+/// The profile drawn at `s` mm per model unit with its block's top-left corner at `origin`;
+/// returns the drawing and the block's size (mm). `None` for an empty profile.
+pub fn draw_profile(
+    profile: &Profile,
+    marks: &ProfileMarks,
+    s: f64,
+    origin: DVec2,
+) -> Option<(DrawnProfile, DVec2)> {
+    if profile.outer.len() < 2 {
+        return None;
+    }
+    let r_max = profile.max_radius();
+    let (h_lo, h_hi) = profile.height_range();
+    let real = |v: f64| {
+        format!(
+            "{} mm",
+            format_number((v * marks.real_mm_per_unit * 10.0).round() / 10.0)
+        )
+    };
+    let texts_raw = [
+        format!("ø {}", real(2.0 * profile.rim_radius())),
+        format!("H {}", real(h_hi - h_lo)),
+    ];
+    let text_w = texts_raw
+        .iter()
+        .map(|t| glyphs::text_width(t, PROFILE_TEXT_MM))
+        .fold(0.0, f64::max);
+    let label_w = marks
+        .segments
+        .iter()
+        .map(|(i, _, _)| glyphs::text_width(&i.to_string(), PROFILE_LABEL_MM))
+        .fold(0.0, f64::max);
+    let half = r_max * s;
+    let left_extra = (0.5 * text_w - half).max(0.0);
+    let axis_x = origin.x + left_extra + half;
+    let top = origin.y + AXIS_OVERHANG_MM;
+    let map = |p: DVec2| DVec2::new(axis_x + s * p.x, top + s * (h_hi - p.y));
+    let foot_y = top + s * (h_hi - h_lo);
+    let section: Vec<DVec2> = profile.section().into_iter().map(map).collect();
+    let section_line = if section.is_empty() {
+        let mut line: Vec<DVec2> = profile
+            .outer
+            .iter()
+            .map(|p| map(DVec2::new(-p.x, p.y)))
+            .collect();
+        line.insert(0, DVec2::new(axis_x, foot_y));
+        line.push(DVec2::new(axis_x, top));
+        line
+    } else {
+        Vec::new()
+    };
+    let silhouette = profile.silhouette().into_iter().map(map).collect();
+    let cuts = marks
+        .cuts
+        .iter()
+        .filter(|&&h| h > h_lo && h < h_hi)
+        .map(|&h| {
+            let y = top + s * (h_hi - h);
+            let x1 = axis_x + s * profile.outer_radius_at(h) + CUT_OVERHANG_MM;
+            [DVec2::new(axis_x, y), DVec2::new(x1, y)]
+        })
+        .collect();
+    let label_x = axis_x + half + 2.0 * CUT_OVERHANG_MM + 0.5 * label_w;
+    let labels = marks
+        .segments
+        .iter()
+        .map(|&(i, b, t)| {
+            let h = 0.5 * (b.max(h_lo) + t.min(h_hi));
+            (i.to_string(), DVec2::new(label_x, top + s * (h_hi - h)))
+        })
+        .collect();
+    let text_top = foot_y + AXIS_OVERHANG_MM + 2.0;
+    let texts: Vec<(String, DVec2)> = texts_raw
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let y = text_top + (k as f64 + 0.5) * PROFILE_TEXT_MM * 1.8;
+            (t.clone(), DVec2::new(axis_x, y))
+        })
+        .collect();
+    let right = (axis_x + half + 2.0 * CUT_OVERHANG_MM + label_w).max(axis_x + 0.5 * text_w);
+    let bottom = text_top + texts.len() as f64 * PROFILE_TEXT_MM * 1.8;
+    let drawn = DrawnProfile {
+        section,
+        section_line,
+        silhouette,
+        axis: [
+            DVec2::new(axis_x, top - AXIS_OVERHANG_MM),
+            DVec2::new(axis_x, foot_y + AXIS_OVERHANG_MM),
+        ],
+        cuts,
+        labels,
+        texts,
+    };
+    Some((drawn, DVec2::new(right - origin.x, bottom - origin.y)))
+}
+
+/// Where the blocks go on the sheet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arrangement {
+    /// Sheet size, mm.
+    pub size: DVec2,
+    /// Top-left corners of the profile, the rollout, the scale bar and the title block.
+    pub profile: DVec2,
+    pub rollout: DVec2,
+    pub bar: DVec2,
+    pub title: DVec2,
+}
+
+/// The paper's size in mm for `orientation`; `None` for [`Paper::Fit`].
+pub fn paper_size(paper: Paper, orientation: Orientation) -> Option<DVec2> {
+    let portrait = match paper {
+        Paper::Fit => return None,
+        Paper::A4 => DVec2::new(210.0, 297.0),
+        Paper::A3 => DVec2::new(297.0, 420.0),
+    };
+    Some(match orientation {
+        Orientation::Portrait => portrait,
+        Orientation::Landscape => DVec2::new(portrait.y, portrait.x),
+    })
+}
+
+/// Arranges blocks of the given sizes (mm; a zero-size profile takes no room) on the sheet
+/// (see the module doc). `None` when they do not fit the paper.
+pub fn arrange(
+    profile: DVec2,
+    rollout: DVec2,
+    bar: DVec2,
+    title: DVec2,
+    orientation: Orientation,
+    paper: Paper,
+    margin: f64,
+) -> Option<Arrangement> {
+    let gap = if profile == DVec2::ZERO {
+        0.0
+    } else {
+        BLOCK_GAP_MM
+    };
+    let m = DVec2::splat(margin);
+    let (rollout_at, top) = match orientation {
+        Orientation::Landscape => (
+            DVec2::new(profile.x + gap, 0.0),
+            DVec2::new(profile.x + gap + rollout.x, profile.y.max(rollout.y)),
+        ),
+        Orientation::Portrait => (
+            DVec2::new(0.0, profile.y + gap),
+            DVec2::new(profile.x.max(rollout.x), profile.y + gap + rollout.y),
+        ),
+    };
+    let foot = DVec2::new(bar.x + BLOCK_GAP_MM + title.x, bar.y.max(title.y));
+    let need = DVec2::new(top.x.max(foot.x), top.y + BAR_GAP_MM + foot.y) + 2.0 * m;
+    let size = match paper_size(paper, orientation) {
+        None => need,
+        Some(p) if need.x <= p.x + 1e-9 && need.y <= p.y + 1e-9 => p,
+        Some(_) => return None,
+    };
+    let foot_y = size.y - margin - foot.y;
+    Some(Arrangement {
+        size,
+        profile: m,
+        rollout: m + rollout_at,
+        bar: DVec2::new(margin, foot_y),
+        title: DVec2::new(size.x - margin - title.x, foot_y),
+    })
+}
+
+/// The size of a drawing's rollout (outline bounding box, mm) and its top-left corner.
+pub fn rollout_box(d: &Drawing) -> (DVec2, DVec2) {
+    let pts = d
+        .fragments
+        .iter()
+        .flat_map(|f| f.outline.iter().filter_map(PathCmd::end));
+    let (lo, hi) = pts.fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), p| {
+        (a.min(p), b.max(p))
+    });
+    if lo.x > hi.x {
+        return (DVec2::ZERO, DVec2::ZERO);
+    }
+    (lo, hi - lo)
+}
+
+/// Moves every fragment of `d` (outline, image, label) by `delta` mm.
+pub fn translate_fragments(d: &mut Drawing, delta: DVec2) {
+    for f in &mut d.fragments {
+        for c in &mut f.outline {
+            *c = match *c {
+                PathCmd::MoveTo(p) => PathCmd::MoveTo(p + delta),
+                PathCmd::LineTo(p) => PathCmd::LineTo(p + delta),
+                PathCmd::ArcTo {
+                    radius,
+                    large_arc,
+                    sweep,
+                    to,
+                } => PathCmd::ArcTo {
+                    radius,
+                    large_arc,
+                    sweep,
+                    to: to + delta,
+                },
+                PathCmd::Close => PathCmd::Close,
+            };
+        }
+        f.image_min += delta;
+        f.label_at += delta;
+    }
+}
+
+/// Moves a drawn profile by `delta` mm.
+fn translate_profile(p: &mut DrawnProfile, delta: DVec2) {
+    for q in p
+        .section
+        .iter_mut()
+        .chain(&mut p.section_line)
+        .chain(&mut p.silhouette)
+        .chain(&mut p.axis)
+        .chain(p.cuts.iter_mut().flatten())
+        .chain(p.labels.iter_mut().map(|l| &mut l.1))
+        .chain(p.texts.iter_mut().map(|l| &mut l.1))
+    {
+        *q += delta;
+    }
+}
+
+/// What [`compose`] adds to a rollout drawing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SheetLayout {
+    pub orientation: Orientation,
+    pub paper: Paper,
+    pub margin_mm: f64,
+    /// Title block rows (label, value).
+    pub title_rows: Vec<(String, String)>,
+}
+
+/// The sheet's block sizes for a rollout drawing `d` and a profile block: whether they fit.
+pub fn fits(d: &Drawing, profile_size: DVec2, layout: &SheetLayout) -> bool {
+    let (_, rollout) = rollout_box(d);
+    let title = TitleBlock::new(layout.title_rows.clone());
+    arrange(
+        profile_size,
+        rollout,
+        d.scale_bar.extent(),
+        title.size,
+        layout.orientation,
+        layout.paper,
+        layout.margin_mm,
+    )
+    .is_some()
+}
+
+/// Puts the rollout drawing `d` (from [`super::build_drawing`]), the profile (already drawn
+/// at the drawing's scale with its block at the origin, `profile_size` mm) and a title block
+/// on one sheet. `None` when they do not fit the paper.
+pub fn compose(
+    mut d: Drawing,
+    profile: Option<(DrawnProfile, DVec2)>,
+    layout: &SheetLayout,
+) -> Option<Drawing> {
+    let (lo, rollout) = rollout_box(&d);
+    let profile_size = profile.as_ref().map_or(DVec2::ZERO, |p| p.1);
+    let mut title = TitleBlock::new(layout.title_rows.clone());
+    let at = arrange(
+        profile_size,
+        rollout,
+        d.scale_bar.extent(),
+        title.size,
+        layout.orientation,
+        layout.paper,
+        layout.margin_mm,
+    )?;
+    translate_fragments(&mut d, at.rollout - lo);
+    d.scale_bar.origin = at.bar;
+    title.origin = at.title;
+    d.profile = profile.map(|(mut p, _)| {
+        translate_profile(&mut p, at.profile);
+        p
+    });
+    d.title_block = Some(title);
+    d.width_mm = at.size.x;
+    d.height_mm = at.size.y;
+    Some(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drawing::tests::{sheet, single};
+    use crate::outline::Outline;
+
+    fn marks() -> ProfileMarks {
+        ProfileMarks {
+            cuts: vec![40.0, 70.0],
+            segments: vec![(0, 0.0, 40.0), (1, 40.0, 70.0), (2, 70.0, 100.0)],
+            real_mm_per_unit: 1.0,
+        }
+    }
+
+    fn cylinder() -> Profile {
+        Profile {
+            outer: vec![DVec2::new(30.0, 0.0), DVec2::new(30.0, 100.0)],
+            inner: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn profile_maps_at_scale_with_axis_cuts_and_texts() {
+        let origin = DVec2::new(5.0, 7.0);
+        let (p, size) = draw_profile(&cylinder(), &marks(), 0.5, origin).expect("drawn");
+        // Axis at origin.x + r·s (the texts are narrower than the pot).
+        let axis_x = 5.0 + 15.0;
+        assert_eq!(p.axis[0].x, axis_x);
+        assert_eq!(p.axis[1].x, axis_x);
+        // Rim at the top (after the axis overhang), foot 50 mm below.
+        let top = 7.0 + AXIS_OVERHANG_MM;
+        assert_eq!(p.silhouette[1], DVec2::new(axis_x + 15.0, top + 50.0));
+        assert_eq!(p.silhouette[2], DVec2::new(axis_x + 15.0, top));
+        assert_eq!(p.section_line[1], DVec2::new(axis_x - 15.0, top + 50.0));
+        assert!(p.section.is_empty());
+        assert_eq!(p.axis[1].y - p.axis[0].y, 50.0 + 2.0 * AXIS_OVERHANG_MM);
+        // Cut at h = 40: 30 mm above the foot on the sheet → y = top + 30.
+        assert_eq!(p.cuts.len(), 2);
+        assert_eq!(p.cuts[0][0], DVec2::new(axis_x, top + 30.0));
+        assert_eq!(p.cuts[0][1].x, axis_x + 15.0 + CUT_OVERHANG_MM);
+        let labels: Vec<&str> = p.labels.iter().map(|l| l.0.as_str()).collect();
+        assert_eq!(labels, ["0", "1", "2"]);
+        assert_eq!(p.labels[0].1.y, top + 50.0 - 10.0);
+        assert_eq!(p.texts[0].0, "ø 60 mm");
+        assert_eq!(p.texts[1].0, "H 100 mm");
+        assert!(size.x > 30.0 && size.y > 50.0 + 2.0 * AXIS_OVERHANG_MM);
+        assert!(draw_profile(&Profile::default(), &marks(), 1.0, origin).is_none());
+    }
+
+    #[test]
+    fn arrangement_fits_or_refuses_the_paper() {
+        let (profile, rollout) = (DVec2::new(80.0, 120.0), DVec2::new(150.0, 60.0));
+        let (bar, title) = (DVec2::new(40.0, 6.0), DVec2::new(50.0, 20.0));
+        let fit = arrange(
+            profile,
+            rollout,
+            bar,
+            title,
+            Orientation::Landscape,
+            Paper::Fit,
+            10.0,
+        )
+        .expect("fit always fits");
+        assert_eq!(fit.rollout, DVec2::new(10.0 + 80.0 + BLOCK_GAP_MM, 10.0));
+        assert_eq!(
+            fit.size,
+            DVec2::new(
+                20.0 + 80.0 + BLOCK_GAP_MM + 150.0,
+                20.0 + 120.0 + BAR_GAP_MM + 20.0
+            )
+        );
+        assert_eq!(fit.title.x + title.x, fit.size.x - 10.0);
+        let a4 = arrange(
+            profile,
+            rollout,
+            bar,
+            title,
+            Orientation::Landscape,
+            Paper::A4,
+            10.0,
+        )
+        .expect("fits A4 landscape");
+        assert_eq!(a4.size, DVec2::new(297.0, 210.0));
+        assert_eq!(a4.bar.y + 20.0, 200.0, "furniture on the bottom margin");
+        let portrait = arrange(
+            profile,
+            rollout,
+            bar,
+            title,
+            Orientation::Portrait,
+            Paper::A4,
+            10.0,
+        )
+        .expect("fits A4 portrait");
+        assert_eq!(
+            portrait.rollout,
+            DVec2::new(10.0, 10.0 + 120.0 + BLOCK_GAP_MM)
+        );
+        assert!(
+            arrange(
+                profile * 3.0,
+                rollout,
+                bar,
+                title,
+                Orientation::Landscape,
+                Paper::A4,
+                10.0
+            )
+            .is_none()
+        );
+        assert!(
+            arrange(
+                profile * 3.0,
+                rollout,
+                bar,
+                title,
+                Orientation::Portrait,
+                Paper::A3,
+                10.0
+            )
+            .is_some()
+        );
+    }
+
+    #[test]
+    fn compose_moves_every_part_onto_the_sheet() {
+        let o = Outline::Rect {
+            min: DVec2::ZERO,
+            max: DVec2::new(100.0, 40.0),
+        };
+        let d = single(o, &sheet(1.0, 1.0));
+        let drawn = draw_profile(&cylinder(), &marks(), 1.0, DVec2::ZERO).expect("profile");
+        let psize = drawn.1;
+        let layout = SheetLayout {
+            orientation: Orientation::Landscape,
+            paper: Paper::Fit,
+            margin_mm: 10.0,
+            title_rows: vec![
+                ("file".into(), "pot.obj".into()),
+                ("date".into(), "2026-01-02".into()),
+            ],
+        };
+        assert!(fits(&d, psize, &layout));
+        let c = compose(d, Some(drawn), &layout).expect("composed");
+        let (lo, size) = rollout_box(&c);
+        assert_eq!(size, DVec2::new(100.0, 40.0));
+        assert!((lo - DVec2::new(10.0 + psize.x + BLOCK_GAP_MM, 10.0)).length() < 1e-9);
+        let p = c.profile.as_ref().expect("profile");
+        assert!((p.axis[0] - DVec2::new(10.0 + 30.0, 10.0)).length() < 1e-9);
+        let t = c.title_block.as_ref().expect("title");
+        assert!((t.origin.x + t.size.x - (c.width_mm - 10.0)).abs() < 1e-9);
+        assert!((t.origin.y + t.size.y - (c.height_mm - 10.0)).abs() < 1e-9);
+        assert_eq!(t.rows.len(), 2);
+        assert!(t.text_at(1, true).x > t.origin.x + t.label_width);
+    }
+}

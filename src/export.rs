@@ -293,6 +293,116 @@ pub fn today_utc() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::Loaded;
+    use crate::params::{Orientation, SurfaceModel};
+    use crate::pipeline::{prepare, segment, unroll_all};
+    use crate::synth::{PotSpec, revolve};
+
+    /// A thick-walled beaker: outer wall r 40 with a base, inner wall r 35 from 5 up.
+    fn thick_beaker() -> crate::mesh::Mesh {
+        let paint = |phi: f64, h: f64| {
+            if ((phi * 6.0).sin() > 0.0) == (h % 20.0 < 10.0) {
+                [40, 20, 10]
+            } else {
+                [220, 180, 140]
+            }
+        };
+        let outer = revolve(
+            &PotSpec {
+                profile: vec![DVec2::new(0.0, 40.0), DVec2::new(100.0, 40.0)],
+                around: 96,
+                rings_per_span: 20,
+                base: true,
+                texture_size: (256, 256),
+            },
+            &paint,
+        );
+        let mut inner = revolve(
+            &PotSpec {
+                profile: vec![DVec2::new(5.0, 35.0), DVec2::new(100.0, 35.0)],
+                around: 96,
+                rings_per_span: 20,
+                base: false,
+                texture_size: (4, 4),
+            },
+            &|_, _| [200, 200, 200],
+        );
+        for t in &mut inner.triangles {
+            t.swap(1, 2);
+        }
+        crate::mesh::Mesh::join(&[&outer, &inner])
+    }
+
+    /// What the TUI's export writes (it calls [`export`] with its parameters): the sheet
+    /// with a filled section for a two-walled pot, and the PDF when asked.
+    #[test]
+    fn export_writes_the_sheet_and_the_pdf() {
+        let params = Params {
+            view_px: 256,
+            model: SurfaceModel::Cylinder,
+            sheet: Orientation::Portrait,
+            paper: Paper::A4,
+            pdf: true,
+            date: Some("2026-05-04".into()),
+            preview_px: 300,
+            ..Params::default()
+        };
+        let loaded = Loaded {
+            mesh: thick_beaker(),
+            warnings: vec![],
+            units: None,
+        };
+        let prep = prepare("beaker.obj", loaded, &params).expect("prepare");
+        let seg = segment(&prep, &params).expect("segment");
+        let unrolled = unroll_all(&prep, &seg, &params);
+        let dir = std::env::temp_dir().join(format!("potroll-export-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let (out, _) = export(
+            &prep,
+            &seg,
+            &unrolled,
+            &params,
+            &dir,
+            "beaker",
+            Timings::default(),
+        )
+        .expect("export");
+        let pdf_path = out.pdf.clone().expect("pdf listed");
+        assert_eq!(out.all().len(), 5);
+        let pdf = std::fs::read(&pdf_path).expect("pdf written");
+        assert!(pdf.starts_with(b"%PDF-"));
+        let svg = std::fs::read_to_string(&out.svg).expect("svg written");
+        assert!(svg.contains("width=\"210mm\" ") || svg.contains("width=\"210mm\""));
+        assert!(svg.contains("height=\"297mm\""));
+        // The section is a filled polygon: wall and base cut through the axis.
+        let at = svg.find("id=\"profile-section\"").expect("section");
+        let start = svg[..at].rfind('<').expect("tag");
+        let tag = &svg[start..at + svg[at..].find('>').expect("end")];
+        assert!(tag.contains("fill=\"#000000\""), "{tag}");
+        assert!(tag.contains(" Z\""), "closed: {tag}");
+        assert!(svg.contains("<title>ø 80 mm</title>"));
+        assert!(svg.contains("<title>2026-05-04</title>"));
+        // A bad date is refused before anything is written.
+        let bad = Params {
+            date: Some("2026-02-30".into()),
+            ..params.clone()
+        };
+        let dir2 = dir.join("bad");
+        std::fs::create_dir_all(&dir2).expect("dir");
+        let e = export(
+            &prep,
+            &seg,
+            &unrolled,
+            &bad,
+            &dir2,
+            "beaker",
+            Timings::default(),
+        );
+        assert!(matches!(e, Err(Error::Param { name: "--date", .. })));
+        assert_eq!(std::fs::read_dir(&dir2).expect("dir").count(), 0);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn dates_are_checked_and_computed() {

@@ -150,7 +150,7 @@ pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
             let p = wall.positions[t[i] as usize];
             let q = wall.positions[t[j] as usize];
             let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
-            if !(z1 > z0) {
+            if z1 <= z0 || z1.is_nan() || z0.is_nan() {
                 continue;
             }
             // Rows k with z0 ≤ h_k ≤ z1.
@@ -189,7 +189,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
 /// (ends included) such that every dropped point lies within `tol` of the chord that
 /// replaces it. `tol ≤ 0` keeps every point.
 pub fn simplify(line: &[DVec2], tol: f64) -> Vec<DVec2> {
-    if line.len() < 3 || !(tol > 0.0) {
+    if line.len() < 3 || tol.is_nan() || tol <= 0.0 {
         return line.to_vec();
     }
     let mut keep = vec![false; line.len()];

@@ -85,6 +85,10 @@ mod tests {
             kept_cuts: vec![40.0],
             units: Some(Units::Cm),
             dpi: Some(150.0),
+            sheet: crate::params::Orientation::Portrait,
+            paper: crate::params::Paper::A3,
+            pdf: true,
+            date: Some("2026-12-13".into()),
             ..Params::default()
         };
         let s = Session::new(Path::new("/a/vase.obj"), params);

@@ -378,11 +378,9 @@ fn inkscape_opens_the_layers_and_exports_like_resvg() {
         let p = ours.get_pixel(x, y).0;
         let a = u32::from(p[3]);
         let un = |c: u8| {
-            if a == 0 {
-                0
-            } else {
-                ((u32::from(c) * 255 + a / 2) / a).min(255) as u8
-            }
+            (u32::from(c) * 255 + a / 2)
+                .checked_div(a)
+                .map_or(0, |v| v.min(255) as u8)
         };
         image::Rgba([un(p[0]), un(p[1]), un(p[2]), p[3]])
     });

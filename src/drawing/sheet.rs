@@ -492,7 +492,7 @@ mod tests {
         );
         assert!(
             arrange(
-                profile * 3.0,
+                profile * 2.0,
                 rollout,
                 bar,
                 title,
@@ -504,7 +504,7 @@ mod tests {
         );
         assert!(
             arrange(
-                profile * 3.0,
+                profile * 2.0,
                 rollout,
                 bar,
                 title,

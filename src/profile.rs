@@ -18,8 +18,13 @@
 //!
 //! The section. With an inner wall, the section of the left half is the closed polygon
 //! `outer (foot → rim) · inner (rim → floor) · (0, h_floor) · (0, h_foot)` in the plane
-//! `(x, y) = (−r, h)`: the wall and the base cut by the plane through the axis. Without one
-//! (a scan of the outside only) the left half shows the outer profile as a line.
+//! `(x, y) = (−r, h)`: the wall and the base cut by the plane through the axis. A foot ring
+//! shows as a second, lower run of the inner-facing wall (its inside face), separated from the
+//! interior by the base (whose faces are caps, not walls): when the inner wall's heights have a
+//! gap wider than [`FOOT_GAP_FRAC`] of the pot's height, the part below the widest gap is the
+//! foot ring and the polygon goes `(0, h_floor) · (0, h_base) · ring (top → bottom)` instead,
+//! `h_base` the top of the ring's inside face (the underside of the base). Without an inner
+//! wall (a scan of the outside only) the left half shows the outer profile as a line.
 
 use crate::mesh::Mesh;
 use glam::DVec2;
@@ -32,7 +37,13 @@ pub struct Profile {
     pub outer: Vec<DVec2>,
     /// The inner wall, floor to rim; empty when the mesh has none.
     pub inner: Vec<DVec2>,
+    /// The inside face of the foot ring, ground to the base's underside; empty when none.
+    pub foot_ring: Vec<DVec2>,
 }
+
+/// A gap in the inner wall's heights wider than this fraction of the pot's height separates
+/// a foot ring's inside face from the interior.
+pub const FOOT_GAP_FRAC: f64 = 0.02;
 
 impl Profile {
     /// The pot's largest radius (0 for an empty profile).
@@ -71,9 +82,14 @@ impl Profile {
         let mut poly: Vec<DVec2> = self.outer.iter().map(left).collect();
         poly.extend(self.inner.iter().rev().map(left));
         let floor = self.inner[0].y;
-        let foot = self.outer[0].y;
         poly.push(DVec2::new(0.0, floor));
-        poly.push(DVec2::new(0.0, foot));
+        match self.foot_ring.last() {
+            Some(top) => {
+                poly.push(DVec2::new(0.0, top.y));
+                poly.extend(self.foot_ring.iter().rev().map(left));
+            }
+            None => poly.push(DVec2::new(0.0, self.outer[0].y)),
+        }
         poly
     }
 
@@ -114,14 +130,36 @@ fn radius_at(line: &[DVec2], h: f64) -> f64 {
 pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_share: f64) -> Profile {
     let outer_line = simplify(&wall_profile(outer, rows), tol);
     let has_inner = !inner.triangles.is_empty() && inner.area() >= min_inner_share * outer.area();
-    let inner_line = if has_inner {
-        simplify(&wall_profile(inner, rows), tol)
+    let (foot_ring, inner_line) = if has_inner {
+        let line = wall_profile(inner, rows);
+        let (h_lo, h_hi) = (
+            outer_line.first().map_or(0.0, |p| p.y),
+            outer_line.last().map_or(0.0, |p| p.y),
+        );
+        let (ring, interior) = split_at_widest_gap(&line, FOOT_GAP_FRAC * (h_hi - h_lo));
+        (simplify(ring, tol), simplify(interior, tol))
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     Profile {
         outer: outer_line,
         inner: inner_line,
+        foot_ring,
+    }
+}
+
+/// `line` split at its widest gap in height when that gap exceeds `min_gap`: (below, above);
+/// else (empty, all of it).
+fn split_at_widest_gap(line: &[DVec2], min_gap: f64) -> (&[DVec2], &[DVec2]) {
+    let widest = line
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| (w[1].y - w[0].y, k + 1))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+    if widest.0 > min_gap {
+        line.split_at(widest.1)
+    } else {
+        (&[], line)
     }
 }
 
@@ -257,6 +295,7 @@ mod tests {
             let (outer, inner) = walls(&mesh);
             let p = profile(&outer, &inner, 400, 0.0, 0.05);
             assert!(p.inner.is_empty(), "{kind:?} has one surface only");
+            assert!(p.foot_ring.is_empty());
             let h_max = spec.profile.last().map_or(0.0, |q| q.x);
             let (lo, hi) = p.height_range();
             assert!(
@@ -361,6 +400,58 @@ mod tests {
         let sil = p.silhouette();
         assert_eq!(sil[0].x, 0.0);
         assert_eq!(sil[sil.len() - 1].x, 0.0);
+    }
+
+    #[test]
+    fn a_foot_ring_closes_the_section_under_the_base() {
+        // Outer: the ring's outside r 30 for h 0..5, then the wall out to r 60 at h 50.
+        // Inner-facing: the ring's inside r 25 for h 0..4; the interior r 20 at h 8 to r 55.
+        let spec = |profile: Vec<DVec2>| PotSpec {
+            profile,
+            around: 64,
+            rings_per_span: 10,
+            base: false,
+            texture_size: (4, 4),
+        };
+        let paint = |_: f64, _: f64| [0, 0, 0];
+        let outer = revolve(
+            &spec(vec![
+                DVec2::new(0.0, 30.0),
+                DVec2::new(5.0, 30.0),
+                DVec2::new(50.0, 60.0),
+            ]),
+            &paint,
+        );
+        let mut ring = revolve(
+            &spec(vec![DVec2::new(0.0, 25.0), DVec2::new(4.0, 25.0)]),
+            &paint,
+        );
+        let mut interior = revolve(
+            &spec(vec![DVec2::new(8.0, 20.0), DVec2::new(50.0, 55.0)]),
+            &paint,
+        );
+        for t in ring.triangles.iter_mut().chain(&mut interior.triangles) {
+            t.swap(1, 2);
+        }
+        let pot = Mesh::join(&[&outer, &ring, &interior]);
+        let (o, i) = walls(&pot);
+        let p = profile(&o, &i, 500, 0.01, 0.05);
+        assert!((p.foot_ring[0].y).abs() < 1e-6);
+        assert!((p.foot_ring.last().map_or(0.0, |q| q.y) - 4.0).abs() < 0.11);
+        assert!((p.inner[0] - DVec2::new(20.0, 8.0)).length() < 0.11);
+        let sec = p.section();
+        let n = sec.len();
+        // … interior down to the floor, to the axis, down to the base's underside, out to the
+        // ring's inside face and down it to the ground; closing along the ground to the outside.
+        let k = p.outer.len() + p.inner.len();
+        assert!((sec[k] - DVec2::new(0.0, p.inner[0].y)).length() < 1e-12);
+        assert!((sec[k + 1].x).abs() < 1e-12 && (sec[k + 1].y - 4.0).abs() < 0.11);
+        assert!(
+            (sec[n - 1] - DVec2::new(-25.0, 0.0)).length() < 0.1,
+            "{}",
+            sec[n - 1]
+        );
+        assert!((sec[0] - DVec2::new(-30.0, 0.0)).length() < 0.1);
     }
 
     #[test]

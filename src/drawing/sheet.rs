@@ -410,6 +410,7 @@ mod tests {
         Profile {
             outer: vec![DVec2::new(30.0, 0.0), DVec2::new(30.0, 100.0)],
             inner: Vec::new(),
+            foot_ring: Vec::new(),
         }
     }
 

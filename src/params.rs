@@ -61,6 +61,30 @@ impl Units {
     }
 }
 
+/// How the profile and the rollout share the sheet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Orientation {
+    /// Profile left of the rollout (a landscape sheet). Default.
+    #[default]
+    Landscape,
+    /// Profile above the rollout (a portrait sheet).
+    Portrait,
+}
+
+/// The paper the sheet is drawn for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Paper {
+    /// Sized to the content. Default.
+    #[default]
+    #[serde(rename = "fit")]
+    Fit,
+    /// ISO A4, 210 × 297 mm.
+    A4,
+    /// ISO A3, 297 × 420 mm.
+    A3,
+}
+
 /// The parameters of one run. `Default` gives the documented defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -126,6 +150,15 @@ pub struct Params {
     /// are left out of the rollout (they would collapse onto slivers; see `facets`); 90 keeps
     /// every facet.
     pub max_tilt_deg: f64,
+    /// Profile beside (landscape) or above (portrait) the rollout.
+    pub sheet: Orientation,
+    /// Paper size; on A4/A3 the drawing scale is the largest standard one, at most `scale`,
+    /// at which the sheet fits.
+    pub paper: Paper,
+    /// Also write the sheet as PDF.
+    pub pdf: bool,
+    /// The date in the title block, `YYYY-MM-DD`; `None` = today (UTC).
+    pub date: Option<String>,
 }
 
 impl Default for Params {
@@ -154,6 +187,10 @@ impl Default for Params {
             object: None,
             keep_handles: false,
             max_tilt_deg: 75.0,
+            sheet: Orientation::Landscape,
+            paper: Paper::Fit,
+            pdf: false,
+            date: None,
         }
     }
 }

@@ -102,6 +102,27 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(short, long, value_name = "DIR", default_value = ".")]
         out: PathBuf,
+        /// Build the pot with about N triangles (finer or coarser rings, same geometry and
+        /// bands) instead of the sample's own mesh.
+        #[arg(long, value_name = "N")]
+        triangles: Option<usize>,
+    },
+    /// Time `potroll unroll` stage by stage on synthetic vases of given sizes (the paper's
+    /// six, 500k and 2 M triangles by default), with peak memory and the 1- to 2-thread
+    /// speed-up; prints a table.
+    Bench {
+        /// Triangle counts, comma separated [default: 1248,1140,1984,3072,1824,87599,500000,2000000].
+        #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+        sizes: Vec<usize>,
+        /// Threads of the timed runs.
+        #[arg(long, value_name = "T", default_value_t = 2)]
+        threads: usize,
+        /// Skip the 1-thread runs (no speed-up column).
+        #[arg(long)]
+        no_speedup: bool,
+        /// Internal: run one size in this process and print its line.
+        #[arg(long, value_name = "N", hide = true)]
+        child: Option<usize>,
     },
 }
 
@@ -397,7 +418,32 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
             print!("{csv}");
         }
-        Command::Sample { kind, out } => {
+        Command::Bench {
+            sizes,
+            threads,
+            no_speedup,
+            child,
+        } => {
+            if let Some(n) = child {
+                println!("{}", crate::bench::child(n, threads)?);
+            } else {
+                let sizes = if sizes.is_empty() {
+                    crate::bench::DEFAULT_SIZES.to_vec()
+                } else {
+                    sizes
+                };
+                let exe = crate::bench::current_exe()?;
+                print!(
+                    "{}",
+                    crate::bench::bench(&exe, &sizes, threads, !no_speedup)?
+                );
+            }
+        }
+        Command::Sample {
+            kind,
+            out,
+            triangles,
+        } => {
             let kinds: Vec<SampleKind> = match kind {
                 SampleArg::Vase => vec![SampleKind::Vase],
                 SampleArg::Bowl => vec![SampleKind::Bowl],
@@ -407,7 +453,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             };
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             for k in kinds {
-                for p in write_sample(k, &out)? {
+                for p in write_sample_sized(k, &out, triangles)? {
                     println!("{}", p.display());
                 }
             }
@@ -530,7 +576,20 @@ pub fn objects_table(loaded: &crate::io::Loaded, objects: &[crate::io::Object]) 
 
 /// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`.
 pub fn write_sample(kind: SampleKind, dir: &Path) -> Result<Vec<PathBuf>> {
-    let (mesh, _) = sample(kind);
+    write_sample_sized(kind, dir, None)
+}
+
+/// [`write_sample`], with about `triangles` triangles when given
+/// ([`crate::synth::sample_with_triangles`]).
+pub fn write_sample_sized(
+    kind: SampleKind,
+    dir: &Path,
+    triangles: Option<usize>,
+) -> Result<Vec<PathBuf>> {
+    let (mesh, _) = match triangles {
+        Some(n) => crate::synth::sample_with_triangles(kind, n),
+        None => sample(kind),
+    };
     let name = kind.name();
     let tex = mesh
         .materials

@@ -83,32 +83,54 @@ pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> D
 /// Concatenating the lists of several maps and [`summarize`]-ing them gives the
 /// distortion of the maps taken together, exactly as [`distortion`] on the joined arrays.
 pub fn measure_all(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Vec<Measured> {
+    measure_all_with(space, plane, triangles, true)
+}
+
+/// [`measure_all`], measuring the corner-angle error only when `angles` (it takes two
+/// `atan2` per triangle, about half of the cost). Without it, `angle_error_deg` of the
+/// [`summarize`]d figures is NaN ("not measured"); every other figure is the same bit for bit.
+pub fn measure_all_with(
+    space: &[DVec3],
+    plane: &[DVec2],
+    triangles: &[[u32; 3]],
+    angles: bool,
+) -> Vec<Measured> {
     // Measured in parallel (order kept; the sums are sequential: the same figures either way).
     if triangles.len() >= PAR_MIN {
         triangles
             .par_iter()
             .with_min_len(PAR_MIN / 2)
-            .filter_map(|t| measure(space, plane, t))
+            .filter_map(|t| measure(space, plane, t, angles))
             .collect()
     } else {
-        triangles
-            .iter()
-            .filter_map(|t| measure(space, plane, t))
-            .collect()
+        let mut out = Vec::with_capacity(triangles.len());
+        out.extend(
+            triangles
+                .iter()
+                .filter_map(|t| measure(space, plane, t, angles)),
+        );
+        out
     }
 }
 
 /// The distortion figures of measured triangles (see [`distortion`]).
 pub fn summarize(tris: &[Measured]) -> Distortion {
-    let sum3: f64 = tris.iter().map(|t| t.area3).sum();
-    let sum2: f64 = tris.iter().map(|t| t.area2.abs()).sum();
-    if tris.is_empty() || sum3 <= 0.0 || sum2 <= 0.0 {
+    summarize_parts(std::slice::from_ref(&tris))
+}
+
+/// [`summarize`] of the concatenation of `parts` (in order), without concatenating them:
+/// the same sums in the same order, so the same figures bit for bit.
+pub fn summarize_parts(parts: &[&[Measured]]) -> Distortion {
+    let all = || parts.iter().flat_map(|p| p.iter());
+    let sum3: f64 = all().map(|t| t.area3).sum();
+    let sum2: f64 = all().map(|t| t.area2.abs()).sum();
+    if all().next().is_none() || sum3 <= 0.0 || sum2 <= 0.0 {
         return Distortion::default();
     }
     // The plane scaled by k (k² = ΣA3/ΣA2) divides the Jacobian by k: a, b, c are multiplied
     // by 1/k² = `inv_k2` and the plane areas divided by it.
     let inv_k2 = sum2 / sum3;
-    let majority: f64 = tris.iter().map(|t| t.area3 * t.area2.signum()).sum();
+    let majority: f64 = all().map(|t| t.area3 * t.area2.signum()).sum();
     let majority_sign = if majority >= 0.0 { 1.0 } else { -1.0 };
 
     let mut l2_acc = 0.0;
@@ -116,7 +138,7 @@ pub fn summarize(tris: &[Measured]) -> Distortion {
     let mut area_acc = 0.0;
     let mut angle_acc = 0.0;
     let mut flipped = 0;
-    for t in tris {
+    for t in all() {
         let [a, b, c] = t.abc.map(|v| v * inv_k2);
         let big = ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0).sqrt();
         l2_acc += t.area3 * (a + c) / 2.0;
@@ -137,7 +159,9 @@ pub fn summarize(tris: &[Measured]) -> Distortion {
 }
 
 /// The Jacobian and areas of one triangle, or `None` when it is degenerate.
-fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Measured> {
+/// The corner-angle error is NaN unless `angles`.
+#[inline]
+fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Option<Measured> {
     let idx = tri.map(|i| i as usize);
     let q = [space.get(idx[0])?, space.get(idx[1])?, space.get(idx[2])?].map(|v| *v);
     let p = [plane.get(idx[0])?, plane.get(idx[1])?, plane.get(idx[2])?].map(|v| *v);
@@ -166,9 +190,13 @@ fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Measured>
     // Signed corner-angle differences (3D − plane) at corners 0 and 1, each from one atan2
     // of the rotation between the two corner directions; the three angles of a triangle sum
     // to π in both, so the difference at corner 2 is minus their sum.
-    let d0 = angle_difference(q[1] - q[0], q[2] - q[0], p[1] - p[0], p[2] - p[0]);
-    let d1 = angle_difference(q[2] - q[1], q[0] - q[1], p[2] - p[1], p[0] - p[1]);
-    let angle_err = (d0.abs() + d1.abs() + (d0 + d1).abs()) / 3.0;
+    let angle_err = if angles {
+        let d0 = angle_difference(q[1] - q[0], q[2] - q[0], p[1] - p[0], p[2] - p[0]);
+        let d1 = angle_difference(q[2] - q[1], q[0] - q[1], p[2] - p[1], p[0] - p[1]);
+        (d0.abs() + d1.abs() + (d0 + d1).abs()) / 3.0
+    } else {
+        f64::NAN
+    };
     Some(Measured {
         area3,
         area2,

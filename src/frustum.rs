@@ -58,7 +58,7 @@
 use crate::mesh::Mesh;
 use crate::outline::Outline;
 use crate::params::FitKind;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 
@@ -97,22 +97,13 @@ pub struct Frustum {
 /// least-squares fit when `h1 − h0` is below two bands (a flat ring has no two ends in `h`).
 pub fn fit(segment: &Mesh, h0: f64, h1: f64, kind: FitKind, cylinder: bool) -> Option<Frustum> {
     let terms = ProfileTerms::of(segment);
-    fit_parts(
-        std::slice::from_ref(segment),
-        std::slice::from_ref(&terms),
-        h0,
-        h1,
-        kind,
-        cylinder,
-    )
+    fit_parts(std::slice::from_ref(&terms), h0, h1, kind, cylinder)
 }
 
-/// [`fit`] of the union of `parts` (as [`Mesh::join`] would make it, bottom first) without
-/// joining them, from each part's [`ProfileTerms`] (`terms[i]` of `parts[i]`). The sums run
-/// over the parts' triangles in order, so the result is bit for bit that of `fit` on the
-/// joined mesh.
+/// [`fit`] of the union of the meshes whose [`ProfileTerms`] are `terms` (as [`Mesh::join`]
+/// would make it, bottom first) without joining them. The sums run over the parts'
+/// triangles in order, so the result is bit for bit that of `fit` on the joined mesh.
 pub fn fit_parts(
-    parts: &[Mesh],
     terms: &[ProfileTerms],
     h0: f64,
     h1: f64,
@@ -129,55 +120,109 @@ pub fn fit_parts(
         });
     }
     match kind {
-        FitKind::Lsq => Some(fit_lsq(parts, &moments, h0, h1)),
+        FitKind::Lsq => Some(fit_lsq(terms, &moments, h0, h1)),
         FitKind::Ends => {
-            let r_max = parts_points(parts).map(|p| p.y).fold(0.0, f64::max);
+            let r_max = parts_points(terms).map(|p| p.y).fold(0.0, f64::max);
             let band = ENDS_BAND_REL * (h1 - h0).max(r_max);
             if h1 - h0 < 2.0 * band {
-                Some(fit_lsq(parts, &moments, h0, h1))
+                Some(fit_lsq(terms, &moments, h0, h1))
             } else {
-                fit_ends_parts(parts, h0, h1, band)
+                fit_ends_parts(terms, h0, h1, band)
             }
         }
     }
 }
 
-/// The per-triangle terms of a mesh that the least-squares fit sums: each triangle's `(h, r)`
-/// corners and 3D area, and its facing normal. Computed once per piece (square roots and
-/// cross products), they make refitting runs of pieces ([`fit_parts`]) cheap.
+/// What the fits need of one triangle with corners `a, b, c` (local coordinates): its
+/// `(h, r)` corners, 3D area and facing normal `(n.z, n·radial)` (`n = (b − a) × (c − a)`,
+/// radial = the unit xy-direction of the centroid, or 0 on the axis). Square roots and cross
+/// products, computed once per triangle; the fits skip the unusable ones (see
+/// [`ProfileTerms`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TriTerms {
+    hr: [DVec2; 3],
+    area: f64,
+    facing: DVec2,
+}
+
+impl TriTerms {
+    /// The terms of the triangle `a, b, c`.
+    #[inline]
+    pub fn of(a: DVec3, b: DVec3, c: DVec3) -> TriTerms {
+        let n = (b - a).cross(c - a);
+        let area = 0.5 * n.length();
+        let hr = [a, b, c].map(|p| DVec2::new(p.z, p.truncate().length()));
+        let radial = ((a + b + c) / 3.0).truncate().normalize_or_zero();
+        TriTerms {
+            hr,
+            area,
+            facing: DVec2::new(n.z, n.truncate().dot(radial)),
+        }
+    }
+
+    /// Counts in the moments: positive, finite area and finite corners.
+    #[inline]
+    fn has_area(&self) -> bool {
+        self.area.is_finite() && self.area > 0.0 && self.hr.iter().all(|v| v.is_finite())
+    }
+
+    /// The terms of every triangle of `mesh` whose three corner indices are valid, in order.
+    pub fn of_mesh(mesh: &Mesh) -> Vec<TriTerms> {
+        mesh.triangles
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|i| mesh.positions.get(i as usize).copied());
+                Some(TriTerms::of(a?, b?, c?))
+            })
+            .collect()
+    }
+}
+
+/// The per-triangle terms of a mesh that the fits sum ([`TriTerms`] of every triangle with
+/// valid corner indices, in order). Computed once per piece, they make refitting runs of
+/// pieces ([`fit_parts`]) cheap; they can also be gathered from the terms of a mesh the piece
+/// was cut from, for the triangles it kept unchanged.
 #[derive(Clone, Debug, Default)]
 pub struct ProfileTerms {
-    /// As [`profile_triangles`] gives them.
-    tris: Vec<([DVec2; 3], f64)>,
-    /// Finite facing normals `(n.z, n·radial)` of every triangle with valid corners.
-    facing: Vec<DVec2>,
+    tris: Vec<TriTerms>,
 }
 
 impl ProfileTerms {
     /// The terms of `segment`.
     pub fn of(segment: &Mesh) -> ProfileTerms {
-        let tris = profile_triangles(segment).collect();
-        let facing = segment
-            .triangles
-            .iter()
-            .filter_map(|t| {
-                let [Some(a), Some(b), Some(c)] = t.map(|i| segment.positions.get(i as usize))
-                else {
-                    return None;
-                };
-                let n = (*b - *a).cross(*c - *a);
-                let radial = ((*a + *b + *c) / 3.0).truncate().normalize_or_zero();
-                let f = DVec2::new(n.z, n.truncate().dot(radial));
-                f.is_finite().then_some(f)
-            })
-            .collect();
-        ProfileTerms { tris, facing }
+        ProfileTerms {
+            tris: TriTerms::of_mesh(segment),
+        }
+    }
+
+    /// Terms from per-triangle terms, in the order of the piece's triangles.
+    pub fn from_tris(tris: Vec<TriTerms>) -> ProfileTerms {
+        ProfileTerms { tris }
     }
 }
 
-/// `(h, r)` of every referenced vertex of every part, in order.
-fn parts_points(parts: &[Mesh]) -> impl Iterator<Item = DVec2> + '_ {
-    parts.iter().flat_map(profile_points)
+/// `(h, r)` of every referenced vertex of every part, in order, finite ones only (with
+/// repeats).
+fn parts_points(parts: &[ProfileTerms]) -> impl Iterator<Item = DVec2> + '_ {
+    parts
+        .iter()
+        .flat_map(|t| &t.tris)
+        .flat_map(|t| t.hr)
+        .filter(|p| p.is_finite())
+}
+
+/// Calls `f` on what [`parts_points`] yields, in the same order, with plain loops.
+#[inline]
+fn for_points(parts: &[ProfileTerms], mut f: impl FnMut(DVec2)) {
+    for part in parts {
+        for t in &part.tris {
+            for p in t.hr {
+                if p.is_finite() {
+                    f(p);
+                }
+            }
+        }
+    }
 }
 
 /// The paper's fit: `r0` = mean radius of the vertices with `|h − h0| ≤ band`, `r1` likewise
@@ -185,11 +230,16 @@ fn parts_points(parts: &[Mesh]) -> impl Iterator<Item = DVec2> + '_ {
 /// `band` of the height closest to that end are used instead. The mean is over vertices (not
 /// weighted by edge length). `None` when the segment has no referenced vertex.
 pub fn fit_ends(segment: &Mesh, h0: f64, h1: f64, band: f64) -> Option<Frustum> {
-    fit_ends_parts(std::slice::from_ref(segment), h0, h1, band)
+    fit_ends_parts(
+        std::slice::from_ref(&ProfileTerms::of(segment)),
+        h0,
+        h1,
+        band,
+    )
 }
 
 /// [`fit_ends`] of the union of `parts`.
-fn fit_ends_parts(parts: &[Mesh], h0: f64, h1: f64, band: f64) -> Option<Frustum> {
+fn fit_ends_parts(parts: &[ProfileTerms], h0: f64, h1: f64, band: f64) -> Option<Frustum> {
     let band = band.max(0.0);
     let radius_at = |h_end: f64| -> Option<f64> {
         let nearest = parts_points(parts)
@@ -210,28 +260,6 @@ fn fit_ends_parts(parts: &[Mesh], h0: f64, h1: f64, band: f64) -> Option<Frustum
     })
 }
 
-/// `(h, r)` of every vertex referenced by a triangle (with repeats), finite ones only.
-fn profile_points(segment: &Mesh) -> impl Iterator<Item = DVec2> + '_ {
-    segment
-        .triangles
-        .iter()
-        .flatten()
-        .filter_map(|&i| segment.positions.get(i as usize))
-        .map(|p| DVec2::new(p.z, p.truncate().length()))
-        .filter(|p| p.is_finite())
-}
-
-/// The `(h, r)` corners and 3D area of every triangle with positive, finite area.
-fn profile_triangles(segment: &Mesh) -> impl Iterator<Item = ([DVec2; 3], f64)> + '_ {
-    segment.triangles.iter().filter_map(|t| {
-        let [a, b, c] = t.map(|i| segment.positions.get(i as usize).copied());
-        let (a, b, c) = (a?, b?, c?);
-        let area = 0.5 * (b - a).cross(c - a).length();
-        let hr = [a, b, c].map(|p| DVec2::new(p.z, p.truncate().length()));
-        (area.is_finite() && area > 0.0 && hr.iter().all(|v| v.is_finite())).then_some((hr, area))
-    })
-}
-
 /// Area-weighted moments of the profile, `(h, r)` linear over each triangle.
 struct Moments {
     /// Area-weighted centroid `(h̄, r̄)`.
@@ -245,12 +273,17 @@ struct Moments {
 impl Moments {
     /// `None` when the parts have no area.
     fn of(terms: &[ProfileTerms]) -> Option<Moments> {
-        let tris = || terms.iter().flat_map(|t| &t.tris);
+        // Plain nested loops (not flattened iterators): this runs on every Eq. 6 refit.
         let mut area = 0.0;
         let mut first = DVec2::ZERO;
-        for (hr, a) in tris() {
-            area += a;
-            first += *a * (hr[0] + hr[1] + hr[2]) / 3.0;
+        for part in terms {
+            for t in &part.tris {
+                if t.has_area() {
+                    let (hr, a) = (&t.hr, t.area);
+                    area += a;
+                    first += a * (hr[0] + hr[1] + hr[2]) / 3.0;
+                }
+            }
         }
         let has_area = area > 0.0 && area.is_finite();
         if !has_area {
@@ -260,16 +293,26 @@ impl Moments {
         // Second pass about the centroid (no cancellation for pots far from the origin).
         let mut cov = [0.0; 3];
         let mut facing = DVec2::ZERO;
-        for f in terms.iter().flat_map(|t| &t.facing) {
-            facing += *f;
+        for part in terms {
+            for t in &part.tris {
+                if t.facing.is_finite() {
+                    facing += t.facing;
+                }
+            }
         }
-        for (hr, a) in tris() {
-            let u = hr.map(|v| v - mean);
-            let sum = u[0] + u[1] + u[2];
-            let w = a / 12.0;
-            cov[0] += w * (u.iter().map(|v| v.x * v.x).sum::<f64>() + sum.x * sum.x);
-            cov[1] += w * (u.iter().map(|v| v.x * v.y).sum::<f64>() + sum.x * sum.y);
-            cov[2] += w * (u.iter().map(|v| v.y * v.y).sum::<f64>() + sum.y * sum.y);
+        for part in terms {
+            for t in &part.tris {
+                if !t.has_area() {
+                    continue;
+                }
+                let (hr, a) = (&t.hr, t.area);
+                let u = hr.map(|v| v - mean);
+                let sum = u[0] + u[1] + u[2];
+                let w = a / 12.0;
+                cov[0] += w * (u.iter().map(|v| v.x * v.x).sum::<f64>() + sum.x * sum.x);
+                cov[1] += w * (u.iter().map(|v| v.x * v.y).sum::<f64>() + sum.x * sum.y);
+                cov[2] += w * (u.iter().map(|v| v.y * v.y).sum::<f64>() + sum.y * sum.y);
+            }
         }
         Some(Moments {
             mean,
@@ -314,7 +357,7 @@ impl Moments {
 }
 
 /// The least-squares generator, its extent chosen as described in the module docs.
-fn fit_lsq(parts: &[Mesh], moments: &Moments, h0: f64, h1: f64) -> Frustum {
+fn fit_lsq(parts: &[ProfileTerms], moments: &Moments, h0: f64, h1: f64) -> Frustum {
     let m = moments.mean;
     let d = moments.direction();
     // Weight of the h-ends extent: 1 for steep lines, 0 for flat ones, smooth in between.
@@ -322,11 +365,12 @@ fn fit_lsq(parts: &[Mesh], moments: &Moments, h0: f64, h1: f64) -> Frustum {
     let w = smoothstep(FLAT_DEG_LO, FLAT_DEG_HI, from_horizontal);
     let (mut t_lo, mut t_hi) = (0.0, 0.0);
     if w < 1.0 {
-        let (lo, hi) = parts_points(parts)
-            .map(|p| (p - m).dot(d))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
-                (lo.min(t), hi.max(t))
-            });
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for_points(parts, |p| {
+            let t = (p - m).dot(d);
+            lo = lo.min(t);
+            hi = hi.max(t);
+        });
         let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 0.0) };
         t_lo += (1.0 - w) * lo;
         t_hi += (1.0 - w) * hi;

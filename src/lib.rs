@@ -11,6 +11,7 @@
 
 pub mod axis;
 pub mod bake;
+pub mod bench;
 pub mod cli;
 pub mod curve;
 pub mod cuts;

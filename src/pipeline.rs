@@ -8,16 +8,17 @@ use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
 use crate::curve::{GradientCurve, gradient_curve};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
-use crate::distortion::{Distortion, Measured, summarize};
+use crate::distortion::{Distortion, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
-use crate::frustum::{Frustum, ProfileTerms, fit, fit_parts};
+use crate::frustum::{Frustum, ProfileTerms, TriTerms, fit_parts};
 use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
-use crate::segment::{cut_by_planes, select_side};
-use crate::unroll::{Fragment, unroll_measured};
+use crate::segment::{Cut, SPLIT_PIECE, cut_core, default_tolerance, select_side};
+use crate::split::assemble;
+use crate::unroll::{Fragment, unroll_measured_with};
 use crate::views::render_side_views;
 use crate::{Error, Result};
 use glam::DVec2;
@@ -66,6 +67,9 @@ pub struct Prepared {
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
+    /// The fit terms of every triangle of `wall`, computed once: a re-cut gathers them for
+    /// the triangles no plane crosses.
+    pub wall_terms: Vec<TriTerms>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
@@ -125,7 +129,11 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     });
     let raw_curve = timings.time("curve", || gradient_curve(&views));
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let wall = timings.time("side", || select_side(&aligned, params.side, CAP_ANGLE_DEG));
+    let (wall, wall_terms) = timings.time("side", || {
+        let wall = select_side(&aligned, params.side, CAP_ANGLE_DEG);
+        let terms = wall_tri_terms(&wall);
+        (wall, terms)
+    });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -142,6 +150,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         units,
         side: params.side,
         wall,
+        wall_terms,
         raw_curve,
         curve,
         warnings,
@@ -198,14 +207,72 @@ pub struct Segmentation {
     pub pieces: Vec<Mesh>,
 }
 
+/// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order).
+fn wall_tri_terms(wall: &Mesh) -> Vec<TriTerms> {
+    wall.triangles
+        .par_iter()
+        .with_min_len(4096)
+        .map(|t| {
+            let [a, b, c] = t.map(|i| wall.positions[i as usize]);
+            TriTerms::of(a, b, c)
+        })
+        .collect()
+}
+
+/// The fit terms of every piece of `cut`: those of `wall_terms` for the triangles kept whole,
+/// computed for the split ones (the same values [`ProfileTerms::of`] gives the piece's mesh).
+fn piece_terms(cut: &Cut, wall_terms: &[TriTerms]) -> Vec<ProfileTerms> {
+    cut.pieces
+        .par_iter()
+        .map(|piece| {
+            let tris = piece
+                .tris
+                .iter()
+                .zip(&piece.origin)
+                .map(|(tri, &origin)| {
+                    if origin == SPLIT_PIECE {
+                        let [a, b, c] = tri.map(|v| cut.splitter.pos(v));
+                        TriTerms::of(a, b, c)
+                    } else {
+                        wall_terms[origin as usize]
+                    }
+                })
+                .collect();
+            ProfileTerms::from_tris(tris)
+        })
+        .collect()
+}
+
+/// The pieces of `cut` as compacted meshes (in parallel; as [`crate::segment::cut_by_planes`]
+/// makes them).
+fn piece_meshes(cut: &Cut, has_mat: bool) -> Vec<Mesh> {
+    let n = cut.splitter.len();
+    cut.pieces
+        .par_iter()
+        .map_init(
+            || vec![u32::MAX; n],
+            |remap, piece| {
+                let m: &[u32] = if has_mat { &piece.mats } else { &[] };
+                assemble(&cut.splitter, &piece.tris, m, remap)
+            },
+        )
+        .collect()
+}
+
 /// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
+///
+/// The wall is cut once, by the planes that remain after merging: Eq. 6's refits of runs of
+/// raw segments need only the raw pieces' fit terms, which are gathered from
+/// [`Prepared::wall_terms`] (the triangles no raw plane crosses) without building the raw
+/// pieces' meshes.
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
-    let recomputed;
-    let wall = if params.side == prep.side {
-        &prep.wall
+    let (recomputed, recomputed_terms);
+    let (wall, wall_terms) = if params.side == prep.side {
+        (&prep.wall, &prep.wall_terms[..])
     } else {
         recomputed = select_side(&prep.aligned, params.side, CAP_ANGLE_DEG);
-        &recomputed
+        recomputed_terms = wall_tri_terms(&recomputed);
+        (&recomputed, &recomputed_terms[..])
     };
     if let Some(t) = params.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
         return Err(Error::Param {
@@ -230,8 +297,9 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         (bottom, top)
     };
     let cylinder = params.model != SurfaceModel::Frustum;
-    let raw_pieces = cut_by_planes(wall, &raw_cuts);
-    let mut groups = singletons(raw_pieces.len());
+    let tol = default_tolerance(wall);
+    let has_mat = wall.tri_material.len() == wall.triangles.len();
+    let mut groups = singletons(raw_cuts.len() + 1);
     for k in (0..raw_cuts.len()).rev() {
         if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
             merge_pair(&mut groups, k, k + 1)?;
@@ -243,8 +311,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     // Per raw piece, computed once: what every Eq. 6 refit of a run of pieces sums.
     let mut raw_terms: Vec<ProfileTerms> = Vec::new();
     if params.auto_merge && groups.len() > 1 {
-        raw_terms = raw_pieces.par_iter().map(ProfileTerms::of).collect();
-        let raw_gradient: Vec<f64> = (0..raw_pieces.len())
+        raw_terms = piece_terms(&cut_core(wall, &raw_cuts, tol), wall_terms);
+        let raw_gradient: Vec<f64> = (0..raw_terms.len())
             .map(|k| {
                 let (bottom, top) = bounds(&raw_cuts, k);
                 prep.curve.mean_over(bottom, top)
@@ -263,15 +331,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             |g: &Group| {
                 let (bottom, _) = bounds(&raw_cuts, *g.start());
                 let (_, top) = bounds(&raw_cuts, *g.end());
-                fit_parts(
-                    &raw_pieces[g.clone()],
-                    &raw_terms[g.clone()],
-                    bottom,
-                    top,
-                    params.fit,
-                    cylinder,
-                )
-                .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
+                fit_parts(&raw_terms[g.clone()], bottom, top, params.fit, cylinder)
+                    .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
             },
         );
     }
@@ -280,29 +341,21 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .skip(1)
         .map(|g| raw_cuts[*g.start() - 1])
         .collect();
-    let (pieces, terms) = if cuts.len() == raw_cuts.len() {
-        (raw_pieces, raw_terms)
+    let cut = cut_core(wall, &cuts, tol);
+    let terms = if cuts.len() == raw_cuts.len() && raw_terms.len() == cut.pieces.len() {
+        raw_terms
     } else {
-        (cut_by_planes(wall, &cuts), Vec::new())
+        piece_terms(&cut, wall_terms)
     };
-    // Fit every final piece (in parallel; reusing the raw pieces' terms when nothing merged).
-    let fits: Vec<Option<Frustum>> = pieces
+    let pieces = piece_meshes(&cut, has_mat);
+    drop(cut);
+    // Fit every final piece (in parallel).
+    let fits: Vec<Option<Frustum>> = terms
         .par_iter()
         .enumerate()
-        .map(|(k, piece)| {
+        .map(|(k, t)| {
             let (bottom, top) = bounds(&cuts, k);
-            let parts = std::slice::from_ref(piece);
-            match terms.get(k) {
-                Some(t) => fit_parts(
-                    parts,
-                    std::slice::from_ref(t),
-                    bottom,
-                    top,
-                    params.fit,
-                    cylinder,
-                ),
-                None => fit(piece, bottom, top, params.fit, cylinder),
-            }
+            fit_parts(std::slice::from_ref(t), bottom, top, params.fit, cylinder)
         })
         .collect();
     let mut segments = Vec::new();
@@ -355,6 +408,19 @@ pub struct Unrolled {
 /// Unrolls every segment onto its frustum (seam at `params.seam_deg`) and lays them out.
 /// The inner wall is mirrored so that it reads as seen from inside.
 pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrolled {
+    unroll_all_with(prep, seg, params, true)
+}
+
+/// [`unroll_all`], measuring the distortion's corner-angle error only when `angles`: without
+/// it (about half the cost of the distortion, the costliest part of a re-cut) every
+/// `angle_error_deg` is NaN and everything else is the same bit for bit. For interactive
+/// re-cuts that show the L2 stretch; a report wants [`unroll_all`].
+pub fn unroll_all_with(
+    prep: &Prepared,
+    seg: &Segmentation,
+    params: &Params,
+    angles: bool,
+) -> Unrolled {
     let inside = params.side == Side::Inner;
     let seam = params
         .seam_deg
@@ -364,7 +430,7 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
         .segments
         .par_iter()
         .zip(&seg.pieces)
-        .map(|(s, piece)| unroll_measured(s.index, piece, &s.frustum, seam, inside))
+        .map(|(s, piece)| unroll_measured_with(s.index, piece, &s.frustum, seam, inside, angles))
         .unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(prep, params);
@@ -374,7 +440,8 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
         params.tolerance_mm * per_mm,
     );
     // All fragments taken together: their measurements, concatenated in order.
-    let distortion = summarize(&measured.concat());
+    let parts: Vec<&[Measured]> = measured.iter().map(Vec::as_slice).collect();
+    let distortion = summarize_parts(&parts);
     Unrolled {
         fragments,
         offsets,

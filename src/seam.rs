@@ -80,13 +80,14 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         split_at_axis(&mut sp, tri, tol, mat_of(t), &mut tris);
     }
 
-    // 2. Seam pass.
+    // 2. Seam pass. `q[v]`: vertex v in the seam frame, computed once per vertex.
+    let mut seam_q: Vec<DVec2> = (0..sp.len() as u32).map(|v| rot(sp.pos(v))).collect();
     let y_of = move |p: DVec3| rot(p).y;
     let snap = move |p: DVec3| p - ey * ey.dot(p);
     let mut split: Vec<([u32; 3], u32)> = Vec::with_capacity(tris.len() + 64);
     let (mut neg, mut pos) = (Vec::new(), Vec::new());
     for &(tri, mat) in &tris {
-        if !crosses_seam(&sp, tri, &rot, tol) {
+        if !crosses_seam(&seam_q, tri, tol) {
             split.push((tri, mat));
             continue;
         }
@@ -95,10 +96,13 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         sp.split_triangle(tri, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
         split.extend(neg.iter().chain(&pos).map(|&t| (t, mat)));
     }
+    let first_new = seam_q.len();
+    seam_q.extend((first_new as u32..sp.len() as u32).map(|v| rot(sp.pos(v))));
+    let axis: Vec<bool> = (0..sp.len() as u32).map(|v| on_axis(sp.pos(v))).collect();
 
     // 3. Azimuths and vertex copies.
-    let verts = &sp.verts;
-    let n = verts.positions.len();
+    let verts = &sp;
+    let n = verts.len();
     let mut out = Mesh {
         materials: segment.materials.clone(),
         ..Mesh::default()
@@ -109,23 +113,24 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     let mut axis_copies: HashMap<(u32, u64), u32> = HashMap::new();
     let push = |out: &mut Mesh, phi: &mut Vec<f64>, v: usize, f: f64| -> u32 {
         let i = out.positions.len() as u32;
-        out.positions.push(verts.positions[v]);
-        if !verts.uvs.is_empty() {
-            out.uvs.push(verts.uvs[v]);
+        out.positions.push(verts.pos(v as u32));
+        if verts.has_uvs() {
+            out.uvs.push(verts.uv(v as u32));
         }
-        if !verts.colors.is_empty() {
-            out.colors.push(verts.colors[v]);
+        if verts.has_colors() {
+            out.colors.push(verts.color(v as u32));
         }
         phi.push(f);
         i
     };
     for &(tri, mat) in &split {
-        let p = tri.map(|v| verts.positions[v as usize]);
-        let q = p.map(rot);
+        let p = tri.map(|v| verts.pos(v));
+        let on = tri.map(|v| axis[v as usize]);
+        let q = tri.map(|v| seam_q[v as usize]);
         let far_side = q.iter().any(|q| q.y < -tol);
         // Per corner: None on the axis, else (copy variant, seam azimuth if on the seam).
         let kind: [Option<(usize, Option<f64>)>; 3] = std::array::from_fn(|k| {
-            if on_axis(p[k]) {
+            if on[k] {
                 None
             } else if q[k].y.abs() <= tol && q[k].x > 0.0 {
                 Some(if far_side {
@@ -206,11 +211,12 @@ fn natural_azimuth(q: DVec2) -> f64 {
 }
 
 /// Does an edge of `tri` cross the seam half-plane (`y' = 0`, `x' > 0`)?
-fn crosses_seam(sp: &Splitter, tri: [u32; 3], rot: &dyn Fn(DVec3) -> DVec2, tol: f64) -> bool {
+/// `q[v]` is vertex `v` in the seam frame.
+fn crosses_seam(q: &[DVec2], tri: [u32; 3], tol: f64) -> bool {
     (0..3).any(|k| {
         let (a, b) = (tri[k], tri[(k + 1) % 3]);
         let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-        let (ql, qh) = (rot(sp.pos(lo)), rot(sp.pos(hi)));
+        let (ql, qh) = (q[lo as usize], q[hi as usize]);
         let (cl, ch) = (classify(ql.y, tol), classify(qh.y, tol));
         if cl == Class::On || ch == Class::On || cl == ch {
             return false;
@@ -316,7 +322,7 @@ fn split_at_axis(
     let m = sp.push_mix(tri[0], tri[1], l1 / (l0 + l1));
     let centre = sp.push_mix(m, tri[2], l2);
     let z = sp.pos(centre).z;
-    sp.verts.positions[centre as usize] = DVec3::new(0.0, 0.0, z);
+    sp.set_pos(centre, DVec3::new(0.0, 0.0, z));
     let [a, b, c] = tri;
     out.extend([[centre, a, b], [centre, b, c], [centre, c, a]].map(|t| (t, mat)));
 }

@@ -94,16 +94,55 @@ pub fn cut_by_planes(aligned: &Mesh, cuts: &[f64]) -> Vec<Mesh> {
 /// Only triangles whose z-range spans a plane are touched, found by binary search, so the
 /// cost is `O(n log k)` plus the work on crossed triangles.
 pub fn cut_by_planes_tol(aligned: &Mesh, cuts: &[f64], tol: f64) -> Vec<Mesh> {
+    let cut = cut_core(aligned, cuts, tol);
+    let has_mat = aligned.tri_material.len() == aligned.triangles.len();
+    let mut remap = vec![u32::MAX; cut.splitter.len()];
+    cut.pieces
+        .iter()
+        .map(|piece| {
+            let m: &[u32] = if has_mat { &piece.mats } else { &[] };
+            split::assemble(&cut.splitter, &piece.tris, m, &mut remap)
+        })
+        .collect()
+}
+
+/// Where a triangle of a piece came from: the input triangle it is, unchanged, or a piece
+/// made by splitting one.
+pub(crate) const SPLIT_PIECE: u32 = u32::MAX;
+
+/// One piece of a [`cut_core`]: triangles (indices into the splitter's vertices), their
+/// materials, and for each the input triangle it passes through unchanged ([`SPLIT_PIECE`]
+/// for a split piece).
+pub(crate) struct CutPiece {
+    pub tris: Vec<[u32; 3]>,
+    pub mats: Vec<u32>,
+    pub origin: Vec<u32>,
+}
+
+/// The work of [`cut_by_planes_tol`] before the pieces are compacted into meshes.
+pub(crate) struct Cut<'a> {
+    pub splitter: Splitter<'a>,
+    pub pieces: Vec<CutPiece>,
+}
+
+/// Cuts as [`cut_by_planes_tol`] describes, keeping the pieces as triangle lists over the
+/// splitter's vertices (the input's vertices, borrowed, plus the new ones).
+pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a> {
     let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
     let mut h: Vec<f64> = cuts
         .iter()
         .map(|&c| if c.is_nan() { f64::INFINITY } else { c })
         .collect();
     h.sort_by(f64::total_cmp);
-    let pieces = h.len() + 1;
+    let n_pieces = h.len() + 1;
     let mut splitter = Splitter::new(aligned);
-    let mut tris: Vec<Vec<[u32; 3]>> = vec![Vec::new(); pieces];
-    let mut mats: Vec<Vec<u32>> = vec![Vec::new(); pieces];
+    let mut pieces: Vec<CutPiece> = (0..n_pieces)
+        .map(|_| CutPiece {
+            tris: Vec::new(),
+            mats: Vec::new(),
+            origin: Vec::new(),
+        })
+        .collect();
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
     let (mut below, mut above, mut rest) = (Vec::new(), Vec::new(), Vec::new());
     for (t, &tri) in aligned.triangles.iter().enumerate() {
@@ -115,8 +154,10 @@ pub fn cut_by_planes_tol(aligned: &Mesh, cuts: &[f64], tol: f64) -> Vec<Mesh> {
         let lo = h.partition_point(|&c| c <= zmin + tol);
         let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
         if lo == hi {
-            tris[lo].push(tri);
-            mats[lo].push(mat);
+            let piece = &mut pieces[lo];
+            piece.tris.push(tri);
+            piece.mats.push(mat);
+            piece.origin.push(t as u32);
             continue;
         }
         rest.clear();
@@ -129,21 +170,21 @@ pub fn cut_by_planes_tol(aligned: &Mesh, cuts: &[f64], tol: f64) -> Vec<Mesh> {
             for &piece in &rest {
                 splitter.split_triangle(piece, k as u32, &f, tol, &snap, &mut below, &mut above);
             }
-            tris[k].extend_from_slice(&below);
-            mats[k].extend(std::iter::repeat_n(mat, below.len()));
+            push_split(&mut pieces[k], &below, mat);
             std::mem::swap(&mut rest, &mut above);
         }
-        tris[hi].extend_from_slice(&rest);
-        mats[hi].extend(std::iter::repeat_n(mat, rest.len()));
+        push_split(&mut pieces[hi], &rest, mat);
     }
-    let mut remap = vec![u32::MAX; splitter.verts.positions.len()];
-    tris.iter()
-        .zip(&mats)
-        .map(|(t, m)| {
-            let m: &[u32] = if has_mat { m } else { &[] };
-            split::assemble(&splitter.verts, t, m, &mut remap)
-        })
-        .collect()
+    Cut { splitter, pieces }
+}
+
+/// Appends split pieces `tris` of material `mat` to `piece`.
+fn push_split(piece: &mut CutPiece, tris: &[[u32; 3]], mat: u32) {
+    piece.tris.extend_from_slice(tris);
+    piece.mats.extend(std::iter::repeat_n(mat, tris.len()));
+    piece
+        .origin
+        .extend(std::iter::repeat_n(SPLIT_PIECE, tris.len()));
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 //! triangle goes whole to the side of its other corners, or is split through that corner.
 
 use crate::mesh::Mesh;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use std::collections::HashMap;
 
 /// Side of a level set, from the classification of a value with a tolerance.
@@ -32,64 +32,108 @@ pub(crate) fn classify(f: f64, tol: f64) -> Class {
     }
 }
 
-/// A growing copy of a mesh's vertices (positions and per-vertex attributes) to which split
-/// vertices are appended, with the cache that makes each new vertex unique per
-/// `(edge, level)`. Triangles are kept by the caller.
+/// The vertices of a mesh (positions and per-vertex attributes, borrowed, not copied) plus the
+/// split vertices appended to them, with the cache that makes each new vertex unique per
+/// `(edge, level)`. Vertex `v < src.positions.len()` is the source's own; later ones are new.
+/// Triangles are kept by the caller.
 #[derive(Clone, Debug)]
-pub(crate) struct Splitter {
-    /// Vertices only (`triangles` and `tri_material` are left empty); `materials` is shared
-    /// with the source.
-    pub verts: Mesh,
+pub(crate) struct Splitter<'a> {
+    src: &'a Mesh,
+    /// Number of source vertices.
+    base: usize,
+    has_uvs: bool,
+    has_colors: bool,
+    /// The new vertices (`triangles`, `tri_material` and `materials` unused).
+    extra: Mesh,
     cache: HashMap<(u32, u32, u32), u32>,
 }
 
-impl Splitter {
+impl<'a> Splitter<'a> {
     /// Starts from the vertices of `src`. Attribute arrays whose length does not match the
     /// positions are dropped (they could not be interpolated consistently).
-    pub fn new(src: &Mesh) -> Splitter {
+    pub fn new(src: &'a Mesh) -> Splitter<'a> {
         let n = src.positions.len();
-        let verts = Mesh {
-            positions: src.positions.clone(),
-            uvs: if src.uvs.len() == n {
-                src.uvs.clone()
-            } else {
-                Vec::new()
-            },
-            colors: if src.colors.len() == n {
-                src.colors.clone()
-            } else {
-                Vec::new()
-            },
-            triangles: Vec::new(),
-            tri_material: Vec::new(),
-            materials: src.materials.clone(),
-        };
         Splitter {
-            verts,
+            src,
+            base: n,
+            has_uvs: src.uvs.len() == n,
+            has_colors: src.colors.len() == n,
+            extra: Mesh::default(),
             cache: HashMap::new(),
         }
     }
 
+    /// Number of vertices (source and new).
+    pub fn len(&self) -> usize {
+        self.base + self.extra.positions.len()
+    }
+
+    /// The shared materials of the source.
+    pub fn materials(&self) -> &std::sync::Arc<Vec<crate::mesh::Material>> {
+        &self.src.materials
+    }
+
+    /// Whether vertices carry texture coordinates / colours.
+    pub fn has_uvs(&self) -> bool {
+        self.has_uvs
+    }
+    pub fn has_colors(&self) -> bool {
+        self.has_colors
+    }
+
     /// Position of vertex `v`.
+    #[inline]
     pub fn pos(&self, v: u32) -> DVec3 {
-        self.verts.positions[v as usize]
+        let v = v as usize;
+        if v < self.base {
+            self.src.positions[v]
+        } else {
+            self.extra.positions[v - self.base]
+        }
+    }
+
+    /// Texture coordinates of vertex `v` (only when [`Splitter::has_uvs`]).
+    #[inline]
+    pub fn uv(&self, v: u32) -> DVec2 {
+        let v = v as usize;
+        if v < self.base {
+            self.src.uvs[v]
+        } else {
+            self.extra.uvs[v - self.base]
+        }
+    }
+
+    /// Colour of vertex `v` (only when [`Splitter::has_colors`]).
+    #[inline]
+    pub fn color(&self, v: u32) -> [f32; 4] {
+        let v = v as usize;
+        if v < self.base {
+            self.src.colors[v]
+        } else {
+            self.extra.colors[v - self.base]
+        }
+    }
+
+    /// Moves new vertex `v` (not a source vertex) to `p`.
+    pub fn set_pos(&mut self, v: u32, p: DVec3) {
+        let i = v as usize - self.base;
+        self.extra.positions[i] = p;
     }
 
     /// Appends the vertex at weight `t` from `a` toward `b` (every attribute interpolated).
     pub fn push_mix(&mut self, a: u32, b: u32, t: f64) -> u32 {
-        let (a, b) = (a as usize, b as usize);
-        let m = &mut self.verts;
-        let i = m.positions.len() as u32;
-        let p = m.positions[a].lerp(m.positions[b], t);
-        m.positions.push(p);
-        if !m.uvs.is_empty() {
-            let uv = m.uvs[a].lerp(m.uvs[b], t);
-            m.uvs.push(uv);
+        let i = self.len() as u32;
+        let p = self.pos(a).lerp(self.pos(b), t);
+        self.extra.positions.push(p);
+        if self.has_uvs {
+            let uv = self.uv(a).lerp(self.uv(b), t);
+            self.extra.uvs.push(uv);
         }
-        if !m.colors.is_empty() {
-            let (ca, cb) = (m.colors[a], m.colors[b]);
+        if self.has_colors {
+            let (ca, cb) = (self.color(a), self.color(b));
             let tf = t as f32;
-            m.colors
+            self.extra
+                .colors
                 .push(std::array::from_fn(|k| ca[k] + (cb[k] - ca[k]) * tf));
         }
         i
@@ -113,7 +157,7 @@ impl Splitter {
         let t = make(self.pos(lo), self.pos(hi)).clamp(0.0, 1.0);
         let v = self.push_mix(lo, hi, t);
         let p = snap(self.pos(v));
-        self.verts.positions[v as usize] = p;
+        self.set_pos(v, p);
         self.cache.insert((lo, hi, level), v);
         v
     }
@@ -204,29 +248,35 @@ impl Splitter {
 
 /// Builds a mesh from the vertices of `verts` and the triangles `tris` with their materials
 /// `mats` (empty = all material 0), keeping only the vertices used (compacted, in first-use
-/// order). `remap` is scratch space of `verts.positions.len()` entries, all `u32::MAX` on
-/// entry and on return.
-pub(crate) fn assemble(verts: &Mesh, tris: &[[u32; 3]], mats: &[u32], remap: &mut [u32]) -> Mesh {
+/// order). `remap` is scratch space of `verts.len()` entries, all `u32::MAX` on entry and on
+/// return.
+pub(crate) fn assemble(
+    verts: &Splitter,
+    tris: &[[u32; 3]],
+    mats: &[u32],
+    remap: &mut [u32],
+) -> Mesh {
     let mut out = Mesh {
-        materials: verts.materials.clone(),
+        materials: verts.materials().clone(),
+        triangles: Vec::with_capacity(tris.len()),
         ..Mesh::default()
     };
     let mut used = Vec::new();
     for tri in tris {
         let t = tri.map(|v| {
-            let v = v as usize;
-            if remap[v] == u32::MAX {
-                remap[v] = out.positions.len() as u32;
-                used.push(v);
-                out.positions.push(verts.positions[v]);
-                if !verts.uvs.is_empty() {
-                    out.uvs.push(verts.uvs[v]);
+            let i = v as usize;
+            if remap[i] == u32::MAX {
+                remap[i] = out.positions.len() as u32;
+                used.push(i);
+                out.positions.push(verts.pos(v));
+                if verts.has_uvs() {
+                    out.uvs.push(verts.uv(v));
                 }
-                if !verts.colors.is_empty() {
-                    out.colors.push(verts.colors[v]);
+                if verts.has_colors() {
+                    out.colors.push(verts.color(v));
                 }
             }
-            remap[v]
+            remap[i]
         });
         out.triangles.push(t);
     }
@@ -240,7 +290,6 @@ pub(crate) fn assemble(verts: &Mesh, tris: &[[u32; 3]], mats: &[u32], remap: &mu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec2;
 
     fn tri_mesh(ps: [DVec3; 3]) -> Mesh {
         Mesh {
@@ -294,9 +343,9 @@ mod tests {
         let (mut neg, mut pos) = (Vec::new(), Vec::new());
         s.split_triangle([0, 1, 2], 0, &z, 1e-12, &id, &mut neg, &mut pos);
         assert_eq!((neg.len(), pos.len()), (1, 1));
-        assert_eq!(s.verts.positions.len(), 4);
-        assert_eq!(s.verts.positions[3], DVec3::new(0.5, 0.5, 0.5));
-        assert_eq!(s.verts.uvs[3], DVec2::new(0.5, 0.5));
+        assert_eq!(s.len(), 4);
+        assert_eq!(s.pos(3), DVec3::new(0.5, 0.5, 0.5));
+        assert_eq!(s.uv(3), DVec2::new(0.5, 0.5));
         // Corner on the plane, rest above: whole, no sliver.
         let m = tri_mesh([
             DVec3::new(0.0, 0.0, 0.5 + 1e-14),
@@ -329,7 +378,7 @@ mod tests {
             s.split_triangle(*t, 7, &z, 1e-12, &snap, &mut neg, &mut pos);
         }
         // Edges crossed: (0,1), (2,1), (2,3): three new vertices, not four.
-        assert_eq!(s.verts.positions.len(), 4 + 3);
-        assert!(s.verts.positions[4..].iter().all(|p| p.z == 0.3));
+        assert_eq!(s.len(), 4 + 3);
+        assert!((4..7).all(|v| s.pos(v).z == 0.3));
     }
 }

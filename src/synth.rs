@@ -356,6 +356,45 @@ pub fn sample_spec(kind: SampleKind) -> (PotSpec, Vec<Band>, Vec<(f64, f64)>) {
     }
 }
 
+/// The number of triangles [`revolve`] makes for `spec`: two per cell of the wall
+/// (`around` × rings), plus `around` for the base disc when there is one.
+pub fn triangle_count(spec: &PotSpec) -> usize {
+    let n = spec.around.max(3);
+    let spans = spec.profile.len().saturating_sub(1);
+    let cells = n * spans * spec.rings_per_span.max(1);
+    let base = spec.base && spec.profile.first().is_some_and(|p| p.y > 0.0);
+    2 * cells + if base { n } else { 0 }
+}
+
+/// `spec` refined or coarsened to about `triangles` triangles: `around` and
+/// `rings_per_span` are scaled by the same factor `√(triangles / now)` (so the cells keep
+/// their shape), then `around` is chosen to come nearest to the target with that ring
+/// count. The count is [`triangle_count`] of the result (within a ring's worth of the target
+/// at these sizes); the profile, base and texture are unchanged.
+pub fn with_triangles(spec: &PotSpec, triangles: usize) -> PotSpec {
+    let now = triangle_count(spec).max(1) as f64;
+    let scale = (triangles.max(1) as f64 / now).sqrt();
+    let spans = spec.profile.len().saturating_sub(1).max(1);
+    let rings = ((spec.rings_per_span.max(1) as f64 * scale).round() as usize).max(1);
+    let base = usize::from(spec.base && spec.profile.first().is_some_and(|p| p.y > 0.0));
+    let per_around = 2 * spans * rings + base;
+    let around = ((triangles as f64 / per_around as f64).round() as usize).max(3);
+    PotSpec {
+        around,
+        rings_per_span: rings,
+        ..spec.clone()
+    }
+}
+
+/// Sample `kind` with about `triangles` triangles ([`with_triangles`]); the same
+/// geometry and bands as [`sample`].
+pub fn sample_with_triangles(kind: SampleKind, triangles: usize) -> (Mesh, Vec<Band>) {
+    let (spec, bands, borders) = sample_spec(kind);
+    let spec = with_triangles(&spec, triangles);
+    let paint = band_painter(bands.clone(), borders);
+    (revolve(&spec, &paint), bands)
+}
+
 /// Builds sample `kind`: its mesh (mm, axis +z, foot at 0) and its bands.
 pub fn sample(kind: SampleKind) -> (Mesh, Vec<Band>) {
     let (spec, bands, borders) = sample_spec(kind);
@@ -365,6 +404,31 @@ pub fn sample(kind: SampleKind) -> (Mesh, Vec<Band>) {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn triangle_count_matches_revolve_and_with_triangles_comes_near() {
+        for kind in SampleKind::ALL {
+            let (spec, bands, borders) = sample_spec(kind);
+            let paint = band_painter(bands, borders);
+            assert_eq!(
+                triangle_count(&spec),
+                revolve(&spec, &paint).triangles.len()
+            );
+            for target in [1_248usize, 87_599, 500_000] {
+                let sized = with_triangles(&spec, target);
+                let n = triangle_count(&sized);
+                // Nearest `around` for the ring count: off by at most half a column.
+                let column = 2 * (spec.profile.len() - 1) * sized.rings_per_span + 1;
+                assert!(
+                    n.abs_diff(target) <= column / 2 + 1,
+                    "{kind:?} {target}: {n}"
+                );
+            }
+        }
+        let (mesh, _) = sample_with_triangles(SampleKind::Vase, 20_000);
+        let spec = with_triangles(&sample_spec(SampleKind::Vase).0, 20_000);
+        assert_eq!(mesh.triangles.len(), triangle_count(&spec));
+    }
     use super::*;
 
     fn cylinder() -> Mesh {

@@ -1,6 +1,6 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
-use crate::distortion::{Distortion, Measured, measure_all, summarize};
+use crate::distortion::{Distortion, Measured, measure_all_with, summarize};
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
 use crate::outline::Outline;
@@ -45,6 +45,19 @@ pub fn unroll_measured(
     seam_rad: f64,
     inside: bool,
 ) -> (Fragment, Vec<Measured>) {
+    unroll_measured_with(index, segment, frustum, seam_rad, inside, true)
+}
+
+/// [`unroll_measured`], measuring the corner-angle error only when `angles` (see
+/// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN).
+pub fn unroll_measured_with(
+    index: usize,
+    segment: &Mesh,
+    frustum: &Frustum,
+    seam_rad: f64,
+    inside: bool,
+    angles: bool,
+) -> (Fragment, Vec<Measured>) {
     let split = split_at_seam(segment, seam_rad);
     let plane: Vec<DVec2> = split
         .mesh
@@ -56,7 +69,7 @@ pub fn unroll_measured(
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();
-    let measured = measure_all(&split.mesh.positions, &plane, &split.mesh.triangles);
+    let measured = measure_all_with(&split.mesh.positions, &plane, &split.mesh.triangles, angles);
     let distortion = summarize(&measured);
     let fragment = Fragment {
         index,

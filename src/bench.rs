@@ -63,6 +63,9 @@ pub struct Run {
     pub stages: Vec<(String, f64)>,
     /// Wall time of the whole unroll, load to files written, ms.
     pub total_ms: f64,
+    /// CPU time of all threads over the same span, ms (0 when unknown): on a loaded machine
+    /// it shows the work the wall time hides.
+    pub cpu_ms: f64,
     /// Median re-cut (segment + unroll_all), ms.
     pub recut_ms: f64,
     /// The same without the corner-angle error ([`unroll_all_with`]), ms.
@@ -89,10 +92,11 @@ impl Run {
             .map(|(s, ms)| format!("{s}={ms:.3}"))
             .collect();
         format!(
-            "potroll-bench\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
+            "potroll-bench\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
             self.triangles,
             self.threads,
             self.total_ms,
+            self.cpu_ms,
             self.recut_ms,
             self.recut_l2_ms,
             self.peak_rss_mib,
@@ -103,10 +107,10 @@ impl Run {
     /// Parses [`Run::to_line`].
     pub fn from_line(line: &str) -> Option<Run> {
         let f: Vec<&str> = line.trim_end().split('\t').collect();
-        if f.len() != 8 || f[0] != "potroll-bench" {
+        if f.len() != 9 || f[0] != "potroll-bench" {
             return None;
         }
-        let stages = f[7]
+        let stages = f[8]
             .split(',')
             .filter(|s| !s.is_empty())
             .map(|kv| {
@@ -118,9 +122,10 @@ impl Run {
             triangles: f[1].parse().ok()?,
             threads: f[2].parse().ok()?,
             total_ms: f[3].parse().ok()?,
-            recut_ms: f[4].parse().ok()?,
-            recut_l2_ms: f[5].parse().ok()?,
-            peak_rss_mib: f[6].parse().ok()?,
+            cpu_ms: f[4].parse().ok()?,
+            recut_ms: f[5].parse().ok()?,
+            recut_l2_ms: f[6].parse().ok()?,
+            peak_rss_mib: f[7].parse().ok()?,
             stages,
         })
     }
@@ -132,6 +137,18 @@ pub fn peak_rss_mib() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib / 1024.0)
+}
+
+/// CPU time of every thread of this process so far, ns: the sum of the first field of
+/// `/proc/self/task/*/schedstat` (0 when unavailable).
+pub fn cpu_ns() -> u64 {
+    let Ok(dir) = std::fs::read_dir("/proc/self/task") else {
+        return 0;
+    };
+    dir.flatten()
+        .filter_map(|e| std::fs::read_to_string(e.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .sum()
 }
 
 /// The median of `v` (0 for none).
@@ -151,7 +168,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
             message: "the sample has no OBJ".into(),
         })?;
     let params = Params::default();
-    let start = Instant::now();
+    let (start, cpu_start) = (Instant::now(), cpu_ns());
     let mut load = Timings::default();
     let (loaded, objects) = load.time("load", || load_model_objects(&model))?;
     let (loaded, _) = select_object(loaded, &objects, None, &model)?;
@@ -166,6 +183,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     let before_export = start.elapsed();
     let (outputs, _) = export(&prep, &seg, &unrolled, &params, &out, "vase", timings)?;
     let total = start.elapsed();
+    let cpu_ms = cpu_ns().saturating_sub(cpu_start) as f64 / 1e6;
     // The stage times as the report gives them, plus the rest of the export (writing).
     let json = std::fs::read_to_string(&outputs.json).map_err(|e| Error::io(&outputs.json, e))?;
     let report: serde_json::Value = serde_json::from_str(&json).map_err(|e| Error::Output {
@@ -205,6 +223,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
         threads,
         stages,
         total_ms: total.as_secs_f64() * 1e3,
+        cpu_ms,
         recut_ms,
         recut_l2_ms,
         peak_rss_mib: peak_rss_mib().unwrap_or(0.0),
@@ -261,15 +280,16 @@ fn spawn(exe: &Path, triangles: usize, threads: usize) -> Result<Run> {
 pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
     let mut s = String::new();
     s.push_str(&format!(
-        "potroll bench: synthetic banded vase, default settings, wall ms; load average {load_average}\n"
+        "potroll bench: synthetic banded vase, default settings; ms (wall, CPU = all threads); \
+         load average at start {load_average}\n"
     ));
     let mut head = format!("{:>10}", "triangles");
     for (name, _) in COLUMNS {
         head.push_str(&format!(" {name:>8}"));
     }
     head.push_str(&format!(
-        " {:>9} {:>9} {:>8} {:>9} {:>8} {:>11}\n",
-        "total", "ns/tri", "re-cut", "re-cut L2", "RSS MiB", "1→2 thr"
+        " {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8}\n",
+        "total", "CPU", "ns/tri", "re-cut", "re-cut L2", "RSS MiB", "1→2 thr"
     ));
     s.push_str(&head);
     for (two, one) in runs {
@@ -281,8 +301,9 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
             format!("{:.2}×", o.total_ms / two.total_ms)
         });
         row.push_str(&format!(
-            " {:>9.1} {:>9.0} {:>8.1} {:>9.1} {:>8.0} {:>11}\n",
+            " {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>9.1} {:>8.0} {:>8}\n",
             two.total_ms,
+            two.cpu_ms,
             two.total_ms * 1e6 / two.triangles.max(1) as f64,
             two.recut_ms,
             two.recut_l2_ms,
@@ -338,6 +359,7 @@ mod tests {
                 ("png".into(), 3.0),
             ],
             total_ms: 10.0,
+            cpu_ms: 12.0,
             recut_ms: 0.5,
             recut_l2_ms: 0.25,
             peak_rss_mib: 42.0,

@@ -57,12 +57,14 @@ pub struct TuiArgs {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Unroll a textured model (OBJ+MTL, glTF/GLB, PLY) into NAME.svg, NAME.png, NAME.json and
-    /// NAME.unrolled.obj.
+    /// NAME.unrolled.obj. Several models or folders: each into OUT/STEM/, in parallel, with
+    /// OUT/potroll-summary.csv.
     Unroll {
-        /// The model file.
-        #[arg(value_name = "MODEL")]
-        path: PathBuf,
-        /// Output folder (created if missing) [default: beside the model].
+        /// The model file; or several, or folders of them (a collection).
+        #[arg(value_name = "MODEL", required = true, num_args = 1..)]
+        paths: Vec<PathBuf>,
+        /// Output folder (created if missing) [default: beside the model; for a collection,
+        /// the current folder].
         #[arg(short, long, value_name = "DIR")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -367,13 +369,21 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
     match command {
         Command::Tui { path, args } => tui_cmd(path, args)?,
         Command::Unroll {
-            path: model,
+            paths,
             out,
             opts,
             session,
             quiet,
             list_objects: list,
         } => {
+            let collection = crate::collection::is_collection(&paths);
+            if collection && list {
+                return Err(Failure::Usage(Error::Param {
+                    name: "--list-objects",
+                    message: "give one model file".into(),
+                }));
+            }
+            let model = paths.first().cloned().unwrap_or_default();
             if list {
                 let (loaded, objects) = load_model_objects(&model)?;
                 print!("{}", objects_table(&loaded, &objects));
@@ -387,6 +397,13 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                     })
                 };
                 params = overlay(crate::session::load(&file)?.params, params, explicit);
+            }
+            if collection {
+                let root = out.unwrap_or_else(|| PathBuf::from("."));
+                crate::collection::run(&paths, &root, &params, quiet, |m, dir, p| {
+                    unroll_cmd(m, dir, p, true)
+                })?;
+                return Ok(());
             }
             let dir = out.unwrap_or_else(|| {
                 model
@@ -501,7 +518,12 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
 }
 
 /// `potroll unroll`: the whole pipeline with progress on stderr.
-pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Result<()> {
+pub fn unroll_cmd(
+    model: &Path,
+    dir: &Path,
+    params: &Params,
+    quiet: bool,
+) -> Result<crate::collection::ModelSummary> {
     let say = |msg: &str| {
         if !quiet {
             eprintln!("potroll: {msg}");
@@ -555,7 +577,11 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         unrolled.distortion.l2,
         prep.axis.residual * 100.0
     ));
-    Ok(())
+    Ok(crate::collection::ModelSummary {
+        fragments: unrolled.fragments.len(),
+        threshold: seg.threshold,
+        l2: unrolled.distortion.l2,
+    })
 }
 
 /// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %` (S the

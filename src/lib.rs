@@ -13,6 +13,7 @@ pub mod axis;
 pub mod bake;
 pub mod bench;
 pub mod cli;
+pub mod collection;
 pub mod curve;
 pub mod cuts;
 pub mod distortion;

@@ -455,3 +455,78 @@ fn unknown_object_is_one_line_naming_the_file() {
     let out = potroll(&["curve", model.to_str().unwrap(), "--object", "mug"]);
     assert!(matches!(out.status.code(), Some(1 | 2)), "{:?}", out.status);
 }
+
+#[test]
+fn a_folder_collection_unrolls_the_good_models_skips_the_broken_one_and_sums_up() {
+    let dir = temp_dir("collection");
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    for f in [
+        "beaker.obj",
+        "beaker.mtl",
+        "beaker.png",
+        "cone.obj",
+        "cone.mtl",
+        "cone.png",
+    ] {
+        std::fs::copy(root().join("samples").join(f), models.join(f)).unwrap();
+    }
+    std::fs::write(models.join("broken.ply"), "ply\nformat nonsense\n").unwrap();
+    let out_dir = dir.join("out");
+    let out = potroll(&[
+        "unroll",
+        models.to_str().unwrap(),
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--view-px",
+        "256",
+        "--preview-px",
+        "300",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("broken.ply"), "{stderr}");
+    check_outputs(&out_dir.join("beaker"), "beaker");
+    check_outputs(&out_dir.join("cone"), "cone");
+    assert!(!out_dir.join("broken").join("broken.json").exists());
+    let csv = std::fs::read_to_string(out_dir.join("potroll-summary.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 4, "{csv}");
+    assert_eq!(lines[0], "file,fragments,epsilon,l2_stretch,seconds,status");
+    assert!(
+        lines[1].contains("beaker.obj") && lines[1].ends_with(",ok"),
+        "{csv}"
+    );
+    assert!(
+        lines[2].contains("broken.ply") && lines[2].contains("error:"),
+        "{csv}"
+    );
+    assert!(
+        lines[3].contains("cone.obj") && lines[3].ends_with(",ok"),
+        "{csv}"
+    );
+    // The fragment counts agree with the reports.
+    let report = check_outputs(&out_dir.join("cone"), "cone");
+    let fragments = report["segments"].as_array().unwrap().len();
+    assert!(lines[3].contains(&format!(",{fragments},")), "{csv}");
+    // Two model files given one by one: the same layout, exit 0.
+    let out2 = dir.join("out2");
+    let status = potroll(&[
+        "unroll",
+        models.join("beaker.obj").to_str().unwrap(),
+        models.join("cone.obj").to_str().unwrap(),
+        "-o",
+        out2.to_str().unwrap(),
+        "--view-px",
+        "256",
+        "--preview-px",
+        "300",
+        "-q",
+    ]);
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    assert!(out2.join("beaker/beaker.svg").exists() && out2.join("cone/cone.svg").exists());
+}

@@ -311,7 +311,7 @@ mod tests {
             .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
             .collect();
         assert_eq!(names, ["a.glb", "b.OBJ", "c.ply", "z.obj"]);
-        assert!(is_collection(&[dir.clone()]));
+        assert!(is_collection(std::slice::from_ref(&dir)));
         assert!(!is_collection(&[PathBuf::from("z.obj")]));
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -143,6 +143,8 @@ pub struct TriTerms {
     hr: [DVec2; 3],
     area: f64,
     facing: DVec2,
+    /// Positive, finite area and finite corners (counts in the moments), decided once.
+    usable: bool,
 }
 
 impl TriTerms {
@@ -157,13 +159,8 @@ impl TriTerms {
             hr,
             area,
             facing: DVec2::new(n.z, n.truncate().dot(radial)),
+            usable: has_area(area, &hr),
         }
-    }
-
-    /// Counts in the moments: positive, finite area and finite corners.
-    #[inline]
-    fn has_area(&self) -> bool {
-        self.area.is_finite() && self.area > 0.0 && self.hr.iter().all(|v| v.is_finite())
     }
 
     /// The terms of every triangle of `mesh` whose three corner indices are valid, in order.
@@ -176,6 +173,12 @@ impl TriTerms {
             })
             .collect()
     }
+}
+
+/// Counts in the moments: positive, finite area and finite corners.
+#[inline]
+fn has_area(area: f64, hr: &[DVec2; 3]) -> bool {
+    area.is_finite() && area > 0.0 && hr.iter().all(|v| v.is_finite())
 }
 
 /// The per-triangle terms of a mesh that the fits sum ([`TriTerms`] of every triangle with
@@ -273,15 +276,20 @@ struct Moments {
 impl Moments {
     /// `None` when the parts have no area.
     fn of(terms: &[ProfileTerms]) -> Option<Moments> {
-        // Plain nested loops (not flattened iterators): this runs on every Eq. 6 refit.
+        // Plain nested loops (not flattened iterators), two passes: this runs on every Eq. 6
+        // refit. The facing sum has its own accumulator, in triangle order.
         let mut area = 0.0;
         let mut first = DVec2::ZERO;
+        let mut facing = DVec2::ZERO;
         for part in terms {
             for t in &part.tris {
-                if t.has_area() {
+                if t.usable {
                     let (hr, a) = (&t.hr, t.area);
                     area += a;
                     first += a * (hr[0] + hr[1] + hr[2]) / 3.0;
+                }
+                if t.facing.is_finite() {
+                    facing += t.facing;
                 }
             }
         }
@@ -292,17 +300,9 @@ impl Moments {
         let mean = first / area;
         // Second pass about the centroid (no cancellation for pots far from the origin).
         let mut cov = [0.0; 3];
-        let mut facing = DVec2::ZERO;
         for part in terms {
             for t in &part.tris {
-                if t.facing.is_finite() {
-                    facing += t.facing;
-                }
-            }
-        }
-        for part in terms {
-            for t in &part.tris {
-                if !t.has_area() {
+                if !t.usable {
                     continue;
                 }
                 let (hr, a) = (&t.hr, t.area);

@@ -62,12 +62,14 @@ pub struct TuiArgs {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Unroll a textured model (OBJ+MTL, glTF/GLB, PLY) into NAME.svg, NAME.png, NAME.json and
-    /// NAME.unrolled.obj.
+    /// NAME.unrolled.obj. Several models or folders: each into OUT/STEM/, in parallel, with
+    /// OUT/potroll-summary.csv.
     Unroll {
-        /// The model file.
-        #[arg(value_name = "MODEL")]
-        path: PathBuf,
-        /// Output folder (created if missing) [default: beside the model].
+        /// The model file; or several, or folders of them (a collection).
+        #[arg(value_name = "MODEL", required = true, num_args = 1..)]
+        paths: Vec<PathBuf>,
+        /// Output folder (created if missing) [default: beside the model; for a collection,
+        /// the current folder].
         #[arg(short, long, value_name = "DIR")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -107,6 +109,27 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(short, long, value_name = "DIR", default_value = ".")]
         out: PathBuf,
+        /// Build the pot with about N triangles (finer or coarser rings, same geometry and
+        /// bands) instead of the sample's own mesh.
+        #[arg(long, value_name = "N")]
+        triangles: Option<usize>,
+    },
+    /// Time `potroll unroll` stage by stage on synthetic vases of given sizes (the paper's
+    /// six, 500k and 2 M triangles by default), with peak memory and the 1- to 2-thread
+    /// speed-up; prints a table.
+    Bench {
+        /// Triangle counts, comma separated [default: 1248,1140,1984,3072,1824,87599,500000,2000000].
+        #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+        sizes: Vec<usize>,
+        /// Threads of the timed runs.
+        #[arg(long, value_name = "T", default_value_t = 2)]
+        threads: usize,
+        /// Skip the 1-thread runs (no speed-up column).
+        #[arg(long)]
+        no_speedup: bool,
+        /// Internal: run one size in this process and print its line.
+        #[arg(long, value_name = "N", hide = true)]
+        child: Option<usize>,
     },
 }
 
@@ -405,13 +428,21 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
     match command {
         Command::Tui { path, args } => tui_cmd(path, args)?,
         Command::Unroll {
-            path: model,
+            paths,
             out,
             opts,
             session,
             quiet,
             list_objects: list,
         } => {
+            let collection = crate::collection::is_collection(&paths);
+            if collection && list {
+                return Err(Failure::Usage(Error::Param {
+                    name: "--list-objects",
+                    message: "give one model file".into(),
+                }));
+            }
+            let model = paths.first().cloned().unwrap_or_default();
             if list {
                 let (loaded, objects) = load_model_objects(&model)?;
                 print!("{}", objects_table(&loaded, &objects));
@@ -425,6 +456,13 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                     })
                 };
                 params = overlay(crate::session::load(&file)?.params, params, explicit);
+            }
+            if collection {
+                let root = out.unwrap_or_else(|| PathBuf::from("."));
+                crate::collection::run(&paths, &root, &params, quiet, |m, dir, p| {
+                    unroll_cmd(m, dir, p, true)
+                })?;
+                return Ok(());
             }
             let dir = out.unwrap_or_else(|| {
                 model
@@ -456,7 +494,32 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
             print!("{csv}");
         }
-        Command::Sample { kind, out } => {
+        Command::Bench {
+            sizes,
+            threads,
+            no_speedup,
+            child,
+        } => {
+            if let Some(n) = child {
+                println!("{}", crate::bench::child(n, threads)?);
+            } else {
+                let sizes = if sizes.is_empty() {
+                    crate::bench::DEFAULT_SIZES.to_vec()
+                } else {
+                    sizes
+                };
+                let exe = crate::bench::current_exe()?;
+                print!(
+                    "{}",
+                    crate::bench::bench(&exe, &sizes, threads, !no_speedup)?
+                );
+            }
+        }
+        Command::Sample {
+            kind,
+            out,
+            triangles,
+        } => {
             let kinds: Vec<SampleKind> = match kind {
                 SampleArg::Vase => vec![SampleKind::Vase],
                 SampleArg::Bowl => vec![SampleKind::Bowl],
@@ -466,7 +529,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             };
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             for k in kinds {
-                for p in write_sample(k, &out)? {
+                for p in write_sample_sized(k, &out, triangles)? {
                     println!("{}", p.display());
                 }
             }
@@ -518,7 +581,12 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
 }
 
 /// `potroll unroll`: the whole pipeline with progress on stderr.
-pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Result<()> {
+pub fn unroll_cmd(
+    model: &Path,
+    dir: &Path,
+    params: &Params,
+    quiet: bool,
+) -> Result<crate::collection::ModelSummary> {
     let say = |msg: &str| {
         if !quiet {
             eprintln!("potroll: {msg}");
@@ -583,7 +651,11 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         unrolled.distortion.l2,
         prep.axis.residual * 100.0
     ));
-    Ok(())
+    Ok(crate::collection::ModelSummary {
+        fragments: unrolled.fragments.len(),
+        threshold: seg.threshold,
+        l2: unrolled.distortion.l2,
+    })
 }
 
 /// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %` (S the
@@ -604,7 +676,20 @@ pub fn objects_table(loaded: &crate::io::Loaded, objects: &[crate::io::Object]) 
 
 /// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`.
 pub fn write_sample(kind: SampleKind, dir: &Path) -> Result<Vec<PathBuf>> {
-    let (mesh, _) = sample(kind);
+    write_sample_sized(kind, dir, None)
+}
+
+/// [`write_sample`], with about `triangles` triangles when given
+/// ([`crate::synth::sample_with_triangles`]).
+pub fn write_sample_sized(
+    kind: SampleKind,
+    dir: &Path,
+    triangles: Option<usize>,
+) -> Result<Vec<PathBuf>> {
+    let (mesh, _) = match triangles {
+        Some(n) => crate::synth::sample_with_triangles(kind, n),
+        None => sample(kind),
+    };
     let name = kind.name();
     let tex = mesh
         .materials

@@ -11,7 +11,9 @@
 
 pub mod axis;
 pub mod bake;
+pub mod bench;
 pub mod cli;
+pub mod collection;
 pub mod curve;
 pub mod cuts;
 pub mod distortion;

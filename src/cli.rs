@@ -5,7 +5,7 @@ use crate::export::export;
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
 use crate::io::{list_objects, load_model_objects, select_object};
-use crate::params::{FitKind, Params, Side, SurfaceModel, Units};
+use crate::params::{DistortionMap, FitKind, Params, Side, SurfaceModel, Units};
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
 use crate::{Error, Result};
@@ -185,6 +185,29 @@ pub struct PipelineOpts {
     /// `unroll --list-objects`) [default: the largest by surface area].
     #[arg(long, value_name = "NAME")]
     pub object: Option<String>,
+    /// Do not trace the decoration into vector line art (the `linework` layer).
+    #[arg(long)]
+    pub no_linework: bool,
+    /// Line art: ink is luminance below this, 0..1 [default: Otsu's threshold per fragment].
+    #[arg(long, value_name = "Y")]
+    pub ink_threshold: Option<f64>,
+    /// Line art: smoothing and simplification tolerance, mm on the drawing.
+    #[arg(long, value_name = "MM", default_value_t = 0.1)]
+    pub line_tol: f64,
+    /// Add a `distortion` layer colouring every triangle by its area ratio or L2 stretch.
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub distortion: Option<DistortionArg>,
+    /// Write each fragment's L2 / L∞ stretch under its number.
+    #[arg(long)]
+    pub annotate: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DistortionArg {
+    /// Plane area over 3D area.
+    Area,
+    /// Sander's L2 stretch.
+    L2,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -262,6 +285,18 @@ impl PipelineOpts {
         if let Some(d) = self.dpi.filter(|d| !(1.0..=2400.0).contains(d)) {
             return bad("--dpi", format!("{d} is outside 1..2400"));
         }
+        if let Some(t) = self.ink_threshold.filter(|t| !(0.0..=1.0).contains(t)) {
+            return bad("--ink-threshold", format!("{t} is outside 0..1"));
+        }
+        if !(self.line_tol > 0.0 && self.line_tol <= 10.0) {
+            return bad(
+                "--line-tol",
+                format!(
+                    "{} mm is outside 0..10 (and must be above 0)",
+                    self.line_tol
+                ),
+            );
+        }
         Ok(Params {
             flip: self.flip,
             view_px: self.view_px,
@@ -296,6 +331,14 @@ impl PipelineOpts {
             dpi: self.dpi,
             preview_px: self.preview_px,
             object: self.object.clone(),
+            linework: !self.no_linework,
+            ink_threshold: self.ink_threshold,
+            line_tol_mm: self.line_tol,
+            distortion_map: self.distortion.map(|d| match d {
+                DistortionArg::Area => DistortionMap::Area,
+                DistortionArg::L2 => DistortionMap::L2,
+            }),
+            annotate: self.annotate,
             ..Params::default()
         })
     }
@@ -443,8 +486,12 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
-        "object" => object,
+        "object" => object, "ink_threshold" => ink_threshold, "line_tol" => line_tol_mm,
+        "distortion" => distortion_map, "annotate" => annotate,
     );
+    if explicit("no_linework") {
+        p.linework = cli.linework;
+    }
     if explicit("merge") {
         p.merges = cli.merges.clone();
     }

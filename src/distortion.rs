@@ -136,6 +136,35 @@ pub fn summarize(tris: &[Measured]) -> Distortion {
     }
 }
 
+/// The stretch of one triangle at true scale (no equal-area scaling: the drawing claims
+/// 1:1, so a plane drawn too big or too small should show).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleStretch {
+    /// Plane area over 3D area, `|A2| / A3` (1 = area kept, > 1 = drawn too big).
+    pub area_ratio: f64,
+    /// Sander's L2 stretch `√((a + c)/2)` of the plane → 3D map (1 = isometry, > 1 = the
+    /// surface is longer than its drawing on average).
+    pub l2: f64,
+    /// Sander's L∞ stretch `Γ` (largest singular value).
+    pub linf: f64,
+}
+
+/// The [`TriangleStretch`] of triangle `tri` of the map `plane[i] → space[i]`, or `None` when
+/// it is degenerate (see the module docs).
+pub fn triangle_stretch(
+    space: &[DVec3],
+    plane: &[DVec2],
+    tri: &[u32; 3],
+) -> Option<TriangleStretch> {
+    let m = measure(space, plane, tri)?;
+    let [a, b, c] = m.abc;
+    Some(TriangleStretch {
+        area_ratio: m.area2.abs() / m.area3,
+        l2: ((a + c) / 2.0).sqrt(),
+        linf: ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0).sqrt(),
+    })
+}
+
 /// The Jacobian and areas of one triangle, or `None` when it is degenerate.
 fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3]) -> Option<Measured> {
     let idx = tri.map(|i| i as usize);
@@ -322,6 +351,18 @@ mod tests {
             let expected = u.angle_between(v) - s.angle_to(t).abs();
             assert_near(angle_difference(u, v, s, t), expected, 1e-9);
         }
+    }
+
+    #[test]
+    fn triangle_stretch_is_at_true_scale() {
+        // 3D = (1.2 s, t): area ratio 1/1.2, Γ = 1.2, L2 = √((1.44 + 1)/2).
+        let plane = [DVec2::ZERO, DVec2::X, DVec2::Y];
+        let space = embed(&plane, |v| DVec2::new(1.2 * v.x, v.y));
+        let t = triangle_stretch(&space, &plane, &[0, 1, 2]).expect("measurable");
+        assert_near(t.area_ratio, 1.0 / 1.2, 1e-12);
+        assert_near(t.linf, 1.2, 1e-12);
+        assert_near(t.l2, ((1.44 + 1.0) / 2.0f64).sqrt(), 1e-12);
+        assert_eq!(triangle_stretch(&space, &plane, &[0, 0, 1]), None);
     }
 
     #[test]

@@ -82,6 +82,28 @@ pub struct DrawnFragment {
     pub image_size: DVec2,
     /// Where the fragment's number is written (mm).
     pub label_at: DVec2,
+    /// How the fragment's plane coordinates map onto the sheet.
+    pub placement: Placement,
+    /// Line art, distortion map and annotation (empty until [`crate::overlay::add_overlays`]).
+    pub overlay: crate::overlay::FragmentOverlay,
+}
+
+/// The map from a fragment's plane (model units, Y up, before layout) to the sheet (mm, y
+/// down): `x = origin.x + s·q.x`, `y = origin.y − s·q.y` with `s = mm_per_unit`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Placement {
+    pub origin: DVec2,
+    pub mm_per_unit: f64,
+}
+
+impl Placement {
+    /// The sheet position of plane point `q`.
+    pub fn apply(&self, q: DVec2) -> DVec2 {
+        DVec2::new(
+            self.origin.x + self.mm_per_unit * q.x,
+            self.origin.y - self.mm_per_unit * q.y,
+        )
+    }
 }
 
 /// A scale bar: `length_mm` on the sheet representing `label` (e.g. "5 cm").
@@ -140,6 +162,8 @@ pub struct Drawing {
     pub scale_bar: ScaleBar,
     /// Free text for the title (file name, scale).
     pub title: String,
+    /// The distortion map's legend, when the drawing has a map.
+    pub legend: Option<crate::overlay::Legend>,
 }
 
 /// Inputs of [`build_drawing`] beyond the fragments.
@@ -217,6 +241,11 @@ pub fn build_drawing(
             image_min: to_sheet(bake.top_left + offset),
             image_size,
             label_at: to_sheet(label_point(outline) + offset),
+            placement: Placement {
+                origin: to_sheet(offset),
+                mm_per_unit: s,
+            },
+            overlay: Default::default(),
         });
     }
 
@@ -235,6 +264,7 @@ pub fn build_drawing(
         fragments: drawn,
         scale_bar,
         title: sheet.title.clone(),
+        legend: None,
     })
 }
 

@@ -40,6 +40,16 @@ pub enum SurfaceModel {
     PiecewiseCylinder,
 }
 
+/// What the optional distortion map of the drawing colours each triangle by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistortionMap {
+    /// Plane area over 3D area.
+    Area,
+    /// Sander's L2 stretch.
+    L2,
+}
+
 /// Length unit of the model's coordinates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -119,6 +129,16 @@ pub struct Params {
     /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
     /// the largest by surface area (see `io::select_object`).
     pub object: Option<String>,
+    /// Trace the decoration into vector line art (the `linework` layer).
+    pub linework: bool,
+    /// Ink is luminance below this (0..1); `None` = Otsu's threshold, per fragment.
+    pub ink_threshold: Option<f64>,
+    /// Smoothing/simplification tolerance of the line art, mm on the drawing.
+    pub line_tol_mm: f64,
+    /// Colour every unrolled triangle by this (the `distortion` layer); `None` = no map.
+    pub distortion_map: Option<DistortionMap>,
+    /// Write each fragment's L2 / L∞ stretch under its number.
+    pub annotate: bool,
 }
 
 impl Default for Params {
@@ -145,6 +165,11 @@ impl Default for Params {
             preview_px: 1200,
             tolerance_mm: 0.05,
             object: None,
+            linework: true,
+            ink_threshold: None,
+            line_tol_mm: 0.1,
+            distortion_map: None,
+            annotate: false,
         }
     }
 }

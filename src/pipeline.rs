@@ -15,6 +15,7 @@ use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
+use crate::overlay::{OverlayParams, add_overlays};
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::segment::{cut_by_planes, select_side};
 use crate::unroll::{Fragment, unroll_measured};
@@ -441,7 +442,7 @@ pub fn draw(
     title: &str,
 ) -> Result<Drawing> {
     let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
-    build_drawing(
+    let mut drawing = build_drawing(
         &unrolled.fragments,
         &outlines,
         &unrolled.offsets,
@@ -452,5 +453,8 @@ pub fn draw(
             margin_mm: 10.0,
             title: title.to_string(),
         },
-    )
+    )?;
+    let overlays = OverlayParams::from_params(params, mm_per_unit(prep, params));
+    add_overlays(&mut drawing, &unrolled.fragments, baked, &overlays)?;
+    Ok(drawing)
 }

@@ -136,6 +136,40 @@ fn glyph(c: char) -> Option<(&'static [Stroke], f64)> {
     const COLON: &[Stroke] = &[&[(0.5, 2.2), (0.5, 2.6)], &[(0.5, 5.6), (0.5, 6.0)]];
     const DOT: &[Stroke] = &[&[(0.5, 5.6), (0.5, 6.0)]];
     const MINUS: &[Stroke] = &[&[(0.5, 3.5), (3.5, 3.5)]];
+    // For the distortion annotations ("L2 1.0012 / L∞ 1.0345") and legend ("A2/A3").
+    const CAP_A: &[Stroke] = &[
+        &[(0.0, 6.0), (2.0, 0.0), (4.0, 6.0)],
+        &[(0.7, 4.0), (3.3, 4.0)],
+    ];
+    const CAP_L: &[Stroke] = &[&[(0.0, 0.0), (0.0, 6.0), (3.5, 6.0)]];
+    const SLASH: &[Stroke] = &[&[(0.0, 6.0), (3.0, 0.0)]];
+    const INFINITY: &[Stroke] = &[&[
+        (5.5, 3.5),
+        (5.24, 4.21),
+        (4.66, 4.55),
+        (4.05, 4.51),
+        (3.54, 4.25),
+        (3.12, 3.89),
+        (2.75, 3.5),
+        (2.38, 3.11),
+        (1.96, 2.75),
+        (1.45, 2.49),
+        (0.84, 2.45),
+        (0.26, 2.79),
+        (0.0, 3.5),
+        (0.26, 4.21),
+        (0.84, 4.55),
+        (1.45, 4.51),
+        (1.96, 4.25),
+        (2.38, 3.89),
+        (2.75, 3.5),
+        (3.12, 3.11),
+        (3.54, 2.75),
+        (4.05, 2.49),
+        (4.66, 2.45),
+        (5.24, 2.79),
+        (5.5, 3.5),
+    ]];
     Some(match c {
         '0' => (ZERO, 4.0),
         '1' => (ONE, 4.0),
@@ -153,6 +187,10 @@ fn glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         '.' => (DOT, 1.0),
         '-' => (MINUS, 4.0),
         ' ' => (&[], 2.5),
+        'A' => (CAP_A, 4.0),
+        'L' => (CAP_L, 3.5),
+        '/' => (SLASH, 3.0),
+        '∞' => (INFINITY, 5.5),
         _ => return None,
     })
 }
@@ -221,7 +259,7 @@ mod tests {
 
     #[test]
     fn every_glyph_stays_in_its_cell() {
-        for c in "0123456789cm:.- ".chars() {
+        for c in "0123456789cm:.- AL/∞".chars() {
             let (strokes, w) = glyph(c).unwrap_or_else(|| panic!("missing glyph {c:?}"));
             for s in strokes {
                 assert!(s.len() >= 2, "{c:?}: a stroke needs two points");

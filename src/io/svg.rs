@@ -26,6 +26,8 @@ use glam::DVec2;
 use svg::Document;
 use svg::node::element::{ClipPath, Definitions, Group, Image, Path, Rectangle, Title};
 
+mod overlay;
+
 const BLACK: &str = "#000000";
 const WHITE: &str = "#ffffff";
 /// Stroke width of the outlines, mm.
@@ -72,6 +74,12 @@ pub fn to_svg(drawing: &Drawing) -> String {
         decoration = decoration.add(image(k, f));
     }
     doc = doc.add(defs).add(decoration);
+    if let Some(g) = overlay::distortion_layer(drawing) {
+        doc = doc.add(g);
+    }
+    if let Some(g) = overlay::linework_layer(drawing) {
+        doc = doc.add(g);
+    }
 
     let mut outlines = layer("outlines")
         .set("fill", "none")
@@ -101,6 +109,7 @@ pub fn to_svg(drawing: &Drawing) -> String {
             LABEL_HEIGHT_MM,
         ));
     }
+    let labels = overlay::annotations(labels, drawing);
     doc = doc.add(labels).add(scale_bar(&drawing.scale_bar));
     doc.to_string()
 }

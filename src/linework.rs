@@ -1,0 +1,768 @@
+//! Stage 12: line art. The baked decoration of a fragment traced into closed, filled outlines
+//! of its painted regions (ink on clay).
+//!
+//! 1. **Luminance** `Y = 0.2126 R + 0.7152 G + 0.0722 B` of every opaque pixel, in `0..1`
+//!    (on the stored sRGB values: a bilinear blend of two colours blends their `Y` linearly,
+//!    which is what makes the edges below sub-pixel accurate).
+//! 2. **Ink threshold** `t`: given, or Otsu's (the split of the 256-bin histogram that
+//!    maximises the between-class variance `w₀ w₁ (μ₁ − μ₀)²`, taken in the middle of the
+//!    plateau of maxima, so two clean modes are split half way). Ink is the darker class. A
+//!    fragment whose two classes differ by less than `min_contrast` in mean luminance is plain
+//!    (no ink, no paths) unless the threshold is given.
+//! 3. **Contours**: marching squares on the field `f = t − Y` sampled at pixel centres, with
+//!    crossings interpolated linearly along cell edges (sub-pixel edges), ambiguous cells
+//!    resolved by the cell's mean, every segment oriented with ink on the same side, so loops
+//!    come out as outer boundaries of one orientation and holes (clay inside ink) of the
+//!    other. Transparent pixels next to opaque ones take their neighbours' mean for
+//!    [`EXTEND_PX`] rings, so ink touching the fragment's outline runs past it and is cut
+//!    exactly by the outline (the SVG clips the layer by the exact outline path).
+//! 4. **Smoothing** by one pass of the `(¼, ½, ¼)` filter (moves a vertex by at most half
+//!    a pixel, removes the stair steps of hard-edged rasters), then **simplification** by
+//!    Ramer–Douglas–Peucker to `tol`, and loops enclosing less than `min_area` dropped
+//!    (speckle).
+//!
+//! Why hand-rolled and not `vtracer`: vtracer traces pixel boundaries (edges on the pixel
+//! grid, half a pixel off at best) and brings `image 0.23` and `clap 2` as second copies of
+//! crates potroll already has in newer versions; marching squares on the anti-aliased
+//! luminance gives sub-pixel edges in about 300 lines with no dependency.
+
+use crate::bake::Baked;
+use glam::DVec2;
+use std::collections::HashMap;
+
+/// Rings of transparent pixels that take the value of their opaque neighbours (see the
+/// module docs): enough to carry ink across the outline's anti-aliased half pixel.
+pub const EXTEND_PX: usize = 2;
+
+/// Pixels with alpha below this are transparent (outside the fragment).
+const OPAQUE_ALPHA: u8 = 128;
+
+/// How to trace one fragment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceParams {
+    /// Ink is luminance below this (0..1); `None` = Otsu's threshold of the fragment.
+    pub threshold: Option<f64>,
+    /// With an automatic threshold, the two classes' mean luminances must differ by at least
+    /// this (0..1) for the fragment to count as decorated.
+    pub min_contrast: f64,
+    /// Simplification tolerance, model units.
+    pub tol: f64,
+    /// Loops enclosing less than this area (model units²) are dropped.
+    pub min_area: f64,
+}
+
+/// The line art of one fragment.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Linework {
+    /// The luminance threshold used (0..1); `None` when the fragment is plain.
+    pub threshold: Option<f64>,
+    /// Closed loops (last point not repeated), plane coordinates (model units, before layout),
+    /// ink on the left: outer boundaries counter-clockwise, holes clockwise. Fill even-odd.
+    pub loops: Vec<Vec<DVec2>>,
+}
+
+/// Luminance (0..1) of an sRGB colour, Rec. 709 weights.
+pub fn luminance(rgb: [u8; 3]) -> f64 {
+    (0.2126 * rgb[0] as f64 + 0.7152 * rgb[1] as f64 + 0.0722 * rgb[2] as f64) / 255.0
+}
+
+/// The 256-bin luminance histogram of the opaque pixels of `baked` (bin `round(255·Y)`).
+pub fn histogram(baked: &Baked) -> [u64; 256] {
+    let mut hist = [0u64; 256];
+    for p in baked.rgba.chunks_exact(4) {
+        if p[3] >= OPAQUE_ALPHA {
+            let bin = (luminance([p[0], p[1], p[2]]) * 255.0).round() as usize;
+            hist[bin.min(255)] += 1;
+        }
+    }
+    hist
+}
+
+/// Otsu's split of `hist`: `(t, μ₀, μ₁)`, or `None` when the histogram holds fewer than two
+/// distinct values.
+///
+/// The dark class is bins `0..=k`; `k` maximises `w₀ w₁ (μ₁ − μ₀)²` (weights and means of
+/// the two classes in bins). When several `k` reach the maximum (an empty gap between two
+/// modes), the middle of the first run of maxima is taken. The threshold is `t = (k + ½)/255`,
+/// so a luminance `Y` is dark exactly when `Y < t` (up to the binning). `μ₀, μ₁` are the
+/// class means in luminance (0..1).
+pub fn otsu(hist: &[u64; 256]) -> Option<(f64, f64, f64)> {
+    let total: f64 = hist.iter().map(|&c| c as f64).sum();
+    let sum: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| i as f64 * c as f64)
+        .sum();
+    let mut w0 = 0.0;
+    let mut s0 = 0.0;
+    let mut best = 0.0;
+    let mut run: Option<(usize, usize)> = None;
+    for (k, &c) in hist.iter().enumerate().take(255) {
+        w0 += c as f64;
+        s0 += k as f64 * c as f64;
+        let w1 = total - w0;
+        if w0 == 0.0 || w1 == 0.0 {
+            continue;
+        }
+        let d = s0 / w0 - (sum - s0) / w1;
+        let between = w0 * w1 * d * d;
+        // Relative comparison: the plateau across an empty gap is exactly flat in theory,
+        // within rounding in practice.
+        if between > best * (1.0 + 1e-12) {
+            best = between;
+            run = Some((k, k));
+        } else if let Some((start, end)) = run
+            && between >= best * (1.0 - 1e-12)
+            && end + 1 == k
+        {
+            run = Some((start, k));
+        }
+    }
+    let (start, end) = run?;
+    let k = (start + end) / 2;
+    let (mut w0, mut s0) = (0.0, 0.0);
+    for (i, &c) in hist.iter().enumerate().take(k + 1) {
+        w0 += c as f64;
+        s0 += i as f64 * c as f64;
+    }
+    let mu0 = s0 / w0 / 255.0;
+    let mu1 = (sum - s0) / (total - w0) / 255.0;
+    Some(((k as f64 + 0.5) / 255.0, mu0, mu1))
+}
+
+/// The ink threshold of `baked` under `params` (see the module docs), or `None` when the
+/// fragment is plain.
+pub fn ink_threshold(baked: &Baked, params: &TraceParams) -> Option<f64> {
+    if let Some(t) = params.threshold {
+        return Some(t);
+    }
+    let (t, mu0, mu1) = otsu(&histogram(baked))?;
+    (mu1 - mu0 >= params.min_contrast).then_some(t)
+}
+
+/// Traces the ink of `baked` into closed loops (see the module docs).
+pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
+    let Some(threshold) = ink_threshold(baked, params) else {
+        return Linework::default();
+    };
+    let (w, h) = (baked.width as usize, baked.height as usize);
+    if w == 0 || h == 0 || baked.rgba.len() != w * h * 4 {
+        return Linework {
+            threshold: Some(threshold),
+            loops: Vec::new(),
+        };
+    }
+    let field = ink_field(baked, threshold);
+    let m = EXTEND_PX as f64;
+    let grid_loops = contours(&field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
+    let px = baked.px_size;
+    let to_plane = |g: DVec2| {
+        DVec2::new(
+            baked.top_left.x + (g.x - m + 0.5) * px,
+            baked.top_left.y - (g.y - m + 0.5) * px,
+        )
+    };
+    let loops = grid_loops
+        .into_iter()
+        .map(|l| {
+            // The grid's y runs down: reversed, ink is on the left in the plane.
+            let plane: Vec<DVec2> = l.into_iter().rev().map(to_plane).collect();
+            simplify_closed(&smooth_closed(&plane), params.tol)
+        })
+        .filter(|l| l.len() >= 3 && signed_area(l).abs() >= params.min_area)
+        .collect();
+    Linework {
+        threshold: Some(threshold),
+        loops,
+    }
+}
+
+/// `t − Y` at every pixel (positive = ink), on the raster grown by [`EXTEND_PX`] pixels on
+/// every side (`(w + 2E) × (h + 2E)`, row-major): transparent pixels (and those of the margin)
+/// next to opaque ones take their 4-neighbours' mean, ring by ring, [`EXTEND_PX`] times; the
+/// rest are −1 (clay).
+fn ink_field(baked: &Baked, threshold: f64) -> Vec<f32> {
+    let e = EXTEND_PX;
+    let (bw, bh) = (baked.width as usize, baked.height as usize);
+    let (w, h) = (bw + 2 * e, bh + 2 * e);
+    let mut field = vec![f32::NAN; w * h];
+    for (j, row) in baked.rgba.chunks_exact(4 * bw).enumerate() {
+        for (i, p) in row.chunks_exact(4).enumerate() {
+            if p[3] >= OPAQUE_ALPHA {
+                field[(j + e) * w + i + e] = (threshold - luminance([p[0], p[1], p[2]])) as f32;
+            }
+        }
+    }
+    for _ in 0..EXTEND_PX {
+        let prev = field.clone();
+        let mut changed = false;
+        for j in 0..h {
+            for i in 0..w {
+                if !prev[j * w + i].is_nan() {
+                    continue;
+                }
+                let mut acc = 0.0;
+                let mut n = 0;
+                let mut take = |v: f32| {
+                    if !v.is_nan() {
+                        acc += v;
+                        n += 1;
+                    }
+                };
+                if i > 0 {
+                    take(prev[j * w + i - 1]);
+                }
+                if i + 1 < w {
+                    take(prev[j * w + i + 1]);
+                }
+                if j > 0 {
+                    take(prev[(j - 1) * w + i]);
+                }
+                if j + 1 < h {
+                    take(prev[(j + 1) * w + i]);
+                }
+                if n > 0 {
+                    field[j * w + i] = acc / n as f32;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    for v in &mut field {
+        if v.is_nan() {
+            *v = -1.0;
+        }
+    }
+    field
+}
+
+/// Marching squares on `field` (`w × h`, row-major, row 0 at the top), padded with −1 all
+/// round so every contour closes. Returns loops in grid coordinates (`x` = column, `y` = row
+/// of the pixel centre), ink on the left in the plane (y up).
+fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
+    // Padded node (i, j), i in −1..=w, j in −1..=h, stored at (i + 1, j + 1).
+    let pw = w + 2;
+    let value = |i: isize, j: isize| -> f32 {
+        if i < 0 || j < 0 || i >= w as isize || j >= h as isize {
+            -1.0
+        } else {
+            field[j as usize * w + i as usize]
+        }
+    };
+    let node_id = |i: isize, j: isize| ((j + 1) as u64) * pw as u64 + (i + 1) as u64;
+    // Edge keys: 2·node + 0 for the edge to the right of the node, + 1 for the one below.
+    let mut next: HashMap<u64, u64> = HashMap::new();
+    for j in -1..h as isize {
+        for i in -1..w as isize {
+            // Corners in traversal order (clockwise on screen): a top-left, b top-right,
+            // c bottom-right, d bottom-left; edges a→b, b→c, c→d, d→a.
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let vals = corners.map(|(x, y)| value(x, y));
+            let inside = vals.map(|v| v > 0.0);
+            if inside.iter().all(|&b| b) || inside.iter().all(|&b| !b) {
+                continue;
+            }
+            let keys = [
+                2 * node_id(i, j),
+                2 * node_id(i + 1, j) + 1,
+                2 * node_id(i, j + 1),
+                2 * node_id(i, j) + 1,
+            ];
+            // Crossings in traversal order: (key, exit = in → out).
+            let mut crossings: Vec<(u64, bool)> = Vec::with_capacity(4);
+            for e in 0..4 {
+                let (p, q) = (inside[e], inside[(e + 1) % 4]);
+                if p != q {
+                    crossings.push((keys[e], p));
+                }
+            }
+            let centre_inside = vals.iter().map(|&v| v as f64).sum::<f64>() > 0.0;
+            let n = crossings.len();
+            for k in 0..n {
+                let (key, exit) = crossings[k];
+                if !exit {
+                    continue;
+                }
+                // The enter crossing that follows (insides joined through the centre) or
+                // precedes (insides apart) this exit, cyclically.
+                let partner = if centre_inside {
+                    crossings[(k + 1) % n].0
+                } else {
+                    crossings[(k + n - 1) % n].0
+                };
+                next.insert(key, partner);
+            }
+        }
+    }
+    let point = |key: u64| -> DVec2 {
+        let node = key / 2;
+        let i = (node % pw as u64) as isize - 1;
+        let j = (node / pw as u64) as isize - 1;
+        let (qi, qj) = if key.is_multiple_of(2) {
+            (i + 1, j)
+        } else {
+            (i, j + 1)
+        };
+        let (fp, fq) = (value(i, j) as f64, value(qi, qj) as f64);
+        let s = (fp / (fp - fq)).clamp(0.0, 1.0);
+        let p = DVec2::new(i as f64, j as f64);
+        let q = DVec2::new(qi as f64, qj as f64);
+        p + s * (q - p)
+    };
+    // Deterministic order: start loops from the smallest remaining key.
+    let mut starts: Vec<u64> = next.keys().copied().collect();
+    starts.sort_unstable();
+    let mut loops = Vec::new();
+    for start in starts {
+        if !next.contains_key(&start) {
+            continue;
+        }
+        let mut l = Vec::new();
+        let mut key = start;
+        while let Some(to) = next.remove(&key) {
+            l.push(point(key));
+            key = to;
+            if key == start {
+                break;
+            }
+        }
+        if l.len() >= 3 {
+            loops.push(l);
+        }
+    }
+    loops
+}
+
+/// One pass of the `(¼, ½, ¼)` filter round a closed polygon.
+fn smooth_closed(pts: &[DVec2]) -> Vec<DVec2> {
+    let n = pts.len();
+    if n < 4 {
+        return pts.to_vec();
+    }
+    (0..n)
+        .map(|i| 0.25 * pts[(i + n - 1) % n] + 0.5 * pts[i] + 0.25 * pts[(i + 1) % n])
+        .collect()
+}
+
+/// Ramer–Douglas–Peucker on a closed polygon: every dropped vertex is within `tol` of the
+/// kept polyline. The two anchors are the first vertex and the one farthest from it.
+pub fn simplify_closed(pts: &[DVec2], tol: f64) -> Vec<DVec2> {
+    let n = pts.len();
+    if n < 4 || tol.is_nan() || tol <= 0.0 {
+        return pts.to_vec();
+    }
+    let far = (1..n)
+        .max_by(|&a, &b| {
+            pts[a]
+                .distance_squared(pts[0])
+                .total_cmp(&pts[b].distance_squared(pts[0]))
+        })
+        .unwrap_or(n / 2);
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[far] = true;
+    // Index ranges on the closed polygon: (from, to) with to > from, indices mod n.
+    let mut stack = vec![(0usize, far), (far, n)];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
+            continue;
+        }
+        let (pa, pb) = (pts[a % n], pts[b % n]);
+        let mut worst = (0.0, a);
+        for k in a + 1..b {
+            let d = segment_distance(pts[k % n], pa, pb);
+            if d > worst.0 {
+                worst = (d, k);
+            }
+        }
+        if worst.0 > tol {
+            keep[worst.1 % n] = true;
+            stack.push((a, worst.1));
+            stack.push((worst.1, b));
+        }
+    }
+    pts.iter()
+        .zip(keep)
+        .filter_map(|(p, k)| k.then_some(*p))
+        .collect()
+}
+
+/// Distance from `p` to the segment `a–b`.
+pub fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
+}
+
+/// Signed area of a closed polygon (positive = counter-clockwise, y up).
+pub fn signed_area(pts: &[DVec2]) -> f64 {
+    let n = pts.len();
+    0.5 * (0..n)
+        .map(|i| pts[i].perp_dot(pts[(i + 1) % n]))
+        .sum::<f64>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A baked raster from a colour function of the pixel centre (plane coordinates).
+    fn raster(w: u32, h: u32, px: f64, colour: impl Fn(DVec2) -> Option<[u8; 3]>) -> Baked {
+        let mut b = Baked {
+            width: w,
+            height: h,
+            rgba: Vec::new(),
+            top_left: DVec2::new(0.0, h as f64 * px),
+            px_size: px,
+        };
+        for row in 0..h {
+            for col in 0..w {
+                let c = colour(b.pixel_centre(col, row));
+                b.rgba.extend(match c {
+                    Some(c) => [c[0], c[1], c[2], 255],
+                    None => [0; 4],
+                });
+            }
+        }
+        b
+    }
+
+    fn params() -> TraceParams {
+        TraceParams {
+            threshold: None,
+            min_contrast: 0.15,
+            tol: 0.01,
+            min_area: 0.0,
+        }
+    }
+
+    const CLAY: [u8; 3] = [214, 172, 128];
+    const INK: [u8; 3] = [58, 32, 22];
+
+    #[test]
+    fn otsu_splits_two_modes_half_way() {
+        let mut hist = [0u64; 256];
+        // Two noisy modes around 40 and 180, unequal weights.
+        for d in -5i32..=5 {
+            hist[(40 + d) as usize] += 100 - (d * d) as u64;
+            hist[(180 + d) as usize] += 300 - (d * d) as u64;
+        }
+        let (t, mu0, mu1) = otsu(&hist).expect("two modes");
+        assert!(t > 45.0 / 255.0 && t < 175.0 / 255.0, "{t}");
+        // Across the empty gap the middle of the plateau: (45 + 174)/2 = 109.
+        assert!((t * 255.0 - 109.5).abs() < 1e-9, "{}", t * 255.0);
+        assert!((mu0 * 255.0 - 40.0).abs() < 1e-9 && (mu1 * 255.0 - 180.0).abs() < 1e-9);
+        // One value only: no split.
+        let mut flat = [0u64; 256];
+        flat[120] = 1000;
+        assert_eq!(otsu(&flat), None);
+    }
+
+    #[test]
+    fn disc_with_a_hole_traces_sub_pixel_and_holes_are_holes() {
+        // An ink ring 2 < r < 4 (model units) centred in a 10 × 10 area at 0.25 px, with
+        // anti-aliased edges (coverage by 4 × 4 supersampling).
+        let c = DVec2::splat(5.0);
+        let px = 0.25;
+        let b = raster(40, 40, px, |p| {
+            let mut ink = 0.0;
+            for a in 0..4 {
+                for k in 0..4 {
+                    let q = p + DVec2::new((a as f64 - 1.5) / 4.0, (k as f64 - 1.5) / 4.0) * px;
+                    let r = q.distance(c);
+                    ink += f64::from(u8::from(r > 2.0 && r < 4.0)) / 16.0;
+                }
+            }
+            let mix = |i: usize| (ink * INK[i] as f64 + (1.0 - ink) * CLAY[i] as f64).round();
+            Some([mix(0) as u8, mix(1) as u8, mix(2) as u8])
+        });
+        let lw = trace(&b, &params());
+        assert_eq!(lw.loops.len(), 2, "outer circle and hole");
+        let mut areas: Vec<f64> = lw.loops.iter().map(|l| signed_area(l)).collect();
+        areas.sort_by(f64::total_cmp);
+        // The hole runs the other way round.
+        assert!(areas[0] < 0.0 && areas[1] > 0.0, "{areas:?}");
+        let pi = std::f64::consts::PI;
+        assert!((areas[1] - pi * 16.0).abs() < 0.02 * pi * 16.0, "{areas:?}");
+        assert!((-areas[0] - pi * 4.0).abs() < 0.04 * pi * 4.0, "{areas:?}");
+        // Every vertex within a fifth of a pixel of a true edge.
+        for l in &lw.loops {
+            for p in l {
+                let r = p.distance(c);
+                let d = (r - 2.0).abs().min((r - 4.0).abs());
+                assert!(d < 0.2 * px, "{p} is {d} off");
+            }
+        }
+        assert!(lw.threshold.is_some());
+    }
+
+    #[test]
+    fn plain_fragment_gives_no_paths_and_given_threshold_overrides() {
+        let b = raster(20, 10, 1.0, |_| Some(CLAY));
+        assert_eq!(trace(&b, &params()), Linework::default());
+        // Faint noise on clay: Otsu splits it, but the classes are too close to be ink.
+        let b = raster(20, 10, 1.0, |p| {
+            let d = ((p.x * 7.1 + p.y * 3.3).sin() * 6.0) as i32;
+            Some(CLAY.map(|c| (c as i32 + d) as u8))
+        });
+        assert!(otsu(&histogram(&b)).is_some());
+        assert_eq!(trace(&b, &params()).loops.len(), 0);
+        // Half ink, half clay: Otsu picks a threshold between the two.
+        let b = raster(20, 10, 1.0, |p| Some(if p.x < 10.0 { INK } else { CLAY }));
+        let auto = trace(&b, &params());
+        let t = auto.threshold.expect("decorated");
+        assert!(t > luminance(INK) && t < luminance(CLAY), "{t}");
+        assert_eq!(auto.loops.len(), 1);
+        // Ink is the left half: x of every vertex within half a pixel of 0..10 (the
+        // outer boundary lies on the padding, half a pixel beyond the last centre).
+        let xs: Vec<f64> = auto.loops[0].iter().map(|p| p.x).collect();
+        let max_x = xs.iter().copied().fold(f64::MIN, f64::max);
+        assert!((max_x - 10.0).abs() < 0.51, "{max_x}");
+        // A threshold below both colours: nothing is ink. Above both: everything is.
+        let none = trace(
+            &b,
+            &TraceParams {
+                threshold: Some(0.05),
+                ..params()
+            },
+        );
+        assert_eq!((none.threshold, none.loops.len()), (Some(0.05), 0));
+        let all = trace(
+            &b,
+            &TraceParams {
+                threshold: Some(0.95),
+                ..params()
+            },
+        );
+        assert_eq!(all.loops.len(), 1);
+        let a = signed_area(&all.loops[0]);
+        assert!(a > 200.0, "the whole 20 × 10 raster: {a}");
+    }
+
+    #[test]
+    fn ink_at_the_outline_runs_past_it() {
+        // Ink fills the left half of a disc; outside the disc is transparent.
+        let c = DVec2::splat(5.0);
+        let b = raster(40, 40, 0.25, |p| {
+            (p.distance(c) <= 4.0).then_some(if p.x < 5.0 { INK } else { CLAY })
+        });
+        let lw = trace(&b, &params());
+        assert_eq!(lw.loops.len(), 1);
+        // The ink loop reaches beyond the disc's edge on the left (to be clipped there).
+        let min_x = lw.loops[0].iter().map(|p| p.x).fold(f64::MAX, f64::min);
+        assert!(min_x < 1.0 - 0.25, "{min_x}");
+        // And its right edge is the painted one at x = 5.
+        let near_cut = lw.loops[0]
+            .iter()
+            .filter(|p| p.distance(c) < 3.0 && p.x > 4.0)
+            .all(|p| (p.x - 5.0).abs() < 0.15);
+        assert!(near_cut);
+    }
+
+    #[test]
+    fn simplification_keeps_within_tolerance() {
+        // A finely sampled circle of radius 10: RDP at 0.05 keeps every chord within 0.05.
+        let n = 2000;
+        let pts: Vec<DVec2> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                10.0 * DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let s = simplify_closed(&pts, 0.05);
+        assert!(s.len() < 100 && s.len() > 20, "{}", s.len());
+        for p in &pts {
+            let m = s.len();
+            let d = (0..m)
+                .map(|i| segment_distance(*p, s[i], s[(i + 1) % m]))
+                .fold(f64::MAX, f64::min);
+            assert!(d <= 0.05 + 1e-12, "{d}");
+        }
+    }
+
+    /// Points in a uniform hash grid, for "is there one within r of p" queries.
+    struct PointSet {
+        cell: f64,
+        cells: HashMap<(i64, i64), Vec<DVec2>>,
+    }
+
+    impl PointSet {
+        fn new(cell: f64, pts: impl IntoIterator<Item = DVec2>) -> PointSet {
+            let mut cells: HashMap<(i64, i64), Vec<DVec2>> = HashMap::new();
+            for p in pts {
+                let key = ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+                cells.entry(key).or_default().push(p);
+            }
+            PointSet { cell, cells }
+        }
+
+        /// Distance from `p` to the nearest point within one cell of it (∞ when none).
+        fn nearest(&self, p: DVec2) -> f64 {
+            let (cx, cy) = (
+                (p.x / self.cell).floor() as i64,
+                (p.y / self.cell).floor() as i64,
+            );
+            let mut best = f64::INFINITY;
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for q in self.cells.get(&(cx + dx, cy + dy)).into_iter().flatten() {
+                        best = best.min(p.distance(*q));
+                    }
+                }
+            }
+            best
+        }
+    }
+
+    /// Distance from `p` to the boundary of `outline` (a sector narrower than a full turn, or
+    /// a rectangle), for points inside it.
+    fn to_boundary(outline: &crate::outline::Outline, p: DVec2) -> f64 {
+        match *outline {
+            crate::outline::Outline::Rect { min, max } => (p.x - min.x)
+                .min(max.x - p.x)
+                .min(p.y - min.y)
+                .min(max.y - p.y),
+            crate::outline::Outline::Sector {
+                apex,
+                rho_min,
+                rho_max,
+                theta,
+                apex_above,
+            } => {
+                let v = p - apex;
+                let r = v.length();
+                let down = if apex_above { -1.0 } else { 1.0 };
+                let side = |s: f64| {
+                    let u = DVec2::new(s * (0.5 * theta).sin(), down * (0.5 * theta).cos());
+                    v.perp_dot(u).abs()
+                };
+                (r - rho_min)
+                    .abs()
+                    .min((rho_max - r).abs())
+                    .min(side(1.0))
+                    .min(side(-1.0))
+            }
+        }
+    }
+
+    /// Traces the band of sample `kind` between the cuts `lo..hi` (mm; an exact frustum of the
+    /// sample) baked at `px` mm per pixel, and checks it against the painter's true edges:
+    /// every path point away from the outline is within `tol_mm` of a true edge, and every
+    /// true edge away from the outline has a path point within `tol_mm`. Returns the largest
+    /// distances found both ways.
+    fn check_against_paint(
+        kind: crate::synth::SampleKind,
+        lo: f64,
+        hi: f64,
+        px: f64,
+        tol_mm: f64,
+    ) -> (f64, f64) {
+        use crate::synth::{CLAY, band_painter, revolve, sample_spec};
+        let (spec, bands, borders) = sample_spec(kind);
+        let paint = band_painter(bands, borders);
+        let mesh = revolve(&spec, &paint);
+        let wall = crate::segment::select_side(&mesh, crate::params::Side::Outer, 10.0);
+        let pieces = crate::segment::cut_by_planes(&wall, &[lo, hi]);
+        let frustum = crate::frustum::fit(&pieces[1], lo, hi, crate::params::FitKind::Lsq, false)
+            .expect("frustum");
+        let fragment = crate::unroll::unroll(0, &pieces[1], &frustum, 0.0, false);
+        let baked = crate::bake::bake(&fragment, px);
+        let lw = trace(
+            &baked,
+            &TraceParams {
+                threshold: None,
+                min_contrast: 0.15,
+                tol: 0.1,
+                min_area: 4.0 * px * px,
+            },
+        );
+        assert!(lw.threshold.is_some() && !lw.loops.is_empty(), "{kind:?}");
+        // The true surface radius at height h (the profile is one straight span here).
+        let radius = |h: f64| {
+            let (a, b) = (spec.profile[0], spec.profile[spec.profile.len() - 1]);
+            a.y + (b.y - a.y) * (h - a.x) / (b.x - a.x)
+        };
+        // True edges: midpoints of neighbouring samples of the painter, 0.04 mm apart on
+        // the surface, that differ in ink, developed onto the frustum.
+        let step = 0.04;
+        let r_max = radius(lo).max(radius(hi));
+        let n_phi = (std::f64::consts::TAU * r_max / step).ceil() as usize;
+        let n_h = ((hi - lo) / step).ceil() as usize;
+        let ink = |phi: f64, h: f64| paint(phi, h) != CLAY;
+        let mut edges = Vec::new();
+        for j in 0..=n_h {
+            let h = lo + (hi - lo) * j as f64 / n_h as f64;
+            let h_up = lo + (hi - lo) * (j + 1) as f64 / n_h as f64;
+            for i in 0..n_phi {
+                let phi = std::f64::consts::TAU * (i as f64 + 0.5) / n_phi as f64;
+                let phi_next = std::f64::consts::TAU * (i as f64 + 1.5) / n_phi as f64;
+                let here = ink(phi, h);
+                if i + 1 < n_phi && here != ink(phi_next, h) {
+                    let (pm, hm) = (0.5 * (phi + phi_next), h);
+                    edges.push(frustum.develop(pm, hm, radius(hm)));
+                }
+                if j < n_h && here != ink(phi, h_up) {
+                    let hm = 0.5 * (h + h_up);
+                    edges.push(frustum.develop(phi, hm, radius(hm)));
+                }
+            }
+        }
+        assert!(edges.len() > 1000, "{kind:?}: {} edge points", edges.len());
+        // Path points every 0.04 mm along every loop.
+        let mut path_pts = Vec::new();
+        for l in &lw.loops {
+            for k in 0..l.len() {
+                let (a, b) = (l[k], l[(k + 1) % l.len()]);
+                let n = (a.distance(b) / step).ceil().max(1.0) as usize;
+                path_pts.extend((0..n).map(|s| a.lerp(b, s as f64 / n as f64)));
+            }
+        }
+        let outline = fragment.outline;
+        let away = |p: &DVec2| outline.contains(*p) && to_boundary(&outline, *p) > 0.6;
+        let edge_set = PointSet::new(1.0, edges.iter().copied());
+        let path_set = PointSet::new(1.0, path_pts.iter().copied());
+        let mut worst_path = 0.0f64;
+        for p in path_pts.iter().filter(|p| away(p)) {
+            let d = edge_set.nearest(*p);
+            assert!(
+                d <= tol_mm,
+                "{kind:?}: path point {p} is {d} mm from any painted edge"
+            );
+            worst_path = worst_path.max(d);
+        }
+        let mut worst_edge = 0.0f64;
+        for e in edges.iter().filter(|p| away(p)) {
+            let d = path_set.nearest(*e);
+            assert!(
+                d <= tol_mm,
+                "{kind:?}: painted edge at {e} is {d} mm from any path"
+            );
+            worst_edge = worst_edge.max(d);
+        }
+        (worst_path, worst_edge)
+    }
+
+    #[test]
+    fn paths_lie_within_half_a_millimetre_of_the_painted_edges() {
+        use crate::synth::SampleKind;
+        // Exact frustums: the cone's lozenge and stripe bands, the beaker's checker and
+        // zigzag bands (a cylinder), at 0.1 mm per pixel (254 dpi at 1:1).
+        for (kind, lo, hi) in [
+            (SampleKind::Cone, 10.0, 55.0),
+            (SampleKind::Cone, 66.0, 110.0),
+            (SampleKind::Beaker, 5.0, 47.0),
+            (SampleKind::Beaker, 55.0, 105.0),
+        ] {
+            let (p, e) = check_against_paint(kind, lo, hi, 0.1, 0.5);
+            eprintln!("{kind:?} {lo}..{hi}: path→edge {p:.3} mm, edge→path {e:.3} mm");
+        }
+    }
+}

@@ -152,6 +152,9 @@ fn bad_usage_exits_2() {
         vec!["unroll", model.to_str().unwrap(), "--threshold", "1.5"],
         vec!["unroll", model.to_str().unwrap(), "--scale", "1:0"],
         vec!["unroll", model.to_str().unwrap(), "--merge", "2"],
+        vec!["unroll", model.to_str().unwrap(), "--ink-threshold", "1.5"],
+        vec!["unroll", model.to_str().unwrap(), "--line-tol", "0"],
+        vec!["unroll", model.to_str().unwrap(), "--distortion", "angle"],
         vec!["frobnicate"],
     ] {
         let out = potroll(&args);
@@ -329,6 +332,11 @@ fn help_lists_every_option_with_its_default() {
         "--quiet",
         "--object",
         "--list-objects",
+        "--no-linework",
+        "--ink-threshold",
+        "--line-tol",
+        "--distortion",
+        "--annotate",
     ] {
         assert!(help.contains(opt), "--help lacks {opt}");
     }
@@ -454,4 +462,107 @@ fn unknown_object_is_one_line_naming_the_file() {
     // the curve command takes it too
     let out = potroll(&["curve", model.to_str().unwrap(), "--object", "mug"]);
     assert!(matches!(out.status.code(), Some(1 | 2)), "{:?}", out.status);
+}
+
+/// The value of attribute `name` of the element whose `id` is `id`.
+fn attr_of(svg: &str, id: &str, name: &str) -> Option<String> {
+    let at = svg.find(&format!(" id=\"{id}\""))?;
+    let start = svg[..at].rfind('<')?;
+    let end = at + svg[at..].find('>')?;
+    let tag = &svg[start..end];
+    let key = format!(" {name}=\"");
+    let v = tag.find(&key)? + key.len();
+    Some(tag[v..v + tag[v..].find('"')?].to_string())
+}
+
+/// Is `name` a top-level Inkscape layer of `svg`?
+fn has_layer(svg: &str, name: &str) -> bool {
+    attr_of(svg, name, "inkscape:groupmode").as_deref() == Some("layer")
+        && attr_of(svg, name, "inkscape:label").as_deref() == Some(name)
+}
+
+#[test]
+fn cone_gets_line_art_a_neutral_distortion_map_and_annotations() {
+    let dir = temp_dir("linework-cone");
+    let model = root().join("samples/cone.obj");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "unroll",
+            model.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "--view-px",
+            "512",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        let out = potroll(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(dir.join("cone.svg")).unwrap()
+    };
+    let svg = run(&["--distortion", "area", "--annotate"]);
+    let json = check_outputs(&dir, "cone");
+    for layer in ["decoration", "distortion", "linework", "outlines", "labels"] {
+        assert!(has_layer(&svg, layer), "layer {layer}");
+    }
+    let fragments = json["distortion"]["fragments"].as_array().unwrap();
+    assert!(fragments.len() >= 2);
+    for (k, d) in fragments.iter().enumerate() {
+        // Line art: an even-odd filled path clipped by the fragment's outline, with its
+        // automatic ink threshold between the sample's ink and clay luminances.
+        let id = format!("linework-{k}");
+        assert_eq!(attr_of(&svg, &id, "fill-rule").as_deref(), Some("evenodd"));
+        assert_eq!(
+            attr_of(&svg, &id, "clip-path"),
+            Some(format!("url(#clip-{k})"))
+        );
+        let label = attr_of(&svg, &id, "inkscape:label").unwrap();
+        let t: f64 = label
+            .rsplit(' ')
+            .next()
+            .and_then(|s| s.trim_end_matches(')').parse().ok())
+            .unwrap_or_else(|| panic!("{label}"));
+        assert!(t > 0.15 && t < 0.69, "{label}");
+        // The annotation prints the report's figures.
+        let (l2, linf) = (d["l2"].as_f64().unwrap(), d["linf"].as_f64().unwrap());
+        assert_eq!(
+            attr_of(&svg, &format!("annotation-{k}"), "inkscape:label"),
+            Some(format!("L2 {l2:.4} / L∞ {linf:.4}"))
+        );
+    }
+    // An exact cone: every triangle in the neutral class; the legend is there.
+    let needle = "inkscape:label=\"class ";
+    let classes: Vec<&str> = svg
+        .match_indices(needle)
+        .map(|(at, _)| {
+            let rest = &svg[at + needle.len()..];
+            &rest[..rest.find('"').unwrap()]
+        })
+        .collect();
+    assert!(
+        !classes.is_empty() && classes.iter().all(|c| *c == "0"),
+        "{classes:?}"
+    );
+    assert!(attr_of(&svg, "distortion-legend", "inkscape:label").is_some());
+    assert!(svg.contains("<title>A2/A3</title>"));
+
+    // No options: line art only. A given ink threshold below every colour: no ink at all.
+    let plain = run(&[]);
+    assert!(has_layer(&plain, "linework") && !has_layer(&plain, "distortion"));
+    assert!(!plain.contains("annotation-"));
+    let none = run(&["--ink-threshold", "0.01"]);
+    assert!(has_layer(&none, "linework") && !none.contains("id=\"linework-0\""));
+    let half = run(&["--ink-threshold", "0.5", "--distortion", "l2"]);
+    assert!(
+        attr_of(&half, "linework-0", "inkscape:label")
+            .unwrap()
+            .ends_with("luminance 0.5)")
+    );
+    assert!(half.contains("<title>L2</title>"));
+    let off = run(&["--no-linework"]);
+    assert!(!has_layer(&off, "linework"));
 }

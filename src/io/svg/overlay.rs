@@ -167,3 +167,107 @@ pub(super) fn annotations(mut labels: Group, drawing: &Drawing) -> Group {
     }
     labels
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::to_svg;
+    use crate::drawing::tests::{sheet, single};
+    use crate::outline::Outline;
+    use crate::overlay::Legend;
+    use crate::params::DistortionMap;
+    use glam::DVec2;
+    use resvg::{tiny_skia, usvg};
+
+    /// The drawing of one rectangle fragment with a square ink ring (a hole inside) as its
+    /// line art, rendered at 4 px per mm.
+    fn ring_drawing() -> crate::drawing::Drawing {
+        let o = Outline::Rect {
+            min: DVec2::ZERO,
+            max: DVec2::new(300.0, 100.0),
+        };
+        let mut d = single(o, &sheet(1.0, 1.0));
+        let square = |c: DVec2, h: f64, ccw: bool| {
+            let mut l = vec![
+                c + DVec2::new(-h, -h),
+                c + DVec2::new(h, -h),
+                c + DVec2::new(h, h),
+                c + DVec2::new(-h, h),
+            ];
+            if !ccw {
+                l.reverse();
+            }
+            l
+        };
+        let c = DVec2::new(60.0, 60.0);
+        let f = &mut d.fragments[0];
+        f.overlay.traced = true;
+        f.overlay.ink_threshold = Some(0.4);
+        f.overlay.linework = vec![square(c, 20.0, true), square(c, 10.0, false)];
+        d
+    }
+
+    fn render(svg: &str, px_per_mm: f32) -> tiny_skia::Pixmap {
+        let tree = usvg::Tree::from_str(svg, &usvg::Options::default()).expect("parses");
+        let s = px_per_mm * 25.4 / 96.0;
+        let size = tree.size();
+        let mut pm = tiny_skia::Pixmap::new(
+            (size.width() * s).ceil() as u32,
+            (size.height() * s).ceil() as u32,
+        )
+        .expect("pixmap");
+        resvg::render(
+            &tree,
+            tiny_skia::Transform::from_scale(s, s),
+            &mut pm.as_mut(),
+        );
+        pm
+    }
+
+    fn rgb(pm: &tiny_skia::Pixmap, mm: DVec2, px_per_mm: f64) -> [u8; 3] {
+        let (x, y) = ((mm.x * px_per_mm) as u32, (mm.y * px_per_mm) as u32);
+        let p = pm.pixel(x, y).expect("inside").demultiply();
+        [p.red(), p.green(), p.blue()]
+    }
+
+    #[test]
+    fn ink_is_black_and_holes_show_the_decoration() {
+        let svg = to_svg(&ring_drawing());
+        assert!(svg.contains("id=\"linework-0\""));
+        let pm = render(&svg, 4.0);
+        let c = DVec2::new(60.0, 60.0);
+        // On the ring: black ink. In the hole and outside the ring: the red decoration.
+        assert_eq!(rgb(&pm, c + DVec2::new(15.0, 0.0), 4.0), [0, 0, 0]);
+        assert_eq!(rgb(&pm, c, 4.0), [200, 30, 30]);
+        assert_eq!(rgb(&pm, c + DVec2::new(30.0, 0.0), 4.0), [200, 30, 30]);
+        // A fragment never traced adds no layer.
+        let mut d = ring_drawing();
+        d.fragments[0].overlay = Default::default();
+        assert!(!to_svg(&d).contains("inkscape:label=\"linework\""));
+    }
+
+    #[test]
+    fn legend_has_one_swatch_per_class_and_its_ticks() {
+        let mut d = ring_drawing();
+        d.legend = Some(Legend {
+            quantity: DistortionMap::Area,
+            range: 1.1,
+            origin: DVec2::new(20.0, 5.0),
+        });
+        let svg = to_svg(&d);
+        let at = svg.find("id=\"distortion-legend\"").expect("legend");
+        let end = svg.find("id=\"outlines\"").expect("outlines layer");
+        let legend = &svg[at..end];
+        let swatches = legend.matches("<rect").count();
+        assert_eq!(
+            swatches,
+            2 * crate::distortion_map::MAP_CLASSES as usize + 2
+        );
+        for t in ["0.91", "1", "1.1", "A2/A3"] {
+            assert!(legend.contains(&format!("<title>{t}</title>")), "{t}");
+        }
+        // The neutral swatch renders in the neutral colour.
+        let pm = render(&svg, 4.0);
+        let mid = DVec2::new(20.0 + 10.5 * crate::overlay::SWATCH_MM, 6.5);
+        assert_eq!(rgb(&pm, mid, 4.0), crate::distortion_map::class_colour(0));
+    }
+}

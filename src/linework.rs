@@ -765,4 +765,26 @@ mod tests {
             eprintln!("{kind:?} {lo}..{hi}: path→edge {p:.3} mm, edge→path {e:.3} mm");
         }
     }
+
+    /// Throughput figure, not a test:
+    /// `cargo test --release --lib trace_throughput -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn trace_throughput() {
+        // 4000 × 2500 px of checkerboard-and-disc decoration.
+        let b = raster(4000, 2500, 0.1, |p| {
+            let cell = ((p.x / 7.0).floor() + (p.y / 7.0).floor()) as i64;
+            let disc = (p - DVec2::new(200.0, 125.0)).length() < 60.0;
+            Some(if (cell % 2 == 0) != disc { INK } else { CLAY })
+        });
+        let start = std::time::Instant::now();
+        let lw = trace(&b, &params());
+        let s = start.elapsed().as_secs_f64();
+        let points: usize = lw.loops.iter().map(|l| l.len()).sum();
+        eprintln!(
+            "10 MP: {s:.2} s ({:.1} MP/s), {} loops, {points} points",
+            10.0 / s,
+            lw.loops.len()
+        );
+    }
 }

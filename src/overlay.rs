@@ -229,3 +229,92 @@ pub fn add_overlays(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drawing::build_drawing;
+    use crate::drawing::tests::{covering, fragment, sheet};
+    use crate::outline::Outline;
+
+    #[test]
+    fn overlays_are_placed_on_the_sheet_and_the_legend_grows_it() {
+        let o = Outline::Rect {
+            min: DVec2::ZERO,
+            max: DVec2::new(40.0, 20.0),
+        };
+        let mut f = fragment(0, o);
+        f.distortion.l2 = 1.01234;
+        f.distortion.linf = 1.5;
+        // Ink on the left half of the raster (0.5 units per pixel).
+        let mut b = covering(
+            DVec2::ZERO,
+            DVec2::new(40.0, 20.0),
+            0.5,
+            [214, 172, 128, 255],
+        );
+        for (k, p) in b.rgba.chunks_exact_mut(4).enumerate() {
+            if k % 80 < 40 {
+                p.copy_from_slice(&[58, 32, 22, 255]);
+            }
+        }
+        let s = sheet(2.0, 1.0);
+        let plain = build_drawing(
+            std::slice::from_ref(&f),
+            &[o],
+            &[DVec2::ZERO],
+            std::slice::from_ref(&b),
+            &s,
+        )
+        .expect("drawing");
+        let mut d = plain.clone();
+        let params = OverlayParams {
+            trace: Some(TraceParams {
+                threshold: None,
+                min_contrast: MIN_INK_CONTRAST,
+                tol: 0.05,
+                min_area: 0.0,
+            }),
+            map: Some((DistortionMap::L2, 1.1)),
+            annotate: true,
+        };
+        add_overlays(
+            &mut d,
+            std::slice::from_ref(&f),
+            std::slice::from_ref(&b),
+            &params,
+        )
+        .expect("overlays");
+        let o = &d.fragments[0].overlay;
+        assert!(o.traced && o.ink_threshold.is_some());
+        // One loop: the left half, x = 0..20 units → 10..50 mm on the sheet (margin 10,
+        // 2 mm per unit), its right edge the painted one at 50 mm.
+        assert_eq!(o.linework.len(), 1);
+        let max_x = o.linework[0].iter().map(|p| p.x).fold(f64::MIN, f64::max);
+        assert!((max_x - 50.0).abs() < 0.5, "{max_x}");
+        // The single triangle of the test fragment, placed as the outline is.
+        let placed = d.fragments[0].placement;
+        assert_eq!(o.distortion.len(), 1);
+        assert_eq!(
+            o.distortion[0].triangles[0],
+            f.plane
+                .clone()
+                .try_into()
+                .map(|t: [DVec2; 3]| t.map(|p| placed.apply(p)))
+                .expect("3")
+        );
+        let (text, at) = o.annotation.clone().expect("annotated");
+        assert_eq!(text, "L2 1.0123 / L∞ 1.5000");
+        assert!(at.y > d.fragments[0].label_at.y && at.x == d.fragments[0].label_at.x);
+        // The legend sits right of the scale bar; the sheet grew to hold it.
+        let legend = d.legend.clone().expect("legend");
+        assert!(legend.origin.x > d.scale_bar.origin.x + d.scale_bar.extent().x);
+        assert!(d.width_mm >= legend.max_corner().x + LEGEND_MARGIN_MM);
+        assert!(d.width_mm > plain.width_mm);
+        // Slices that do not match are an error.
+        assert!(matches!(
+            add_overlays(&mut d, &[], &[], &params),
+            Err(Error::Param { .. })
+        ));
+    }
+}

@@ -5,7 +5,9 @@ use crate::export::export;
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
 use crate::io::{list_objects, load_model_objects, select_object};
-use crate::params::{FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units};
+use crate::params::{
+    DistortionMap, FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units,
+};
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
 use crate::{Error, Result};
@@ -233,6 +235,21 @@ pub struct PipelineOpts {
     /// Date in the title block, YYYY-MM-DD [default: today, UTC].
     #[arg(long, value_name = "YYYY-MM-DD", value_parser = parse_date)]
     pub date: Option<String>,
+    /// Do not trace the decoration into vector line art (the `linework` layer).
+    #[arg(long)]
+    pub no_linework: bool,
+    /// Line art: ink is luminance below this, 0..1 [default: Otsu's threshold per fragment].
+    #[arg(long, value_name = "Y")]
+    pub ink_threshold: Option<f64>,
+    /// Line art: smoothing and simplification tolerance, mm on the drawing.
+    #[arg(long, value_name = "MM", default_value_t = 0.1)]
+    pub line_tol: f64,
+    /// Add a `distortion` layer colouring every triangle by its area ratio or L2 stretch.
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub distortion: Option<DistortionArg>,
+    /// Write each fragment's L2 / L∞ stretch under its number.
+    #[arg(long)]
+    pub annotate: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -252,6 +269,14 @@ fn parse_paper(s: &str) -> std::result::Result<Paper, String> {
 
 fn parse_date(s: &str) -> std::result::Result<String, String> {
     crate::export::check_date(s).map(|()| s.to_string())
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DistortionArg {
+    /// Plane area over 3D area.
+    Area,
+    /// Sander's L2 stretch.
+    L2,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -335,6 +360,18 @@ impl PipelineOpts {
         if let Some(d) = self.dpi.filter(|d| !(1.0..=2400.0).contains(d)) {
             return bad("--dpi", format!("{d} is outside 1..2400"));
         }
+        if let Some(t) = self.ink_threshold.filter(|t| !(0.0..=1.0).contains(t)) {
+            return bad("--ink-threshold", format!("{t} is outside 0..1"));
+        }
+        if !(self.line_tol > 0.0 && self.line_tol <= 10.0) {
+            return bad(
+                "--line-tol",
+                format!(
+                    "{} mm is outside 0..10 (and must be above 0)",
+                    self.line_tol
+                ),
+            );
+        }
         Ok(Params {
             flip: self.flip,
             view_px: self.view_px,
@@ -378,6 +415,14 @@ impl PipelineOpts {
             paper: self.paper,
             pdf: self.pdf,
             date: self.date.clone(),
+            linework: !self.no_linework,
+            ink_threshold: self.ink_threshold,
+            line_tol_mm: self.line_tol,
+            distortion_map: self.distortion.map(|d| match d {
+                DistortionArg::Area => DistortionMap::Area,
+                DistortionArg::L2 => DistortionMap::L2,
+            }),
+            annotate: self.annotate,
             ..Params::default()
         })
     }
@@ -567,7 +612,12 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
         "object" => object, "max_tilt" => max_tilt_deg, "sheet" => sheet, "paper" => paper, "pdf" => pdf, "date" => date,
+        "object" => object, "ink_threshold" => ink_threshold, "line_tol" => line_tol_mm,
+        "distortion" => distortion_map, "annotate" => annotate,
     );
+    if explicit("no_linework") {
+        p.linework = cli.linework;
+    }
     if explicit("merge") {
         p.merges = cli.merges.clone();
     }

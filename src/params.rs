@@ -40,6 +40,16 @@ pub enum SurfaceModel {
     PiecewiseCylinder,
 }
 
+/// What the optional distortion map of the drawing colours each triangle by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistortionMap {
+    /// Plane area over 3D area.
+    Area,
+    /// Sander's L2 stretch.
+    L2,
+}
+
 /// Length unit of the model's coordinates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -159,6 +169,16 @@ pub struct Params {
     pub pdf: bool,
     /// The date in the title block, `YYYY-MM-DD`; `None` = today (UTC).
     pub date: Option<String>,
+    /// Trace the decoration into vector line art (the `linework` layer).
+    pub linework: bool,
+    /// Ink is luminance below this (0..1); `None` = Otsu's threshold, per fragment.
+    pub ink_threshold: Option<f64>,
+    /// Smoothing/simplification tolerance of the line art, mm on the drawing.
+    pub line_tol_mm: f64,
+    /// Colour every unrolled triangle by this (the `distortion` layer); `None` = no map.
+    pub distortion_map: Option<DistortionMap>,
+    /// Write each fragment's L2 / L∞ stretch under its number.
+    pub annotate: bool,
 }
 
 impl Default for Params {
@@ -191,6 +211,11 @@ impl Default for Params {
             paper: Paper::Fit,
             pdf: false,
             date: None,
+            linework: true,
+            ink_threshold: None,
+            line_tol_mm: 0.1,
+            distortion_map: None,
+            annotate: false,
         }
     }
 }

@@ -16,6 +16,7 @@ use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
+use crate::overlay::{OverlayParams, add_overlays};
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::segment::{Cut, SPLIT_PIECE, cut_core, default_tolerance, select_side};
 use crate::split::assemble;
@@ -567,7 +568,7 @@ pub fn draw(
     title: &str,
 ) -> Result<Drawing> {
     let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
-    build_drawing(
+    let mut drawing = build_drawing(
         &unrolled.fragments,
         &outlines,
         &unrolled.offsets,
@@ -578,7 +579,10 @@ pub fn draw(
             margin_mm: 10.0,
             title: title.to_string(),
         },
-    )
+    )?;
+    let overlays = OverlayParams::from_params(params, mm_per_unit(prep, params));
+    add_overlays(&mut drawing, &unrolled.fragments, baked, &overlays)?;
+    Ok(drawing)
 }
 
 /// Rows the profile is sliced at (over the pot's height).

@@ -74,6 +74,7 @@ fn the_sheet_has_its_layers_profile_and_title_block() {
         layers(&svg),
         [
             "decoration",
+            "linework",
             "outlines",
             "labels",
             "profile",
@@ -323,6 +324,7 @@ fn inkscape_opens_the_layers_and_exports_like_resvg() {
         .collect();
     for layer in [
         "decoration",
+        "linework",
         "outlines",
         "labels",
         "profile",

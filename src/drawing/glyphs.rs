@@ -331,6 +331,34 @@ fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         ],
         &[(2.0, 5.6), (2.0, 6.0)],
     ];
+    // For the distortion annotations ("L2 1.0012 / L∞ 1.0345").
+    const INFINITY: &[Stroke] = &[&[
+        (5.5, 3.5),
+        (5.24, 4.21),
+        (4.66, 4.55),
+        (4.05, 4.51),
+        (3.54, 4.25),
+        (3.12, 3.89),
+        (2.75, 3.5),
+        (2.38, 3.11),
+        (1.96, 2.75),
+        (1.45, 2.49),
+        (0.84, 2.45),
+        (0.26, 2.79),
+        (0.0, 3.5),
+        (0.26, 4.21),
+        (0.84, 4.55),
+        (1.45, 4.51),
+        (1.96, 4.25),
+        (2.38, 3.89),
+        (2.75, 3.5),
+        (3.12, 3.11),
+        (3.54, 2.75),
+        (4.05, 2.49),
+        (4.66, 2.45),
+        (5.24, 2.79),
+        (5.5, 3.5),
+    ]];
     Some(match c {
         '0' => (ZERO, 4.0),
         '1' => (ONE, 4.0),
@@ -379,6 +407,7 @@ fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         ',' => (COMMA, 1.0),
         '_' => (UNDERSCORE, 4.0),
         '/' => (SLASH, 3.0),
+        '∞' => (INFINITY, 5.5),
         '(' => (LPAREN, 1.5),
         ')' => (RPAREN, 1.2),
         '·' => (MIDDOT, 1.0),
@@ -499,7 +528,7 @@ mod tests {
 
     #[test]
     fn every_glyph_stays_in_its_cell() {
-        let all = "0123456789cm:.- ABCDEFGHIJKLMNOPQRSTUVWXYZabdefghijklnopqrstuvwxyzε()·=+?/";
+        let all = "0123456789cm:.- ABCDEFGHIJKLMNOPQRSTUVWXYZabdefghijklnopqrstuvwxyzε()·=+?/∞";
         for c in all.chars() {
             let g = glyph(c).unwrap_or_else(|| panic!("missing glyph {c:?}"));
             for s in g.strokes {
@@ -519,11 +548,11 @@ mod tests {
         }
         assert!(covers("10 cm 1:2.5"));
         assert!(covers("Vase_01.obj 2026-12-13 ε 0.123 ø 74 mm"));
-        assert!(!covers("10 ∞"));
+        assert!(!covers("10 §"));
         // A missing character takes the place and shape of `?`.
-        assert_eq!(text_width("∞", 6.0), text_width("?", 6.0));
+        assert_eq!(text_width("§", 6.0), text_width("?", 6.0));
         assert_eq!(
-            text_strokes("∞", 0.0, 0.0, 6.0),
+            text_strokes("§", 0.0, 0.0, 6.0),
             text_strokes("?", 0.0, 0.0, 6.0)
         );
     }

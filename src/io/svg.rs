@@ -36,6 +36,8 @@ use glam::DVec2;
 use svg::Document;
 use svg::node::element::{ClipPath, Definitions, Group, Image, Path, Rectangle, Title};
 
+mod overlay;
+
 const BLACK: &str = "#000000";
 const WHITE: &str = "#ffffff";
 /// Stroke width of the outlines, mm.
@@ -88,6 +90,12 @@ pub fn to_svg(drawing: &Drawing) -> String {
         decoration = decoration.add(image(k, f));
     }
     doc = doc.add(defs).add(decoration);
+    if let Some(g) = overlay::distortion_layer(drawing) {
+        doc = doc.add(g);
+    }
+    if let Some(g) = overlay::linework_layer(drawing) {
+        doc = doc.add(g);
+    }
 
     let mut outlines = layer("outlines")
         .set("fill", "none")
@@ -117,6 +125,7 @@ pub fn to_svg(drawing: &Drawing) -> String {
             LABEL_HEIGHT_MM,
         ));
     }
+    let labels = overlay::annotations(labels, drawing);
     doc = doc.add(labels);
     if let Some(p) = &drawing.profile {
         doc = doc.add(profile_layer(p));

@@ -4,7 +4,7 @@
 use crate::export::export;
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
-use crate::io::{list_objects, load_model_objects, select_object};
+use crate::io::{list_objects, load_model_objects_within, preflight, select_object};
 use crate::params::{FitKind, Params, Side, SurfaceModel, Units};
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
@@ -185,6 +185,10 @@ pub struct PipelineOpts {
     /// `unroll --list-objects`) [default: the largest by surface area].
     #[arg(long, value_name = "NAME")]
     pub object: Option<String>,
+    /// Refuse a model that would need more memory than this (estimated from its size and
+    /// header before loading): bytes, or with a suffix k, M, G (binary: 1G = 1024³ bytes).
+    #[arg(long, value_name = "SIZE", default_value = "4G", value_parser = crate::io::memory::parse_size)]
+    pub max_memory: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -354,7 +358,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             list_objects: list,
         } => {
             if list {
-                let (loaded, objects) = load_model_objects(&model)?;
+                let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
                 print!("{}", objects_table(&loaded, &objects));
                 return Ok(());
             }
@@ -373,11 +377,11 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                     .filter(|p| !p.as_os_str().is_empty())
                     .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
             });
-            unroll_cmd(&model, &dir, &params, quiet)?;
+            unroll_cmd(&model, &dir, &params, opts.max_memory, quiet)?;
         }
         Command::Curve { path: model, opts } => {
             let params = opts.params()?;
-            let (loaded, objects) = load_model_objects(&model)?;
+            let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
             let (mut loaded, note) =
                 select_object(loaded, &objects, params.object.as_deref(), &model)?;
             if let Some(note) = note {
@@ -419,6 +423,8 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
 /// `potroll tui MODEL` (and `potroll MODEL`).
 fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
     let params = args.opts.params()?;
+    // Whatever can be told without parsing the model is told before the screen is taken.
+    preflight(&model, args.opts.max_memory)?;
     crate::tui::run(crate::tui::TuiOptions {
         model,
         session: args.session,
@@ -455,7 +461,13 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
 }
 
 /// `potroll unroll`: the whole pipeline with progress on stderr.
-pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Result<()> {
+pub fn unroll_cmd(
+    model: &Path,
+    dir: &Path,
+    params: &Params,
+    max_memory: u64,
+    quiet: bool,
+) -> Result<()> {
     let say = |msg: &str| {
         if !quiet {
             eprintln!("potroll: {msg}");
@@ -468,7 +480,7 @@ pub fn unroll_cmd(model: &Path, dir: &Path, params: &Params, quiet: bool) -> Res
         .unwrap_or_else(|| "model".into());
     say(&format!("loading {}", model.display()));
     let mut load_timing = Timings::default();
-    let (loaded, objects) = load_timing.time("load", || load_model_objects(model))?;
+    let (loaded, objects) = load_timing.time("load", || load_model_objects_within(model, max_memory))?;
     let (mut loaded, note) = select_object(loaded, &objects, params.object.as_deref(), model)?;
     // The note travels with the load warnings: printed here, kept in the report.
     loaded.warnings.extend(note);

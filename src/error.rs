@@ -29,6 +29,14 @@ pub enum Error {
     /// A parameter is outside the range where it makes sense.
     #[error("invalid parameter {name}: {message}")]
     Param { name: &'static str, message: String },
+    /// The input would need more memory than `--max-memory` allows (estimated from its size
+    /// and header before loading; see `io::memory`).
+    #[error(
+        "{path}: would need about {} of memory (estimated from its size and header), more than the --max-memory limit of {}; raise --max-memory or decimate the mesh",
+        crate::io::memory::human(*need),
+        crate::io::memory::human(*limit)
+    )]
+    TooLarge { path: PathBuf, need: u64, limit: u64 },
     /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
     #[error("{path}: {message}")]
     Output { path: PathBuf, message: String },

@@ -53,11 +53,17 @@ pub fn load(path: &Path) -> Result<Loaded> {
 /// Loads a .gltf or .glb file and the objects it holds (see [`Object`]).
 pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_bytes(path, &bytes)
+}
+
+/// [`load_objects`] from the file's content: `path` only names the file in messages and
+/// gives the folder that external buffers and images are looked up in.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
     let bad = |m: String| Error::bad_model(path, m);
     let (json_bytes, blob) = if bytes.starts_with(b"glTF") {
-        split_glb(&bytes).map_err(bad)?
+        split_glb(bytes).map_err(bad)?
     } else {
-        (&bytes[..], None)
+        (bytes, None)
     };
     let root: json::Root = serde_json::from_slice(json_bytes)
         .map_err(|e| bad(format!("not a valid glTF document: {e}")))?;

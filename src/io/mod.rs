@@ -1,7 +1,10 @@
 //! I/O at the edges: model loaders in, drawing writers out. Nothing else touches files.
 
 pub mod atomic;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod gltf;
+pub mod memory;
 pub mod obj;
 pub mod obj_out;
 pub mod objects;
@@ -45,26 +48,55 @@ pub fn load_model(path: &Path) -> Result<Loaded> {
 
 /// [`load_model`], plus the objects of the file (empty ones dropped, names made unique);
 /// [`select_object`] keeps one of them.
+/// Refuses a model that would need more than [`memory::DEFAULT_MAX_MEMORY`].
 pub fn load_model_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
-    let (loaded, mut objects) = load_any(path)?;
-    objects::tidy(&mut objects);
-    Ok((loaded, objects))
+    load_model_objects_within(path, memory::DEFAULT_MAX_MEMORY)
 }
 
-fn load_any(path: &Path) -> Result<(Loaded, Vec<Object>)> {
+/// [`load_model_objects`], refusing ([`Error::TooLarge`]) before reading it whole a model
+/// whose estimated memory ([`memory::estimate`]) exceeds `max_memory` bytes.
+pub fn load_model_objects_within(path: &Path, max_memory: u64) -> Result<(Loaded, Vec<Object>)> {
+    preflight(path, max_memory)?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    load_model_bytes(path, &bytes)
+}
+
+/// The checks that need no parsing: `path` is a file (not a folder, not missing) of a
+/// format potroll reads, within `max_memory` bytes by its estimate. Cheap enough to run
+/// before the TUI takes over the terminal.
+pub fn preflight(path: &Path, max_memory: u64) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::bad_model(path, "is a folder, not a model file"));
+    }
+    format_of(path)?;
+    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    memory::check(path, max_memory)
+}
+
+/// The loader of a model format, by extension.
+type LoadFn = fn(&Path, &[u8]) -> Result<(Loaded, Vec<Object>)>;
+
+fn format_of(path: &Path) -> Result<LoadFn> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    if path.is_dir() {
-        return Err(Error::bad_model(path, "is a folder, not a model file"));
-    }
     match ext.as_deref() {
-        Some("obj") => obj::load_objects(path),
-        Some("gltf") | Some("glb") => gltf::load_objects(path),
-        Some("ply") => ply::load_objects(path),
+        Some("obj") => Ok(obj::from_bytes),
+        Some("gltf") | Some("glb") => Ok(gltf::from_bytes),
+        Some("ply") => Ok(ply::from_bytes),
         _ => Err(Error::UnsupportedFormat {
             path: path.to_path_buf(),
         }),
     }
+}
+
+/// Loads a model from its content `bytes`, by the extension of `path` (which also names the
+/// file in messages and gives the folder side files such as textures are looked up in).
+/// The objects are tidied as by [`load_model_objects`]. This is the entry point of the
+/// fuzz targets.
+pub fn load_model_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
+    let (loaded, mut objects) = format_of(path)?(path, bytes)?;
+    objects::tidy(&mut objects);
+    Ok((loaded, objects))
 }

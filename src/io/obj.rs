@@ -43,7 +43,13 @@ pub fn load(path: &Path) -> Result<Loaded> {
 /// Loads an OBJ file and the objects it holds (see [`Object`]).
 pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let text = String::from_utf8_lossy(&bytes);
+    from_bytes(path, &bytes)
+}
+
+/// [`load_objects`] from the file's content: `path` only names the file in messages and
+/// gives the folder that material libraries are looked up in.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
+    let text = String::from_utf8_lossy(bytes);
     let mut warnings = Vec::new();
     let text = prescan(&text, &mut warnings).map_err(|m| Error::bad_model(path, m))?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();

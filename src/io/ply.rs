@@ -30,10 +30,16 @@ pub fn load(path: &Path) -> Result<Loaded> {
 /// Loads a PLY file and the objects it holds (see [`Object`]).
 pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_bytes(path, &bytes)
+}
+
+/// [`load_objects`] from the file's content: `path` only names the file in messages and
+/// gives the folder that texture files are looked up in.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
     let bad = |m: String| Error::bad_model(path, m);
     let parser = ply_rs_bw::parser::Parser::<DefaultElement>::new();
     let ply = parser
-        .read_ply(&mut std::io::Cursor::new(&bytes[..]))
+        .read_ply(&mut std::io::Cursor::new(bytes))
         .map_err(|e| {
             bad(format!(
                 "not a readable PLY file: {}",

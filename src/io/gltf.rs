@@ -17,6 +17,8 @@
 //! colour is a display (sRGB-encoded) value like the texture it multiplies; both are encoded
 //! with the sRGB transfer curve (alpha unchanged).
 
+mod compressed;
+
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
 use super::{Loaded, Object};
@@ -35,6 +37,9 @@ use std::sync::Arc;
 /// accessor, and the material extensions only change shading, not the base colour.
 fn extension_supported(name: &str) -> bool {
     name == "KHR_mesh_quantization"
+        || name == "KHR_draco_mesh_compression"
+        || name == "EXT_meshopt_compression"
+        || name == "EXT_texture_webp"
         || name == "KHR_materials_unlit"
         || name == "KHR_materials_emissive_strength"
         || name == "KHR_materials_ior"
@@ -67,20 +72,26 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
     };
     let root: json::Root = serde_json::from_slice(json_bytes)
         .map_err(|e| bad(format!("not a valid glTF document: {e}")))?;
+    // The extensions' own fields are read from the plain JSON (the typed one drops them).
+    let raw: serde_json::Value = serde_json::from_slice(json_bytes)
+        .map_err(|e| bad(format!("not a valid glTF document: {e}")))?;
     if let Some(ext) = root
         .extensions_required
         .iter()
         .find(|e| !extension_supported(e))
     {
         return Err(bad(format!(
-            "requires the glTF extension {ext}, which potroll cannot read (re-export without it)"
+            "requires the glTF extension {ext}, which potroll cannot read (convert it with `gltf-transform copy` after removing the extension, or re-export without it)"
         )));
     }
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    let buffers = load_buffers(&root, &dir, blob).map_err(bad)?;
+    let buffers = load_buffers(&root, &raw, &dir, blob).map_err(bad)?;
+    let decoded = compressed::meshopt_views(&raw, &buffers).map_err(bad)?;
     let mut ctx = Ctx {
         root: &root,
+        raw: &raw,
         buffers: &buffers,
+        decoded_views: &decoded,
         dir,
         warnings: Vec::new(),
         images: HashMap::new(),
@@ -162,14 +173,24 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<Vec<u8>>), String> {
 }
 
 /// The bytes of every buffer, in order.
+/// A buffer that only stands in for EXT_meshopt_compression data (`fallback: true`, no
+/// URI) is empty: its views are decoded from the compressed buffer instead.
 fn load_buffers(
     root: &json::Root,
+    raw: &serde_json::Value,
     dir: &Path,
     blob: Option<Vec<u8>>,
 ) -> Result<Vec<Vec<u8>>, String> {
     let mut blob = blob;
     let mut out = Vec::with_capacity(root.buffers.len());
     for (i, b) in root.buffers.iter().enumerate() {
+        let fallback = raw["buffers"][i]["extensions"]["EXT_meshopt_compression"]["fallback"]
+            .as_bool()
+            .unwrap_or(false);
+        if fallback && b.uri.is_none() {
+            out.push(Vec::new());
+            continue;
+        }
         let data = match &b.uri {
             None => blob.take().ok_or_else(|| {
                 format!("buffer {i} refers to a GLB binary chunk that is missing")
@@ -250,7 +271,11 @@ struct Chunk {
 
 struct Ctx<'a> {
     root: &'a json::Root,
+    /// The same document as plain JSON, for the extensions' fields.
+    raw: &'a serde_json::Value,
     buffers: &'a [Vec<u8>],
+    /// Buffer views decoded from EXT_meshopt_compression, by view index.
+    decoded_views: &'a HashMap<usize, Vec<u8>>,
     dir: PathBuf,
     warnings: Vec<String>,
     /// Decoded images by glTF image index (`None`: failed, already warned).
@@ -317,7 +342,7 @@ impl Ctx<'_> {
                     .ok_or_else(|| format!("node {n} refers to missing mesh {}", m.value()))?;
                 let start = self.chunks.len();
                 for (p, prim) in mesh.primitives.iter().enumerate() {
-                    self.primitive(prim, &world)
+                    self.primitive(prim, (m.value(), p), &world)
                         .map_err(|e| format!("mesh {} primitive {p}: {e}", m.value()))?;
                 }
                 let name = [node.name.as_deref(), mesh.name.as_deref()]
@@ -335,7 +360,12 @@ impl Ctx<'_> {
         Ok(())
     }
 
-    fn primitive(&mut self, prim: &json::mesh::Primitive, world: &DMat4) -> Result<(), String> {
+    fn primitive(
+        &mut self,
+        prim: &json::mesh::Primitive,
+        (mesh_i, prim_i): (usize, usize),
+        world: &DMat4,
+    ) -> Result<(), String> {
         use json::mesh::{Mode, Semantic};
         let mode = match prim.mode {
             Checked::Valid(m) => m,
@@ -355,23 +385,31 @@ impl Ctx<'_> {
                 .push("skipped a primitive without POSITION".into());
             return Ok(());
         };
-        let local = self
-            .read_accessor(pos_acc)
-            .map_err(|e| format!("POSITION: {e}"))?;
+        let ext = &self.raw["meshes"][mesh_i]["primitives"][prim_i]["extensions"];
+        let draco = match ext.get("KHR_draco_mesh_compression") {
+            Some(d) => Some(compressed::Draco::decode(self, d)?),
+            None => None,
+        };
+        let read = |this: &Self, semantic: &str, acc: usize| match &draco {
+            Some(d) if d.has(semantic) => d.rows(this.root, semantic, acc),
+            _ => this.read_accessor(acc),
+        };
+        let local = read(self, "POSITION", pos_acc).map_err(|e| format!("POSITION: {e}"))?;
         let n = local.len();
         let positions: Vec<DVec3> = local
             .iter()
             .map(|p| world.transform_point3(DVec3::new(p[0], p[1], p[2])))
             .collect();
 
-        let indices: Vec<u32> = match prim.indices {
-            Some(a) => self
+        let indices: Vec<u32> = match (&draco, prim.indices) {
+            (Some(d), _) => d.indices(),
+            (None, Some(a)) => self
                 .read_accessor(a.value())
                 .map_err(|e| format!("indices: {e}"))?
                 .iter()
                 .map(|v| v[0] as u32)
                 .collect(),
-            None => (0..n as u32).collect(),
+            (None, None) => (0..n as u32).collect(),
         };
         if let Some(bad) = indices.iter().find(|&&i| i as usize >= n) {
             return Err(format!("index {bad} out of range ({n} vertices)"));
@@ -395,8 +433,7 @@ impl Ctx<'_> {
             None => None,
             Some(set) => match attr(Semantic::TexCoords(set)) {
                 Some(a) => {
-                    let t = self
-                        .read_accessor(a)
+                    let t = read(self, &format!("TEXCOORD_{set}"), a)
                         .map_err(|e| format!("TEXCOORD_{set}: {e}"))?;
                     Some(t.iter().map(|v| DVec2::new(v[0], v[1])).collect::<Vec<_>>())
                 }
@@ -414,7 +451,7 @@ impl Ctx<'_> {
                     self.root.accessors.get(a).map(|x| x.type_),
                     Some(Checked::Valid(json::accessor::Type::Vec3))
                 );
-                let c = self.read_accessor(a).map_err(|e| format!("COLOR_0: {e}"))?;
+                let c = read(self, "COLOR_0", a).map_err(|e| format!("COLOR_0: {e}"))?;
                 Some(
                     c.iter()
                         .map(|v| {
@@ -478,11 +515,14 @@ impl Ctx<'_> {
                 f[3].clamp(0.0, 1.0),
             ];
             if let Some(info) = &pbr.base_color_texture {
-                let image = self
-                    .root
-                    .get(info.index)
-                    .map(|t| t.source.value())
-                    .ok_or_else(|| format!("texture {} does not exist", info.index.value()))?;
+                let t = info.index.value();
+                // EXT_texture_webp names its WebP image in the extension; prefer it.
+                let webp = self.raw["textures"][t]["extensions"]["EXT_texture_webp"]["source"]
+                    .as_u64()
+                    .map(|i| i as usize);
+                let image = webp
+                    .or_else(|| self.root.textures.get(t).map(|t| t.source.value()))
+                    .ok_or_else(|| format!("texture {t} does not exist"))?;
                 mat.texture = self.image(image, &mat.name);
                 if mat.texture.is_some() {
                     uv_set = Some(info.tex_coord);
@@ -523,17 +563,7 @@ impl Ctx<'_> {
             .get(i)
             .ok_or_else(|| format!("image {i} does not exist"))?;
         if let Some(v) = img.buffer_view {
-            let view = self
-                .root
-                .get(v)
-                .ok_or_else(|| format!("buffer view {} does not exist", v.value()))?;
-            let buf = self
-                .buffers
-                .get(view.buffer.value())
-                .ok_or("buffer does not exist")?;
-            let start = view.byte_offset.map_or(0, |o| o.0) as usize;
-            let end = start.saturating_add(view.byte_length.0 as usize);
-            let bytes = buf.get(start..end).ok_or("image runs past its buffer")?;
+            let bytes = self.view_bytes(v.value())?;
             let name = img
                 .name
                 .clone()
@@ -550,6 +580,26 @@ impl Ctx<'_> {
             percent_decode(uri)
         };
         Ok((read_uri(uri, &self.dir)?, name))
+    }
+
+    /// The bytes of buffer view `view`: decoded from EXT_meshopt_compression, or the slice
+    /// of its buffer, bounds-checked.
+    fn view_bytes(&self, view: usize) -> Result<&[u8], String> {
+        if let Some(d) = self.decoded_views.get(&view) {
+            return Ok(d);
+        }
+        let v = self
+            .root
+            .buffer_views
+            .get(view)
+            .ok_or_else(|| format!("buffer view {view} does not exist"))?;
+        let buf = self
+            .buffers
+            .get(v.buffer.value())
+            .ok_or_else(|| format!("buffer {} does not exist", v.buffer.value()))?;
+        let start = v.byte_offset.map_or(0, |o| o.0) as usize;
+        buf.get(start..start.saturating_add(v.byte_length.0 as usize))
+            .ok_or_else(|| format!("buffer view {view} runs past the end of its buffer"))
     }
 
     /// Reads accessor `i` as rows of up to 4 components (unused ones 0), integer components
@@ -627,10 +677,6 @@ impl Ctx<'_> {
             .buffer_views
             .get(view)
             .ok_or_else(|| format!("buffer view {view} does not exist"))?;
-        let buf = self
-            .buffers
-            .get(v.buffer.value())
-            .ok_or_else(|| format!("buffer {} does not exist", v.buffer.value()))?;
         let size = match ct {
             C::I8 | C::U8 => 1,
             C::I16 | C::U16 => 2,
@@ -643,11 +689,7 @@ impl Ctx<'_> {
                 "buffer view {view}: stride {stride} < element size {elem}"
             ));
         }
-        let view_start = v.byte_offset.map_or(0, |o| o.0) as usize;
-        let view_len = v.byte_length.0 as usize;
-        let view_bytes = buf
-            .get(view_start..view_start.saturating_add(view_len))
-            .ok_or_else(|| format!("buffer view {view} runs past the end of its buffer"))?;
+        let view_bytes = self.view_bytes(view)?;
         if count == 0 {
             return Ok(Vec::new());
         }

@@ -28,6 +28,20 @@ pub fn decode(
     let mut reader = image::ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| format!("texture {source}: {e}"))?;
+    // The header says how large the image is: refuse before allocating anything for it.
+    let (w, h) = image::ImageReader::new(Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("texture {source}: {e}"))?
+        .into_dimensions()
+        .map_err(|e| format!("texture {source} could not be decoded: {e}"))?;
+    let need = super::memory::decoded_image_bytes(w, h) / 2;
+    if need > DECODE_BUDGET {
+        return Err(format!(
+            "texture {source} is {w}×{h} px: decoding it would take {}, more than the {} allowed for one texture (scale it down to at most {max_side} px a side)",
+            super::memory::human(need),
+            super::memory::human(DECODE_BUDGET)
+        ));
+    }
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(DECODE_BUDGET);
     reader.limits(limits);
@@ -106,6 +120,19 @@ mod tests {
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("big.png"), "{w:?}");
         assert_eq!(&t.rgba[0..4], &[9, 9, 9, 255]);
+    }
+
+    #[test]
+    fn a_huge_texture_is_refused_from_its_header() {
+        // 20000 × 20000 of one colour compresses to a few hundred kB; decoding would take 1.6 GB.
+        let img = image::GrayImage::new(20000, 20000);
+        let mut png = Cursor::new(Vec::new());
+        img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+        let png = png.into_inner();
+        assert!(png.len() < 2_000_000, "{}", png.len());
+        let mut w = Vec::new();
+        let e = decode(&png, "huge.png", MAX_TEXTURE_SIDE, &mut w).unwrap_err();
+        assert!(e.contains("huge.png") && e.contains("20000×20000") && e.contains("1.6 GB"), "{e}");
     }
 
     #[test]

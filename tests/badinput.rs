@@ -493,3 +493,67 @@ fn a_full_disk() {
         std::panic::resume_unwind(e);
     }
 }
+
+/// `potroll tui BAD` in a real terminal (tmux): it ends with exit 1 and the error, and the
+/// terminal is left in cooked mode (`stty` shows `icanon echo`, not `-icanon -echo`), both
+/// for what is refused before the screen is taken (a missing file, a folder, a model over
+/// `--max-memory`) and for what only loading finds (a NaN coordinate). Skipped without tmux.
+#[test]
+fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
+    if Command::new("tmux").arg("-V").output().is_err() {
+        potroll::test_support::skip("tmux is not installed: TUI bad-input case not run");
+        return;
+    }
+    let dir = temp_dir("bad-tui");
+    std::fs::write(dir.join("nan.obj"), "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(dir.join("pot.obj"), pot_obj(None)).unwrap();
+    std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
+    let socket = format!("potroll-bad-{}", std::process::id());
+    let tmux = |args: &[&str]| {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&socket)
+            .args(args)
+            .output()
+            .expect("tmux")
+    };
+    let cases = [
+        ("nan.obj", ""),
+        ("missing.obj", ""),
+        ("folder.obj", ""),
+        ("pot.obj", " --max-memory 1k"),
+    ];
+    for (k, (model, opts)) in cases.iter().enumerate() {
+        let started = tmux(&["new-session", "-d", "-s", "t", "-x", "100", "-y", "30", "env", "PS1=$ ", "TERM=xterm-256color", "sh"]);
+        assert!(started.status.success());
+        let report = dir.join(format!("stty-{k}.txt"));
+        let line = format!(
+            "{} tui {}{opts}; echo potroll-exit=$? > {}; stty -a >> {}",
+            env!("CARGO_BIN_EXE_potroll"),
+            dir.join(model).display(),
+            report.display(),
+            report.display()
+        );
+        tmux(&["send-keys", "-t", "t", &line, "Enter"]);
+        let start = std::time::Instant::now();
+        let text = loop {
+            let t = std::fs::read_to_string(&report).unwrap_or_default();
+            if t.contains("icanon") {
+                break t;
+            }
+            if start.elapsed().as_secs() > 20 {
+                let pane = tmux(&["capture-pane", "-p", "-t", "t"]);
+                tmux(&["kill-server"]);
+                panic!("{model}: no exit; pane:\n{}", String::from_utf8_lossy(&pane.stdout));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        };
+        let pane = String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-J", "-t", "t"]).stdout).into_owned();
+        tmux(&["kill-server"]);
+        assert!(text.starts_with("potroll-exit=1"), "{model}: {text}");
+        let words: Vec<&str> = text.split_whitespace().collect();
+        assert!(words.contains(&"icanon") && words.contains(&"echo"), "{model}: raw mode left on: {text}");
+        assert!(pane.contains("potroll: error: ") && pane.contains(model), "{model}: {pane}");
+        assert!(!pane.contains("panicked"), "{model}: {pane}");
+    }
+}

@@ -480,7 +480,8 @@ pub fn unroll_cmd(
         .unwrap_or_else(|| "model".into());
     say(&format!("loading {}", model.display()));
     let mut load_timing = Timings::default();
-    let (loaded, objects) = load_timing.time("load", || load_model_objects_within(model, max_memory))?;
+    let (loaded, objects) =
+        load_timing.time("load", || load_model_objects_within(model, max_memory))?;
     let (mut loaded, note) = select_object(loaded, &objects, params.object.as_deref(), model)?;
     // The note travels with the load warnings: printed here, kept in the report.
     loaded.warnings.extend(note);

@@ -36,7 +36,11 @@ pub enum Error {
         crate::io::memory::human(*need),
         crate::io::memory::human(*limit)
     )]
-    TooLarge { path: PathBuf, need: u64, limit: u64 },
+    TooLarge {
+        path: PathBuf,
+        need: u64,
+        limit: u64,
+    },
     /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
     #[error("{path}: {message}")]
     Output { path: PathBuf, message: String },

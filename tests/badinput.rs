@@ -29,7 +29,11 @@ fn pot_obj(mtl: Option<&str>) -> String {
     }
     for j in 0..nv {
         for i in 0..=nu {
-            s += &format!("vt {:.4} {:.4}\n", i as f64 / nu as f64, j as f64 / (nv - 1) as f64);
+            s += &format!(
+                "vt {:.4} {:.4}\n",
+                i as f64 / nu as f64,
+                j as f64 / (nv - 1) as f64
+            );
         }
     }
     for j in 0..nv - 1 {
@@ -57,7 +61,11 @@ fn good_outputs() -> &'static Vec<(String, Vec<u8>)> {
             "-o",
             dir.join("out").to_str().unwrap(),
         ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let mut v: Vec<_> = names(&dir.join("out"))
             .into_iter()
             .map(|n| {
@@ -85,11 +93,11 @@ fn lay_good_outputs(out: &Path, stem: &str) -> Vec<(PathBuf, Vec<u8>)> {
 
 fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut js = doc.to_string().into_bytes();
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();
@@ -182,7 +190,13 @@ struct Case {
     says: &'static str,
 }
 
-fn case(name: &'static str, model: &str, bytes: impl Into<Vec<u8>>, want: Want, says: &'static str) -> Case {
+fn case(
+    name: &'static str,
+    model: &str,
+    bytes: impl Into<Vec<u8>>,
+    want: Want,
+    says: &'static str,
+) -> Case {
     Case {
         name,
         model: model.into(),
@@ -298,15 +312,33 @@ fn catalogue() -> Vec<Case> {
         usage("max memory not a size", vec!["--max-memory", "plenty"], "--max-memory"),
         usage("merge not a pair", vec!["--merge", "2"], "--merge"),
     ];
-    let mut small = case("model over --max-memory", "pot.obj", pot.clone(), Want::Input, "--max-memory limit of 1.0 kB");
+    let mut small = case(
+        "model over --max-memory",
+        "pot.obj",
+        pot.clone(),
+        Want::Input,
+        "--max-memory limit of 1.0 kB",
+    );
     small.args = vec!["--max-memory", "1000"];
     v.push(small);
-    let mut missing = case("file that does not exist", "missing.obj", "", Want::Input, "No such file");
+    let mut missing = case(
+        "file that does not exist",
+        "missing.obj",
+        "",
+        Want::Input,
+        "No such file",
+    );
     missing.bytes = None;
     v.push(missing);
     // A model name that is not UTF-8 (Linux file names are bytes).
     use std::os::unix::ffi::OsStringExt;
-    let mut raw = case("non-UTF-8 file name", "x", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", Want::Input, "non-finite");
+    let mut raw = case(
+        "non-UTF-8 file name",
+        "x",
+        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+        Want::Input,
+        "non-finite",
+    );
     raw.model = OsString::from_vec(b"caf\xe9-\xff.obj".to_vec());
     v.push(raw);
     v
@@ -325,10 +357,16 @@ fn one_line(name: &str, stderr: &str, says: &str, file: Option<&str>) {
     assert!(!stderr.contains("panicked"), "{name}: {stderr}");
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "{name}: want one line, got {stderr:?}");
-    assert!(lines[0].starts_with("potroll: error: ") || lines[0].starts_with("error: "), "{name}: {stderr}");
+    assert!(
+        lines[0].starts_with("potroll: error: ") || lines[0].starts_with("error: "),
+        "{name}: {stderr}"
+    );
     assert!(lines[0].contains(says), "{name}: {stderr:?} lacks {says:?}");
     if let Some(f) = file {
-        assert!(lines[0].contains(f), "{name}: {stderr:?} does not name {f:?}");
+        assert!(
+            lines[0].contains(f),
+            "{name}: {stderr:?} does not name {f:?}"
+        );
     }
 }
 
@@ -353,7 +391,12 @@ fn every_case_of_the_catalogue() {
     for s in &seen {
         println!("{s}");
     }
-    assert!(failed.is_empty(), "{} cases failed:\n{}", failed.len(), failed.join("\n"));
+    assert!(
+        failed.is_empty(),
+        "{} cases failed:\n{}",
+        failed.len(),
+        failed.join("\n")
+    );
 }
 
 /// Runs case number `k`, checks it, and returns its last stderr line.
@@ -368,7 +411,11 @@ fn run_case(k: usize, c: &Case) -> String {
             std::fs::write(dir.join(n), b).unwrap();
         }
         let out = dir.join("out");
-        let stem = Path::new(&c.model).file_stem().unwrap().to_string_lossy().into_owned();
+        let stem = Path::new(&c.model)
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         let before = lay_good_outputs(&out, &stem);
         let mut args: Vec<OsString> = vec!["unroll".into()];
         if c.want != Want::Warning {
@@ -393,7 +440,8 @@ fn run_case(k: usize, c: &Case) -> String {
             Want::Warning => {
                 assert_eq!(r.status.code(), Some(0), "{}: {stderr}", c.name);
                 assert!(!stderr.contains("panicked"), "{}: {stderr}", c.name);
-                let warnings: Vec<&str> = stderr.lines().filter(|l| l.contains("warning")).collect();
+                let warnings: Vec<&str> =
+                    stderr.lines().filter(|l| l.contains("warning")).collect();
                 assert!(
                     warnings.iter().any(|l| l.contains(c.says)),
                     "{}: no warning naming {:?}: {stderr}",
@@ -408,10 +456,21 @@ fn run_case(k: usize, c: &Case) -> String {
             .map(|(p, _)| p.file_name().unwrap().to_string_lossy().into_owned())
             .collect();
         want_names.sort();
-        assert_eq!(names(&out), want_names, "{}: the output folder changed", c.name);
+        assert_eq!(
+            names(&out),
+            want_names,
+            "{}: the output folder changed",
+            c.name
+        );
         if c.want != Want::Warning {
             for (p, bytes) in &before {
-                assert_eq!(&std::fs::read(p).unwrap(), bytes, "{}: {} was touched", c.name, p.display());
+                assert_eq!(
+                    &std::fs::read(p).unwrap(),
+                    bytes,
+                    "{}: {} was touched",
+                    c.name,
+                    p.display()
+                );
             }
         }
         let _ = std::fs::remove_dir_all(&dir);
@@ -430,7 +489,12 @@ fn a_folder_given_as_the_model() {
         let r = potroll(&[cmd, &[model.to_str().unwrap()]].concat());
         let cmd = cmd[0];
         assert_eq!(r.status.code(), Some(1), "{cmd}");
-        one_line(cmd, &String::from_utf8_lossy(&r.stderr), "is a folder", Some(model.to_str().unwrap()));
+        one_line(
+            cmd,
+            &String::from_utf8_lossy(&r.stderr),
+            "is a folder",
+            Some(model.to_str().unwrap()),
+        );
     }
     for (p, b) in before {
         assert_eq!(std::fs::read(p).unwrap(), b);
@@ -445,9 +509,20 @@ fn an_unwritable_output_folder() {
     std::fs::write(dir.join("pot.obj"), pot_obj(None)).unwrap();
     std::fs::write(dir.join("file"), b"x").unwrap();
     let out = dir.join("file/out");
-    let r = potroll(&["unroll", "-q", dir.join("pot.obj").to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let r = potroll(&[
+        "unroll",
+        "-q",
+        dir.join("pot.obj").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(1));
-    one_line("unwritable", &String::from_utf8_lossy(&r.stderr), "Not a directory", Some(out.to_str().unwrap()));
+    one_line(
+        "unwritable",
+        &String::from_utf8_lossy(&r.stderr),
+        "Not a directory",
+        Some(out.to_str().unwrap()),
+    );
     assert_eq!(names(&dir), vec!["file", "pot.obj"]);
 }
 
@@ -464,7 +539,9 @@ fn a_full_disk() {
         .arg(&mnt)
         .output();
     if !m.as_ref().is_ok_and(|o| o.status.success()) {
-        potroll::test_support::skip("cannot mount a small tmpfs here (not root?): full-disk case not run");
+        potroll::test_support::skip(
+            "cannot mount a small tmpfs here (not root?): full-disk case not run",
+        );
         return;
     }
     let result = std::panic::catch_unwind(|| {
@@ -473,10 +550,21 @@ fn a_full_disk() {
         let used: usize = before.iter().map(|(_, b)| b.len()).sum();
         let fill = (512 * 1024usize).saturating_sub(used + 8 * 1024 + 16 * 1024);
         let _ = std::fs::write(mnt.join("filler"), vec![7u8; fill]);
-        let r = potroll(&["unroll", "-q", dir.join("pot.obj").to_str().unwrap(), "-o", mnt.to_str().unwrap()]);
+        let r = potroll(&[
+            "unroll",
+            "-q",
+            dir.join("pot.obj").to_str().unwrap(),
+            "-o",
+            mnt.to_str().unwrap(),
+        ]);
         let stderr = String::from_utf8_lossy(&r.stderr).into_owned();
         assert_eq!(r.status.code(), Some(1), "{stderr}");
-        one_line("full disk", &stderr, "No space left on device", Some(mnt.to_str().unwrap()));
+        one_line(
+            "full disk",
+            &stderr,
+            "No space left on device",
+            Some(mnt.to_str().unwrap()),
+        );
         let mut want: Vec<String> = before
             .iter()
             .map(|(p, _)| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -505,7 +593,11 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
         return;
     }
     let dir = temp_dir("bad-tui");
-    std::fs::write(dir.join("nan.obj"), "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        dir.join("nan.obj"),
+        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
     std::fs::write(dir.join("pot.obj"), pot_obj(None)).unwrap();
     std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
     let socket = format!("potroll-bad-{}", std::process::id());
@@ -524,7 +616,20 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
         ("pot.obj", " --max-memory 1k"),
     ];
     for (k, (model, opts)) in cases.iter().enumerate() {
-        let started = tmux(&["new-session", "-d", "-s", "t", "-x", "100", "-y", "30", "env", "PS1=$ ", "TERM=xterm-256color", "sh"]);
+        let started = tmux(&[
+            "new-session",
+            "-d",
+            "-s",
+            "t",
+            "-x",
+            "100",
+            "-y",
+            "30",
+            "env",
+            "PS1=$ ",
+            "TERM=xterm-256color",
+            "sh",
+        ]);
         assert!(started.status.success());
         let report = dir.join(format!("stty-{k}.txt"));
         let line = format!(
@@ -544,16 +649,26 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
             if start.elapsed().as_secs() > 20 {
                 let pane = tmux(&["capture-pane", "-p", "-t", "t"]);
                 tmux(&["kill-server"]);
-                panic!("{model}: no exit; pane:\n{}", String::from_utf8_lossy(&pane.stdout));
+                panic!(
+                    "{model}: no exit; pane:\n{}",
+                    String::from_utf8_lossy(&pane.stdout)
+                );
             }
             std::thread::sleep(std::time::Duration::from_millis(100));
         };
-        let pane = String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-J", "-t", "t"]).stdout).into_owned();
+        let pane = String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-J", "-t", "t"]).stdout)
+            .into_owned();
         tmux(&["kill-server"]);
         assert!(text.starts_with("potroll-exit=1"), "{model}: {text}");
         let words: Vec<&str> = text.split_whitespace().collect();
-        assert!(words.contains(&"icanon") && words.contains(&"echo"), "{model}: raw mode left on: {text}");
-        assert!(pane.contains("potroll: error: ") && pane.contains(model), "{model}: {pane}");
+        assert!(
+            words.contains(&"icanon") && words.contains(&"echo"),
+            "{model}: raw mode left on: {text}"
+        );
+        assert!(
+            pane.contains("potroll: error: ") && pane.contains(model),
+            "{model}: {pane}"
+        );
         assert!(!pane.contains("panicked"), "{model}: {pane}");
     }
 }

@@ -8,7 +8,9 @@ use potroll::mesh::Mesh;
 use std::path::PathBuf;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 fn bounds(m: &Mesh) -> (DVec3, DVec3) {
@@ -66,8 +68,15 @@ fn every_compressed_variant_loads_as_the_obj_sample() {
             mean_uv(m),
             mean_uv(&obj.mesh)
         );
-        let tex = m.materials[0].texture.as_ref().unwrap_or_else(|| panic!("{name}: no texture: {:?}", l.warnings));
-        assert_eq!((tex.width, tex.height), (png.width(), png.height()), "{name}");
+        let tex = m.materials[0]
+            .texture
+            .as_ref()
+            .unwrap_or_else(|| panic!("{name}: no texture: {:?}", l.warnings));
+        assert_eq!(
+            (tex.width, tex.height),
+            (png.width(), png.height()),
+            "{name}"
+        );
     }
 }
 
@@ -84,6 +93,9 @@ fn an_unreadable_draco_stream_is_one_line_naming_the_file() {
     let p = dir.join("broken.draco.glb");
     std::fs::write(&p, &bytes).unwrap();
     let e = load_model(&p).unwrap_err().to_string();
-    assert!(e.contains("broken.draco.glb") && e.contains("Draco") && !e.contains('\n'), "{e}");
+    assert!(
+        e.contains("broken.draco.glb") && e.contains("Draco") && !e.contains('\n'),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -242,9 +242,18 @@ fn gltf_bytes(path: &Path, dir: &Path) -> Option<u64> {
 
 /// The first bytes of an image stored in buffer view `view` of a GLB's binary chunk (which
 /// starts at `bin_at` in the file).
-fn image_view_head(path: &Path, doc: &serde_json::Value, view: u64, bin_at: Option<u64>) -> Option<Vec<u8>> {
+fn image_view_head(
+    path: &Path,
+    doc: &serde_json::Value,
+    view: u64,
+    bin_at: Option<u64>,
+) -> Option<Vec<u8>> {
     let v = doc["bufferViews"].get(view as usize)?;
-    if doc["buffers"].get(v["buffer"].as_u64()? as usize)?.get("uri").is_some() {
+    if doc["buffers"]
+        .get(v["buffer"].as_u64()? as usize)?
+        .get("uri")
+        .is_some()
+    {
         return None;
     }
     let at = bin_at?.checked_add(v["byteOffset"].as_u64().unwrap_or(0))?;
@@ -283,7 +292,10 @@ mod tests {
         assert_eq!(estimate(&p).unwrap(), 8000);
         assert!(check(&p, 8000).is_ok());
         let e = check(&p, 7999).unwrap_err().to_string();
-        assert!(e.starts_with(&p.display().to_string()) && e.contains("8.0 kB"), "{e}");
+        assert!(
+            e.starts_with(&p.display().to_string()) && e.contains("8.0 kB"),
+            "{e}"
+        );
     }
 
     #[test]

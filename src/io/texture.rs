@@ -132,7 +132,10 @@ mod tests {
         assert!(png.len() < 2_000_000, "{}", png.len());
         let mut w = Vec::new();
         let e = decode(&png, "huge.png", MAX_TEXTURE_SIDE, &mut w).unwrap_err();
-        assert!(e.contains("huge.png") && e.contains("20000×20000") && e.contains("1.6 GB"), "{e}");
+        assert!(
+            e.contains("huge.png") && e.contains("20000×20000") && e.contains("1.6 GB"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -44,7 +44,9 @@ pub(super) fn meshopt_views(
         let stride = num("byteStride")? as usize;
         let count = num("count")? as usize;
         if (count as u64).saturating_mul(stride as u64) > MAX_DECODED_BYTES {
-            return Err(err(format!("{count} × {stride} bytes is implausibly large")));
+            return Err(err(format!(
+                "{count} × {stride} bytes is implausibly large"
+            )));
         }
         let mode = Mode::parse(ext["mode"].as_str().unwrap_or(""))
             .map_err(|_| err(format!("unknown mode {}", ext["mode"])))?;

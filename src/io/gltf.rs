@@ -1132,9 +1132,9 @@ mod tests {
             ("tiny.glb", b"glTF\x02\0\0\0".to_vec()),
             ("junk.gltf", b"{not json".to_vec()),
         ];
-        let mut draco = base.clone();
-        draco["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
-        cases.push(("draco.glb", glb(&draco, &b.bin)));
+        let mut basisu = base.clone();
+        basisu["extensionsRequired"] = json!(["KHR_texture_basisu"]);
+        cases.push(("basisu.glb", glb(&basisu, &b.bin)));
         let mut short = base.clone();
         short["buffers"] = json!([{"byteLength": b.bin.len() + 100}]);
         cases.push(("short.glb", glb(&short, &b.bin)));
@@ -1153,8 +1153,8 @@ mod tests {
             let e = load(&d.join(name)).unwrap_err();
             let msg = e.to_string();
             assert!(msg.contains(name) && !msg.contains('\n'), "{msg}");
-            if name == "draco.glb" {
-                assert!(msg.contains("KHR_draco_mesh_compression"), "{msg}");
+            if name == "basisu.glb" {
+                assert!(msg.contains("KHR_texture_basisu"), "{msg}");
             }
             if name == "empty.glb" {
                 assert!(matches!(e, Error::Degenerate { .. }), "{msg}");

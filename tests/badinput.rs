@@ -600,11 +600,13 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
     .unwrap();
     std::fs::write(dir.join("pot.obj"), pot_obj(None)).unwrap();
     std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
-    let socket = format!("potroll-bad-{}", std::process::id());
+    // One tmux server per case (a socket of its own), so that one ending does not race the
+    // next one starting.
+    let socket = std::cell::Cell::new(0usize);
     let tmux = |args: &[&str]| {
         Command::new("tmux")
             .arg("-L")
-            .arg(&socket)
+            .arg(format!("potroll-bad-{}-{}", std::process::id(), socket.get()))
             .args(args)
             .output()
             .expect("tmux")
@@ -616,6 +618,7 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
         ("pot.obj", " --max-memory 1k"),
     ];
     for (k, (model, opts)) in cases.iter().enumerate() {
+        socket.set(k);
         let started = tmux(&[
             "new-session",
             "-d",
@@ -630,7 +633,7 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
             "TERM=xterm-256color",
             "sh",
         ]);
-        assert!(started.status.success());
+        assert!(started.status.success(), "{}", String::from_utf8_lossy(&started.stderr));
         let report = dir.join(format!("stty-{k}.txt"));
         let line = format!(
             "{} tui {}{opts}; echo potroll-exit=$? > {}; stty -a >> {}",

@@ -423,8 +423,11 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
 /// `potroll tui MODEL` (and `potroll MODEL`).
 fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
     let params = args.opts.params()?;
-    // Whatever can be told without parsing the model is told before the screen is taken.
-    preflight(&model, args.opts.max_memory)?;
+    // Whatever can be told of the model without parsing it is told before the screen is
+    // taken (the TUI itself checks first its theme, then a missing model or a folder).
+    if model.is_file() {
+        preflight(&model, args.opts.max_memory)?;
+    }
     crate::tui::run(crate::tui::TuiOptions {
         model,
         session: args.session,

@@ -606,7 +606,11 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
     let tmux = |args: &[&str]| {
         Command::new("tmux")
             .arg("-L")
-            .arg(format!("potroll-bad-{}-{}", std::process::id(), socket.get()))
+            .arg(format!(
+                "potroll-bad-{}-{}",
+                std::process::id(),
+                socket.get()
+            ))
             .args(args)
             .output()
             .expect("tmux")
@@ -633,7 +637,11 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
             "TERM=xterm-256color",
             "sh",
         ]);
-        assert!(started.status.success(), "{}", String::from_utf8_lossy(&started.stderr));
+        assert!(
+            started.status.success(),
+            "{}",
+            String::from_utf8_lossy(&started.stderr)
+        );
         let report = dir.join(format!("stty-{k}.txt"));
         let line = format!(
             "{} tui {}{opts}; echo potroll-exit=$? > {}; stty -a >> {}",

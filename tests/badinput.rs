@@ -317,7 +317,7 @@ fn catalogue() -> Vec<Case> {
         "pot.obj",
         pot.clone(),
         Want::Input,
-        "--max-memory limit of 1.0 kB",
+        "--max-memory limit of 1000 bytes",
     );
     small.args = vec!["--max-memory", "1000"];
     v.push(small);

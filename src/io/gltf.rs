@@ -80,8 +80,13 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
         .iter()
         .find(|e| !extension_supported(e))
     {
+        let how = if ext == "KHR_texture_basisu" {
+            "decompress its textures with `gltf-transform ktxdecompress IN.glb OUT.glb`"
+        } else {
+            "re-export the model without it"
+        };
         return Err(bad(format!(
-            "requires the glTF extension {ext}, which potroll cannot read (convert it with `gltf-transform copy` after removing the extension, or re-export without it)"
+            "requires the glTF extension {ext}, which potroll cannot read ({how})"
         )));
     }
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();

@@ -68,15 +68,17 @@ pub fn parse_size(s: &str) -> std::result::Result<u64, String> {
     }
 }
 
-/// A size in bytes for a message: `1.6 GB`, `512.0 MB`, `300 bytes` (decimal units).
+/// A size in bytes for a message, in the binary units `--max-memory` takes: `1.5 GiB`,
+/// `512.0 MiB`, `7.8 KiB`, `300 bytes`.
 pub fn human(bytes: u64) -> String {
     let b = bytes as f64;
-    if b >= 1e9 {
-        format!("{:.1} GB", b / 1e9)
-    } else if b >= 1e6 {
-        format!("{:.1} MB", b / 1e6)
-    } else if b >= 1e3 {
-        format!("{:.1} kB", b / 1e3)
+    let k = 1024.0;
+    if b >= k * k * k {
+        format!("{:.1} GiB", b / (k * k * k))
+    } else if b >= k * k {
+        format!("{:.1} MiB", b / (k * k))
+    } else if b >= k {
+        format!("{:.1} KiB", b / k)
     } else {
         format!("{bytes} bytes")
     }
@@ -293,7 +295,7 @@ mod tests {
         assert!(check(&p, 8000).is_ok());
         let e = check(&p, 7999).unwrap_err().to_string();
         assert!(
-            e.starts_with(&p.display().to_string()) && e.contains("8.0 kB"),
+            e.starts_with(&p.display().to_string()) && e.contains("7.8 KiB"),
             "{e}"
         );
     }

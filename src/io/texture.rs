@@ -133,7 +133,7 @@ mod tests {
         let mut w = Vec::new();
         let e = decode(&png, "huge.png", MAX_TEXTURE_SIDE, &mut w).unwrap_err();
         assert!(
-            e.contains("huge.png") && e.contains("20000×20000") && e.contains("1.6 GB"),
+            e.contains("huge.png") && e.contains("20000×20000") && e.contains("1.5 GiB"),
             "{e}"
         );
     }

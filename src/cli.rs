@@ -4,7 +4,7 @@
 use crate::export::export;
 use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
-use crate::io::{list_objects, load_model_objects, select_object};
+use crate::io::{list_objects, load_model_objects_within, preflight, select_object};
 use crate::params::{
     DistortionMap, FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units,
 };
@@ -250,6 +250,10 @@ pub struct PipelineOpts {
     /// Write each fragment's L2 / L∞ stretch under its number.
     #[arg(long)]
     pub annotate: bool,
+    /// Refuse a model that would need more memory than this (estimated from its size and
+    /// header before loading): bytes, or with a suffix k, M, G (binary: 1G = 1024³ bytes).
+    #[arg(long, value_name = "SIZE", default_value = "4G", value_parser = crate::io::memory::parse_size)]
+    pub max_memory: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -489,7 +493,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
             let model = paths.first().cloned().unwrap_or_default();
             if list {
-                let (loaded, objects) = load_model_objects(&model)?;
+                let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
                 print!("{}", objects_table(&loaded, &objects));
                 return Ok(());
             }
@@ -504,8 +508,9 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
             if collection {
                 let root = out.unwrap_or_else(|| PathBuf::from("."));
+                let max_memory = opts.max_memory;
                 crate::collection::run(&paths, &root, &params, quiet, |m, dir, p| {
-                    unroll_cmd(m, dir, p, true)
+                    unroll_cmd(m, dir, p, max_memory, true)
                 })?;
                 return Ok(());
             }
@@ -515,11 +520,11 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                     .filter(|p| !p.as_os_str().is_empty())
                     .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
             });
-            unroll_cmd(&model, &dir, &params, quiet)?;
+            unroll_cmd(&model, &dir, &params, opts.max_memory, quiet)?;
         }
         Command::Curve { path: model, opts } => {
             let params = opts.params()?;
-            let (loaded, objects) = load_model_objects(&model)?;
+            let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
             let (mut loaded, note) =
                 select_object(loaded, &objects, params.object.as_deref(), &model)?;
             if let Some(note) = note {
@@ -586,6 +591,11 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
 /// `potroll tui MODEL` (and `potroll MODEL`).
 fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
     let params = args.opts.params()?;
+    // Whatever can be told of the model without parsing it is told before the screen is
+    // taken (the TUI itself checks first its theme, then a missing model or a folder).
+    if model.is_file() {
+        preflight(&model, args.opts.max_memory)?;
+    }
     crate::tui::run(crate::tui::TuiOptions {
         model,
         session: args.session,
@@ -635,6 +645,7 @@ pub fn unroll_cmd(
     model: &Path,
     dir: &Path,
     params: &Params,
+    max_memory: u64,
     quiet: bool,
 ) -> Result<crate::collection::ModelSummary> {
     let say = |msg: &str| {
@@ -649,7 +660,8 @@ pub fn unroll_cmd(
         .unwrap_or_else(|| "model".into());
     say(&format!("loading {}", model.display()));
     let mut load_timing = Timings::default();
-    let (loaded, objects) = load_timing.time("load", || load_model_objects(model))?;
+    let (loaded, objects) =
+        load_timing.time("load", || load_model_objects_within(model, max_memory))?;
     let (mut loaded, note) = select_object(loaded, &objects, params.object.as_deref(), model)?;
     // The note travels with the load warnings: printed here, kept in the report.
     loaded.warnings.extend(note);

@@ -683,5 +683,14 @@ fn the_tui_on_bad_input_leaves_the_terminal_cooked() {
             "{model}: {pane}"
         );
         assert!(!pane.contains("panicked"), "{model}: {pane}");
+        let error_line = pane
+            .lines()
+            .find(|l| l.contains("potroll: error: "))
+            .unwrap_or_default();
+        assert_eq!(
+            error_line.matches(*model).count(),
+            1,
+            "{model}: the error names the model once: {error_line}"
+        );
     }
 }

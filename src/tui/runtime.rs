@@ -328,9 +328,12 @@ fn event_loop(
                 Msg::Loaded(l) => loaded = Some(l),
                 Msg::Prepared(Err(e)) => {
                     if app.is_none() {
+                        // The loader's errors already name the model: do not name it twice.
+                        let named = format!("{}: ", setup.model.display());
+                        let message = e.strip_prefix(&named).map_or(e.clone(), str::to_string);
                         return Err(Error::Degenerate {
                             path: setup.model.clone(),
-                            message: e,
+                            message,
                         });
                     }
                     jobs.preparing = false;

@@ -608,21 +608,7 @@ pub fn query_terminal(timeout: Duration) -> Option<Vec<u8>> {
 mod tests {
     use super::*;
 
-    fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> PreviewImage {
-        let mut rgba = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                rgba.extend_from_slice(&f(x, y));
-            }
-        }
-        PreviewImage {
-            generation: 0,
-            width: w,
-            height: h,
-            rgba,
-            graphics: None,
-        }
-    }
+    use crate::tui::preview::tests::image;
 
     /// The APC commands of a Kitty stream: (control keys, payload).
     fn kitty_commands(bytes: &[u8]) -> Vec<(String, String)> {

@@ -293,10 +293,11 @@ pub fn request(tx: &Sender<PreviewJob>, job: PreviewJob) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> PreviewImage {
+    /// A test image of `w × h` pixels coloured by `f(x, y)` (RGBA).
+    pub(crate) fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) -> PreviewImage {
         let mut rgba = Vec::new();
         for y in 0..h {
             for x in 0..w {

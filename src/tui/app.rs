@@ -99,7 +99,7 @@ pub enum Action {
     TogglePreview,
     /// Cycle the preview's drawing: half blocks / Kitty / Sixel (those available).
     CycleGraphics,
-    /// Write the four files.
+    /// Write the sheet (SVG, PNG, optional PDF), the report and the OBJ.
     Export,
     Undo,
     Redo,

@@ -223,7 +223,7 @@ pub const BINDINGS: &[Binding] = &[
         keys: "e",
         chords: &[Chord::ch('e')],
         action: Action::Export,
-        help: "export the four files",
+        help: "export sheet and files",
     },
     Binding {
         keys: "u",

@@ -4,6 +4,9 @@
 //! 1. **Luminance** `Y = 0.2126 R + 0.7152 G + 0.0722 B` of every opaque pixel, in `0..1`
 //!    (on the stored sRGB values: a bilinear blend of two colours blends their `Y` linearly,
 //!    which is what makes the edges below sub-pixel accurate).
+//!    With an automatic threshold the luminance is first **flattened** against the clay's
+//!    local brightness ([`flatten_shading`]): scans bake their lighting into the texture,
+//!    and one threshold would take a whole shaded side of the pot for ink.
 //! 2. **Ink threshold** `t`: given, or Otsu's (the split of the 256-bin histogram that
 //!    maximises the between-class variance `w₀ w₁ (μ₁ − μ₀)²`, taken in the middle of the
 //!    plateau of maxima, so two clean modes are split half way). Ink is the darker class. A
@@ -68,14 +71,121 @@ pub fn luminance(rgb: [u8; 3]) -> f64 {
 
 /// The 256-bin luminance histogram of the opaque pixels of `baked` (bin `round(255·Y)`).
 pub fn histogram(baked: &Baked) -> [u64; 256] {
+    field_histogram(&luminance_field(baked))
+}
+
+/// The luminance of every pixel of `baked` (row-major), NaN where it is transparent.
+pub fn luminance_field(baked: &Baked) -> Vec<f64> {
+    baked
+        .rgba
+        .chunks_exact(4)
+        .map(|p| {
+            if p[3] >= OPAQUE_ALPHA {
+                luminance([p[0], p[1], p[2]])
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
+}
+
+/// The 256-bin histogram of the finite values of `y` (bin `round(255·Y)`, clamped to 0..=255).
+fn field_histogram(y: &[f64]) -> [u64; 256] {
     let mut hist = [0u64; 256];
-    for p in baked.rgba.chunks_exact(4) {
-        if p[3] >= OPAQUE_ALPHA {
-            let bin = (luminance([p[0], p[1], p[2]]) * 255.0).round() as usize;
-            hist[bin.min(255)] += 1;
-        }
+    for &v in y.iter().filter(|v| v.is_finite()) {
+        hist[((v * 255.0).round().max(0.0) as usize).min(255)] += 1;
     }
     hist
+}
+
+/// Shading flattening: `Y' = Y · c / B`, where `B` is the local mean luminance of the clay
+/// (the pixels at or above the Otsu threshold of the current `Y'`) over a `(2r+1)²` window,
+/// and `c` the clay's global mean. Scans bake their lighting into the texture: one side of a
+/// pot is darker than the other, and a single threshold then takes a whole shaded side for
+/// ink. Dividing by the clay's own local brightness removes that slow variation and keeps
+/// the sharp edges of the paint (a smooth factor moves a steep edge's threshold crossing by
+/// far less than a pixel). Ink is left out of `B`, so a solid painted area does not lift
+/// itself; a window with no clay is doubled until it holds some. Three rounds (the clay mask of
+/// each flattened image is better than the one before: the raw one takes a dark side for ink). On uniform clay `B = c` and `Y' = Y`.
+///
+/// `y`: `w × h` row-major, NaN where transparent.
+pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
+    const ROUNDS: usize = 3;
+    let mut flat = y.to_vec();
+    if w == 0 || h == 0 || y.len() != w * h {
+        return flat;
+    }
+    for _ in 0..ROUNDS {
+        let Some((t, _, _)) = otsu(&field_histogram(&flat)) else {
+            return flat;
+        };
+        let clay = |i: usize| flat[i].is_finite() && flat[i] >= t;
+        // Summed-area tables of the clay's luminance and count, (w+1) × (h+1).
+        let stride = w + 1;
+        let mut sum = vec![0.0f64; stride * (h + 1)];
+        let mut cnt = vec![0u32; stride * (h + 1)];
+        let (mut total, mut n) = (0.0, 0u64);
+        for j in 0..h {
+            let (mut row_s, mut row_c) = (0.0, 0u32);
+            for i in 0..w {
+                let k = j * w + i;
+                if clay(k) {
+                    row_s += y[k];
+                    row_c += 1;
+                    total += y[k];
+                    n += 1;
+                }
+                let at = (j + 1) * stride + i + 1;
+                sum[at] = sum[at - stride] + row_s;
+                cnt[at] = cnt[at - stride] + row_c;
+            }
+        }
+        if n == 0 {
+            return flat;
+        }
+        let c = total / n as f64;
+        let boxed = |i: usize, j: usize, r: usize| {
+            let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(w));
+            let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(h));
+            let s = sum[j1 * stride + i1] - sum[j0 * stride + i1] - sum[j1 * stride + i0]
+                + sum[j0 * stride + i0];
+            let k = cnt[j1 * stride + i1] + cnt[j0 * stride + i0]
+                - cnt[j0 * stride + i1]
+                - cnt[j1 * stride + i0];
+            (s, k)
+        };
+        let mut next = vec![f64::NAN; w * h];
+        for j in 0..h {
+            for i in 0..w {
+                let k = j * w + i;
+                if !y[k].is_finite() {
+                    continue;
+                }
+                // The window grows (doubling) until it holds clay: paint wider than the
+                // window takes the brightness of the nearest clay, not its own.
+                let mut rr = r.max(1);
+                let b = loop {
+                    let (bs, bc) = boxed(i, j, rr);
+                    if bc > 0 {
+                        break bs / bc as f64;
+                    }
+                    if rr >= w.max(h) {
+                        break c;
+                    }
+                    rr *= 2;
+                };
+                next[k] = if b > 0.0 { y[k] * c / b } else { y[k] };
+            }
+        }
+        flat = next;
+    }
+    flat
+}
+
+/// The flattening window's half width in pixels for a `w × h` raster: a sixteenth of the
+/// longer side, at least 16 px (slow lighting, not paint, varies on that scale).
+pub fn flatten_radius(w: usize, h: usize) -> usize {
+    (w.max(h) / 16).max(16)
 }
 
 /// Otsu's split of `hist`: `(t, μ₀, μ₁)`, or `None` when the histogram holds fewer than two
@@ -133,26 +243,39 @@ pub fn otsu(hist: &[u64; 256]) -> Option<(f64, f64, f64)> {
 /// The ink threshold of `baked` under `params` (see the module docs), or `None` when the
 /// fragment is plain.
 pub fn ink_threshold(baked: &Baked, params: &TraceParams) -> Option<f64> {
+    ink_threshold_of(&luminance_field(baked), params)
+}
+
+/// [`ink_threshold`] on a luminance field.
+fn ink_threshold_of(y: &[f64], params: &TraceParams) -> Option<f64> {
     if let Some(t) = params.threshold {
         return Some(t);
     }
-    let (t, mu0, mu1) = otsu(&histogram(baked))?;
+    let (t, mu0, mu1) = otsu(&field_histogram(y))?;
     (mu1 - mu0 >= params.min_contrast).then_some(t)
 }
 
 /// Traces the ink of `baked` into closed loops (see the module docs).
 pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
-    let Some(threshold) = ink_threshold(baked, params) else {
+    let (w, h) = (baked.width as usize, baked.height as usize);
+    let raw = luminance_field(baked);
+    // An automatic threshold works on the shading-flattened luminance; a given one on the
+    // luminance as baked.
+    let y = if params.threshold.is_none() && raw.len() == w * h {
+        flatten_shading(&raw, w, h, flatten_radius(w, h))
+    } else {
+        raw
+    };
+    let Some(threshold) = ink_threshold_of(&y, params) else {
         return Linework::default();
     };
-    let (w, h) = (baked.width as usize, baked.height as usize);
     if w == 0 || h == 0 || baked.rgba.len() != w * h * 4 {
         return Linework {
             threshold: Some(threshold),
             loops: Vec::new(),
         };
     }
-    let field = ink_field(baked, threshold);
+    let field = ink_field(&y, w, h, threshold);
     let m = EXTEND_PX as f64;
     let grid_loops = contours(&field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
     let px = baked.px_size;
@@ -177,19 +300,19 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
     }
 }
 
-/// `t − Y` at every pixel (positive = ink), on the raster grown by [`EXTEND_PX`] pixels on
+/// `t − Y` at every pixel of the `bw × bh` luminance field `y` (positive = ink; NaN =
+/// transparent), on the raster grown by [`EXTEND_PX`] pixels on
 /// every side (`(w + 2E) × (h + 2E)`, row-major): transparent pixels (and those of the margin)
 /// next to opaque ones take their 4-neighbours' mean, ring by ring, [`EXTEND_PX`] times; the
 /// rest are −1 (clay).
-fn ink_field(baked: &Baked, threshold: f64) -> Vec<f32> {
+fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
     let e = EXTEND_PX;
-    let (bw, bh) = (baked.width as usize, baked.height as usize);
     let (w, h) = (bw + 2 * e, bh + 2 * e);
     let mut field = vec![f32::NAN; w * h];
-    for (j, row) in baked.rgba.chunks_exact(4 * bw).enumerate() {
-        for (i, p) in row.chunks_exact(4).enumerate() {
-            if p[3] >= OPAQUE_ALPHA {
-                field[(j + e) * w + i + e] = (threshold - luminance([p[0], p[1], p[2]])) as f32;
+    for (j, row) in y.chunks_exact(bw).enumerate() {
+        for (i, &v) in row.iter().enumerate() {
+            if v.is_finite() {
+                field[(j + e) * w + i + e] = (threshold - v) as f32;
             }
         }
     }
@@ -502,6 +625,69 @@ mod tests {
             }
         }
         assert!(lw.threshold.is_some());
+    }
+
+    #[test]
+    fn shading_is_flattened_so_a_dark_side_is_not_ink() {
+        // Clay lit from the left: its luminance falls from CLAY to 45 % of it across 200 px;
+        // three ink discs of radius 6 px, each at a third of the local clay's brightness.
+        // A single threshold over the raw image takes the dark side for ink; after
+        // flattening exactly the three discs are traced, each edge within half a pixel.
+        let centres = [
+            DVec2::new(30.0, 20.0),
+            DVec2::new(100.0, 20.0),
+            DVec2::new(170.0, 20.0),
+        ];
+        let b = raster(200, 40, 1.0, |p| {
+            let light = 1.0 - 0.55 * p.x / 200.0;
+            let inside = centres.iter().any(|c| p.distance(*c) < 6.0);
+            let f = if inside { light / 3.0 } else { light };
+            Some(CLAY.map(|c| (c as f64 * f).round() as u8))
+        });
+        let raw = otsu(&histogram(&b)).unwrap().0;
+        let dark_side = (b.width as usize / 2..b.width as usize)
+            .filter(|&i| {
+                luminance([
+                    b.rgba[4 * (20 * 200 + i)],
+                    b.rgba[4 * (20 * 200 + i) + 1],
+                    b.rgba[4 * (20 * 200 + i) + 2],
+                ]) < raw
+            })
+            .count();
+        assert!(
+            dark_side > 20,
+            "the raw threshold should misread the dark side ({dark_side} px)"
+        );
+        let lw = trace(&b, &params());
+        assert_eq!(lw.loops.len(), 3, "three discs, nothing else");
+        for l in &lw.loops {
+            let c = l.iter().copied().sum::<DVec2>() / l.len() as f64;
+            let near = centres
+                .iter()
+                .map(|k| k.distance(c))
+                .fold(f64::INFINITY, f64::min);
+            assert!(near < 0.5, "loop centred at {c}, {near} px from a disc");
+            for p in l {
+                let r = centres
+                    .iter()
+                    .map(|k| k.distance(*p))
+                    .fold(f64::INFINITY, f64::min);
+                assert!((r - 6.0).abs() < 0.75, "{p}: radius {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn flattening_leaves_uniform_clay_and_solid_paint_alone() {
+        // Uniform clay with a solid painted block wider than the window: B = c everywhere.
+        let (w, h) = (64, 32);
+        let y: Vec<f64> = (0..w * h)
+            .map(|k| if (k % w) < 40 { 0.2 } else { 0.8 })
+            .collect();
+        let flat = flatten_shading(&y, w, h, 4);
+        for (a, b) in y.iter().zip(&flat) {
+            assert!((a - b).abs() < 1e-12, "{a} → {b}");
+        }
     }
 
     #[test]

@@ -291,7 +291,8 @@ pub fn rollout_box(d: &Drawing) -> (DVec2, DVec2) {
     (lo, hi - lo)
 }
 
-/// Moves every fragment of `d` (outline, image, label) by `delta` mm.
+/// Moves every fragment of `d` (outline, image, label, placement, line art, distortion map,
+/// annotation) by `delta` mm.
 pub fn translate_fragments(d: &mut Drawing, delta: DVec2) {
     for f in &mut d.fragments {
         for c in &mut f.outline {
@@ -314,6 +315,22 @@ pub fn translate_fragments(d: &mut Drawing, delta: DVec2) {
         }
         f.image_min += delta;
         f.label_at += delta;
+        // The plane-to-sheet map and everything already placed with it move too.
+        f.placement.origin += delta;
+        for p in f.overlay.linework.iter_mut().flatten() {
+            *p += delta;
+        }
+        for p in f
+            .overlay
+            .distortion
+            .iter_mut()
+            .flat_map(|patch| patch.triangles.iter_mut().flatten())
+        {
+            *p += delta;
+        }
+        if let Some((_, at)) = &mut f.overlay.annotation {
+            *at += delta;
+        }
     }
 }
 
@@ -380,6 +397,11 @@ pub fn compose(
         layout.margin_mm,
     )?;
     translate_fragments(&mut d, at.rollout - lo);
+    // The distortion legend stays beside the scale bar.
+    let bar_delta = at.bar - d.scale_bar.origin;
+    if let Some(legend) = &mut d.legend {
+        legend.origin += bar_delta;
+    }
     d.scale_bar.origin = at.bar;
     title.origin = at.title;
     d.profile = profile.map(|(mut p, _)| {
@@ -389,6 +411,11 @@ pub fn compose(
     d.title_block = Some(title);
     d.width_mm = at.size.x;
     d.height_mm = at.size.y;
+    if let Some(legend) = &d.legend {
+        let corner = legend.max_corner() + DVec2::splat(crate::overlay::LEGEND_MARGIN_MM);
+        d.width_mm = d.width_mm.max(corner.x);
+        d.height_mm = d.height_mm.max(corner.y);
+    }
     Some(d)
 }
 
@@ -547,5 +574,52 @@ mod tests {
         assert!((t.origin.y + t.size.y - (c.height_mm - 10.0)).abs() < 1e-9);
         assert_eq!(t.rows.len(), 2);
         assert!(t.text_at(1, true).x > t.origin.x + t.label_width);
+    }
+
+    #[test]
+    fn compose_moves_the_overlays_and_placement_with_their_fragment() {
+        let o = Outline::Rect {
+            min: DVec2::ZERO,
+            max: DVec2::new(100.0, 40.0),
+        };
+        let mut d = single(o, &sheet(1.0, 1.0));
+        let q = DVec2::new(20.0, 10.0);
+        let f = &mut d.fragments[0];
+        let placed = f.placement.apply(q);
+        f.overlay.linework = vec![vec![placed, placed + DVec2::X, placed + DVec2::Y]];
+        f.overlay.annotation = Some(("L2 1".into(), placed));
+        f.overlay.distortion = vec![crate::distortion_map::Patch {
+            class: 0,
+            colour: [1, 2, 3],
+            triangles: vec![[placed; 3]],
+        }];
+        let first = |d: &Drawing| d.fragments[0].outline.iter().find_map(PathCmd::end);
+        let before = first(&d).expect("outline");
+        let drawn = draw_profile(&cylinder(), &marks(), 1.0, DVec2::ZERO).expect("profile");
+        let layout = SheetLayout {
+            orientation: Orientation::Landscape,
+            paper: Paper::Fit,
+            margin_mm: 10.0,
+            title_rows: vec![("file".into(), "pot.obj".into())],
+        };
+        let c = compose(d, Some(drawn), &layout).expect("composed");
+        let delta = first(&c).expect("outline") - before;
+        assert!(
+            delta.length() > 10.0,
+            "the rollout moved right of the profile"
+        );
+        let f = &c.fragments[0];
+        let close = |a: DVec2, b: DVec2| (a - b).length() < 1e-9;
+        assert!(close(f.placement.apply(q), placed + delta));
+        assert!(close(f.overlay.linework[0][0], placed + delta));
+        assert!(close(f.overlay.linework[0][2], placed + DVec2::Y + delta));
+        assert!(close(
+            f.overlay.annotation.as_ref().expect("note").1,
+            placed + delta
+        ));
+        assert!(close(
+            f.overlay.distortion[0].triangles[0][1],
+            placed + delta
+        ));
     }
 }

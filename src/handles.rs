@@ -438,7 +438,8 @@ pub(crate) fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
         .bounds()
         .map_or(1.0, |(lo, hi)| (hi - lo).length() * frac)
         .max(f64::MIN_POSITIVE);
-    let mut map: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut map: crate::fxmap::FxHashMap<[i64; 3], u32> =
+        crate::fxmap::with_capacity(mesh.positions.len());
     let mut id = Vec::with_capacity(mesh.positions.len());
     let mut count = 0u32;
     for p in &mesh.positions {

@@ -10,7 +10,6 @@
 
 use crate::mesh::Mesh;
 use glam::{DMat3, DVec3};
-use std::collections::HashMap;
 
 /// What [`classify`] says of a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,7 +105,8 @@ const WELD_FRAC: f64 = 1e-7;
 /// (its open rims lie at its ends); every one is the border of a hole.
 pub fn interior_boundary_edges(aligned: &Mesh, end_frac: f64) -> usize {
     let weld = crate::handles::weld_vertices(aligned, WELD_FRAC).id;
-    let mut uses: HashMap<(u32, u32), (u32, [u32; 2])> = HashMap::new();
+    let mut uses: crate::fxmap::FxHashMap<(u32, u32), (u32, [u32; 2])> =
+        crate::fxmap::with_capacity(aligned.triangles.len() * 3 / 2 + 16);
     for tri in &aligned.triangles {
         if tri.iter().any(|&v| v as usize >= weld.len()) {
             continue;

@@ -35,6 +35,7 @@
 
 use crate::mesh::Mesh;
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::TAU;
@@ -438,26 +439,46 @@ pub(crate) fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
         .bounds()
         .map_or(1.0, |(lo, hi)| (hi - lo).length() * frac)
         .max(f64::MIN_POSITIVE);
-    let mut map: crate::fxmap::FxHashMap<[i64; 3], u32> =
-        crate::fxmap::with_capacity(mesh.positions.len());
-    let mut id = Vec::with_capacity(mesh.positions.len());
-    let mut count = 0u32;
-    for p in &mesh.positions {
-        let key = p
-            .is_finite()
-            .then(|| (*p / cell).round().as_i64vec3().to_array());
-        let v = match key {
-            Some(k) => *map.entry(k).or_insert_with(|| {
-                count += 1;
-                count - 1
-            }),
-            None => {
-                count += 1;
-                count - 1
-            }
-        };
-        id.push(v);
+    // Sort the vertices by cell (non-finite ones each in a cell of their own, after the
+    // rest); a run of one cell is one welded vertex, numbered by the order of the run's first
+    // vertex in the mesh (as a single sequential pass with a map would number them).
+    let n = mesh.positions.len();
+    let mut order: Vec<(Option<[i64; 3]>, u32)> = mesh
+        .positions
+        .par_iter()
+        .enumerate()
+        .map(|(v, p)| {
+            let key = p
+                .is_finite()
+                .then(|| (*p / cell).round().as_i64vec3().to_array());
+            (key, v as u32)
+        })
+        .collect();
+    order.par_sort_unstable_by(|x, y| match (&x.0, &y.0) {
+        (Some(a), Some(b)) => a.cmp(b).then(x.1.cmp(&y.1)),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => x.1.cmp(&y.1),
+    });
+    // `first[v]`: the first vertex of v's cell; the runs are sorted by index inside.
+    let mut first = vec![0u32; n];
+    let mut is_first = vec![false; n];
+    for run in order.chunk_by(|x, y| x.0.is_some() && x.0 == y.0) {
+        let f = run[0].1;
+        is_first[f as usize] = true;
+        for &(_, v) in run {
+            first[v as usize] = f;
+        }
     }
+    let mut rank = vec![0u32; n];
+    let mut count = 0u32;
+    for (v, &f) in is_first.iter().enumerate() {
+        if f {
+            rank[v] = count;
+            count += 1;
+        }
+    }
+    let id: Vec<u32> = first.iter().map(|&f| rank[f as usize]).collect();
     Weld {
         id,
         count: count as usize,
@@ -522,6 +543,47 @@ mod tests {
         let flagged = found.count() as f64;
         let real = (0..n).filter(|&t| truth(t)).count() as f64;
         (tp / flagged.max(1.0), tp / real.max(1.0))
+    }
+
+    /// The welding by a sequential pass over the vertices with a map (the definition).
+    fn weld_by_map(mesh: &Mesh, frac: f64) -> Vec<u32> {
+        let cell = mesh
+            .bounds()
+            .map_or(1.0, |(lo, hi)| (hi - lo).length() * frac)
+            .max(f64::MIN_POSITIVE);
+        let mut map = HashMap::new();
+        let mut next = 0u32;
+        let mut fresh = || {
+            next += 1;
+            next - 1
+        };
+        mesh.positions
+            .iter()
+            .map(|p| match p.is_finite() {
+                true => *map
+                    .entry((*p / cell).round().as_i64vec3().to_array())
+                    .or_insert_with(&mut fresh),
+                false => fresh(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn weld_numbers_cells_by_first_vertex() {
+        let mut mesh = sample(SampleKind::Vase).0;
+        // Duplicates (exact and within the cell), non-finite vertices, out of order.
+        let p = mesh.positions.clone();
+        mesh.positions.push(p[5]);
+        mesh.positions.insert(3, DVec3::NAN);
+        mesh.positions.push(p[0] + DVec3::splat(1e-12));
+        mesh.positions.push(DVec3::new(f64::INFINITY, 0.0, 0.0));
+        mesh.positions.insert(0, p[7]);
+        let w = weld_vertices(&mesh, 1e-7);
+        let want = weld_by_map(&mesh, 1e-7);
+        assert_eq!(w.id, want);
+        assert_eq!(w.count, *want.iter().max().unwrap() as usize + 1);
+        assert!(w.count < mesh.positions.len());
+        assert!(weld_vertices(&Mesh::default(), 1e-7).id.is_empty());
     }
 
     #[test]

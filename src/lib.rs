@@ -23,7 +23,6 @@ pub mod error;
 pub mod export;
 pub mod facets;
 pub mod frustum;
-pub mod fxmap;
 pub mod handles;
 pub mod io;
 pub mod layout;

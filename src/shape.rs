@@ -10,6 +10,7 @@
 
 use crate::mesh::Mesh;
 use glam::{DMat3, DVec3};
+use rayon::prelude::*;
 
 /// What [`classify`] says of a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,22 +106,21 @@ const WELD_FRAC: f64 = 1e-7;
 /// (its open rims lie at its ends); every one is the border of a hole.
 pub fn interior_boundary_edges(aligned: &Mesh, end_frac: f64) -> usize {
     let weld = crate::handles::weld_vertices(aligned, WELD_FRAC).id;
-    let mut uses: crate::fxmap::FxHashMap<(u32, u32), (u32, [u32; 2])> =
-        crate::fxmap::with_capacity(aligned.triangles.len() * 3 / 2 + 16);
-    for tri in &aligned.triangles {
-        if tri.iter().any(|&v| v as usize >= weld.len()) {
-            continue;
-        }
-        for k in 0..3 {
-            let (v, w) = (tri[k], tri[(k + 1) % 3]);
-            let (a, b) = (weld[v as usize], weld[w as usize]);
-            if a == b {
-                continue;
-            }
-            let e = uses.entry((a.min(b), a.max(b))).or_insert((0, [v, w]));
-            e.0 += 1;
-        }
-    }
+    // Every edge between distinct welded vertices, keyed by its welded ends (low, high),
+    // with the original corners it joins; sorted by key, an edge used once is a run of one.
+    let mut edges: Vec<(u64, [u32; 2])> = aligned
+        .triangles
+        .par_iter()
+        .filter(|tri| tri.iter().all(|&v| (v as usize) < weld.len()))
+        .flat_map_iter(|tri| {
+            (0..3).filter_map(|k| {
+                let (v, w) = (tri[k], tri[(k + 1) % 3]);
+                let (a, b) = (weld[v as usize], weld[w as usize]);
+                (a != b).then(|| (((a.min(b) as u64) << 32) | a.max(b) as u64, [v, w]))
+            })
+        })
+        .collect();
+    edges.par_sort_unstable_by_key(|e| e.0);
     let (lo, hi) = aligned
         .positions
         .iter()
@@ -132,8 +132,9 @@ pub fn interior_boundary_edges(aligned: &Mesh, end_frac: f64) -> usize {
         let z = aligned.positions[v as usize].z;
         z > lo + margin && z < hi - margin
     };
-    uses.values()
-        .filter(|(n, [v, w])| *n == 1 && inside(*v) && inside(*w))
+    edges
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|run| run.len() == 1 && inside(run[0].1[0]) && inside(run[0].1[1]))
         .count()
 }
 

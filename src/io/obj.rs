@@ -28,6 +28,7 @@ use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh, Texture};
 use crate::{Error, Result};
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -115,62 +116,32 @@ struct MtlMaterial {
 /// number, not an arithmetic overflow inside tobj) and rewrites the few legal forms tobj
 /// rejects: `vt u` (one value) and files where only some `v` lines carry colours.
 fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>, String> {
-    let (mut nv, mut nvt, mut nvn) = (0u64, 0u64, 0u64);
-    let (mut coloured, mut plain, mut short_vt) = (0u64, 0u64, false);
-    for line in text.lines() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => {
-                nv += 1;
-                if words.count() >= 6 {
-                    coloured += 1;
-                } else {
-                    plain += 1;
-                }
-            }
-            Some("vt") => {
-                nvt += 1;
-                short_vt |= words.count() == 1;
-            }
-            Some("vn") => nvn += 1,
-            _ => {}
-        }
+    // Both passes run over line-aligned chunks in parallel; the second needs, per chunk, the
+    // counts of the chunks before it (for relative indices and line numbers).
+    let chunks = line_chunks(text, PRESCAN_CHUNK);
+    let counts: Vec<LineCounts> = chunks.par_iter().map(|c| count_lines(c)).collect();
+    let mut total = LineCounts::default();
+    let mut before = Vec::with_capacity(counts.len());
+    for c in &counts {
+        before.push(total);
+        total.add(c);
     }
-    let totals = [nv, nvt, nvn];
-    let mut so_far = [0u64; 3];
-    for (lineno, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => so_far[0] += 1,
-            Some("vt") => so_far[1] += 1,
-            Some("vn") => so_far[2] += 1,
-            Some("f") | Some("l") => {
-                for corner in words {
-                    for (k, part) in corner.split('/').enumerate() {
-                        if part.is_empty() {
-                            continue;
-                        }
-                        let what = ["vertex", "texture coordinate", "normal"];
-                        let (Some(kind), Ok(x)) = (what.get(k), part.parse::<i64>()) else {
-                            return Err(format!("line {}: bad face corner '{corner}'", lineno + 1));
-                        };
-                        let ok = match x {
-                            0 => false,
-                            x if x > 0 => x.unsigned_abs() <= totals[k],
-                            x => x.unsigned_abs() <= so_far[k],
-                        };
-                        if !ok {
-                            return Err(format!(
-                                "line {}: face refers to {kind} {x}, which does not exist ({} defined)",
-                                lineno + 1,
-                                totals[k]
-                            ));
-                        }
-                    }
-                }
-            }
-            _ => {}
-        }
+    let LineCounts {
+        v: nv,
+        coloured,
+        plain,
+        short_vt,
+        ..
+    } = total;
+    let totals = [total.v, total.vt, total.vn];
+    let first_error = chunks
+        .par_iter()
+        .zip(&before)
+        .map(|(c, b)| check_faces(c, b, &totals))
+        .find_first(Option::is_some)
+        .flatten();
+    if let Some(e) = first_error {
+        return Err(e);
     }
     let mixed_colours = coloured > 0 && plain > 0;
     if mixed_colours {
@@ -194,6 +165,120 @@ fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>
         out.push('\n');
     }
     Ok(Cow::Owned(out))
+}
+
+/// Bytes of OBJ text per parallel prescan chunk.
+const PRESCAN_CHUNK: usize = 1 << 20;
+
+/// `text` cut into pieces of about `size` bytes, each ending just after a newline (the last
+/// at the end of the text), so that their lines are the text's lines.
+fn line_chunks(text: &str, size: usize) -> Vec<&str> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(text.len() / size.max(1) + 1);
+    let mut start = 0;
+    while start < text.len() {
+        let mut end = (start + size.max(1)).min(text.len());
+        while end < text.len() && bytes[end - 1] != b'\n' {
+            end += 1;
+        }
+        out.push(&text[start..end]);
+        start = end;
+    }
+    out
+}
+
+/// Per-chunk tallies of the prescan's first pass.
+#[derive(Clone, Copy, Debug, Default)]
+struct LineCounts {
+    lines: u64,
+    v: u64,
+    vt: u64,
+    vn: u64,
+    coloured: u64,
+    plain: u64,
+    short_vt: bool,
+}
+
+impl LineCounts {
+    fn add(&mut self, o: &LineCounts) {
+        self.lines += o.lines;
+        self.v += o.v;
+        self.vt += o.vt;
+        self.vn += o.vn;
+        self.coloured += o.coloured;
+        self.plain += o.plain;
+        self.short_vt |= o.short_vt;
+    }
+}
+
+fn count_lines(text: &str) -> LineCounts {
+    let mut c = LineCounts::default();
+    for line in text.lines() {
+        c.lines += 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                c.v += 1;
+                if words.count() >= 6 {
+                    c.coloured += 1;
+                } else {
+                    c.plain += 1;
+                }
+            }
+            Some("vt") => {
+                c.vt += 1;
+                c.short_vt |= words.count() == 1;
+            }
+            Some("vn") => c.vn += 1,
+            _ => {}
+        }
+    }
+    c
+}
+
+/// The first bad face corner of chunk `text`, which follows the lines counted in `before`;
+/// `totals` are the whole file's vertex, texture-coordinate and normal counts.
+fn check_faces(text: &str, before: &LineCounts, totals: &[u64; 3]) -> Option<String> {
+    let mut so_far = [before.v, before.vt, before.vn];
+    for (i, line) in text.lines().enumerate() {
+        let lineno = before.lines as usize + i;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => so_far[0] += 1,
+            Some("vt") => so_far[1] += 1,
+            Some("vn") => so_far[2] += 1,
+            Some("f") | Some("l") => {
+                for corner in words {
+                    for (k, part) in corner.split('/').enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let what = ["vertex", "texture coordinate", "normal"];
+                        let (Some(kind), Ok(x)) = (what.get(k), part.parse::<i64>()) else {
+                            return Some(format!(
+                                "line {}: bad face corner '{corner}'",
+                                lineno + 1
+                            ));
+                        };
+                        let ok = match x {
+                            0 => false,
+                            x if x > 0 => x.unsigned_abs() <= totals[k],
+                            x => x.unsigned_abs() <= so_far[k],
+                        };
+                        if !ok {
+                            return Some(format!(
+                                "line {}: face refers to {kind} {x}, which does not exist ({} defined)",
+                                lineno + 1,
+                                totals[k]
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 /// Reads the MTL file(s) a `mtllib` line names, relative to the OBJ's folder `dir`. A line
@@ -685,6 +770,37 @@ mod tests {
             }
         }
         assert!(matches!(load(&d.join("absent.obj")), Err(Error::Io { .. })));
+    }
+
+    #[test]
+    fn prescan_over_many_chunks_counts_lines_and_indices_across_them() {
+        assert_eq!(line_chunks("a\nbb\nc", 2), vec!["a\n", "bb\n", "c"]);
+        assert_eq!(line_chunks("a\r\n\nb\n", 1), vec!["a\r\n", "\n", "b\n"]);
+        assert!(line_chunks("", 4).is_empty());
+        // ~3 MB: several chunks. Relative indices reach back across chunk borders.
+        let n = 300_000;
+        let mut text = String::new();
+        for i in 0..n {
+            text.push_str(&format!("v {i} 0 0\n"));
+        }
+        text.push_str(&format!("f 1 2 -{n}\nf -1 -2 -3\n"));
+        assert!(line_chunks(&text, PRESCAN_CHUNK).len() > 2);
+        assert!(prescan(&text, &mut Vec::new()).is_ok());
+        let bad = format!("{text}f 1 2 -{}\n", n + 1);
+        assert_eq!(
+            prescan(&bad, &mut Vec::new()).err().as_deref(),
+            Some(format!(
+                "line {}: face refers to vertex -{}, which does not exist ({n} defined)",
+                n + 3,
+                n + 1
+            ))
+            .as_deref()
+        );
+        let late = format!("{text}f 1 2 {}\n{}f x\n", n + 1, "v 0 0 0\n");
+        assert_eq!(
+            prescan(&late, &mut Vec::new()).err().as_deref(),
+            Some(format!("line {}: bad face corner 'x'", n + 5)).as_deref()
+        );
     }
 
     #[test]

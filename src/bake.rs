@@ -134,38 +134,44 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
 /// texture space in texels² (uv area × width × height), weighted by `A₃`. Triangles with no
 /// area in either space are ignored; None when none is left.
 pub fn texel_size(fragments: &[Fragment]) -> Option<f64> {
+    // Gathered in parallel, in the same order as a sequential pass (fragment by fragment,
+    // triangle by triangle).
     let mut samples: Vec<(f64, f64)> = Vec::new();
     for fragment in fragments {
         let mesh = &fragment.mesh;
         if mesh.uvs.is_empty() {
             continue;
         }
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            let Some(tex) = material_of(mesh, t).and_then(|m| m.texture.as_deref()) else {
-                continue;
-            };
-            let uv = tri.map(|v| mesh.uvs.get(v as usize).copied());
-            let pos = tri.map(|v| mesh.positions.get(v as usize).copied());
-            let (Some(a), Some(b), Some(c)) = (uv[0], uv[1], uv[2]) else {
-                continue;
-            };
-            let (Some(p), Some(q), Some(r)) = (pos[0], pos[1], pos[2]) else {
-                continue;
-            };
-            let texels = 0.5 * (b - a).perp_dot(c - a).abs() * tex.width as f64 * tex.height as f64;
-            let area = 0.5 * (q - p).cross(r - p).length();
-            let size = (area / texels).sqrt();
-            if area > 0.0 && texels > 0.0 && size.is_finite() {
-                samples.push((size, area));
-            }
-        }
+        let part: Vec<(f64, f64)> = mesh
+            .triangles
+            .par_iter()
+            .enumerate()
+            .filter_map(|(t, tri)| {
+                let tex = material_of(mesh, t).and_then(|m| m.texture.as_deref())?;
+                let uv = tri.map(|v| mesh.uvs.get(v as usize).copied());
+                let pos = tri.map(|v| mesh.positions.get(v as usize).copied());
+                let (Some(a), Some(b), Some(c)) = (uv[0], uv[1], uv[2]) else {
+                    return None;
+                };
+                let (Some(p), Some(q), Some(r)) = (pos[0], pos[1], pos[2]) else {
+                    return None;
+                };
+                let texels =
+                    0.5 * (b - a).perp_dot(c - a).abs() * tex.width as f64 * tex.height as f64;
+                let area = 0.5 * (q - p).cross(r - p).length();
+                let size = (area / texels).sqrt();
+                (area > 0.0 && texels > 0.0 && size.is_finite()).then_some((size, area))
+            })
+            .collect();
+        samples.extend(part);
     }
     weighted_median(&mut samples)
 }
 
 /// The value at which the cumulative weight reaches half the total (`(value, weight)` pairs).
 fn weighted_median(samples: &mut [(f64, f64)]) -> Option<f64> {
-    samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Stable (like `sort_by`), so ties keep their order and the sums their rounding.
+    samples.par_sort_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = samples.iter().map(|s| s.1).sum();
     let mut acc = 0.0;
     for &(value, weight) in samples.iter() {

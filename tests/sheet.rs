@@ -393,3 +393,51 @@ fn inkscape_opens_the_layers_and_exports_like_resvg() {
         "mean |Δ| {d:.3} > {INKSCAPE_TOLERANCE}"
     );
 }
+
+/// The start tag of the element with `id` in `svg`.
+fn tag_of<'a>(svg: &'a str, id: &str) -> &'a str {
+    let at = svg
+        .find(&format!(" id=\"{id}\""))
+        .unwrap_or_else(|| panic!("{id} missing"));
+    let start = svg[..at].rfind('<').expect("tag start");
+    &svg[start..at + svg[at..].find('>').expect("tag end")]
+}
+
+/// The numeric attribute `name` of `tag`.
+fn num_attr(tag: &str, name: &str) -> f64 {
+    let key = format!(" {name}=\"");
+    let v = tag.find(&key).unwrap_or_else(|| panic!("{name} missing")) + key.len();
+    tag[v..v + tag[v..].find('"').expect("quote")]
+        .parse()
+        .expect("number")
+}
+
+#[test]
+fn the_line_art_lies_on_its_fragment_where_the_sheet_puts_it() {
+    // The sheet moves the rollout right of the profile: the line art must move with it.
+    let dir = unroll_vase("sheet-linework-placed", &["--date", "2026-03-31"]);
+    let svg = svg_of(&dir);
+    for k in 0..3 {
+        let image = tag_of(&svg, &format!("decoration-{k}"));
+        let (x, y) = (num_attr(image, "x"), num_attr(image, "y"));
+        let (w, h) = (num_attr(image, "width"), num_attr(image, "height"));
+        let d = attr(tag_of(&svg, &format!("linework-{k}")), "d");
+        let nums: Vec<f64> = d
+            .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+            .filter(|t| !t.is_empty())
+            .map(|t| t.parse().expect("number"))
+            .collect();
+        assert!(nums.len() > 20, "fragment {k} has line art");
+        // Two pixels of the bake past the image are allowed (ink carried past the outline).
+        let slack = 1.0;
+        for p in nums.chunks_exact(2) {
+            assert!(
+                p[0] >= x - slack
+                    && p[0] <= x + w + slack
+                    && p[1] >= y - slack
+                    && p[1] <= y + h + slack,
+                "fragment {k}: line-art point {p:?} outside its image {x},{y} {w}×{h}"
+            );
+        }
+    }
+}

@@ -131,13 +131,36 @@ pub fn export(
         compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
     })?;
     let svg = timings.time("svg", || to_svg(&drawing));
-    let png = timings.time("png", || svg_to_png(&svg, params.preview_px.max(16)))?;
-    let pdf = if params.pdf {
-        Some(timings.time("pdf", || svg_to_pdf(&svg))?)
-    } else {
-        None
+    // The PNG (resvg, one thread), the PDF and the OBJ text are independent: made side by
+    // side, each timed on its own.
+    let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
+        let start = std::time::Instant::now();
+        let out = f();
+        (out, start.elapsed().as_secs_f64() * 1e3)
     };
-    let obj = timings.time("obj", || unrolled_obj(prep, unrolled));
+    let ((png, png_ms), ((pdf, pdf_ms), (obj, obj_ms))) = rayon::join(
+        || timed(&|| svg_to_png(&svg, params.preview_px.max(16))),
+        || {
+            rayon::join(
+                || params.pdf.then(|| timed(&|| svg_to_pdf(&svg))).unzip(),
+                || {
+                    let start = std::time::Instant::now();
+                    let obj = unrolled_obj(prep, unrolled);
+                    (obj, start.elapsed().as_secs_f64() * 1e3)
+                },
+            )
+        },
+    );
+    timings.0.push(("png", png_ms));
+    let png = png?;
+    let pdf = match (pdf, pdf_ms) {
+        (Some(pdf), Some(ms)) => {
+            timings.0.push(("pdf", ms));
+            Some(pdf?)
+        }
+        _ => None,
+    };
+    timings.0.push(("obj", obj_ms));
     let mut out = Outputs::new(dir, name);
     if pdf.is_some() {
         out.pdf = Some(dir.join(format!("{name}.pdf")));

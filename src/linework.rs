@@ -106,11 +106,14 @@ fn field_histogram(y: &[f64]) -> [u64; 256] {
 /// the sharp edges of the paint (a smooth factor moves a steep edge's threshold crossing by
 /// far less than a pixel). Ink is left out of `B`, so a solid painted area does not lift
 /// itself; a window with no clay is doubled until it holds some. Three rounds (the clay mask of
-/// each flattened image is better than the one before: the raw one takes a dark side for ink). On uniform clay `B = c` and `Y' = Y`.
+/// each flattened image is better than the one before: the raw one takes a dark side for ink).
+/// On uniform clay `B = c` and `Y' = Y`.
 ///
 /// `y`: `w × h` row-major, NaN where transparent.
 pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
     const ROUNDS: usize = 3;
+    // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
+    const EVEN_LIGHT: f64 = 0.01;
     let mut flat = y.to_vec();
     if w == 0 || h == 0 || y.len() != w * h {
         return flat;
@@ -155,6 +158,7 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
             (s, k)
         };
         let mut next = vec![f64::NAN; w * h];
+        let mut spread = 0.0f64;
         for j in 0..h {
             for i in 0..w {
                 let k = j * w + i;
@@ -175,7 +179,12 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
                     rr *= 2;
                 };
                 next[k] = if b > 0.0 { y[k] * c / b } else { y[k] };
+                spread = spread.max((b / c - 1.0).abs());
             }
+        }
+        if spread < EVEN_LIGHT {
+            // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
+            return y.to_vec();
         }
         flat = next;
     }

@@ -817,37 +817,6 @@ mod tests {
         }
     }
 
-    /// Distance from `p` to the boundary of `outline` (a sector narrower than a full turn, or
-    /// a rectangle), for points inside it.
-    fn to_boundary(outline: &crate::outline::Outline, p: DVec2) -> f64 {
-        match *outline {
-            crate::outline::Outline::Rect { min, max } => (p.x - min.x)
-                .min(max.x - p.x)
-                .min(p.y - min.y)
-                .min(max.y - p.y),
-            crate::outline::Outline::Sector {
-                apex,
-                rho_min,
-                rho_max,
-                theta,
-                apex_above,
-            } => {
-                let v = p - apex;
-                let r = v.length();
-                let down = if apex_above { -1.0 } else { 1.0 };
-                let side = |s: f64| {
-                    let u = DVec2::new(s * (0.5 * theta).sin(), down * (0.5 * theta).cos());
-                    v.perp_dot(u).abs()
-                };
-                (r - rho_min)
-                    .abs()
-                    .min((rho_max - r).abs())
-                    .min(side(1.0))
-                    .min(side(-1.0))
-            }
-        }
-    }
-
     /// Traces the band of sample `kind` between the cuts `lo..hi` (mm; an exact frustum of the
     /// sample) baked at `px` mm per pixel, and checks it against the painter's true edges:
     /// every path point away from the outline is within `tol_mm` of a true edge, and every
@@ -921,7 +890,9 @@ mod tests {
             }
         }
         let outline = fragment.outline;
-        let away = |p: &DVec2| outline.contains(*p) && to_boundary(&outline, *p) > 0.6;
+        let away = |p: &DVec2| {
+            outline.contains(*p) && crate::outline::tests::boundary_dist(&outline, *p) > 0.6
+        };
         let edge_set = PointSet::new(1.0, edges.iter().copied());
         let path_set = PointSet::new(1.0, path_pts.iter().copied());
         let mut worst_path = 0.0f64;

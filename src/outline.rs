@@ -281,8 +281,9 @@ fn arc_chords(rho: f64, theta: f64, tol: f64) -> usize {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::linework::segment_distance as seg_dist;
 
     fn sector(rho_min: f64, rho_max: f64, theta: f64, apex_above: bool) -> Outline {
         Outline::Sector {
@@ -310,14 +311,8 @@ mod tests {
         out
     }
 
-    fn seg_dist(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-        let ab = b - a;
-        let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-        p.distance(a + t * ab)
-    }
-
     /// Distance from `p` to the exact boundary (a full annulus keeps its cut along the seam).
-    fn boundary_dist(o: &Outline, p: DVec2) -> f64 {
+    pub(crate) fn boundary_dist(o: &Outline, p: DVec2) -> f64 {
         match *o {
             Outline::Rect { min, max } => {
                 let c = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];

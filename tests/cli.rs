@@ -255,22 +255,7 @@ fn every_surface_model_and_fit_runs_and_cylinder_is_one_piece() {
         ),
     ] {
         let dir = temp_dir(&format!("model-{}", args.join("").replace([':', '-'], "")));
-        let mut all = vec![
-            "unroll",
-            model.to_str().unwrap(),
-            "-o",
-            dir.to_str().unwrap(),
-            "-q",
-            "--view-px",
-            "300",
-        ];
-        all.extend_from_slice(args);
-        let out = potroll(&all);
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        unroll_ok(&model, &dir, "300", args);
         let json = check_outputs(&dir, "cone");
         let n = json["segments"].as_array().unwrap().len();
         if let Some(p) = pieces {
@@ -561,22 +546,7 @@ fn cone_gets_line_art_a_neutral_distortion_map_and_annotations() {
     let dir = temp_dir("linework-cone");
     let model = root().join("samples/cone.obj");
     let run = |extra: &[&str]| {
-        let mut args = vec![
-            "unroll",
-            model.to_str().unwrap(),
-            "-o",
-            dir.to_str().unwrap(),
-            "--view-px",
-            "512",
-            "-q",
-        ];
-        args.extend_from_slice(extra);
-        let out = potroll(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        unroll_ok(&model, &dir, "512", extra);
         std::fs::read_to_string(dir.join("cone.svg")).unwrap()
     };
     let svg = run(&["--distortion", "area", "--annotate"]);

@@ -14,22 +14,7 @@ fn unroll_vase(name: &str, extra: &[&str]) -> PathBuf {
 /// Runs `potroll unroll MODEL` into a fresh folder with `extra` options.
 fn unroll_model(name: &str, model: &Path, extra: &[&str]) -> PathBuf {
     let dir = temp_dir(name);
-    let mut args = vec![
-        "unroll",
-        model.to_str().unwrap(),
-        "-o",
-        dir.to_str().unwrap(),
-        "--view-px",
-        "512",
-        "-q",
-    ];
-    args.extend_from_slice(extra);
-    let out = potroll(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    unroll_ok(model, &dir, "512", extra);
     dir
 }
 

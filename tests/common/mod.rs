@@ -39,6 +39,26 @@ pub fn potroll(args: &[&str]) -> Output {
         .expect("run potroll")
 }
 
+/// Runs `potroll unroll MODEL -o DIR --view-px VIEW_PX -q EXTRA…` and asserts it succeeded.
+pub fn unroll_ok(model: &Path, dir: &Path, view_px: &str, extra: &[&str]) {
+    let mut args = vec![
+        "unroll",
+        model.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--view-px",
+        view_px,
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    let out = potroll(&args);
+    assert!(
+        out.status.success(),
+        "{extra:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// The file names in `dir`, sorted.
 pub fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)

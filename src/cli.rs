@@ -472,10 +472,16 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                 ),
             }));
         }
-        return tui_cmd(model, cli.tui);
+        return tui_cmd(model, cli.tui, explicit_ids(matches));
     };
     match command {
-        Command::Tui { path, args } => tui_cmd(path, args)?,
+        Command::Tui { path, args } => {
+            let explicit = matches
+                .subcommand_matches("tui")
+                .map(explicit_ids)
+                .unwrap_or_default();
+            tui_cmd(path, args, explicit)?
+        }
         Command::Unroll {
             paths,
             out,
@@ -589,7 +595,19 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
 }
 
 /// `potroll tui MODEL` (and `potroll MODEL`).
-fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
+/// The ids of the options `m` got from the command line itself (not defaults).
+fn explicit_ids(m: &clap::ArgMatches) -> Vec<String> {
+    m.ids()
+        .filter(|id| m.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
+        .map(|id| id.as_str().to_string())
+        .collect()
+}
+
+fn tui_cmd(
+    model: PathBuf,
+    args: TuiArgs,
+    explicit: Vec<String>,
+) -> std::result::Result<(), Failure> {
     let params = args.opts.params()?;
     // Whatever can be told of the model without parsing it is told before the screen is
     // taken (the TUI itself checks first its theme, then a missing model or a folder).
@@ -602,6 +620,7 @@ fn tui_cmd(model: PathBuf, args: TuiArgs) -> std::result::Result<(), Failure> {
         out_dir: args.out,
         theme: args.theme,
         params,
+        explicit,
         graphics: args.graphics,
     })?;
     Ok(())
@@ -621,8 +640,8 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "min_band" => min_band_pct, "smooth" => smooth_pct, "side" => side, "fit" => fit,
         "model" => model, "seam_deg" => seam_deg, "plain" => plain, "gap" => gap_mm,
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
-        "object" => object, "max_tilt" => max_tilt_deg, "sheet" => sheet, "paper" => paper, "pdf" => pdf, "date" => date,
-        "object" => object, "ink_threshold" => ink_threshold, "line_tol" => line_tol_mm,
+        "object" => object, "max_tilt" => max_tilt_deg, "sheet" => sheet, "paper" => paper,
+        "pdf" => pdf, "date" => date, "ink_threshold" => ink_threshold, "line_tol" => line_tol_mm,
         "distortion" => distortion_map, "annotate" => annotate,
     );
     if explicit("no_linework") {

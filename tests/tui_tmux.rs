@@ -102,6 +102,21 @@ fn start(
     std::path::PathBuf,
     std::path::PathBuf,
 ) {
+    start_with(tag, socket, "", |_| {})
+}
+
+/// [`start`] with `extra` options after the model, `before(dir)` run before potroll starts.
+fn start_with(
+    tag: &str,
+    socket: &str,
+    extra: &str,
+    before: impl FnOnce(&std::path::Path),
+) -> (
+    Tmux,
+    std::path::PathBuf,
+    std::path::PathBuf,
+    std::path::PathBuf,
+) {
     let dir = temp_dir(tag);
     let out = dir.join("out");
     let session = dir.join("vase.potroll.toml");
@@ -126,8 +141,9 @@ fn start(
     ]);
     assert!(started.status.success(), "{started:?}");
     tmux.wait(10, "the shell prompt", |p| p.contains('$'));
+    before(&dir);
     let cmd = format!(
-        "{} tui {} --session {} -o {}; echo potroll-exit=$?",
+        "{} tui {} --session {} -o {} {extra}; echo potroll-exit=$?",
         env!("CARGO_BIN_EXE_potroll"),
         model.display(),
         session.display(),
@@ -358,5 +374,38 @@ fn a_lost_terminal_ends_the_tui() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn options_on_the_command_line_win_over_a_restored_session() {
+    if !tmux_present() {
+        potroll::test_support::skip(
+            "tmux is not installed (apt-get install tmux to run this test)",
+        );
+        return;
+    }
+    let model = root().join("samples/vase.obj");
+    let save = |dir: &std::path::Path| {
+        let params = potroll::params::Params {
+            threshold: Some(0.3),
+            ..Default::default()
+        };
+        let session = potroll::session::Session::new(&model, params);
+        potroll::session::save(&dir.join("vase.potroll.toml"), &session).unwrap();
+    };
+    // The session's ε when the command line names none …
+    let (tmux, dir, _, _) = start_with("tui-restore", "d", "", save);
+    assert_eq!(epsilon(&wait_for_tui(&tmux)).as_deref(), Some("0.300"));
+    tmux.keys(&["q"]);
+    tmux.wait(10, "potroll to end", |p| exit_status(p).is_some());
+    drop(tmux);
+    let _ = std::fs::remove_dir_all(&dir);
+    // … and the command line's when it does.
+    let (tmux, dir, _, _) = start_with("tui-override", "e", "--threshold 0.45", save);
+    assert_eq!(epsilon(&wait_for_tui(&tmux)).as_deref(), Some("0.450"));
+    tmux.keys(&["q"]);
+    let ended = tmux.wait(10, "potroll to end", |p| exit_status(p).is_some());
+    assert_ended_cleanly(&tmux, &ended);
     let _ = std::fs::remove_dir_all(&dir);
 }

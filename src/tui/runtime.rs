@@ -45,8 +45,11 @@ pub struct TuiOptions {
     pub out_dir: Option<PathBuf>,
     /// Theme name (themes/NAME.toml, built in) or a path to a theme file.
     pub theme: Option<String>,
-    /// Initial parameters (from the command line) used when there is no session file yet.
+    /// The parameters of the command line: all of them when there is no session file yet,
+    /// else those named in `explicit` over the session's.
     pub params: crate::params::Params,
+    /// Ids of the options given on the command line (they win over a restored session).
+    pub explicit: Vec<String>,
     /// How the preview may be drawn (`--graphics`).
     pub graphics: GraphicsChoice,
 }
@@ -88,7 +91,12 @@ pub fn run(options: TuiOptions) -> Result<()> {
         .clone()
         .unwrap_or_else(|| session::default_path(&model));
     let (params, restored) = if session_path.exists() {
-        (session::load(&session_path)?.params, true)
+        let saved = session::load(&session_path)?.params;
+        let explicit = |id: &str| options.explicit.iter().any(|e| e == id);
+        (
+            crate::cli::overlay(saved, options.params.clone(), explicit),
+            true,
+        )
     } else {
         (options.params.clone(), false)
     };

@@ -66,6 +66,10 @@ pub struct Run {
     /// CPU time of all threads over the same span, ms (0 when unknown): on a loaded machine
     /// it shows the work the wall time hides.
     pub cpu_ms: f64,
+    /// The in-memory pipeline, ms: from the loaded mesh to the laid-out fragments (axis,
+    /// views, curve, cuts, segmentation, fits, development, layout) plus the bake; no file
+    /// read or written, no drawing.
+    pub in_memory_ms: f64,
     /// Median re-cut (segment + unroll_all), ms.
     pub recut_ms: f64,
     /// The same without the corner-angle error ([`unroll_all_with`]), ms.
@@ -92,10 +96,11 @@ impl Run {
             .map(|(s, ms)| format!("{s}={ms:.3}"))
             .collect();
         format!(
-            "potroll-bench\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
+            "potroll-bench\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
             self.triangles,
             self.threads,
             self.total_ms,
+            self.in_memory_ms,
             self.cpu_ms,
             self.recut_ms,
             self.recut_l2_ms,
@@ -107,10 +112,10 @@ impl Run {
     /// Parses [`Run::to_line`].
     pub fn from_line(line: &str) -> Option<Run> {
         let f: Vec<&str> = line.trim_end().split('\t').collect();
-        if f.len() != 9 || f[0] != "potroll-bench" {
+        if f.len() != 10 || f[0] != "potroll-bench" {
             return None;
         }
-        let stages = f[8]
+        let stages = f[9]
             .split(',')
             .filter(|s| !s.is_empty())
             .map(|kv| {
@@ -122,10 +127,11 @@ impl Run {
             triangles: f[1].parse().ok()?,
             threads: f[2].parse().ok()?,
             total_ms: f[3].parse().ok()?,
-            cpu_ms: f[4].parse().ok()?,
-            recut_ms: f[5].parse().ok()?,
-            recut_l2_ms: f[6].parse().ok()?,
-            peak_rss_mib: f[7].parse().ok()?,
+            in_memory_ms: f[4].parse().ok()?,
+            cpu_ms: f[5].parse().ok()?,
+            recut_ms: f[6].parse().ok()?,
+            recut_l2_ms: f[7].parse().ok()?,
+            peak_rss_mib: f[8].parse().ok()?,
             stages,
         })
     }
@@ -172,6 +178,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     let mut load = Timings::default();
     let (loaded, objects) = load.time("load", || load_model_objects(&model))?;
     let (loaded, _) = select_object(loaded, &objects, None, &model)?;
+    let loaded_at = start.elapsed();
     let n = loaded.mesh.triangles.len();
     let mut prep = prepare(&model, loaded, &params)?;
     prep.timings.0.splice(0..0, load.0);
@@ -205,6 +212,12 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
         .sum();
     let export_ms = (total - before_export).as_secs_f64() * 1e3;
     stages.push(("write".into(), (export_ms - in_export).max(0.0)));
+    let bake_ms: f64 = stages
+        .iter()
+        .filter(|(s, _)| s == "bake")
+        .map(|(_, ms)| ms)
+        .sum();
+    let in_memory_ms = (before_export - loaded_at).as_secs_f64() * 1e3 + bake_ms;
     let recut = |angles: bool| -> Result<f64> {
         let mut times = Vec::new();
         for _ in 0..RECUT_RUNS {
@@ -223,6 +236,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
         threads,
         stages,
         total_ms: total.as_secs_f64() * 1e3,
+        in_memory_ms,
         cpu_ms,
         recut_ms,
         recut_l2_ms,
@@ -288,8 +302,8 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
         head.push_str(&format!(" {name:>8}"));
     }
     head.push_str(&format!(
-        " {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8}\n",
-        "total", "CPU", "ns/tri", "re-cut", "re-cut L2", "RSS MiB", "1→2 thr"
+        " {:>9} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>8}\n",
+        "total", "in-memory", "CPU", "ns/tri", "re-cut", "re-cut L2", "RSS MiB", "1→2 thr"
     ));
     s.push_str(&head);
     for (two, one) in runs {
@@ -301,8 +315,9 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
             format!("{:.2}×", o.total_ms / two.total_ms)
         });
         row.push_str(&format!(
-            " {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>9.1} {:>8.0} {:>8}\n",
+            " {:>9.1} {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>9.1} {:>8.0} {:>8}\n",
             two.total_ms,
+            two.in_memory_ms,
             two.cpu_ms,
             two.total_ms * 1e6 / two.triangles.max(1) as f64,
             two.recut_ms,
@@ -359,6 +374,7 @@ mod tests {
                 ("png".into(), 3.0),
             ],
             total_ms: 10.0,
+            in_memory_ms: 4.0,
             cpu_ms: 12.0,
             recut_ms: 0.5,
             recut_l2_ms: 0.25,
@@ -376,6 +392,7 @@ mod tests {
         let row = t.lines().nth(2).unwrap();
         assert!(row.trim_start().starts_with("1248"), "{row}");
         assert!(row.contains("1.50×"), "{row}");
+        assert!(row.contains("      4.0 "), "in-memory column: {row}");
         assert!(
             row.contains(" 2.2 ") || row.contains(" 2.3 "),
             "axis column: {row}"

@@ -112,32 +112,38 @@ fn view_row_gradients(view: &View) -> Vec<RowGradient> {
     }
     let luma: Vec<f32> = view
         .rgba
-        .chunks_exact(4)
+        .par_chunks_exact(4)
         .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32)
         .collect();
     let mask = &view.mask;
     (0..h)
         .into_par_iter()
-        .map(|y| {
-            let covered = mask[y * w..(y + 1) * w].contains(&true);
-            let mut row = RowGradient {
-                covered,
-                ..RowGradient::default()
-            };
-            if y == 0 || y + 1 >= h || w < 3 || !covered {
-                return row;
-            }
-            let (up, mid, down) = ((y - 1) * w, y * w, (y + 1) * w);
-            let inside = |x: usize| mask[up + x] && mask[mid + x] && mask[down + x];
-            let column = |x: usize| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x];
-            for x in 1..w - 1 {
-                if inside(x - 1) && inside(x) && inside(x + 1) {
-                    row.sum += f64::from((column(x + 1) - column(x - 1)).abs());
-                    row.interior += 1;
+        .map_init(
+            || (Vec::with_capacity(w), Vec::with_capacity(w)),
+            |(column, inside), y| {
+                let covered = mask[y * w..(y + 1) * w].contains(&true);
+                let mut row = RowGradient {
+                    covered,
+                    ..RowGradient::default()
+                };
+                if y == 0 || y + 1 >= h || w < 3 || !covered {
+                    return row;
                 }
-            }
-            row
-        })
+                let (up, mid, down) = ((y - 1) * w, y * w, (y + 1) * w);
+                // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
+                column.clear();
+                column.extend((0..w).map(|x| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x]));
+                inside.clear();
+                inside.extend((0..w).map(|x| mask[up + x] && mask[mid + x] && mask[down + x]));
+                for x in 1..w - 1 {
+                    if inside[x - 1] && inside[x] && inside[x + 1] {
+                        row.sum += f64::from((column[x + 1] - column[x - 1]).abs());
+                        row.interior += 1;
+                    }
+                }
+                row
+            },
+        )
         .collect()
 }
 

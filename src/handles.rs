@@ -37,7 +37,7 @@ use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 /// Below this many triangles no handle is looked for.
@@ -133,6 +133,17 @@ pub fn summary(found: &Handles, triangles: usize) -> String {
 /// module documentation for the method. Triangles with an index out of range or a corner that
 /// is not finite are never flagged.
 pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
+    detect_handles_welded(aligned, params, None)
+}
+
+/// [`detect_handles`] with the vertices already welded by
+/// `weld_vertices(aligned, params.weld_frac)` (the pipeline shares one welding with the hole
+/// count), or welded here when `weld` is `None`.
+pub(crate) fn detect_handles_welded(
+    aligned: &Mesh,
+    params: &HandleParams,
+    weld: Option<&Weld>,
+) -> Handles {
     let n = aligned.triangles.len();
     let mut out = Handles {
         flagged: vec![false; n],
@@ -203,7 +214,14 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
     let strong = params.strong_frac * r_scale;
 
     // Connectivity over welded vertices: the whole mesh, and the candidates alone.
-    let weld = weld_vertices(aligned, params.weld_frac);
+    let own;
+    let weld = match weld {
+        Some(w) => w,
+        None => {
+            own = weld_vertices(aligned, params.weld_frac);
+            &own
+        }
+    };
     let mut whole = UnionFind::new(weld.count);
     let mut cand = UnionFind::new(weld.count);
     for (t, tri) in aligned.triangles.iter().enumerate() {
@@ -222,10 +240,20 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
 
     // Candidate regions: area and whether they reach the strong offset.
     let total_area: f64 = valid.iter().map(|t| t.area).sum();
-    let mut regions: HashMap<u32, (f64, bool)> = HashMap::new();
+    // Indexed by the region's root (a welded vertex id); the candidate roots are computed once.
+    let cand_root: Vec<u32> = (0..n)
+        .map(|t| {
+            if offset[t] > weak {
+                root(&mut cand, t)
+            } else {
+                u32::MAX
+            }
+        })
+        .collect();
+    let mut regions: Vec<(f64, bool)> = vec![(0.0, false); weld.count];
     for t in 0..n {
         if offset[t] > weak {
-            let e = regions.entry(root(&mut cand, t)).or_insert((0.0, false));
+            let e = &mut regions[cand_root[t] as usize];
             e.0 += tris[t].as_ref().map_or(0.0, |t| t.area);
             e.1 |= offset[t] > strong;
         }
@@ -233,40 +261,58 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
     let min_area = params.min_area_frac * total_area;
     let is_handle = |&(area, strong): &(f64, bool)| strong && area >= min_area;
     for (t, &d) in offset.iter().enumerate() {
-        if d > weak && regions.get(&root(&mut cand, t)).is_some_and(is_handle) {
+        if d > weak && is_handle(&regions[cand_root[t] as usize]) {
             out.flagged[t] = true;
         }
     }
 
     // Separate parts: the largest by area is the body; a smaller one that touches a handle
     // and covers few sectors is taken whole.
-    let mut parts: HashMap<u32, Part> = HashMap::new();
+    // Parts by root, in order of first appearance (`slot[root]`).
+    let whole_root: Vec<u32> = (0..n)
+        .map(|t| {
+            if tris[t].is_some() {
+                root(&mut whole, t)
+            } else {
+                u32::MAX
+            }
+        })
+        .collect();
+    let mut slot = vec![u32::MAX; weld.count];
+    let mut parts: Vec<Part> = Vec::new();
     for (t, tri) in tris.iter().enumerate() {
         let Some(tri) = tri else { continue };
-        let p = parts.entry(root(&mut whole, t)).or_insert_with(|| Part {
-            sectors: vec![false; sectors],
-            ..Part::default()
-        });
+        let r = whole_root[t] as usize;
+        if slot[r] == u32::MAX {
+            slot[r] = parts.len() as u32;
+            parts.push(Part {
+                sectors: vec![false; sectors],
+                ..Part::default()
+            });
+        }
+        let p = &mut parts[slot[r] as usize];
         p.area += tri.area;
         p.sectors[sector_of(tri.phi)] = true;
         p.touches_handle |= out.flagged[t];
     }
     let body = parts
         .iter()
+        .enumerate()
         .max_by(|a, b| a.1.area.total_cmp(&b.1.area))
-        .map(|(k, _)| *k);
-    let taken: HashSet<u32> = parts
+        .map(|(k, _)| k);
+    let taken: Vec<bool> = parts
         .iter()
-        .filter(|(k, p)| {
-            Some(**k) != body
+        .enumerate()
+        .map(|(k, p)| {
+            Some(k) != body
                 && p.touches_handle
                 && (p.sectors.iter().filter(|&&s| s).count() as f64)
                     < params.max_coverage * sectors as f64
         })
-        .map(|(k, _)| *k)
         .collect();
-    for (t, tri) in tris.iter().enumerate() {
-        if tri.is_some() && taken.contains(&root(&mut whole, t)) {
+    let is_taken = |t: usize| tris[t].is_some() && taken[slot[whole_root[t] as usize] as usize];
+    for t in 0..n {
+        if is_taken(t) {
             out.flagged[t] = true;
         }
     }
@@ -287,7 +333,7 @@ pub fn detect_handles(aligned: &Mesh, params: &HandleParams) -> Handles {
         g.z_min = g.z_min.min(tri.z_range[0]);
         g.z_max = g.z_max.max(tri.z_range[1]);
         g.max_offset = g.max_offset.max(offset[t]);
-        g.separate |= taken.contains(&root(&mut whole, t));
+        g.separate |= is_taken(t);
         g.phis.extend(aligned.triangles[t].map(|v| {
             let p = aligned.positions[v as usize];
             p.y.atan2(p.x).rem_euclid(TAU)
@@ -325,7 +371,7 @@ struct Tri {
 fn triangle_data(mesh: &Mesh) -> Option<Vec<Option<Tri>>> {
     let tris: Vec<Option<Tri>> = mesh
         .triangles
-        .iter()
+        .par_iter()
         .map(|tri| {
             let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
             let (a, b, c) = (a?, b?, c?);
@@ -448,9 +494,11 @@ pub(crate) fn weld_vertices(mesh: &Mesh, frac: f64) -> Weld {
         .par_iter()
         .enumerate()
         .map(|(v, p)| {
-            let key = p
-                .is_finite()
-                .then(|| (*p / cell).round().as_i64vec3().to_array());
+            let key = p.is_finite().then(|| {
+                let q = *p / cell;
+                // `rounding::round` is `f64::round` bit for bit, without the libm call.
+                [q.x, q.y, q.z].map(|c| crate::rounding::round(c) as i64)
+            });
             (key, v as u32)
         })
         .collect();

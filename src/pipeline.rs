@@ -11,7 +11,7 @@ use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, ProfileTerms, TriTerms, fit_parts};
-use crate::handles::{HandleParams, Handles, detect_handles};
+use crate::handles::{HandleParams, Handles, detect_handles_welded};
 use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
@@ -106,7 +106,10 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no triangles".into(),
         });
     }
-    match crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL) {
+    let shape = timings.time("shape", || {
+        crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL)
+    });
+    match shape {
         crate::shape::Shape::Flat => {
             let n = mesh.triangles.len();
             return Err(Error::Degenerate {
@@ -140,7 +143,14 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let frame = Frame::new(axis.origin, axis.direction, 0.0);
-    let aligned = timings.time("align", || mesh.map_positions(|p| frame.to_local(p)));
+    let aligned = timings.time("align", || {
+        let mut aligned = mesh.clone();
+        aligned
+            .positions
+            .par_iter_mut()
+            .for_each(|p| *p = frame.to_local(*p));
+        aligned
+    });
     let height = aligned.positions.iter().map(|p| p.z).fold(0.0f64, f64::max);
     if height <= 0.0 || !height.is_finite() {
         return Err(Error::Degenerate {
@@ -150,7 +160,13 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
-    let holes = crate::shape::interior_boundary_edges(&aligned, 0.02);
+    // One welding by position serves the hole count and the handle detection.
+    let handle_params = HandleParams::default();
+    let (weld, holes) = timings.time("weld", || {
+        let weld = crate::handles::weld_vertices(&aligned, handle_params.weld_frac);
+        let holes = crate::shape::interior_boundary_edges_welded(&aligned, &weld, 0.02);
+        (weld, holes)
+    });
     if holes > 0 {
         warnings.push(format!(
             "the mesh has holes ({holes} open edges away from its rim and foot): they stay \
@@ -161,7 +177,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         Handles::default()
     } else {
         timings.time("handles", || {
-            detect_handles(&aligned, &HandleParams::default())
+            detect_handles_welded(&aligned, &handle_params, Some(&weld))
         })
     };
     let body = if handles.count() == 0 {

@@ -29,33 +29,38 @@ pub enum Shape {
 /// The eigenvalues `λ0 ≤ λ1 ≤ λ2` of the surface's covariance (see the module
 /// doc); `None` when no triangle has a finite, positive area.
 pub fn inertia(mesh: &Mesh) -> Option<[f64; 3]> {
-    let mut tris = Vec::new();
-    for tri in &mesh.triangles {
-        let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
-        let (Some(a), Some(b), Some(c)) = (a, b, c) else {
-            continue;
-        };
-        let area = 0.5 * (b - a).cross(c - a).length();
-        if area.is_finite() && area > 0.0 {
-            tris.push((area, [a, b, c]));
-        }
-    }
+    let tris: Vec<(f64, [DVec3; 3])> = mesh
+        .triangles
+        .par_iter()
+        .filter_map(|tri| {
+            let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+            let (a, b, c) = (a?, b?, c?);
+            let area = 0.5 * (b - a).cross(c - a).length();
+            (area.is_finite() && area > 0.0).then_some((area, [a, b, c]))
+        })
+        .collect();
     let total: f64 = tris.iter().map(|t| t.0).sum();
     if tris.is_empty() || total.is_nan() || total <= 0.0 || !total.is_finite() {
         return None;
     }
     // About a rough centre first, for precision; then the exact second moment of each
-    // triangle, ∫ x xᵀ dA = A/12 (Σ vᵢ vᵢᵀ + s sᵀ) with s = Σ vᵢ.
+    // triangle, ∫ x xᵀ dA = A/12 (Σ vᵢ vᵢᵀ + s sᵀ) with s = Σ vᵢ (summed in parallel).
     let o = tris[0].1[0];
     let outer = |d: DVec3| DMat3::from_cols(d * d.x, d * d.y, d * d.z);
-    let mut first = DVec3::ZERO;
-    let mut second = DMat3::ZERO;
-    for (w, corners) in &tris {
-        let v = corners.map(|c| c - o);
-        let s = v[0] + v[1] + v[2];
-        first += s * (*w / 3.0);
-        second += (outer(v[0]) + outer(v[1]) + outer(v[2]) + outer(s)) * (*w / 12.0);
-    }
+    let (first, second) = tris
+        .par_iter()
+        .fold(
+            || (DVec3::ZERO, DMat3::ZERO),
+            |(first, second), (w, corners)| {
+                let v = corners.map(|c| c - o);
+                let s = v[0] + v[1] + v[2];
+                (
+                    first + s * (*w / 3.0),
+                    second + (outer(v[0]) + outer(v[1]) + outer(v[2]) + outer(s)) * (*w / 12.0),
+                )
+            },
+        )
+        .reduce(|| (DVec3::ZERO, DMat3::ZERO), |a, b| (a.0 + b.0, a.1 + b.1));
     let mean = first / total;
     let cov = second * (1.0 / total) - outer(mean);
     Some(sym_eigenvalues(cov))
@@ -105,7 +110,19 @@ const WELD_FRAC: f64 = 1e-7;
 /// within `end_frac × (z_max − z_min)` of the lowest or highest point. A whole pot has none
 /// (its open rims lie at its ends); every one is the border of a hole.
 pub fn interior_boundary_edges(aligned: &Mesh, end_frac: f64) -> usize {
-    let weld = crate::handles::weld_vertices(aligned, WELD_FRAC).id;
+    let weld = crate::handles::weld_vertices(aligned, WELD_FRAC);
+    interior_boundary_edges_welded(aligned, &weld, end_frac)
+}
+
+/// [`interior_boundary_edges`] with the vertices already welded (`weld`, as
+/// `handles::weld_vertices(aligned, 1e-7)` gives; the pipeline shares one welding with the
+/// handle detection).
+pub(crate) fn interior_boundary_edges_welded(
+    aligned: &Mesh,
+    weld: &crate::handles::Weld,
+    end_frac: f64,
+) -> usize {
+    let weld = &weld.id;
     // Every edge between distinct welded vertices, keyed by its welded ends (low, high),
     // with the original corners it joins; sorted by key, an edge used once is a run of one.
     let mut edges: Vec<(u64, [u32; 2])> = aligned

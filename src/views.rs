@@ -24,6 +24,7 @@
 //! work is shared between threads and nothing is allocated per pixel.
 
 use crate::mesh::Mesh;
+use crate::rounding::{ceil, floor};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -198,9 +199,12 @@ fn render_view(mesh: &Mesh, frame: &ImageFrame, beta_deg: f64) -> View {
             .zip(mask.par_chunks_mut(STRIP_ROWS * w))
             .zip(bins.par_iter())
             .enumerate()
-            .for_each(|(s, ((rgba, mask), bin))| {
-                render_strip(mesh, &screen, bin, s * STRIP_ROWS, w, rgba, mask);
-            });
+            .for_each_init(
+                StripBuffers::default,
+                |buffers, (s, ((rgba, mask), bin))| {
+                    render_strip(mesh, &screen, bin, s * STRIP_ROWS, w, rgba, mask, buffers);
+                },
+            );
     }
     View {
         azimuth_deg: beta_deg,
@@ -225,9 +229,18 @@ fn corners(screen: &[DVec3], tri: &[u32; 3]) -> Option<[DVec3; 3]> {
 /// The pixels `k` in `0..n` whose centre `k + ½` lies in `[lo, hi]` (with a little slack),
 /// or `None` when there are none.
 fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
-    let k0 = (lo - 0.5 - 1e-7).ceil().max(0.0);
-    let k1 = (hi - 0.5 + 1e-7).floor().min(n as f64 - 1.0);
+    let k0 = ceil(lo - 0.5 - 1e-7).max(0.0);
+    let k1 = floor(hi - 0.5 + 1e-7).min(n as f64 - 1.0);
     (k0 <= k1).then_some((k0 as usize, k1 as usize))
+}
+
+/// A strip's z-buffer: depth, triangle and barycentrics per pixel, reused from strip to strip
+/// by one thread (a fresh allocation per strip costs more in page faults than the clearing).
+#[derive(Default)]
+struct StripBuffers {
+    depth: Vec<f64>,
+    hit: Vec<u32>,
+    bary: Vec<DVec2>,
 }
 
 /// Z-buffers the triangles of `bin` into the strip of rows starting at `row0`, then shades it.
@@ -240,11 +253,16 @@ fn render_strip(
     w: usize,
     rgba: &mut [u8],
     mask: &mut [bool],
+    buffers: &mut StripBuffers,
 ) {
     let rows = mask.len() / w;
-    let mut depth = vec![f64::NEG_INFINITY; rows * w];
-    let mut hit = vec![NO_TRIANGLE; rows * w];
-    let mut bary = vec![DVec2::ZERO; rows * w];
+    let StripBuffers { depth, hit, bary } = buffers;
+    depth.clear();
+    depth.resize(rows * w, f64::NEG_INFINITY);
+    hit.clear();
+    hit.resize(rows * w, NO_TRIANGLE);
+    bary.clear();
+    bary.resize(rows * w, DVec2::ZERO);
     for &t in bin {
         let Some([a, b, c]) = corners(screen, &mesh.triangles[t as usize]) else {
             continue;
@@ -289,7 +307,7 @@ fn render_strip(
                     hi = -1.0;
                 }
             }
-            let (k0, k1) = (lo.ceil(), hi.floor());
+            let (k0, k1) = (ceil(lo), floor(hi));
             if k0 > k1 {
                 continue;
             }
@@ -309,17 +327,27 @@ fn render_strip(
             }
         }
     }
+    // Neighbouring pixels mostly show the same triangle: its shading is looked up once.
+    let mut shade = (NO_TRIANGLE, None);
     for (i, &t) in hit.iter().enumerate() {
         if t == NO_TRIANGLE {
             continue;
         }
+        if shade.0 != t {
+            shade = (t, mesh.shade(t as usize));
+        }
         let (wa, wb) = (bary[i].x.max(0.0), bary[i].y.max(0.0));
         let wc = (1.0 - wa - wb).max(0.0);
         let sum = wa + wb + wc;
-        let c = mesh.color_at(t as usize, DVec3::new(wa, wb, wc) / sum);
+        let c = shade
+            .1
+            .as_ref()
+            .map_or([0.0; 4], |s| s.at(DVec3::new(wa, wb, wc) / sum));
         let p = &mut rgba[i * 4..i * 4 + 4];
         for k in 0..3 {
-            p[k] = (c[k].clamp(0.0, 1.0) * 255.0).round() as u8;
+            // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the
+            // cast truncates, which is `f32::round` here without the libm call.
+            p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as u8;
         }
         p[3] = 255;
         mask[i] = true;

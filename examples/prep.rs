@@ -1,0 +1,90 @@
+//! Per-stage times of loading and `pipeline::prepare` on one model (medians over runs), wall
+//! and process CPU: `cargo run --release --example prep -- MODEL [RUNS]`.
+use potroll::params::Params;
+use std::path::Path;
+use std::time::Instant;
+
+/// CPU time of every thread of this process so far, ms (from /proc/self/task/*/schedstat).
+fn cpu_ms() -> f64 {
+    let mut sum = 0u64;
+    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
+        for e in dir.flatten() {
+            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
+                sum += s
+                    .split_whitespace()
+                    .next()
+                    .and_then(|v| v.parse::<u64>().ok())
+                    .unwrap_or(0);
+            }
+        }
+    }
+    sum as f64 / 1e6
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let Some(model) = args.get(1) else {
+        eprintln!("usage: prep MODEL [RUNS]");
+        std::process::exit(2);
+    };
+    let runs: usize = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(5);
+    let params = Params::default();
+    let mut rows: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut push = |name: &str, v: f64| match rows.iter_mut().find(|(n, _)| n == name) {
+        Some((_, vs)) => vs.push(v),
+        None => rows.push((name.to_string(), vec![v])),
+    };
+    for _ in 0..runs {
+        let (t, c) = (Instant::now(), cpu_ms());
+        let loaded = match potroll::io::load_model(Path::new(model)) {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
+        push("load wall", t.elapsed().as_secs_f64() * 1e3);
+        push("load cpu", cpu_ms() - c);
+        let (t, c) = (Instant::now(), cpu_ms());
+        let prep = match potroll::pipeline::prepare(model, loaded, &params) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
+        push("prepare wall", t.elapsed().as_secs_f64() * 1e3);
+        push("prepare cpu", cpu_ms() - c);
+        for (name, ms) in &prep.timings.0 {
+            push(name, *ms);
+        }
+        let (t, c) = (Instant::now(), cpu_ms());
+        drop(prep);
+        push("drop wall", t.elapsed().as_secs_f64() * 1e3);
+        push("drop cpu", cpu_ms() - c);
+    }
+    if std::env::var_os("PREP_VIEWS").is_some() {
+        // Only the side views and the curve, again and again (for profiling them).
+        let loaded = potroll::io::load_model(Path::new(model)).expect("model loads");
+        let prep = potroll::pipeline::prepare(model, loaded, &params).expect("prepares");
+        for _ in 0..runs {
+            let (t, c) = (Instant::now(), cpu_ms());
+            let views = potroll::views::render_side_views(&prep.body, params.view_px);
+            push("views only wall", t.elapsed().as_secs_f64() * 1e3);
+            push("views only cpu", cpu_ms() - c);
+            let (t, c) = (Instant::now(), cpu_ms());
+            let _ = potroll::curve::gradient_curve(&views);
+            push("curve only wall", t.elapsed().as_secs_f64() * 1e3);
+            push("curve only cpu", cpu_ms() - c);
+        }
+    }
+    println!("{model}: medians of {runs} runs, ms");
+    for (name, v) in rows {
+        println!("{name:>14} {:9.2}", median(v));
+    }
+}

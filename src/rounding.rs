@@ -1,0 +1,122 @@
+//! `floor`, `ceil` and `round` of `f64` without libm calls.
+//!
+//! On the x86-64 baseline target (SSE2, no `roundsd`) `f64::floor`, `ceil` and `round` are calls
+//! into libm, which showed up in the rasteriser profiles. These give the same results bit for
+//! bit (signed zeros, infinities and NaN included) from the truncating cast `x as i64`
+//! (`cvttsd2si`): for `|x| < 2⁵²` the truncation `t` is exact and `x − t` is exact, so
+//!
+//! ```text
+//! floor x = t − 1 if t > x, else t      ceil x = t + 1 if t < x, else t
+//! round x = t ± 1 if |x − t| ≥ ½ (away from zero), else t
+//! ```
+//!
+//! with the sign of a zero result taken from `x`; every `|x| ≥ 2⁵²` is already an integer (or
+//! infinite, or NaN) and is returned as is.
+
+/// 2⁵²: every finite `f64` at least this large in magnitude is an integer.
+const INTEGRAL: f64 = 4_503_599_627_370_496.0;
+
+/// `x.floor()`, bit for bit.
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    if x.abs() < INTEGRAL {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t.copysign(x) }
+    } else {
+        x
+    }
+}
+
+/// `x.ceil()`, bit for bit.
+#[inline]
+pub fn ceil(x: f64) -> f64 {
+    if x.abs() < INTEGRAL {
+        let t = x as i64 as f64;
+        if t < x { t + 1.0 } else { t.copysign(x) }
+    } else {
+        x
+    }
+}
+
+/// `x.round()` (halves away from zero), bit for bit.
+#[inline]
+pub fn round(x: f64) -> f64 {
+    if x.abs() < INTEGRAL {
+        let t = x as i64 as f64;
+        let d = x - t;
+        if d >= 0.5 {
+            t + 1.0
+        } else if d <= -0.5 {
+            t - 1.0
+        } else {
+            t.copysign(x)
+        }
+    } else {
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn match_std_bit_for_bit() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            1.0 - f64::EPSILON / 2.0,
+            -(1.0 - f64::EPSILON / 2.0),
+            INTEGRAL,
+            -INTEGRAL,
+            INTEGRAL - 0.5,
+            -(INTEGRAL - 0.5),
+            INTEGRAL / 2.0 + 0.5,
+            1e300,
+            -1e300,
+            9.3e18,
+            -9.3e18,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // A deterministic spread over many magnitudes, and values near half-integers.
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let mag = 10f64.powi((s % 40) as i32 - 20);
+            let frac = (s >> 11) as f64 / (1u64 << 53) as f64;
+            let x = (frac - 0.5) * mag;
+            xs.push(x);
+            xs.push(f64::from_bits(x.to_bits() ^ 1));
+            let k = ((s >> 20) % 2000) as f64 - 1000.0;
+            xs.push(k + 0.5);
+            xs.push(f64::from_bits((k + 0.5).to_bits() + 1));
+            xs.push(f64::from_bits((k + 0.5).to_bits().wrapping_sub(1)));
+        }
+        for x in xs {
+            assert!(same(floor(x), x.floor()), "floor {x:e}");
+            assert!(same(ceil(x), x.ceil()), "ceil {x:e}");
+            assert!(same(round(x), x.round()), "round {x:e}");
+        }
+    }
+}

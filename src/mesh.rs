@@ -47,6 +47,39 @@ impl Texture {
         if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
             return [0.0; 4];
         }
+        let lerp = |a: [f32; 4], b: [f32; 4], c: [f32; 4], d: [f32; 4], tx: f32, ty: f32| {
+            let mut out = [0.0f32; 4];
+            for k in 0..4 {
+                let top = a[k] + (b[k] - a[k]) * tx;
+                let bottom = c[k] + (d[k] - c[k]) * tx;
+                out[k] = top + (bottom - top) * ty;
+            }
+            out
+        };
+        let unit = |p: &[u8]| {
+            [
+                UNIT[p[0] as usize],
+                UNIT[p[1] as usize],
+                UNIT[p[2] as usize],
+                UNIT[p[3] as usize],
+            ]
+        };
+        // Fast path, the same arithmetic: all four texels inside (0 ≤ fx < w − 1, likewise
+        // fy), so ⌊fx⌋ is the truncating cast, there is no wrap and two row reads suffice.
+        let (w, h) = (self.width as usize, self.height as usize);
+        if fx >= 0.0 && fy >= 0.0 && fx < (w - 1) as f64 && fy < (h - 1) as f64 {
+            let (x, y) = (fx as usize, fy as usize);
+            let tx = (fx - x as f64) as f32;
+            let ty = (fy - y as f64) as f32;
+            let i = (y * w + x) * 4;
+            if let (Some(r0), Some(r1)) = (
+                self.rgba.get(i..i + 8),
+                self.rgba.get(i + w * 4..i + w * 4 + 8),
+            ) {
+                let (a, b) = (unit(&r0[..4]), unit(&r0[4..]));
+                return lerp(a, b, unit(&r1[..4]), unit(&r1[4..]), tx, ty);
+            }
+        }
         // `rounding::floor` is `f64::floor` bit for bit, without the libm call.
         let x0 = crate::rounding::floor(fx);
         let y0 = crate::rounding::floor(fy);
@@ -70,24 +103,10 @@ impl Texture {
         let row = self.width as usize;
         let texel = |x: usize, y: usize| -> [f32; 4] {
             let i = (y * row + x) * 4;
-            match self.rgba.get(i..i + 4) {
-                Some(p) => [
-                    UNIT[p[0] as usize],
-                    UNIT[p[1] as usize],
-                    UNIT[p[2] as usize],
-                    UNIT[p[3] as usize],
-                ],
-                None => [0.0; 4],
-            }
+            self.rgba.get(i..i + 4).map_or([0.0; 4], unit)
         };
         let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
-        let mut out = [0.0f32; 4];
-        for k in 0..4 {
-            let top = a[k] + (b[k] - a[k]) * tx;
-            let bottom = c[k] + (d[k] - c[k]) * tx;
-            out[k] = top + (bottom - top) * ty;
-        }
-        out
+        lerp(a, b, c, d, tx, ty)
     }
 }
 

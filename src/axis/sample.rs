@@ -21,58 +21,63 @@ pub(super) struct Sample {
 /// deterministic. Triangles with zero or non-finite area are skipped.
 pub(super) fn sample_surface(mesh: &Mesh, max_samples: usize) -> Vec<Sample> {
     let n_pos = mesh.positions.len();
-    let faces: Vec<Option<([DVec3; 3], DVec3, f64)>> = mesh
+    // A triangle's corners, unit normal and area, or `None` when it has no usable area.
+    let face = |tri: &[u32; 3]| -> Option<([DVec3; 3], DVec3, f64)> {
+        if tri.iter().any(|&v| v as usize >= n_pos) {
+            return None;
+        }
+        let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
+        let cr = (b - a).cross(c - a);
+        let len = cr.length();
+        let area = 0.5 * len;
+        (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
+    };
+    // Only the usable triangles' indices and areas are kept (12 bytes a triangle, not the
+    // corners): the corners of the few sampled ones are looked up again.
+    let areas: Vec<(u32, f64)> = mesh
         .triangles
         .par_iter()
-        .map(|tri| {
-            if tri.iter().any(|&v| v as usize >= n_pos) {
-                return None;
-            }
-            let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
-            let cr = (b - a).cross(c - a);
-            let len = cr.length();
-            let area = 0.5 * len;
-            (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
-        })
+        .enumerate()
+        .filter_map(|(t, tri)| face(tri).map(|f| (t as u32, f.2)))
         .collect();
-    let faces: Vec<([DVec3; 3], DVec3, f64)> = faces.into_iter().flatten().collect();
     let max_samples = max_samples.max(1);
-    if faces.len() <= max_samples {
-        return faces
-            .iter()
+    if areas.len() <= max_samples {
+        return areas
+            .par_iter()
+            .filter_map(|&(t, _)| face(&mesh.triangles[t as usize]))
             .map(|([a, b, c], n, w)| Sample {
-                p: (*a + *b + *c) / 3.0,
-                n: *n,
-                w: *w,
+                p: (a + b + c) / 3.0,
+                n,
+                w,
             })
             .collect();
     }
-    let mut cumulative = Vec::with_capacity(faces.len());
+    let mut cumulative = Vec::with_capacity(areas.len());
     let mut total = 0.0;
-    for f in &faces {
-        total += f.2;
+    for f in &areas {
+        total += f.1;
         cumulative.push(total);
     }
     let step = total / max_samples as f64;
     const GOLDEN: f64 = 0.618_033_988_749_894_9;
     (0..max_samples)
         .into_par_iter()
-        .map(|k| {
+        .filter_map(|k| {
             let target = (k as f64 + 0.5) * step;
             let t = cumulative
                 .partition_point(|&c| c <= target)
-                .min(faces.len() - 1);
-            let ([a, b, c], n, area) = faces[t];
+                .min(areas.len() - 1);
+            let ([a, b, c], n, area) = face(&mesh.triangles[areas[t].0 as usize])?;
             let start = cumulative[t] - area;
             let s = ((target - start) / area).clamp(0.0, 1.0);
             let v = (k as f64 * GOLDEN).fract();
             // Uniform point in a triangle from (s, v) ∈ [0,1)²: (1−√s, √s(1−v), √s·v).
             let rs = s.sqrt();
-            Sample {
+            Some(Sample {
                 p: a * (1.0 - rs) + b * (rs * (1.0 - v)) + c * (rs * v),
                 n,
                 w: step,
-            }
+            })
         })
         .collect()
 }

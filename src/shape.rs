@@ -29,38 +29,35 @@ pub enum Shape {
 /// The eigenvalues `λ0 ≤ λ1 ≤ λ2` of the surface's covariance (see the module
 /// doc); `None` when no triangle has a finite, positive area.
 pub fn inertia(mesh: &Mesh) -> Option<[f64; 3]> {
-    let tris: Vec<(f64, [DVec3; 3])> = mesh
+    let corners = |tri: &[u32; 3]| -> Option<(f64, [DVec3; 3])> {
+        let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+        let (a, b, c) = (a?, b?, c?);
+        let area = 0.5 * (b - a).cross(c - a).length();
+        (area.is_finite() && area > 0.0).then_some((area, [a, b, c]))
+    };
+    // About a rough centre first (a corner of the first usable triangle), for precision; then
+    // the exact second moment of each triangle, ∫ x xᵀ dA = A/12 (Σ vᵢ vᵢᵀ + s sᵀ) with
+    // s = Σ vᵢ, summed in parallel in one pass.
+    let o = mesh.triangles.iter().find_map(corners)?.1[0];
+    let outer = |d: DVec3| DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    let zero = || (0.0, DVec3::ZERO, DMat3::ZERO);
+    let (total, first, second) = mesh
         .triangles
         .par_iter()
-        .filter_map(|tri| {
-            let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
-            let (a, b, c) = (a?, b?, c?);
-            let area = 0.5 * (b - a).cross(c - a).length();
-            (area.is_finite() && area > 0.0).then_some((area, [a, b, c]))
+        .filter_map(corners)
+        .fold(zero, |(total, first, second), (w, corners)| {
+            let v = corners.map(|c| c - o);
+            let s = v[0] + v[1] + v[2];
+            (
+                total + w,
+                first + s * (w / 3.0),
+                second + (outer(v[0]) + outer(v[1]) + outer(v[2]) + outer(s)) * (w / 12.0),
+            )
         })
-        .collect();
-    let total: f64 = tris.iter().map(|t| t.0).sum();
-    if tris.is_empty() || total.is_nan() || total <= 0.0 || !total.is_finite() {
+        .reduce(zero, |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2));
+    if total.is_nan() || total <= 0.0 || !total.is_finite() {
         return None;
     }
-    // About a rough centre first, for precision; then the exact second moment of each
-    // triangle, ∫ x xᵀ dA = A/12 (Σ vᵢ vᵢᵀ + s sᵀ) with s = Σ vᵢ (summed in parallel).
-    let o = tris[0].1[0];
-    let outer = |d: DVec3| DMat3::from_cols(d * d.x, d * d.y, d * d.z);
-    let (first, second) = tris
-        .par_iter()
-        .fold(
-            || (DVec3::ZERO, DMat3::ZERO),
-            |(first, second), (w, corners)| {
-                let v = corners.map(|c| c - o);
-                let s = v[0] + v[1] + v[2];
-                (
-                    first + s * (*w / 3.0),
-                    second + (outer(v[0]) + outer(v[1]) + outer(v[2]) + outer(s)) * (*w / 12.0),
-                )
-            },
-        )
-        .reduce(|| (DVec3::ZERO, DMat3::ZERO), |a, b| (a.0 + b.0, a.1 + b.1));
     let mean = first / total;
     let cov = second * (1.0 / total) - outer(mean);
     Some(sym_eigenvalues(cov))
@@ -123,21 +120,38 @@ pub(crate) fn interior_boundary_edges_welded(
     end_frac: f64,
 ) -> usize {
     let weld = &weld.id;
-    // Every edge between distinct welded vertices, keyed by its welded ends (low, high),
-    // with the original corners it joins; sorted by key, an edge used once is a run of one.
-    let mut edges: Vec<(u64, [u32; 2])> = aligned
-        .triangles
-        .par_iter()
-        .filter(|tri| tri.iter().all(|&v| (v as usize) < weld.len()))
-        .flat_map_iter(|tri| {
-            (0..3).filter_map(|k| {
-                let (v, w) = (tri[k], tri[(k + 1) % 3]);
-                let (a, b) = (weld[v as usize], weld[w as usize]);
-                (a != b).then(|| (((a.min(b) as u64) << 32) | a.max(b) as u64, [v, w]))
-            })
-        })
-        .collect();
-    edges.par_sort_unstable_by_key(|e| e.0);
+    // Every edge between distinct welded vertices, bucketed by its lower welded end (a
+    // counting sort): an edge is used once when no other edge of its bucket has the same
+    // upper end. Buckets hold a vertex's few neighbours, so they are compared pairwise (a
+    // large one is sorted instead).
+    let usable = |tri: &&[u32; 3]| tri.iter().all(|&v| (v as usize) < weld.len());
+    let edge = |tri: &[u32; 3], k: usize| {
+        let (v, w) = (tri[k], tri[(k + 1) % 3]);
+        let (a, b) = (weld[v as usize], weld[w as usize]);
+        (a != b).then_some((a.min(b), a.max(b), v, w))
+    };
+    let n_weld = weld.iter().map(|&id| id as usize + 1).max().unwrap_or(0);
+    let mut start = vec![0usize; n_weld + 1];
+    for tri in aligned.triangles.iter().filter(usable) {
+        for k in 0..3 {
+            if let Some((a, ..)) = edge(tri, k) {
+                start[a as usize + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n_weld {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![[0u32; 3]; start[n_weld]];
+    for tri in aligned.triangles.iter().filter(usable) {
+        for k in 0..3 {
+            if let Some((a, b, v, w)) = edge(tri, k) {
+                entries[fill[a as usize]] = [b, v, w];
+                fill[a as usize] += 1;
+            }
+        }
+    }
     let (lo, hi) = aligned
         .positions
         .iter()
@@ -149,10 +163,26 @@ pub(crate) fn interior_boundary_edges_welded(
         let z = aligned.positions[v as usize].z;
         z > lo + margin && z < hi - margin
     };
-    edges
-        .chunk_by(|x, y| x.0 == y.0)
-        .filter(|run| run.len() == 1 && inside(run[0].1[0]) && inside(run[0].1[1]))
-        .count()
+    let open = |e: &[u32; 3]| inside(e[1]) && inside(e[2]);
+    (0..n_weld)
+        .into_par_iter()
+        .map(|a| {
+            let bucket = &entries[start[a]..start[a + 1]];
+            if bucket.len() <= 32 {
+                bucket
+                    .iter()
+                    .filter(|e| bucket.iter().filter(|f| f[0] == e[0]).count() == 1 && open(e))
+                    .count()
+            } else {
+                let mut sorted = bucket.to_vec();
+                sorted.sort_unstable_by_key(|e| e[0]);
+                sorted
+                    .chunk_by(|x, y| x[0] == y[0])
+                    .filter(|run| run.len() == 1 && open(&run[0]))
+                    .count()
+            }
+        })
+        .sum()
 }
 
 #[cfg(test)]
@@ -225,5 +255,73 @@ mod tests {
         // One quad (two triangles) out of the middle: a hole with four edges.
         let holed = vase.filter_triangles(|t| t != n / 2 && t != n / 2 + 1);
         assert_eq!(interior_boundary_edges(&holed, 0.02), 4);
+    }
+
+    /// The count by the definition: every edge keyed by its welded ends, sorted, runs of one.
+    fn boundary_edges_by_sorting(aligned: &Mesh, end_frac: f64) -> usize {
+        let weld = crate::handles::weld_vertices(aligned, WELD_FRAC).id;
+        let mut edges: Vec<(u64, [u32; 2])> = Vec::new();
+        for tri in &aligned.triangles {
+            for k in 0..3 {
+                let (v, w) = (tri[k], tri[(k + 1) % 3]);
+                let (a, b) = (weld[v as usize], weld[w as usize]);
+                if a != b {
+                    edges.push((((a.min(b) as u64) << 32) | a.max(b) as u64, [v, w]));
+                }
+            }
+        }
+        edges.sort_by_key(|e| e.0);
+        let z = aligned.positions.iter().map(|p| p.z);
+        let (lo, hi) = (
+            z.clone().fold(f64::INFINITY, f64::min),
+            z.fold(f64::MIN, f64::max),
+        );
+        let margin = end_frac * (hi - lo);
+        let inside = |v: u32| {
+            let z = aligned.positions[v as usize].z;
+            z > lo + margin && z < hi - margin
+        };
+        edges
+            .chunk_by(|x, y| x.0 == y.0)
+            .filter(|run| run.len() == 1 && inside(run[0].1[0]) && inside(run[0].1[1]))
+            .count()
+    }
+
+    #[test]
+    fn bucketed_boundary_count_is_the_sorted_one() {
+        for kind in [SampleKind::Vase, SampleKind::Bowl, SampleKind::Beaker] {
+            let (pot, _) = sample(kind);
+            for (stride, frac) in [(0, 0.02), (37, 0.02), (11, 0.0), (5, 0.1), (2, 0.02)] {
+                let holed = if stride == 0 {
+                    pot.clone()
+                } else {
+                    pot.filter_triangles(|t| t % stride != 3)
+                };
+                let want = boundary_edges_by_sorting(&holed, frac);
+                assert_eq!(
+                    interior_boundary_edges(&holed, frac),
+                    want,
+                    "{kind:?} {stride}"
+                );
+                if stride == 37 {
+                    assert!(want > 0);
+                }
+            }
+        }
+        // A fan of 100 triangles about vertex 0 (a bucket too large to compare pairwise),
+        // on a tilted rim so its corners lie between the lowest and highest points.
+        let rim = |k: u32| {
+            let t = std::f64::consts::TAU * k as f64 / 100.0;
+            DVec3::new(t.cos(), t.sin(), 0.5 + 0.5 * t.sin())
+        };
+        let mut positions = vec![DVec3::new(0.0, 0.0, 0.5)];
+        positions.extend((0..100).map(rim));
+        let tris: Vec<[u32; 3]> = (0..100).map(|k| [0, 1 + k, 1 + (k + 1) % 100]).collect();
+        for drop in [None, Some(7), Some(50)] {
+            let kept = tris.iter().enumerate().filter(|(k, _)| Some(*k) != drop);
+            let fan = mesh(positions.clone(), kept.map(|(_, t)| *t).collect());
+            let want = boundary_edges_by_sorting(&fan, 0.0);
+            assert_eq!(interior_boundary_edges(&fan, 0.0), want, "{drop:?}");
+        }
     }
 }

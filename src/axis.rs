@@ -200,9 +200,13 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     let stride = samples.len().div_ceil(COARSE_SAMPLES).max(1);
     let coarse: Vec<sample::Sample> = samples.iter().step_by(stride).copied().collect();
     let coarse_slices = slices.min((coarse.len() / 64).max(4));
+    // The starts are refined in parallel, then compared in order (the first of equals wins).
+    let refined: Vec<spread::Refined> = starts
+        .par_iter()
+        .map(|(line, _)| spread::refine(&coarse, *line, coarse_slices, 1e-4, size, COARSE_ITERS))
+        .collect();
     let mut best: Option<(spread::Refined, &str)> = None;
-    for (line, name) in &starts {
-        let r = spread::refine(&coarse, *line, coarse_slices, 1e-4, size, COARSE_ITERS);
+    for (r, (_, name)) in refined.into_iter().zip(&starts) {
         if best.as_ref().is_none_or(|(b, _)| r.scale < b.scale) {
             best = Some((r, name));
         }

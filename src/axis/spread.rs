@@ -26,6 +26,7 @@ use super::Line;
 use super::linalg::solve_spd4;
 use super::sample::Sample;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// A wall side (outer or inner) of a slice with less than this share of the slice's weight
 /// is left out.
@@ -180,7 +181,8 @@ fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
         .filter(|(e, w)| **w > 0.0 && e.is_finite())
         .map(|(e, w)| (e.abs(), *w))
         .collect();
-    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Stable, so the same order (and sums) as a sequential stable sort, on both cores.
+    v.par_sort_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = v.iter().map(|x| x.1).sum();
     let mut acc = 0.0;
     for (x, w) in &v {

@@ -187,7 +187,7 @@ impl App {
         params: Params,
     ) -> crate::Result<App> {
         let seg = crate::pipeline::segment(&prep, &params)?;
-        let unrolled = crate::pipeline::unroll_all(&prep, &seg, &params);
+        let unrolled = crate::pipeline::unroll_all_with(&prep, &seg, &params, false);
         let prep_flip = params.flip;
         // Nothing to lose yet: the state as opened counts as exported.
         let opened = Some(params.clone());
@@ -222,10 +222,11 @@ impl App {
 
     /// Recomputes the segmentation and rollout of `self.params` (cheap stages only). On an
     /// error (e.g. a merge that no longer applies) the previous state is kept and the error
-    /// returned.
+    /// returned. The distortion is measured without the corner-angle error (the screen shows
+    /// the L2 stretch; the export measures the angles too).
     pub fn recompute(&mut self) -> crate::Result<()> {
         let seg = crate::pipeline::segment(&self.prep, &self.params)?;
-        self.unrolled = crate::pipeline::unroll_all(&self.prep, &seg, &self.params);
+        self.unrolled = crate::pipeline::unroll_all_with(&self.prep, &seg, &self.params, false);
         self.seg = seg;
         self.selected = self.selected.min(self.seg.segments.len().saturating_sub(1));
         Ok(())

@@ -489,10 +489,9 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
             }
             ctx.jobs.exporting = true;
             let tx = ctx.tx.clone();
-            let (prep, seg, unrolled, params, dir) = (
+            let (prep, seg, params, dir) = (
                 Arc::clone(&app.prep),
                 app.seg.clone(),
-                app.unrolled.clone(),
                 app.params.clone(),
                 app.out_dir.clone(),
             );
@@ -503,6 +502,9 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
                 .unwrap_or_else(|| "model".into());
             spawn("potroll-export", move || {
                 let r = caught(|| {
+                    // The screen's rollout has no corner-angle errors; the report wants
+                    // them: developed again, measured in full (what `potroll unroll` does).
+                    let unrolled = crate::pipeline::unroll_all(&prep, &seg, &params);
                     std::fs::create_dir_all(&dir)
                         .map_err(|e| Error::io(&dir, e))
                         .and_then(|()| {

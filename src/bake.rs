@@ -9,7 +9,8 @@
 //! to it; nothing is allocated per pixel.
 
 use crate::mesh::{Material, Mesh, Shade};
-use crate::outline::Outline;
+use crate::outline::{InsideTest, Outline};
+use crate::rounding::{ceil, floor, unit_to_byte};
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -77,43 +78,59 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     };
 
     let mesh = &fragment.mesh;
-    let tris: Vec<RasterTri> = (0..mesh.triangles.len())
+    let plane = &fragment.plane;
+    let inside = fragment.outline.inside_test();
+    // Pass 1: every triangle's band range (in parallel), then the triangle indices binned
+    // per band in triangle order (a counting sort). Only 8 bytes per triangle are kept: the
+    // triangles are set up for rasterising in the band loop, where they are used.
+    let bands = height.div_ceil(BAND_ROWS);
+    let spans: Vec<(u32, u32)> = (0..mesh.triangles.len())
         .into_par_iter()
-        .filter_map(|t| {
-            RasterTri::new(
-                mesh,
-                &fragment.outline,
-                &fragment.plane,
-                t,
-                top_left,
-                px_size,
-                height,
-            )
+        .map(|t| {
+            plane_corners(mesh, plane, t)
+                .and_then(|verts| row_range(verts, top_left, px_size, height))
+                .map_or((1, 0), |(r0, r1)| {
+                    ((r0 / BAND_ROWS) as u32, (r1 / BAND_ROWS) as u32)
+                })
         })
         .collect();
-    let bands = height.div_ceil(BAND_ROWS);
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
-    for (k, tri) in tris.iter().enumerate() {
-        for bin in &mut bins[tri.rows.0 / BAND_ROWS..=tri.rows.1 / BAND_ROWS] {
-            bin.push(k as u32);
+    let mut first = vec![0usize; bands + 1];
+    for &(b0, b1) in &spans {
+        for b in b0..=b1 {
+            first[b as usize + 1] += 1;
         }
     }
+    for b in 0..bands {
+        first[b + 1] += first[b];
+    }
+    let mut bins = vec![0u32; first[bands]];
+    let mut fill_at = first.clone();
+    for (t, &(b0, b1)) in spans.iter().enumerate() {
+        for b in b0 as usize..=b1 as usize {
+            bins[fill_at[b]] = t as u32;
+            fill_at[b] += 1;
+        }
+    }
+    drop(spans);
 
     let mut rgba = vec![0u8; bytes];
     let ctx = Ctx {
-        outline: &fragment.outline,
+        inside: &inside,
         top_left,
         px_size,
         width,
     };
     rgba.par_chunks_mut(BAND_ROWS * width * 4)
-        .zip(bins.par_iter())
         .enumerate()
-        .for_each(|(band, (pixels, bin))| {
+        .for_each(|(band, pixels)| {
             let first_row = band * BAND_ROWS;
             let last_row = (first_row + BAND_ROWS).min(height) - 1;
-            for &k in bin {
-                tris[k as usize].fill(&ctx, pixels, first_row, last_row);
+            for &t in &bins[first[band]..first[band + 1]] {
+                if let Some(tri) =
+                    RasterTri::new(mesh, &inside, plane, t as usize, top_left, px_size, height)
+                {
+                    tri.fill(&ctx, pixels, first_row, last_row);
+                }
             }
         });
 
@@ -199,11 +216,11 @@ fn pixel_centre(top_left: DVec2, px_size: f64, col: usize, row: usize) -> DVec2 
 /// Is the triangle `verts` surely inside `outline` (conservative: false when unsure)?
 /// Rectangles and discs are convex; a sector also needs every edge to stay out of the inner
 /// disc, and its wedge is convex only up to a half turn.
-fn triangle_within(outline: &Outline, verts: [DVec2; 3]) -> bool {
-    if !verts.iter().all(|v| outline.contains(*v)) {
+fn triangle_within(inside: &InsideTest, verts: [DVec2; 3]) -> bool {
+    if !verts.iter().all(|v| inside.contains(*v)) {
         return false;
     }
-    match *outline {
+    match *inside.outline() {
         Outline::Rect { .. } => true,
         Outline::Sector {
             apex,
@@ -231,9 +248,42 @@ fn triangle_within(outline: &Outline, verts: [DVec2; 3]) -> bool {
     }
 }
 
+/// The plane positions of triangle `t`'s corners, or None when one is missing or the
+/// triangle has no (finite) area in the plane.
+fn plane_corners(mesh: &Mesh, plane: &[DVec2], t: usize) -> Option<[DVec2; 3]> {
+    let corners = mesh.triangles.get(t)?.map(|v| v as usize);
+    let verts = [
+        *plane.get(corners[0])?,
+        *plane.get(corners[1])?,
+        *plane.get(corners[2])?,
+    ];
+    let area2 = (verts[1] - verts[0]).perp_dot(verts[2] - verts[0]);
+    (area2 != 0.0 && area2.is_finite()).then_some(verts)
+}
+
+/// The inclusive pixel rows whose centre may lie within the triangle's height range (one
+/// extra each side for safety), clamped to the image's `height` rows; None when none is
+/// left.
+fn row_range(
+    verts: [DVec2; 3],
+    top_left: DVec2,
+    px_size: f64,
+    height: usize,
+) -> Option<(usize, usize)> {
+    let y_min = verts[0].y.min(verts[1].y).min(verts[2].y);
+    let y_max = verts[0].y.max(verts[1].y).max(verts[2].y);
+    let first = floor((top_left.y - y_max) / px_size - 0.5) - 1.0;
+    let last = ceil((top_left.y - y_min) / px_size - 0.5) + 1.0;
+    let max_row = height as f64 - 1.0;
+    if last < 0.0 || first > max_row {
+        return None;
+    }
+    Some((first.max(0.0) as usize, last.min(max_row) as usize))
+}
+
 /// What every band needs to fill pixels.
 struct Ctx<'a> {
-    outline: &'a Outline,
+    inside: &'a InsideTest,
     top_left: DVec2,
     px_size: f64,
     width: usize,
@@ -289,41 +339,24 @@ struct RasterTri<'a> {
 impl<'a> RasterTri<'a> {
     fn new(
         mesh: &'a Mesh,
-        outline: &Outline,
+        inside: &InsideTest,
         plane: &[DVec2],
         t: usize,
         top_left: DVec2,
         px_size: f64,
         height: usize,
     ) -> Option<RasterTri<'a>> {
-        let corners = mesh.triangles.get(t)?.map(|v| v as usize);
-        let verts = [
-            *plane.get(corners[0])?,
-            *plane.get(corners[1])?,
-            *plane.get(corners[2])?,
-        ];
+        let verts = plane_corners(mesh, plane, t)?;
+        let rows = row_range(verts, top_left, px_size, height)?;
         let area2 = (verts[1] - verts[0]).perp_dot(verts[2] - verts[0]);
-        if area2 == 0.0 || !area2.is_finite() {
-            return None;
-        }
         let orientation = area2.signum();
         let edges = [
             Edge::new(verts[1], verts[2], orientation),
             Edge::new(verts[2], verts[0], orientation),
             Edge::new(verts[0], verts[1], orientation),
         ];
-        let y_min = verts[0].y.min(verts[1].y).min(verts[2].y);
-        let y_max = verts[0].y.max(verts[1].y).max(verts[2].y);
-        // Rows whose centre may lie within [y_min, y_max], one extra each side for safety.
-        let first = ((top_left.y - y_max) / px_size - 0.5).floor() - 1.0;
-        let last = ((top_left.y - y_min) / px_size - 0.5).ceil() + 1.0;
-        let max_row = height as f64 - 1.0;
-        if last < 0.0 || first > max_row {
-            return None;
-        }
-        let rows = (first.max(0.0) as usize, last.min(max_row) as usize);
         Some(RasterTri {
-            within: triangle_within(outline, verts),
+            within: triangle_within(inside, verts),
             verts,
             edges,
             rows,
@@ -353,8 +386,8 @@ impl<'a> RasterTri<'a> {
         if x_min > x_max {
             return None;
         }
-        let first = ((x_min - ctx.top_left.x) / ctx.px_size - 0.5).floor() - 1.0;
-        let last = ((x_max - ctx.top_left.x) / ctx.px_size - 0.5).ceil() + 1.0;
+        let first = floor((x_min - ctx.top_left.x) / ctx.px_size - 0.5) - 1.0;
+        let last = ceil((x_max - ctx.top_left.x) / ctx.px_size - 0.5) + 1.0;
         let max_col = ctx.width as f64 - 1.0;
         if last < 0.0 || first > max_col {
             return None;
@@ -386,13 +419,13 @@ impl<'a> RasterTri<'a> {
                     continue;
                 };
                 let sum = w0 + w1 + w2;
-                if sum.is_nan() || sum <= 0.0 || (!self.within && !ctx.outline.contains(p)) {
+                if sum.is_nan() || sum <= 0.0 || (!self.within && !ctx.inside.contains(p)) {
                     continue;
                 }
                 let colour = self.shade.at(DVec3::new(w0, w1, w2) / sum);
                 let i = line + col * 4;
                 for (byte, c) in pixels[i..i + 4].iter_mut().zip(colour) {
-                    *byte = (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+                    *byte = unit_to_byte(c);
                 }
             }
         }
@@ -609,19 +642,19 @@ mod tests {
             DVec2::new(1.1, 0.3),
             DVec2::new(1.0, 0.4),
         ];
-        assert!(triangle_within(&ring, inside));
+        assert!(triangle_within(&ring.inside_test(), inside));
         let across = [
             DVec2::new(0.3, 1.0),
             DVec2::new(1.7, 0.9),
             DVec2::new(1.7, 1.1),
         ];
-        assert!(!triangle_within(&ring, across));
+        assert!(!triangle_within(&ring.inside_test(), across));
         let around = [
             DVec2::new(1.0, 1.5),
             DVec2::new(0.5, 0.6),
             DVec2::new(1.5, 0.6),
         ];
-        assert!(!triangle_within(&ring, around));
+        assert!(!triangle_within(&ring.inside_test(), around));
     }
 
     #[test]
@@ -659,8 +692,9 @@ mod tests {
         let top_left = DVec2::new(lo.x, hi.y);
         let mut count = vec![0u8; width * height];
         for t in 0..f.mesh.triangles.len() {
+            let inside = f.outline.inside_test();
             let Some(tri) =
-                RasterTri::new(&f.mesh, &f.outline, &f.plane, t, top_left, px_size, height)
+                RasterTri::new(&f.mesh, &inside, &f.plane, t, top_left, px_size, height)
             else {
                 continue;
             };

@@ -35,6 +35,7 @@ pub mod params;
 pub mod pipeline;
 pub mod profile;
 pub mod report;
+pub mod rounding;
 pub mod seam;
 pub mod segment;
 pub mod session;

@@ -47,8 +47,9 @@ impl Texture {
         if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
             return [0.0; 4];
         }
-        let x0 = fx.floor();
-        let y0 = fy.floor();
+        // `floor` without the libm call (bit for bit the same).
+        let x0 = crate::rounding::floor(fx);
+        let y0 = crate::rounding::floor(fy);
         let tx = (fx - x0) as f32;
         let ty = (fy - y0) as f32;
         let wrap = |v: i64, n: i64| {

@@ -142,7 +142,47 @@ impl Outline {
     /// (tested as `v·axis ≥ |v|·cos(θ/2)`, no trigonometry per point); boundaries are
     /// inclusive up to a relative `1e-12`.
     pub fn contains(&self, p: DVec2) -> bool {
-        match *self {
+        self.inside_test().contains(p)
+    }
+
+    /// [`Outline::contains`] with its per-outline constants (`cos(θ/2)`, the tolerance)
+    /// worked out once, for loops that test many points.
+    pub fn inside_test(&self) -> InsideTest {
+        let (cos_half, eps) = match *self {
+            Outline::Rect { .. } => (1.0, 0.0),
+            Outline::Sector { rho_max, theta, .. } => (
+                (0.5 * theta).cos(),
+                1e-12 * rho_max.abs().max(f64::MIN_POSITIVE),
+            ),
+        };
+        InsideTest {
+            outline: *self,
+            cos_half,
+            eps,
+        }
+    }
+}
+
+/// An [`Outline`] ready to test many points ([`Outline::inside_test`]).
+#[derive(Clone, Copy, Debug)]
+pub struct InsideTest {
+    outline: Outline,
+    /// `cos(θ/2)` of a sector.
+    cos_half: f64,
+    /// A sector's radial tolerance, `1e-12·rho_max`.
+    eps: f64,
+}
+
+impl InsideTest {
+    /// The outline tested.
+    pub fn outline(&self) -> &Outline {
+        &self.outline
+    }
+
+    /// Exactly [`Outline::contains`].
+    #[inline]
+    pub fn contains(&self, p: DVec2) -> bool {
+        match self.outline {
             Outline::Rect { min, max } => {
                 let (lo, hi) = (min.min(max), min.max(max));
                 p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y
@@ -156,7 +196,7 @@ impl Outline {
             } => {
                 let v = p - apex;
                 let r = v.length();
-                let eps = 1e-12 * rho_max.abs().max(f64::MIN_POSITIVE);
+                let eps = self.eps;
                 if !(r >= rho_min - eps && r <= rho_max + eps) {
                     return false;
                 }
@@ -164,11 +204,13 @@ impl Outline {
                     return true;
                 }
                 let along = if apex_above { -v.y } else { v.y };
-                along >= r * (0.5 * theta).cos() - 1e-12 * r
+                along >= r * self.cos_half - 1e-12 * r
             }
         }
     }
+}
 
+impl Outline {
     /// The outline moved by `offset`.
     pub fn translated(&self, offset: DVec2) -> Outline {
         match *self {

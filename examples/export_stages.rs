@@ -1,0 +1,82 @@
+//! The stages after the unroll (bake, drawing, SVG, PNG, OBJ, report, writing), timed on
+//! their own: the model is loaded, prepared, segmented and unrolled once, then exported
+//! `RUNS` times (default 5) into a temporary folder. Prints the median of every stage's
+//! `timings_ms` and of the whole export's wall and CPU time:
+//! `cargo run --release --example export_stages -- MODEL [RUNS]`.
+use potroll::params::Params;
+use potroll::pipeline::{Timings, prepare, segment, unroll_all};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// CPU time of every thread of this process so far, ns (from /proc/self/task/*/schedstat).
+fn cpu_ns() -> u64 {
+    let mut sum = 0;
+    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
+        for e in dir.flatten() {
+            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
+                sum += s
+                    .split_whitespace()
+                    .next()
+                    .and_then(|v| v.parse::<u64>().ok())
+                    .unwrap_or(0);
+            }
+        }
+    }
+    sum
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let model = std::path::PathBuf::from(args.get(1).map_or("vase.obj", String::as_str));
+    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
+    let params = Params {
+        date: Some("2026-01-01".into()),
+        ..Params::default()
+    };
+    let loaded = potroll::io::load_model(&model)?;
+    let prep = prepare(&model, loaded, &params)?;
+    let seg = segment(&prep, &params)?;
+    let unrolled = unroll_all(&prep, &seg, &params);
+    let dir = std::env::temp_dir().join(format!("export-stages-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let mut stages: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for _ in 0..runs {
+        let (c0, t0) = (cpu_ns(), Instant::now());
+        let (out, _) = potroll::export::export(
+            &prep,
+            &seg,
+            &unrolled,
+            &params,
+            &dir,
+            "m",
+            Timings::default(),
+        )?;
+        let wall = t0.elapsed().as_secs_f64() * 1e3;
+        let cpu = (cpu_ns() - c0) as f64 / 1e6;
+        stages.entry("=export wall".into()).or_default().push(wall);
+        stages.entry("=export cpu".into()).or_default().push(cpu);
+        let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&out.json)?)?;
+        if let Some(t) = json["timings_ms"].as_object() {
+            for (k, v) in t {
+                stages
+                    .entry(k.clone())
+                    .or_default()
+                    .push(v.as_f64().unwrap_or(0.0));
+            }
+        }
+    }
+    println!(
+        "{} triangles, {runs} runs (medians, ms)",
+        prep.mesh.triangles.len()
+    );
+    for (k, v) in stages {
+        println!("{k:>14} {:9.1}", median(v));
+    }
+    std::fs::remove_dir_all(&dir)?;
+    Ok(())
+}

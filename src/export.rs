@@ -10,8 +10,8 @@ use crate::drawing::sheet::{
     paper_size,
 };
 use crate::drawing::{Drawing, format_number};
-use crate::io::atomic::write_all_atomic;
-use crate::io::obj_out::unrolled_obj;
+use crate::io::atomic::{commit, stage};
+use crate::io::obj_out::unrolled_obj_parts;
 use crate::io::pdf::svg_to_pdf;
 use crate::io::png::svg_to_png;
 use crate::io::svg::to_svg;
@@ -119,52 +119,62 @@ pub fn export(
     })?;
     let (params, unrolled) = (params.as_ref(), unrolled.as_ref());
     let px = bake_px_size(prep, unrolled, params, &mut warnings);
-    let baked = timings.time("bake", || bake_all(unrolled, px));
+    let mut out = Outputs::new(dir, name);
+    if params.pdf {
+        out.pdf = Some(dir.join(format!("{name}.pdf")));
+    }
     let title = format!(
         "{file} · 1:{} · ε {:.3}",
         format_number(params.scale),
         seg.threshold
     );
-    let drawing = timings.time("drawing", || -> Result<Drawing> {
-        let rollout = draw(prep, unrolled, &baked, params, &title)?;
-        let drawn = profile_block(&profile, &marks, prep, params);
-        compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
-    })?;
-    let svg = timings.time("svg", || to_svg(&drawing));
-    // The PNG (resvg, one thread), the PDF and the OBJ text are independent: made side by
-    // side, each timed on its own.
-    let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
-        let start = std::time::Instant::now();
-        let out = f();
-        (out, start.elapsed().as_secs_f64() * 1e3)
-    };
-    let ((png, png_ms), ((pdf, pdf_ms), (obj, obj_ms))) = rayon::join(
-        || timed(&|| svg_to_png(&svg, params.preview_px.max(16))),
+    // The OBJ (formatted in parallel chunks, then written to its temporary file, the biggest
+    // write) is made beside everything else: bake → drawing → SVG → PNG (resvg, one thread)
+    // beside the PDF. Every file is staged (written and synced under its temporary name) as
+    // soon as it is ready; all are renamed together at the end.
+    let (obj_side, sheet_side) = rayon::join(
         || {
-            rayon::join(
+            let start = std::time::Instant::now();
+            let parts = unrolled_obj_parts(prep, unrolled);
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            let bytes: Vec<&[u8]> = parts.iter().map(|p| p.as_bytes()).collect();
+            (stage(&out.obj, &bytes), ms)
+        },
+        || -> Result<_> {
+            let baked = timings.time("bake", || bake_all(unrolled, px));
+            let drawing = timings.time("drawing", || -> Result<Drawing> {
+                let rollout = draw(prep, unrolled, &baked, params, &title)?;
+                let drawn = profile_block(&profile, &marks, prep, params);
+                compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
+            })?;
+            drop(baked);
+            let svg = timings.time("svg", || to_svg(&drawing));
+            let svg_staged = stage(&out.svg, &[svg.as_bytes()])?;
+            let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
+                let start = std::time::Instant::now();
+                let out = f();
+                (out, start.elapsed().as_secs_f64() * 1e3)
+            };
+            let ((png, png_ms), (pdf, pdf_ms)) = rayon::join(
+                || timed(&|| svg_to_png(&svg, params.preview_px.max(16))),
                 || params.pdf.then(|| timed(&|| svg_to_pdf(&svg))).unzip(),
-                || {
-                    let start = std::time::Instant::now();
-                    let obj = unrolled_obj(prep, unrolled);
-                    (obj, start.elapsed().as_secs_f64() * 1e3)
-                },
-            )
+            );
+            timings.0.push(("png", png_ms));
+            let png_staged = stage(&out.png, &[&png?])?;
+            let pdf_staged = match (pdf, pdf_ms, &out.pdf) {
+                (Some(pdf), Some(ms), Some(path)) => {
+                    timings.0.push(("pdf", ms));
+                    Some(stage(path, &[&pdf?])?)
+                }
+                _ => None,
+            };
+            Ok((drawing, svg_staged, png_staged, pdf_staged))
         },
     );
-    timings.0.push(("png", png_ms));
-    let png = png?;
-    let pdf = match (pdf, pdf_ms) {
-        (Some(pdf), Some(ms)) => {
-            timings.0.push(("pdf", ms));
-            Some(pdf?)
-        }
-        _ => None,
-    };
+    let (obj_staged, obj_ms) = obj_side;
+    let (drawing, svg_staged, png_staged, pdf_staged) = sheet_side?;
+    let obj_staged = obj_staged?;
     timings.0.push(("obj", obj_ms));
-    let mut out = Outputs::new(dir, name);
-    if pdf.is_some() {
-        out.pdf = Some(dir.join(format!("{name}.pdf")));
-    }
     let mut all_warnings = prep.warnings.clone();
     all_warnings.extend(warnings.iter().cloned());
     let mut rep = report::build(
@@ -180,16 +190,10 @@ pub fn export(
         path: out.json.clone(),
         message: e.to_string(),
     })?;
-    let mut files = vec![
-        (out.svg.clone(), svg.into_bytes()),
-        (out.png.clone(), png),
-        (out.json.clone(), json.into_bytes()),
-        (out.obj.clone(), obj.into_bytes()),
-    ];
-    if let (Some(path), Some(bytes)) = (&out.pdf, pdf) {
-        files.push((path.clone(), bytes));
-    }
-    write_all_atomic(&files)?;
+    let json_staged = stage(&out.json, &[json.as_bytes()])?;
+    let mut staged = vec![svg_staged, png_staged, json_staged, obj_staged];
+    staged.extend(pdf_staged);
+    commit(staged)?;
     Ok((out, warnings))
 }
 

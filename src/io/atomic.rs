@@ -24,31 +24,57 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// first (on any failure all of them are removed and no target is touched), then each is
 /// renamed over its target.
 pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> Result<()> {
-    let mut written: Vec<(PathBuf, &Path)> = Vec::new();
-    let cleanup = |written: &[(PathBuf, &Path)]| {
-        for (tmp, _) in written {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
+    let mut staged = Vec::with_capacity(files.len());
     for (path, bytes) in files {
-        let tmp = temp_path(path);
-        let result = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()
-        })();
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&tmp);
-            cleanup(&written);
-            return Err(Error::io(path, e));
-        }
-        written.push((tmp, path));
+        staged.push(stage(path, &[bytes])?);
     }
-    for (i, (tmp, path)) in written.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp, path) {
-            cleanup(&written[i..]);
-            return Err(Error::io(*path, e));
+    commit(staged)
+}
+
+/// A file written to its temporary name and synced, not yet renamed over its target
+/// ([`stage`]); dropped without [`commit`], the temporary file is removed.
+#[derive(Debug)]
+pub struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+    renamed: bool,
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.renamed {
+            let _ = std::fs::remove_file(&self.tmp);
         }
+    }
+}
+
+/// Writes the concatenation of `parts` to the temporary name of `path` and syncs it; the
+/// target is not touched until [`commit`]. Lets a group's files be written as each is ready
+/// (and big ones without first joining their parts) while still appearing together.
+pub fn stage(path: &Path, parts: &[&[u8]]) -> Result<Staged> {
+    let staged = Staged {
+        tmp: temp_path(path),
+        path: path.to_path_buf(),
+        renamed: false,
+    };
+    let result = (|| {
+        let mut f = std::fs::File::create(&staged.tmp)?;
+        for part in parts {
+            f.write_all(part)?;
+        }
+        f.sync_all()
+    })();
+    // On failure `staged` is dropped here, removing what was written.
+    result.map_err(|e| Error::io(path, e))?;
+    Ok(staged)
+}
+
+/// Renames every staged file over its target, in order. On a failure the files not yet
+/// renamed are removed (the ones before stay renamed, as with [`write_all_atomic`]).
+pub fn commit(staged: Vec<Staged>) -> Result<()> {
+    for mut s in staged {
+        std::fs::rename(&s.tmp, &s.path).map_err(|e| Error::io(&s.path, e))?;
+        s.renamed = true;
     }
     Ok(())
 }
@@ -106,6 +132,26 @@ mod tests {
         assert_eq!(names, vec!["good.svg".to_string()]);
         write_all_atomic(&files[..1]).unwrap();
         assert_eq!(std::fs::read(&good).unwrap(), b"new");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn staged_parts_appear_only_on_commit_and_vanish_when_dropped() {
+        let dir = std::env::temp_dir().join(format!("potroll-atomic-stage-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a = dir.join("a.obj");
+        let s = stage(&a, &[b"one ", b"two"]).unwrap();
+        assert!(!a.exists());
+        commit(vec![s]).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"one two");
+        // Staged but dropped: the target keeps its old content, no temporary file is left.
+        drop(stage(&a, &[b"three"]).unwrap());
+        assert_eq!(std::fs::read(&a).unwrap(), b"one two");
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, vec!["a.obj".to_string()]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -9,6 +9,12 @@ use std::fmt::Write;
 /// whose texture coordinates are the laid-out 2D positions in model units (the same units
 /// as the vertices, so lengths can be compared triangle by triangle).
 pub fn unrolled_obj(prep: &Prepared, unrolled: &Unrolled) -> String {
+    unrolled_obj_parts(prep, unrolled).concat()
+}
+
+/// [`unrolled_obj`] as consecutive pieces of text (formatted in parallel), to be written one
+/// after the other without first joining them.
+pub fn unrolled_obj_parts(prep: &Prepared, unrolled: &Unrolled) -> Vec<String> {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -46,16 +52,12 @@ pub fn unrolled_obj(prep: &Prepared, unrolled: &Unrolled) -> String {
         }));
         let b0 = base;
         parts.extend(chunked(&f.mesh.triangles, 40, move |s, t| {
-            let [a, b, c] = t.map(|v| v as usize + b0);
-            let _ = writeln!(s, "f {a}/{a} {b}/{b} {c}/{c}");
+            push_face(s, t.map(|v| v as usize + b0));
         }));
         base += f.mesh.positions.len();
     }
-    s.reserve(parts.iter().map(String::len).sum());
-    for p in &parts {
-        s.push_str(p);
-    }
-    s
+    parts.insert(0, s);
+    parts
 }
 
 /// Lines per parallel chunk of [`unrolled_obj`].
@@ -82,7 +84,16 @@ fn chunked<T: Sync>(
 
 /// Appends `v` with `decimals` decimals, trailing zeros (and a bare point) trimmed and `-0`
 /// written `0`: the same text as [`num`] / [`num4`] without allocating.
+///
+/// Fast path (1 to 9 decimals): `m = v·10^d` is rounded to the nearest integer by a
+/// truncating cast and printed as digits. The product is within `|m|·2⁻⁵³` of the exact
+/// `v·10^d` (`10^d` is exact), so the integer is the correctly rounded one unless the
+/// fraction lies within that bound of ½; those near-ties, and `|m| ≥ 2⁵²`, go through
+/// `format!` (exact decimal expansion), so the text is always the same as `format!` gives.
 fn push_num(s: &mut String, v: f64, decimals: usize) {
+    if (1..=9).contains(&decimals) && push_fixed(s, v, decimals) {
+        return;
+    }
     let start = s.len();
     let _ = write!(s, "{v:.decimals$}");
     if s[start..].contains('.') {
@@ -93,6 +104,85 @@ fn push_num(s: &mut String, v: f64, decimals: usize) {
             s.push('0');
         }
     }
+}
+
+/// The fast path of [`push_num`]; false (nothing written) when it cannot decide.
+fn push_fixed(s: &mut String, v: f64, decimals: usize) -> bool {
+    const POW10: [u64; 10] = [
+        1,
+        10,
+        100,
+        1_000,
+        10_000,
+        100_000,
+        1_000_000,
+        10_000_000,
+        100_000_000,
+        1_000_000_000,
+    ];
+    let scale = POW10[decimals];
+    let m = v * scale as f64;
+    // Also false for NaN and infinities.
+    if !(m.abs() < 4_503_599_627_370_496.0) {
+        return false;
+    }
+    let t = m as i64;
+    let frac = (m - t as f64).abs();
+    if (frac - 0.5).abs() <= m.abs() * 2.3e-16 {
+        return false;
+    }
+    let r = t.unsigned_abs() + (frac > 0.5) as u64;
+    if r == 0 {
+        s.push('0');
+        return true;
+    }
+    if m < 0.0 {
+        s.push('-');
+    }
+    push_uint(s, r / scale);
+    let mut f = r % scale;
+    if f > 0 {
+        let mut digits = decimals;
+        while f % 10 == 0 {
+            f /= 10;
+            digits -= 1;
+        }
+        let mut buf = [b'0'; 9];
+        for k in (0..digits).rev() {
+            buf[k] = b'0' + (f % 10) as u8;
+            f /= 10;
+        }
+        s.push('.');
+        s.push_str(std::str::from_utf8(&buf[..digits]).unwrap_or(""));
+    }
+    true
+}
+
+/// Appends the decimal digits of `n`.
+fn push_uint(s: &mut String, mut n: u64) {
+    let mut buf = [0u8; 20];
+    let mut k = buf.len();
+    loop {
+        k -= 1;
+        buf[k] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    s.push_str(std::str::from_utf8(&buf[k..]).unwrap_or(""));
+}
+
+/// Appends the OBJ face line `f a/a b/b c/c`.
+fn push_face(s: &mut String, [a, b, c]: [usize; 3]) {
+    s.push('f');
+    for v in [a, b, c] {
+        s.push(' ');
+        push_uint(s, v as u64);
+        s.push('/');
+        push_uint(s, v as u64);
+    }
+    s.push('\n');
 }
 
 /// A textured mesh as OBJ text referring to `mtl_name` and material `material`
@@ -185,5 +275,46 @@ mod tests {
             push_num(&mut s, v, 4);
             assert_eq!(s, num4(v), "{v}");
         }
+    }
+
+    #[test]
+    fn fast_numbers_match_format_everywhere() {
+        // Random magnitudes and signs, exact ties and their neighbours, for 0..=9 decimals.
+        let mut vs: Vec<f64> = vec![0.5, -0.5, 2.5, 0.125, -0.0625, 1.0000005, 0.0000005];
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let mant = (x >> 11) as f64 / (1u64 << 53) as f64;
+            let exp = ((x & 0x3f) as i32) - 40;
+            let sign = if x & 0x40 == 0 { 1.0 } else { -1.0 };
+            vs.push(sign * mant * 2f64.powi(exp));
+            // A tie at 6 decimals and the floats either side of it.
+            let tie = sign * (((x >> 24) % 100_000_000) as f64 + 0.5) / 1e6;
+            vs.extend([
+                tie,
+                f64::from_bits(tie.to_bits() + 1),
+                f64::from_bits(tie.to_bits() - 1),
+            ]);
+        }
+        for v in vs {
+            for d in [0, 1, 4, 6, 9] {
+                let mut fast = String::new();
+                push_num(&mut fast, v, d);
+                let reference = trim(format!("{v:.d$}"));
+                assert_eq!(fast, reference, "{v:e} at {d} decimals");
+            }
+        }
+    }
+
+    #[test]
+    fn faces_are_written_like_format() {
+        let mut s = String::new();
+        push_face(&mut s, [1, 10, 1234567890123]);
+        assert_eq!(s, "f 1/1 10/10 1234567890123/1234567890123\n");
+        let mut z = String::new();
+        push_uint(&mut z, 0);
+        assert_eq!(z, "0");
     }
 }

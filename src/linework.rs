@@ -31,7 +31,31 @@
 
 use crate::bake::Baked;
 use glam::DVec2;
+use rayon::prelude::*;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A hasher for the marching-squares edge keys (distinct `u64`s): one multiply by an odd
+/// constant (Fibonacci hashing), far cheaper than the default SipHash. Loops are started in
+/// key order, so the output does not depend on the hash.
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+    fn write_u64(&mut self, k: u64) {
+        self.0 = (k ^ (k >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+type BuildKeyHasher = BuildHasherDefault<KeyHasher>;
 
 /// Rings of transparent pixels that take the value of their opaque neighbours (see the
 /// module docs): enough to carry ink across the outline's anti-aliased half pixel.
@@ -157,31 +181,37 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
                 - cnt[j1 * stride + i0];
             (s, k)
         };
+        // Rows in parallel; each pixel depends only on the tables.
         let mut next = vec![f64::NAN; w * h];
-        let mut spread = 0.0f64;
-        for j in 0..h {
-            for i in 0..w {
-                let k = j * w + i;
-                if !y[k].is_finite() {
-                    continue;
+        let spread = next
+            .par_chunks_mut(w)
+            .enumerate()
+            .map(|(j, row)| {
+                let mut spread = 0.0f64;
+                for (i, out) in row.iter_mut().enumerate() {
+                    let k = j * w + i;
+                    if !y[k].is_finite() {
+                        continue;
+                    }
+                    // The window grows (doubling) until it holds clay: paint wider than the
+                    // window takes the brightness of the nearest clay, not its own.
+                    let mut rr = r.max(1);
+                    let b = loop {
+                        let (bs, bc) = boxed(i, j, rr);
+                        if bc > 0 {
+                            break bs / bc as f64;
+                        }
+                        if rr >= w.max(h) {
+                            break c;
+                        }
+                        rr *= 2;
+                    };
+                    *out = if b > 0.0 { y[k] * c / b } else { y[k] };
+                    spread = spread.max((b / c - 1.0).abs());
                 }
-                // The window grows (doubling) until it holds clay: paint wider than the
-                // window takes the brightness of the nearest clay, not its own.
-                let mut rr = r.max(1);
-                let b = loop {
-                    let (bs, bc) = boxed(i, j, rr);
-                    if bc > 0 {
-                        break bs / bc as f64;
-                    }
-                    if rr >= w.max(h) {
-                        break c;
-                    }
-                    rr *= 2;
-                };
-                next[k] = if b > 0.0 { y[k] * c / b } else { y[k] };
-                spread = spread.max((b / c - 1.0).abs());
-            }
-        }
+                spread
+            })
+            .reduce(|| 0.0, f64::max);
         if spread < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
             return y.to_vec();
@@ -386,48 +416,61 @@ fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
     };
     let node_id = |i: isize, j: isize| ((j + 1) as u64) * pw as u64 + (i + 1) as u64;
     // Edge keys: 2·node + 0 for the edge to the right of the node, + 1 for the one below.
-    let mut next: HashMap<u64, u64> = HashMap::new();
-    for j in -1..h as isize {
-        for i in -1..w as isize {
-            // Corners in traversal order (clockwise on screen): a top-left, b top-right,
-            // c bottom-right, d bottom-left; edges a→b, b→c, c→d, d→a.
-            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let vals = corners.map(|(x, y)| value(x, y));
-            let inside = vals.map(|v| v > 0.0);
-            if inside.iter().all(|&b| b) || inside.iter().all(|&b| !b) {
-                continue;
-            }
-            let keys = [
-                2 * node_id(i, j),
-                2 * node_id(i + 1, j) + 1,
-                2 * node_id(i, j + 1),
-                2 * node_id(i, j) + 1,
-            ];
-            // Crossings in traversal order: (key, exit = in → out).
-            let mut crossings: Vec<(u64, bool)> = Vec::with_capacity(4);
-            for e in 0..4 {
-                let (p, q) = (inside[e], inside[(e + 1) % 4]);
-                if p != q {
-                    crossings.push((keys[e], p));
-                }
-            }
-            let centre_inside = vals.iter().map(|&v| v as f64).sum::<f64>() > 0.0;
-            let n = crossings.len();
-            for k in 0..n {
-                let (key, exit) = crossings[k];
-                if !exit {
+    // Each row of cells gives its links (exit crossing → the next one) in parallel.
+    let rows: Vec<Vec<(u64, u64)>> = (-1..h as isize)
+        .into_par_iter()
+        .map(|j| {
+            let mut links = Vec::new();
+            for i in -1..w as isize {
+                // Corners in traversal order (clockwise on screen): a top-left, b top-right,
+                // c bottom-right, d bottom-left; edges a→b, b→c, c→d, d→a.
+                let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+                let vals = corners.map(|(x, y)| value(x, y));
+                let inside = vals.map(|v| v > 0.0);
+                if inside.iter().all(|&b| b) || inside.iter().all(|&b| !b) {
                     continue;
                 }
-                // The enter crossing that follows (insides joined through the centre) or
-                // precedes (insides apart) this exit, cyclically.
-                let partner = if centre_inside {
-                    crossings[(k + 1) % n].0
-                } else {
-                    crossings[(k + n - 1) % n].0
-                };
-                next.insert(key, partner);
+                let keys = [
+                    2 * node_id(i, j),
+                    2 * node_id(i + 1, j) + 1,
+                    2 * node_id(i, j + 1),
+                    2 * node_id(i, j) + 1,
+                ];
+                // Crossings in traversal order: (key, exit = in → out).
+                let mut crossings = [(0u64, false); 4];
+                let mut n = 0;
+                for e in 0..4 {
+                    let (p, q) = (inside[e], inside[(e + 1) % 4]);
+                    if p != q {
+                        crossings[n] = (keys[e], p);
+                        n += 1;
+                    }
+                }
+                let centre_inside = vals.iter().map(|&v| v as f64).sum::<f64>() > 0.0;
+                for k in 0..n {
+                    let (key, exit) = crossings[k];
+                    if !exit {
+                        continue;
+                    }
+                    // The enter crossing that follows (insides joined through the centre) or
+                    // precedes (insides apart) this exit, cyclically.
+                    let partner = if centre_inside {
+                        crossings[(k + 1) % n].0
+                    } else {
+                        crossings[(k + n - 1) % n].0
+                    };
+                    links.push((key, partner));
+                }
             }
-        }
+            links
+        })
+        .collect();
+    let mut next: HashMap<u64, u64, BuildKeyHasher> = HashMap::with_capacity_and_hasher(
+        rows.iter().map(Vec::len).sum(),
+        BuildKeyHasher::default(),
+    );
+    for links in rows {
+        next.extend(links);
     }
     let point = |key: u64| -> DVec2 {
         let node = key / 2;

@@ -27,7 +27,9 @@
 //! wall (a scan of the outside only) the left half shows the outer profile as a line.
 
 use crate::mesh::Mesh;
+use crate::rounding::{ceil, floor};
 use glam::DVec2;
+use rayon::prelude::*;
 
 /// The profile of one pot, model units: points `(r, h)` (radius, height from the foot),
 /// height increasing.
@@ -167,14 +169,22 @@ fn split_at_widest_gap(line: &[DVec2], min_gap: f64) -> (&[DVec2], &[DVec2]) {
 /// `(r, h)` points, height increasing (see the module doc). Empty for an empty or flat mesh.
 pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
     let rows = rows.max(2);
-    let zs = wall
+    let (lo, hi) = wall
         .triangles
-        .iter()
-        .flatten()
-        .map(|&i| wall.positions[i as usize].z);
-    let (lo, hi) = zs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
-        (a.min(z), b.max(z))
-    });
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            chunk
+                .iter()
+                .flatten()
+                .map(|&i| wall.positions[i as usize].z)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+                    (a.min(z), b.max(z))
+                })
+        })
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |(a, b), (c, d)| (a.min(c), b.max(d)),
+        );
     if !(lo.is_finite() && hi.is_finite() && hi > lo) {
         return Vec::new();
     }
@@ -182,36 +192,54 @@ pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
     let (a, b) = (lo + nudge, hi - nudge);
     let step = (b - a) / (rows - 1) as f64;
     let height = |k: usize| a + step * k as f64;
+    // Crossings gathered per chunk of triangles in parallel, then per row; the median does
+    // not depend on the order they come in.
+    let parts: Vec<Vec<Vec<f64>>> = wall
+        .triangles
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut radii: Vec<Vec<f64>> = vec![Vec::new(); rows];
+            for t in chunk {
+                for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+                    let p = wall.positions[t[i] as usize];
+                    let q = wall.positions[t[j] as usize];
+                    let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
+                    if z1 <= z0 || z1.is_nan() || z0.is_nan() {
+                        continue;
+                    }
+                    // Rows k with z0 ≤ h_k ≤ z1 (floor and ceil without libm calls).
+                    let k0 = ceil((z0 - a) / step).max(0.0) as usize;
+                    let k1 = floor((z1 - a) / step);
+                    if k1 < 0.0 {
+                        continue;
+                    }
+                    let k1 = (k1 as usize).min(rows - 1);
+                    for (k, slot) in radii.iter_mut().enumerate().take(k1 + 1).skip(k0) {
+                        let h = height(k);
+                        let s = (h - p.z) / (q.z - p.z);
+                        let x = p + s * (q - p);
+                        slot.push(x.truncate().length());
+                    }
+                }
+            }
+            radii
+        })
+        .collect();
     let mut radii: Vec<Vec<f64>> = vec![Vec::new(); rows];
-    for t in &wall.triangles {
-        for (i, j) in [(0, 1), (1, 2), (2, 0)] {
-            let p = wall.positions[t[i] as usize];
-            let q = wall.positions[t[j] as usize];
-            let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
-            if z1 <= z0 || z1.is_nan() || z0.is_nan() {
-                continue;
-            }
-            // Rows k with z0 ≤ h_k ≤ z1.
-            let k0 = ((z0 - a) / step).ceil().max(0.0) as usize;
-            let k1 = ((z1 - a) / step).floor();
-            if k1 < 0.0 {
-                continue;
-            }
-            let k1 = (k1 as usize).min(rows - 1);
-            for (k, slot) in radii.iter_mut().enumerate().take(k1 + 1).skip(k0) {
-                let h = height(k);
-                let s = (h - p.z) / (q.z - p.z);
-                let x = p + s * (q - p);
-                slot.push(x.truncate().length());
-            }
+    for part in parts {
+        for (all, mut some) in radii.iter_mut().zip(part) {
+            all.append(&mut some);
         }
     }
     radii
-        .into_iter()
+        .into_par_iter()
         .enumerate()
         .filter_map(|(k, mut rs)| median(&mut rs).map(|r| DVec2::new(r, height(k))))
         .collect()
 }
+
+/// Triangles per parallel work item of [`wall_profile`].
+const CHUNK: usize = 32_768;
 
 /// The median of `v` (the lower one of the middle two for an even count); `None` if empty.
 fn median(v: &mut [f64]) -> Option<f64> {

@@ -42,9 +42,34 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
     let transform =
         Transform::from_scale((width_px as f64 / w) as f32, (height_px as f64 / h) as f32);
     resvg::render(&tree, transform, &mut pixmap.as_mut());
-    pixmap
-        .encode_png()
-        .map_err(|e| err(format!("PNG encoding failed: {e}")))
+    encode_opaque(&pixmap).map_err(|e| err(format!("PNG encoding failed: {e}")))
+}
+
+/// `pixmap` as PNG (RGBA8) with fast deflate settings (the `png` crate's `Fast`: fdeflate,
+/// adaptive filtering; about 8× faster than its default `Balanced` for a preview some 20 %
+/// larger). On the white background every pixel is opaque, so the premultiplied pixels are
+/// the straight ones; a pixmap with any transparency is demultiplied by tiny-skia first.
+fn encode_opaque(pixmap: &Pixmap) -> std::result::Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let data = pixmap.data();
+    let straight;
+    let rgba: &[u8] = if data.chunks_exact(4).all(|p| p[3] == 255) {
+        data
+    } else {
+        straight = pixmap.clone().take_demultiplied();
+        &straight
+    };
+    let mut png = Vec::new();
+    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
+        .write_image(
+            rgba,
+            pixmap.width(),
+            pixmap.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| e.to_string())?;
+    Ok(png)
 }
 
 #[cfg(test)]

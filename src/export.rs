@@ -93,7 +93,7 @@ pub fn export(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let profile = timings.time("profile", || crate::pipeline::profile(prep, params));
+    let given = params;
     let marks = ProfileMarks {
         cuts: seg.cuts.clone(),
         segments: seg
@@ -114,8 +114,13 @@ pub fn export(
             ("ε".into(), format!("{:.3}", seg.threshold)),
         ],
     };
-    let (params, unrolled) = timings.time("scale", || {
-        choose_scale(prep, unrolled, params, &profile, &marks, &sheet_of)
+    // On a fixed paper the profile is needed to choose the scale; on `fit` it is made
+    // beside the bake.
+    let early_profile = (params.paper != Paper::Fit)
+        .then(|| timings.time("profile", || crate::pipeline::profile(prep, params)));
+    let (params, unrolled) = timings.time("scale", || match &early_profile {
+        Some(profile) => choose_scale(prep, unrolled, params, profile, &marks, &sheet_of),
+        None => Ok((Cow::Borrowed(params), Cow::Borrowed(unrolled))),
     })?;
     let (params, unrolled) = (params.as_ref(), unrolled.as_ref());
     let px = bake_px_size(prep, unrolled, params, &mut warnings);
@@ -141,7 +146,18 @@ pub fn export(
             (stage(&out.obj, &bytes), ms)
         },
         || -> Result<_> {
-            let baked = timings.time("bake", || bake_all(unrolled, px));
+            let (profile, baked) = match early_profile {
+                Some(profile) => (profile, timings.time("bake", || bake_all(unrolled, px))),
+                None => {
+                    let ((profile, profile_ms), (baked, bake_ms)) = rayon::join(
+                        || timed_ms(|| crate::pipeline::profile(prep, given)),
+                        || timed_ms(|| bake_all(unrolled, px)),
+                    );
+                    timings.0.push(("profile", profile_ms));
+                    timings.0.push(("bake", bake_ms));
+                    (profile, baked)
+                }
+            };
             let drawing = timings.time("drawing", || -> Result<Drawing> {
                 let rollout = draw(prep, unrolled, &baked, params, &title)?;
                 let drawn = profile_block(&profile, &marks, prep, params);
@@ -195,6 +211,13 @@ pub fn export(
     staged.extend(pdf_staged);
     commit(staged)?;
     Ok((out, warnings))
+}
+
+/// `f()` and its wall time, ms.
+fn timed_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = std::time::Instant::now();
+    let out = f();
+    (out, start.elapsed().as_secs_f64() * 1e3)
 }
 
 /// The profile drawn at the scale of `params`, its block at the origin.

@@ -421,7 +421,17 @@ fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
         .into_par_iter()
         .map(|j| {
             let mut links = Vec::new();
+            // Which nodes of this row and the next are ink (index i + 1): uniform cells are
+            // skipped on these alone.
+            let ink_row =
+                |j: isize| -> Vec<bool> { (-1..=w as isize).map(|i| value(i, j) > 0.0).collect() };
+            let (upper, lower) = (ink_row(j), ink_row(j + 1));
             for i in -1..w as isize {
+                let n = (i + 1) as usize;
+                let (a, b, c, d) = (upper[n], upper[n + 1], lower[n + 1], lower[n]);
+                if a == b && b == c && c == d {
+                    continue;
+                }
                 // Corners in traversal order (clockwise on screen): a top-left, b top-right,
                 // c bottom-right, d bottom-left; edges a→b, b→c, c→d, d→a.
                 let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];

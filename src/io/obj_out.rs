@@ -153,7 +153,9 @@ fn push_fixed(s: &mut String, v: f64, decimals: usize) -> bool {
             f /= 10;
         }
         s.push('.');
-        s.push_str(std::str::from_utf8(&buf[..digits]).unwrap_or(""));
+        for &d in &buf[..digits] {
+            s.push(d as char);
+        }
     }
     true
 }
@@ -170,7 +172,9 @@ fn push_uint(s: &mut String, mut n: u64) {
             break;
         }
     }
-    s.push_str(std::str::from_utf8(&buf[k..]).unwrap_or(""));
+    for &d in &buf[k..] {
+        s.push(d as char);
+    }
 }
 
 /// Appends the OBJ face line `f a/a b/b c/c`.

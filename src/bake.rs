@@ -127,7 +127,7 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
             let last_row = (first_row + BAND_ROWS).min(height) - 1;
             for &t in &bins[first[band]..first[band + 1]] {
                 if let Some(tri) =
-                    RasterTri::new(mesh, &inside, plane, t as usize, top_left, px_size, height)
+                    RasterTri::new(mesh, plane, t as usize, top_left, px_size, height)
                 {
                     tri.fill(&ctx, pixels, first_row, last_row);
                 }
@@ -331,15 +331,16 @@ struct RasterTri<'a> {
     edges: [Edge; 3],
     /// Inclusive pixel row range (clamped to the image).
     rows: (usize, usize),
-    /// The whole triangle is inside the outline (no per-pixel clipping needed).
-    within: bool,
-    shade: Shade<'a>,
+    /// The mesh and the triangle's index: its colouring and whether it lies wholly inside
+    /// the outline are worked out at its first covered pixel (most triangles of a fine mesh
+    /// cover none).
+    mesh: &'a Mesh,
+    t: usize,
 }
 
 impl<'a> RasterTri<'a> {
     fn new(
         mesh: &'a Mesh,
-        inside: &InsideTest,
         plane: &[DVec2],
         t: usize,
         top_left: DVec2,
@@ -356,11 +357,11 @@ impl<'a> RasterTri<'a> {
             Edge::new(verts[0], verts[1], orientation),
         ];
         Some(RasterTri {
-            within: triangle_within(inside, verts),
             verts,
             edges,
             rows,
-            shade: mesh.shade(t)?,
+            mesh,
+            t,
         })
     }
 
@@ -402,6 +403,9 @@ impl<'a> RasterTri<'a> {
         if rows.0 > rows.1 {
             return;
         }
+        // (within the outline, colouring), resolved at the first covered pixel; None inside
+        // when the triangle has no colouring (an attribute out of range): nothing is drawn.
+        let mut resolved: Option<Option<(bool, Shade)>> = None;
         for row in rows.0..=rows.1 {
             let y = ctx.top_left.y - (row as f64 + 0.5) * ctx.px_size;
             let Some((c0, c1)) = self.columns(ctx, y) else {
@@ -419,10 +423,19 @@ impl<'a> RasterTri<'a> {
                     continue;
                 };
                 let sum = w0 + w1 + w2;
-                if sum.is_nan() || sum <= 0.0 || (!self.within && !ctx.inside.contains(p)) {
+                if sum.is_nan() || sum <= 0.0 {
                     continue;
                 }
-                let colour = self.shade.at(DVec3::new(w0, w1, w2) / sum);
+                let Some((within, shade)) = *resolved.get_or_insert_with(|| {
+                    let shade = self.mesh.shade(self.t)?;
+                    Some((triangle_within(ctx.inside, self.verts), shade))
+                }) else {
+                    return;
+                };
+                if !within && !ctx.inside.contains(p) {
+                    continue;
+                }
+                let colour = shade.at(DVec3::new(w0, w1, w2) / sum);
                 let i = line + col * 4;
                 for (byte, c) in pixels[i..i + 4].iter_mut().zip(colour) {
                     *byte = unit_to_byte(c);
@@ -692,10 +705,7 @@ mod tests {
         let top_left = DVec2::new(lo.x, hi.y);
         let mut count = vec![0u8; width * height];
         for t in 0..f.mesh.triangles.len() {
-            let inside = f.outline.inside_test();
-            let Some(tri) =
-                RasterTri::new(&f.mesh, &inside, &f.plane, t, top_left, px_size, height)
-            else {
+            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
                 continue;
             };
             for row in 0..height {

@@ -123,7 +123,7 @@ fn push_fixed(s: &mut String, v: f64, decimals: usize) -> bool {
     let scale = POW10[decimals];
     let m = v * scale as f64;
     // Also false for NaN and infinities.
-    if !(m.abs() < 4_503_599_627_370_496.0) {
+    if m.is_nan() || m.abs() >= 4_503_599_627_370_496.0 {
         return false;
     }
     let t = m as i64;
@@ -143,7 +143,7 @@ fn push_fixed(s: &mut String, v: f64, decimals: usize) -> bool {
     let mut f = r % scale;
     if f > 0 {
         let mut digits = decimals;
-        while f % 10 == 0 {
+        while f.is_multiple_of(10) {
             f /= 10;
             digits -= 1;
         }

@@ -102,7 +102,7 @@ pub fn histogram(baked: &Baked) -> [u64; 256] {
 pub fn luminance_field(baked: &Baked) -> Vec<f64> {
     baked
         .rgba
-        .chunks_exact(4)
+        .par_chunks_exact(4)
         .map(|p| {
             if p[3] >= OPAQUE_ALPHA {
                 luminance([p[0], p[1], p[2]])
@@ -356,39 +356,45 @@ fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
         }
     }
     for _ in 0..EXTEND_PX {
+        // Rows in parallel: every pixel of this ring reads only the previous one.
         let prev = field.clone();
-        let mut changed = false;
-        for j in 0..h {
-            for i in 0..w {
-                if !prev[j * w + i].is_nan() {
-                    continue;
-                }
-                let mut acc = 0.0;
-                let mut n = 0;
-                let mut take = |v: f32| {
-                    if !v.is_nan() {
-                        acc += v;
-                        n += 1;
+        let changed = field
+            .par_chunks_mut(w)
+            .enumerate()
+            .map(|(j, row)| {
+                let mut changed = false;
+                for (i, out) in row.iter_mut().enumerate() {
+                    if !prev[j * w + i].is_nan() {
+                        continue;
                     }
-                };
-                if i > 0 {
-                    take(prev[j * w + i - 1]);
+                    let mut acc = 0.0;
+                    let mut n = 0;
+                    let mut take = |v: f32| {
+                        if !v.is_nan() {
+                            acc += v;
+                            n += 1;
+                        }
+                    };
+                    if i > 0 {
+                        take(prev[j * w + i - 1]);
+                    }
+                    if i + 1 < w {
+                        take(prev[j * w + i + 1]);
+                    }
+                    if j > 0 {
+                        take(prev[(j - 1) * w + i]);
+                    }
+                    if j + 1 < h {
+                        take(prev[(j + 1) * w + i]);
+                    }
+                    if n > 0 {
+                        *out = acc / n as f32;
+                        changed = true;
+                    }
                 }
-                if i + 1 < w {
-                    take(prev[j * w + i + 1]);
-                }
-                if j > 0 {
-                    take(prev[(j - 1) * w + i]);
-                }
-                if j + 1 < h {
-                    take(prev[(j + 1) * w + i]);
-                }
-                if n > 0 {
-                    field[j * w + i] = acc / n as f32;
-                    changed = true;
-                }
-            }
-        }
+                changed
+            })
+            .reduce(|| false, |a, b| a || b);
         if !changed {
             break;
         }

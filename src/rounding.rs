@@ -1,4 +1,4 @@
-//! `floor`, `ceil` and `round` of `f64` without libm calls.
+//! `floor`, `ceil` and `round` of `f64`, and unit floats to bytes, without libm calls.
 //!
 //! On the x86-64 baseline target (SSE2, no `roundsd`) `f64::floor`, `ceil` and `round` are calls
 //! into libm, which showed up in the rasteriser profiles. These give the same results bit for
@@ -54,6 +54,16 @@ pub fn round(x: f64) -> f64 {
     } else {
         x
     }
+}
+
+/// `v.clamp(0.0, 1.0) * 255.0` rounded half away from zero to a byte, as
+/// `(v.clamp(0.0, 1.0) * 255.0).round() as u8` gives it (NaN → 0), without the libm call.
+#[inline]
+pub fn unit_to_byte(v: f32) -> u8 {
+    let s = v.clamp(0.0, 1.0) * 255.0;
+    // `s` is in 0..=255 (or NaN, which casts to 0): truncation and the fraction are exact.
+    let t = s as u8;
+    t + ((s - t as f32) >= 0.5) as u8
 }
 
 #[cfg(test)]
@@ -117,6 +127,30 @@ mod tests {
             assert!(same(floor(x), x.floor()), "floor {x:e}");
             assert!(same(ceil(x), x.ceil()), "ceil {x:e}");
             assert!(same(round(x), x.round()), "round {x:e}");
+        }
+    }
+
+    #[test]
+    fn unit_to_byte_matches_std_rounding() {
+        let reference = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+        let mut vs = vec![f32::NAN, -1.0, 0.0, -0.0, 1.0, 2.0, f32::INFINITY];
+        // Every f32 in a band around each half step, and a fine sweep of 0..1.
+        for k in 0..=255 {
+            let half = (k as f32 + 0.5) / 255.0;
+            let mut v = half;
+            for _ in 0..64 {
+                v = f32::from_bits(v.to_bits() - 1);
+            }
+            for _ in 0..128 {
+                vs.push(v);
+                v = f32::from_bits(v.to_bits() + 1);
+            }
+        }
+        for i in 0..=1_000_000 {
+            vs.push(i as f32 / 1e6);
+        }
+        for v in vs {
+            assert_eq!(unit_to_byte(v), reference(v), "{v:e}");
         }
     }
 }

@@ -41,16 +41,19 @@ pub const DEFAULT_SIZES: [usize; 8] = [
 /// Re-cuts timed per run (the median is reported).
 const RECUT_RUNS: usize = 5;
 
-/// The stage columns of the table, each the sum of the report's stages listed.
-const COLUMNS: [(&str, &[&str]); 8] = [
+/// The stage columns of the table, each the sum of the report's stages listed. `export` is
+/// the export's wall time (bake, drawing, the four files made and written: the OBJ is made
+/// beside the rest, so its stages overlap); `bake` and `png` are parts of it, shown alone.
+const COLUMNS: [(&str, &[&str]); 9] = [
     ("load", &["load"]),
-    ("axis", &["axis", "align"]),
+    ("axis", &["shape", "axis", "align"]),
+    ("handles", &["weld", "handles"]),
     ("views", &["views", "curve", "side"]),
     ("segment", &["segment"]),
     ("unroll", &["unroll"]),
+    ("export", &["export"]),
     ("bake", &["bake"]),
     ("png", &["png"]),
-    ("write", &["drawing", "svg", "obj", "write"]),
 ];
 
 /// One measured run.
@@ -59,7 +62,7 @@ pub struct Run {
     pub triangles: usize,
     pub threads: usize,
     /// Milliseconds per stage, in the order they ran (the report's `timings_ms` plus
-    /// `write`: serialising the report and writing the four files).
+    /// `export`: the export's wall time, bake to the four files written).
     pub stages: Vec<(String, f64)>,
     /// Wall time of the whole unroll, load to files written, ms.
     pub total_ms: f64,
@@ -205,13 +208,8 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
                 .collect()
         })
         .unwrap_or_default();
-    let in_export: f64 = stages
-        .iter()
-        .filter(|(s, _)| ["bake", "drawing", "svg", "png", "obj"].contains(&s.as_str()))
-        .map(|(_, ms)| ms)
-        .sum();
     let export_ms = (total - before_export).as_secs_f64() * 1e3;
-    stages.push(("write".into(), (export_ms - in_export).max(0.0)));
+    stages.push(("export".into(), export_ms));
     let bake_ms: f64 = stages
         .iter()
         .filter(|(s, _)| s == "bake")

@@ -72,6 +72,21 @@ fn main() {
         // Only the side views and the curve, again and again (for profiling them).
         let loaded = potroll::io::load_model(Path::new(model)).expect("model loads");
         let prep = potroll::pipeline::prepare(model, loaded, &params).expect("prepares");
+        // A checksum of the pixels and of the curve, to compare builds bit for bit.
+        let views = potroll::views::render_side_views(&prep.body, params.view_px);
+        let curve = potroll::curve::gradient_curve(&views);
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |b: u8| hash = (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        for v in &views.views {
+            v.rgba.iter().for_each(|&b| eat(b));
+            v.mask.iter().for_each(|&m| eat(m as u8));
+        }
+        curve
+            .values
+            .iter()
+            .flat_map(|x| x.to_le_bytes())
+            .for_each(&mut eat);
+        println!("views+curve checksum {hash:016x}");
         for _ in 0..runs {
             let (t, c) = (Instant::now(), cpu_ms());
             let views = potroll::views::render_side_views(&prep.body, params.view_px);

@@ -104,49 +104,60 @@ fn row_gradients(views: &SideViews) -> Vec<RowGradient> {
     rows
 }
 
-/// Per image row of one view, Σ |Gx| over its interior pixels.
+/// Rows per band of [`view_row_gradients`] (the unit of parallel work).
+const BAND_ROWS: usize = 32;
+
+/// Per image row of one view, Σ |Gx| over its interior pixels. Rows are done in bands of
+/// [`BAND_ROWS`] in parallel; a band converts to luminance only the rows it reads (its own and
+/// one either side) into a buffer its thread reuses, so no image-sized array is made.
 fn view_row_gradients(view: &View) -> Vec<RowGradient> {
     let (w, h) = (view.width as usize, view.height as usize);
-    if view.mask.len() < w * h || view.rgba.len() < w * h * 4 {
-        return vec![RowGradient::default(); h];
+    let mut rows = vec![RowGradient::default(); h];
+    if view.mask.len() < w * h || view.rgba.len() < w * h * 4 || w == 0 {
+        return rows;
     }
-    let luma: Vec<f32> = view
-        .rgba
-        .par_chunks_exact(4)
-        .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32)
-        .collect();
-    let mask = &view.mask;
-    (0..h)
-        .into_par_iter()
-        .map_init(
-            || (Vec::with_capacity(w), Vec::with_capacity(w)),
-            |(column, inside), y| {
+    let (rgba, mask) = (&view.rgba, &view.mask);
+    rows.par_chunks_mut(BAND_ROWS).enumerate().for_each_init(
+        || (Vec::new(), Vec::with_capacity(w), Vec::with_capacity(w)),
+        |(luma, column, inside), (b, band)| {
+            let y0 = b * BAND_ROWS;
+            // Luminance of rows first..=last, the band and its neighbours inside the image.
+            let (first, last) = (y0.saturating_sub(1), (y0 + band.len()).min(h - 1));
+            luma.clear();
+            luma.extend(
+                rgba[first * w * 4..(last + 1) * w * 4]
+                    .chunks_exact(4)
+                    .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32),
+            );
+            for (k, row) in band.iter_mut().enumerate() {
+                let y = y0 + k;
                 let covered = mask[y * w..(y + 1) * w].contains(&true);
-                let mut row = RowGradient {
+                *row = RowGradient {
                     covered,
                     ..RowGradient::default()
                 };
                 if y == 0 || y + 1 >= h || w < 3 || !covered {
-                    return row;
+                    continue;
                 }
-                let (up, mid, down) = ((y - 1) * w, y * w, (y + 1) * w);
+                // Offsets of the rows above, at and below y: in `luma` and in `mask`.
+                let (up, mid, down) = ((y - 1 - first) * w, (y - first) * w, (y + 1 - first) * w);
+                let (mup, mmid, mdown) = ((y - 1) * w, y * w, (y + 1) * w);
                 // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
                 column.clear();
                 column.extend((0..w).map(|x| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x]));
                 inside.clear();
-                inside.extend((0..w).map(|x| mask[up + x] && mask[mid + x] && mask[down + x]));
+                inside.extend((0..w).map(|x| mask[mup + x] && mask[mmid + x] && mask[mdown + x]));
                 for x in 1..w - 1 {
                     if inside[x - 1] && inside[x] && inside[x + 1] {
                         row.sum += f64::from((column[x + 1] - column[x - 1]).abs());
                         row.interior += 1;
                     }
                 }
-                row
-            },
-        )
-        .collect()
+            }
+        },
+    );
+    rows
 }
-
 /// Keeps the covered rows, orders them bottom to top and normalises by the maximum.
 fn finish(views: &SideViews, rows: &[RowGradient], raw: Vec<f64>) -> GradientCurve {
     let covered: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].covered).collect();

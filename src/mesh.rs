@@ -42,33 +42,43 @@ impl Texture {
     /// at the edges. The wrap is a compare-and-add in the common case (an index at most one
     /// period out of range); this sits in the inner loop of both rasterisers.
     pub fn sample_bilinear(&self, uv: DVec2) -> [f32; 4] {
+        self.bilinear::<4>(uv)
+    }
+
+    /// The red, green and blue channels of [`Texture::sample_bilinear`], bit for bit (for the
+    /// side views, which ignore alpha).
+    #[inline(always)]
+    pub fn sample_bilinear_rgb(&self, uv: DVec2) -> [f32; 3] {
+        let [r, g, b, _] = self.bilinear::<4>(uv);
+        [r, g, b]
+    }
+
+    /// The first `N ≤ 4` channels of the bilinear sample; every channel's arithmetic is the
+    /// same whatever `N`, so fewer channels are a prefix of the four.
+    #[inline(always)]
+    fn bilinear<const N: usize>(&self, uv: DVec2) -> [f32; N] {
         let fx = uv.x * self.width as f64 - 0.5;
         let fy = uv.y * self.height as f64 - 0.5;
         if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
-            return [0.0; 4];
+            return [0.0; N];
         }
-        let lerp = |a: [f32; 4], b: [f32; 4], c: [f32; 4], d: [f32; 4], tx: f32, ty: f32| {
-            let mut out = [0.0f32; 4];
-            for k in 0..4 {
+        let lerp = |a: [f32; N], b: [f32; N], c: [f32; N], d: [f32; N], tx: f32, ty: f32| {
+            let mut out = [0.0f32; N];
+            for k in 0..N {
                 let top = a[k] + (b[k] - a[k]) * tx;
                 let bottom = c[k] + (d[k] - c[k]) * tx;
                 out[k] = top + (bottom - top) * ty;
             }
             out
         };
-        let unit = |p: &[u8]| {
-            [
-                UNIT[p[0] as usize],
-                UNIT[p[1] as usize],
-                UNIT[p[2] as usize],
-                UNIT[p[3] as usize],
-            ]
-        };
+        // Byte k → k / 255 (the correctly rounded f32 division), the four channels side by side.
+        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| p[k] as f32 / 255.0) };
         // Fast path, the same arithmetic: all four texels inside (0 ≤ fx < w − 1, likewise
         // fy), so ⌊fx⌋ is the truncating cast, there is no wrap and two row reads suffice.
         let (w, h) = (self.width as usize, self.height as usize);
         if fx >= 0.0 && fy >= 0.0 && fx < (w - 1) as f64 && fy < (h - 1) as f64 {
-            let (x, y) = (fx as usize, fy as usize);
+            // 0 ≤ fx < w − 1 < 2³², so the one-instruction signed cast truncates the same.
+            let (x, y) = (fx as i64 as usize, fy as i64 as usize);
             let tx = (fx - x as f64) as f32;
             let ty = (fy - y as f64) as f32;
             let i = (y * w + x) * 4;
@@ -101,25 +111,14 @@ impl Texture {
         let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
         let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
         let row = self.width as usize;
-        let texel = |x: usize, y: usize| -> [f32; 4] {
+        let texel = |x: usize, y: usize| -> [f32; N] {
             let i = (y * row + x) * 4;
-            self.rgba.get(i..i + 4).map_or([0.0; 4], unit)
+            self.rgba.get(i..i + 4).map_or([0.0; N], unit)
         };
         let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
         lerp(a, b, c, d, tx, ty)
     }
 }
-
-/// `k / 255` as f32 for every byte `k`.
-const UNIT: [f32; 256] = {
-    let mut table = [0.0f32; 256];
-    let mut k = 0;
-    while k < 256 {
-        table[k] = k as f32 / 255.0;
-        k += 1;
-    }
-    table
-};
 
 /// How one triangle is coloured, resolved once so a rasteriser can shade many pixels of it
 /// cheaply (see [`Mesh::shade`]).
@@ -158,6 +157,22 @@ impl Shade<'_> {
                 out
             }
             Shade::Flat(c) => *c,
+        }
+    }
+
+    /// The red, green and blue channels of [`Shade::at`], bit for bit.
+    #[inline(always)]
+    pub fn rgb_at(&self, bary: DVec3) -> [f32; 3] {
+        match self {
+            Shade::Texture { texture, uv, base } => {
+                let c =
+                    texture.sample_bilinear_rgb(uv[0] * bary.x + uv[1] * bary.y + uv[2] * bary.z);
+                [c[0] * base[0], c[1] * base[1], c[2] * base[2]]
+            }
+            Shade::Vertex([a, b, c]) => std::array::from_fn(|n| {
+                a[n] * bary.x as f32 + b[n] * bary.y as f32 + c[n] * bary.z as f32
+            }),
+            Shade::Flat(c) => [c[0], c[1], c[2]],
         }
     }
 }

@@ -339,10 +339,11 @@ fn render_strip(
         let (wa, wb) = (bary[i].x.max(0.0), bary[i].y.max(0.0));
         let wc = (1.0 - wa - wb).max(0.0);
         let sum = wa + wb + wc;
+        // Alpha is not kept, so only the colour channels are sampled (the same values).
         let c = shade
             .1
             .as_ref()
-            .map_or([0.0; 4], |s| s.at(DVec3::new(wa, wb, wc) / sum));
+            .map_or([0.0; 3], |s| s.rgb_at(DVec3::new(wa, wb, wc) / sum));
         let p = &mut rgba[i * 4..i * 4 + 4];
         for k in 0..3 {
             // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the

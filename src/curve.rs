@@ -147,12 +147,17 @@ fn view_row_gradients(view: &View) -> Vec<RowGradient> {
                 column.extend((0..w).map(|x| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x]));
                 inside.clear();
                 inside.extend((0..w).map(|x| mask[mup + x] && mask[mmid + x] && mask[mdown + x]));
+                // Summed in locals (in the same order), not through `row`, which the compiler
+                // would store back on every pixel.
+                let (mut sum, mut interior) = (0.0f64, 0usize);
                 for x in 1..w - 1 {
                     if inside[x - 1] && inside[x] && inside[x + 1] {
-                        row.sum += f64::from((column[x + 1] - column[x - 1]).abs());
-                        row.interior += 1;
+                        sum += f64::from((column[x + 1] - column[x - 1]).abs());
+                        interior += 1;
                     }
                 }
+                row.sum = sum;
+                row.interior = interior;
             }
         },
     );

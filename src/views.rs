@@ -231,7 +231,8 @@ fn corners(screen: &[DVec3], tri: &[u32; 3]) -> Option<[DVec3; 3]> {
 fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
     let k0 = ceil(lo - 0.5 - 1e-7).max(0.0);
     let k1 = floor(hi - 0.5 + 1e-7).min(n as f64 - 1.0);
-    (k0 <= k1).then_some((k0 as usize, k1 as usize))
+    // Both are in 0..n here, so the one-instruction signed casts truncate as `as usize` would.
+    (k0 <= k1).then_some((k0 as i64 as usize, k1 as i64 as usize))
 }
 
 /// A strip's z-buffer: depth, triangle and barycentrics per pixel, reused from strip to strip
@@ -311,19 +312,24 @@ fn render_strip(
             if k0 > k1 {
                 continue;
             }
-            let row = y * w + x0;
-            for k in k0 as usize..=k1 as usize {
-                let kf = k as f64;
+            // 0 ≤ k0 ≤ k1 ≤ x1 − x0: the pixels row + k0 ..= row + k1 of this strip row. `kf`
+            // steps through the integers k exactly, so it is `k as f64` without the cast.
+            let span = y * w + x0 + k0 as i64 as usize..y * w + x0 + k1 as i64 as usize + 1;
+            let mut kf = k0;
+            for (d, (h, bc)) in depth[span.clone()]
+                .iter_mut()
+                .zip(hit[span.clone()].iter_mut().zip(&mut bary[span]))
+            {
                 let wa = wa0 + kf * dwa;
                 let wb = wb0 + kf * dwb;
                 let wc = 1.0 - wa - wb;
                 let z = wa * a.z + wb * b.z + wc * c.z;
-                let i = row + k;
-                if z > depth[i] {
-                    depth[i] = z;
-                    hit[i] = t;
-                    bary[i] = DVec2::new(wa, wb);
+                if z > *d {
+                    *d = z;
+                    *h = t;
+                    *bc = DVec2::new(wa, wb);
                 }
+                kf += 1.0;
             }
         }
     }
@@ -347,8 +353,8 @@ fn render_strip(
         let p = &mut rgba[i * 4..i * 4 + 4];
         for k in 0..3 {
             // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the
-            // cast truncates, which is `f32::round` here without the libm call.
-            p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as u8;
+            // cast truncates (NaN → 0), which is `f32::round` here without the libm call.
+            p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8;
         }
         p[3] = 255;
         mask[i] = true;

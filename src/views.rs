@@ -39,7 +39,7 @@ pub const AZIMUTHS_DEG: [f64; 4] = [0.0, 90.0, 180.0, 270.0];
 pub const MAX_ASPECT: u32 = 4;
 
 /// Rows per strip (the unit of parallel work).
-const STRIP_ROWS: usize = 16;
+const STRIP_ROWS: usize = 32;
 
 /// Slack on the barycentric inside test, so that pixel centres exactly on an edge shared by
 /// two triangles never fall through both (the z-buffer settles the double hit).

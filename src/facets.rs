@@ -30,6 +30,56 @@ pub struct Tilted {
 /// frustum's normal at its centroid's azimuth, in `0..=90` (either orientation); `None` for
 /// a degenerate triangle (no normal), a corner out of range, or a centroid on the axis.
 pub fn tilt_deg(piece: &Mesh, t: usize, frustum: &Frustum) -> Option<f64> {
+    Some(tilt_cos(piece, t, frustum)?.acos().to_degrees())
+}
+
+/// `piece` without the facets tilted more than `max_deg` degrees from `frustum`
+/// ([`tilt_deg`]), and what was left out. Degenerate facets are kept (they carry no area and
+/// the distortion measure skips them). `max_deg ≥ 90` keeps everything.
+pub fn drop_tilted(piece: &Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
+    drop_tilted_owned(piece.clone(), frustum, max_deg)
+}
+
+/// From this many triangles on, the tilts are measured in parallel.
+const PAR_MIN: usize = 16384;
+
+/// [`drop_tilted`] taking the piece by value: returned as it is (no copy) when nothing is
+/// left out. The test is [`tilt_deg`]'s without the `acos`: a facet is left out when
+/// `cos θ < cos(max_deg)` (`acos` decreases), all of them with a normal when `max_deg < 0`.
+pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
+    if max_deg >= 90.0 || max_deg.is_nan() {
+        return (piece, Tilted::default());
+    }
+    let cos_max = if max_deg < 0.0 {
+        f64::INFINITY
+    } else {
+        max_deg.to_radians().cos()
+    };
+    let dropped = |t: usize| tilt_cos(&piece, t, frustum).is_some_and(|c| c < cos_max);
+    let drop: Vec<bool> = if piece.triangles.len() >= PAR_MIN {
+        use rayon::prelude::*;
+        (0..piece.triangles.len())
+            .into_par_iter()
+            .with_min_len(PAR_MIN / 2)
+            .map(dropped)
+            .collect()
+    } else {
+        (0..piece.triangles.len()).map(dropped).collect()
+    };
+    let mut tilted = Tilted::default();
+    for (t, _) in drop.iter().enumerate().filter(|(_, d)| **d) {
+        tilted.triangles += 1;
+        tilted.area += piece.triangle_area(t);
+    }
+    if tilted.triangles == 0 {
+        return (piece, tilted);
+    }
+    (piece.filter_triangles(|t| !drop[t]), tilted)
+}
+
+/// `cos θ` of [`tilt_deg`] (in `0..=1`), or `None` as there.
+#[inline]
+fn tilt_cos(piece: &Mesh, t: usize, frustum: &Frustum) -> Option<f64> {
     let [a, b, c] = piece
         .triangles
         .get(t)?
@@ -39,28 +89,7 @@ pub fn tilt_deg(piece: &Mesh, t: usize, frustum: &Frustum) -> Option<f64> {
     let radial = ((a + b + c) / 3.0).truncate().try_normalize()?;
     let g = frustum.top - frustum.bottom;
     let normal = (DVec3::new(radial.x, radial.y, 0.0) * g.x - DVec3::Z * g.y).try_normalize()?;
-    Some(n.dot(normal).abs().min(1.0).acos().to_degrees())
-}
-
-/// `piece` without the facets tilted more than `max_deg` degrees from `frustum`
-/// ([`tilt_deg`]), and what was left out. Degenerate facets are kept (they carry no area and
-/// the distortion measure skips them). `max_deg ≥ 90` keeps everything.
-pub fn drop_tilted(piece: &Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
-    if max_deg >= 90.0 || max_deg.is_nan() {
-        return (piece.clone(), Tilted::default());
-    }
-    let drop: Vec<bool> = (0..piece.triangles.len())
-        .map(|t| tilt_deg(piece, t, frustum).is_some_and(|d| d > max_deg))
-        .collect();
-    let mut tilted = Tilted::default();
-    for (t, _) in drop.iter().enumerate().filter(|(_, d)| **d) {
-        tilted.triangles += 1;
-        tilted.area += piece.triangle_area(t);
-    }
-    if tilted.triangles == 0 {
-        return (piece.clone(), tilted);
-    }
-    (piece.filter_triangles(|t| !drop[t]), tilted)
+    Some(n.dot(normal).abs().min(1.0))
 }
 
 #[cfg(test)]

@@ -110,8 +110,40 @@ pub fn fit_parts(
     kind: FitKind,
     cylinder: bool,
 ) -> Option<Frustum> {
+    let visit = |f: &mut dyn FnMut(DVec2)| for_points(terms, f);
+    fit_from(Moments::of(terms)?, &visit, h0, h1, kind, cylinder)
+}
+
+/// Calls its argument on the `(h, r)` corners of a set of triangles (every corner of every
+/// triangle, in any order, repeats included; non-finite ones may be passed and are skipped):
+/// what the extent of a flat line and [`FitKind::Ends`] need besides the moments.
+pub type PointVisitor<'a> = dyn Fn(&mut dyn FnMut(DVec2)) + Sync + 'a;
+
+/// [`fit_parts`] from the parts' combined [`MomentSums`] and a visitor of their corners
+/// (called only when the line is within [`FLAT_DEG_HI`] of horizontal or for
+/// [`FitKind::Ends`]). Equals `fit` of the joined mesh to rounding: the moments are the same
+/// sums in another order (see [`MomentSums::combine`]).
+pub fn fit_sums(
+    sums: &MomentSums,
+    points: &PointVisitor,
+    h0: f64,
+    h1: f64,
+    kind: FitKind,
+    cylinder: bool,
+) -> Option<Frustum> {
+    fit_from(sums.moments()?, points, h0, h1, kind, cylinder)
+}
+
+/// The fits of [`fit_parts`] and [`fit_sums`] from the moments and a corner visitor.
+fn fit_from(
+    moments: Moments,
+    points: &PointVisitor,
+    h0: f64,
+    h1: f64,
+    kind: FitKind,
+    cylinder: bool,
+) -> Option<Frustum> {
     let (h0, h1) = if h0 <= h1 { (h0, h1) } else { (h1, h0) };
-    let moments = Moments::of(terms)?;
     if cylinder {
         let r = moments.mean.y.max(0.0);
         return Some(Frustum {
@@ -120,17 +152,163 @@ pub fn fit_parts(
         });
     }
     match kind {
-        FitKind::Lsq => Some(fit_lsq(terms, &moments, h0, h1)),
+        FitKind::Lsq => Some(fit_lsq(points, &moments, h0, h1)),
         FitKind::Ends => {
-            let r_max = parts_points(terms).map(|p| p.y).fold(0.0, f64::max);
+            let mut r_max = 0.0f64;
+            points(&mut |p| {
+                if p.is_finite() {
+                    r_max = r_max.max(p.y);
+                }
+            });
             let band = ENDS_BAND_REL * (h1 - h0).max(r_max);
             if h1 - h0 < 2.0 * band {
-                Some(fit_lsq(terms, &moments, h0, h1))
+                Some(fit_lsq(points, &moments, h0, h1))
             } else {
-                fit_ends_parts(terms, h0, h1, band)
+                fit_ends_visit(points, h0, h1, band)
             }
         }
     }
+}
+
+/// Area-weighted moments of the profiles of a set of triangles (`(h, r)` linear over each,
+/// see the module docs), in a form that combines exactly: total area `A`, centroid `m`,
+/// centred second moment `M = ∫(v − m)(v − m)ᵀ dA` (`[hh, hr, rr]`) and the facing sum.
+///
+/// Each set is summed in two passes (centroid, then about it), so pots far from the origin
+/// lose nothing to cancellation; two sets combine by the parallel-axis formula (Chan et al.)
+/// `A = A₁ + A₂`, `m = m₁ + δ A₂/A`, `M = M₁ + M₂ + δδᵀ A₁A₂/A` with `δ = m₂ − m₁`, which is
+/// exact in exact arithmetic: the moments of a union of pieces are those of the joined mesh
+/// to rounding.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MomentSums {
+    /// Total area of the usable triangles (squared model units).
+    pub area: f64,
+    /// Area-weighted centroid `(h̄, r̄)` (zero when `area` is 0).
+    pub mean: DVec2,
+    /// Centred second moment `[M_hh, M_hr, M_rr]` (model units⁴).
+    pub m2: [f64; 3],
+    /// Sum of the triangles' facing normals (see [`TriTerms`]).
+    pub facing: DVec2,
+}
+
+impl MomentSums {
+    /// The moments of the triangles `tris` yields (iterated twice).
+    pub fn of_tris<I>(tris: I) -> MomentSums
+    where
+        I: Iterator<Item = TriTerms> + Clone,
+    {
+        let mut area = 0.0;
+        let mut first = DVec2::ZERO;
+        let mut facing = DVec2::ZERO;
+        for t in tris.clone() {
+            if t.usable {
+                area += t.area;
+                first += t.area * (t.hr[0] + t.hr[1] + t.hr[2]) / 3.0;
+            }
+            if t.facing.is_finite() {
+                facing += t.facing;
+            }
+        }
+        if !(area > 0.0 && area.is_finite()) {
+            return MomentSums {
+                facing,
+                ..MomentSums::default()
+            };
+        }
+        let mean = first / area;
+        let mut m2 = [0.0; 3];
+        for t in tris {
+            if t.usable {
+                accumulate_centred(&mut m2, &t, mean);
+            }
+        }
+        MomentSums {
+            area,
+            mean,
+            m2,
+            facing,
+        }
+    }
+
+    /// The moments of the triangles `terms[i]` labelled `labels[i] < n`, one set per label
+    /// (`n` of them; other labels are skipped). Two passes, like [`MomentSums::of_tris`].
+    pub fn of_labelled(terms: &[TriTerms], labels: &[u32], n: usize) -> Vec<MomentSums> {
+        let mut out = vec![MomentSums::default(); n];
+        let mut first = vec![DVec2::ZERO; n];
+        for (t, &k) in terms.iter().zip(labels) {
+            let Some(s) = out.get_mut(k as usize) else {
+                continue;
+            };
+            if t.usable {
+                s.area += t.area;
+                first[k as usize] += t.area * (t.hr[0] + t.hr[1] + t.hr[2]) / 3.0;
+            }
+            if t.facing.is_finite() {
+                s.facing += t.facing;
+            }
+        }
+        for (s, f) in out.iter_mut().zip(&first) {
+            if s.area > 0.0 && s.area.is_finite() {
+                s.mean = *f / s.area;
+            } else {
+                s.area = 0.0;
+            }
+        }
+        for (t, &k) in terms.iter().zip(labels) {
+            if let Some(s) = out.get_mut(k as usize)
+                && t.usable
+                && s.area > 0.0
+            {
+                accumulate_centred(&mut s.m2, t, s.mean);
+            }
+        }
+        out
+    }
+
+    /// The moments of the union of the two sets (see the type's docs).
+    pub fn combine(&self, other: &MomentSums) -> MomentSums {
+        let facing = self.facing + other.facing;
+        let area = self.area + other.area;
+        if other.area <= 0.0 {
+            return MomentSums { facing, ..*self };
+        }
+        if self.area <= 0.0 {
+            return MomentSums { facing, ..*other };
+        }
+        let d = other.mean - self.mean;
+        let w = self.area * other.area / area;
+        MomentSums {
+            area,
+            mean: self.mean + d * (other.area / area),
+            m2: [
+                self.m2[0] + other.m2[0] + w * d.x * d.x,
+                self.m2[1] + other.m2[1] + w * d.x * d.y,
+                self.m2[2] + other.m2[2] + w * d.y * d.y,
+            ],
+            facing,
+        }
+    }
+
+    /// The fits' moments; `None` without area.
+    fn moments(&self) -> Option<Moments> {
+        let has_area = self.area > 0.0 && self.area.is_finite();
+        has_area.then(|| Moments {
+            mean: self.mean,
+            cov: self.m2.map(|c| c / self.area),
+            facing: self.facing,
+        })
+    }
+}
+
+/// Adds triangle `t`'s second moment about `mean`, `A/12·(Σᵢ uᵢuᵢᵀ + (Σᵢ uᵢ)(Σᵢ uᵢ)ᵀ)`, to `m2`.
+#[inline]
+fn accumulate_centred(m2: &mut [f64; 3], t: &TriTerms, mean: DVec2) {
+    let u = t.hr.map(|v| v - mean);
+    let sum = u[0] + u[1] + u[2];
+    let w = t.area / 12.0;
+    m2[0] += w * (u.iter().map(|v| v.x * v.x).sum::<f64>() + sum.x * sum.x);
+    m2[1] += w * (u.iter().map(|v| v.x * v.y).sum::<f64>() + sum.x * sum.y);
+    m2[2] += w * (u.iter().map(|v| v.y * v.y).sum::<f64>() + sum.y * sum.y);
 }
 
 /// What the fits need of one triangle with corners `a, b, c` (local coordinates): its
@@ -161,6 +339,12 @@ impl TriTerms {
             facing: DVec2::new(n.z, n.truncate().dot(radial)),
             usable: has_area(area, &hr),
         }
+    }
+
+    /// The triangle's `(h, r)` corners.
+    #[inline]
+    pub fn hr(&self) -> [DVec2; 3] {
+        self.hr
     }
 
     /// The terms of every triangle of `mesh` whose three corner indices are valid, in order.
@@ -204,19 +388,10 @@ impl ProfileTerms {
     }
 }
 
-/// `(h, r)` of every referenced vertex of every part, in order, finite ones only (with
-/// repeats).
-fn parts_points(parts: &[ProfileTerms]) -> impl Iterator<Item = DVec2> + '_ {
-    parts
-        .iter()
-        .flat_map(|t| &t.tris)
-        .flat_map(|t| t.hr)
-        .filter(|p| p.is_finite())
-}
-
-/// Calls `f` on what [`parts_points`] yields, in the same order, with plain loops.
+/// Calls `f` on the finite `(h, r)` corners of every triangle of every part, in order (with
+/// repeats), with plain loops.
 #[inline]
-fn for_points(parts: &[ProfileTerms], mut f: impl FnMut(DVec2)) {
+fn for_points(parts: &[ProfileTerms], f: &mut dyn FnMut(DVec2)) {
     for part in parts {
         for t in &part.tris {
             for p in t.hr {
@@ -243,18 +418,30 @@ pub fn fit_ends(segment: &Mesh, h0: f64, h1: f64, band: f64) -> Option<Frustum> 
 
 /// [`fit_ends`] of the union of `parts`.
 fn fit_ends_parts(parts: &[ProfileTerms], h0: f64, h1: f64, band: f64) -> Option<Frustum> {
+    fit_ends_visit(&|f: &mut dyn FnMut(DVec2)| for_points(parts, f), h0, h1, band)
+}
+
+/// [`fit_ends`] of the corners `points` visits.
+fn fit_ends_visit(points: &PointVisitor, h0: f64, h1: f64, band: f64) -> Option<Frustum> {
     let band = band.max(0.0);
     let radius_at = |h_end: f64| -> Option<f64> {
-        let nearest = parts_points(parts)
-            .map(|p| (p.x - h_end).abs())
-            .fold(f64::INFINITY, f64::min);
+        let mut nearest = f64::INFINITY;
+        points(&mut |p| {
+            if p.is_finite() {
+                nearest = nearest.min((p.x - h_end).abs());
+            }
+        });
         if !nearest.is_finite() {
             return None;
         }
         let reach = nearest + band;
-        let (sum, count) = parts_points(parts)
-            .filter(|p| (p.x - h_end).abs() <= reach)
-            .fold((0.0, 0usize), |(s, n), p| (s + p.y, n + 1));
+        let (mut sum, mut count) = (0.0, 0usize);
+        points(&mut |p| {
+            if p.is_finite() && (p.x - h_end).abs() <= reach {
+                sum += p.y;
+                count += 1;
+            }
+        });
         (count > 0).then(|| sum / count as f64)
     };
     Some(Frustum {
@@ -302,16 +489,9 @@ impl Moments {
         let mut cov = [0.0; 3];
         for part in terms {
             for t in &part.tris {
-                if !t.usable {
-                    continue;
+                if t.usable {
+                    accumulate_centred(&mut cov, t, mean);
                 }
-                let (hr, a) = (&t.hr, t.area);
-                let u = hr.map(|v| v - mean);
-                let sum = u[0] + u[1] + u[2];
-                let w = a / 12.0;
-                cov[0] += w * (u.iter().map(|v| v.x * v.x).sum::<f64>() + sum.x * sum.x);
-                cov[1] += w * (u.iter().map(|v| v.x * v.y).sum::<f64>() + sum.x * sum.y);
-                cov[2] += w * (u.iter().map(|v| v.y * v.y).sum::<f64>() + sum.y * sum.y);
             }
         }
         Some(Moments {
@@ -357,7 +537,7 @@ impl Moments {
 }
 
 /// The least-squares generator, its extent chosen as described in the module docs.
-fn fit_lsq(parts: &[ProfileTerms], moments: &Moments, h0: f64, h1: f64) -> Frustum {
+fn fit_lsq(points: &PointVisitor, moments: &Moments, h0: f64, h1: f64) -> Frustum {
     let m = moments.mean;
     let d = moments.direction();
     // Weight of the h-ends extent: 1 for steep lines, 0 for flat ones, smooth in between.
@@ -366,10 +546,12 @@ fn fit_lsq(parts: &[ProfileTerms], moments: &Moments, h0: f64, h1: f64) -> Frust
     let (mut t_lo, mut t_hi) = (0.0, 0.0);
     if w < 1.0 {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for_points(parts, |p| {
-            let t = (p - m).dot(d);
-            lo = lo.min(t);
-            hi = hi.max(t);
+        points(&mut |p| {
+            if p.is_finite() {
+                let t = (p - m).dot(d);
+                lo = lo.min(t);
+                hi = hi.max(t);
+            }
         });
         let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 0.0) };
         t_lo += (1.0 - w) * lo;

@@ -10,7 +10,7 @@ use crate::curve::{GradientCurve, gradient_curve};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
-use crate::frustum::{Frustum, ProfileTerms, TriTerms, fit_parts};
+use crate::frustum::{Frustum, MomentSums, TriTerms, fit_sums};
 use crate::handles::{HandleParams, Handles, detect_handles};
 use crate::io::Loaded;
 use crate::layout::layout;
@@ -18,7 +18,10 @@ use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::overlay::{OverlayParams, add_overlays};
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
-use crate::segment::{Cut, SPLIT_PIECE, cut_core, default_tolerance, select_side};
+use crate::segment::{
+    Cut, CutPiece, SPLIT_PIECE, crossed_planes, cut_core, cut_core_of, default_tolerance,
+    plane_heights, sane_tolerance, select_side,
+};
 use crate::split::assemble;
 use crate::unroll::{Fragment, unroll_measured_with};
 use crate::views::render_side_views;
@@ -277,28 +280,204 @@ fn wall_tri_terms(wall: &Mesh) -> Vec<TriTerms> {
         .collect()
 }
 
-/// The fit terms of every piece of `cut`: those of `wall_terms` for the triangles kept whole,
-/// computed for the split ones (the same values [`ProfileTerms::of`] gives the piece's mesh).
-fn piece_terms(cut: &Cut, wall_terms: &[TriTerms]) -> Vec<ProfileTerms> {
-    cut.pieces
-        .par_iter()
-        .map(|piece| {
-            let tris = piece
-                .tris
-                .iter()
-                .zip(&piece.origin)
-                .map(|(tri, &origin)| {
-                    if origin == SPLIT_PIECE {
-                        let [a, b, c] = tri.map(|v| cut.splitter.pos(v));
-                        TriTerms::of(a, b, c)
-                    } else {
-                        wall_terms[origin as usize]
-                    }
-                })
-                .collect();
-            ProfileTerms::from_tris(tris)
+/// Triangles per job of [`piece_sums`].
+const SUM_CHUNK: usize = 16384;
+
+/// The [`TriTerms`] of triangle `i` of `piece`: `wall_terms`' for a triangle kept whole,
+/// computed for a split one (the same values [`TriTerms::of_mesh`] gives the piece's mesh).
+#[inline]
+fn piece_tri(cut: &Cut, piece: &CutPiece, i: usize, wall_terms: &[TriTerms]) -> TriTerms {
+    match piece.origin[i] {
+        SPLIT_PIECE => {
+            let [a, b, c] = piece.tris[i].map(|v| cut.splitter.pos(v));
+            TriTerms::of(a, b, c)
+        }
+        o => wall_terms[o as usize],
+    }
+}
+
+/// The [`MomentSums`] of every piece of `cut`, from `wall_terms` (the terms of the cut mesh's
+/// triangles). Every piece is summed in chunks of [`SUM_CHUNK`] triangles, all chunks of all
+/// pieces in parallel, and each piece's chunks are combined in order: the figures do not
+/// depend on the thread count.
+fn piece_sums(cut: &Cut, wall_terms: &[TriTerms]) -> Vec<MomentSums> {
+    let jobs: Vec<(usize, std::ops::Range<usize>)> = cut
+        .pieces
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| {
+            let n = p.tris.len();
+            (0..n)
+                .step_by(SUM_CHUNK)
+                .map(move |s| (k, s..(s + SUM_CHUNK).min(n)))
         })
-        .collect()
+        .collect();
+    let sums: Vec<MomentSums> = jobs
+        .par_iter()
+        .map(|(k, range)| {
+            let piece = &cut.pieces[*k];
+            MomentSums::of_tris(
+                range
+                    .clone()
+                    .map(|i| piece_tri(cut, piece, i, wall_terms)),
+            )
+        })
+        .collect();
+    let mut out = vec![MomentSums::default(); cut.pieces.len()];
+    for ((k, _), s) in jobs.iter().zip(&sums) {
+        out[*k] = out[*k].combine(s);
+    }
+    out
+}
+
+/// Eq. 6's view of the wall cut at the raw cuts, without cutting it: the moments of the
+/// triangles each raw plane leaves whole, per raw piece, and the triangles the planes cross,
+/// cut on their own.
+struct RawPass<'a> {
+    /// Sorted raw plane heights and the tolerance (as [`cut_core`] uses them).
+    heights: Vec<f64>,
+    tol: f64,
+    /// Per raw piece, the moments of its whole wall triangles.
+    whole: Vec<MomentSums>,
+    /// The wall triangles some raw plane crosses, in order.
+    crossed: Vec<u32>,
+    /// `crossed` cut by the raw planes (its pieces hold only split triangles).
+    split: Cut<'a>,
+}
+
+impl<'a> RawPass<'a> {
+    /// One parallel pass over `wall_terms` (chunks of [`SUM_CHUNK`] triangles, combined in
+    /// order), then the crossed triangles cut by [`cut_core_of`].
+    fn new(wall: &'a Mesh, wall_terms: &[TriTerms], cuts: &[f64], tol: f64) -> RawPass<'a> {
+        let heights = plane_heights(cuts);
+        let tol = sane_tolerance(tol);
+        let n = heights.len() + 1;
+        let chunks: Vec<(Vec<MomentSums>, Vec<u32>)> = wall_terms
+            .par_chunks(SUM_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut crossed = Vec::new();
+                let labels: Vec<u32> = chunk
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| match whole_piece(t, &heights, tol) {
+                        Some(k) => k as u32,
+                        None => {
+                            crossed.push((c * SUM_CHUNK + i) as u32);
+                            u32::MAX
+                        }
+                    })
+                    .collect();
+                (MomentSums::of_labelled(chunk, &labels, n), crossed)
+            })
+            .collect();
+        let mut whole = vec![MomentSums::default(); n];
+        let mut crossed = Vec::new();
+        for (sums, list) in &chunks {
+            for (w, s) in whole.iter_mut().zip(sums) {
+                *w = w.combine(s);
+            }
+            crossed.extend_from_slice(list);
+        }
+        let split = cut_core_of(wall, cuts, tol, Some(&crossed));
+        RawPass {
+            heights,
+            tol,
+            whole,
+            crossed,
+            split,
+        }
+    }
+
+    /// The moments of every raw piece: its whole triangles' and its split ones'.
+    fn sums(&self, wall_terms: &[TriTerms]) -> Vec<MomentSums> {
+        let split = piece_sums(&self.split, wall_terms);
+        self.whole
+            .iter()
+            .zip(&split)
+            .map(|(w, s)| w.combine(s))
+            .collect()
+    }
+
+    /// Calls `f` on the `(h, r)` corners of every triangle of the raw pieces `pieces`.
+    fn visit(
+        &self,
+        pieces: std::ops::RangeInclusive<usize>,
+        wall_terms: &[TriTerms],
+        f: &mut dyn FnMut(DVec2),
+    ) {
+        for t in wall_terms {
+            if whole_piece(t, &self.heights, self.tol).is_some_and(|k| pieces.contains(&k)) {
+                t.hr().into_iter().for_each(&mut *f);
+            }
+        }
+        visit_pieces(&self.split, pieces, wall_terms, f);
+    }
+
+    /// The moments of every piece of `cut`, the wall cut at a subset of the raw cuts (the
+    /// final cuts, after merging: piece `j` is the union of the raw pieces `groups[j]`),
+    /// without summing its whole triangles again: those the raw planes leave whole are in
+    /// `whole`; the crossed ones are summed as `cut` has them (split by a final plane, or
+    /// whole when only removed planes crossed them).
+    fn final_sums(
+        &self,
+        cut: &Cut,
+        cuts: &[f64],
+        groups: &[Group],
+        wall_terms: &[TriTerms],
+    ) -> Vec<MomentSums> {
+        let heights = plane_heights(cuts);
+        let mut whole_again: Vec<Vec<TriTerms>> = vec![Vec::new(); cut.pieces.len()];
+        for &t in &self.crossed {
+            let terms = wall_terms[t as usize];
+            if let Some(j) = whole_piece(&terms, &heights, self.tol) {
+                whole_again[j].push(terms);
+            }
+        }
+        groups
+            .iter()
+            .zip(&cut.pieces)
+            .zip(&whole_again)
+            .map(|((g, piece), again)| {
+                let whole = self.whole[g.clone()]
+                    .iter()
+                    .fold(MomentSums::default(), |acc, s| acc.combine(s));
+                let split = MomentSums::of_tris(
+                    (0..piece.tris.len())
+                        .filter(|&i| piece.origin[i] == SPLIT_PIECE)
+                        .map(|i| piece_tri(cut, piece, i, wall_terms)),
+                );
+                whole
+                    .combine(&split)
+                    .combine(&MomentSums::of_tris(again.iter().copied()))
+            })
+            .collect()
+    }
+}
+
+/// The raw piece a triangle lies in whole, `None` when a plane crosses it (as [`cut_core`]
+/// decides).
+#[inline]
+fn whole_piece(t: &TriTerms, heights: &[f64], tol: f64) -> Option<usize> {
+    let (lo, hi) = crossed_planes(t.hr().map(|p| p.x), heights, tol);
+    (lo == hi).then_some(lo)
+}
+
+/// Calls `f` on the `(h, r)` corners of every triangle of the pieces `pieces` of `cut` (the
+/// corner visitor of [`fit_sums`]).
+fn visit_pieces(
+    cut: &Cut,
+    pieces: std::ops::RangeInclusive<usize>,
+    wall_terms: &[TriTerms],
+    f: &mut dyn FnMut(DVec2),
+) {
+    for piece in &cut.pieces[pieces] {
+        for i in 0..piece.tris.len() {
+            for p in piece_tri(cut, piece, i, wall_terms).hr() {
+                f(p);
+            }
+        }
+    }
 }
 
 /// The pieces of `cut` as compacted meshes (in parallel; as [`crate::segment::cut_by_planes`]
@@ -366,11 +545,12 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     for &(a, b) in &params.merges {
         merge_pair(&mut groups, a, b)?;
     }
-    // Per raw piece, computed once: what every Eq. 6 refit of a run of pieces sums.
-    let mut raw_terms: Vec<ProfileTerms> = Vec::new();
+    // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
+    let mut raw_pass = None;
     if params.auto_merge && groups.len() > 1 {
-        raw_terms = piece_terms(&cut_core(wall, &raw_cuts, tol), wall_terms);
-        let raw_gradient: Vec<f64> = (0..raw_terms.len())
+        let raw = RawPass::new(wall, wall_terms, &raw_cuts, tol);
+        let raw_sums = raw.sums(wall_terms);
+        let raw_gradient: Vec<f64> = (0..raw_sums.len())
             .map(|k| {
                 let (bottom, top) = bounds(&raw_cuts, k);
                 prep.curve.mean_over(bottom, top)
@@ -389,10 +569,15 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             |g: &Group| {
                 let (bottom, _) = bounds(&raw_cuts, *g.start());
                 let (_, top) = bounds(&raw_cuts, *g.end());
-                fit_parts(&raw_terms[g.clone()], bottom, top, params.fit, cylinder)
+                let sums = raw_sums[g.clone()]
+                    .iter()
+                    .fold(MomentSums::default(), |acc, s| acc.combine(s));
+                let points = |f: &mut dyn FnMut(DVec2)| raw.visit(g.clone(), wall_terms, f);
+                fit_sums(&sums, &points, bottom, top, params.fit, cylinder)
                     .map_or(0.0, |f| 0.5 * (f.bottom.y + f.top.y))
             },
         );
+        raw_pass = Some(raw);
     }
     let cuts: Vec<f64> = groups
         .iter()
@@ -400,40 +585,48 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .map(|g| raw_cuts[*g.start() - 1])
         .collect();
     let cut = cut_core(wall, &cuts, tol);
-    let terms = if cuts.len() == raw_cuts.len() && raw_terms.len() == cut.pieces.len() {
-        raw_terms
-    } else {
-        piece_terms(&cut, wall_terms)
+    let sums = match &raw_pass {
+        Some(raw) => raw.final_sums(&cut, &cuts, &groups, wall_terms),
+        None => piece_sums(&cut, wall_terms),
     };
-    let pieces = piece_meshes(&cut, has_mat);
-    drop(cut);
+    drop(raw_pass);
     // Fit every final piece (in parallel).
-    let fits: Vec<Option<Frustum>> = terms
-        .par_iter()
-        .enumerate()
-        .map(|(k, t)| {
+    let fits: Vec<Option<Frustum>> = (0..cut.pieces.len())
+        .into_par_iter()
+        .map(|k| {
             let (bottom, top) = bounds(&cuts, k);
-            fit_parts(std::slice::from_ref(t), bottom, top, params.fit, cylinder)
+            let points = |f: &mut dyn FnMut(DVec2)| visit_pieces(&cut, k..=k, wall_terms, f);
+            fit_sums(&sums[k], &points, bottom, top, params.fit, cylinder)
         })
         .collect();
-    let mut segments = Vec::new();
-    let mut kept = Vec::new();
-    for (k, ((piece, group), frustum)) in pieces.into_iter().zip(&groups).zip(fits).enumerate() {
+    let pieces = piece_meshes(&cut, has_mat);
+    drop(cut);
+    // Leave out the tilted facets of every fitted piece (in parallel, in order).
+    let kept: Vec<(usize, Frustum, Mesh, crate::facets::Tilted)> = pieces
+        .into_par_iter()
+        .zip(fits)
+        .enumerate()
+        .filter_map(|(k, (piece, frustum))| {
+            let frustum = frustum?;
+            let (piece, tilted) =
+                crate::facets::drop_tilted_owned(piece, &frustum, params.max_tilt_deg);
+            Some((k, frustum, piece, tilted))
+        })
+        .collect();
+    let mut segments = Vec::with_capacity(kept.len());
+    let mut pieces = Vec::with_capacity(kept.len());
+    for (k, frustum, piece, tilted) in kept {
         let (bottom, top) = bounds(&cuts, k);
-        let Some(frustum) = frustum else {
-            continue;
-        };
-        let (piece, tilted) = crate::facets::drop_tilted(&piece, &frustum, params.max_tilt_deg);
         segments.push(SegmentInfo {
             index: segments.len(),
             bottom,
             top,
             frustum,
             mean_gradient: prep.curve.mean_over(bottom, top),
-            merged_from: group.clone().collect(),
+            merged_from: groups[k].clone().collect(),
             tilted,
         });
-        kept.push(piece);
+        pieces.push(piece);
     }
     if segments.is_empty() {
         return Err(Error::Degenerate {
@@ -446,7 +639,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         raw_cuts,
         cuts,
         segments,
-        pieces: kept,
+        pieces,
     })
 }
 

@@ -128,12 +128,46 @@ pub(crate) struct Cut<'a> {
 /// Cuts as [`cut_by_planes_tol`] describes, keeping the pieces as triangle lists over the
 /// splitter's vertices (the input's vertices, borrowed, plus the new ones).
 pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a> {
-    let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
+    cut_core_of(aligned, cuts, tol, None)
+}
+
+/// The sorted plane heights [`cut_by_planes_tol`] cuts at (a NaN counts as `+∞`).
+pub(crate) fn plane_heights(cuts: &[f64]) -> Vec<f64> {
     let mut h: Vec<f64> = cuts
         .iter()
         .map(|&c| if c.is_nan() { f64::INFINITY } else { c })
         .collect();
     h.sort_by(f64::total_cmp);
+    h
+}
+
+/// The tolerance [`cut_by_planes_tol`] works with (finite, ≥ 0).
+pub(crate) fn sane_tolerance(tol: f64) -> f64 {
+    if tol.is_finite() { tol.max(0.0) } else { 0.0 }
+}
+
+/// The planes `lo..hi` of the sorted heights `h` that a triangle with corner heights `z`
+/// strictly crosses (see [`cut_by_planes_tol`]); the planes below `lo` have it above them.
+/// `lo == hi`: it crosses none and lies whole in piece `lo`.
+#[inline]
+pub(crate) fn crossed_planes(z: [f64; 3], h: &[f64], tol: f64) -> (usize, usize) {
+    let zmin = z[0].min(z[1]).min(z[2]);
+    let zmax = z[0].max(z[1]).max(z[2]);
+    let lo = h.partition_point(|&c| c <= zmin + tol);
+    let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+    (lo, hi)
+}
+
+/// [`cut_core`] of the triangles `only` of `aligned` (all of them when `None`), in the order
+/// given.
+pub(crate) fn cut_core_of<'a>(
+    aligned: &'a Mesh,
+    cuts: &[f64],
+    tol: f64,
+    only: Option<&[u32]>,
+) -> Cut<'a> {
+    let tol = sane_tolerance(tol);
+    let h = plane_heights(cuts);
     let n_pieces = h.len() + 1;
     let mut splitter = Splitter::new(aligned);
     let mut pieces: Vec<CutPiece> = (0..n_pieces)
@@ -145,20 +179,17 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
         .collect();
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
     let (mut below, mut above, mut rest) = (Vec::new(), Vec::new(), Vec::new());
-    for (t, &tri) in aligned.triangles.iter().enumerate() {
+    let mut one = |t: usize| {
+        let tri = aligned.triangles[t];
         let mat = if has_mat { aligned.tri_material[t] } else { 0 };
         let z = tri.map(|v| aligned.positions[v as usize].z);
-        let zmin = z[0].min(z[1]).min(z[2]);
-        let zmax = z[0].max(z[1]).max(z[2]);
-        // Planes lo..hi are strictly crossed; planes below lo have the triangle above them.
-        let lo = h.partition_point(|&c| c <= zmin + tol);
-        let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+        let (lo, hi) = crossed_planes(z, &h, tol);
         if lo == hi {
             let piece = &mut pieces[lo];
             piece.tris.push(tri);
             piece.mats.push(mat);
             piece.origin.push(t as u32);
-            continue;
+            return;
         }
         rest.clear();
         rest.push(tri);
@@ -174,6 +205,10 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
             std::mem::swap(&mut rest, &mut above);
         }
         push_split(&mut pieces[hi], &rest, mat);
+    };
+    match only {
+        None => (0..aligned.triangles.len()).for_each(&mut one),
+        Some(list) => list.iter().for_each(|&t| one(t as usize)),
     }
     Cut { splitter, pieces }
 }

@@ -1,5 +1,7 @@
 //! Per-stage breakdown of the re-cut on a ~100k-triangle vase (medians of 15 runs):
-//! `cargo run --release --example stages`.
+//! `cargo run --release --example stages`; another size with
+//! `cargo run --release --example stages -- 2000000` (the vase scaled to about that many
+//! triangles; 5 runs above 200k). CPU is the time of every thread of the process.
 use potroll::distortion::{measure_all, summarize};
 use potroll::frustum::{ProfileTerms, fit};
 use potroll::params::FitKind;
@@ -32,9 +34,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    let target: f64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(101_200.0);
+    let scale = (target / 101_200.0).sqrt();
+    let runs = if target > 200_000.0 { 5 } else { 15 };
     let (mut spec, bands, borders) = synth::sample_spec(SampleKind::Vase);
-    spec.around = 400;
-    spec.rings_per_span = 18;
+    spec.around = (400.0 * scale).round() as usize;
+    spec.rings_per_span = ((18.0 * scale).round() as usize).max(1);
     let paint = synth::band_painter(bands, borders);
     let mesh = synth::revolve(&spec, &paint);
     let params = Params::default();
@@ -71,31 +79,31 @@ fn main() {
         return;
     }
     let (c0, w0) = (cpu_ns(), Instant::now());
-    for _ in 0..15 {
+    for _ in 0..runs {
         let seg = potroll::pipeline::segment(&prep, &params).expect("segment");
         let _un = potroll::pipeline::unroll_all(&prep, &seg, &params);
     }
     println!(
-        "re-cut: {:.2} ms CPU, {:.2} ms wall per run (mean of 15)",
-        (cpu_ns() - c0) as f64 / 15e6,
-        w0.elapsed().as_secs_f64() * 1e3 / 15.0
+        "re-cut: {:.2} ms CPU, {:.2} ms wall per run (mean of {runs})",
+        (cpu_ns() - c0) as f64 / (runs as f64 * 1e6),
+        w0.elapsed().as_secs_f64() * 1e3 / runs as f64
     );
     let (c0, w0) = (cpu_ns(), Instant::now());
-    for _ in 0..15 {
+    for _ in 0..runs {
         let seg = potroll::pipeline::segment(&prep, &params).expect("segment");
         let _un = potroll::pipeline::unroll_all_with(&prep, &seg, &params, false);
     }
     println!(
-        "re-cut without angle errors: {:.2} ms CPU, {:.2} ms wall per run (mean of 15)",
-        (cpu_ns() - c0) as f64 / 15e6,
-        w0.elapsed().as_secs_f64() * 1e3 / 15.0
+        "re-cut without angle errors: {:.2} ms CPU, {:.2} ms wall per run (mean of {runs})",
+        (cpu_ns() - c0) as f64 / (runs as f64 * 1e6),
+        w0.elapsed().as_secs_f64() * 1e3 / runs as f64
     );
     let c0 = cpu_ns();
-    for _ in 0..15 {
+    for _ in 0..runs {
         let _ = potroll::pipeline::segment(&prep, &params).expect("segment");
     }
-    println!("segment: {:.2} ms CPU", (cpu_ns() - c0) as f64 / 15e6);
-    for _ in 0..15 {
+    println!("segment: {:.2} ms CPU", (cpu_ns() - c0) as f64 / (runs as f64 * 1e6));
+    for _ in 0..runs {
         let ms = |s: Instant| s.elapsed().as_secs_f64() * 1e3;
         let s = Instant::now();
         let seg = potroll::pipeline::segment(&prep, &params).expect("segment");

@@ -50,18 +50,60 @@ pub struct Distortion {
     pub flipped: usize,
 }
 
-/// One measurable triangle (opaque: see [`measure_all`]).
-#[derive(Clone, Copy, Debug)]
-pub struct Measured {
-    /// 3D area.
+/// What [`summarize`] needs of one triangle: its 3D area and `ln(|A2| / A3)` (0 for a
+/// degenerate triangle, which then weighs nothing).
+#[derive(Clone, Copy, Debug, Default)]
+struct AreaLog {
     area3: f64,
-    /// Signed plane area (positive = counter-clockwise).
-    area2: f64,
-    /// `a, b, c` of the unscaled plane → 3D Jacobian.
-    abc: [f64; 3],
-    /// Mean absolute corner-angle difference, radians (scale invariant).
-    angle_err: f64,
+    log_ratio: f64,
 }
+
+/// The sums of a set of measured triangles that the figures are made of; sets combine by
+/// adding (and taking the larger maximum).
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    /// Measurable triangles.
+    count: usize,
+    /// `Σ A3`, `Σ |A2|`, `Σ A3·sign(A2)`.
+    area3: f64,
+    area2: f64,
+    majority: f64,
+    /// `Σ A3·(a + c)/2` of the unscaled Jacobians.
+    l2: f64,
+    /// `max Γ²` of the unscaled Jacobians.
+    big2: f64,
+    /// `Σ A3·(mean corner-angle error)`.
+    angle: f64,
+    /// Triangles with `A2 > 0` and `A2 < 0`.
+    positive: usize,
+    negative: usize,
+}
+
+impl Sums {
+    fn add(&mut self, o: &Sums) {
+        self.count += o.count;
+        self.area3 += o.area3;
+        self.area2 += o.area2;
+        self.majority += o.majority;
+        self.l2 += o.l2;
+        self.big2 = self.big2.max(o.big2);
+        self.angle += o.angle;
+        self.positive += o.positive;
+        self.negative += o.negative;
+    }
+}
+
+/// The measurements of a map's triangles (opaque: see [`measure_all`]).
+#[derive(Clone, Debug, Default)]
+pub struct Measured {
+    /// One entry per triangle (degenerate ones with zero weight).
+    tris: Vec<AreaLog>,
+    sums: Sums,
+}
+
+/// Triangles per job of the measurements: fixed, so that the sums (combined in order) do
+/// not depend on the thread count.
+const CHUNK: usize = 4096;
 
 /// Distortion of the map taking `plane[i]` to `space[i]` over `triangles`.
 ///
@@ -79,81 +121,113 @@ pub fn distortion(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> D
     summarize(&measure_all(space, plane, triangles))
 }
 
-/// The measurements of the measurable triangles of a map (see [`distortion`]), in order.
-/// Concatenating the lists of several maps and [`summarize`]-ing them gives the
-/// distortion of the maps taken together, exactly as [`distortion`] on the joined arrays.
-pub fn measure_all(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Vec<Measured> {
+/// The measurements of a map (see [`distortion`]). Several maps' measurements
+/// [`summarize_parts`]-ed together give the distortion of the maps taken together, as
+/// [`distortion`] on the joined arrays gives it (to rounding).
+pub fn measure_all(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Measured {
     measure_all_with(space, plane, triangles, true)
 }
 
 /// [`measure_all`], measuring the corner-angle error only when `angles` (it takes two
-/// `atan2` per triangle, about half of the cost). Without it, `angle_error_deg` of the
+/// `atan2` per triangle, the costliest part). Without it, `angle_error_deg` of the
 /// [`summarize`]d figures is NaN ("not measured"); every other figure is the same bit for bit.
+///
+/// Everything but the area error is reduced to sums here, per chunk of [`CHUNK`] triangles
+/// (in parallel for large maps) combined in order; the area error needs the equal-area scale
+/// of the whole map (or maps), so `A3` and `ln(|A2|/A3)` are kept per triangle:
+/// `|ln(A2'/A3)| = |ln(|A2|/A3) − ln(ΣA2/ΣA3)|`.
 pub fn measure_all_with(
     space: &[DVec3],
     plane: &[DVec2],
     triangles: &[[u32; 3]],
     angles: bool,
-) -> Vec<Measured> {
-    // Measured in parallel (order kept; the sums are sequential: the same figures either way).
-    if triangles.len() >= PAR_MIN {
-        triangles
-            .par_iter()
-            .with_min_len(PAR_MIN / 2)
-            .filter_map(|t| measure(space, plane, t, angles))
+) -> Measured {
+    let mut tris = vec![AreaLog::default(); triangles.len()];
+    let job = |(out, tri): (&mut [AreaLog], &[[u32; 3]])| {
+        let mut sums = Sums::default();
+        for (o, t) in out.iter_mut().zip(tri) {
+            if let Some(m) = measure(space, plane, t, angles) {
+                let [a, b, c] = m.abc;
+                sums.count += 1;
+                sums.area3 += m.area3;
+                sums.area2 += m.area2.abs();
+                sums.majority += m.area3 * m.area2.signum();
+                sums.l2 += m.area3 * (a + c) / 2.0;
+                sums.big2 = sums.big2.max((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0);
+                sums.angle += m.area3 * m.angle_err;
+                if m.area2 > 0.0 {
+                    sums.positive += 1;
+                } else {
+                    sums.negative += 1;
+                }
+                *o = AreaLog {
+                    area3: m.area3,
+                    log_ratio: (m.area2.abs() / m.area3).ln(),
+                };
+            }
+        }
+        sums
+    };
+    let chunk_sums: Vec<Sums> = if triangles.len() >= PAR_MIN {
+        tris.par_chunks_mut(CHUNK)
+            .zip(triangles.par_chunks(CHUNK))
+            .map(job)
             .collect()
     } else {
-        let mut out = Vec::with_capacity(triangles.len());
-        out.extend(
-            triangles
-                .iter()
-                .filter_map(|t| measure(space, plane, t, angles)),
-        );
-        out
+        tris.chunks_mut(CHUNK)
+            .zip(triangles.chunks(CHUNK))
+            .map(job)
+            .collect()
+    };
+    let mut sums = Sums::default();
+    for c in &chunk_sums {
+        sums.add(c);
     }
+    Measured { tris, sums }
 }
 
 /// The distortion figures of measured triangles (see [`distortion`]).
-pub fn summarize(tris: &[Measured]) -> Distortion {
-    summarize_parts(std::slice::from_ref(&tris))
+pub fn summarize(measured: &Measured) -> Distortion {
+    summarize_parts(&[measured])
 }
 
-/// [`summarize`] of the concatenation of `parts` (in order), without concatenating them:
-/// the same sums in the same order, so the same figures bit for bit.
-pub fn summarize_parts(parts: &[&[Measured]]) -> Distortion {
-    let all = || parts.iter().flat_map(|p| p.iter());
-    let sum3: f64 = all().map(|t| t.area3).sum();
-    let sum2: f64 = all().map(|t| t.area2.abs()).sum();
-    if all().next().is_none() || sum3 <= 0.0 || sum2 <= 0.0 {
+/// [`summarize`] of several maps taken together (in order), without concatenating them.
+pub fn summarize_parts(parts: &[&Measured]) -> Distortion {
+    let mut sums = Sums::default();
+    for p in parts {
+        sums.add(&p.sums);
+    }
+    if sums.count == 0 || sums.area3 <= 0.0 || sums.area2 <= 0.0 {
         return Distortion::default();
     }
     // The plane scaled by k (k² = ΣA3/ΣA2) divides the Jacobian by k: a, b, c are multiplied
     // by 1/k² = `inv_k2` and the plane areas divided by it.
-    let inv_k2 = sum2 / sum3;
-    let majority: f64 = all().map(|t| t.area3 * t.area2.signum()).sum();
-    let majority_sign = if majority >= 0.0 { 1.0 } else { -1.0 };
-
-    let mut l2_acc = 0.0;
-    let mut linf: f64 = 0.0;
+    let inv_k2 = sums.area2 / sums.area3;
+    let log_k2 = inv_k2.ln();
+    let area_job = |tris: &[AreaLog]| -> f64 {
+        tris.iter()
+            .map(|t| t.area3 * (t.log_ratio - log_k2).abs())
+            .sum()
+    };
     let mut area_acc = 0.0;
-    let mut angle_acc = 0.0;
-    let mut flipped = 0;
-    for t in all() {
-        let [a, b, c] = t.abc.map(|v| v * inv_k2);
-        let big = ((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0).sqrt();
-        l2_acc += t.area3 * (a + c) / 2.0;
-        linf = linf.max(big);
-        area_acc += t.area3 * (t.area2.abs() / inv_k2 / t.area3).ln().abs();
-        angle_acc += t.area3 * t.angle_err;
-        if t.area2.signum() != majority_sign {
-            flipped += 1;
-        }
+    for p in parts {
+        let chunks: Vec<f64> = if p.tris.len() >= PAR_MIN {
+            p.tris.par_chunks(CHUNK).map(area_job).collect()
+        } else {
+            p.tris.chunks(CHUNK).map(area_job).collect()
+        };
+        area_acc += chunks.iter().sum::<f64>();
     }
+    let flipped = if sums.majority >= 0.0 {
+        sums.negative
+    } else {
+        sums.positive
+    };
     Distortion {
-        l2: (l2_acc / sum3).sqrt(),
-        linf,
-        area_error: area_acc / sum3,
-        angle_error_deg: (angle_acc / sum3).to_degrees(),
+        l2: (inv_k2 * sums.l2 / sums.area3).sqrt(),
+        linf: (inv_k2 * sums.big2).sqrt(),
+        area_error: area_acc / sums.area3,
+        angle_error_deg: (sums.angle / sums.area3).to_degrees(),
         flipped,
     }
 }
@@ -187,10 +261,23 @@ pub fn triangle_stretch(
     })
 }
 
+/// One measurable triangle.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    /// 3D area.
+    area3: f64,
+    /// Signed plane area (positive = counter-clockwise).
+    area2: f64,
+    /// `a, b, c` of the unscaled plane → 3D Jacobian.
+    abc: [f64; 3],
+    /// Mean absolute corner-angle difference, radians (scale invariant).
+    angle_err: f64,
+}
+
 /// The Jacobian and areas of one triangle, or `None` when it is degenerate.
 /// The corner-angle error is NaN unless `angles`.
 #[inline]
-fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Option<Measured> {
+fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Option<Tri> {
     let idx = tri.map(|i| i as usize);
     let q = [space.get(idx[0])?, space.get(idx[1])?, space.get(idx[2])?].map(|v| *v);
     let p = [plane.get(idx[0])?, plane.get(idx[1])?, plane.get(idx[2])?].map(|v| *v);
@@ -226,7 +313,7 @@ fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Op
     } else {
         f64::NAN
     };
-    Some(Measured {
+    Some(Tri {
         area3,
         area2,
         abc: [ss.dot(ss), ss.dot(st), st.dot(st)],
@@ -243,7 +330,25 @@ fn angle_difference(u: DVec3, v: DVec3, s: DVec2, t: DVec2) -> f64 {
     let (c3, s3) = (u.dot(v), u.cross(v).length());
     let (c2, s2) = (s.dot(t), s.perp_dot(t).abs());
     // Both pairs carry a positive factor (|u||v|, |s||t|), which atan2 ignores.
-    (s3 * c2 - c3 * s2).atan2(c3 * c2 + s3 * s2)
+    small_atan2(s3 * c2 - c3 * s2, c3 * c2 + s3 * s2)
+}
+
+/// `atan2(y, x)`, by its Taylor series `z − z³/3 + z⁵/5 − …` (`z = y/x`) through `z¹⁵`
+/// when `x > 0` and `|z| ≤ 1/16` — a good development's angle errors, where the first
+/// omitted term is below `z·2⁻⁶⁴` — and by the library's `atan2` otherwise.
+#[inline]
+fn small_atan2(y: f64, x: f64) -> f64 {
+    if x > 0.0 && 16.0 * y.abs() <= x {
+        let z = y / x;
+        let z2 = z * z;
+        let mut p = -1.0 / 15.0;
+        for k in [13.0, -11.0, 9.0, -7.0, 5.0, -3.0] {
+            p = 1.0 / k + z2 * p;
+        }
+        z + z * z2 * p
+    } else {
+        y.atan2(x)
+    }
 }
 
 #[cfg(test)]

@@ -679,7 +679,7 @@ pub fn unroll_all_with(
         .seam_deg
         .to_radians()
         .rem_euclid(std::f64::consts::TAU);
-    let (fragments, measured): (Vec<Fragment>, Vec<Vec<Measured>>) = seg
+    let (fragments, measured): (Vec<Fragment>, Vec<Measured>) = seg
         .segments
         .par_iter()
         .zip(&seg.pieces)
@@ -693,7 +693,7 @@ pub fn unroll_all_with(
         params.tolerance_mm * per_mm,
     );
     // All fragments taken together: their measurements, concatenated in order.
-    let parts: Vec<&[Measured]> = measured.iter().map(Vec::as_slice).collect();
+    let parts: Vec<&Measured> = measured.iter().collect();
     let distortion = summarize_parts(&parts);
     Unrolled {
         fragments,

@@ -44,7 +44,7 @@ pub fn unroll_measured(
     frustum: &Frustum,
     seam_rad: f64,
     inside: bool,
-) -> (Fragment, Vec<Measured>) {
+) -> (Fragment, Measured) {
     unroll_measured_with(index, segment, frustum, seam_rad, inside, true)
 }
 
@@ -57,7 +57,7 @@ pub fn unroll_measured_with(
     seam_rad: f64,
     inside: bool,
     angles: bool,
-) -> (Fragment, Vec<Measured>) {
+) -> (Fragment, Measured) {
     let split = split_at_seam(segment, seam_rad);
     let plane: Vec<DVec2> = split
         .mesh

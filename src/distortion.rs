@@ -487,6 +487,21 @@ mod tests {
     }
 
     #[test]
+    fn small_atan2_is_atan2() {
+        let mut rng = crate::synth::SplitMix(11);
+        for _ in 0..2000 {
+            let x = rng.uniform() * 3.0;
+            let y = (rng.uniform() * 2.0 - 1.0) * x * 0.1;
+            let (got, want) = (small_atan2(y, x), y.atan2(x));
+            assert!((got - want).abs() <= 2.0 * f64::EPSILON * want.abs(), "{y}/{x}");
+        }
+        for (y, x) in [(1.0, -1.0), (-2.0, 0.0), (0.0, 0.0), (f64::NAN, 1.0), (1.0, 1.0)] {
+            let (got, want) = (small_atan2(y, x), y.atan2(x));
+            assert!(got == want || (got.is_nan() && want.is_nan()), "{y}/{x}");
+        }
+    }
+
+    #[test]
     fn triangle_stretch_is_at_true_scale() {
         // 3D = (1.2 s, t): area ratio 1/1.2, Γ = 1.2, L2 = √((1.44 + 1)/2).
         let plane = [DVec2::ZERO, DVec2::X, DVec2::Y];

@@ -789,6 +789,51 @@ mod tests {
     }
 
     #[test]
+    fn combined_moments_fit_as_the_joined_mesh() {
+        // A curved profile far from the origin (no cancellation allowed), cut into pieces
+        // whose moments are combined: the same fit as the whole, to rounding, for both fits
+        // and both extents (steep and flat lines).
+        let shapes: [&[(f64, f64)]; 2] = [
+            &[(1000.0, 10.0), (1005.0, 14.0), (1012.0, 11.0), (1020.0, 8.0)],
+            &[(1000.0, 2.0), (1000.5, 6.0), (1001.0, 12.0)],
+        ];
+        for shape in shapes {
+            let mesh = pot(shape, 48, 6);
+            let (h0, h1) = (shape[0].0, shape[shape.len() - 1].0);
+            let mid = 0.5 * (h0 + h1);
+            let pieces = crate::segment::cut_by_planes(&mesh, &[mid - 0.1 * (h1 - h0), mid]);
+            let joined = Mesh::join(&pieces.iter().collect::<Vec<_>>());
+            let terms: Vec<Vec<TriTerms>> = pieces.iter().map(TriTerms::of_mesh).collect();
+            let sums = terms
+                .iter()
+                .map(|t| MomentSums::of_tris(t.iter().copied()))
+                .fold(MomentSums::default(), |a, s| a.combine(&s));
+            let points = |f: &mut dyn FnMut(DVec2)| {
+                terms.iter().flatten().flat_map(|t| t.hr()).for_each(&mut *f)
+            };
+            for kind in [FitKind::Lsq, FitKind::Ends] {
+                for cylinder in [false, true] {
+                    let want = fit(&joined, h0, h1, kind, cylinder).expect("area");
+                    let got = fit_sums(&sums, &points, h0, h1, kind, cylinder).expect("area");
+                    assert_near2(got.bottom, want.bottom, 1e-12 * 1000.0);
+                    assert_near2(got.top, want.top, 1e-12 * 1000.0);
+                }
+            }
+            let labels: Vec<u32> = terms
+                .iter()
+                .enumerate()
+                .flat_map(|(k, t)| std::iter::repeat_n(k as u32, t.len()))
+                .collect();
+            let all: Vec<TriTerms> = terms.iter().flatten().copied().collect();
+            let each = MomentSums::of_labelled(&all, &labels, terms.len());
+            for (e, t) in each.iter().zip(&terms) {
+                assert_eq!(*e, MomentSums::of_tris(t.iter().copied()));
+            }
+        }
+        assert!(MomentSums::of_tris(std::iter::empty()).moments().is_none());
+    }
+
+    #[test]
     fn cylinder_baseline_is_the_area_weighted_mean_radius() {
         // r linear 10 → 15 over h, area ∝ r: r̄ = ∫r² / ∫r = (2/3)(r0² + r0r1 + r1²)/(r0 + r1).
         let mesh = pot(&WIDENING, 64, 4);

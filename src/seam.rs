@@ -68,50 +68,87 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     let rot = move |p: DVec3| DVec2::new(p.x * cos + p.y * sin, -p.x * sin + p.y * cos);
     // Unit vector of +y' in local coordinates.
     let ey = DVec3::new(-sin, cos, 0.0);
-    let on_axis = |p: DVec3| p.truncate().length() <= tol;
+    let on_axis = move |p: DVec3| p.truncate().length() <= tol;
+    let y_of = move |p: DVec3| rot(p).y;
+    let snap = move |p: DVec3| p - ey * ey.dot(p);
 
     let mut sp = Splitter::new(segment);
     let has_mat = segment.tri_material.len() == segment.triangles.len();
-    let mat_of = |t: usize| if has_mat { segment.tri_material[t] } else { 0 };
-
-    // 1. Axis pass.
-    let mut tris: Vec<([u32; 3], u32)> = Vec::with_capacity(segment.triangles.len());
-    for (t, &tri) in segment.triangles.iter().enumerate() {
-        split_at_axis(&mut sp, tri, tol, mat_of(t), &mut tris);
-    }
-
-    // 2. Seam pass. `q[v]`: vertex v in the seam frame, computed once per vertex.
-    let mut seam_q: Vec<DVec2> = (0..sp.len() as u32).map(|v| rot(sp.pos(v))).collect();
-    let y_of = move |p: DVec3| rot(p).y;
-    let snap = move |p: DVec3| p - ey * ey.dot(p);
-    let mut split: Vec<([u32; 3], u32)> = Vec::with_capacity(tris.len() + 64);
-    let (mut neg, mut pos) = (Vec::new(), Vec::new());
-    for &(tri, mat) in &tris {
-        if !crosses_seam(&seam_q, tri, tol) {
-            split.push((tri, mat));
-            continue;
-        }
-        neg.clear();
-        pos.clear();
-        sp.split_triangle(tri, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
-        split.extend(neg.iter().chain(&pos).map(|&t| (t, mat)));
-    }
-    let first_new = seam_q.len();
-    seam_q.extend((first_new as u32..sp.len() as u32).map(|v| rot(sp.pos(v))));
-    let axis: Vec<bool> = (0..sp.len() as u32).map(|v| on_axis(sp.pos(v))).collect();
-
-    // 3. Azimuths and vertex copies.
-    let verts = &sp;
-    let n = verts.len();
-    let mut out = Mesh {
-        materials: segment.materials.clone(),
-        ..Mesh::default()
+    // Per vertex (source, then new): position in the seam frame, whether on the axis, and
+    // its copies in the output; extended as the passes add vertices.
+    let mut state = Output {
+        seam_q: segment.positions.iter().map(|&p| rot(p)).collect(),
+        axis: segment.positions.iter().map(|&p| on_axis(p)).collect(),
+        copies: vec![[u32::MAX; 2]; segment.positions.len()],
+        axis_copies: HashMap::new(),
+        out: Mesh {
+            materials: segment.materials.clone(),
+            triangles: Vec::with_capacity(segment.triangles.len()),
+            tri_material: Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 }),
+            ..Mesh::default()
+        },
+        phi: Vec::with_capacity(segment.positions.len()),
+        has_mat,
+        tol,
     };
-    let mut phi = Vec::new();
-    // Copies of each vertex: [natural azimuth (or φ = 0 on the seam), φ = 2π on the seam].
-    let mut copies = vec![[u32::MAX; 2]; n];
-    let mut axis_copies: HashMap<(u32, u64), u32> = HashMap::new();
-    let push = |out: &mut Mesh, phi: &mut Vec<f64>, v: usize, f: f64| -> u32 {
+    // One triangle at a time, through the axis pass (1), the seam pass (2) and the
+    // azimuths (3): the output is the same as running each pass over all triangles.
+    let (mut around, mut neg, mut pos) = (Vec::new(), Vec::new(), Vec::new());
+    for (t, &tri) in segment.triangles.iter().enumerate() {
+        let mat = if has_mat { segment.tri_material[t] } else { 0 };
+        around.clear();
+        split_at_axis(&mut sp, tri, tol, mat, &mut around);
+        state.extend(&sp, &rot, &on_axis);
+        for &(piece, mat) in &around {
+            if !crosses_seam(&state.seam_q, piece, tol) {
+                state.emit(&sp, piece, mat, &rot);
+                continue;
+            }
+            neg.clear();
+            pos.clear();
+            sp.split_triangle(piece, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
+            state.extend(&sp, &rot, &on_axis);
+            for &piece in neg.iter().chain(&pos) {
+                state.emit(&sp, piece, mat, &rot);
+            }
+        }
+    }
+    SeamSplit {
+        mesh: state.out,
+        phi: state.phi,
+    }
+}
+
+/// The output of [`split_at_seam_tol`] as it is built, with what it knows of every vertex.
+struct Output {
+    /// Vertex `v` in the seam frame.
+    seam_q: Vec<DVec2>,
+    /// Is vertex `v` on the axis?
+    axis: Vec<bool>,
+    /// Copies of each vertex: [natural azimuth (or φ = 0 on the seam), φ = 2π on the seam].
+    copies: Vec<[u32; 2]>,
+    /// Copies of axis vertices, per azimuth.
+    axis_copies: HashMap<(u32, u64), u32>,
+    out: Mesh,
+    phi: Vec<f64>,
+    has_mat: bool,
+    tol: f64,
+}
+
+impl Output {
+    /// Makes room for the vertices `verts` has added since the last call.
+    fn extend(&mut self, verts: &Splitter, rot: &dyn Fn(DVec3) -> DVec2, on_axis: &dyn Fn(DVec3) -> bool) {
+        for v in self.seam_q.len()..verts.len() {
+            let p = verts.pos(v as u32);
+            self.seam_q.push(rot(p));
+            self.axis.push(on_axis(p));
+            self.copies.push([u32::MAX; 2]);
+        }
+    }
+
+    /// Appends a copy of vertex `v` with azimuth `f`.
+    fn push(&mut self, verts: &Splitter, v: usize, f: f64) -> u32 {
+        let out = &mut self.out;
         let i = out.positions.len() as u32;
         out.positions.push(verts.pos(v as u32));
         if verts.has_uvs() {
@@ -120,13 +157,15 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         if verts.has_colors() {
             out.colors.push(verts.color(v as u32));
         }
-        phi.push(f);
+        self.phi.push(f);
         i
-    };
-    for &(tri, mat) in &split {
-        let p = tri.map(|v| verts.pos(v));
-        let on = tri.map(|v| axis[v as usize]);
-        let q = tri.map(|v| seam_q[v as usize]);
+    }
+
+    /// Step 3 for one triangle of the split mesh: its corners' azimuths and copies.
+    fn emit(&mut self, verts: &Splitter, tri: [u32; 3], mat: u32, rot: &dyn Fn(DVec3) -> DVec2) {
+        let tol = self.tol;
+        let on = tri.map(|v| self.axis[v as usize]);
+        let q = tri.map(|v| self.seam_q[v as usize]);
         let far_side = q.iter().any(|q| q.y < -tol);
         // Per corner: None on the axis, else (copy variant, seam azimuth if on the seam).
         let kind: [Option<(usize, Option<f64>)>; 3] = std::array::from_fn(|k| {
@@ -150,27 +189,32 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
             let v = tri[k] as usize;
             idx[k] = match kind[k] {
                 Some((variant, _)) => {
-                    if copies[v][variant] == u32::MAX {
+                    if self.copies[v][variant] == u32::MAX {
                         let f = azimuth(k).unwrap_or(0.0);
-                        copies[v][variant] = push(&mut out, &mut phi, v, f);
+                        self.copies[v][variant] = self.push(verts, v, f);
                     }
-                    copies[v][variant]
+                    self.copies[v][variant]
                 }
                 None => {
                     let (j, l) = ((k + 1) % 3, (k + 2) % 3);
-                    let f = axis_azimuth(p[j], p[l], azimuth(j), azimuth(l), &rot, tol);
-                    *axis_copies
-                        .entry((tri[k], f.to_bits()))
-                        .or_insert_with(|| push(&mut out, &mut phi, v, f))
+                    let p = [tri[j], tri[l]].map(|v| verts.pos(v));
+                    let f = axis_azimuth(p[0], p[1], azimuth(j), azimuth(l), rot, tol);
+                    match self.axis_copies.get(&(tri[k], f.to_bits())) {
+                        Some(&c) => c,
+                        None => {
+                            let c = self.push(verts, v, f);
+                            self.axis_copies.insert((tri[k], f.to_bits()), c);
+                            c
+                        }
+                    }
                 }
             };
         }
-        out.triangles.push(idx);
-        if has_mat {
-            out.tri_material.push(mat);
+        self.out.triangles.push(idx);
+        if self.has_mat {
+            self.out.tri_material.push(mat);
         }
     }
-    SeamSplit { mesh: out, phi }
 }
 
 /// The azimuth given to an axis corner: that of the midpoint of the opposite edge `(a, b)`,

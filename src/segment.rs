@@ -127,8 +127,128 @@ pub(crate) struct Cut<'a> {
 
 /// Cuts as [`cut_by_planes_tol`] describes, keeping the pieces as triangle lists over the
 /// splitter's vertices (the input's vertices, borrowed, plus the new ones).
+///
+/// Large meshes are classified in parallel (chunks of [`CUT_CHUNK`] triangles); the crossed
+/// triangles are then split in order, so the result is the same as one sequential pass.
 pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a> {
-    cut_core_of(aligned, cuts, tol, None)
+    use rayon::prelude::*;
+    let n = aligned.triangles.len();
+    if n < 2 * CUT_CHUNK || cuts.is_empty() || n >= CROSSED as usize {
+        return cut_core_of(aligned, cuts, tol, None);
+    }
+    let tol = sane_tolerance(tol);
+    let h = plane_heights(cuts);
+    let n_pieces = h.len() + 1;
+    let has_mat = aligned.tri_material.len() == n;
+    let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
+    // Per chunk and piece, the triangles in order: an input triangle `t` kept whole, or
+    // `t | CROSSED` for one whose split pieces go there; and the chunk's crossed triangles.
+    let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = (0..n.div_ceil(CUT_CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut lists = vec![Vec::new(); n_pieces];
+            let mut crossed = Vec::new();
+            for t in c * CUT_CHUNK..((c + 1) * CUT_CHUNK).min(n) {
+                let (lo, hi) = crossed_planes(z_of(t), &h, tol);
+                if lo == hi {
+                    lists[lo].push(t as u32);
+                } else {
+                    crossed.push(t as u32);
+                    for list in &mut lists[lo..=hi] {
+                        list.push(t as u32 | CROSSED);
+                    }
+                }
+            }
+            (lists, crossed)
+        })
+        .collect();
+    // The crossed triangles, split in order (as the sequential pass splits them): their
+    // pieces in `parts`, and for each (crossed triangle, piece) the range of them.
+    let crossed: Vec<u32> = chunks.iter().flat_map(|(_, c)| c.iter().copied()).collect();
+    let mut splitter = Splitter::new(aligned);
+    let mut parts: Vec<[u32; 3]> = Vec::new();
+    let mut ranges: Vec<(u32, u32, usize, usize)> = Vec::new();
+    let mut bufs = Default::default();
+    for (c, &t) in crossed.iter().enumerate() {
+        let tri = aligned.triangles[t as usize];
+        let (lo, hi) = crossed_planes(z_of(t as usize), &h, tol);
+        split_across(&mut splitter, tri, lo, hi, &h, tol, &mut bufs, |k, tris| {
+            ranges.push((c as u32, k as u32, parts.len(), parts.len() + tris.len()));
+            parts.extend_from_slice(tris);
+        });
+    }
+    let pieces: Vec<CutPiece> = (0..n_pieces)
+        .into_par_iter()
+        .map(|k| {
+            let len: usize = chunks.iter().map(|(l, _)| l[k].len()).sum();
+            let mut piece = CutPiece {
+                tris: Vec::with_capacity(len),
+                mats: Vec::with_capacity(len),
+                origin: Vec::with_capacity(len),
+            };
+            for (lists, _) in &chunks {
+                for &e in &lists[k] {
+                    let t = (e & !CROSSED) as usize;
+                    let mat = if has_mat { aligned.tri_material[t] } else { 0 };
+                    if e & CROSSED == 0 {
+                        piece.tris.push(aligned.triangles[t]);
+                        piece.mats.push(mat);
+                        piece.origin.push(t as u32);
+                        continue;
+                    }
+                    let Ok(c) = crossed.binary_search(&(t as u32)) else {
+                        continue;
+                    };
+                    let key = (c as u32, k as u32);
+                    if let Ok(r) = ranges.binary_search_by(|r| (r.0, r.1).cmp(&key)) {
+                        let (_, _, s, e) = ranges[r];
+                        push_split(&mut piece, &parts[s..e], mat);
+                    }
+                }
+            }
+            piece
+        })
+        .collect();
+    Cut { splitter, pieces }
+}
+
+/// Triangles per job of the parallel [`cut_core`].
+const CUT_CHUNK: usize = 16384;
+
+/// Marks a crossed triangle in [`cut_core`]'s lists.
+const CROSSED: u32 = 1 << 31;
+
+/// Scratch lists of [`split_across`].
+type SplitBufs = (Vec<[u32; 3]>, Vec<[u32; 3]>, Vec<[u32; 3]>);
+
+/// Splits `tri`, which strictly crosses the planes `lo..hi` of `h`, by each in turn (the part
+/// above one is split by the next), handing the pieces of every piece `k` in `lo..=hi` to
+/// `put(k, pieces)` in increasing `k`.
+#[allow(clippy::too_many_arguments)]
+fn split_across(
+    splitter: &mut Splitter,
+    tri: [u32; 3],
+    lo: usize,
+    hi: usize,
+    h: &[f64],
+    tol: f64,
+    (below, above, rest): &mut SplitBufs,
+    mut put: impl FnMut(usize, &[[u32; 3]]),
+) {
+    rest.clear();
+    rest.push(tri);
+    for (k, &hk) in h.iter().enumerate().take(hi).skip(lo) {
+        below.clear();
+        above.clear();
+        let f = move |p: DVec3| p.z - hk;
+        let snap = move |p: DVec3| DVec3::new(p.x, p.y, hk);
+        for &piece in rest.iter() {
+            splitter.split_triangle(piece, k as u32, &f, tol, &snap, below, above);
+        }
+        put(k, below);
+        std::mem::swap(rest, above);
+    }
+    put(hi, rest);
 }
 
 /// The sorted plane heights [`cut_by_planes_tol`] cuts at (a NaN counts as `+∞`).
@@ -178,7 +298,7 @@ pub(crate) fn cut_core_of<'a>(
         })
         .collect();
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
-    let (mut below, mut above, mut rest) = (Vec::new(), Vec::new(), Vec::new());
+    let mut bufs = SplitBufs::default();
     let mut one = |t: usize| {
         let tri = aligned.triangles[t];
         let mat = if has_mat { aligned.tri_material[t] } else { 0 };
@@ -191,20 +311,9 @@ pub(crate) fn cut_core_of<'a>(
             piece.origin.push(t as u32);
             return;
         }
-        rest.clear();
-        rest.push(tri);
-        for (k, &hk) in h.iter().enumerate().take(hi).skip(lo) {
-            below.clear();
-            above.clear();
-            let f = move |p: DVec3| p.z - hk;
-            let snap = move |p: DVec3| DVec3::new(p.x, p.y, hk);
-            for &piece in &rest {
-                splitter.split_triangle(piece, k as u32, &f, tol, &snap, &mut below, &mut above);
-            }
-            push_split(&mut pieces[k], &below, mat);
-            std::mem::swap(&mut rest, &mut above);
-        }
-        push_split(&mut pieces[hi], &rest, mat);
+        split_across(&mut splitter, tri, lo, hi, &h, tol, &mut bufs, |k, tris| {
+            push_split(&mut pieces[k], tris, mat)
+        });
     };
     match only {
         None => (0..aligned.triangles.len()).for_each(&mut one),
@@ -253,6 +362,33 @@ mod tests {
             4,
             true,
         )
+    }
+
+    #[test]
+    fn parallel_cut_is_the_sequential_cut() {
+        // Enough triangles for the chunked path, cuts through vertices' rings and between.
+        let mesh = pot(
+            &[(0.0, 6.0), (5.0, 10.0), (12.0, 8.0), (20.0, 5.0)],
+            200,
+            40,
+            true,
+        );
+        assert!(mesh.triangles.len() >= 2 * CUT_CHUNK);
+        let tol = default_tolerance(&mesh);
+        let cuts = [3.3, 5.0, 9.99, 15.0, 15.2];
+        let par = cut_core(&mesh, &cuts, tol);
+        let seq = cut_core_of(&mesh, &cuts, tol, None);
+        assert_eq!(par.splitter.len(), seq.splitter.len());
+        assert!(par.splitter.len() > mesh.positions.len(), "some triangles were split");
+        for v in 0..par.splitter.len() as u32 {
+            assert_eq!(par.splitter.pos(v), seq.splitter.pos(v));
+        }
+        assert_eq!(par.pieces.len(), seq.pieces.len());
+        for (a, b) in par.pieces.iter().zip(&seq.pieces) {
+            assert_eq!(a.tris, b.tris);
+            assert_eq!(a.mats, b.mats);
+            assert_eq!(a.origin, b.origin);
+        }
     }
 
     fn rel(a: f64, b: f64) -> f64 {

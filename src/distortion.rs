@@ -279,8 +279,11 @@ struct Tri {
 #[inline]
 fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Option<Tri> {
     let idx = tri.map(|i| i as usize);
-    let q = [space.get(idx[0])?, space.get(idx[1])?, space.get(idx[2])?].map(|v| *v);
-    let p = [plane.get(idx[0])?, plane.get(idx[1])?, plane.get(idx[2])?].map(|v| *v);
+    if idx.iter().any(|&i| i >= space.len() || i >= plane.len()) {
+        return None;
+    }
+    let q = idx.map(|i| space[i]);
+    let p = idx.map(|i| plane[i]);
     if !q.iter().all(|v| v.is_finite()) || !p.iter().all(|v| v.is_finite()) {
         return None;
     }
@@ -306,9 +309,21 @@ fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Op
     // Signed corner-angle differences (3D − plane) at corners 0 and 1, each from one atan2
     // of the rotation between the two corner directions; the three angles of a triangle sum
     // to π in both, so the difference at corner 2 is minus their sum.
+    // The sines' factors are the doubled areas, the same at every corner.
     let angle_err = if angles {
-        let d0 = angle_difference(q[1] - q[0], q[2] - q[0], p[1] - p[0], p[2] - p[0]);
-        let d1 = angle_difference(q[2] - q[1], q[0] - q[1], p[2] - p[1], p[0] - p[1]);
+        let (s3, s2) = (2.0 * area3, two_a.abs());
+        let d0 = sine_cosine_difference(
+            s3,
+            (q[1] - q[0]).dot(q[2] - q[0]),
+            s2,
+            (p[1] - p[0]).dot(p[2] - p[0]),
+        );
+        let d1 = sine_cosine_difference(
+            s3,
+            (q[2] - q[1]).dot(q[0] - q[1]),
+            s2,
+            (p[2] - p[1]).dot(p[0] - p[1]),
+        );
         (d0.abs() + d1.abs() + (d0 + d1).abs()) / 3.0
     } else {
         f64::NAN
@@ -326,10 +341,18 @@ fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Op
 /// and sine of each angle, `θ3 − θ2 = atan2(σ3 c2 − c3 σ2, c3 c2 + σ3 σ2)`. Only one `atan2`
 /// and no `acos` (which is ill-conditioned near 0 and π). The vectors are non-zero (the
 /// triangle is not degenerate).
+#[cfg(test)]
 fn angle_difference(u: DVec3, v: DVec3, s: DVec2, t: DVec2) -> f64 {
     let (c3, s3) = (u.dot(v), u.cross(v).length());
     let (c2, s2) = (s.dot(t), s.perp_dot(t).abs());
-    // Both pairs carry a positive factor (|u||v|, |s||t|), which atan2 ignores.
+    sine_cosine_difference(s3, c3, s2, c2)
+}
+
+/// `θ3 − θ2` of [`angle_difference`] from each angle's sine and cosine, each pair scaled by
+/// any positive factor (which `atan2` ignores): at a triangle's corner, the doubled area and
+/// the dot product of its two edges.
+#[inline]
+fn sine_cosine_difference(s3: f64, c3: f64, s2: f64, c2: f64) -> f64 {
     small_atan2(s3 * c2 - c3 * s2, c3 * c2 + s3 * s2)
 }
 

@@ -55,7 +55,29 @@ pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh,
     } else {
         max_deg.to_radians().cos()
     };
-    let dropped = |t: usize| tilt_cos(&piece, t, frustum).is_some_and(|c| c < cos_max);
+    // cos θ = |n·N'| / (|n| |N'|) with N' = (g.x c_xy, −|c_xy| g.y) (|N'| = |c_xy| |g|, c the
+    // centroid): compared squared, with one square root per facet.
+    let g = frustum.top - frustum.bottom;
+    let (g2, cos2) = (g.length_squared(), cos_max * cos_max);
+    let dropped = |t: usize| -> bool {
+        let Some(tri) = piece.triangles.get(t) else {
+            return false;
+        };
+        let [a, b, c] = tri.map(|v| piece.positions.get(v as usize).copied());
+        let (Some(a), Some(b), Some(c)) = (a, b, c) else {
+            return false;
+        };
+        let n = (b - a).cross(c - a);
+        let n2 = n.length_squared();
+        let cxy = (a + b + c).truncate();
+        let l = cxy.length();
+        let usable = n2 > 0.0 && n2.is_finite() && l > 0.0 && l.is_finite() && g2 > 0.0;
+        if !usable || !g2.is_finite() {
+            return false;
+        }
+        let dot = g.x * n.truncate().dot(cxy) - l * g.y * n.z;
+        dot * dot < cos2 * n2 * l * l * g2
+    };
     let drop: Vec<bool> = if piece.triangles.len() >= PAR_MIN {
         use rayon::prelude::*;
         (0..piece.triangles.len())

@@ -102,7 +102,10 @@ fn main() {
     for _ in 0..runs {
         let _ = potroll::pipeline::segment(&prep, &params).expect("segment");
     }
-    println!("segment: {:.2} ms CPU", (cpu_ns() - c0) as f64 / (runs as f64 * 1e6));
+    println!(
+        "segment: {:.2} ms CPU",
+        (cpu_ns() - c0) as f64 / (runs as f64 * 1e6)
+    );
     for _ in 0..runs {
         let ms = |s: Instant| s.elapsed().as_secs_f64() * 1e3;
         let s = Instant::now();

@@ -153,7 +153,9 @@ pub fn measure_all_with(
                 sums.area2 += m.area2.abs();
                 sums.majority += m.area3 * m.area2.signum();
                 sums.l2 += m.area3 * (a + c) / 2.0;
-                sums.big2 = sums.big2.max((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0);
+                sums.big2 = sums
+                    .big2
+                    .max((a + c + ((a - c) * (a - c) + 4.0 * b * b).sqrt()) / 2.0);
                 sums.angle += m.area3 * m.angle_err;
                 if m.area2 > 0.0 {
                     sums.positive += 1;
@@ -516,9 +518,18 @@ mod tests {
             let x = rng.uniform() * 3.0;
             let y = (rng.uniform() * 2.0 - 1.0) * x * 0.1;
             let (got, want) = (small_atan2(y, x), y.atan2(x));
-            assert!((got - want).abs() <= 2.0 * f64::EPSILON * want.abs(), "{y}/{x}");
+            assert!(
+                (got - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
+                "{y}/{x}"
+            );
         }
-        for (y, x) in [(1.0, -1.0), (-2.0, 0.0), (0.0, 0.0), (f64::NAN, 1.0), (1.0, 1.0)] {
+        for (y, x) in [
+            (1.0, -1.0),
+            (-2.0, 0.0),
+            (0.0, 0.0),
+            (f64::NAN, 1.0),
+            (1.0, 1.0),
+        ] {
             let (got, want) = (small_atan2(y, x), y.atan2(x));
             assert!(got == want || (got.is_nan() && want.is_nan()), "{y}/{x}");
         }

@@ -418,7 +418,12 @@ pub fn fit_ends(segment: &Mesh, h0: f64, h1: f64, band: f64) -> Option<Frustum> 
 
 /// [`fit_ends`] of the union of `parts`.
 fn fit_ends_parts(parts: &[ProfileTerms], h0: f64, h1: f64, band: f64) -> Option<Frustum> {
-    fit_ends_visit(&|f: &mut dyn FnMut(DVec2)| for_points(parts, f), h0, h1, band)
+    fit_ends_visit(
+        &|f: &mut dyn FnMut(DVec2)| for_points(parts, f),
+        h0,
+        h1,
+        band,
+    )
 }
 
 /// [`fit_ends`] of the corners `points` visits.
@@ -794,7 +799,12 @@ mod tests {
         // whose moments are combined: the same fit as the whole, to rounding, for both fits
         // and both extents (steep and flat lines).
         let shapes: [&[(f64, f64)]; 2] = [
-            &[(1000.0, 10.0), (1005.0, 14.0), (1012.0, 11.0), (1020.0, 8.0)],
+            &[
+                (1000.0, 10.0),
+                (1005.0, 14.0),
+                (1012.0, 11.0),
+                (1020.0, 8.0),
+            ],
             &[(1000.0, 2.0), (1000.5, 6.0), (1001.0, 12.0)],
         ];
         for shape in shapes {
@@ -809,7 +819,11 @@ mod tests {
                 .map(|t| MomentSums::of_tris(t.iter().copied()))
                 .fold(MomentSums::default(), |a, s| a.combine(&s));
             let points = |f: &mut dyn FnMut(DVec2)| {
-                terms.iter().flatten().flat_map(|t| t.hr()).for_each(&mut *f)
+                terms
+                    .iter()
+                    .flatten()
+                    .flat_map(|t| t.hr())
+                    .for_each(&mut *f)
             };
             for kind in [FitKind::Lsq, FitKind::Ends] {
                 for cylinder in [false, true] {

@@ -3,6 +3,24 @@
 //! [`prepare`] runs the expensive stages once per model (axis, side views, gradient curve);
 //! [`segment`] and [`unroll_all`] are cheap and re-run on every change of ε, merges, seam or
 //! surface model; [`bake_all`] and [`draw`] make the drawing.
+//!
+//! # The re-cut
+//!
+//! [`segment`] never builds the raw pieces (between consecutive Eq. 1 cuts). One parallel
+//! pass over [`Prepared::wall_terms`] sums, per raw piece, the moments ([`MomentSums`]) of the
+//! wall triangles no raw plane crosses; the few crossed ones are cut on their own. Eq. 6's
+//! refit of a run of raw pieces combines their moments exactly (the parallel-axis formula),
+//! so it costs nothing per triangle; only a line within 45° of horizontal, or
+//! [`crate::params::FitKind::Ends`], visits the run's corners. The wall is then cut once, at
+//! the final cuts (classified in parallel chunks, the crossed triangles split in order), and
+//! each final piece's moments are the whole raw pieces' combined with those of the triangles
+//! the raw planes crossed, as the final cut has them. Tilted facets are tested in parallel
+//! and a piece is copied only when some are dropped.
+//!
+//! [`unroll_all`] splits each piece at the seam in one pass per triangle, develops it and
+//! measures it: the distortion sums are reduced while measuring, in fixed chunks in parallel,
+//! and only the 3D area and log area ratio of each triangle are kept for the area error of
+//! the fragment and of the whole.
 
 use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
@@ -82,8 +100,8 @@ pub struct Prepared {
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
-    /// The fit terms of every triangle of `wall`, computed once: a re-cut gathers them for
-    /// the triangles no plane crosses.
+    /// The fit terms of every triangle of `wall`, computed once: a re-cut sums them for the
+    /// triangles no plane crosses.
     pub wall_terms: Vec<TriTerms>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
@@ -316,11 +334,7 @@ fn piece_sums(cut: &Cut, wall_terms: &[TriTerms]) -> Vec<MomentSums> {
         .par_iter()
         .map(|(k, range)| {
             let piece = &cut.pieces[*k];
-            MomentSums::of_tris(
-                range
-                    .clone()
-                    .map(|i| piece_tri(cut, piece, i, wall_terms)),
-            )
+            MomentSums::of_tris(range.clone().map(|i| piece_tri(cut, piece, i, wall_terms)))
         })
         .collect();
     let mut out = vec![MomentSums::default(); cut.pieces.len()];
@@ -499,9 +513,9 @@ fn piece_meshes(cut: &Cut, has_mat: bool) -> Vec<Mesh> {
 /// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
 ///
 /// The wall is cut once, by the planes that remain after merging: Eq. 6's refits of runs of
-/// raw segments need only the raw pieces' fit terms, which are gathered from
-/// [`Prepared::wall_terms`] (the triangles no raw plane crosses) without building the raw
-/// pieces' meshes.
+/// raw segments need only the raw pieces' moments, summed from [`Prepared::wall_terms`]
+/// without building the raw pieces (see the module docs). The fits equal those of the
+/// pieces' meshes to rounding (the same sums in another order).
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (recomputed, recomputed_terms);
     let (wall, wall_terms) = if params.side == prep.side {

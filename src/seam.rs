@@ -137,7 +137,12 @@ struct Output {
 
 impl Output {
     /// Makes room for the vertices `verts` has added since the last call.
-    fn extend(&mut self, verts: &Splitter, rot: &dyn Fn(DVec3) -> DVec2, on_axis: &dyn Fn(DVec3) -> bool) {
+    fn extend(
+        &mut self,
+        verts: &Splitter,
+        rot: &dyn Fn(DVec3) -> DVec2,
+        on_axis: &dyn Fn(DVec3) -> bool,
+    ) {
         for v in self.seam_q.len()..verts.len() {
             let p = verts.pos(v as u32);
             self.seam_q.push(rot(p));

@@ -379,7 +379,10 @@ mod tests {
         let par = cut_core(&mesh, &cuts, tol);
         let seq = cut_core_of(&mesh, &cuts, tol, None);
         assert_eq!(par.splitter.len(), seq.splitter.len());
-        assert!(par.splitter.len() > mesh.positions.len(), "some triangles were split");
+        assert!(
+            par.splitter.len() > mesh.positions.len(),
+            "some triangles were split"
+        );
         for v in 0..par.splitter.len() as u32 {
             assert_eq!(par.splitter.pos(v), seq.splitter.pos(v));
         }

@@ -4,6 +4,7 @@ use crate::mesh::Mesh;
 use crate::segment::default_tolerance;
 use crate::split::{Class, Splitter, classify};
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
@@ -74,34 +75,57 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
 
     let mut sp = Splitter::new(segment);
     let has_mat = segment.tri_material.len() == segment.triangles.len();
-    // Per vertex (source, then new): position in the seam frame, whether on the axis, and
-    // its copies in the output; extended as the passes add vertices.
+    // Per vertex (source, then new): position in the seam frame and whether on the axis;
+    // extended as the sequential pass adds vertices.
     let mut state = Output {
-        seam_q: segment.positions.iter().map(|&p| rot(p)).collect(),
-        axis: segment.positions.iter().map(|&p| on_axis(p)).collect(),
-        copies: vec![[u32::MAX; 2]; segment.positions.len()],
+        seam_q: segment
+            .positions
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&p| rot(p))
+            .collect(),
+        axis: segment
+            .positions
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&p| on_axis(p))
+            .collect(),
         axis_copies: HashMap::new(),
-        out: Mesh {
-            materials: segment.materials.clone(),
-            triangles: Vec::with_capacity(segment.triangles.len()),
-            tri_material: Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 }),
-            ..Mesh::default()
-        },
-        phi: Vec::with_capacity(segment.positions.len()),
-        has_mat,
+        axis_keys: Vec::new(),
         tol,
     };
-    // One triangle at a time, through the axis pass (1), the seam pass (2) and the
-    // azimuths (3): the output is the same as running each pass over all triangles.
+    // A triangle is *plain* when the axis pass keeps it whole by its fast path and it does
+    // not cross the seam: its one output triangle's corner keys depend on it alone (found
+    // in parallel: bit k is corner k's copy variant). The others go through passes 1–2 one
+    // at a time, in order.
+    let plain: Vec<u8> = segment
+        .triangles
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&tri| {
+            let clear = axis_clear(tri.map(|v| segment.positions[v as usize].truncate()), tol);
+            if clear && !crosses_seam(&state.seam_q, tri, tol) {
+                state.variants(tri)
+            } else {
+                SPECIAL
+            }
+        })
+        .collect();
+    // Output triangles (corner keys, material) of the other triangles, in order.
+    let mut special: Vec<Vec<([u64; 3], u32)>> = Vec::new();
     let (mut around, mut neg, mut pos) = (Vec::new(), Vec::new(), Vec::new());
     for (t, &tri) in segment.triangles.iter().enumerate() {
+        if plain[t] != SPECIAL {
+            continue;
+        }
         let mat = if has_mat { segment.tri_material[t] } else { 0 };
+        let mut out = Vec::new();
         around.clear();
         split_at_axis(&mut sp, tri, tol, mat, &mut around);
         state.extend(&sp, &rot, &on_axis);
         for &(piece, mat) in &around {
             if !crosses_seam(&state.seam_q, piece, tol) {
-                state.emit(&sp, piece, mat, &rot);
+                out.push((state.emit(&sp, piece, &rot), mat));
                 continue;
             }
             neg.clear();
@@ -109,29 +133,121 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
             sp.split_triangle(piece, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
             state.extend(&sp, &rot, &on_axis);
             for &piece in neg.iter().chain(&pos) {
-                state.emit(&sp, piece, mat, &rot);
+                out.push((state.emit(&sp, piece, &rot), mat));
+            }
+        }
+        special.push(out);
+    }
+    // Axis copies get the keys after every vertex's two.
+    let axis_base = 2 * sp.len() as u64;
+    let fix = |k: u64| if k & AXIS_KEY != 0 { axis_base + (k & !AXIS_KEY) } else { k };
+    // Step 3's numbering: the copies (keys) in order of first use, one pass.
+    let mut copies = vec![u32::MAX; axis_base as usize + state.axis_keys.len()];
+    let mut fresh: Vec<u64> = Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
+    let mut triangles = Vec::with_capacity(segment.triangles.len());
+    let mut tri_material = Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 });
+    let mut number = |k: u64| -> u32 {
+        let c = &mut copies[k as usize];
+        if *c == u32::MAX {
+            *c = fresh.len() as u32;
+            fresh.push(k);
+        }
+        *c
+    };
+    let mut special = special.iter();
+    for (t, (&tri, &bits)) in segment.triangles.iter().zip(&plain).enumerate() {
+        if bits != SPECIAL {
+            triangles.push(std::array::from_fn(|k| {
+                number(2 * tri[k] as u64 + (bits >> k & 1) as u64)
+            }));
+            if has_mat {
+                tri_material.push(segment.tri_material[t]);
+            }
+        } else if let Some(list) = special.next() {
+            for &(keys, mat) in list {
+                triangles.push(keys.map(|k| number(fix(k))));
+                if has_mat {
+                    tri_material.push(mat);
+                }
             }
         }
     }
+    drop(plain);
+    // The vertices, in order of first use: a key's vertex and azimuth.
+    let vertex_of = |k: u64| -> (u32, f64) {
+        if k >= axis_base {
+            state.axis_keys[(k - axis_base) as usize]
+        } else {
+            let v = (k / 2) as usize;
+            let q = state.seam_q[v];
+            let f = if q.y.abs() <= tol && q.x > 0.0 {
+                if k % 2 == 1 { TAU } else { 0.0 }
+            } else {
+                natural_azimuth(q)
+            };
+            (v as u32, f)
+        }
+    };
+    let verts: Vec<(u32, f64)> = fresh
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&k| vertex_of(k))
+        .collect();
+    let sp = &sp;
+    let out = Mesh {
+        positions: verts
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&(v, _)| sp.pos(v))
+            .collect(),
+        uvs: if sp.has_uvs() {
+            verts
+                .par_iter()
+                .with_min_len(PAR_MIN)
+                .map(|&(v, _)| sp.uv(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        colors: if sp.has_colors() {
+            verts
+                .par_iter()
+                .with_min_len(PAR_MIN)
+                .map(|&(v, _)| sp.color(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        materials: segment.materials.clone(),
+        triangles,
+        tri_material,
+        ..Mesh::default()
+    };
     SeamSplit {
-        mesh: state.out,
-        phi: state.phi,
+        mesh: out,
+        phi: verts.into_iter().map(|(_, f)| f).collect(),
     }
 }
 
-/// The output of [`split_at_seam_tol`] as it is built, with what it knows of every vertex.
+/// Items per parallel job of [`split_at_seam_tol`].
+const PAR_MIN: usize = 8192;
+
+/// [`split_at_seam_tol`]'s mark of a triangle that is not plain.
+const SPECIAL: u8 = 0xff;
+
+/// Marks an axis copy's provisional key (its number among the axis copies below it).
+const AXIS_KEY: u64 = 1 << 63;
+
+/// What [`split_at_seam_tol`] knows of every vertex as it goes.
 struct Output {
     /// Vertex `v` in the seam frame.
     seam_q: Vec<DVec2>,
     /// Is vertex `v` on the axis?
     axis: Vec<bool>,
-    /// Copies of each vertex: [natural azimuth (or φ = 0 on the seam), φ = 2π on the seam].
-    copies: Vec<[u32; 2]>,
-    /// Copies of axis vertices, per azimuth.
-    axis_copies: HashMap<(u32, u64), u32>,
-    out: Mesh,
-    phi: Vec<f64>,
-    has_mat: bool,
+    /// Provisional key of each axis copy, per (vertex, azimuth bits).
+    axis_copies: HashMap<(u32, u64), u64>,
+    /// Vertex and azimuth of each axis copy.
+    axis_keys: Vec<(u32, f64)>,
     tol: f64,
 }
 
@@ -147,79 +263,66 @@ impl Output {
             let p = verts.pos(v as u32);
             self.seam_q.push(rot(p));
             self.axis.push(on_axis(p));
-            self.copies.push([u32::MAX; 2]);
         }
     }
 
-    /// Appends a copy of vertex `v` with azimuth `f`.
-    fn push(&mut self, verts: &Splitter, v: usize, f: f64) -> u32 {
-        let out = &mut self.out;
-        let i = out.positions.len() as u32;
-        out.positions.push(verts.pos(v as u32));
-        if verts.has_uvs() {
-            out.uvs.push(verts.uv(v as u32));
-        }
-        if verts.has_colors() {
-            out.colors.push(verts.color(v as u32));
-        }
-        self.phi.push(f);
-        i
+    /// The copy variant of each corner of a triangle with no corner on the axis, as bit k
+    /// for corner k: 1 for a seam corner when the triangle has a corner with `y' < −tol`
+    /// (φ = 2π), else 0.
+    fn variants(&self, tri: [u32; 3]) -> u8 {
+        let tol = self.tol;
+        let q = tri.map(|v| self.seam_q[v as usize]);
+        let far_side = q.iter().any(|q| q.y < -tol);
+        (0..3).fold(0u8, |acc, k| {
+            let seam = q[k].y.abs() <= tol && q[k].x > 0.0;
+            acc | (((seam && far_side) as u8) << k)
+        })
     }
 
-    /// Step 3 for one triangle of the split mesh: its corners' azimuths and copies.
-    fn emit(&mut self, verts: &Splitter, tri: [u32; 3], mat: u32, rot: &dyn Fn(DVec3) -> DVec2) {
+    /// Step 3 for one triangle of the split mesh: its corners' keys (vertex `v`'s copies are
+    /// keys `2v` (natural azimuth, or φ = 0 on the seam) and `2v + 1` (φ = 2π on the seam);
+    /// an axis corner's copy per azimuth is an [`AXIS_KEY`] one).
+    fn emit(&mut self, verts: &Splitter, tri: [u32; 3], rot: &dyn Fn(DVec3) -> DVec2) -> [u64; 3] {
         let tol = self.tol;
         let on = tri.map(|v| self.axis[v as usize]);
         let q = tri.map(|v| self.seam_q[v as usize]);
         let far_side = q.iter().any(|q| q.y < -tol);
-        // Per corner: None on the axis, else (copy variant, seam azimuth if on the seam).
-        let kind: [Option<(usize, Option<f64>)>; 3] = std::array::from_fn(|k| {
+        let azimuth = |k: usize| -> Option<f64> {
             if on[k] {
                 None
             } else if q[k].y.abs() <= tol && q[k].x > 0.0 {
-                Some(if far_side {
-                    (1, Some(TAU))
-                } else {
-                    (0, Some(0.0))
-                })
+                Some(if far_side { TAU } else { 0.0 })
             } else {
-                Some((0, None))
+                Some(natural_azimuth(q[k]))
             }
-        });
-        let azimuth = |k: usize| -> Option<f64> {
-            kind[k].map(|(_, seam)| seam.unwrap_or_else(|| natural_azimuth(q[k])))
         };
-        let mut idx = [0u32; 3];
+        let mut keys = [0u64; 3];
         for k in 0..3 {
-            let v = tri[k] as usize;
-            idx[k] = match kind[k] {
-                Some((variant, _)) => {
-                    if self.copies[v][variant] == u32::MAX {
-                        let f = azimuth(k).unwrap_or(0.0);
-                        self.copies[v][variant] = self.push(verts, v, f);
-                    }
-                    self.copies[v][variant]
+            keys[k] = if on[k] {
+                let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+                let p = [tri[j], tri[l]].map(|v| verts.pos(v));
+                let f = axis_azimuth(p[0], p[1], azimuth(j), azimuth(l), rot, tol);
+                let next = AXIS_KEY | self.axis_keys.len() as u64;
+                let key = *self.axis_copies.entry((tri[k], f.to_bits())).or_insert(next);
+                if key == next {
+                    self.axis_keys.push((tri[k], f));
                 }
-                None => {
-                    let (j, l) = ((k + 1) % 3, (k + 2) % 3);
-                    let p = [tri[j], tri[l]].map(|v| verts.pos(v));
-                    let f = axis_azimuth(p[0], p[1], azimuth(j), azimuth(l), rot, tol);
-                    match self.axis_copies.get(&(tri[k], f.to_bits())) {
-                        Some(&c) => c,
-                        None => {
-                            let c = self.push(verts, v, f);
-                            self.axis_copies.insert((tri[k], f.to_bits()), c);
-                            c
-                        }
-                    }
-                }
+                key
+            } else {
+                let seam = q[k].y.abs() <= tol && q[k].x > 0.0;
+                2 * tri[k] as u64 + (seam && far_side) as u64
             };
         }
-        self.out.triangles.push(idx);
-        if self.has_mat {
-            self.out.tri_material.push(mat);
-        }
+        keys
     }
+}
+
+/// The axis pass's fast path: a triangle whose xy-projection `xy` lies strictly on one side
+/// of a line `x = ±tol` or `y = ±tol` has no edge passing within `tol` of the axis and
+/// cannot contain it.
+fn axis_clear(xy: [DVec2; 3], tol: f64) -> bool {
+    let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
+    clear(&|q| q.x > tol) || clear(&|q| q.x < -tol) || clear(&|q| q.y > tol) || clear(&|q| q.y < -tol)
 }
 
 /// The azimuth given to an axis corner: that of the midpoint of the opposite edge `(a, b)`,
@@ -305,13 +408,7 @@ fn split_at_axis(
 ) {
     // Fast path: a triangle whose xy-projection lies strictly on one side of a line `x = ±tol`
     // or `y = ±tol` has no edge passing within `tol` of the axis and cannot contain it.
-    let xy = tri.map(|v| sp.pos(v).truncate());
-    let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
-    if clear(&|q| q.x > tol)
-        || clear(&|q| q.x < -tol)
-        || clear(&|q| q.y > tol)
-        || clear(&|q| q.y < -tol)
-    {
+    if axis_clear(tri.map(|v| sp.pos(v).truncate()), tol) {
         out.push((tri, mat));
         return;
     }

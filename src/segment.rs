@@ -2,6 +2,7 @@
 
 use crate::mesh::Mesh;
 use crate::params::Side;
+use rayon::prelude::*;
 use glam::DVec3;
 
 use crate::split::{self, Splitter};
@@ -37,6 +38,8 @@ pub fn default_tolerance(mesh: &Mesh) -> f64 {
 pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
     let cap_cos = cap_angle_deg.clamp(0.0, 90.0).to_radians().cos();
     let radial: Vec<Option<f64>> = (0..aligned.triangles.len())
+        .into_par_iter()
+        .with_min_len(8192)
         .map(|t| {
             let [a, b, c] = aligned.corners(t);
             let n = (b - a).cross(c - a);
@@ -52,13 +55,75 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
         .collect();
     let sum: f64 = radial.iter().flatten().sum();
     let sigma = if sum < 0.0 { -1.0 } else { 1.0 };
-    aligned.filter_triangles(|t| match radial[t] {
+    let keep = |t: usize| match radial[t] {
         None => false,
         Some(s) => match side {
             Side::Outer => sigma * s >= 0.0,
             Side::Inner => sigma * s < 0.0,
         },
-    })
+    };
+    filter_triangles_par(aligned, keep)
+}
+
+/// [`Mesh::filter_triangles`] (the same mesh), with only the vertex numbering in order:
+/// the kept triangles are found and the vertex data gathered in parallel.
+fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + Sync) -> Mesh {
+    let kept: Vec<u32> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .with_min_len(8192)
+        .filter(|&t| keep(t))
+        .map(|t| t as u32)
+        .collect();
+    let mut remap = vec![u32::MAX; mesh.positions.len()];
+    let mut used: Vec<u32> = Vec::new();
+    let triangles: Vec<[u32; 3]> = kept
+        .iter()
+        .map(|&t| {
+            mesh.triangles[t as usize].map(|v| {
+                let r = &mut remap[v as usize];
+                if *r == u32::MAX {
+                    *r = used.len() as u32;
+                    used.push(v);
+                }
+                *r
+            })
+        })
+        .collect();
+    drop(remap);
+    Mesh {
+        materials: mesh.materials.clone(),
+        positions: used
+            .par_iter()
+            .with_min_len(8192)
+            .map(|&v| mesh.positions[v as usize])
+            .collect(),
+        uvs: if mesh.uvs.is_empty() {
+            Vec::new()
+        } else {
+            used.par_iter()
+                .with_min_len(8192)
+                .map(|&v| mesh.uvs[v as usize])
+                .collect()
+        },
+        colors: if mesh.colors.is_empty() {
+            Vec::new()
+        } else {
+            used.par_iter()
+                .with_min_len(8192)
+                .map(|&v| mesh.colors[v as usize])
+                .collect()
+        },
+        tri_material: if mesh.tri_material.is_empty() {
+            Vec::new()
+        } else {
+            kept.par_iter()
+                .with_min_len(8192)
+                .map(|&t| mesh.tri_material[t as usize])
+                .collect()
+        },
+        triangles,
+        ..Mesh::default()
+    }
 }
 
 /// Splits `aligned` (local coordinates) by the planes `z = h` for each `h` in `cuts`
@@ -131,7 +196,6 @@ pub(crate) struct Cut<'a> {
 /// Large meshes are classified in parallel (chunks of [`CUT_CHUNK`] triangles); the crossed
 /// triangles are then split in order, so the result is the same as one sequential pass.
 pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a> {
-    use rayon::prelude::*;
     let n = aligned.triangles.len();
     if n < 2 * CUT_CHUNK || cuts.is_empty() || n >= CROSSED as usize {
         return cut_core_of(aligned, cuts, tol, None);
@@ -337,6 +401,28 @@ mod tests {
     use crate::synth::{PotSpec, SplitMix, revolve, transform};
     use glam::{DVec2, DVec3};
     use std::collections::HashSet;
+
+    /// The parallel filter gives exactly `Mesh::filter_triangles`' mesh (vertex order,
+    /// attributes, materials), on a pot large enough to be split into several jobs.
+    #[test]
+    fn filter_triangles_par_is_filter_triangles() {
+        let mut m = pot(&[(0.0, 3.0), (4.0, 5.0), (9.0, 2.0)], 120, 60, true);
+        m.colors = (0..m.positions.len())
+            .map(|i| [i as f32, 0.5, 0.25, 1.0])
+            .collect();
+        m.tri_material = (0..m.triangles.len() as u32).map(|t| t % 3).collect();
+        assert!(m.triangles.len() > 3 * 8192);
+        let keep = |t: usize| (t * 7919) % 5 != 0;
+        let a = filter_triangles_par(&m, keep);
+        let b = m.filter_triangles(keep);
+        assert!(!a.uvs.is_empty());
+        assert_eq!(a.positions, b.positions);
+        assert_eq!(a.uvs, b.uvs);
+        assert_eq!(a.colors, b.colors);
+        assert_eq!(a.triangles, b.triangles);
+        assert_eq!(a.tri_material, b.tri_material);
+        assert!(a.triangles.len() < m.triangles.len());
+    }
 
     fn pot(profile: &[(f64, f64)], around: usize, rings: usize, base: bool) -> Mesh {
         let spec = PotSpec {

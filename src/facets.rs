@@ -96,7 +96,10 @@ pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh,
     if tilted.triangles == 0 {
         return (piece, tilted);
     }
-    (piece.filter_triangles(|t| !drop[t]), tilted)
+    (
+        crate::segment::filter_triangles_par(&piece, |t| !drop[t]),
+        tilted,
+    )
 }
 
 /// `cos θ` of [`tilt_deg`] (in `0..=1`), or `None` as there.

@@ -140,10 +140,17 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     }
     // Axis copies get the keys after every vertex's two.
     let axis_base = 2 * sp.len() as u64;
-    let fix = |k: u64| if k & AXIS_KEY != 0 { axis_base + (k & !AXIS_KEY) } else { k };
+    let fix = |k: u64| {
+        if k & AXIS_KEY != 0 {
+            axis_base + (k & !AXIS_KEY)
+        } else {
+            k
+        }
+    };
     // Step 3's numbering: the copies (keys) in order of first use, one pass.
     let mut copies = vec![u32::MAX; axis_base as usize + state.axis_keys.len()];
-    let mut fresh: Vec<u64> = Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
+    let mut fresh: Vec<u64> =
+        Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
     let mut triangles = Vec::with_capacity(segment.triangles.len());
     let mut tri_material = Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 });
     let mut number = |k: u64| -> u32 {
@@ -303,7 +310,10 @@ impl Output {
                 let p = [tri[j], tri[l]].map(|v| verts.pos(v));
                 let f = axis_azimuth(p[0], p[1], azimuth(j), azimuth(l), rot, tol);
                 let next = AXIS_KEY | self.axis_keys.len() as u64;
-                let key = *self.axis_copies.entry((tri[k], f.to_bits())).or_insert(next);
+                let key = *self
+                    .axis_copies
+                    .entry((tri[k], f.to_bits()))
+                    .or_insert(next);
                 if key == next {
                     self.axis_keys.push((tri[k], f));
                 }
@@ -322,7 +332,10 @@ impl Output {
 /// cannot contain it.
 fn axis_clear(xy: [DVec2; 3], tol: f64) -> bool {
     let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
-    clear(&|q| q.x > tol) || clear(&|q| q.x < -tol) || clear(&|q| q.y > tol) || clear(&|q| q.y < -tol)
+    clear(&|q| q.x > tol)
+        || clear(&|q| q.x < -tol)
+        || clear(&|q| q.y > tol)
+        || clear(&|q| q.y < -tol)
 }
 
 /// The azimuth given to an axis corner: that of the midpoint of the opposite edge `(a, b)`,

@@ -2,8 +2,8 @@
 
 use crate::mesh::Mesh;
 use crate::params::Side;
-use rayon::prelude::*;
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::split::{self, Splitter};
 
@@ -67,7 +67,7 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
 
 /// [`Mesh::filter_triangles`] (the same mesh), with only the vertex numbering in order:
 /// the kept triangles are found and the vertex data gathered in parallel.
-fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + Sync) -> Mesh {
+pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + Sync) -> Mesh {
     let kept: Vec<u32> = (0..mesh.triangles.len())
         .into_par_iter()
         .with_min_len(8192)

@@ -228,7 +228,6 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         materials: segment.materials.clone(),
         triangles,
         tri_material,
-        ..Mesh::default()
     };
     SeamSplit {
         mesh: out,

@@ -122,7 +122,6 @@ pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + S
                 .collect()
         },
         triangles,
-        ..Mesh::default()
     }
 }
 
@@ -412,7 +411,7 @@ mod tests {
             .collect();
         m.tri_material = (0..m.triangles.len() as u32).map(|t| t % 3).collect();
         assert!(m.triangles.len() > 3 * 8192);
-        let keep = |t: usize| (t * 7919) % 5 != 0;
+        let keep = |t: usize| !(t * 7919).is_multiple_of(5);
         let a = filter_triangles_par(&m, keep);
         let b = m.filter_triangles(keep);
         assert!(!a.uvs.is_empty());

@@ -62,6 +62,13 @@ const LEVEL_AXIS: u32 = 1;
 ///
 /// Triangles keep their winding; attributes and materials are carried; the output holds only
 /// the vertices used.
+///
+/// Work plan (the output is that of one sequential pass over the triangles, bit for bit): the
+/// seam-frame coordinates, the axis tests and the *plain* triangles (kept whole by the axis
+/// pass's fast path and crossing no seam, whose corners' copies depend on them alone) are
+/// found in parallel; only the other triangles are split, in order; then one sequential pass
+/// numbers the vertex copies in order of first use (a table lookup per corner), and the copies'
+/// positions, attributes and azimuths (the `atan2`s) are gathered in parallel.
 pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
     let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };

@@ -4,6 +4,7 @@ use crate::mesh::Mesh;
 use crate::segment::default_tolerance;
 use crate::split::{Class, Splitter, classify};
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
@@ -61,6 +62,13 @@ const LEVEL_AXIS: u32 = 1;
 ///
 /// Triangles keep their winding; attributes and materials are carried; the output holds only
 /// the vertices used.
+///
+/// Work plan (the output is that of one sequential pass over the triangles, bit for bit): the
+/// seam-frame coordinates, the axis tests and the *plain* triangles (kept whole by the axis
+/// pass's fast path and crossing no seam, whose corners' copies depend on them alone) are
+/// found in parallel; only the other triangles are split, in order; then one sequential pass
+/// numbers the vertex copies in order of first use (a table lookup per corner), and the copies'
+/// positions, attributes and azimuths (the `atan2`s) are gathered in parallel.
 pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
     let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };
@@ -68,109 +76,272 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     let rot = move |p: DVec3| DVec2::new(p.x * cos + p.y * sin, -p.x * sin + p.y * cos);
     // Unit vector of +y' in local coordinates.
     let ey = DVec3::new(-sin, cos, 0.0);
-    let on_axis = |p: DVec3| p.truncate().length() <= tol;
+    let on_axis = move |p: DVec3| p.truncate().length() <= tol;
+    let y_of = move |p: DVec3| rot(p).y;
+    let snap = move |p: DVec3| p - ey * ey.dot(p);
 
     let mut sp = Splitter::new(segment);
     let has_mat = segment.tri_material.len() == segment.triangles.len();
-    let mat_of = |t: usize| if has_mat { segment.tri_material[t] } else { 0 };
-
-    // 1. Axis pass.
-    let mut tris: Vec<([u32; 3], u32)> = Vec::with_capacity(segment.triangles.len());
+    // Per vertex (source, then new): position in the seam frame and whether on the axis;
+    // extended as the sequential pass adds vertices.
+    let mut state = Output {
+        seam_q: segment
+            .positions
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&p| rot(p))
+            .collect(),
+        axis: segment
+            .positions
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&p| on_axis(p))
+            .collect(),
+        axis_copies: HashMap::new(),
+        axis_keys: Vec::new(),
+        tol,
+    };
+    // A triangle is *plain* when the axis pass keeps it whole by its fast path and it does
+    // not cross the seam: its one output triangle's corner keys depend on it alone (found
+    // in parallel: bit k is corner k's copy variant). The others go through passes 1–2 one
+    // at a time, in order.
+    let plain: Vec<u8> = segment
+        .triangles
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&tri| {
+            let clear = axis_clear(tri.map(|v| segment.positions[v as usize].truncate()), tol);
+            if clear && !crosses_seam(&state.seam_q, tri, tol) {
+                state.variants(tri)
+            } else {
+                SPECIAL
+            }
+        })
+        .collect();
+    // Output triangles (corner keys, material) of the other triangles, in order.
+    let mut special: Vec<Vec<([u64; 3], u32)>> = Vec::new();
+    let (mut around, mut neg, mut pos) = (Vec::new(), Vec::new(), Vec::new());
     for (t, &tri) in segment.triangles.iter().enumerate() {
-        split_at_axis(&mut sp, tri, tol, mat_of(t), &mut tris);
-    }
-
-    // 2. Seam pass. `q[v]`: vertex v in the seam frame, computed once per vertex.
-    let mut seam_q: Vec<DVec2> = (0..sp.len() as u32).map(|v| rot(sp.pos(v))).collect();
-    let y_of = move |p: DVec3| rot(p).y;
-    let snap = move |p: DVec3| p - ey * ey.dot(p);
-    let mut split: Vec<([u32; 3], u32)> = Vec::with_capacity(tris.len() + 64);
-    let (mut neg, mut pos) = (Vec::new(), Vec::new());
-    for &(tri, mat) in &tris {
-        if !crosses_seam(&seam_q, tri, tol) {
-            split.push((tri, mat));
+        if plain[t] != SPECIAL {
             continue;
         }
-        neg.clear();
-        pos.clear();
-        sp.split_triangle(tri, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
-        split.extend(neg.iter().chain(&pos).map(|&t| (t, mat)));
+        let mat = if has_mat { segment.tri_material[t] } else { 0 };
+        let mut out = Vec::new();
+        around.clear();
+        split_at_axis(&mut sp, tri, tol, mat, &mut around);
+        state.extend(&sp, &rot, &on_axis);
+        for &(piece, mat) in &around {
+            if !crosses_seam(&state.seam_q, piece, tol) {
+                out.push((state.emit(&sp, piece, &rot), mat));
+                continue;
+            }
+            neg.clear();
+            pos.clear();
+            sp.split_triangle(piece, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
+            state.extend(&sp, &rot, &on_axis);
+            for &piece in neg.iter().chain(&pos) {
+                out.push((state.emit(&sp, piece, &rot), mat));
+            }
+        }
+        special.push(out);
     }
-    let first_new = seam_q.len();
-    seam_q.extend((first_new as u32..sp.len() as u32).map(|v| rot(sp.pos(v))));
-    let axis: Vec<bool> = (0..sp.len() as u32).map(|v| on_axis(sp.pos(v))).collect();
-
-    // 3. Azimuths and vertex copies.
-    let verts = &sp;
-    let n = verts.len();
-    let mut out = Mesh {
+    // Axis copies get the keys after every vertex's two.
+    let axis_base = 2 * sp.len() as u64;
+    let fix = |k: u64| {
+        if k & AXIS_KEY != 0 {
+            axis_base + (k & !AXIS_KEY)
+        } else {
+            k
+        }
+    };
+    // Step 3's numbering: the copies (keys) in order of first use, one pass.
+    let mut copies = vec![u32::MAX; axis_base as usize + state.axis_keys.len()];
+    let mut fresh: Vec<u64> =
+        Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
+    let mut triangles = Vec::with_capacity(segment.triangles.len());
+    let mut tri_material = Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 });
+    let mut number = |k: u64| -> u32 {
+        let c = &mut copies[k as usize];
+        if *c == u32::MAX {
+            *c = fresh.len() as u32;
+            fresh.push(k);
+        }
+        *c
+    };
+    let mut special = special.iter();
+    for (t, (&tri, &bits)) in segment.triangles.iter().zip(&plain).enumerate() {
+        if bits != SPECIAL {
+            triangles.push(std::array::from_fn(|k| {
+                number(2 * tri[k] as u64 + (bits >> k & 1) as u64)
+            }));
+            if has_mat {
+                tri_material.push(segment.tri_material[t]);
+            }
+        } else if let Some(list) = special.next() {
+            for &(keys, mat) in list {
+                triangles.push(keys.map(|k| number(fix(k))));
+                if has_mat {
+                    tri_material.push(mat);
+                }
+            }
+        }
+    }
+    drop(plain);
+    // The vertices, in order of first use: a key's vertex and azimuth.
+    let vertex_of = |k: u64| -> (u32, f64) {
+        if k >= axis_base {
+            state.axis_keys[(k - axis_base) as usize]
+        } else {
+            let v = (k / 2) as usize;
+            let q = state.seam_q[v];
+            let f = if q.y.abs() <= tol && q.x > 0.0 {
+                if k % 2 == 1 { TAU } else { 0.0 }
+            } else {
+                natural_azimuth(q)
+            };
+            (v as u32, f)
+        }
+    };
+    let verts: Vec<(u32, f64)> = fresh
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&k| vertex_of(k))
+        .collect();
+    let sp = &sp;
+    let out = Mesh {
+        positions: verts
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&(v, _)| sp.pos(v))
+            .collect(),
+        uvs: if sp.has_uvs() {
+            verts
+                .par_iter()
+                .with_min_len(PAR_MIN)
+                .map(|&(v, _)| sp.uv(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        colors: if sp.has_colors() {
+            verts
+                .par_iter()
+                .with_min_len(PAR_MIN)
+                .map(|&(v, _)| sp.color(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
         materials: segment.materials.clone(),
-        ..Mesh::default()
+        triangles,
+        tri_material,
     };
-    let mut phi = Vec::new();
-    // Copies of each vertex: [natural azimuth (or φ = 0 on the seam), φ = 2π on the seam].
-    let mut copies = vec![[u32::MAX; 2]; n];
-    let mut axis_copies: HashMap<(u32, u64), u32> = HashMap::new();
-    let push = |out: &mut Mesh, phi: &mut Vec<f64>, v: usize, f: f64| -> u32 {
-        let i = out.positions.len() as u32;
-        out.positions.push(verts.pos(v as u32));
-        if verts.has_uvs() {
-            out.uvs.push(verts.uv(v as u32));
+    SeamSplit {
+        mesh: out,
+        phi: verts.into_iter().map(|(_, f)| f).collect(),
+    }
+}
+
+/// Items per parallel job of [`split_at_seam_tol`].
+const PAR_MIN: usize = 8192;
+
+/// [`split_at_seam_tol`]'s mark of a triangle that is not plain.
+const SPECIAL: u8 = 0xff;
+
+/// Marks an axis copy's provisional key (its number among the axis copies below it).
+const AXIS_KEY: u64 = 1 << 63;
+
+/// What [`split_at_seam_tol`] knows of every vertex as it goes.
+struct Output {
+    /// Vertex `v` in the seam frame.
+    seam_q: Vec<DVec2>,
+    /// Is vertex `v` on the axis?
+    axis: Vec<bool>,
+    /// Provisional key of each axis copy, per (vertex, azimuth bits).
+    axis_copies: HashMap<(u32, u64), u64>,
+    /// Vertex and azimuth of each axis copy.
+    axis_keys: Vec<(u32, f64)>,
+    tol: f64,
+}
+
+impl Output {
+    /// Makes room for the vertices `verts` has added since the last call.
+    fn extend(
+        &mut self,
+        verts: &Splitter,
+        rot: &dyn Fn(DVec3) -> DVec2,
+        on_axis: &dyn Fn(DVec3) -> bool,
+    ) {
+        for v in self.seam_q.len()..verts.len() {
+            let p = verts.pos(v as u32);
+            self.seam_q.push(rot(p));
+            self.axis.push(on_axis(p));
         }
-        if verts.has_colors() {
-            out.colors.push(verts.color(v as u32));
-        }
-        phi.push(f);
-        i
-    };
-    for &(tri, mat) in &split {
-        let p = tri.map(|v| verts.pos(v));
-        let on = tri.map(|v| axis[v as usize]);
-        let q = tri.map(|v| seam_q[v as usize]);
+    }
+
+    /// The copy variant of each corner of a triangle with no corner on the axis, as bit k
+    /// for corner k: 1 for a seam corner when the triangle has a corner with `y' < −tol`
+    /// (φ = 2π), else 0.
+    fn variants(&self, tri: [u32; 3]) -> u8 {
+        let tol = self.tol;
+        let q = tri.map(|v| self.seam_q[v as usize]);
         let far_side = q.iter().any(|q| q.y < -tol);
-        // Per corner: None on the axis, else (copy variant, seam azimuth if on the seam).
-        let kind: [Option<(usize, Option<f64>)>; 3] = std::array::from_fn(|k| {
+        (0..3).fold(0u8, |acc, k| {
+            let seam = q[k].y.abs() <= tol && q[k].x > 0.0;
+            acc | (((seam && far_side) as u8) << k)
+        })
+    }
+
+    /// Step 3 for one triangle of the split mesh: its corners' keys (vertex `v`'s copies are
+    /// keys `2v` (natural azimuth, or φ = 0 on the seam) and `2v + 1` (φ = 2π on the seam);
+    /// an axis corner's copy per azimuth is an [`AXIS_KEY`] one).
+    fn emit(&mut self, verts: &Splitter, tri: [u32; 3], rot: &dyn Fn(DVec3) -> DVec2) -> [u64; 3] {
+        let tol = self.tol;
+        let on = tri.map(|v| self.axis[v as usize]);
+        let q = tri.map(|v| self.seam_q[v as usize]);
+        let far_side = q.iter().any(|q| q.y < -tol);
+        let azimuth = |k: usize| -> Option<f64> {
             if on[k] {
                 None
             } else if q[k].y.abs() <= tol && q[k].x > 0.0 {
-                Some(if far_side {
-                    (1, Some(TAU))
-                } else {
-                    (0, Some(0.0))
-                })
+                Some(if far_side { TAU } else { 0.0 })
             } else {
-                Some((0, None))
+                Some(natural_azimuth(q[k]))
             }
-        });
-        let azimuth = |k: usize| -> Option<f64> {
-            kind[k].map(|(_, seam)| seam.unwrap_or_else(|| natural_azimuth(q[k])))
         };
-        let mut idx = [0u32; 3];
+        let mut keys = [0u64; 3];
         for k in 0..3 {
-            let v = tri[k] as usize;
-            idx[k] = match kind[k] {
-                Some((variant, _)) => {
-                    if copies[v][variant] == u32::MAX {
-                        let f = azimuth(k).unwrap_or(0.0);
-                        copies[v][variant] = push(&mut out, &mut phi, v, f);
-                    }
-                    copies[v][variant]
+            keys[k] = if on[k] {
+                let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+                let p = [tri[j], tri[l]].map(|v| verts.pos(v));
+                let f = axis_azimuth(p[0], p[1], azimuth(j), azimuth(l), rot, tol);
+                let next = AXIS_KEY | self.axis_keys.len() as u64;
+                let key = *self
+                    .axis_copies
+                    .entry((tri[k], f.to_bits()))
+                    .or_insert(next);
+                if key == next {
+                    self.axis_keys.push((tri[k], f));
                 }
-                None => {
-                    let (j, l) = ((k + 1) % 3, (k + 2) % 3);
-                    let f = axis_azimuth(p[j], p[l], azimuth(j), azimuth(l), &rot, tol);
-                    *axis_copies
-                        .entry((tri[k], f.to_bits()))
-                        .or_insert_with(|| push(&mut out, &mut phi, v, f))
-                }
+                key
+            } else {
+                let seam = q[k].y.abs() <= tol && q[k].x > 0.0;
+                2 * tri[k] as u64 + (seam && far_side) as u64
             };
         }
-        out.triangles.push(idx);
-        if has_mat {
-            out.tri_material.push(mat);
-        }
+        keys
     }
-    SeamSplit { mesh: out, phi }
+}
+
+/// The axis pass's fast path: a triangle whose xy-projection `xy` lies strictly on one side
+/// of a line `x = ±tol` or `y = ±tol` has no edge passing within `tol` of the axis and
+/// cannot contain it.
+fn axis_clear(xy: [DVec2; 3], tol: f64) -> bool {
+    let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
+    clear(&|q| q.x > tol)
+        || clear(&|q| q.x < -tol)
+        || clear(&|q| q.y > tol)
+        || clear(&|q| q.y < -tol)
 }
 
 /// The azimuth given to an axis corner: that of the midpoint of the opposite edge `(a, b)`,
@@ -256,13 +427,7 @@ fn split_at_axis(
 ) {
     // Fast path: a triangle whose xy-projection lies strictly on one side of a line `x = ±tol`
     // or `y = ±tol` has no edge passing within `tol` of the axis and cannot contain it.
-    let xy = tri.map(|v| sp.pos(v).truncate());
-    let clear = |f: &dyn Fn(DVec2) -> bool| xy.iter().all(|&q| f(q));
-    if clear(&|q| q.x > tol)
-        || clear(&|q| q.x < -tol)
-        || clear(&|q| q.y > tol)
-        || clear(&|q| q.y < -tol)
-    {
+    if axis_clear(tri.map(|v| sp.pos(v).truncate()), tol) {
         out.push((tri, mat));
         return;
     }

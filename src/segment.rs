@@ -3,6 +3,7 @@
 use crate::mesh::Mesh;
 use crate::params::Side;
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::split::{self, Splitter};
 
@@ -37,6 +38,8 @@ pub fn default_tolerance(mesh: &Mesh) -> f64 {
 pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
     let cap_cos = cap_angle_deg.clamp(0.0, 90.0).to_radians().cos();
     let radial: Vec<Option<f64>> = (0..aligned.triangles.len())
+        .into_par_iter()
+        .with_min_len(8192)
         .map(|t| {
             let [a, b, c] = aligned.corners(t);
             let n = (b - a).cross(c - a);
@@ -52,13 +55,74 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
         .collect();
     let sum: f64 = radial.iter().flatten().sum();
     let sigma = if sum < 0.0 { -1.0 } else { 1.0 };
-    aligned.filter_triangles(|t| match radial[t] {
+    let keep = |t: usize| match radial[t] {
         None => false,
         Some(s) => match side {
             Side::Outer => sigma * s >= 0.0,
             Side::Inner => sigma * s < 0.0,
         },
-    })
+    };
+    filter_triangles_par(aligned, keep)
+}
+
+/// [`Mesh::filter_triangles`] (the same mesh), with only the vertex numbering in order:
+/// the kept triangles are found and the vertex data gathered in parallel.
+pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + Sync) -> Mesh {
+    let kept: Vec<u32> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .with_min_len(8192)
+        .filter(|&t| keep(t))
+        .map(|t| t as u32)
+        .collect();
+    let mut remap = vec![u32::MAX; mesh.positions.len()];
+    let mut used: Vec<u32> = Vec::new();
+    let triangles: Vec<[u32; 3]> = kept
+        .iter()
+        .map(|&t| {
+            mesh.triangles[t as usize].map(|v| {
+                let r = &mut remap[v as usize];
+                if *r == u32::MAX {
+                    *r = used.len() as u32;
+                    used.push(v);
+                }
+                *r
+            })
+        })
+        .collect();
+    drop(remap);
+    Mesh {
+        materials: mesh.materials.clone(),
+        positions: used
+            .par_iter()
+            .with_min_len(8192)
+            .map(|&v| mesh.positions[v as usize])
+            .collect(),
+        uvs: if mesh.uvs.is_empty() {
+            Vec::new()
+        } else {
+            used.par_iter()
+                .with_min_len(8192)
+                .map(|&v| mesh.uvs[v as usize])
+                .collect()
+        },
+        colors: if mesh.colors.is_empty() {
+            Vec::new()
+        } else {
+            used.par_iter()
+                .with_min_len(8192)
+                .map(|&v| mesh.colors[v as usize])
+                .collect()
+        },
+        tri_material: if mesh.tri_material.is_empty() {
+            Vec::new()
+        } else {
+            kept.par_iter()
+                .with_min_len(8192)
+                .map(|&t| mesh.tri_material[t as usize])
+                .collect()
+        },
+        triangles,
+    }
 }
 
 /// Splits `aligned` (local coordinates) by the planes `z = h` for each `h` in `cuts`
@@ -127,13 +191,166 @@ pub(crate) struct Cut<'a> {
 
 /// Cuts as [`cut_by_planes_tol`] describes, keeping the pieces as triangle lists over the
 /// splitter's vertices (the input's vertices, borrowed, plus the new ones).
+///
+/// Large meshes are classified in parallel (chunks of [`CUT_CHUNK`] triangles); the crossed
+/// triangles are then split in order, so the result is the same as one sequential pass.
 pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a> {
-    let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
+    let n = aligned.triangles.len();
+    if n < 2 * CUT_CHUNK || cuts.is_empty() || n >= CROSSED as usize {
+        return cut_core_of(aligned, cuts, tol, None);
+    }
+    let tol = sane_tolerance(tol);
+    let h = plane_heights(cuts);
+    let n_pieces = h.len() + 1;
+    let has_mat = aligned.tri_material.len() == n;
+    let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
+    // Per chunk and piece, the triangles in order: an input triangle `t` kept whole, or
+    // `t | CROSSED` for one whose split pieces go there; and the chunk's crossed triangles.
+    let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = (0..n.div_ceil(CUT_CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut lists = vec![Vec::new(); n_pieces];
+            let mut crossed = Vec::new();
+            for t in c * CUT_CHUNK..((c + 1) * CUT_CHUNK).min(n) {
+                let (lo, hi) = crossed_planes(z_of(t), &h, tol);
+                if lo == hi {
+                    lists[lo].push(t as u32);
+                } else {
+                    crossed.push(t as u32);
+                    for list in &mut lists[lo..=hi] {
+                        list.push(t as u32 | CROSSED);
+                    }
+                }
+            }
+            (lists, crossed)
+        })
+        .collect();
+    // The crossed triangles, split in order (as the sequential pass splits them): their
+    // pieces in `parts`, and for each (crossed triangle, piece) the range of them.
+    let crossed: Vec<u32> = chunks.iter().flat_map(|(_, c)| c.iter().copied()).collect();
+    let mut splitter = Splitter::new(aligned);
+    let mut parts: Vec<[u32; 3]> = Vec::new();
+    let mut ranges: Vec<(u32, u32, usize, usize)> = Vec::new();
+    let mut bufs = Default::default();
+    for (c, &t) in crossed.iter().enumerate() {
+        let tri = aligned.triangles[t as usize];
+        let (lo, hi) = crossed_planes(z_of(t as usize), &h, tol);
+        split_across(&mut splitter, tri, lo, hi, &h, tol, &mut bufs, |k, tris| {
+            ranges.push((c as u32, k as u32, parts.len(), parts.len() + tris.len()));
+            parts.extend_from_slice(tris);
+        });
+    }
+    let pieces: Vec<CutPiece> = (0..n_pieces)
+        .into_par_iter()
+        .map(|k| {
+            let len: usize = chunks.iter().map(|(l, _)| l[k].len()).sum();
+            let mut piece = CutPiece {
+                tris: Vec::with_capacity(len),
+                mats: Vec::with_capacity(len),
+                origin: Vec::with_capacity(len),
+            };
+            for (lists, _) in &chunks {
+                for &e in &lists[k] {
+                    let t = (e & !CROSSED) as usize;
+                    let mat = if has_mat { aligned.tri_material[t] } else { 0 };
+                    if e & CROSSED == 0 {
+                        piece.tris.push(aligned.triangles[t]);
+                        piece.mats.push(mat);
+                        piece.origin.push(t as u32);
+                        continue;
+                    }
+                    let Ok(c) = crossed.binary_search(&(t as u32)) else {
+                        continue;
+                    };
+                    let key = (c as u32, k as u32);
+                    if let Ok(r) = ranges.binary_search_by(|r| (r.0, r.1).cmp(&key)) {
+                        let (_, _, s, e) = ranges[r];
+                        push_split(&mut piece, &parts[s..e], mat);
+                    }
+                }
+            }
+            piece
+        })
+        .collect();
+    Cut { splitter, pieces }
+}
+
+/// Triangles per job of the parallel [`cut_core`].
+const CUT_CHUNK: usize = 16384;
+
+/// Marks a crossed triangle in [`cut_core`]'s lists.
+const CROSSED: u32 = 1 << 31;
+
+/// Scratch lists of [`split_across`].
+type SplitBufs = (Vec<[u32; 3]>, Vec<[u32; 3]>, Vec<[u32; 3]>);
+
+/// Splits `tri`, which strictly crosses the planes `lo..hi` of `h`, by each in turn (the part
+/// above one is split by the next), handing the pieces of every piece `k` in `lo..=hi` to
+/// `put(k, pieces)` in increasing `k`.
+#[allow(clippy::too_many_arguments)]
+fn split_across(
+    splitter: &mut Splitter,
+    tri: [u32; 3],
+    lo: usize,
+    hi: usize,
+    h: &[f64],
+    tol: f64,
+    (below, above, rest): &mut SplitBufs,
+    mut put: impl FnMut(usize, &[[u32; 3]]),
+) {
+    rest.clear();
+    rest.push(tri);
+    for (k, &hk) in h.iter().enumerate().take(hi).skip(lo) {
+        below.clear();
+        above.clear();
+        let f = move |p: DVec3| p.z - hk;
+        let snap = move |p: DVec3| DVec3::new(p.x, p.y, hk);
+        for &piece in rest.iter() {
+            splitter.split_triangle(piece, k as u32, &f, tol, &snap, below, above);
+        }
+        put(k, below);
+        std::mem::swap(rest, above);
+    }
+    put(hi, rest);
+}
+
+/// The sorted plane heights [`cut_by_planes_tol`] cuts at (a NaN counts as `+∞`).
+pub(crate) fn plane_heights(cuts: &[f64]) -> Vec<f64> {
     let mut h: Vec<f64> = cuts
         .iter()
         .map(|&c| if c.is_nan() { f64::INFINITY } else { c })
         .collect();
     h.sort_by(f64::total_cmp);
+    h
+}
+
+/// The tolerance [`cut_by_planes_tol`] works with (finite, ≥ 0).
+pub(crate) fn sane_tolerance(tol: f64) -> f64 {
+    if tol.is_finite() { tol.max(0.0) } else { 0.0 }
+}
+
+/// The planes `lo..hi` of the sorted heights `h` that a triangle with corner heights `z`
+/// strictly crosses (see [`cut_by_planes_tol`]); the planes below `lo` have it above them.
+/// `lo == hi`: it crosses none and lies whole in piece `lo`.
+#[inline]
+pub(crate) fn crossed_planes(z: [f64; 3], h: &[f64], tol: f64) -> (usize, usize) {
+    let zmin = z[0].min(z[1]).min(z[2]);
+    let zmax = z[0].max(z[1]).max(z[2]);
+    let lo = h.partition_point(|&c| c <= zmin + tol);
+    let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+    (lo, hi)
+}
+
+/// [`cut_core`] of the triangles `only` of `aligned` (all of them when `None`), in the order
+/// given.
+pub(crate) fn cut_core_of<'a>(
+    aligned: &'a Mesh,
+    cuts: &[f64],
+    tol: f64,
+    only: Option<&[u32]>,
+) -> Cut<'a> {
+    let tol = sane_tolerance(tol);
+    let h = plane_heights(cuts);
     let n_pieces = h.len() + 1;
     let mut splitter = Splitter::new(aligned);
     let mut pieces: Vec<CutPiece> = (0..n_pieces)
@@ -144,36 +361,26 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
         })
         .collect();
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
-    let (mut below, mut above, mut rest) = (Vec::new(), Vec::new(), Vec::new());
-    for (t, &tri) in aligned.triangles.iter().enumerate() {
+    let mut bufs = SplitBufs::default();
+    let mut one = |t: usize| {
+        let tri = aligned.triangles[t];
         let mat = if has_mat { aligned.tri_material[t] } else { 0 };
         let z = tri.map(|v| aligned.positions[v as usize].z);
-        let zmin = z[0].min(z[1]).min(z[2]);
-        let zmax = z[0].max(z[1]).max(z[2]);
-        // Planes lo..hi are strictly crossed; planes below lo have the triangle above them.
-        let lo = h.partition_point(|&c| c <= zmin + tol);
-        let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+        let (lo, hi) = crossed_planes(z, &h, tol);
         if lo == hi {
             let piece = &mut pieces[lo];
             piece.tris.push(tri);
             piece.mats.push(mat);
             piece.origin.push(t as u32);
-            continue;
+            return;
         }
-        rest.clear();
-        rest.push(tri);
-        for (k, &hk) in h.iter().enumerate().take(hi).skip(lo) {
-            below.clear();
-            above.clear();
-            let f = move |p: DVec3| p.z - hk;
-            let snap = move |p: DVec3| DVec3::new(p.x, p.y, hk);
-            for &piece in &rest {
-                splitter.split_triangle(piece, k as u32, &f, tol, &snap, &mut below, &mut above);
-            }
-            push_split(&mut pieces[k], &below, mat);
-            std::mem::swap(&mut rest, &mut above);
-        }
-        push_split(&mut pieces[hi], &rest, mat);
+        split_across(&mut splitter, tri, lo, hi, &h, tol, &mut bufs, |k, tris| {
+            push_split(&mut pieces[k], tris, mat)
+        });
+    };
+    match only {
+        None => (0..aligned.triangles.len()).for_each(&mut one),
+        Some(list) => list.iter().for_each(|&t| one(t as usize)),
     }
     Cut { splitter, pieces }
 }
@@ -193,6 +400,28 @@ mod tests {
     use crate::synth::{PotSpec, SplitMix, revolve, transform};
     use glam::{DVec2, DVec3};
     use std::collections::HashSet;
+
+    /// The parallel filter gives exactly `Mesh::filter_triangles`' mesh (vertex order,
+    /// attributes, materials), on a pot large enough to be split into several jobs.
+    #[test]
+    fn filter_triangles_par_is_filter_triangles() {
+        let mut m = pot(&[(0.0, 3.0), (4.0, 5.0), (9.0, 2.0)], 120, 60, true);
+        m.colors = (0..m.positions.len())
+            .map(|i| [i as f32, 0.5, 0.25, 1.0])
+            .collect();
+        m.tri_material = (0..m.triangles.len() as u32).map(|t| t % 3).collect();
+        assert!(m.triangles.len() > 3 * 8192);
+        let keep = |t: usize| !(t * 7919).is_multiple_of(5);
+        let a = filter_triangles_par(&m, keep);
+        let b = m.filter_triangles(keep);
+        assert!(!a.uvs.is_empty());
+        assert_eq!(a.positions, b.positions);
+        assert_eq!(a.uvs, b.uvs);
+        assert_eq!(a.colors, b.colors);
+        assert_eq!(a.triangles, b.triangles);
+        assert_eq!(a.tri_material, b.tri_material);
+        assert!(a.triangles.len() < m.triangles.len());
+    }
 
     fn pot(profile: &[(f64, f64)], around: usize, rings: usize, base: bool) -> Mesh {
         let spec = PotSpec {
@@ -218,6 +447,36 @@ mod tests {
             4,
             true,
         )
+    }
+
+    #[test]
+    fn parallel_cut_is_the_sequential_cut() {
+        // Enough triangles for the chunked path, cuts through vertices' rings and between.
+        let mesh = pot(
+            &[(0.0, 6.0), (5.0, 10.0), (12.0, 8.0), (20.0, 5.0)],
+            200,
+            40,
+            true,
+        );
+        assert!(mesh.triangles.len() >= 2 * CUT_CHUNK);
+        let tol = default_tolerance(&mesh);
+        let cuts = [3.3, 5.0, 9.99, 15.0, 15.2];
+        let par = cut_core(&mesh, &cuts, tol);
+        let seq = cut_core_of(&mesh, &cuts, tol, None);
+        assert_eq!(par.splitter.len(), seq.splitter.len());
+        assert!(
+            par.splitter.len() > mesh.positions.len(),
+            "some triangles were split"
+        );
+        for v in 0..par.splitter.len() as u32 {
+            assert_eq!(par.splitter.pos(v), seq.splitter.pos(v));
+        }
+        assert_eq!(par.pieces.len(), seq.pieces.len());
+        for (a, b) in par.pieces.iter().zip(&seq.pieces) {
+            assert_eq!(a.tris, b.tris);
+            assert_eq!(a.mats, b.mats);
+            assert_eq!(a.origin, b.origin);
+        }
     }
 
     fn rel(a: f64, b: f64) -> f64 {

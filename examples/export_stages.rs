@@ -3,32 +3,11 @@
 //! `RUNS` times (default 5) into a temporary folder. Prints the median of every stage's
 //! `timings_ms` and of the whole export's wall and CPU time:
 //! `cargo run --release --example export_stages -- MODEL [RUNS]`.
+use potroll::bench::{cpu_ns, median};
 use potroll::params::Params;
 use potroll::pipeline::{Timings, prepare, segment, unroll_all};
 use std::collections::BTreeMap;
 use std::time::Instant;
-
-/// CPU time of every thread of this process so far, ns (from /proc/self/task/*/schedstat).
-fn cpu_ns() -> u64 {
-    let mut sum = 0;
-    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
-        for e in dir.flatten() {
-            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
-                sum += s
-                    .split_whitespace()
-                    .next()
-                    .and_then(|v| v.parse::<u64>().ok())
-                    .unwrap_or(0);
-            }
-        }
-    }
-    sum
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();

@@ -1,29 +1,13 @@
 //! Per-stage times of loading and `pipeline::prepare` on one model (medians over runs), wall
 //! and process CPU: `cargo run --release --example prep -- MODEL [RUNS]`.
+use potroll::bench::{cpu_ns, median};
 use potroll::params::Params;
 use std::path::Path;
 use std::time::Instant;
 
-/// CPU time of every thread of this process so far, ms (from /proc/self/task/*/schedstat).
+/// CPU time of every thread of this process so far, ms.
 fn cpu_ms() -> f64 {
-    let mut sum = 0u64;
-    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
-        for e in dir.flatten() {
-            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
-                sum += s
-                    .split_whitespace()
-                    .next()
-                    .and_then(|v| v.parse::<u64>().ok())
-                    .unwrap_or(0);
-            }
-        }
-    }
-    sum as f64 / 1e6
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    cpu_ns() as f64 / 1e6
 }
 
 fn main() {

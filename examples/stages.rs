@@ -2,6 +2,7 @@
 //! `cargo run --release --example stages`; another size with
 //! `cargo run --release --example stages -- 2000000` (the vase scaled to about that many
 //! triangles; 5 runs above 200k). CPU is the time of every thread of the process.
+use potroll::bench::{cpu_ns, median};
 use potroll::distortion::{measure_all, summarize};
 use potroll::frustum::{ProfileTerms, fit};
 use potroll::params::FitKind;
@@ -10,28 +11,6 @@ use potroll::seam::split_at_seam;
 use potroll::segment::cut_by_planes;
 use potroll::synth::{self, SampleKind};
 use std::time::Instant;
-
-/// CPU time of every thread of this process so far, ns (from /proc/self/task/*/schedstat).
-fn cpu_ns() -> u64 {
-    let mut sum = 0;
-    if let Ok(dir) = std::fs::read_dir("/proc/self/task") {
-        for e in dir.flatten() {
-            if let Ok(s) = std::fs::read_to_string(e.path().join("schedstat")) {
-                sum += s
-                    .split_whitespace()
-                    .next()
-                    .and_then(|v| v.parse::<u64>().ok())
-                    .unwrap_or(0);
-            }
-        }
-    }
-    sum
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() {
     let target: f64 = std::env::args()

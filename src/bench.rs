@@ -160,8 +160,8 @@ pub fn cpu_ns() -> u64 {
         .sum()
 }
 
-/// The median of `v` (0 for none).
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of `v` (the upper one of an even count; 0 for none).
+pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }

@@ -92,37 +92,24 @@ pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + S
     drop(remap);
     Mesh {
         materials: mesh.materials.clone(),
-        positions: used
-            .par_iter()
-            .with_min_len(8192)
-            .map(|&v| mesh.positions[v as usize])
-            .collect(),
-        uvs: if mesh.uvs.is_empty() {
-            Vec::new()
-        } else {
-            used.par_iter()
-                .with_min_len(8192)
-                .map(|&v| mesh.uvs[v as usize])
-                .collect()
-        },
-        colors: if mesh.colors.is_empty() {
-            Vec::new()
-        } else {
-            used.par_iter()
-                .with_min_len(8192)
-                .map(|&v| mesh.colors[v as usize])
-                .collect()
-        },
-        tri_material: if mesh.tri_material.is_empty() {
-            Vec::new()
-        } else {
-            kept.par_iter()
-                .with_min_len(8192)
-                .map(|&t| mesh.tri_material[t as usize])
-                .collect()
-        },
+        positions: gather(&mesh.positions, &used),
+        uvs: gather(&mesh.uvs, &used),
+        colors: gather(&mesh.colors, &used),
+        tri_material: gather(&mesh.tri_material, &kept),
         triangles,
     }
+}
+
+/// `src[i]` for every `i` of `idx`, in order, in parallel (empty when `src` is: an attribute
+/// the mesh does not have).
+fn gather<T: Copy + Send + Sync>(src: &[T], idx: &[u32]) -> Vec<T> {
+    if src.is_empty() {
+        return Vec::new();
+    }
+    idx.par_iter()
+        .with_min_len(8192)
+        .map(|&i| src[i as usize])
+        .collect()
 }
 
 /// Splits `aligned` (local coordinates) by the planes `z = h` for each `h` in `cuts`

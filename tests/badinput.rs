@@ -91,28 +91,7 @@ fn lay_good_outputs(out: &Path, stem: &str) -> Vec<(PathBuf, Vec<u8>)> {
         .collect()
 }
 
-fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
-    let mut js = doc.to_string().into_bytes();
-    while !js.len().is_multiple_of(4) {
-        js.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + js.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&js);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    out
-}
+use potroll::test_support::glb;
 
 /// A one-triangle GLB whose index buffer is `indices` and positions `pos`.
 fn tri_glb(pos: [f32; 9], indices: [u16; 3], extra: serde_json::Value) -> Vec<u8> {

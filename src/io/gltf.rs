@@ -907,28 +907,7 @@ mod tests {
         }
     }
 
-    fn glb(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
-        let mut js = serde_json::to_vec(doc).unwrap();
-        while !js.len().is_multiple_of(4) {
-            js.push(b' ');
-        }
-        let mut bin = bin.to_vec();
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let total = 12 + 8 + js.len() + 8 + bin.len();
-        let mut out = Vec::new();
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(js.len() as u32).to_le_bytes());
-        out.extend_from_slice(&0x4E4F534Au32.to_le_bytes());
-        out.extend_from_slice(&js);
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(&0x004E4942u32.to_le_bytes());
-        out.extend_from_slice(&bin);
-        out
-    }
+    use crate::test_support::glb;
 
     /// A textured quad (embedded PNG) under a translated, scaled node, plus a second node
     /// instancing a vertex-coloured triangle under a parent rotated 90° about z.

@@ -7,6 +7,7 @@ pub mod gltf;
 pub mod memory;
 pub mod obj;
 pub mod obj_out;
+mod obj_par;
 pub mod objects;
 pub mod pdf;
 pub mod ply;

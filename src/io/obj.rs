@@ -50,25 +50,14 @@ pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
 /// [`load_objects`] from the file's content: `path` only names the file in messages and
 /// gives the folder that material libraries are looked up in.
 pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
-    let text = String::from_utf8_lossy(bytes);
     let mut warnings = Vec::new();
-    let text = prescan(&text, &mut warnings).map_err(|m| Error::bad_model(path, m))?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
 
     // tobj asks for each `mtllib`; we parse the MTL ourselves and hand tobj only the names, so
     // its material ids index `libs` one to one.
     let libs: RefCell<Vec<MtlMaterial>> = RefCell::new(Vec::new());
     let mtl_warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
-    // `..Default::default()` covers the fields tobj adds behind its optional features.
-    #[allow(clippy::needless_update)]
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
-    let (models, _) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |lib| {
+    let loader = |lib: &Path| {
         let found = load_mtl_libs(&dir, lib, &mut mtl_warnings.borrow_mut());
         if found.is_empty() {
             return Err(tobj::LoadError::OpenFileFailed);
@@ -89,8 +78,30 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
             .map(|(i, m)| (m.name.clone(), i))
             .collect();
         Ok((names, map))
-    })
-    .map_err(|e| Error::bad_model(path, format!("not a readable OBJ file: {e}")))?;
+    };
+    // The parallel reader gives tobj's models; what it declines (invalid UTF-8, the forms
+    // the prescan rewrites, any error), the prescan and tobj read, and word the error of.
+    let models = match fast_models(bytes, loader) {
+        Some(models) => models,
+        None => {
+            libs.borrow_mut().clear();
+            mtl_warnings.borrow_mut().clear();
+            let text = String::from_utf8_lossy(bytes);
+            let text = prescan(&text, &mut warnings).map_err(|m| Error::bad_model(path, m))?;
+            // `..Default::default()` covers the fields tobj adds behind its optional features.
+            #[allow(clippy::needless_update)]
+            let options = tobj::LoadOptions {
+                triangulate: true,
+                single_index: true,
+                ignore_points: true,
+                ignore_lines: true,
+                ..Default::default()
+            };
+            tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, loader)
+                .map_err(|e| Error::bad_model(path, format!("not a readable OBJ file: {e}")))?
+                .0
+        }
+    };
     warnings.extend(mtl_warnings.into_inner());
     let libs = libs.into_inner();
 
@@ -171,6 +182,33 @@ fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>
         out.push('\n');
     }
     Ok(Cow::Owned(out))
+}
+
+/// Bytes of OBJ text per chunk of the parallel reader.
+pub(super) const FAST_CHUNK: usize = 256 << 10;
+
+/// tobj's models for the OBJ file `bytes` by the parallel reader ([`super::obj_par`]), or
+/// `None` when the file is not UTF-8 or the reader declines it.
+pub(super) fn fast_models<ML>(bytes: &[u8], loader: ML) -> Option<Vec<tobj::Model>>
+where
+    ML: Fn(&Path) -> tobj::MTLLoadResult,
+{
+    let mut bounds = Vec::with_capacity(bytes.len() / FAST_CHUNK + 1);
+    let mut start = 0;
+    while start < bytes.len() {
+        let mut end = (start + FAST_CHUNK).min(bytes.len());
+        while end < bytes.len() && bytes[end - 1] != b'\n' {
+            end += 1;
+        }
+        bounds.push(start..end);
+        start = end;
+    }
+    // A newline byte is never inside a UTF-8 sequence, so the chunks validate separately.
+    let chunks: Vec<&str> = bounds
+        .into_par_iter()
+        .map(|r| std::str::from_utf8(&bytes[r]).ok())
+        .collect::<Option<_>>()?;
+    super::obj_par::load_chunks(&chunks, loader)
 }
 
 /// Bytes of OBJ text per parallel prescan chunk.

@@ -307,16 +307,17 @@ fn parse_index(part: &[u8]) -> Option<i64> {
         [b'+', rest @ ..] => (false, rest),
         _ => (false, part),
     };
-    if digits.is_empty() {
+    if digits.is_empty() || !digits.iter().all(u8::is_ascii_digit) {
         return None;
     }
-    let mut x: i64 = 0;
-    for &d in digits {
-        if !d.is_ascii_digit() {
-            return None;
-        }
-        x = x.checked_mul(10)?.checked_add((d - b'0') as i64)?;
-    }
+    // Up to 18 digits cannot overflow an i64; longer ones are checked.
+    let x = if digits.len() <= 18 {
+        digits.iter().fold(0i64, |x, &d| x * 10 + (d - b'0') as i64)
+    } else {
+        digits.iter().try_fold(0i64, |x, &d| {
+            x.checked_mul(10)?.checked_add((d - b'0') as i64)
+        })?
+    };
     Some(if negative { -x } else { x })
 }
 
@@ -332,22 +333,32 @@ fn corner(
     max_index: &mut [usize; 3],
 ) -> Option<[u32; 3]> {
     let mut out = [MISSING; 3];
-    for (k, part) in word.as_bytes().split(|&b| b == b'/').enumerate() {
-        if part.is_empty() {
-            continue;
+    let w = word.as_bytes();
+    let (mut k, mut at) = (0usize, 0usize);
+    loop {
+        let end = w[at..]
+            .iter()
+            .position(|&b| b == b'/')
+            .map_or(w.len(), |p| at + p);
+        let part = &w[at..end];
+        if !part.is_empty() {
+            let slot = out.get_mut(k)?;
+            let x = parse_index(part)?;
+            if x < 0 {
+                relative.push((i, k, seen[k] + x));
+                *slot = 0;
+            } else if x > 0 {
+                let x = usize::try_from(x).ok()?;
+                max_index[k] = max_index[k].max(x);
+                *slot = u32::try_from(x - 1).ok()?;
+            } else {
+                return None;
+            }
         }
-        let slot = out.get_mut(k)?;
-        let x = parse_index(part)?;
-        if x < 0 {
-            relative.push((i, k, seen[k] + x));
-            *slot = 0;
-        } else if x > 0 {
-            let x = usize::try_from(x).ok()?;
-            max_index[k] = max_index[k].max(x);
-            *slot = u32::try_from(x - 1).ok()?;
-        } else {
-            return None;
+        if end == w.len() {
+            break;
         }
+        (k, at) = (k + 1, end + 1);
     }
     Some(out)
 }

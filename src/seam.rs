@@ -2,10 +2,9 @@
 
 use crate::mesh::Mesh;
 use crate::segment::default_tolerance;
-use crate::split::{Class, Splitter, classify};
+use crate::split::{Class, IndexMap, Splitter, classify};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
 /// A segment split at the seam, with one azimuth per vertex.
@@ -97,7 +96,7 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
             .with_min_len(PAR_MIN)
             .map(|&p| on_axis(p))
             .collect(),
-        axis_copies: HashMap::new(),
+        axis_copies: IndexMap::default(),
         axis_keys: Vec::new(),
         tol,
     };
@@ -258,7 +257,7 @@ struct Output {
     /// Is vertex `v` on the axis?
     axis: Vec<bool>,
     /// Provisional key of each axis copy, per (vertex, azimuth bits).
-    axis_copies: HashMap<(u32, u64), u64>,
+    axis_copies: IndexMap<(u32, u64), u64>,
     /// Vertex and azimuth of each axis copy.
     axis_keys: Vec<(u32, f64)>,
     tol: f64,

@@ -11,7 +11,44 @@
 
 use crate::mesh::Mesh;
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiplicative hasher for the small integer keys of the edge caches (the standard
+/// SipHash showed in the profile of a re-cut): each `u32`/`u64` written is mixed into the
+/// state by `h ← (rotl(h, 5) ⊕ x) · K`, `K` odd. Not resistant to chosen keys, which the
+/// caches do not need (their keys are vertex indices); lookups give the same answers as with
+/// any other hasher.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct IndexHasher(u64);
+
+/// The multiplier of [`IndexHasher`] (an odd 64-bit constant with well-spread bits).
+const HASH_K: u64 = 0x517c_c1b7_2722_0a95;
+
+impl Hasher for IndexHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    #[inline]
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(HASH_K);
+    }
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// A hash map keyed by vertex indices, with [`IndexHasher`].
+pub(crate) type IndexMap<K, V> = HashMap<K, V, BuildHasherDefault<IndexHasher>>;
 
 /// Side of a level set, from the classification of a value with a tolerance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,7 +82,7 @@ pub(crate) struct Splitter<'a> {
     has_colors: bool,
     /// The new vertices (`triangles`, `tri_material` and `materials` unused).
     extra: Mesh,
-    cache: HashMap<(u32, u32, u32), u32>,
+    cache: IndexMap<(u32, u32, u32), u32>,
 }
 
 impl<'a> Splitter<'a> {
@@ -59,7 +96,7 @@ impl<'a> Splitter<'a> {
             has_uvs: src.uvs.len() == n,
             has_colors: src.colors.len() == n,
             extra: Mesh::default(),
-            cache: HashMap::new(),
+            cache: IndexMap::default(),
         }
     }
 
@@ -250,42 +287,62 @@ impl<'a> Splitter<'a> {
 /// `mats` (empty = all material 0), keeping only the vertices used (compacted, in first-use
 /// order). `remap` is scratch space of `verts.len()` entries, all `u32::MAX` on entry and on
 /// return.
+///
+/// One sequential pass numbers the vertices in order of first use; their positions and
+/// attributes are then gathered in parallel (large pieces), the same mesh as one pass.
 pub(crate) fn assemble(
     verts: &Splitter,
     tris: &[[u32; 3]],
     mats: &[u32],
     remap: &mut [u32],
 ) -> Mesh {
-    let mut out = Mesh {
+    let mut used: Vec<u32> = Vec::new();
+    let triangles: Vec<[u32; 3]> = tris
+        .iter()
+        .map(|tri| {
+            tri.map(|v| {
+                let r = &mut remap[v as usize];
+                if *r == u32::MAX {
+                    *r = used.len() as u32;
+                    used.push(v);
+                }
+                *r
+            })
+        })
+        .collect();
+    for &v in &used {
+        remap[v as usize] = u32::MAX;
+    }
+    Mesh {
         materials: verts.materials().clone(),
-        triangles: Vec::with_capacity(tris.len()),
-        ..Mesh::default()
-    };
-    let mut used = Vec::new();
-    for tri in tris {
-        let t = tri.map(|v| {
-            let i = v as usize;
-            if remap[i] == u32::MAX {
-                remap[i] = out.positions.len() as u32;
-                used.push(i);
-                out.positions.push(verts.pos(v));
-                if verts.has_uvs() {
-                    out.uvs.push(verts.uv(v));
-                }
-                if verts.has_colors() {
-                    out.colors.push(verts.color(v));
-                }
-            }
-            remap[i]
-        });
-        out.triangles.push(t);
+        positions: used
+            .par_iter()
+            .with_min_len(GATHER_MIN)
+            .map(|&v| verts.pos(v))
+            .collect(),
+        uvs: if verts.has_uvs() {
+            used.par_iter()
+                .with_min_len(GATHER_MIN)
+                .map(|&v| verts.uv(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        colors: if verts.has_colors() {
+            used.par_iter()
+                .with_min_len(GATHER_MIN)
+                .map(|&v| verts.color(v))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        triangles,
+        tri_material: mats.to_vec(),
     }
-    out.tri_material = mats.to_vec();
-    for v in used {
-        remap[v] = u32::MAX;
-    }
-    out
 }
+
+/// Vertices per job of [`assemble`]'s gathers.
+const GATHER_MIN: usize = 8192;
 
 #[cfg(test)]
 mod tests {

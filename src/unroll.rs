@@ -6,6 +6,10 @@ use crate::mesh::Mesh;
 use crate::outline::Outline;
 use crate::seam::split_at_seam;
 use glam::DVec2;
+use rayon::prelude::*;
+
+/// Vertices per job of the development (in parallel for large fragments).
+const DEVELOP_MIN: usize = 8192;
 
 /// One unrolled segment: its seam-split mesh and the plane position of every vertex.
 #[derive(Clone, Debug)]
@@ -62,7 +66,8 @@ pub fn unroll_measured_with(
     let plane: Vec<DVec2> = split
         .mesh
         .positions
-        .iter()
+        .par_iter()
+        .with_min_len(DEVELOP_MIN)
         .zip(&split.phi)
         .map(|(p, &phi)| {
             let q = frustum.develop(phi, p.z, p.truncate().length());

@@ -186,47 +186,48 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         }
     }
     drop(plain);
-    // The vertices, in order of first use: a key's vertex and azimuth.
-    let vertex_of = |k: u64| -> (u32, f64) {
+    // The vertices, in order of first use: a key's vertex and azimuth, read straight from
+    // the keys by each parallel gather (no list of them in between).
+    let vertex_of = |k: u64| -> u32 {
         if k >= axis_base {
-            state.axis_keys[(k - axis_base) as usize]
+            state.axis_keys[(k - axis_base) as usize].0
         } else {
-            let v = (k / 2) as usize;
-            let q = state.seam_q[v];
-            let f = if q.y.abs() <= tol && q.x > 0.0 {
+            (k / 2) as u32
+        }
+    };
+    let azimuth_of = |k: u64| -> f64 {
+        if k >= axis_base {
+            state.axis_keys[(k - axis_base) as usize].1
+        } else {
+            let q = state.seam_q[(k / 2) as usize];
+            if q.y.abs() <= tol && q.x > 0.0 {
                 if k % 2 == 1 { TAU } else { 0.0 }
             } else {
                 natural_azimuth(q)
-            };
-            (v as u32, f)
+            }
         }
     };
-    let verts: Vec<(u32, f64)> = fresh
-        .par_iter()
-        .with_min_len(PAR_MIN)
-        .map(|&k| vertex_of(k))
-        .collect();
     let sp = &sp;
     let out = Mesh {
-        positions: verts
+        positions: fresh
             .par_iter()
             .with_min_len(PAR_MIN)
-            .map(|&(v, _)| sp.pos(v))
+            .map(|&k| sp.pos(vertex_of(k)))
             .collect(),
         uvs: if sp.has_uvs() {
-            verts
+            fresh
                 .par_iter()
                 .with_min_len(PAR_MIN)
-                .map(|&(v, _)| sp.uv(v))
+                .map(|&k| sp.uv(vertex_of(k)))
                 .collect()
         } else {
             Vec::new()
         },
         colors: if sp.has_colors() {
-            verts
+            fresh
                 .par_iter()
                 .with_min_len(PAR_MIN)
-                .map(|&(v, _)| sp.color(v))
+                .map(|&k| sp.color(vertex_of(k)))
                 .collect()
         } else {
             Vec::new()
@@ -237,7 +238,11 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
     };
     SeamSplit {
         mesh: out,
-        phi: verts.into_iter().map(|(_, f)| f).collect(),
+        phi: fresh
+            .par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|&k| azimuth_of(k))
+            .collect(),
     }
 }
 

@@ -13,8 +13,28 @@ pub const REL_TOL: f64 = 1e-9;
 
 /// The absolute tolerance [`REL_TOL`] gives for `mesh` (model units; 0 for an empty mesh).
 pub fn default_tolerance(mesh: &Mesh) -> f64 {
-    mesh.bounds()
-        .map_or(0.0, |(lo, hi)| REL_TOL * (hi - lo).length())
+    bounds(&mesh.positions).map_or(0.0, |(lo, hi)| REL_TOL * (hi - lo).length())
+}
+
+/// Points per job of [`bounds`].
+const BOUNDS_CHUNK: usize = 32768;
+
+/// [`Mesh::bounds`] of the points `p` (the same corners): per component, the minimum and
+/// maximum of the non-NaN values (NaN when there are none), in parallel chunks for many
+/// points. Each chunk folds from its first point and the chunks combine by `min`/`max`,
+/// which gives the sequential fold's result whatever the grouping (`f64::min` and `max`
+/// return the other argument when one is NaN).
+fn bounds(p: &[DVec3]) -> Option<(DVec3, DVec3)> {
+    let fold = |c: &[DVec3]| -> Option<(DVec3, DVec3)> {
+        let first = *c.first()?;
+        Some(c.iter().fold((first, first), |(lo, hi), q| (lo.min(*q), hi.max(*q))))
+    };
+    if p.len() < 2 * BOUNDS_CHUNK {
+        return fold(p);
+    }
+    p.par_chunks(BOUNDS_CHUNK)
+        .filter_map(fold)
+        .reduce_with(|(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)))
 }
 
 /// Keeps the triangles of the wall `side` (input and output in local coordinates, z = height).
@@ -408,6 +428,31 @@ mod tests {
         assert_eq!(a.triangles, b.triangles);
         assert_eq!(a.tri_material, b.tri_material);
         assert!(a.triangles.len() < m.triangles.len());
+    }
+
+    /// The parallel bounds are `Mesh::bounds`' corners, NaN corners included.
+    #[test]
+    fn parallel_bounds_are_mesh_bounds() {
+        let mut rng = SplitMix(7);
+        let mut m = Mesh {
+            positions: (0..5 * BOUNDS_CHUNK + 17)
+                .map(|_| DVec3::new(rng.uniform(), rng.uniform() - 3.0, 1e3 * rng.uniform()))
+                .collect(),
+            ..Mesh::default()
+        };
+        assert_eq!(bounds(&m.positions), m.bounds());
+        m.positions[0] = DVec3::new(f64::NAN, 0.5, -1.0);
+        m.positions[3 * BOUNDS_CHUNK + 1] = DVec3::new(-7.0, f64::NAN, 2e3);
+        assert_eq!(bounds(&m.positions), m.bounds());
+        assert_eq!(bounds(&m.positions).map(|(lo, _)| lo.x), Some(-7.0));
+        for p in &mut m.positions {
+            p.y = f64::NAN;
+        }
+        let (a, b) = (bounds(&m.positions), m.bounds());
+        let (a, b) = (a.unwrap_or_default(), b.unwrap_or_default());
+        assert!(a.0.y.is_nan() && b.0.y.is_nan() && a.1.y.is_nan() && b.1.y.is_nan());
+        assert_eq!((a.0.x, a.1.z), (b.0.x, b.1.z));
+        assert_eq!(default_tolerance(&Mesh::default()), 0.0);
     }
 
     fn pot(profile: &[(f64, f64)], around: usize, rings: usize, base: bool) -> Mesh {

@@ -10,7 +10,10 @@ use std::time::Instant;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let target: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(101_200.0);
+    let target: f64 = args
+        .next()
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(101_200.0);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(40);
     let angles = args.next().is_some_and(|a| a == "angles");
     let scale = (target / 101_200.0).sqrt();

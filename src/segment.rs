@@ -27,7 +27,10 @@ const BOUNDS_CHUNK: usize = 32768;
 fn bounds(p: &[DVec3]) -> Option<(DVec3, DVec3)> {
     let fold = |c: &[DVec3]| -> Option<(DVec3, DVec3)> {
         let first = *c.first()?;
-        Some(c.iter().fold((first, first), |(lo, hi), q| (lo.min(*q), hi.max(*q))))
+        Some(
+            c.iter()
+                .fold((first, first), |(lo, hi), q| (lo.min(*q), hi.max(*q))),
+        )
     };
     if p.len() < 2 * BOUNDS_CHUNK {
         return fold(p);

@@ -13,31 +13,34 @@ pub const REL_TOL: f64 = 1e-9;
 
 /// The absolute tolerance [`REL_TOL`] gives for `mesh` (model units; 0 for an empty mesh).
 pub fn default_tolerance(mesh: &Mesh) -> f64 {
-    bounds(&mesh.positions).map_or(0.0, |(lo, hi)| REL_TOL * (hi - lo).length())
+    diagonal(&mesh.positions).map_or(0.0, |d| REL_TOL * d)
 }
 
-/// Points per job of [`bounds`].
+/// Points per job of [`diagonal`].
 const BOUNDS_CHUNK: usize = 32768;
 
-/// [`Mesh::bounds`] of the points `p` (the same corners): per component, the minimum and
-/// maximum of the non-NaN values (NaN when there are none), in parallel chunks for many
-/// points. Each chunk folds from its first point and the chunks combine by `min`/`max`,
-/// which gives the sequential fold's result whatever the grouping (`f64::min` and `max`
-/// return the other argument when one is NaN).
-fn bounds(p: &[DVec3]) -> Option<(DVec3, DVec3)> {
-    let fold = |c: &[DVec3]| -> Option<(DVec3, DVec3)> {
+/// The length of the diagonal `hi − lo` of [`Mesh::bounds`] of the points `p` (the same
+/// value), in parallel chunks for many points. Each chunk folds from its first point as
+/// `Mesh::bounds` does; without NaN coordinates the chunks' corners combine by `min`/`max`
+/// to the sequential fold's corners (up to the sign of a zero, which the length does not
+/// see). glam's `min`/`max` keep the right-hand value when a comparison fails, so a NaN
+/// makes the fold depend on the order: then the points are folded in one sequential pass.
+fn diagonal(p: &[DVec3]) -> Option<f64> {
+    let fold = |c: &[DVec3]| -> Option<(DVec3, DVec3, bool)> {
         let first = *c.first()?;
-        Some(
-            c.iter()
-                .fold((first, first), |(lo, hi), q| (lo.min(*q), hi.max(*q))),
-        )
+        Some(c.iter().fold((first, first, false), |(lo, hi, nan), q| {
+            (lo.min(*q), hi.max(*q), nan || q.is_nan())
+        }))
     };
-    if p.len() < 2 * BOUNDS_CHUNK {
-        return fold(p);
-    }
-    p.par_chunks(BOUNDS_CHUNK)
-        .filter_map(fold)
-        .reduce_with(|(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)))
+    let corners = if p.len() < 2 * BOUNDS_CHUNK {
+        fold(p)
+    } else {
+        p.par_chunks(BOUNDS_CHUNK)
+            .filter_map(fold)
+            .reduce_with(|(l0, h0, n0), (l1, h1, n1)| (l0.min(l1), h0.max(h1), n0 || n1))
+            .and_then(|c| if c.2 { fold(p) } else { Some(c) })
+    };
+    corners.map(|(lo, hi, _)| (hi - lo).length())
 }
 
 /// Keeps the triangles of the wall `side` (input and output in local coordinates, z = height).
@@ -433,9 +436,15 @@ mod tests {
         assert!(a.triangles.len() < m.triangles.len());
     }
 
-    /// The parallel bounds are `Mesh::bounds`' corners, NaN corners included.
+    /// The parallel diagonal is that of `Mesh::bounds`, with and without NaN coordinates
+    /// (whose fold depends on the order) and with signed zeros.
     #[test]
-    fn parallel_bounds_are_mesh_bounds() {
+    fn parallel_diagonal_is_mesh_bounds_diagonal() {
+        let seq = |m: &Mesh| m.bounds().map(|(lo, hi)| (hi - lo).length());
+        let same = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => a == b || (a.is_nan() && b.is_nan()),
+            (a, b) => a.is_none() && b.is_none(),
+        };
         let mut rng = SplitMix(7);
         let mut m = Mesh {
             positions: (0..5 * BOUNDS_CHUNK + 17)
@@ -443,19 +452,20 @@ mod tests {
                 .collect(),
             ..Mesh::default()
         };
-        assert_eq!(bounds(&m.positions), m.bounds());
-        m.positions[0] = DVec3::new(f64::NAN, 0.5, -1.0);
+        assert!(same(diagonal(&m.positions), seq(&m)));
+        m.positions[0] = DVec3::new(-0.0, 0.5, -1.0);
+        m.positions[2 * BOUNDS_CHUNK + 5] = DVec3::new(0.0, -3.5, 0.0);
+        assert!(same(diagonal(&m.positions), seq(&m)));
+        // Away from the first chunk, a NaN changes the sequential fold's corners.
         m.positions[3 * BOUNDS_CHUNK + 1] = DVec3::new(-7.0, f64::NAN, 2e3);
-        assert_eq!(bounds(&m.positions), m.bounds());
-        assert_eq!(bounds(&m.positions).map(|(lo, _)| lo.x), Some(-7.0));
+        let d = diagonal(&m.positions);
+        assert!(same(d, seq(&m)), "{d:?} vs {:?}", seq(&m));
         for p in &mut m.positions {
             p.y = f64::NAN;
         }
-        let (a, b) = (bounds(&m.positions), m.bounds());
-        let (a, b) = (a.unwrap_or_default(), b.unwrap_or_default());
-        assert!(a.0.y.is_nan() && b.0.y.is_nan() && a.1.y.is_nan() && b.1.y.is_nan());
-        assert_eq!((a.0.x, a.1.z), (b.0.x, b.1.z));
+        assert!(same(diagonal(&m.positions), seq(&m)));
         assert_eq!(default_tolerance(&Mesh::default()), 0.0);
+        assert_eq!(diagonal(&[]), None);
     }
 
     fn pot(profile: &[(f64, f64)], around: usize, rings: usize, base: bool) -> Mesh {

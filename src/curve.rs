@@ -149,12 +149,14 @@ fn view_row_gradients(view: &View) -> Vec<RowGradient> {
                 inside.extend((0..w).map(|x| mask[mup + x] && mask[mmid + x] && mask[mdown + x]));
                 // Summed in locals (in the same order), not through `row`, which the compiler
                 // would store back on every pixel.
+                // No branch per pixel: an outside pixel adds +0.0, which leaves the sum (never
+                // −0.0) as it is, so the sum is the branching loop's bit for bit.
                 let (mut sum, mut interior) = (0.0f64, 0usize);
                 for x in 1..w - 1 {
-                    if inside[x - 1] && inside[x] && inside[x + 1] {
-                        sum += f64::from((column[x + 1] - column[x - 1]).abs());
-                        interior += 1;
-                    }
+                    let ok = inside[x - 1] & inside[x] & inside[x + 1];
+                    let g = f64::from((column[x + 1] - column[x - 1]).abs());
+                    sum += if ok { g } else { 0.0 };
+                    interior += usize::from(ok);
                 }
                 row.sum = sum;
                 row.interior = interior;

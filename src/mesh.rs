@@ -71,8 +71,9 @@ impl Texture {
             }
             out
         };
-        // Byte k → k / 255 (the correctly rounded f32 division), the four channels side by side.
-        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| p[k] as f32 / 255.0) };
+        // Byte k → k / 255 (the correctly rounded f32 division, from a table), the four
+        // channels side by side.
+        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| UNIT[p[k] as usize]) };
         // Fast path, the same arithmetic: all four texels inside (0 ≤ fx < w − 1, likewise
         // fy), so ⌊fx⌋ is the truncating cast, there is no wrap and two row reads suffice.
         let (w, h) = (self.width as usize, self.height as usize);
@@ -119,6 +120,18 @@ impl Texture {
         lerp(a, b, c, d, tx, ty)
     }
 }
+
+/// `UNIT[k] = k / 255` as `f32` (the correctly rounded division, done at compile time): a
+/// load instead of a conversion and a division per texel channel in the rasterisers.
+static UNIT: [f32; 256] = {
+    let mut t = [0.0f32; 256];
+    let mut k = 0;
+    while k < 256 {
+        t[k] = k as f32 / 255.0;
+        k += 1;
+    }
+    t
+};
 
 /// How one triangle is coloured, resolved once so a rasteriser can shade many pixels of it
 /// cheaply (see [`Mesh::shade`]).
@@ -408,6 +421,17 @@ mod tests {
             height: 2,
             rgba,
             source: "test".into(),
+        }
+    }
+
+    #[test]
+    fn unit_table_is_the_division() {
+        for k in 0..=255u8 {
+            assert_eq!(
+                UNIT[k as usize].to_bits(),
+                (k as f32 / 255.0).to_bits(),
+                "{k}"
+            );
         }
     }
 

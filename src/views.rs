@@ -24,7 +24,6 @@
 //! work is shared between threads and nothing is allocated per pixel.
 
 use crate::mesh::Mesh;
-use crate::rounding::{ceil, floor};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -227,16 +226,36 @@ fn corners(screen: &[DVec3], tri: &[u32; 3]) -> Option<[DVec3; 3]> {
 }
 
 /// The pixels `k` in `0..n` whose centre `k + ½` lies in `[lo, hi]` (with a little slack),
-/// or `None` when there are none.
+/// or `None` when there are none. `lo` and `hi` are finite.
+#[inline]
 fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
-    let k0 = ceil(lo - 0.5 - 1e-7).max(0.0);
-    let k1 = floor(hi - 0.5 + 1e-7).min(n as f64 - 1.0);
-    // Both are in 0..n here, so the one-instruction signed casts truncate as `as usize` would.
-    (k0 <= k1).then_some((k0 as i64 as usize, k1 as i64 as usize))
+    // ⌈lo − ½ − 10⁻⁷⌉ clamped to 0 and ⌊hi − ½ + 10⁻⁷⌋ clamped to n − 1. The arguments are
+    // first clamped to [−1, n], which changes neither clamped result, so the integer
+    // roundings below cannot overflow.
+    let k0 = ceil_int((lo - 0.5 - 1e-7).max(-1.0)).max(0);
+    let k1 = floor_int((hi - 0.5 + 1e-7).min(n as f64)).min(n as i64 - 1);
+    (k0 <= k1).then_some((k0 as usize, k1 as usize))
+}
+
+/// `⌈x⌉` as an integer, for `|x| < 2⁶²`: the truncating cast plus one when it fell short.
+/// No branch (a data-dependent branch per triangle row mispredicts often) and no libm call.
+#[inline(always)]
+fn ceil_int(x: f64) -> i64 {
+    let t = x as i64;
+    t + i64::from((t as f64) < x)
+}
+
+/// `⌊x⌋` as an integer, for `|x| < 2⁶²` (see [`ceil_int`]).
+#[inline(always)]
+fn floor_int(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
 }
 
 /// A strip's z-buffer: depth, triangle and barycentrics per pixel, reused from strip to strip
 /// by one thread (a fresh allocation per strip costs more in page faults than the clearing).
+/// Only `depth` and `hit` are cleared: a pixel's barycentrics are read only where `hit` names
+/// a triangle, which wrote them.
 #[derive(Default)]
 struct StripBuffers {
     depth: Vec<f64>,
@@ -262,8 +281,9 @@ fn render_strip(
     depth.resize(rows * w, f64::NEG_INFINITY);
     hit.clear();
     hit.resize(rows * w, NO_TRIANGLE);
-    bary.clear();
-    bary.resize(rows * w, DVec2::ZERO);
+    if bary.len() < rows * w {
+        bary.resize(rows * w, DVec2::ZERO);
+    }
     for &t in bin {
         let Some([a, b, c]) = corners(screen, &mesh.triangles[t as usize]) else {
             continue;
@@ -308,14 +328,18 @@ fn render_strip(
                     hi = -1.0;
                 }
             }
-            let (k0, k1) = (ceil(lo), floor(hi));
+            // ⌈lo⌉ and ⌊hi⌋ as integers. lo ≥ 0 and hi ≤ x1 − x0; clamping lo to at most
+            // x1 − x0 + 1 and hi to at least −1 (both may be huge for a nearly parallel edge)
+            // leaves the span, or its emptiness, as it is.
+            let last = (x1 - x0) as f64;
+            let (k0, k1) = (ceil_int(lo.min(last + 1.0)), floor_int(hi.max(-1.0)));
             if k0 > k1 {
                 continue;
             }
             // 0 ≤ k0 ≤ k1 ≤ x1 − x0: the pixels row + k0 ..= row + k1 of this strip row. `kf`
             // steps through the integers k exactly, so it is `k as f64` without the cast.
-            let span = y * w + x0 + k0 as i64 as usize..y * w + x0 + k1 as i64 as usize + 1;
-            let mut kf = k0;
+            let span = y * w + x0 + k0 as usize..y * w + x0 + k1 as usize + 1;
+            let mut kf = k0 as f64;
             for (d, (h, bc)) in depth[span.clone()]
                 .iter_mut()
                 .zip(hit[span.clone()].iter_mut().zip(&mut bary[span]))
@@ -324,11 +348,12 @@ fn render_strip(
                 let wb = wb0 + kf * dwb;
                 let wc = 1.0 - wa - wb;
                 let z = wa * a.z + wb * b.z + wc * c.z;
-                if z > *d {
-                    *d = z;
-                    *h = t;
-                    *bc = DVec2::new(wa, wb);
-                }
+                // Selects rather than a branch: which of two walls is nearer is a coin toss
+                // pixel by pixel, and a mispredicted branch costs more than the stores.
+                let nearer = z > *d;
+                *d = if nearer { z } else { *d };
+                *h = if nearer { t } else { *h };
+                *bc = if nearer { DVec2::new(wa, wb) } else { *bc };
                 kf += 1.0;
             }
         }

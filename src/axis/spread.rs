@@ -26,7 +26,6 @@ use super::Line;
 use super::linalg::solve_spd4;
 use super::sample::Sample;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// A wall side (outer or inner) of a slice with less than this share of the slice's weight
 /// is left out.
@@ -173,7 +172,15 @@ fn objective(e: &[f64], w: &[f64]) -> f64 {
     e.iter().zip(w).map(|(e, w)| w * e * e).sum()
 }
 
-/// Weighted median of `|e|` (weights `w`), 0 without weight.
+/// Weighted median of `|e|` (weights `w`), 0 without weight: the smallest `|eᵢ|` at which
+/// the weight of the values up to it (in increasing order) reaches half the total.
+///
+/// Found by selection rather than a sort (expected linear time): partition about the middle
+/// element; when the weight below it already reaches the target the answer is below, when
+/// adding the pivot's reaches it the pivot is the answer, else it is above (with the target
+/// less the weight left behind). In exact arithmetic this is the sorted scan's answer; the
+/// weights are summed in another order, so a total landing within rounding of a crossing
+/// could pick the neighbouring value.
 fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
     let mut v: Vec<(f64, f64)> = e
         .iter()
@@ -181,14 +188,21 @@ fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
         .filter(|(e, w)| **w > 0.0 && e.is_finite())
         .map(|(e, w)| (e.abs(), *w))
         .collect();
-    // Stable, so the same order (and sums) as a sequential stable sort, on both cores.
-    v.par_sort_by(|a, b| a.0.total_cmp(&b.0));
     let total: f64 = v.iter().map(|x| x.1).sum();
-    let mut acc = 0.0;
-    for (x, w) in &v {
-        acc += w;
-        if acc >= 0.5 * total {
-            return *x;
+    let mut target = 0.5 * total;
+    let mut rest = v.as_mut_slice();
+    while !rest.is_empty() {
+        let mid = rest.len() / 2;
+        let (below, pivot, above) = rest.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        let (x, wp) = *pivot;
+        let wb: f64 = below.iter().map(|x| x.1).sum();
+        if wb >= target && !below.is_empty() {
+            rest = below;
+        } else if wb + wp >= target || above.is_empty() {
+            return x;
+        } else {
+            target -= wb + wp;
+            rest = above;
         }
     }
     0.0
@@ -228,9 +242,11 @@ fn robust_weights(g: &Geometry, e: &[f64], tukey: bool) -> (Vec<f64>, f64) {
     (w, sigma)
 }
 
-/// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
-/// less than `angle_tol` radians and the line by less than `angle_tol · size` (model units),
-/// after the Huber warm-up, or after `max_iter` iterations.
+/// Minimises the robust radius spread from `start`. The first `huber_iters` iterations use
+/// Huber weights, the rest Tukey's biweight (`huber_iters = 0`: Tukey from the start, for a
+/// start that an earlier refinement has already brought close). Stops when a step moves the
+/// direction by less than `angle_tol` radians and the line by less than `angle_tol · size`
+/// (model units), after the Huber warm-up, or after `max_iter` iterations.
 pub(super) fn refine(
     samples: &[Sample],
     start: Line,
@@ -238,12 +254,13 @@ pub(super) fn refine(
     angle_tol: f64,
     size: f64,
     max_iter: usize,
+    huber_iters: usize,
 ) -> Refined {
     let mut line = start;
     let mut g = geometry(samples, &line, slices);
     let fits = fit_groups(&g, &g.geo);
     let e = residuals(&g, &fits);
-    let (mut w, mut sigma) = robust_weights(&g, &e, false);
+    let (mut w, mut sigma) = robust_weights(&g, &e, huber_iters == 0);
     let mut lambda = 1e-3;
     let mut converged = false;
     let mut iterations = 0;
@@ -325,7 +342,7 @@ pub(super) fn refine(
             }
             lambda *= 4.0;
         }
-        let tukey = it + 1 >= HUBER_ITERS;
+        let tukey = it + 1 >= huber_iters;
         match accepted {
             Some((trial, gt, et, step)) => {
                 line = trial.recentred(&gt.h);
@@ -333,7 +350,7 @@ pub(super) fn refine(
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
                 (w, sigma) = robust_weights(&gt, &et, tukey);
                 g = geometry(samples, &line, slices);
-                if small && it + 1 > HUBER_ITERS {
+                if small && it + 1 > huber_iters {
                     converged = true;
                     break;
                 }
@@ -342,7 +359,7 @@ pub(super) fn refine(
                 // No descent at any damping: a minimum for these weights.
                 (w, sigma) = robust_weights(&g, &e, tukey);
                 lambda = 1e-3;
-                if it + 1 > HUBER_ITERS {
+                if it + 1 > huber_iters {
                     converged = true;
                     break;
                 }
@@ -421,7 +438,7 @@ mod tests {
             c: DVec3::new(0.8, -0.5, 3.0),
             a: DVec3::new(0.05, 0.03, 1.0).normalize(),
         };
-        let out = refine(&s, start, 16, 1e-9, 40.0, 60);
+        let out = refine(&s, start, 16, 1e-9, 40.0, 60, HUBER_ITERS);
         assert!(out.converged, "{out:?}");
         assert!(out.line.a.dot(DVec3::Z).abs() > (1e-7f64).cos(), "{out:?}");
         let d = out

@@ -17,9 +17,7 @@
 //!    relief get no weight. Each start is refined briefly on a ≤ 4 000-point subset; the one
 //!    with the smallest robust spread is refined on all samples until a step moves the
 //!    direction by less than [`AxisParams::angle_tol`] radians (and the line by less than
-//!    `angle_tol` × the pot's size), or for at most 60 iterations. Above 25 000 samples this
-//!    runs first on an every-k-th subset of at most 12 500, then on all with Tukey weights
-//!    from the start (the Huber warm-up is not repeated on every sample).
+//!    `angle_tol` × the pot's size), or for at most 60 iterations.
 //! 3. **Mouth rule** (`mouth.rs`): `direction` points from the foot to the mouth. At each end
 //!    (the last 10 % of the height), the area of near-horizontal facets (`|n·a| > 0.7`)
 //!    within 0.8 of the end's wall radius of the axis is compared with the area of that disc.
@@ -127,9 +125,6 @@ mod spread;
 const MAX_SAMPLES: usize = 50_000;
 /// Samples of the quick refinement that picks the best start.
 const COARSE_SAMPLES: usize = 4_000;
-/// Samples of the first stage of the final refinement on larger sample sets (see
-/// [`estimate_axis`]).
-const MEDIUM_SAMPLES: usize = 12_500;
 /// Iterations of the quick refinement.
 const COARSE_ITERS: usize = 12;
 /// Iteration bound of the final refinement.
@@ -227,44 +222,15 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         }
     }
     let (start, start_name) = best?;
-    // On a large sample set the final refinement runs in two stages: to convergence on an
-    // every-k-th subset of at most MEDIUM_SAMPLES (Huber warm-up, then Tukey), then a polish
-    // on all samples with Tukey weights from the start, which from a converged start takes a
-    // step or two instead of the whole warm-up on every sample.
-    let fit = if samples.len() > 2 * MEDIUM_SAMPLES {
-        let stride = samples.len().div_ceil(MEDIUM_SAMPLES);
-        let medium: Vec<sample::Sample> = samples.iter().step_by(stride).copied().collect();
-        let near = spread::refine(
-            &medium,
-            start.line,
-            slices,
-            params.angle_tol,
-            size,
-            MAX_ITERS,
-            spread::HUBER_ITERS,
-        );
-        let mut fit = spread::refine(
-            &samples,
-            near.line,
-            slices,
-            params.angle_tol,
-            size,
-            MAX_ITERS,
-            0,
-        );
-        fit.iterations += near.iterations;
-        fit
-    } else {
-        spread::refine(
-            &samples,
-            start.line,
-            slices,
-            params.angle_tol,
-            size,
-            MAX_ITERS,
-            spread::HUBER_ITERS,
-        )
-    };
+    let fit = spread::refine(
+        &samples,
+        start.line,
+        slices,
+        params.angle_tol,
+        size,
+        MAX_ITERS,
+        spread::HUBER_ITERS,
+    );
     if !fit.line.a.is_finite() || !fit.line.c.is_finite() {
         return None;
     }

@@ -261,9 +261,18 @@ fn plane_corners(mesh: &Mesh, plane: &[DVec2], t: usize) -> Option<[DVec2; 3]> {
     (area2 != 0.0 && area2.is_finite()).then_some(verts)
 }
 
-/// The inclusive pixel rows whose centre may lie within the triangle's height range (one
-/// extra each side for safety), clamped to the image's `height` rows; None when none is
-/// left.
+/// Slack of the row range, pixels: a row is tested when its centre is within this distance
+/// of the triangle's height range. Only rows whose centre `y` lies in `[y_min, y_max]` can
+/// be covered (on any other row no edge spans `y`, see [`RasterTri::columns`]); the slack is
+/// far above the rounding of the range arithmetic (about 10⁻¹³ px on a raster of some
+/// thousand pixels) and far below a pixel, so a triangle smaller than a pixel is binned and
+/// set up only where a row's centre line crosses it.
+const RANGE_SLACK_PX: f64 = 1e-6;
+
+/// The inclusive pixel rows whose centre may lie within the triangle's height range: row
+/// `r`'s centre `y_r = top.y − (r + ½)·px` within [`RANGE_SLACK_PX`] pixels of
+/// `[y_min, y_max]`, i.e. `⌈(top.y − y_max)/px − ½ − s⌉ ≤ r ≤ ⌊(top.y − y_min)/px − ½ + s⌋`,
+/// clamped to the image's `height` rows; None when none is left.
 fn row_range(
     verts: [DVec2; 3],
     top_left: DVec2,
@@ -272,10 +281,11 @@ fn row_range(
 ) -> Option<(usize, usize)> {
     let y_min = verts[0].y.min(verts[1].y).min(verts[2].y);
     let y_max = verts[0].y.max(verts[1].y).max(verts[2].y);
-    let first = floor((top_left.y - y_max) / px_size - 0.5) - 1.0;
-    let last = ceil((top_left.y - y_min) / px_size - 0.5) + 1.0;
+    let first = ceil((top_left.y - y_max) / px_size - 0.5 - RANGE_SLACK_PX);
+    let last = floor((top_left.y - y_min) / px_size - 0.5 + RANGE_SLACK_PX);
     let max_row = height as f64 - 1.0;
-    if last < 0.0 || first > max_row {
+    // Also None for NaN bounds (every comparison false).
+    if !(last >= 0.0 && first <= max_row && first <= last) {
         return None;
     }
     Some((first.max(0.0) as usize, last.min(max_row) as usize))
@@ -366,7 +376,8 @@ impl<'a> RasterTri<'a> {
     }
 
     /// Columns whose centre may lie in the triangle on the horizontal line `y` (inclusive,
-    /// one pixel of slack each side), or None.
+    /// one pixel of slack each side: an edge test near a steep crossing is not the
+    /// interpolated crossing to the last bit), or None.
     fn columns(&self, ctx: &Ctx, y: f64) -> Option<(usize, usize)> {
         let (mut x_min, mut x_max) = (f64::INFINITY, f64::NEG_INFINITY);
         for k in 0..3 {

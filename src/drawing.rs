@@ -24,6 +24,7 @@ use crate::outline::Outline;
 use crate::unroll::Fragment;
 use crate::{Error, Result};
 use glam::DVec2;
+use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::PathBuf;
 
@@ -230,14 +231,22 @@ pub fn build_drawing(
     let to_sheet = |q: DVec2| DVec2::new(m + s * (q.x - lo.x), m + s * (hi.y - q.y));
     let content = (hi - lo) * s;
 
+    // The rasters are encoded in parallel (one fragment each); the first error in fragment
+    // order is the one reported.
+    let pngs: Vec<Result<Vec<u8>>> = fragments
+        .par_iter()
+        .zip(baked)
+        .map(|(fragment, bake)| encode_png(bake, fragment.index))
+        .collect();
+    let pngs = pngs.into_iter().collect::<Result<Vec<_>>>()?;
     let mut drawn = Vec::with_capacity(n);
-    for (((fragment, outline), (&offset, bake)), path) in fragments
+    for ((((fragment, outline), (&offset, bake)), path), png) in fragments
         .iter()
         .zip(outlines)
         .zip(offsets.iter().zip(baked))
         .zip(&plane_paths)
+        .zip(pngs)
     {
-        let png = encode_png(bake, fragment.index)?;
         let image_size = DVec2::new(bake.width as f64, bake.height as f64) * bake.px_size * s;
         drawn.push(DrawnFragment {
             index: fragment.index,

@@ -116,8 +116,9 @@ pub fn luminance_field(baked: &Baked) -> Vec<f64> {
 /// The 256-bin histogram of the finite values of `y` (bin `round(255·Y)`, clamped to 0..=255).
 fn field_histogram(y: &[f64]) -> [u64; 256] {
     let mut hist = [0u64; 256];
+    // `rounding::round` is `f64::round` bit for bit, without the libm call.
     for &v in y.iter().filter(|v| v.is_finite()) {
-        hist[((v * 255.0).round().max(0.0) as usize).min(255)] += 1;
+        hist[(crate::rounding::round(v * 255.0).max(0.0) as usize).min(255)] += 1;
     }
     hist
 }
@@ -142,15 +143,18 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
     if w == 0 || h == 0 || y.len() != w * h {
         return flat;
     }
+    // Summed-area tables of the clay's luminance and count, (w+1) × (h+1), and the next
+    // round's image: allocated once (every round rewrites all of them but the tables' zero
+    // first row and column), so the rounds do not fault fresh pages in.
+    let stride = w + 1;
+    let mut sum = vec![0.0f64; stride * (h + 1)];
+    let mut cnt = vec![0u32; stride * (h + 1)];
+    let mut next = vec![f64::NAN; w * h];
     for _ in 0..ROUNDS {
         let Some((t, _, _)) = otsu(&field_histogram(&flat)) else {
             return flat;
         };
         let clay = |i: usize| flat[i].is_finite() && flat[i] >= t;
-        // Summed-area tables of the clay's luminance and count, (w+1) × (h+1).
-        let stride = w + 1;
-        let mut sum = vec![0.0f64; stride * (h + 1)];
-        let mut cnt = vec![0u32; stride * (h + 1)];
         let (mut total, mut n) = (0.0, 0u64);
         for j in 0..h {
             let (mut row_s, mut row_c) = (0.0, 0u32);
@@ -182,7 +186,6 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
             (s, k)
         };
         // Rows in parallel; each pixel depends only on the tables.
-        let mut next = vec![f64::NAN; w * h];
         let spread = next
             .par_chunks_mut(w)
             .enumerate()
@@ -191,6 +194,7 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
                 for (i, out) in row.iter_mut().enumerate() {
                     let k = j * w + i;
                     if !y[k].is_finite() {
+                        *out = f64::NAN;
                         continue;
                     }
                     // The window grows (doubling) until it holds clay: paint wider than the
@@ -216,7 +220,8 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
             return y.to_vec();
         }
-        flat = next;
+        // `next` becomes the image; the old one is rewritten by the next round.
+        std::mem::swap(&mut flat, &mut next);
     }
     flat
 }

@@ -21,6 +21,19 @@ pub struct Texture {
     pub source: String,
 }
 
+/// `k as f32 / 255.0` for every byte `k`: the correctly rounded quotient, worked out at compile
+/// time (IEEE arithmetic, the same bits as the division at run time), so the bilinear sample
+/// reads its sixteen channel values instead of dividing for them.
+static BYTE_UNIT: [f32; 256] = {
+    let mut table = [0.0f32; 256];
+    let mut k = 0;
+    while k < 256 {
+        table[k] = k as f32 / 255.0;
+        k += 1;
+    }
+    table
+};
+
 impl Texture {
     /// The texel at integer coordinates (wrapped), as 0..1 floats.
     pub fn texel(&self, x: i64, y: i64) -> [f32; 4] {
@@ -71,8 +84,9 @@ impl Texture {
             }
             out
         };
-        // Byte k → k / 255 (the correctly rounded f32 division), the four channels side by side.
-        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| p[k] as f32 / 255.0) };
+        // Byte k → k / 255 (the correctly rounded f32 division, from the table), the four
+        // channels side by side.
+        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| BYTE_UNIT[p[k] as usize]) };
         // Fast path, the same arithmetic: all four texels inside (0 ≤ fx < w − 1, likewise
         // fy), so ⌊fx⌋ is the truncating cast, there is no wrap and two row reads suffice.
         let (w, h) = (self.width as usize, self.height as usize);
@@ -408,6 +422,14 @@ mod tests {
             height: 2,
             rgba,
             source: "test".into(),
+        }
+    }
+
+    #[test]
+    fn byte_table_is_the_division() {
+        for k in 0..=255u8 {
+            let q = std::hint::black_box(k) as f32 / std::hint::black_box(255.0f32);
+            assert_eq!(BYTE_UNIT[k as usize].to_bits(), q.to_bits(), "{k}");
         }
     }
 

@@ -48,15 +48,44 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
         )));
     }
     let height_px = height_f as u32;
-    let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(|| {
+    let no_pixmap = || {
         err(format!(
             "cannot allocate a {width_px}×{height_px} pixel preview"
         ))
-    })?;
-    pixmap.fill(Color::WHITE);
+    };
+    let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(no_pixmap)?;
     let transform =
         Transform::from_scale((width_px as f64 / w) as f32, (height_px as f64 / h) as f32);
-    resvg::render(&tree, transform, &mut pixmap.as_mut());
+    // Two strips (top and bottom half) rendered at once, each on its own pixmap with the
+    // sheet moved up by the strip's first row, then copied into place. Each strip runs
+    // OVERLAP rows past the cut (not copied): anti-aliasing and clip masks at a pixmap's
+    // edge differ from those inside it.
+    const OVERLAP: u32 = 8;
+    let split = if height_px > 4 * OVERLAP {
+        height_px / 2
+    } else {
+        0
+    };
+    let strip = |y0: u32, rows: u32| -> Option<Pixmap> {
+        let mut part = Pixmap::new(width_px, rows)?;
+        part.fill(Color::WHITE);
+        let moved = transform.post_translate(0.0, -(y0 as f32));
+        resvg::render(&tree, moved, &mut part.as_mut());
+        Some(part)
+    };
+    if split == 0 {
+        pixmap = strip(0, height_px).ok_or_else(no_pixmap)?;
+    } else {
+        let (top, bottom) = rayon::join(
+            || strip(0, split + OVERLAP),
+            || strip(split - OVERLAP, height_px - split + OVERLAP),
+        );
+        let (top, bottom) = (top.ok_or_else(no_pixmap)?, bottom.ok_or_else(no_pixmap)?);
+        let cut = split as usize * width_px as usize * 4;
+        let skip = OVERLAP as usize * width_px as usize * 4;
+        pixmap.data_mut()[..cut].copy_from_slice(&top.data()[..cut]);
+        pixmap.data_mut()[cut..].copy_from_slice(&bottom.data()[skip..]);
+    }
     encode_opaque(&pixmap).map_err(|e| err(format!("PNG encoding failed: {e}")))
 }
 
@@ -183,6 +212,40 @@ mod tests {
         assert!(b[0] < 60 && b[1] < 60 && b[2] < 60, "bar: {b:?}");
         // Same input, same bytes.
         assert_eq!(svg_to_png(&to_svg(&d), width_px).expect("png"), png);
+    }
+
+    #[test]
+    fn the_two_strips_join_without_a_seam() {
+        // Shapes, a clip path and a raster crossing the cut (row 50 of 100): the strips
+        // together are the single rendering up to the rounding of the moved transform, which
+        // can shift an anti-aliased edge by one of the 16 coverage steps of tiny-skia's
+        // supersampling (≈ 16 levels) here and there; a seam would be far worse.
+        let raster = with_raster(10.0, 5.0, 4.0, 2.0);
+        let image =
+            &raster[raster.find("<image").expect("image")..raster.find("</svg>").expect("end")];
+        let svg = format!(
+            r##"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="10" height="5" viewBox="0 0 10 5"><defs><clipPath id="c"><circle cx="3" cy="2.5" r="1.7"/></clipPath></defs><g clip-path="url(#c)">{image}</g><path d="M 5 0.3 L 9.7 2.52 L 5.5 4.9 Z" fill="#204060" fill-rule="evenodd"/><path d="M 0.2 2.49 L 9.8 2.51" stroke="black" stroke-width="0.05" fill="none"/></svg>"##
+        );
+        let ours = image::load_from_memory(&svg_to_png(&svg, 200).expect("png"))
+            .expect("decode")
+            .to_rgba8();
+        let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).expect("svg");
+        let mut single = Pixmap::new(200, 100).expect("pixmap");
+        single.fill(Color::WHITE);
+        resvg::render(
+            &tree,
+            Transform::from_scale(20.0, 20.0),
+            &mut single.as_mut(),
+        );
+        let diffs: Vec<u8> = ours
+            .as_raw()
+            .iter()
+            .zip(single.data())
+            .map(|(a, b)| a.abs_diff(*b))
+            .collect();
+        let worst = diffs.iter().copied().max().unwrap_or(0);
+        let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+        assert!(worst <= 16 && mean < 0.05, "worst {worst}, mean {mean}");
     }
 
     #[test]

@@ -425,13 +425,10 @@ mod tests {
     }
 
     #[test]
-    fn unit_table_is_the_division() {
+    fn byte_table_is_the_division() {
         for k in 0..=255u8 {
-            assert_eq!(
-                UNIT[k as usize].to_bits(),
-                (k as f32 / 255.0).to_bits(),
-                "{k}"
-            );
+            let q = std::hint::black_box(k) as f32 / std::hint::black_box(255.0f32);
+            assert_eq!(UNIT[k as usize].to_bits(), q.to_bits(), "{k}");
         }
     }
 

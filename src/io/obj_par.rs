@@ -785,4 +785,130 @@ mod tests {
             Err(_) => crate::test_support::skip(&format!("{} is absent", scan.display())),
         }
     }
+
+    /// Whatever the fast reader accepts of the fuzzer's OBJ corpus (odd files the fuzzer kept
+    /// for reaching new code in the loader), tobj reads the same; and it declines whatever
+    /// tobj rejects.
+    #[test]
+    fn same_as_tobj_on_the_fuzz_corpus() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/obj");
+        let files = std::fs::read_dir(&dir).expect("the corpus is in the repository");
+        let (mut same, mut declined) = (0, 0);
+        for f in files {
+            let bytes = std::fs::read(f.expect("a corpus entry").path()).expect("readable");
+            let tobj_ok = std::str::from_utf8(&bytes).is_ok_and(|t| {
+                tobj::load_obj_buf(&mut std::io::Cursor::new(t.as_bytes()), &options(), loader)
+                    .is_ok()
+            });
+            match std::str::from_utf8(&bytes)
+                .ok()
+                .filter(|_| load_models_bytes(&bytes))
+            {
+                Some(text) => {
+                    assert!(tobj_ok, "accepted what tobj rejects");
+                    assert_same_as_tobj(text);
+                    same += 1;
+                }
+                None => declined += 1,
+            }
+        }
+        println!("{same} read the same as tobj, {declined} declined");
+        assert!(same > 0);
+    }
+
+    fn load_models_bytes(bytes: &[u8]) -> bool {
+        super::super::obj::fast_models(bytes, loader).is_some()
+    }
+
+    /// Random small OBJ texts from a grammar of the statements tobj knows, valid and not
+    /// (bad numbers, indices 0, past the end or before the start, empty faces, objects and
+    /// materials anywhere, odd spacing): the fast reader either declines or gives tobj's
+    /// models, and it declines every text tobj rejects.
+    #[test]
+    fn same_as_tobj_on_random_texts() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rand = move |n: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % n
+        };
+        let (mut same, mut declined, mut tobj_only) = (0, 0, 0);
+        for _ in 0..10_000 {
+            let mut t = String::new();
+            if rand(3) > 0 {
+                t.push_str("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\n");
+            }
+            for _ in 0..rand(25) {
+                let sp = [" ", "  ", "\t", " \x0b"][rand(4) as usize];
+                let num = |r: &mut dyn FnMut(u64) -> u64| {
+                    let n = ["0", "1", "-2.5", "1e3", "0.25", "7", "x", "nan"];
+                    n[if r(20) == 0 { 6 + r(2) } else { r(6) } as usize].to_string()
+                };
+                match rand(12) {
+                    0..=2 => {
+                        let n = [3, 3, 3, 3, 3, 3, 3, 6, 4, 2][rand(10) as usize];
+                        t.push('v');
+                        for _ in 0..n {
+                            t.push_str(sp);
+                            t.push_str(&num(&mut rand));
+                        }
+                    }
+                    3 => t.push_str(&format!("vt{sp}{}{sp}{}", num(&mut rand), num(&mut rand))),
+                    4 => t.push_str(&format!(
+                        "vn 0{sp}1 {}",
+                        ["1", "x"][(rand(20) == 0) as usize]
+                    )),
+                    5..=8 => {
+                        t.push_str(["f", "l"][(rand(5) == 0) as usize]);
+                        for _ in 0..if rand(10) == 0 { rand(3) } else { 3 + rand(3) } {
+                            let idx = |r: &mut dyn FnMut(u64) -> u64| {
+                                let i = if r(6) > 0 {
+                                    r(3) as i64 + 1
+                                } else {
+                                    r(9) as i64 - 3
+                                };
+                                i.to_string()
+                            };
+                            let c = match rand(4) {
+                                0 => idx(&mut rand),
+                                1 => format!("{}/{}", idx(&mut rand), idx(&mut rand)),
+                                2 => format!("{}//{}", idx(&mut rand), idx(&mut rand)),
+                                _ => format!(
+                                    "{}/{}/{}",
+                                    idx(&mut rand),
+                                    idx(&mut rand),
+                                    idx(&mut rand)
+                                ),
+                            };
+                            t.push_str(sp);
+                            t.push_str(&c);
+                        }
+                    }
+                    9 => t.push_str(["o a", "g", "g  b c ", "o"][rand(4) as usize]),
+                    10 => t.push_str(
+                        ["usemtl red", "usemtl blue", "usemtl green", "usemtl none"]
+                            [rand(4) as usize],
+                    ),
+                    _ => t.push_str(
+                        ["mtllib a.mtl", "mtllib b.mtl", "# c", "s off"][rand(4) as usize],
+                    ),
+                }
+                t.push_str(["\n", "\r\n"][rand(2) as usize]);
+            }
+            let tobj_ok =
+                tobj::load_obj_buf(&mut std::io::Cursor::new(t.as_bytes()), &options(), loader)
+                    .is_ok();
+            if load_models(&t).is_some() {
+                assert!(tobj_ok, "accepted what tobj rejects: {t:?}");
+                assert_same_as_tobj(&t);
+                same += 1;
+            } else {
+                declined += 1;
+                tobj_only += tobj_ok as usize;
+            }
+        }
+        println!("{same} read the same as tobj, {declined} declined ({tobj_only} read by tobj)");
+        assert!(same > 1000 && declined > 1000, "{same} / {declined}");
+    }
 }

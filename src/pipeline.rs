@@ -36,12 +36,13 @@ use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::overlay::{OverlayParams, add_overlays};
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
+use crate::seam::KnownAzimuths;
 use crate::segment::{
     Cut, CutPiece, SPLIT_PIECE, crossed_planes, cut_core, cut_core_of, default_tolerance,
     plane_heights, sane_tolerance, select_side,
 };
 use crate::split::assemble;
-use crate::unroll::{Fragment, unroll_measured_with};
+use crate::unroll::{Fragment, unroll_measured_known};
 use crate::views::render_side_views;
 use crate::{Error, Result};
 use glam::DVec2;
@@ -103,12 +104,33 @@ pub struct Prepared {
     /// The fit terms of every triangle of `wall`, computed once: a re-cut sums them for the
     /// triangles no plane crosses.
     pub wall_terms: Vec<TriTerms>,
+    /// The natural azimuth of every vertex of `wall` about the seam of `params.seam_deg`,
+    /// computed once: a re-cut's seam split reads them instead of taking their `atan2`.
+    pub wall_azimuths: WallAzimuths,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
     pub curve: GradientCurve,
     pub warnings: Vec<String>,
     pub timings: Timings,
+}
+
+/// The natural azimuths ([`crate::seam::natural_azimuths`]) of a wall's vertices about one
+/// seam.
+#[derive(Clone, Debug, Default)]
+pub struct WallAzimuths {
+    /// The seam they are measured from (radians, as [`seam_rad`] gives it).
+    pub seam_rad: f64,
+    /// One per wall vertex, in `[0, 2π)`.
+    pub phi: Vec<f64>,
+}
+
+/// The seam of `params` in radians, in `[0, 2π)`.
+pub fn seam_rad(params: &Params) -> f64 {
+    params
+        .seam_deg
+        .to_radians()
+        .rem_euclid(std::f64::consts::TAU)
 }
 
 /// Aligns `loaded` on its axis and computes the gradient curve (the expensive stages).
@@ -220,10 +242,15 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let (wall, wall_terms) = timings.time("side", || {
+    let (wall, wall_terms, wall_azimuths) = timings.time("side", || {
         let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
         let terms = wall_tri_terms(&wall);
-        (wall, terms)
+        let seam = seam_rad(params);
+        let azimuths = WallAzimuths {
+            seam_rad: seam,
+            phi: crate::seam::natural_azimuths(&wall.positions, seam),
+        };
+        (wall, terms, azimuths)
     });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
@@ -244,6 +271,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         side: params.side,
         wall,
         wall_terms,
+        wall_azimuths,
         raw_curve,
         curve,
         warnings,
@@ -300,6 +328,10 @@ pub struct Segmentation {
     pub segments: Vec<SegmentInfo>,
     /// The wall's piece of each segment (local coordinates).
     pub pieces: Vec<Mesh>,
+    /// Per piece, the vertex of [`Prepared::wall`] each of its vertices is (an index past the
+    /// wall's vertices for one a cut made); empty for a piece the tilted facets were taken
+    /// from, and for all when the wall was not `Prepared::wall` (another side).
+    pub sources: Vec<Vec<u32>>,
 }
 
 /// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order).
@@ -511,16 +543,17 @@ fn visit_pieces(
 }
 
 /// The pieces of `cut` as compacted meshes (in parallel; as [`crate::segment::cut_by_planes`]
-/// makes them).
-fn piece_meshes(cut: &Cut, has_mat: bool) -> Vec<Mesh> {
-    let n = cut.splitter.len();
-    cut.pieces
-        .par_iter()
+/// makes them), each with the vertex of the cut mesh each of its vertices is.
+fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>)> {
+    let Cut { splitter, pieces } = cut;
+    let n = splitter.len();
+    pieces
+        .into_par_iter()
         .map_init(
             || vec![u32::MAX; n],
             |remap, piece| {
-                let m: &[u32] = if has_mat { &piece.mats } else { &[] };
-                assemble(&cut.splitter, &piece.tris, m, remap)
+                let m = if has_mat { piece.mats } else { Vec::new() };
+                assemble(&splitter, &piece.tris, m, remap)
             },
         )
         .collect()
@@ -534,7 +567,8 @@ fn piece_meshes(cut: &Cut, has_mat: bool) -> Vec<Mesh> {
 /// pieces' meshes to rounding (the same sums in another order).
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (recomputed, recomputed_terms);
-    let (wall, wall_terms) = if params.side == prep.side {
+    let own_wall = params.side == prep.side;
+    let (wall, wall_terms) = if own_wall {
         (&prep.wall, &prep.wall_terms[..])
     } else {
         recomputed = select_side(&prep.body, params.side, CAP_ANGLE_DEG);
@@ -629,23 +663,28 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             fit_sums(&sums[k], &points, bottom, top, params.fit, cylinder)
         })
         .collect();
-    let pieces = piece_meshes(&cut, has_mat);
-    drop(cut);
+    let pieces = piece_meshes(cut, has_mat);
     // Leave out the tilted facets of every fitted piece (in parallel, in order).
-    let kept: Vec<(usize, Frustum, Mesh, crate::facets::Tilted)> = pieces
+    let kept: Vec<(usize, Frustum, Mesh, Vec<u32>, crate::facets::Tilted)> = pieces
         .into_par_iter()
         .zip(fits)
         .enumerate()
-        .filter_map(|(k, (piece, frustum))| {
+        .filter_map(|(k, ((piece, used), frustum))| {
             let frustum = frustum?;
             let (piece, tilted) =
                 crate::facets::drop_tilted_owned(piece, &frustum, params.max_tilt_deg);
-            Some((k, frustum, piece, tilted))
+            let used = if own_wall && tilted.triangles == 0 {
+                used
+            } else {
+                Vec::new()
+            };
+            Some((k, frustum, piece, used, tilted))
         })
         .collect();
     let mut segments = Vec::with_capacity(kept.len());
     let mut pieces = Vec::with_capacity(kept.len());
-    for (k, frustum, piece, tilted) in kept {
+    let mut sources = Vec::with_capacity(kept.len());
+    for (k, frustum, piece, used, tilted) in kept {
         let (bottom, top) = bounds(&cuts, k);
         segments.push(SegmentInfo {
             index: segments.len(),
@@ -657,6 +696,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             tilted,
         });
         pieces.push(piece);
+        sources.push(used);
     }
     if segments.is_empty() {
         return Err(Error::Degenerate {
@@ -670,6 +710,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         cuts,
         segments,
         pieces,
+        sources,
     })
 }
 
@@ -705,15 +746,27 @@ pub fn unroll_all_with(
     angles: bool,
 ) -> Unrolled {
     let inside = params.side == Side::Inner;
-    let seam = params
-        .seam_deg
-        .to_radians()
-        .rem_euclid(std::f64::consts::TAU);
+    let seam = seam_rad(params);
+    // The wall's azimuths serve when they are about this seam.
+    let azimuths = &prep.wall_azimuths;
+    let cached = azimuths.seam_rad.to_bits() == seam.to_bits()
+        && azimuths.phi.len() == prep.wall.positions.len();
     let (fragments, measured): (Vec<Fragment>, Vec<Measured>) = seg
         .segments
         .par_iter()
         .zip(&seg.pieces)
-        .map(|(s, piece)| unroll_measured_with(s.index, piece, &s.frustum, seam, inside, angles))
+        .enumerate()
+        .map(|(k, (s, piece))| {
+            let known = seg
+                .sources
+                .get(k)
+                .filter(|_| cached)
+                .map(|sources| KnownAzimuths {
+                    sources,
+                    phi: &azimuths.phi,
+                });
+            unroll_measured_known(s.index, piece, &s.frustum, seam, inside, angles, known)
+        })
         .unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(prep, params);

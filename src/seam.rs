@@ -69,10 +69,53 @@ const LEVEL_AXIS: u32 = 1;
 /// numbers the vertex copies in order of first use (a table lookup per corner), and the copies'
 /// positions, attributes and azimuths (the `atan2`s) are gathered in parallel.
 pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
+    split_at_seam_known(segment, seam_rad, tol, None)
+}
+
+/// Azimuths known before a seam split, so that it need not take their `atan2`: vertex `v` of
+/// the segment is vertex `sources[v]` of a wall whose vertices have the natural azimuths
+/// `phi` ([`natural_azimuths`] for the same seam); `sources[v] ≥ phi.len()` marks a vertex
+/// the wall does not have (one a plane cut made). Used only when `sources` has one entry per
+/// vertex of the segment.
+#[derive(Clone, Copy, Debug)]
+pub struct KnownAzimuths<'a> {
+    pub sources: &'a [u32],
+    pub phi: &'a [f64],
+}
+
+/// The natural azimuth `atan2(y', x')` in `[0, 2π)` of every point of `positions` about the
+/// seam at `seam_rad` (in parallel): the value [`split_at_seam_tol`] gives a vertex that is
+/// neither on the axis nor on the seam, bit for bit.
+pub fn natural_azimuths(positions: &[DVec3], seam_rad: f64) -> Vec<f64> {
+    let rot = seam_rotation(seam_rad);
+    positions
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&p| natural_azimuth(rot(p)))
+        .collect()
+}
+
+/// The map into the seam frame, `p ↦ (x cos s + y sin s, −x sin s + y cos s)` (`s =
+/// seam_rad`, 0 when not finite).
+fn seam_rotation(seam_rad: f64) -> impl Fn(DVec3) -> DVec2 + Copy + Send + Sync {
+    let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };
+    let (sin, cos) = seam.sin_cos();
+    move |p: DVec3| DVec2::new(p.x * cos + p.y * sin, -p.x * sin + p.y * cos)
+}
+
+/// [`split_at_seam_tol`], taking the natural azimuth of the vertices `known` has from it
+/// instead of computing it (the same values, so the same output bit for bit).
+pub fn split_at_seam_known(
+    segment: &Mesh,
+    seam_rad: f64,
+    tol: f64,
+    known: Option<KnownAzimuths>,
+) -> SeamSplit {
     let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
     let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };
     let (sin, cos) = seam.sin_cos();
-    let rot = move |p: DVec3| DVec2::new(p.x * cos + p.y * sin, -p.x * sin + p.y * cos);
+    let rot = seam_rotation(seam);
+    let known = known.filter(|k| k.sources.len() == segment.positions.len());
     // Unit vector of +y' in local coordinates.
     let ey = DVec3::new(-sin, cos, 0.0);
     let on_axis = move |p: DVec3| p.truncate().length() <= tol;
@@ -199,11 +242,14 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
         if k >= axis_base {
             state.axis_keys[(k - axis_base) as usize].1
         } else {
-            let q = state.seam_q[(k / 2) as usize];
+            let v = (k / 2) as usize;
+            let q = state.seam_q[v];
             if q.y.abs() <= tol && q.x > 0.0 {
                 if k % 2 == 1 { TAU } else { 0.0 }
             } else {
-                natural_azimuth(q)
+                known
+                    .and_then(|c| c.phi.get(*c.sources.get(v)? as usize).copied())
+                    .unwrap_or_else(|| natural_azimuth(q))
             }
         }
     };
@@ -569,6 +615,54 @@ mod tests {
             assert!(m.triangle_area(t) > 0.0, "triangle {t} has no area");
         }
         s
+    }
+
+    /// Bits of a split's vertices, azimuths and triangles.
+    fn split_bits(s: &SeamSplit) -> (Vec<[u64; 3]>, Vec<u64>, Vec<[u32; 3]>) {
+        (
+            s.mesh.positions.iter().map(|&p| bits(p)).collect(),
+            s.phi.iter().map(|f| f.to_bits()).collect(),
+            s.mesh.triangles.clone(),
+        )
+    }
+
+    #[test]
+    fn known_azimuths_give_the_same_split_bit_for_bit() {
+        let m = vase(48, true);
+        let n = m.positions.len() as u32;
+        // A "wall" holding the segment's vertices in reverse order; segment vertex 0 and 5
+        // are marked as not the wall's (their azimuths are computed).
+        let wall: Vec<DVec3> = m.positions.iter().rev().copied().collect();
+        let mut sources: Vec<u32> = (0..n).map(|v| n - 1 - v).collect();
+        sources[0] = n;
+        sources[5] = u32::MAX;
+        for deg in [37.0f64, 37.5, 200.0, -100.0] {
+            let seam = deg.to_radians();
+            let tol = default_tolerance(&m);
+            let phi = natural_azimuths(&wall, seam);
+            let known = KnownAzimuths {
+                sources: &sources,
+                phi: &phi,
+            };
+            let want = split_bits(&split_at_seam_tol(&m, seam, tol));
+            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(known)));
+            assert_eq!(got, want, "seam {deg}°");
+            // Azimuths that are not the wall's would show: the cache is read.
+            let wrong: Vec<f64> = phi.iter().map(|f| f + 1.0).collect();
+            let wrong = KnownAzimuths {
+                sources: &sources,
+                phi: &wrong,
+            };
+            let moved = split_bits(&split_at_seam_known(&m, seam, tol, Some(wrong)));
+            assert_ne!(moved.1, want.1, "seam {deg}°");
+            // A source list of the wrong length is ignored.
+            let short = KnownAzimuths {
+                sources: &sources[1..],
+                phi: &phi,
+            };
+            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(short)));
+            assert_eq!(got, want, "seam {deg}°");
+        }
     }
 
     #[test]

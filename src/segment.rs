@@ -174,11 +174,12 @@ pub fn cut_by_planes_tol(aligned: &Mesh, cuts: &[f64], tol: f64) -> Vec<Mesh> {
     let cut = cut_core(aligned, cuts, tol);
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
     let mut remap = vec![u32::MAX; cut.splitter.len()];
-    cut.pieces
-        .iter()
+    let Cut { splitter, pieces } = cut;
+    pieces
+        .into_iter()
         .map(|piece| {
-            let m: &[u32] = if has_mat { &piece.mats } else { &[] };
-            split::assemble(&cut.splitter, &piece.tris, m, &mut remap)
+            let m = if has_mat { piece.mats } else { Vec::new() };
+            split::assemble(&splitter, &piece.tris, m, &mut remap).0
         })
         .collect()
 }

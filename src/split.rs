@@ -284,18 +284,19 @@ impl<'a> Splitter<'a> {
 }
 
 /// Builds a mesh from the vertices of `verts` and the triangles `tris` with their materials
-/// `mats` (empty = all material 0), keeping only the vertices used (compacted, in first-use
-/// order). `remap` is scratch space of `verts.len()` entries, all `u32::MAX` on entry and on
-/// return.
+/// `mats` (empty = all material 0; taken as the mesh's, not copied), keeping only the
+/// vertices used (compacted, in first-use order). `remap` is scratch space of `verts.len()`
+/// entries, all `u32::MAX` on entry and on return. Also returns, per vertex of the mesh, the
+/// vertex of `verts` it is.
 ///
 /// One sequential pass numbers the vertices in order of first use; their positions and
 /// attributes are then gathered in parallel (large pieces), the same mesh as one pass.
 pub(crate) fn assemble(
     verts: &Splitter,
     tris: &[[u32; 3]],
-    mats: &[u32],
+    mats: Vec<u32>,
     remap: &mut [u32],
-) -> Mesh {
+) -> (Mesh, Vec<u32>) {
     let mut used: Vec<u32> = Vec::new();
     let triangles: Vec<[u32; 3]> = tris
         .iter()
@@ -313,7 +314,7 @@ pub(crate) fn assemble(
     for &v in &used {
         remap[v as usize] = u32::MAX;
     }
-    Mesh {
+    let mesh = Mesh {
         materials: verts.materials().clone(),
         positions: used
             .par_iter()
@@ -337,8 +338,9 @@ pub(crate) fn assemble(
             Vec::new()
         },
         triangles,
-        tri_material: mats.to_vec(),
-    }
+        tri_material: mats,
+    };
+    (mesh, used)
 }
 
 /// Vertices per job of [`assemble`]'s gathers.

@@ -4,7 +4,8 @@ use crate::distortion::{Distortion, Measured, measure_all_with, summarize};
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
 use crate::outline::Outline;
-use crate::seam::split_at_seam;
+use crate::seam::{KnownAzimuths, split_at_seam_known};
+use crate::segment::default_tolerance;
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -62,7 +63,21 @@ pub fn unroll_measured_with(
     inside: bool,
     angles: bool,
 ) -> (Fragment, Measured) {
-    let split = split_at_seam(segment, seam_rad);
+    unroll_measured_known(index, segment, frustum, seam_rad, inside, angles, None)
+}
+
+/// [`unroll_measured_with`], with the natural azimuths of the vertices `known` has (see
+/// [`crate::seam::split_at_seam_known`]): the same fragment bit for bit, fewer `atan2`s.
+pub fn unroll_measured_known(
+    index: usize,
+    segment: &Mesh,
+    frustum: &Frustum,
+    seam_rad: f64,
+    inside: bool,
+    angles: bool,
+    known: Option<KnownAzimuths>,
+) -> (Fragment, Measured) {
+    let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known);
     let plane: Vec<DVec2> = split
         .mesh
         .positions

@@ -274,3 +274,53 @@ fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
     assert!(ink(0.25, 66.0), "top arm reaches right");
     assert!(!ink(0.25, 49.0), "middle arm is shorter");
 }
+
+#[test]
+fn the_wall_azimuths_cached_by_prepare_change_no_bit_of_the_rollout() {
+    let (mesh, _) = synth::sample(SampleKind::Vase);
+    let params = Params::default();
+    let prep = prepared(mesh, &params);
+    assert_eq!(prep.wall_azimuths.phi.len(), prep.wall.positions.len());
+    // The same model without the cache: every azimuth is computed by the seam split.
+    let mut bare = prep.clone();
+    bare.wall_azimuths = Default::default();
+    let other_seam = Params {
+        seam_deg: 123.0,
+        ..params.clone()
+    };
+    let tilted = Params {
+        max_tilt_deg: 45.0,
+        ..params.clone()
+    };
+    for (name, p) in [
+        ("default", &params),
+        ("seam 123°", &other_seam),
+        ("tilt 45°", &tilted),
+    ] {
+        let seg = segment(&prep, p).unwrap();
+        assert_eq!(seg.sources.len(), seg.pieces.len(), "{name}");
+        for (piece, sources) in seg.pieces.iter().zip(&seg.sources) {
+            assert!(sources.is_empty() || sources.len() == piece.positions.len());
+            // A vertex from the wall is that vertex of the wall.
+            for (v, &s) in sources.iter().enumerate() {
+                if let Some(w) = prep.wall.positions.get(s as usize) {
+                    assert_eq!(*w, piece.positions[v], "{name}");
+                }
+            }
+        }
+        if name == "default" {
+            assert!(seg.sources.iter().all(|s| !s.is_empty()), "no cache used");
+        }
+        let cached = unroll_all(&prep, &seg, p);
+        let computed = unroll_all(&bare, &seg, p);
+        for (a, b) in cached.fragments.iter().zip(&computed.fragments) {
+            assert_eq!(format!("{:?}", a.mesh), format!("{:?}", b.mesh), "{name}");
+            assert_eq!(format!("{:?}", a.plane), format!("{:?}", b.plane), "{name}");
+        }
+        assert_eq!(
+            format!("{:?}", cached.distortion),
+            format!("{:?}", computed.distortion),
+            "{name}"
+        );
+    }
+}

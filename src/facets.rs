@@ -47,8 +47,19 @@ const PAR_MIN: usize = 16384;
 /// left out. The test is [`tilt_deg`]'s without the `acos`: a facet is left out when
 /// `cos θ < cos(max_deg)` (`acos` decreases), all of them with a normal when `max_deg < 0`.
 pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
+    let (piece, tilted, _) = drop_tilted_used(piece, frustum, max_deg);
+    (piece, tilted)
+}
+
+/// [`drop_tilted_owned`], also returning, when facets were left out (and the vertices
+/// renumbered), the vertex of `piece` each vertex of the result is.
+pub(crate) fn drop_tilted_used(
+    piece: Mesh,
+    frustum: &Frustum,
+    max_deg: f64,
+) -> (Mesh, Tilted, Option<Vec<u32>>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
-        return (piece, Tilted::default());
+        return (piece, Tilted::default(), None);
     }
     let cos_max = if max_deg < 0.0 {
         f64::INFINITY
@@ -94,12 +105,10 @@ pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh,
         tilted.area += piece.triangle_area(t);
     }
     if tilted.triangles == 0 {
-        return (piece, tilted);
+        return (piece, tilted, None);
     }
-    (
-        crate::segment::filter_triangles_par(&piece, |t| !drop[t]),
-        tilted,
-    )
+    let (kept, used) = crate::segment::filter_triangles_par_used(&piece, |t| !drop[t]);
+    (kept, tilted, Some(used))
 }
 
 /// `cos θ` of [`tilt_deg`] (in `0..=1`), or `None` as there.

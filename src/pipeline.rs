@@ -329,8 +329,8 @@ pub struct Segmentation {
     /// The wall's piece of each segment (local coordinates).
     pub pieces: Vec<Mesh>,
     /// Per piece, the vertex of [`Prepared::wall`] each of its vertices is (an index past the
-    /// wall's vertices for one a cut made); empty for a piece the tilted facets were taken
-    /// from, and for all when the wall was not `Prepared::wall` (another side).
+    /// wall's vertices for one a cut made); empty for all when the wall was not
+    /// `Prepared::wall` (another side).
     pub sources: Vec<Vec<u32>>,
 }
 
@@ -671,12 +671,16 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .enumerate()
         .filter_map(|(k, ((piece, used), frustum))| {
             let frustum = frustum?;
-            let (piece, tilted) =
-                crate::facets::drop_tilted_owned(piece, &frustum, params.max_tilt_deg);
-            let used = if own_wall && tilted.triangles == 0 {
-                used
-            } else {
-                Vec::new()
+            let (piece, tilted, kept) =
+                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg);
+            let used = match kept {
+                _ if !own_wall => Vec::new(),
+                None => used,
+                // Vertex v of the kept piece is vertex kept[v] of the cut piece.
+                Some(kept) => kept
+                    .iter()
+                    .map(|&v| used.get(v as usize).copied().unwrap_or(u32::MAX))
+                    .collect(),
             };
             Some((k, frustum, piece, used, tilted))
         })

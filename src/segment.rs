@@ -94,6 +94,15 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
 /// [`Mesh::filter_triangles`] (the same mesh), with only the vertex numbering in order:
 /// the kept triangles are found and the vertex data gathered in parallel.
 pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + Sync) -> Mesh {
+    filter_triangles_par_used(mesh, keep).0
+}
+
+/// [`filter_triangles_par`], also returning, per vertex of the result, the vertex of `mesh`
+/// it is.
+pub(crate) fn filter_triangles_par_used(
+    mesh: &Mesh,
+    keep: impl Fn(usize) -> bool + Sync,
+) -> (Mesh, Vec<u32>) {
     let kept: Vec<u32> = (0..mesh.triangles.len())
         .into_par_iter()
         .with_min_len(8192)
@@ -116,14 +125,15 @@ pub(crate) fn filter_triangles_par(mesh: &Mesh, keep: impl Fn(usize) -> bool + S
         })
         .collect();
     drop(remap);
-    Mesh {
+    let out = Mesh {
         materials: mesh.materials.clone(),
         positions: gather(&mesh.positions, &used),
         uvs: gather(&mesh.uvs, &used),
         colors: gather(&mesh.colors, &used),
         tri_material: gather(&mesh.tri_material, &kept),
         triangles,
-    }
+    };
+    (out, used)
 }
 
 /// `src[i]` for every `i` of `idx`, in order, in parallel (empty when `src` is: an attribute

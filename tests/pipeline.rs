@@ -300,7 +300,7 @@ fn the_wall_azimuths_cached_by_prepare_change_no_bit_of_the_rollout() {
         let seg = segment(&prep, p).unwrap();
         assert_eq!(seg.sources.len(), seg.pieces.len(), "{name}");
         for (piece, sources) in seg.pieces.iter().zip(&seg.sources) {
-            assert!(sources.is_empty() || sources.len() == piece.positions.len());
+            assert_eq!(sources.len(), piece.positions.len(), "{name}");
             // A vertex from the wall is that vertex of the wall.
             for (v, &s) in sources.iter().enumerate() {
                 if let Some(w) = prep.wall.positions.get(s as usize) {
@@ -308,9 +308,12 @@ fn the_wall_azimuths_cached_by_prepare_change_no_bit_of_the_rollout() {
                 }
             }
         }
-        if name == "default" {
-            assert!(seg.sources.iter().all(|s| !s.is_empty()), "no cache used");
-        }
+        let dropped: usize = seg.segments.iter().map(|s| s.tilted.triangles).sum();
+        assert_eq!(
+            dropped > 0,
+            name.starts_with("tilt"),
+            "{name}: {dropped} dropped"
+        );
         let cached = unroll_all(&prep, &seg, p);
         let computed = unroll_all(&bare, &seg, p);
         for (a, b) in cached.fragments.iter().zip(&computed.fragments) {

@@ -5,7 +5,7 @@
 //! per re-cut, and a checksum of the output (fragment count, triangles, L2) to compare builds.
 use potroll::bench::cpu_ns;
 use potroll::params::Params;
-use potroll::synth::{self, SampleKind};
+use potroll::synth;
 use std::time::Instant;
 
 fn main() {
@@ -16,18 +16,8 @@ fn main() {
         .unwrap_or(101_200.0);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(40);
     let angles = args.next().is_some_and(|a| a == "angles");
-    let scale = (target / 101_200.0).sqrt();
-    let (mut spec, bands, borders) = synth::sample_spec(SampleKind::Vase);
-    spec.around = (400.0 * scale).round() as usize;
-    spec.rings_per_span = ((18.0 * scale).round() as usize).max(1);
-    let paint = synth::band_painter(bands, borders);
-    let mesh = synth::revolve(&spec, &paint);
     let params = Params::default();
-    let loaded = potroll::io::Loaded {
-        mesh,
-        warnings: vec![],
-        units: None,
-    };
+    let loaded = synth::scaled_vase(target);
     let prep = potroll::pipeline::prepare("vase", loaded, &params).expect("prepare");
     let (c0, w0) = (cpu_ns(), Instant::now());
     let mut last = None;

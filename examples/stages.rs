@@ -9,7 +9,7 @@ use potroll::params::FitKind;
 use potroll::params::Params;
 use potroll::seam::split_at_seam;
 use potroll::segment::cut_by_planes;
-use potroll::synth::{self, SampleKind};
+use potroll::synth;
 use std::time::Instant;
 
 fn main() {
@@ -17,19 +17,9 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(101_200.0);
-    let scale = (target / 101_200.0).sqrt();
     let runs = if target > 200_000.0 { 5 } else { 15 };
-    let (mut spec, bands, borders) = synth::sample_spec(SampleKind::Vase);
-    spec.around = (400.0 * scale).round() as usize;
-    spec.rings_per_span = ((18.0 * scale).round() as usize).max(1);
-    let paint = synth::band_painter(bands, borders);
-    let mesh = synth::revolve(&spec, &paint);
     let params = Params::default();
-    let loaded = potroll::io::Loaded {
-        mesh,
-        warnings: vec![],
-        units: None,
-    };
+    let loaded = synth::scaled_vase(target);
     let prep = potroll::pipeline::prepare("vase-100k", loaded, &params).expect("prepare");
     let seg = potroll::pipeline::segment(&prep, &params).expect("segment");
     println!(

@@ -24,6 +24,7 @@ pub mod export;
 pub mod facets;
 pub mod frustum;
 pub mod handles;
+pub mod hashing;
 pub mod io;
 pub mod layout;
 pub mod linework;

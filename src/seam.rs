@@ -1,8 +1,9 @@
 //! Splitting a segment along the seam half-plane so that no triangle spans it.
 
+use crate::hashing::IndexMap;
 use crate::mesh::Mesh;
 use crate::segment::default_tolerance;
-use crate::split::{Class, IndexMap, Splitter, classify};
+use crate::split::{Class, Splitter, classify};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};

@@ -9,46 +9,10 @@
 //! edge share it. A corner on the level set is never moved and never produces a sliver: the
 //! triangle goes whole to the side of its other corners, or is split through that corner.
 
+use crate::hashing::IndexMap;
 use crate::mesh::Mesh;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
-/// A multiplicative hasher for the small integer keys of the edge caches (the standard
-/// SipHash showed in the profile of a re-cut): each `u32`/`u64` written is mixed into the
-/// state by `h ← (rotl(h, 5) ⊕ x) · K`, `K` odd. Not resistant to chosen keys, which the
-/// caches do not need (their keys are vertex indices); lookups give the same answers as with
-/// any other hasher.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct IndexHasher(u64);
-
-/// The multiplier of [`IndexHasher`] (an odd 64-bit constant with well-spread bits).
-const HASH_K: u64 = 0x517c_c1b7_2722_0a95;
-
-impl Hasher for IndexHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    #[inline]
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    #[inline]
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(HASH_K);
-    }
-    #[inline]
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-/// A hash map keyed by vertex indices, with [`IndexHasher`].
-pub(crate) type IndexMap<K, V> = HashMap<K, V, BuildHasherDefault<IndexHasher>>;
 
 /// Side of a level set, from the classification of a value with a tolerance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

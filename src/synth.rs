@@ -366,6 +366,21 @@ pub fn triangle_count(spec: &PotSpec) -> usize {
     2 * cells + if base { n } else { 0 }
 }
 
+/// The banded sample vase with its rings around and per span scaled by
+/// `√(triangles / 101 200)` from 400 and 18 (about `triangles` triangles), as if loaded from a
+/// file: the pot of `examples/stages` and `examples/recut`.
+pub fn scaled_vase(triangles: f64) -> crate::io::Loaded {
+    let scale = (triangles / 101_200.0).sqrt();
+    let (mut spec, bands, borders) = sample_spec(SampleKind::Vase);
+    spec.around = (400.0 * scale).round() as usize;
+    spec.rings_per_span = ((18.0 * scale).round() as usize).max(1);
+    crate::io::Loaded {
+        mesh: revolve(&spec, &band_painter(bands, borders)),
+        warnings: vec![],
+        units: None,
+    }
+}
+
 /// `spec` refined or coarsened to about `triangles` triangles: `around` and
 /// `rings_per_span` are scaled by the same factor `√(triangles / now)` (so the cells keep
 /// their shape), then `around` is chosen to come nearest to the target with that ring

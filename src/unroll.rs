@@ -50,24 +50,13 @@ pub fn unroll_measured(
     seam_rad: f64,
     inside: bool,
 ) -> (Fragment, Measured) {
-    unroll_measured_with(index, segment, frustum, seam_rad, inside, true)
+    unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None)
 }
 
 /// [`unroll_measured`], measuring the corner-angle error only when `angles` (see
-/// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN).
-pub fn unroll_measured_with(
-    index: usize,
-    segment: &Mesh,
-    frustum: &Frustum,
-    seam_rad: f64,
-    inside: bool,
-    angles: bool,
-) -> (Fragment, Measured) {
-    unroll_measured_known(index, segment, frustum, seam_rad, inside, angles, None)
-}
-
-/// [`unroll_measured_with`], with the natural azimuths of the vertices `known` has (see
-/// [`crate::seam::split_at_seam_known`]): the same fragment bit for bit, fewer `atan2`s.
+/// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN), with the
+/// natural azimuths of the vertices `known` has (see [`crate::seam::split_at_seam_known`]):
+/// the same fragment bit for bit as without them, fewer `atan2`s.
 pub fn unroll_measured_known(
     index: usize,
     segment: &Mesh,

@@ -21,9 +21,9 @@
 //! Numbers are parsed by `str::parse::<f32>` as in tobj, so every value is bit for bit the
 //! same; `tests::same_as_tobj_*` check whole models field by field.
 
+use crate::hashing::IndexMap;
 use rayon::prelude::*;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
 /// tobj's marker for a corner without a texture coordinate or normal (`usize::MAX` there).
@@ -441,27 +441,6 @@ where
     plan
 }
 
-/// A multiplicative hash for the few `(v, vt, vn)` keys of the overflow map.
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-}
-
 /// tobj's `export_faces` for one model: corners numbered in order of first appearance,
 /// triangulated (quads as `abc acd`, polygons as fans from the first corner).
 fn export(data: &Data, m: &Planned) -> Option<tobj::Model> {
@@ -479,7 +458,7 @@ fn export(data: &Data, m: &Planned) -> Option<tobj::Model> {
     } else {
         Vec::new()
     };
-    let mut more: HashMap<[u32; 3], u32, BuildHasherDefault<KeyHasher>> = HashMap::default();
+    let mut more: IndexMap<[u32; 3], u32> = IndexMap::default();
     let mut keys: Vec<[u32; 3]> = Vec::new();
     let mut indices: Vec<u32> = Vec::with_capacity(3 * n_corners);
     let mut add = |k: [u32; 3], indices: &mut Vec<u32>| -> Option<()> {

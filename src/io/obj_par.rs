@@ -5,7 +5,7 @@
 //! tobj's.
 //!
 //! tobj reads line by line, one `String` per line, and numbers vertices through a `HashMap`
-//! keyed by `(v, vt, vn)`: about 1.3 µs per triangle, most of a 2 M-triangle load. Here:
+//! keyed by `(v, vt, vn)`: 0.5–1.3 µs per triangle here, most of a 2 M-triangle load. Here:
 //!
 //! 1. The text is cut into line-aligned chunks, and every chunk is parsed in parallel into
 //!    its `v` / `vt` / `vn` numbers, its face corners (absolute 0-based indices, with the

@@ -203,17 +203,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     // The starts are refined in parallel, then compared in order (the first of equals wins).
     let refined: Vec<spread::Refined> = starts
         .par_iter()
-        .map(|(line, _)| {
-            spread::refine(
-                &coarse,
-                *line,
-                coarse_slices,
-                1e-4,
-                size,
-                COARSE_ITERS,
-                spread::HUBER_ITERS,
-            )
-        })
+        .map(|(line, _)| spread::refine(&coarse, *line, coarse_slices, 1e-4, size, COARSE_ITERS))
         .collect();
     let mut best: Option<(spread::Refined, &str)> = None;
     for (r, (_, name)) in refined.into_iter().zip(&starts) {
@@ -229,7 +219,6 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         params.angle_tol,
         size,
         MAX_ITERS,
-        spread::HUBER_ITERS,
     );
     if !fit.line.a.is_finite() || !fit.line.c.is_finite() {
         return None;

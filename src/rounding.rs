@@ -56,6 +56,21 @@ pub fn round(x: f64) -> f64 {
     }
 }
 
+/// `⌊x⌋` as an integer, for `|x| < 2⁶²`: the truncating cast less one when it overshot. No
+/// branch (a data-dependent branch per triangle row mispredicts often) and no libm call.
+#[inline(always)]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
+}
+
+/// `⌈x⌉` as an integer, for `|x| < 2⁶²` (see [`floor_i64`]).
+#[inline(always)]
+pub fn ceil_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t + i64::from((t as f64) < x)
+}
+
 /// `v.clamp(0.0, 1.0) * 255.0` rounded half away from zero to a byte, as
 /// `(v.clamp(0.0, 1.0) * 255.0).round() as u8` gives it (NaN → 0), without the libm call.
 #[inline]
@@ -127,6 +142,21 @@ mod tests {
             assert!(same(floor(x), x.floor()), "floor {x:e}");
             assert!(same(ceil(x), x.ceil()), "ceil {x:e}");
             assert!(same(round(x), x.round()), "round {x:e}");
+        }
+    }
+
+    #[test]
+    fn integer_roundings_match_std() {
+        let mut xs = vec![
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-300, -1e-300, 4e18, -4e18,
+        ];
+        for k in -2000..=2000 {
+            let x = k as f64 / 7.0;
+            xs.extend([x, x.next_up(), x.next_down()]);
+        }
+        for x in xs {
+            assert_eq!(floor_i64(x), x.floor() as i64, "floor {x:e}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "ceil {x:e}");
         }
     }
 

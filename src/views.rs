@@ -24,6 +24,7 @@
 //! work is shared between threads and nothing is allocated per pixel.
 
 use crate::mesh::Mesh;
+use crate::rounding::{ceil_i64, floor_i64};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -232,24 +233,9 @@ fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
     // ⌈lo − ½ − 10⁻⁷⌉ clamped to 0 and ⌊hi − ½ + 10⁻⁷⌋ clamped to n − 1. The arguments are
     // first clamped to [−1, n], which changes neither clamped result, so the integer
     // roundings below cannot overflow.
-    let k0 = ceil_int((lo - 0.5 - 1e-7).max(-1.0)).max(0);
-    let k1 = floor_int((hi - 0.5 + 1e-7).min(n as f64)).min(n as i64 - 1);
+    let k0 = ceil_i64((lo - 0.5 - 1e-7).max(-1.0)).max(0);
+    let k1 = floor_i64((hi - 0.5 + 1e-7).min(n as f64)).min(n as i64 - 1);
     (k0 <= k1).then_some((k0 as usize, k1 as usize))
-}
-
-/// `⌈x⌉` as an integer, for `|x| < 2⁶²`: the truncating cast plus one when it fell short.
-/// No branch (a data-dependent branch per triangle row mispredicts often) and no libm call.
-#[inline(always)]
-fn ceil_int(x: f64) -> i64 {
-    let t = x as i64;
-    t + i64::from((t as f64) < x)
-}
-
-/// `⌊x⌋` as an integer, for `|x| < 2⁶²` (see [`ceil_int`]).
-#[inline(always)]
-fn floor_int(x: f64) -> i64 {
-    let t = x as i64;
-    t - i64::from((t as f64) > x)
 }
 
 /// A strip's z-buffer: depth, triangle and barycentrics per pixel, reused from strip to strip
@@ -332,7 +318,7 @@ fn render_strip(
             // x1 − x0 + 1 and hi to at least −1 (both may be huge for a nearly parallel edge)
             // leaves the span, or its emptiness, as it is.
             let last = (x1 - x0) as f64;
-            let (k0, k1) = (ceil_int(lo.min(last + 1.0)), floor_int(hi.max(-1.0)));
+            let (k0, k1) = (ceil_i64(lo.min(last + 1.0)), floor_i64(hi.max(-1.0)));
             if k0 > k1 {
                 continue;
             }

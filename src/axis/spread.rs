@@ -32,7 +32,7 @@ use glam::DVec3;
 pub(super) const MIN_SIDE_SHARE: f64 = 0.2;
 
 /// Iterations with Huber weights before switching to Tukey's biweight.
-pub(super) const HUBER_ITERS: usize = 3;
+const HUBER_ITERS: usize = 3;
 
 /// Where the refinement ended.
 #[derive(Clone, Copy, Debug)]
@@ -242,11 +242,9 @@ fn robust_weights(g: &Geometry, e: &[f64], tukey: bool) -> (Vec<f64>, f64) {
     (w, sigma)
 }
 
-/// Minimises the robust radius spread from `start`. The first `huber_iters` iterations use
-/// Huber weights, the rest Tukey's biweight (`huber_iters = 0`: Tukey from the start, for a
-/// start that an earlier refinement has already brought close). Stops when a step moves the
-/// direction by less than `angle_tol` radians and the line by less than `angle_tol · size`
-/// (model units), after the Huber warm-up, or after `max_iter` iterations.
+/// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
+/// less than `angle_tol` radians and the line by less than `angle_tol · size` (model units),
+/// after the Huber warm-up, or after `max_iter` iterations.
 pub(super) fn refine(
     samples: &[Sample],
     start: Line,
@@ -254,13 +252,12 @@ pub(super) fn refine(
     angle_tol: f64,
     size: f64,
     max_iter: usize,
-    huber_iters: usize,
 ) -> Refined {
     let mut line = start;
     let mut g = geometry(samples, &line, slices);
     let fits = fit_groups(&g, &g.geo);
     let e = residuals(&g, &fits);
-    let (mut w, mut sigma) = robust_weights(&g, &e, huber_iters == 0);
+    let (mut w, mut sigma) = robust_weights(&g, &e, false);
     let mut lambda = 1e-3;
     let mut converged = false;
     let mut iterations = 0;
@@ -342,7 +339,7 @@ pub(super) fn refine(
             }
             lambda *= 4.0;
         }
-        let tukey = it + 1 >= huber_iters;
+        let tukey = it + 1 >= HUBER_ITERS;
         match accepted {
             Some((trial, gt, et, step)) => {
                 line = trial.recentred(&gt.h);
@@ -350,7 +347,7 @@ pub(super) fn refine(
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
                 (w, sigma) = robust_weights(&gt, &et, tukey);
                 g = geometry(samples, &line, slices);
-                if small && it + 1 > huber_iters {
+                if small && it + 1 > HUBER_ITERS {
                     converged = true;
                     break;
                 }
@@ -359,7 +356,7 @@ pub(super) fn refine(
                 // No descent at any damping: a minimum for these weights.
                 (w, sigma) = robust_weights(&g, &e, tukey);
                 lambda = 1e-3;
-                if it + 1 > huber_iters {
+                if it + 1 > HUBER_ITERS {
                     converged = true;
                     break;
                 }
@@ -438,7 +435,7 @@ mod tests {
             c: DVec3::new(0.8, -0.5, 3.0),
             a: DVec3::new(0.05, 0.03, 1.0).normalize(),
         };
-        let out = refine(&s, start, 16, 1e-9, 40.0, 60, HUBER_ITERS);
+        let out = refine(&s, start, 16, 1e-9, 40.0, 60);
         assert!(out.converged, "{out:?}");
         assert!(out.line.a.dot(DVec3::Z).abs() > (1e-7f64).cos(), "{out:?}");
         let d = out

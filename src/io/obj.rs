@@ -193,18 +193,8 @@ pub(super) fn fast_models<ML>(bytes: &[u8], loader: ML) -> Option<Vec<tobj::Mode
 where
     ML: Fn(&Path) -> tobj::MTLLoadResult,
 {
-    let mut bounds = Vec::with_capacity(bytes.len() / FAST_CHUNK + 1);
-    let mut start = 0;
-    while start < bytes.len() {
-        let mut end = (start + FAST_CHUNK).min(bytes.len());
-        while end < bytes.len() && bytes[end - 1] != b'\n' {
-            end += 1;
-        }
-        bounds.push(start..end);
-        start = end;
-    }
     // A newline byte is never inside a UTF-8 sequence, so the chunks validate separately.
-    let chunks: Vec<&str> = bounds
+    let chunks: Vec<&str> = line_bounds(bytes, FAST_CHUNK)
         .into_par_iter()
         .map(|r| std::str::from_utf8(&bytes[r]).ok())
         .collect::<Option<_>>()?;
@@ -217,15 +207,23 @@ const PRESCAN_CHUNK: usize = 1 << 20;
 /// `text` cut into pieces of about `size` bytes, each ending just after a newline (the last
 /// at the end of the text), so that their lines are the text's lines.
 fn line_chunks(text: &str, size: usize) -> Vec<&str> {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(text.len() / size.max(1) + 1);
+    line_bounds(text.as_bytes(), size)
+        .into_iter()
+        .map(|r| &text[r])
+        .collect()
+}
+
+/// The byte ranges of [`line_chunks`] in `bytes` (each ends just after a `\n` byte, the last
+/// at the end).
+fn line_bounds(bytes: &[u8], size: usize) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::with_capacity(bytes.len() / size.max(1) + 1);
     let mut start = 0;
-    while start < text.len() {
-        let mut end = (start + size.max(1)).min(text.len());
-        while end < text.len() && bytes[end - 1] != b'\n' {
+    while start < bytes.len() {
+        let mut end = (start + size.max(1)).min(bytes.len());
+        while end < bytes.len() && bytes[end - 1] != b'\n' {
             end += 1;
         }
-        out.push(&text[start..end]);
+        out.push(start..end);
         start = end;
     }
     out

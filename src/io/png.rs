@@ -53,7 +53,6 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
             "cannot allocate a {width_px}×{height_px} pixel preview"
         ))
     };
-    let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(no_pixmap)?;
     let transform =
         Transform::from_scale((width_px as f64 / w) as f32, (height_px as f64 / h) as f32);
     // Two strips (top and bottom half) rendered at once, each on its own pixmap with the
@@ -73,9 +72,10 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
         resvg::render(&tree, moved, &mut part.as_mut());
         Some(part)
     };
-    if split == 0 {
-        pixmap = strip(0, height_px).ok_or_else(no_pixmap)?;
+    let pixmap = if split == 0 {
+        strip(0, height_px).ok_or_else(no_pixmap)?
     } else {
+        let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(no_pixmap)?;
         let (top, bottom) = rayon::join(
             || strip(0, split + OVERLAP),
             || strip(split - OVERLAP, height_px - split + OVERLAP),
@@ -85,7 +85,8 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
         let skip = OVERLAP as usize * width_px as usize * 4;
         pixmap.data_mut()[..cut].copy_from_slice(&top.data()[..cut]);
         pixmap.data_mut()[cut..].copy_from_slice(&bottom.data()[skip..]);
-    }
+        pixmap
+    };
     encode_opaque(&pixmap).map_err(|e| err(format!("PNG encoding failed: {e}")))
 }
 

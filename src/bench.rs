@@ -44,11 +44,13 @@ const RECUT_RUNS: usize = 5;
 /// The stage columns of the table, each the sum of the report's stages listed. `export` is
 /// the export's wall time (bake, drawing, the four files made and written: the OBJ is made
 /// beside the rest, so its stages overlap); `bake` and `png` are parts of it, shown alone.
+/// Stages `prepare` runs beside another (shape beside the axis, holes beside the handles,
+/// side beside the views) are inside that one's time and not added again.
 const COLUMNS: [(&str, &[&str]); 9] = [
     ("load", &["load"]),
-    ("axis", &["shape", "axis", "align"]),
+    ("axis", &["axis", "align"]),
     ("handles", &["weld", "handles"]),
-    ("views", &["views", "curve", "side"]),
+    ("views", &["views", "curve"]),
     ("segment", &["segment"]),
     ("unroll", &["unroll"]),
     ("export", &["export"]),

@@ -149,9 +149,15 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no triangles".into(),
         });
     }
-    let shape = timings.time("shape", || {
-        crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL)
-    });
+    // The shape test (flat? isotropic?) runs beside the axis estimate; "axis" is the wall
+    // time of both, "shape" the test's own.
+    let axis_start = Instant::now();
+    let ((shape, shape_ms), axis) = rayon::join(
+        || timed(|| crate::shape::classify(&mesh, FLAT_REL, ISOTROPIC_REL)),
+        || estimate_axis(&mesh, &AxisParams::default()),
+    );
+    timings.0.push(("axis", ms_since(axis_start)));
+    timings.0.push(("shape", shape_ms));
     match shape {
         crate::shape::Shape::Flat => {
             let n = mesh.triangles.len();
@@ -170,12 +176,10 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ),
         _ => {}
     }
-    let axis = timings
-        .time("axis", || estimate_axis(&mesh, &AxisParams::default()))
-        .ok_or_else(|| Error::Degenerate {
-            path: path.clone(),
-            message: "the model has no surface area, so it has no axis".into(),
-        })?;
+    let axis = axis.ok_or_else(|| Error::Degenerate {
+        path: path.clone(),
+        message: "the model has no surface area, so it has no axis".into(),
+    })?;
     let axis = if params.flip { flipped(axis) } else { axis };
     let axis = foot_origin(&mesh, axis);
     if axis.residual > RESIDUAL_WARNING {
@@ -203,33 +207,57 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     }
     let (units, note) = resolve_units(params.units, format_units, height);
     warnings.extend(note);
-    // One welding by position serves the hole count and the handle detection.
+    // One welding by position serves the hole count and the handle detection, which run side
+    // by side: "handles" is the wall time of both, "holes" the count's own.
     let handle_params = HandleParams::default();
-    let (weld, holes) = timings.time("weld", || {
-        let weld = crate::handles::weld_vertices(&aligned, handle_params.weld_frac);
-        let holes = crate::shape::interior_boundary_edges_welded(&aligned, &weld, 0.02);
-        (weld, holes)
+    let weld = timings.time("weld", || {
+        crate::handles::weld_vertices(&aligned, handle_params.weld_frac)
     });
+    let handles_start = Instant::now();
+    let ((holes, holes_ms), handles) = rayon::join(
+        || timed(|| crate::shape::interior_boundary_edges_welded(&aligned, &weld, 0.02)),
+        || {
+            if params.keep_handles {
+                Handles::default()
+            } else {
+                detect_handles_welded(&aligned, &handle_params, Some(&weld))
+            }
+        },
+    );
+    timings.0.push(("handles", ms_since(handles_start)));
+    timings.0.push(("holes", holes_ms));
     if holes > 0 {
         warnings.push(format!(
             "the mesh has holes ({holes} open edges away from its rim and foot): they stay \
              gaps in the rollout"
         ));
     }
-    let handles = if params.keep_handles {
-        Handles::default()
-    } else {
-        timings.time("handles", || {
-            detect_handles_welded(&aligned, &handle_params, Some(&weld))
-        })
-    };
     let body = if handles.count() == 0 {
         aligned.clone()
     } else {
         warnings.push(crate::handles::summary(&handles, aligned.triangles.len()));
         aligned.filter_triangles(|t| !handles.is_flagged(t))
     };
-    let views = timings.time("views", || render_side_views(&body, params.view_px.max(16)));
+    // The wall is selected beside the side views (both read only the body): "views" is the
+    // wall time of both, "side" the selection's own.
+    let views_start = Instant::now();
+    let (views, ((wall, wall_terms, wall_azimuths), side_ms)) = rayon::join(
+        || render_side_views(&body, params.view_px.max(16)),
+        || {
+            timed(|| {
+                let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
+                let terms = wall_tri_terms(&wall);
+                let seam = seam_rad(params);
+                let azimuths = WallAzimuths {
+                    seam_rad: seam,
+                    phi: crate::seam::natural_azimuths(&wall.positions, seam),
+                };
+                (wall, terms, azimuths)
+            })
+        },
+    );
+    timings.0.push(("views", ms_since(views_start)));
+    timings.0.push(("side", side_ms));
     let raw_curve = timings.time("curve", || gradient_curve(&views));
     if raw_curve.raw_max <= 0.0 {
         let why = if !mesh.has_texture() && mesh.colors.is_empty() {
@@ -242,16 +270,6 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let (wall, wall_terms, wall_azimuths) = timings.time("side", || {
-        let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
-        let terms = wall_tri_terms(&wall);
-        let seam = seam_rad(params);
-        let azimuths = WallAzimuths {
-            seam_rad: seam,
-            phi: crate::seam::natural_azimuths(&wall.positions, seam),
-        };
-        (wall, terms, azimuths)
-    });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -277,6 +295,18 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         warnings,
         timings,
     })
+}
+
+/// `f()` and its wall time, ms: for a stage run beside another, whose time is pushed after.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = Instant::now();
+    let out = f();
+    (out, ms_since(start))
+}
+
+/// Milliseconds since `start`.
+fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
 }
 
 /// The axis turned upside down (`--flip`).

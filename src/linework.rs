@@ -136,25 +136,35 @@ fn field_histogram(y: &[f64]) -> [u64; 256] {
 ///
 /// `y`: `w × h` row-major, NaN where transparent.
 pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
+    flatten_shading_owned(y.to_vec(), w, h, r)
+}
+
+/// [`flatten_shading`] taking the luminance by value: an evenly lit (or plain) image is
+/// given back as it came, and the rounds work in one image buffer besides `y` (a round's
+/// clay mask is read only while its tables are built, and every output pixel depends only
+/// on `y` and the tables, so the round's output overwrites the image it was masked by).
+/// Fewer fresh pages than a copy per round: on a 1.6 Mpx bake they cost as much as the
+/// arithmetic.
+pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f64> {
     const ROUNDS: usize = 3;
     // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
     const EVEN_LIGHT: f64 = 0.01;
-    let mut flat = y.to_vec();
     if w == 0 || h == 0 || y.len() != w * h {
-        return flat;
+        return y;
     }
-    // Summed-area tables of the clay's luminance and count, (w+1) × (h+1), and the next
-    // round's image: allocated once (every round rewrites all of them but the tables' zero
-    // first row and column), so the rounds do not fault fresh pages in.
+    // Summed-area tables of the clay's luminance and count, (w+1) × (h+1): allocated once
+    // (every round rewrites all of them but the tables' zero first row and column).
     let stride = w + 1;
     let mut sum = vec![0.0f64; stride * (h + 1)];
     let mut cnt = vec![0u32; stride * (h + 1)];
-    let mut next = vec![f64::NAN; w * h];
+    // The current image when it is no longer `y` itself (after the first round).
+    let mut flat: Option<Vec<f64>> = None;
     for _ in 0..ROUNDS {
-        let Some((t, _, _)) = otsu(&field_histogram(&flat)) else {
-            return flat;
+        let cur: &[f64] = flat.as_deref().unwrap_or(&y);
+        let Some((t, _, _)) = otsu(&field_histogram(cur)) else {
+            return flat.unwrap_or(y);
         };
-        let clay = |i: usize| flat[i].is_finite() && flat[i] >= t;
+        let clay = |i: usize| cur[i].is_finite() && cur[i] >= t;
         let (mut total, mut n) = (0.0, 0u64);
         for j in 0..h {
             let (mut row_s, mut row_c) = (0.0, 0u32);
@@ -172,7 +182,7 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
             }
         }
         if n == 0 {
-            return flat;
+            return flat.unwrap_or(y);
         }
         let c = total / n as f64;
         let boxed = |i: usize, j: usize, r: usize| {
@@ -185,7 +195,10 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
                 - cnt[j1 * stride + i0];
             (s, k)
         };
-        // Rows in parallel; each pixel depends only on the tables.
+        // The round's output: over the image it was masked by (no longer read), or fresh
+        // (zeroed pages, faulted in by the rows that write them) in the first round.
+        let mut next = flat.take().unwrap_or_else(|| vec![0.0f64; w * h]);
+        // Rows in parallel; each pixel depends only on `y` and the tables.
         let spread = next
             .par_chunks_mut(w)
             .enumerate()
@@ -218,12 +231,11 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
             .reduce(|| 0.0, f64::max);
         if spread < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
-            return y.to_vec();
+            return y;
         }
-        // `next` becomes the image; the old one is rewritten by the next round.
-        std::mem::swap(&mut flat, &mut next);
+        flat = Some(next);
     }
-    flat
+    flat.unwrap_or(y)
 }
 
 /// The flattening window's half width in pixels for a `w × h` raster: a sixteenth of the
@@ -306,7 +318,7 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
     // An automatic threshold works on the shading-flattened luminance; a given one on the
     // luminance as baked.
     let y = if params.threshold.is_none() && raw.len() == w * h {
-        flatten_shading(&raw, w, h, flatten_radius(w, h))
+        flatten_shading_owned(raw, w, h, flatten_radius(w, h))
     } else {
         raw
     };
@@ -361,14 +373,15 @@ fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
         }
     }
     for _ in 0..EXTEND_PX {
-        // Rows in parallel: every pixel of this ring reads only the previous one.
-        let prev = field.clone();
-        let changed = field
-            .par_chunks_mut(w)
-            .enumerate()
-            .map(|(j, row)| {
-                let mut changed = false;
-                for (i, out) in row.iter_mut().enumerate() {
+        // Rows in parallel: every pixel of this ring reads only the previous one, so the
+        // ring's values are gathered first (a thin list, not a copy of the field), then set.
+        let field_ref = &field;
+        let ring: Vec<Vec<(usize, f32)>> = (0..h)
+            .into_par_iter()
+            .map(|j| {
+                let prev = field_ref;
+                let mut set = Vec::new();
+                for i in 0..w {
                     if !prev[j * w + i].is_nan() {
                         continue;
                     }
@@ -393,15 +406,17 @@ fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
                         take(prev[(j + 1) * w + i]);
                     }
                     if n > 0 {
-                        *out = acc / n as f32;
-                        changed = true;
+                        set.push((j * w + i, acc / n as f32));
                     }
                 }
-                changed
+                set
             })
-            .reduce(|| false, |a, b| a || b);
-        if !changed {
+            .collect();
+        if ring.iter().all(Vec::is_empty) {
             break;
+        }
+        for (k, v) in ring.into_iter().flatten() {
+            field[k] = v;
         }
     }
     for v in &mut field {

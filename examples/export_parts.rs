@@ -1,0 +1,84 @@
+//! The export's pieces timed one by one (CPU time of the whole process, so run it with
+//! `RAYON_NUM_THREADS=1` for single-core cost): bake, luminance, shading flattening, line
+//! art, raster PNG encoding, SVG text, PNG preview, OBJ text.
+//! `cargo run --release --example export_parts -- MODEL [RUNS]`.
+use potroll::bench::{cpu_ns, median};
+use potroll::linework::{TraceParams, flatten_radius, flatten_shading, luminance_field, trace};
+use potroll::overlay::MIN_INK_CONTRAST;
+use potroll::params::Params;
+use potroll::pipeline::{bake_all, bake_px_size, prepare, segment, unroll_all};
+use std::collections::BTreeMap;
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let model = std::path::PathBuf::from(args.get(1).map_or("vase.obj", String::as_str));
+    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
+    let params = Params {
+        date: Some("2026-01-01".into()),
+        ..Params::default()
+    };
+    let loaded = potroll::io::load_model(&model)?;
+    let prep = prepare(&model, loaded, &params)?;
+    let seg = segment(&prep, &params)?;
+    let unrolled = unroll_all(&prep, &seg, &params);
+    let px = bake_px_size(&prep, &unrolled, &params, &mut Vec::new());
+    let mut t: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let mut time = |name: &'static str, f: &mut dyn FnMut()| {
+        let c0 = cpu_ns();
+        f();
+        t.entry(name)
+            .or_default()
+            .push((cpu_ns() - c0) as f64 / 1e6);
+    };
+    let tp = TraceParams {
+        threshold: None,
+        min_contrast: MIN_INK_CONTRAST,
+        tol: 0.1,
+        min_area: 0.0,
+    };
+    for _ in 0..runs {
+        let mut baked = Vec::new();
+        time("bake", &mut || baked = bake_all(&unrolled, px));
+        let mut ys = Vec::new();
+        time("lw.luminance", &mut || {
+            ys = baked.iter().map(luminance_field).collect()
+        });
+        time("lw.flatten", &mut || {
+            for (y, b) in ys.iter().zip(&baked) {
+                let (w, h) = (b.width as usize, b.height as usize);
+                std::hint::black_box(flatten_shading(y, w, h, flatten_radius(w, h)));
+            }
+        });
+        time("lw.trace (all)", &mut || {
+            for b in &baked {
+                std::hint::black_box(trace(b, &tp));
+            }
+        });
+        let title = "t".to_string();
+        let mut drawing = None;
+        time("draw (rollout)", &mut || {
+            drawing = Some(potroll::pipeline::draw(
+                &prep, &unrolled, &baked, &params, &title,
+            ))
+        });
+        let Some(Ok(drawing)) = drawing else {
+            anyhow::bail!("draw failed");
+        };
+        let mut svg = String::new();
+        time("svg", &mut || svg = potroll::io::svg::to_svg(&drawing));
+        time("png preview", &mut || {
+            let _ = std::hint::black_box(potroll::io::png::svg_to_png(&svg, params.preview_px));
+        });
+        time("obj text", &mut || {
+            std::hint::black_box(potroll::io::obj_out::unrolled_obj_parts(&prep, &unrolled));
+        });
+    }
+    println!(
+        "{} triangles, {runs} runs, CPU ms (medians)",
+        prep.mesh.triangles.len()
+    );
+    for (k, v) in t {
+        println!("{k:>16} {:9.1}", median(v));
+    }
+    Ok(())
+}

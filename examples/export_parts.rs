@@ -69,6 +69,33 @@ fn main() -> anyhow::Result<()> {
         time("png preview", &mut || {
             let _ = std::hint::black_box(potroll::io::png::svg_to_png(&svg, params.preview_px));
         });
+        let mut fast = Vec::new();
+        time("fast pngs", &mut || {
+            fast = baked
+                .iter()
+                .map(|b| {
+                    potroll::io::png::fast_decoding_png(&b.rgba, b.width, b.height)
+                        .map(std::sync::Arc::new)
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .unwrap_or_default()
+        });
+        let subs: Vec<potroll::io::png::Substitute> = drawing
+            .fragments
+            .iter()
+            .zip(&fast)
+            .map(|(f, fast)| potroll::io::png::Substitute {
+                embedded: &f.png,
+                fast: fast.clone(),
+            })
+            .collect();
+        time("png preview sub", &mut || {
+            let _ = std::hint::black_box(potroll::io::png::svg_to_png_with(
+                &svg,
+                params.preview_px,
+                &subs,
+            ));
+        });
         time("obj text", &mut || {
             std::hint::black_box(potroll::io::obj_out::unrolled_obj_parts(&prep, &unrolled));
         });

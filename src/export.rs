@@ -13,7 +13,7 @@ use crate::drawing::{Drawing, format_number};
 use crate::io::atomic::{commit, stage};
 use crate::io::obj_out::unrolled_obj_parts;
 use crate::io::pdf::svg_to_pdf;
-use crate::io::png::svg_to_png;
+use crate::io::png::{Substitute, fast_decoding_png, svg_to_png_with};
 use crate::io::svg::to_svg;
 use crate::params::{Paper, Params};
 use crate::pipeline::{
@@ -24,6 +24,7 @@ use crate::{Error, Result, report};
 use glam::DVec2;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Margin around the sheet's content, mm.
 pub const SHEET_MARGIN_MM: f64 = 10.0;
@@ -134,83 +135,164 @@ pub fn export(
         seg.threshold
     );
     // The OBJ (formatted in parallel chunks, then written to its temporary file, the biggest
-    // write) is made beside everything else: bake → drawing → SVG → PNG (resvg, one thread)
+    // write) is made beside everything else: bake → drawing → SVG → PNG (resvg, two strips)
     // beside the PDF. Every file is staged (written and synced under its temporary name) as
-    // soon as it is ready; all are renamed together at the end.
-    let (obj_side, sheet_side) = rayon::join(
-        || {
-            let start = std::time::Instant::now();
-            let parts = unrolled_obj_parts(prep, unrolled);
-            let ms = start.elapsed().as_secs_f64() * 1e3;
-            let bytes: Vec<&[u8]> = parts.iter().map(|p| p.as_bytes()).collect();
-            (stage(&out.obj, &bytes), ms)
-        },
-        || -> Result<_> {
-            let (profile, baked) = match early_profile {
-                Some(profile) => (profile, timings.time("bake", || bake_all(unrolled, px))),
-                None => {
-                    let ((profile, profile_ms), (baked, bake_ms)) = rayon::join(
-                        || timed_ms(|| crate::pipeline::profile(prep, given)),
-                        || timed_ms(|| bake_all(unrolled, px)),
+    // soon as it is ready, on a plain thread of its own: waiting on the disk, it holds
+    // neither a core nor a rayon worker, so the sheet's stages keep both. All are renamed
+    // together at the end.
+    let out_ref = &out;
+    let (obj_side, sheet_side) = std::thread::scope(|io| {
+        let (obj_side, sheet_side) = rayon::join(
+            || {
+                let (parts, ms) = timed_ms(|| unrolled_obj_parts(prep, unrolled));
+                let writer = io.spawn(move || {
+                    let bytes: Vec<&[u8]> = parts.iter().map(|p| p.as_bytes()).collect();
+                    stage(&out_ref.obj, &bytes)
+                });
+                (writer, ms)
+            },
+            || -> Result<_> {
+                let (profile, baked) = match early_profile {
+                    Some(profile) => (profile, timings.time("bake", || bake_all(unrolled, px))),
+                    None => {
+                        let ((profile, profile_ms), (baked, bake_ms)) = rayon::join(
+                            || timed_ms(|| crate::pipeline::profile(prep, given)),
+                            || timed_ms(|| bake_all(unrolled, px)),
+                        );
+                        timings.0.push(("profile", profile_ms));
+                        timings.0.push(("bake", bake_ms));
+                        (profile, baked)
+                    }
+                };
+                // Beside the drawing: the rasters again as PNGs that decode fast, for the
+                // preview (see `Substitute`).
+                let ((drawing, drawing_ms), fast) = rayon::join(
+                    || {
+                        timed_ms(|| -> Result<Drawing> {
+                            let rollout = draw(prep, unrolled, &baked, params, &title)?;
+                            let drawn = profile_block(&profile, &marks, prep, params);
+                            compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
+                        })
+                    },
+                    || fast_decoding_pngs(&baked),
+                );
+                timings.0.push(("drawing", drawing_ms));
+                let drawing = drawing?;
+                drop(baked);
+                // The drawing's fragments are the baked ones, in order (`build_drawing`).
+                let substitutes: Vec<Substitute> = drawing
+                    .fragments
+                    .iter()
+                    .zip(fast)
+                    .filter_map(|(f, fast)| {
+                        Some(Substitute {
+                            embedded: &f.png,
+                            fast: fast?,
+                        })
+                    })
+                    .collect();
+                let svg = timings.time("svg", || to_svg(&drawing));
+                // The SVG's writer is joined within this scope (it borrows the text).
+                let (svg_staged, ((png, png_ms), (pdf, pdf_ms))) = std::thread::scope(|w| {
+                    let svg_writer = w.spawn(|| stage(&out_ref.svg, &[svg.as_bytes()]));
+                    let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
+                        let start = std::time::Instant::now();
+                        let out = f();
+                        (out, start.elapsed().as_secs_f64() * 1e3)
+                    };
+                    let rendered = rayon::join(
+                        || {
+                            timed(&|| {
+                                svg_to_png_with(&svg, params.preview_px.max(16), &substitutes)
+                            })
+                        },
+                        || params.pdf.then(|| timed(&|| svg_to_pdf(&svg))).unzip(),
                     );
-                    timings.0.push(("profile", profile_ms));
-                    timings.0.push(("bake", bake_ms));
-                    (profile, baked)
-                }
-            };
-            let drawing = timings.time("drawing", || -> Result<Drawing> {
-                let rollout = draw(prep, unrolled, &baked, params, &title)?;
-                let drawn = profile_block(&profile, &marks, prep, params);
-                compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
-            })?;
-            drop(baked);
-            let svg = timings.time("svg", || to_svg(&drawing));
-            let svg_staged = stage(&out.svg, &[svg.as_bytes()])?;
-            let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
-                let start = std::time::Instant::now();
-                let out = f();
-                (out, start.elapsed().as_secs_f64() * 1e3)
-            };
-            let ((png, png_ms), (pdf, pdf_ms)) = rayon::join(
-                || timed(&|| svg_to_png(&svg, params.preview_px.max(16))),
-                || params.pdf.then(|| timed(&|| svg_to_pdf(&svg))).unzip(),
-            );
-            timings.0.push(("png", png_ms));
-            let png_staged = stage(&out.png, &[&png?])?;
-            let pdf_staged = match (pdf, pdf_ms, &out.pdf) {
-                (Some(pdf), Some(ms), Some(path)) => {
-                    timings.0.push(("pdf", ms));
-                    Some(stage(path, &[&pdf?])?)
-                }
-                _ => None,
-            };
-            Ok((drawing, svg_staged, png_staged, pdf_staged))
-        },
-    );
-    let (obj_staged, obj_ms) = obj_side;
-    let (drawing, svg_staged, png_staged, pdf_staged) = sheet_side?;
-    let obj_staged = obj_staged?;
-    timings.0.push(("obj", obj_ms));
-    let mut all_warnings = prep.warnings.clone();
-    all_warnings.extend(warnings.iter().cloned());
+                    (joined(svg_writer), rendered)
+                });
+                timings.0.push(("png", png_ms));
+                let png = png?;
+                let png_writer = io.spawn(move || stage(&out_ref.png, &[&png]));
+                let pdf_staged = match (pdf, pdf_ms, &out.pdf) {
+                    (Some(pdf), Some(ms), Some(path)) => {
+                        timings.0.push(("pdf", ms));
+                        Some(stage(path, &[&pdf?])?)
+                    }
+                    _ => None,
+                };
+                Ok((drawing, svg_staged?, png_writer, pdf_staged))
+            },
+        );
+        let (obj_writer, obj_ms) = obj_side;
+        timings.0.push(("obj", obj_ms));
+        // The report is written while the PNG and the OBJ may still be syncing. Every
+        // writer is joined, also on an error (a staged file dropped unrenamed removes
+        // itself).
+        let rest = sheet_side.and_then(|(drawing, svg, png_writer, pdf)| {
+            let json = report_json(prep, seg, unrolled, params, &warnings, &drawing, &timings)
+                .map_err(|message| Error::Output {
+                    path: out_ref.json.clone(),
+                    message,
+                });
+            let json_staged = json.and_then(|json| stage(&out_ref.json, &[json.as_bytes()]));
+            let png_staged = joined(png_writer);
+            Ok((svg, png_staged?, json_staged?, pdf))
+        });
+        (joined(obj_writer), rest)
+    });
+    let (svg_staged, png_staged, json_staged, pdf_staged) = sheet_side?;
+    let obj_staged = obj_side?;
+    let mut staged = vec![svg_staged, png_staged, json_staged, obj_staged];
+    staged.extend(pdf_staged);
+    commit(staged)?;
+    Ok((out, warnings))
+}
+
+/// Every raster of `baked` as [`fast_decoding_png`] (in parallel), None for an empty one or
+/// when encoding fails (the preview then decodes the SVG's own PNG).
+fn fast_decoding_pngs(baked: &[crate::bake::Baked]) -> Vec<Option<Arc<Vec<u8>>>> {
+    use rayon::prelude::*;
+    baked
+        .par_iter()
+        .map(|b| {
+            (!b.rgba.is_empty())
+                .then(|| {
+                    fast_decoding_png(&b.rgba, b.width, b.height)
+                        .ok()
+                        .map(Arc::new)
+                })
+                .flatten()
+        })
+        .collect()
+}
+
+/// The JSON report of the run (the mesh's and the export's warnings together).
+fn report_json(
+    prep: &Prepared,
+    seg: &Segmentation,
+    unrolled: &Unrolled,
+    params: &Params,
+    warnings: &[String],
+    drawing: &Drawing,
+    timings: &Timings,
+) -> std::result::Result<String, String> {
     let mut rep = report::build(
         prep,
         seg,
         unrolled,
         params,
         DVec2::new(drawing.width_mm, drawing.height_mm),
-        &timings,
+        timings,
     );
-    rep.warnings = all_warnings;
-    let json = serde_json::to_string_pretty(&rep).map_err(|e| Error::Output {
-        path: out.json.clone(),
-        message: e.to_string(),
-    })?;
-    let json_staged = stage(&out.json, &[json.as_bytes()])?;
-    let mut staged = vec![svg_staged, png_staged, json_staged, obj_staged];
-    staged.extend(pdf_staged);
-    commit(staged)?;
-    Ok((out, warnings))
+    rep.warnings = prep.warnings.iter().chain(warnings).cloned().collect();
+    serde_json::to_string_pretty(&rep).map_err(|e| e.to_string())
+}
+
+/// What a staging thread gave; a panic there is carried on in this thread.
+fn joined<T>(writer: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    writer
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }
 
 /// `f()` and its wall time, ms.

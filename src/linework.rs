@@ -765,6 +765,100 @@ mod tests {
         }
     }
 
+    /// Shading flattening by its definition, with the window sums taken pixel by pixel
+    /// (no summed-area tables, one fresh image per round).
+    fn flatten_by_definition(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
+        let mut flat = y.to_vec();
+        for _ in 0..3 {
+            let (t, _, _) = otsu(&field_histogram(&flat)).expect("two levels");
+            let clay = |k: usize| flat[k].is_finite() && flat[k] >= t;
+            let ks: Vec<usize> = (0..w * h).filter(|&k| clay(k)).collect();
+            let c = ks.iter().map(|&k| y[k]).sum::<f64>() / ks.len() as f64;
+            let mut spread = 0.0f64;
+            let mut next = vec![f64::NAN; w * h];
+            for j in 0..h {
+                for i in 0..w {
+                    let k = j * w + i;
+                    if !y[k].is_finite() {
+                        continue;
+                    }
+                    let mut rr = r.max(1);
+                    let b = loop {
+                        let (mut s, mut n) = (0.0, 0);
+                        for jj in j.saturating_sub(rr)..(j + rr + 1).min(h) {
+                            for ii in i.saturating_sub(rr)..(i + rr + 1).min(w) {
+                                if clay(jj * w + ii) {
+                                    s += y[jj * w + ii];
+                                    n += 1;
+                                }
+                            }
+                        }
+                        if n > 0 {
+                            break s / n as f64;
+                        }
+                        if rr >= w.max(h) {
+                            break c;
+                        }
+                        rr *= 2;
+                    };
+                    next[k] = if b > 0.0 { y[k] * c / b } else { y[k] };
+                    spread = spread.max((b / c - 1.0).abs());
+                }
+            }
+            if spread < 0.01 {
+                return y.to_vec();
+            }
+            flat = next;
+        }
+        flat
+    }
+
+    /// Clay lit from one side (0.45 to 0.9 across), ink dots, a transparent corner: the
+    /// rounds (their output written over the image they were masked by) give what the
+    /// definition gives; evenly lit luminance is handed back in its own buffer.
+    #[test]
+    fn flattening_in_one_buffer_follows_the_definition() {
+        let (w, h) = (40, 30);
+        let y: Vec<f64> = (0..w * h)
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                if i + j < 6 {
+                    f64::NAN
+                } else if (i / 5 + j / 5) % 3 == 0 && i % 5 < 2 && j % 5 < 2 {
+                    0.08
+                } else {
+                    0.45 + 0.45 * i as f64 / (w - 1) as f64
+                }
+            })
+            .collect();
+        let expected = flatten_by_definition(&y, w, h, 4);
+        let got = flatten_shading_owned(y.clone(), w, h, 4);
+        assert_ne!(got.iter().filter(|v| v.is_finite()).count(), 0);
+        for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
+            assert!(
+                a.to_bits() == b.to_bits() || (a - b).abs() < 1e-12,
+                "pixel {k}: {a} vs {b}"
+            );
+        }
+        let moved = y
+            .iter()
+            .zip(&got)
+            .filter(|(a, b)| (*a - *b).abs() > 0.01)
+            .count();
+        assert!(
+            moved > 100,
+            "the lighting was flattened ({moved} pixels moved)"
+        );
+        let even: Vec<f64> = (0..w * h)
+            .map(|k| if k % 7 == 0 { 0.1 } else { 0.8 })
+            .collect();
+        let at = even.as_ptr();
+        let back = flatten_shading_owned(even.clone(), w, h, 4);
+        assert_eq!(back, even);
+        let back = flatten_shading_owned(even, w, h, 4);
+        assert_eq!(back.as_ptr(), at, "given back, not copied");
+    }
+
     #[test]
     fn flattening_leaves_uniform_clay_and_solid_paint_alone() {
         // Uniform clay with a solid painted block wider than the window: B = c everywhere.

@@ -4,6 +4,39 @@ use crate::{Error, Result};
 use resvg::tiny_skia::{Color, Pixmap, Transform};
 use resvg::usvg;
 use std::path::PathBuf;
+use std::sync::Arc;
+
+/// An embedded raster's stand-in for the preview: `embedded` is the PNG as written into the
+/// SVG, `fast` the same pixels as a PNG that decodes faster ([`fast_decoding_png`]). resvg
+/// decodes every raster image at every render (once per strip), and inflating and
+/// un-filtering the compact PNGs is a sizeable share of the preview; a lossless PNG of the
+/// same pixels decodes to the same pixmap, so the preview is the same bit for bit.
+#[derive(Clone, Debug)]
+pub struct Substitute<'a> {
+    pub embedded: &'a [u8],
+    pub fast: Arc<Vec<u8>>,
+}
+
+/// `rgba` (`width × height` straight-alpha RGBA8) as a PNG made to decode fast: no
+/// filtering, stored (uncompressed) deflate blocks. Several times larger than the SVG's
+/// rasters; only handed to resvg for the preview, never written.
+pub fn fast_decoding_png(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+) -> std::result::Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let mut png = Vec::with_capacity(rgba.len() + rgba.len() / 8192 * 8 + 1024);
+    PngEncoder::new_with_quality(
+        &mut png,
+        CompressionType::Uncompressed,
+        FilterType::NoFilter,
+    )
+    .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+    .map_err(|e| e.to_string())?;
+    Ok(png)
+}
 
 /// Rasterises `svg` to PNG bytes `width_px` wide (height by aspect ratio, at least 1 px) on a
 /// white background. Images must be embedded (data URIs): no resources directory is set.
@@ -14,6 +47,12 @@ use std::path::PathBuf;
 /// Errors: [`Error::Output`] when the SVG does not parse, has no area, the requested size is
 /// zero or too large for a pixmap, or PNG encoding fails.
 pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
+    svg_to_png_with(svg, width_px, &[])
+}
+
+/// [`svg_to_png`], an embedded PNG equal to some `substitutes[i].embedded` being decoded
+/// from `substitutes[i].fast` instead (the same pixels: the same preview, sooner).
+pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> Result<Vec<u8>> {
     let err = |message: String| Error::Output {
         path: PathBuf::from("PNG preview"),
         message,
@@ -24,8 +63,22 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
     // Parsed for bilinear resampling of the embedded rasters first; parsed again for
     // resvg's bicubic default when some raster would be enlarged (see `downscaled_only`).
     let parse = |mode| {
+        let default = usvg::ImageHrefResolver::default_data_resolver();
+        let resolve_data: usvg::ImageHrefDataResolverFn = Box::new(
+            move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match substitutes
+                .iter()
+                .find(|s| s.embedded == data.as_slice())
+            {
+                Some(s) => Some(usvg::ImageKind::PNG(Arc::clone(&s.fast))),
+                None => default(mime, data, opts),
+            },
+        );
         let opts = usvg::Options {
             image_rendering: mode,
+            image_href_resolver: usvg::ImageHrefResolver {
+                resolve_data,
+                ..usvg::ImageHrefResolver::default()
+            },
             ..usvg::Options::default()
         };
         usvg::Tree::from_str(svg, &opts)
@@ -213,6 +266,48 @@ mod tests {
         assert!(b[0] < 60 && b[1] < 60 && b[2] < 60, "bar: {b:?}");
         // Same input, same bytes.
         assert_eq!(svg_to_png(&to_svg(&d), width_px).expect("png"), png);
+    }
+
+    /// A substitute with the embedded raster's own pixels gives the same preview bit for bit
+    /// (on the fragment sheet: clip path, two strips); one with other pixels shows them,
+    /// so the substitute is what was drawn; a PNG matching no substitute is decoded as is.
+    #[test]
+    fn substitutes_decode_to_the_same_preview() {
+        let (d, _) = red_band();
+        let svg = to_svg(&d);
+        let f = &d.fragments[0];
+        let img = image::load_from_memory(&f.png).expect("decode").to_rgba8();
+        let (w, h) = img.dimensions();
+        let fast = fast_decoding_png(img.as_raw(), w, h).expect("fast png");
+        assert!(fast.len() > img.as_raw().len(), "stored, not compressed");
+        let plain = svg_to_png(&svg, 400).expect("png");
+        let sub = Substitute {
+            embedded: &f.png,
+            fast: Arc::new(fast),
+        };
+        assert_eq!(svg_to_png_with(&svg, 400, &[sub]).expect("png"), plain);
+        let blue: Vec<u8> = img.pixels().flat_map(|_| [0, 0, 255, 255]).collect();
+        let other = Substitute {
+            embedded: &f.png,
+            fast: Arc::new(fast_decoding_png(&blue, w, h).expect("fast png")),
+        };
+        let shown = svg_to_png_with(&svg, 400, &[other]).expect("png");
+        let decoded = |png: &[u8]| image::load_from_memory(png).expect("decode").to_rgba8();
+        let (red, blue) = (decoded(&plain), decoded(&shown));
+        let (mut reds, mut blues) = (0, 0);
+        for (a, b) in red.pixels().zip(blue.pixels()) {
+            reds += usize::from(a[0] > 240 && a[2] < 20);
+            blues += usize::from(b[2] > 240 && b[0] < 20);
+        }
+        assert!(reds > 1000 && blues == reds, "{reds} red, {blues} blue");
+        let unrelated = Substitute {
+            embedded: b"not the embedded png",
+            fast: Arc::new(Vec::new()),
+        };
+        assert_eq!(
+            svg_to_png_with(&svg, 400, &[unrelated]).expect("png"),
+            plain
+        );
     }
 
     #[test]

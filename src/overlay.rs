@@ -6,7 +6,7 @@
 use crate::bake::Baked;
 use crate::distortion_map::{MAP_CLASSES, Patch, class_colour, class_value, shade};
 use crate::drawing::{BAR_TEXT_MM, Drawing, LABEL_HEIGHT_MM, format_number, glyphs};
-use crate::linework::{TraceParams, trace};
+use crate::linework::{Linework, TraceParams, trace};
 use crate::params::{DistortionMap, Params};
 use crate::unroll::Fragment;
 use crate::{Error, Result};
@@ -160,6 +160,37 @@ pub fn add_overlays(
     baked: &[Baked],
     params: &OverlayParams,
 ) -> Result<()> {
+    let traced = trace_all(baked, params);
+    add_overlays_traced(drawing, fragments, baked, params, traced)
+}
+
+/// The line art of every raster of `baked` under `params` (in parallel; plane coordinates,
+/// before layout), None for each when `params` asks for none. Needs nothing of the drawing,
+/// so it can be made while the drawing is laid out.
+pub fn trace_all(baked: &[Baked], params: &OverlayParams) -> Vec<Option<Linework>> {
+    baked
+        .par_iter()
+        .map(|bake| {
+            params.trace.map(|tp| {
+                let tp = TraceParams {
+                    min_area: tp.min_area.max(SPECKLE_PX2 * bake.px_size * bake.px_size),
+                    ..tp
+                };
+                trace(bake, &tp)
+            })
+        })
+        .collect()
+}
+
+/// [`add_overlays`] with the line art already traced (`traced` from [`trace_all`] on the
+/// same rasters and parameters).
+pub fn add_overlays_traced(
+    drawing: &mut Drawing,
+    fragments: &[Fragment],
+    baked: &[Baked],
+    params: &OverlayParams,
+    traced: Vec<Option<Linework>>,
+) -> Result<()> {
     let n = drawing.fragments.len();
     if fragments.len() != n || baked.len() != n {
         return Err(Error::Param {
@@ -171,20 +202,21 @@ pub fn add_overlays(
             ),
         });
     }
+    if traced.len() != n {
+        return Err(Error::Param {
+            name: "fragments",
+            message: format!("{n} drawn fragments but {} traced", traced.len()),
+        });
+    }
     let overlays: Vec<FragmentOverlay> = drawing
         .fragments
         .par_iter()
         .zip(fragments)
-        .zip(baked)
-        .map(|((drawn, fragment), bake)| {
+        .zip(traced)
+        .map(|((drawn, fragment), lw)| {
             let place = |p: DVec2| drawn.placement.apply(p);
             let mut o = FragmentOverlay::default();
-            if let Some(tp) = params.trace {
-                let tp = TraceParams {
-                    min_area: tp.min_area.max(SPECKLE_PX2 * bake.px_size * bake.px_size),
-                    ..tp
-                };
-                let lw = trace(bake, &tp);
+            if let Some(lw) = lw {
                 o.traced = true;
                 o.ink_threshold = lw.threshold;
                 o.linework = lw

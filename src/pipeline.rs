@@ -34,7 +34,7 @@ use crate::io::Loaded;
 use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
-use crate::overlay::{OverlayParams, add_overlays};
+use crate::overlay::{OverlayParams, add_overlays_traced, trace_all};
 use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::seam::KnownAzimuths;
 use crate::segment::{
@@ -848,20 +848,27 @@ pub fn draw(
     title: &str,
 ) -> Result<Drawing> {
     let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
-    let mut drawing = build_drawing(
-        &unrolled.fragments,
-        &outlines,
-        &unrolled.offsets,
-        baked,
-        &SheetParams {
-            mm_per_unit: mm_per_unit(prep, params),
-            scale: params.scale,
-            margin_mm: 10.0,
-            title: title.to_string(),
-        },
-    )?;
     let overlays = OverlayParams::from_params(params, mm_per_unit(prep, params));
-    add_overlays(&mut drawing, &unrolled.fragments, baked, &overlays)?;
+    // The line art does not need the layout: traced while the rasters are PNG-encoded.
+    let (drawing, traced) = rayon::join(
+        || {
+            build_drawing(
+                &unrolled.fragments,
+                &outlines,
+                &unrolled.offsets,
+                baked,
+                &SheetParams {
+                    mm_per_unit: mm_per_unit(prep, params),
+                    scale: params.scale,
+                    margin_mm: 10.0,
+                    title: title.to_string(),
+                },
+            )
+        },
+        || trace_all(baked, &overlays),
+    );
+    let mut drawing = drawing?;
+    add_overlays_traced(&mut drawing, &unrolled.fragments, baked, &overlays, traced)?;
     Ok(drawing)
 }
 

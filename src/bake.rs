@@ -425,14 +425,19 @@ impl<'a> RasterTri<'a> {
             let terms = self.edges.map(|e| e.row_term(y));
             let line = (row - first_row) * ctx.width * 4;
             for col in c0..=c1 {
-                let p = pixel_centre(ctx.top_left, ctx.px_size, col, row);
-                let (Some(w0), Some(w1), Some(w2)) = (
-                    self.edges[0].weight(terms[0], p.x),
-                    self.edges[1].weight(terms[1], p.x),
-                    self.edges[2].weight(terms[2], p.x),
-                ) else {
+                // The centre's y is the row's (`pixel_centre`'s expression); the edges are
+                // tested one after the other, most candidates failing the first or second.
+                let x = ctx.top_left.x + (col as f64 + 0.5) * ctx.px_size;
+                let Some(w0) = self.edges[0].weight(terms[0], x) else {
                     continue;
                 };
+                let Some(w1) = self.edges[1].weight(terms[1], x) else {
+                    continue;
+                };
+                let Some(w2) = self.edges[2].weight(terms[2], x) else {
+                    continue;
+                };
+                let p = DVec2::new(x, y);
                 let sum = w0 + w1 + w2;
                 if sum.is_nan() || sum <= 0.0 {
                     continue;

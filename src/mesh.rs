@@ -41,6 +41,7 @@ impl Texture {
     /// Bilinear sample at texture coordinates `uv` (texel centres at half-integers), wrapping
     /// at the edges. The wrap is a compare-and-add in the common case (an index at most one
     /// period out of range); this sits in the inner loop of both rasterisers.
+    #[inline]
     pub fn sample_bilinear(&self, uv: DVec2) -> [f32; 4] {
         self.bilinear::<4>(uv)
     }
@@ -72,8 +73,9 @@ impl Texture {
             out
         };
         // Byte k → k / 255 (the correctly rounded f32 division, from a table), the four
-        // channels side by side.
-        let unit = |p: &[u8]| -> [f32; N] { std::array::from_fn(|k| UNIT[p[k] as usize]) };
+        // channels side by side (a function forced inline: as a closure it stayed a call per
+        // texel in the bake's inner loop).
+        let unit = unit_channels::<N>;
         // Fast path, the same arithmetic: all four texels inside (0 ≤ fx < w − 1, likewise
         // fy), so ⌊fx⌋ is the truncating cast, there is no wrap and two row reads suffice.
         let (w, h) = (self.width as usize, self.height as usize);
@@ -119,6 +121,12 @@ impl Texture {
         let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
         lerp(a, b, c, d, tx, ty)
     }
+}
+
+/// The first `N` bytes of `p` as `UNIT[byte]`.
+#[inline(always)]
+fn unit_channels<const N: usize>(p: &[u8]) -> [f32; N] {
+    std::array::from_fn(|k| UNIT[p[k] as usize])
 }
 
 /// `UNIT[k] = k / 255` as `f32` (the correctly rounded division, done at compile time): a

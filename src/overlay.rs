@@ -317,6 +317,17 @@ mod tests {
             &params,
         )
         .expect("overlays");
+        // Traced beforehand (as the pipeline does, beside the layout): the same overlays;
+        // line art for another number of fragments is refused.
+        let mut early = plain.clone();
+        let traced = trace_all(std::slice::from_ref(&b), &params);
+        let (one, two) = (std::slice::from_ref(&f), std::slice::from_ref(&b));
+        let doubled = vec![traced[0].clone(), traced[0].clone()];
+        add_overlays_traced(&mut early, one, two, &params, traced).expect("overlays");
+        assert_eq!(early, d);
+        let mut refused = plain.clone();
+        let e = add_overlays_traced(&mut refused, one, two, &params, doubled);
+        assert!(matches!(e, Err(Error::Param { .. })));
         let o = &d.fragments[0].overlay;
         assert!(o.traced && o.ink_threshold.is_some());
         // One loop: the left half, x = 0..20 units → 10..50 mm on the sheet (margin 10,

@@ -6,7 +6,7 @@
 use crate::bake::Baked;
 use crate::distortion_map::{MAP_CLASSES, Patch, class_colour, class_value, shade};
 use crate::drawing::{BAR_TEXT_MM, Drawing, LABEL_HEIGHT_MM, format_number, glyphs};
-use crate::linework::{TraceParams, trace};
+use crate::linework::{Linework, TraceParams, trace};
 use crate::params::{DistortionMap, Params};
 use crate::unroll::Fragment;
 use crate::{Error, Result};
@@ -160,6 +160,37 @@ pub fn add_overlays(
     baked: &[Baked],
     params: &OverlayParams,
 ) -> Result<()> {
+    let traced = trace_all(baked, params);
+    add_overlays_traced(drawing, fragments, baked, params, traced)
+}
+
+/// The line art of every raster of `baked` under `params` (in parallel; plane coordinates,
+/// before layout), None for each when `params` asks for none. Needs nothing of the drawing,
+/// so it can be made while the drawing is laid out.
+pub fn trace_all(baked: &[Baked], params: &OverlayParams) -> Vec<Option<Linework>> {
+    baked
+        .par_iter()
+        .map(|bake| {
+            params.trace.map(|tp| {
+                let tp = TraceParams {
+                    min_area: tp.min_area.max(SPECKLE_PX2 * bake.px_size * bake.px_size),
+                    ..tp
+                };
+                trace(bake, &tp)
+            })
+        })
+        .collect()
+}
+
+/// [`add_overlays`] with the line art already traced (`traced` from [`trace_all`] on the
+/// same rasters and parameters).
+pub fn add_overlays_traced(
+    drawing: &mut Drawing,
+    fragments: &[Fragment],
+    baked: &[Baked],
+    params: &OverlayParams,
+    traced: Vec<Option<Linework>>,
+) -> Result<()> {
     let n = drawing.fragments.len();
     if fragments.len() != n || baked.len() != n {
         return Err(Error::Param {
@@ -171,20 +202,21 @@ pub fn add_overlays(
             ),
         });
     }
+    if traced.len() != n {
+        return Err(Error::Param {
+            name: "fragments",
+            message: format!("{n} drawn fragments but {} traced", traced.len()),
+        });
+    }
     let overlays: Vec<FragmentOverlay> = drawing
         .fragments
         .par_iter()
         .zip(fragments)
-        .zip(baked)
-        .map(|((drawn, fragment), bake)| {
+        .zip(traced)
+        .map(|((drawn, fragment), lw)| {
             let place = |p: DVec2| drawn.placement.apply(p);
             let mut o = FragmentOverlay::default();
-            if let Some(tp) = params.trace {
-                let tp = TraceParams {
-                    min_area: tp.min_area.max(SPECKLE_PX2 * bake.px_size * bake.px_size),
-                    ..tp
-                };
-                let lw = trace(bake, &tp);
+            if let Some(lw) = lw {
                 o.traced = true;
                 o.ink_threshold = lw.threshold;
                 o.linework = lw
@@ -285,6 +317,17 @@ mod tests {
             &params,
         )
         .expect("overlays");
+        // Traced beforehand (as the pipeline does, beside the layout): the same overlays;
+        // line art for another number of fragments is refused.
+        let mut early = plain.clone();
+        let traced = trace_all(std::slice::from_ref(&b), &params);
+        let (one, two) = (std::slice::from_ref(&f), std::slice::from_ref(&b));
+        let doubled = vec![traced[0].clone(), traced[0].clone()];
+        add_overlays_traced(&mut early, one, two, &params, traced).expect("overlays");
+        assert_eq!(early, d);
+        let mut refused = plain.clone();
+        let e = add_overlays_traced(&mut refused, one, two, &params, doubled);
+        assert!(matches!(e, Err(Error::Param { .. })));
         let o = &d.fragments[0].overlay;
         assert!(o.traced && o.ink_threshold.is_some());
         // One loop: the left half, x = 0..20 units → 10..50 mm on the sheet (margin 10,

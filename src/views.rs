@@ -19,13 +19,17 @@
 //!
 //! Rasterisation samples each pixel centre, keeps the nearest triangle (z-buffer) and colours
 //! the pixel with the surface colour at the screen-space barycentrics of the sample (exact for an
-//! orthographic projection). The image rows are split into strips, triangles are binned into
-//! the strips their bounding box touches, and strips are rendered in parallel (rayon), so no
-//! work is shared between threads and nothing is allocated per pixel.
+//! orthographic projection). Opposite views are mirror images with reversed depth, so one pass
+//! renders two of them (see [`Pair`]): each triangle is set up once per pass (barycentrics and
+//! depth affine in the pixel offset, [`TriSetup`]) and its bounding box scanned against a
+//! z-buffer that keeps both the nearest and the farthest fragment. The image rows are split
+//! into strips, triangles are binned into the strips their bounding box touches, and strips
+//! are rendered in parallel (rayon), so no work is shared between threads and nothing is
+//! allocated per pixel.
 
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, Shade};
 use crate::rounding::{ceil_i64, floor_i64};
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// Empty pixels kept above and below the pot (and left and right of it), in pixels.
@@ -84,14 +88,17 @@ impl SideViews {
 /// z-buffered and coloured by [`Mesh::color_at`]; `view_px` is the image height in pixels
 /// (at least `2·MARGIN + 2`; fewer rows only for a pot more than [`MAX_ASPECT`] times wider
 /// than tall). A mesh without triangles gives four empty views with `px_size = 1`.
+///
+/// Opposite views come in pairs from one pass (see [`Pair`]): 0° with 180°, 90° with 270°,
+/// and the two passes run in parallel.
 pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
-    let views = AZIMUTHS_DEG
-        .par_iter()
-        .map(|&beta| render_view(aligned, &frame, beta))
-        .collect();
+    let ((v0, v180), (v90, v270)) = rayon::join(
+        || render_pair(aligned, &frame, Pair::Zero),
+        || render_pair(aligned, &frame, Pair::Ninety),
+    );
     SideViews {
-        views,
+        views: vec![v0, v90, v180, v270],
         h_bottom: frame.h_bottom,
         px_size: frame.px,
     }
@@ -151,27 +158,63 @@ impl ImageFrame {
     }
 
     /// Screen position (column, row, in pixel units with pixel centres at half-integers) and
-    /// depth of model point `p` in the view with right vector `right` and direction `dir`.
-    fn project(&self, p: DVec3, right: DVec3, dir: DVec3) -> DVec3 {
+    /// depth of model point `p` in the front view of `pair`.
+    fn project(&self, p: DVec3, pair: Pair) -> DVec3 {
         let top = self.h_bottom + (self.height as f64 - 0.5) * self.px;
+        let (s, depth) = pair.right_and_depth(p);
         DVec3::new(
-            p.dot(right) / self.px + self.width as f64 / 2.0,
+            s / self.px + self.width as f64 / 2.0,
             (top - p.z) / self.px,
-            p.dot(dir),
+            depth,
         )
     }
 }
 
-/// Renders one view.
-fn render_view(mesh: &Mesh, frame: &ImageFrame, beta_deg: f64) -> View {
-    let beta = beta_deg.to_radians();
-    let dir = DVec3::new(beta.cos(), beta.sin(), 0.0);
-    let right = DVec3::new(-beta.sin(), beta.cos(), 0.0);
+/// A front view and the back view opposite it, rendered in one pass.
+///
+/// With `β` a multiple of 90° the view vectors are exact: for `β = 0°` `r = (0, 1, 0)` and
+/// `d = (1, 0, 0)`, for `β = 90°` `r = (−1, 0, 0)` and `d = (0, 1, 0)`. The back view
+/// `β + 180°` has `r' = −r` and `d' = −d`: its column `j` samples `s = (j + ½ − width/2)·px`
+/// along `−r`, which is the front view's column `width − 1 − j`, and its nearest surface is the
+/// front view's farthest. So one set of screen coordinates, one rasterisation (the same
+/// barycentrics at the same pixel centres) and a z-buffer keeping both the largest and the
+/// smallest depth give both views; the back view is written mirrored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pair {
+    /// 0° (front) and 180° (back).
+    Zero,
+    /// 90° (front) and 270° (back).
+    Ninety,
+}
+
+impl Pair {
+    /// `(p · r, p · d)` for the front view (exact: a component, or its negation).
+    #[inline]
+    fn right_and_depth(self, p: DVec3) -> (f64, f64) {
+        match self {
+            Pair::Zero => (p.y, p.x),
+            Pair::Ninety => (-p.x, p.y),
+        }
+    }
+
+    /// Azimuths of the front and the back view, degrees.
+    fn azimuths_deg(self) -> (f64, f64) {
+        match self {
+            Pair::Zero => (AZIMUTHS_DEG[0], AZIMUTHS_DEG[2]),
+            Pair::Ninety => (AZIMUTHS_DEG[1], AZIMUTHS_DEG[3]),
+        }
+    }
+}
+
+/// Renders the front and the back view of `pair`. The image rows are split into strips,
+/// triangles are binned into the strips their bounding box touches, and strips are rendered
+/// in parallel.
+fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
     let (w, h) = (frame.width, frame.height);
     let screen: Vec<DVec3> = mesh
         .positions
-        .iter()
-        .map(|&p| frame.project(p, right, dir))
+        .par_iter()
+        .map(|&p| frame.project(p, pair))
         .collect();
 
     // Bin every triangle into the strips its bounding box (in pixel centres) touches.
@@ -192,26 +235,69 @@ fn render_view(mesh: &Mesh, frame: &ImageFrame, beta_deg: f64) -> View {
         }
     }
 
-    let mut rgba = vec![0u8; w * h * 4];
-    let mut mask = vec![false; w * h];
+    let mut front = Image::new(w, h);
+    let mut back = Image::new(w, h);
     if w > 0 {
-        rgba.par_chunks_mut(STRIP_ROWS * w * 4)
-            .zip(mask.par_chunks_mut(STRIP_ROWS * w))
+        let strip = STRIP_ROWS * w;
+        front
+            .rgba
+            .par_chunks_mut(strip * 4)
+            .zip(front.mask.par_chunks_mut(strip))
+            .zip(back.rgba.par_chunks_mut(strip * 4))
+            .zip(back.mask.par_chunks_mut(strip))
             .zip(bins.par_iter())
             .enumerate()
             .for_each_init(
                 StripBuffers::default,
-                |buffers, (s, ((rgba, mask), bin))| {
-                    render_strip(mesh, &screen, bin, s * STRIP_ROWS, w, rgba, mask, buffers);
+                |buffers, (s, ((((f_rgba, f_mask), b_rgba), b_mask), bin))| {
+                    let strip = StripFrame {
+                        row0: s * STRIP_ROWS,
+                        rows: f_mask.len() / w,
+                        w,
+                        h,
+                    };
+                    rasterise_strip(&screen, mesh, bin, &strip, buffers);
+                    let StripBuffers {
+                        near_hit,
+                        far_hit,
+                        tris,
+                        ..
+                    } = buffers;
+                    shade_strip(tris, near_hit, &strip, false, f_rgba, f_mask);
+                    shade_strip(tris, far_hit, &strip, true, b_rgba, b_mask);
                 },
             );
     }
-    View {
-        azimuth_deg: beta_deg,
-        width: w as u32,
-        height: h as u32,
-        rgba,
-        mask,
+    let (beta_front, beta_back) = pair.azimuths_deg();
+    (front.into_view(beta_front), back.into_view(beta_back))
+}
+
+/// The pixels of one view being rendered.
+struct Image {
+    w: usize,
+    h: usize,
+    rgba: Vec<u8>,
+    mask: Vec<bool>,
+}
+
+impl Image {
+    fn new(w: usize, h: usize) -> Self {
+        Image {
+            w,
+            h,
+            rgba: vec![0u8; w * h * 4],
+            mask: vec![false; w * h],
+        }
+    }
+
+    fn into_view(self, azimuth_deg: f64) -> View {
+        View {
+            azimuth_deg,
+            width: self.w as u32,
+            height: self.h as u32,
+            rgba: self.rgba,
+            mask: self.mask,
+        }
     }
 }
 
@@ -238,137 +324,227 @@ fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
     (k0 <= k1).then_some((k0 as usize, k1 as usize))
 }
 
-/// A strip's z-buffer: depth, triangle and barycentrics per pixel, reused from strip to strip
-/// by one thread (a fresh allocation per strip costs more in page faults than the clearing).
-/// Only `depth` and `hit` are cleared: a pixel's barycentrics are read only where `hit` names
-/// a triangle, which wrote them.
-#[derive(Default)]
-struct StripBuffers {
-    depth: Vec<f64>,
-    hit: Vec<u32>,
-    bary: Vec<DVec2>,
+/// Where a strip lies: its first image row, its number of rows and the image size.
+struct StripFrame {
+    row0: usize,
+    rows: usize,
+    w: usize,
+    h: usize,
 }
 
-/// Z-buffers the triangles of `bin` into the strip of rows starting at `row0`, then shades it.
-#[allow(clippy::too_many_arguments)]
-fn render_strip(
-    mesh: &Mesh,
-    screen: &[DVec3],
-    bin: &[u32],
-    row0: usize,
-    w: usize,
-    rgba: &mut [u8],
-    mask: &mut [bool],
-    buffers: &mut StripBuffers,
-) {
-    let rows = mask.len() / w;
-    let StripBuffers { depth, hit, bary } = buffers;
-    depth.clear();
-    depth.resize(rows * w, f64::NEG_INFINITY);
-    hit.clear();
-    hit.resize(rows * w, NO_TRIANGLE);
-    if bary.len() < rows * w {
-        bary.resize(rows * w, DVec2::ZERO);
+/// A triangle prepared for rasterising: its barycentrics and depth as affine functions of the
+/// pixel offset `(kx, ky)` from the centre of the first pixel `(x0, y0)` of its bounding box
+/// (over the whole image, so every strip gets the same values at the same pixel):
+///
+/// ```text
+/// w_a(kx, ky) = (ca + ya·ky) + xa·kx      w_b likewise      w_c = 1 − w_a − w_b
+/// z(kx, ky)   = (cz + yz·ky) + xz·kx
+/// ```
+///
+/// where `w_a` is the signed area of the sub-triangle (pixel centre, b, c) over the
+/// triangle's (and so on round): the screen-space barycentrics of the pixel centre, which for
+/// an orthographic projection are the surface's.
+#[derive(Clone, Copy, Debug)]
+struct TriSetup<'a> {
+    /// How the triangle is coloured ([`Mesh::shade`] of it), looked up once per strip.
+    shade: Option<Shade<'a>>,
+    x0: usize,
+    y0: usize,
+    /// Last column offset of the bounding box, `x1 − x0`.
+    kx_last: usize,
+    /// Last row of the bounding box (the rows are `y0..=y1`).
+    y1: usize,
+    ca: f64,
+    xa: f64,
+    ya: f64,
+    cb: f64,
+    xb: f64,
+    yb: f64,
+    cz: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl<'a> TriSetup<'a> {
+    /// The setup of a triangle with screen corners `a`, `b`, `c` in a `w × h` image, or
+    /// `None` when its bounding box holds no pixel centre or it has no area (edge-on, as the
+    /// base disc seen from the side, or degenerate). Corners are finite, so nothing here is
+    /// NaN. The shade is filled in by the caller.
+    fn new([a, b, c]: [DVec3; 3], w: usize, h: usize) -> Option<Self> {
+        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if area.abs() <= 1e-12 {
+            return None;
+        }
+        let (y0, y1) = centre_range(a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y), h)?;
+        let (x0, x1) = centre_range(a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x), w)?;
+        let inv = 1.0 / area;
+        let (ox, oy) = (x0 as f64 + 0.5, y0 as f64 + 0.5);
+        // Signed sub-triangle areas over the whole area at the origin pixel centre, and their
+        // derivatives along x and y.
+        let ca = ((b.x - ox) * (c.y - oy) - (b.y - oy) * (c.x - ox)) * inv;
+        let cb = ((c.x - ox) * (a.y - oy) - (c.y - oy) * (a.x - ox)) * inv;
+        let (xa, ya) = ((b.y - c.y) * inv, (c.x - b.x) * inv);
+        let (xb, yb) = ((c.y - a.y) * inv, (a.x - c.x) * inv);
+        // z = w_a·a.z + w_b·b.z + w_c·c.z = c.z + w_a·(a.z − c.z) + w_b·(b.z − c.z).
+        let (dza, dzb) = (a.z - c.z, b.z - c.z);
+        Some(TriSetup {
+            shade: None,
+            x0,
+            y0,
+            kx_last: x1 - x0,
+            y1,
+            ca,
+            xa,
+            ya,
+            cb,
+            xb,
+            yb,
+            cz: c.z + ca * dza + cb * dzb,
+            xz: xa * dza + xb * dzb,
+            yz: ya * dza + yb * dzb,
+        })
     }
+
+    /// The barycentrics `(w_a, w_b)` at pixel offset `(kx, ky)`: the rasteriser's values bit
+    /// for bit (the same expressions in the same order).
+    #[inline(always)]
+    fn bary(&self, kx: f64, ky: f64) -> (f64, f64) {
+        (
+            (self.ca + self.ya * ky) + self.xa * kx,
+            (self.cb + self.yb * ky) + self.xb * kx,
+        )
+    }
+}
+
+/// A strip's z-buffers for a pair of views: per pixel the largest depth (the front view's
+/// nearest surface) and the smallest (the back view's), and the triangle, an index into
+/// `tris`, that has it. Reused from strip to strip by one thread (a fresh allocation per
+/// strip costs more in page faults than the clearing).
+#[derive(Default)]
+struct StripBuffers<'a> {
+    near: Vec<f64>,
+    far: Vec<f64>,
+    near_hit: Vec<u32>,
+    far_hit: Vec<u32>,
+    tris: Vec<TriSetup<'a>>,
+}
+
+/// Z-buffers the triangles of `bin` into the strip. A fragment is a pixel centre of a
+/// triangle's bounding box where all three barycentrics are `≥ −INSIDE_SLACK`; the front view
+/// keeps the fragment of largest depth, the back view the smallest, the first in bin order on
+/// a tie.
+fn rasterise_strip<'a>(
+    screen: &[DVec3],
+    mesh: &'a Mesh,
+    bin: &[u32],
+    strip: &StripFrame,
+    buffers: &mut StripBuffers<'a>,
+) {
+    let (row0, rows, w) = (strip.row0, strip.rows, strip.w);
+    let StripBuffers {
+        near,
+        far,
+        near_hit,
+        far_hit,
+        tris,
+    } = buffers;
+    near.clear();
+    near.resize(rows * w, f64::NEG_INFINITY);
+    far.clear();
+    far.resize(rows * w, f64::INFINITY);
+    near_hit.clear();
+    near_hit.resize(rows * w, NO_TRIANGLE);
+    far_hit.clear();
+    far_hit.resize(rows * w, NO_TRIANGLE);
+    tris.clear();
     for &t in bin {
-        let Some([a, b, c]) = corners(screen, &mesh.triangles[t as usize]) else {
+        let Some(mut s) =
+            corners(screen, &mesh.triangles[t as usize]).and_then(|c| TriSetup::new(c, w, strip.h))
+        else {
             continue;
         };
-        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-        // Edge-on (the base disc, seen from the side) or degenerate: covers no area. (Corners
-        // are finite, so neither this nor the span below can be NaN.)
-        if area.abs() <= 1e-12 {
+        // The triangle's rows inside this strip (the binning says there is at least one).
+        let (first, last) = (s.y0.max(row0), s.y1.min(row0 + rows - 1));
+        if first > last {
             continue;
         }
-        let inv = 1.0 / area;
-        let Some((y0, y1)) = centre_range(
-            a.y.min(b.y).min(c.y) - row0 as f64,
-            a.y.max(b.y).max(c.y) - row0 as f64,
-            rows,
-        ) else {
-            continue;
-        };
-        let Some((x0, x1)) = centre_range(a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x), w) else {
-            continue;
-        };
-        // Barycentrics are affine in the pixel centre: along a row, w(x0 + k) = w(x0) + k·dw.
-        let dwa = (b.y - c.y) * inv;
-        let dwb = (c.y - a.y) * inv;
-        let dwc = -(dwa + dwb);
-        let px0 = x0 as f64 + 0.5;
-        for y in y0..=y1 {
-            let py = (row0 + y) as f64 + 0.5;
-            // Signed sub-triangle areas over the whole area.
-            let wa0 = ((b.x - px0) * (c.y - py) - (b.y - py) * (c.x - px0)) * inv;
-            let wb0 = ((c.x - px0) * (a.y - py) - (c.y - py) * (a.x - px0)) * inv;
-            let wc0 = 1.0 - wa0 - wb0;
-            // The span of k where every w ≥ −slack, so no pixel outside it is tested.
-            let (mut lo, mut hi) = (0.0f64, (x1 - x0) as f64);
-            for (w0, dw) in [(wa0, dwa), (wb0, dwb), (wc0, dwc)] {
-                let k = (-INSIDE_SLACK - w0) / dw;
-                if dw > 0.0 {
-                    lo = lo.max(k);
-                } else if dw < 0.0 {
-                    hi = hi.min(k);
-                } else if w0 < -INSIDE_SLACK {
-                    hi = -1.0;
-                }
-            }
-            // ⌈lo⌉ and ⌊hi⌋ as integers. lo ≥ 0 and hi ≤ x1 − x0; clamping lo to at most
-            // x1 − x0 + 1 and hi to at least −1 (both may be huge for a nearly parallel edge)
-            // leaves the span, or its emptiness, as it is.
-            let last = (x1 - x0) as f64;
-            let (k0, k1) = (ceil_i64(lo.min(last + 1.0)), floor_i64(hi.max(-1.0)));
-            if k0 > k1 {
-                continue;
-            }
-            // 0 ≤ k0 ≤ k1 ≤ x1 − x0: the pixels row + k0 ..= row + k1 of this strip row. `kf`
-            // steps through the integers k exactly, so it is `k as f64` without the cast.
-            let span = y * w + x0 + k0 as usize..y * w + x0 + k1 as usize + 1;
-            let mut kf = k0 as f64;
-            for (d, (h, bc)) in depth[span.clone()]
+        let index = tris.len() as u32;
+        s.shade = mesh.shade(t as usize);
+        tris.push(s);
+        for y in first..=last {
+            let ky = (y - s.y0) as f64;
+            let (ra, rb, rz) = (s.ca + s.ya * ky, s.cb + s.yb * ky, s.cz + s.yz * ky);
+            let start = (y - row0) * w + s.x0;
+            let span = start..start + s.kx_last + 1;
+            // `kf` steps through the integers exactly, so it is `kx as f64` without the cast.
+            let mut kf = 0.0f64;
+            for (((n, f), nh), fh) in near[span.clone()]
                 .iter_mut()
-                .zip(hit[span.clone()].iter_mut().zip(&mut bary[span]))
+                .zip(&mut far[span.clone()])
+                .zip(&mut near_hit[span.clone()])
+                .zip(&mut far_hit[span])
             {
-                let wa = wa0 + kf * dwa;
-                let wb = wb0 + kf * dwb;
+                let wa = ra + s.xa * kf;
+                let wb = rb + s.xb * kf;
                 let wc = 1.0 - wa - wb;
-                let z = wa * a.z + wb * b.z + wc * c.z;
-                // Selects rather than a branch: which of two walls is nearer is a coin toss
-                // pixel by pixel, and a mispredicted branch costs more than the stores.
-                let nearer = z > *d;
-                *d = if nearer { z } else { *d };
-                *h = if nearer { t } else { *h };
-                *bc = if nearer { DVec2::new(wa, wb) } else { *bc };
+                let z = rz + s.xz * kf;
+                let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
+                // Selects rather than branches: whether a bounding-box pixel is inside, and
+                // which of two walls is nearer, are coin tosses pixel by pixel, and a
+                // mispredicted branch costs more than the stores.
+                let nearer = inside & (z > *n);
+                let farther = inside & (z < *f);
+                *n = if nearer { z } else { *n };
+                *nh = if nearer { index } else { *nh };
+                *f = if farther { z } else { *f };
+                *fh = if farther { index } else { *fh };
                 kf += 1.0;
             }
         }
     }
-    // Neighbouring pixels mostly show the same triangle: its shading is looked up once.
-    let mut shade = (NO_TRIANGLE, None);
-    for (i, &t) in hit.iter().enumerate() {
-        if t == NO_TRIANGLE {
-            continue;
+}
+
+/// Shades one view of the strip from its z-buffer `hit` (indices into `tris`): each covered
+/// pixel gets the surface colour at the barycentrics of its centre (clamped to the triangle),
+/// opaque; `mirrored` writes pass column `x` to column `w − 1 − x` (the back view).
+fn shade_strip(
+    tris: &[TriSetup],
+    hit: &[u32],
+    strip: &StripFrame,
+    mirrored: bool,
+    rgba: &mut [u8],
+    mask: &mut [bool],
+) {
+    let w = strip.w;
+    for (r, row) in hit.chunks_exact(w).enumerate() {
+        let y = strip.row0 + r;
+        for (x, &k) in row.iter().enumerate() {
+            let Some(s) = tris.get(k as usize) else {
+                continue;
+            };
+            // The pixel is in the triangle's bounding box, and the offsets are below the image
+            // size (a u32), so the conversions through u32 are exact (and cheaper than from
+            // usize).
+            let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
+            let (wa, wb) = s.bary(kx, ky);
+            let (wa, wb) = (wa.max(0.0), wb.max(0.0));
+            let wc = (1.0 - wa - wb).max(0.0);
+            let sum = wa + wb + wc;
+            // Alpha is not kept, so only the colour channels are sampled (the same values).
+            let c = s
+                .shade
+                .as_ref()
+                .map_or([0.0; 3], |s| s.rgb_at(DVec3::new(wa, wb, wc) / sum));
+            let out = r * w + if mirrored { w - 1 - x } else { x };
+            let p = &mut rgba[out * 4..out * 4 + 4];
+            for k in 0..3 {
+                // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the
+                // cast truncates (NaN → 0), which is `f32::round` here without the libm call.
+                p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8;
+            }
+            p[3] = 255;
+            mask[out] = true;
         }
-        if shade.0 != t {
-            shade = (t, mesh.shade(t as usize));
-        }
-        let (wa, wb) = (bary[i].x.max(0.0), bary[i].y.max(0.0));
-        let wc = (1.0 - wa - wb).max(0.0);
-        let sum = wa + wb + wc;
-        // Alpha is not kept, so only the colour channels are sampled (the same values).
-        let c = shade
-            .1
-            .as_ref()
-            .map_or([0.0; 3], |s| s.rgb_at(DVec3::new(wa, wb, wc) / sum));
-        let p = &mut rgba[i * 4..i * 4 + 4];
-        for k in 0..3 {
-            // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the
-            // cast truncates (NaN → 0), which is `f32::round` here without the libm call.
-            p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8;
-        }
-        p[3] = 255;
-        mask[i] = true;
     }
 }
 
@@ -376,6 +552,7 @@ fn render_strip(
 mod tests {
     use super::*;
     use crate::synth::{PotSpec, revolve};
+    use glam::DVec2;
     use std::f64::consts::{FRAC_PI_2, PI, TAU};
     use std::sync::Arc;
 
@@ -524,6 +701,96 @@ mod tests {
             .filter(|&r| v.mask[r * v.width as usize..(r + 1) * v.width as usize].contains(&true))
             .count();
         assert!((covered_rows as f64 - 4.0 / sv.px_size).abs() <= 1.0);
+    }
+
+    /// Triangles scattered at random in a box, each with its own flat colour, rendered by
+    /// brute force: every view on its own (its own exact view vectors, not a mirrored pair),
+    /// every pixel centre against every triangle, the nearest inside one wins. The paired
+    /// rasteriser must give the same pixels in all four views (the coordinates are random, so
+    /// no pixel centre lies within rounding of an edge and no two depths tie).
+    #[test]
+    fn paired_views_match_a_brute_force_render_of_each_view() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 40;
+        let mut mesh = Mesh::default();
+        for t in 0..n {
+            let centre = DVec3::new(rnd() * 40.0 - 20.0, rnd() * 40.0 - 20.0, rnd() * 50.0);
+            for _ in 0..3 {
+                let d = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 24.0;
+                mesh.positions.push(centre + d);
+            }
+            let v = 3 * t as u32;
+            mesh.triangles.push([v, v + 1, v + 2]);
+            mesh.tri_material.push(t as u32);
+        }
+        let colour = |t: usize| [t as u8 + 1, 250 - t as u8, 7 * t as u8];
+        mesh.materials = Arc::new(
+            (0..n)
+                .map(|t| crate::mesh::Material {
+                    name: format!("t{t}"),
+                    base_color: {
+                        let [r, g, b] = colour(t);
+                        [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
+                    },
+                    texture: None,
+                })
+                .collect(),
+        );
+        let sv = render_side_views(&mesh, 72);
+        let mut covered = 0;
+        for v in &sv.views {
+            let (w, h) = (v.width as usize, v.height as usize);
+            // (p · r, p · d) of this view, with the exact unit vectors of β.
+            let beta = v.azimuth_deg;
+            let view_of = |p: DVec3| -> (f64, f64) {
+                match beta as u32 {
+                    0 => (p.y, p.x),
+                    90 => (-p.x, p.y),
+                    180 => (-p.y, -p.x),
+                    _ => (p.x, -p.y),
+                }
+            };
+            let top = sv.h_bottom + (h as f64 - 0.5) * sv.px_size;
+            let screen = |p: DVec3| {
+                let (s, d) = view_of(p);
+                DVec3::new(s / sv.px_size + w as f64 / 2.0, (top - p.z) / sv.px_size, d)
+            };
+            for y in 0..h {
+                for x in 0..w {
+                    let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                    let mut best: Option<(f64, usize)> = None;
+                    for t in 0..n {
+                        let [a, b, c] = mesh.corners(t).map(screen);
+                        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+                        let wa = ((b.x - px) * (c.y - py) - (b.y - py) * (c.x - px)) / area;
+                        let wb = ((c.x - px) * (a.y - py) - (c.y - py) * (a.x - px)) / area;
+                        let wc = 1.0 - wa - wb;
+                        if wa < 0.0 || wb < 0.0 || wc < 0.0 {
+                            continue;
+                        }
+                        let z = wa * a.z + wb * b.z + wc * c.z;
+                        if best.is_none_or(|(zb, _)| z > zb) {
+                            best = Some((z, t));
+                        }
+                    }
+                    let expect = best.map_or([0, 0, 0, 0], |(_, t)| {
+                        let [r, g, b] = colour(t);
+                        [r, g, b, 255]
+                    });
+                    assert_eq!(pixel(v, x, y), expect, "view {beta}, pixel ({x}, {y})");
+                    assert_eq!(v.mask[y * w + x], best.is_some());
+                    covered += usize::from(best.is_some());
+                }
+            }
+        }
+        // The test means something: a good share of the pixels is covered.
+        assert!(covered > 4 * 72 * 40, "{covered} pixels covered");
     }
 
     /// Benchmark, not a test: `cargo test --lib views::tests::bench -- --ignored --nocapture`.

@@ -790,7 +790,8 @@ mod tests {
             }
         }
         // The test means something: a good share of the pixels is covered.
-        assert!(covered > 4 * 72 * 40, "{covered} pixels covered");
+        let total: usize = sv.views.iter().map(|v| v.mask.len()).sum();
+        assert!(8 * covered > total, "{covered} of {total} pixels covered");
     }
 
     /// Benchmark, not a test: `cargo test --lib views::tests::bench -- --ignored --nocapture`.

@@ -53,12 +53,28 @@ impl Texture {
         [r, g, b]
     }
 
+    /// The red, green and blue channels of the bilinear sample at texel coordinates
+    /// `(fx, fy) = (u·width − ½, v·height − ½)` (texel centres at integers): what
+    /// [`Texture::sample_bilinear_rgb`] gives at `uv`, for a caller that has the texel
+    /// coordinates already (the side views step them across a triangle).
+    #[inline(always)]
+    pub fn sample_texel_rgb(&self, fx: f64, fy: f64) -> [f32; 3] {
+        let [r, g, b, _] = self.bilinear_texel::<4>(fx, fy);
+        [r, g, b]
+    }
+
     /// The first `N ≤ 4` channels of the bilinear sample; every channel's arithmetic is the
     /// same whatever `N`, so fewer channels are a prefix of the four.
     #[inline(always)]
     fn bilinear<const N: usize>(&self, uv: DVec2) -> [f32; N] {
         let fx = uv.x * self.width as f64 - 0.5;
         let fy = uv.y * self.height as f64 - 0.5;
+        self.bilinear_texel(fx, fy)
+    }
+
+    /// [`Texture::bilinear`] at texel coordinates `(fx, fy)`.
+    #[inline(always)]
+    fn bilinear_texel<const N: usize>(&self, fx: f64, fy: f64) -> [f32; N] {
         if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
             return [0.0; N];
         }

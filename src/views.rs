@@ -27,7 +27,7 @@
 //! are rendered in parallel (rayon), so no work is shared between threads and nothing is
 //! allocated per pixel.
 
-use crate::mesh::{Mesh, Shade};
+use crate::mesh::{Mesh, Shade, Texture};
 use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -346,8 +346,8 @@ struct StripFrame {
 /// an orthographic projection are the surface's.
 #[derive(Clone, Copy, Debug)]
 struct TriSetup<'a> {
-    /// How the triangle is coloured ([`Mesh::shade`] of it), looked up once per strip.
-    shade: Option<Shade<'a>>,
+    /// How the triangle's pixels are coloured, resolved once per strip ([`Paint::of`]).
+    paint: Paint<'a>,
     x0: usize,
     y0: usize,
     /// Last column offset of the bounding box, `x1 − x0`.
@@ -369,7 +369,7 @@ impl<'a> TriSetup<'a> {
     /// The setup of a triangle with screen corners `a`, `b`, `c` in a `w × h` image, or
     /// `None` when its bounding box holds no pixel centre or it has no area (edge-on, as the
     /// base disc seen from the side, or degenerate). Corners are finite, so nothing here is
-    /// NaN. The shade is filled in by the caller.
+    /// NaN. The paint is filled in by the caller ([`Paint::of`]).
     fn new([a, b, c]: [DVec3; 3], w: usize, h: usize) -> Option<Self> {
         let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
         if area.abs() <= 1e-12 {
@@ -388,7 +388,7 @@ impl<'a> TriSetup<'a> {
         // z = w_a·a.z + w_b·b.z + w_c·c.z = c.z + w_a·(a.z − c.z) + w_b·(b.z − c.z).
         let (dza, dzb) = (a.z - c.z, b.z - c.z);
         Some(TriSetup {
-            shade: None,
+            paint: Paint::Black,
             x0,
             y0,
             kx_last: x1 - x0,
@@ -413,6 +413,81 @@ impl<'a> TriSetup<'a> {
             (self.ca + self.ya * ky) + self.xa * kx,
             (self.cb + self.yb * ky) + self.xb * kx,
         )
+    }
+}
+
+/// How a triangle's pixels get their colour, resolved once per triangle and strip.
+#[derive(Clone, Copy, Debug)]
+enum Paint<'a> {
+    /// Texture × base colour, the texel coordinates (`u·width − ½`, `v·height − ½`) affine in
+    /// the pixel offset like the barycentrics: `fx(kx, ky) = (fx[0] + fx[2]·ky) + fx[1]·kx`,
+    /// `fy` likewise.
+    Texture {
+        texture: &'a Texture,
+        fx: [f64; 3],
+        fy: [f64; 3],
+        base: [f32; 3],
+    },
+    /// Vertex colours or one colour: [`Shade::rgb_at`] the barycentrics clamped to the
+    /// triangle.
+    Bary(Shade<'a>),
+    /// No colour (a triangle [`Mesh::shade`] cannot colour): black.
+    Black,
+}
+
+impl<'a> Paint<'a> {
+    /// The paint of a triangle with setup `s` and shade `shade`. The texture coordinates at a
+    /// pixel are `uv_c + w_a·(uv_a − uv_c) + w_b·(uv_b − uv_c)`, so they inherit the
+    /// barycentrics' affine form. (At a centre inside only by the rasteriser's slack this
+    /// extrapolates by at most `INSIDE_SLACK` of the triangle's texture extent.)
+    fn of(shade: Option<Shade<'a>>, s: &TriSetup) -> Self {
+        match shade {
+            Some(Shade::Texture { texture, uv, base }) => {
+                let (du_a, du_b) = (uv[0] - uv[2], uv[1] - uv[2]);
+                let affine = |c: f64, da: f64, db: f64, scale: f64| {
+                    [
+                        (c + s.ca * da + s.cb * db) * scale - 0.5,
+                        (s.xa * da + s.xb * db) * scale,
+                        (s.ya * da + s.yb * db) * scale,
+                    ]
+                };
+                Paint::Texture {
+                    texture,
+                    fx: affine(uv[2].x, du_a.x, du_b.x, texture.width as f64),
+                    fy: affine(uv[2].y, du_a.y, du_b.y, texture.height as f64),
+                    base: [base[0], base[1], base[2]],
+                }
+            }
+            Some(other) => Paint::Bary(other),
+            None => Paint::Black,
+        }
+    }
+
+    /// The colour (red, green, blue in 0..1) at pixel offset `(kx, ky)` of triangle `s`.
+    #[inline(always)]
+    fn rgb(&self, s: &TriSetup, kx: f64, ky: f64) -> [f32; 3] {
+        match self {
+            Paint::Texture {
+                texture,
+                fx,
+                fy,
+                base,
+            } => {
+                let c = texture.sample_texel_rgb(
+                    (fx[0] + fx[2] * ky) + fx[1] * kx,
+                    (fy[0] + fy[2] * ky) + fy[1] * kx,
+                );
+                [c[0] * base[0], c[1] * base[1], c[2] * base[2]]
+            }
+            Paint::Bary(shade) => {
+                let (wa, wb) = s.bary(kx, ky);
+                let (wa, wb) = (wa.max(0.0), wb.max(0.0));
+                let wc = (1.0 - wa - wb).max(0.0);
+                let sum = wa + wb + wc;
+                shade.rgb_at(DVec3::new(wa, wb, wc) / sum)
+            }
+            Paint::Black => [0.0; 3],
+        }
     }
 }
 
@@ -469,7 +544,7 @@ fn rasterise_strip<'a>(
             continue;
         }
         let index = tris.len() as u32;
-        s.shade = mesh.shade(t as usize);
+        s.paint = Paint::of(mesh.shade(t as usize), &s);
         tris.push(s);
         for y in first..=last {
             let ky = (y - s.y0) as f64;
@@ -526,15 +601,8 @@ fn shade_strip(
             // size (a u32), so the conversions through u32 are exact (and cheaper than from
             // usize).
             let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
-            let (wa, wb) = s.bary(kx, ky);
-            let (wa, wb) = (wa.max(0.0), wb.max(0.0));
-            let wc = (1.0 - wa - wb).max(0.0);
-            let sum = wa + wb + wc;
-            // Alpha is not kept, so only the colour channels are sampled (the same values).
-            let c = s
-                .shade
-                .as_ref()
-                .map_or([0.0; 3], |s| s.rgb_at(DVec3::new(wa, wb, wc) / sum));
+            // Alpha is not kept, so only the colour channels are sampled.
+            let c = s.paint.rgb(s, kx, ky);
             let out = r * w + if mirrored { w - 1 - x } else { x };
             let p = &mut rgba[out * 4..out * 4 + 4];
             for k in 0..3 {

@@ -115,19 +115,32 @@ struct ImageFrame {
 
 impl ImageFrame {
     fn new(mesh: &Mesh, view_px: u32) -> Self {
-        let (mut h_min, mut h_max, mut r_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-        for p in mesh
+        // The extent of the triangles' corners: min and max are exact whatever the order, so
+        // the chunks are folded in parallel; `√` is monotonic and correctly rounded, so the
+        // largest `√(x² + y²)` is `√` of the largest `x² + y²`.
+        let (mut h_min, mut h_max, r2_max) = mesh
             .triangles
-            .iter()
-            .flatten()
-            .filter_map(|&v| mesh.positions.get(v as usize))
-        {
-            if p.is_finite() {
-                h_min = h_min.min(p.z);
-                h_max = h_max.max(p.z);
-                r_max = r_max.max(p.truncate().length());
-            }
-        }
+            .par_chunks(4096)
+            .map(|tris| {
+                let (mut h_min, mut h_max, mut r2_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+                for p in tris
+                    .iter()
+                    .flatten()
+                    .filter_map(|&v| mesh.positions.get(v as usize))
+                {
+                    if p.is_finite() {
+                        h_min = h_min.min(p.z);
+                        h_max = h_max.max(p.z);
+                        r2_max = r2_max.max(p.truncate().length_squared());
+                    }
+                }
+                (h_min, h_max, r2_max)
+            })
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY, 0.0),
+                |a, b| (a.0.min(b.0), a.1.max(b.1), a.2.max(b.2)),
+            );
+        let r_max = r2_max.sqrt();
         if h_min > h_max {
             (h_min, h_max) = (0.0, 0.0);
         }
@@ -217,23 +230,7 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
         .map(|&p| frame.project(p, pair))
         .collect();
 
-    // Bin every triangle into the strips its bounding box (in pixel centres) touches.
-    let n_strips = h.div_ceil(STRIP_ROWS);
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); n_strips];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let Some([a, b, c]) = corners(&screen, tri) else {
-            continue;
-        };
-        let Some((r0, r1)) = centre_range(a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y), h) else {
-            continue;
-        };
-        if centre_range(a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x), w).is_none() {
-            continue;
-        }
-        for bin in &mut bins[r0 / STRIP_ROWS..=r1 / STRIP_ROWS] {
-            bin.push(t as u32);
-        }
-    }
+    let bins = bin_triangles(mesh, &screen, w, h);
 
     let mut front = Image::new(w, h);
     let mut back = Image::new(w, h);
@@ -270,6 +267,51 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
     }
     let (beta_front, beta_back) = pair.azimuths_deg();
     (front.into_view(beta_front), back.into_view(beta_back))
+}
+
+/// Triangles per chunk of [`bin_triangles`] (the unit of parallel work).
+const BIN_CHUNK: usize = 1 << 16;
+
+/// For each strip of [`STRIP_ROWS`] image rows, the triangles (ascending) whose bounding box
+/// holds a pixel centre of the strip. Chunks of triangles are binned in parallel and their
+/// bins joined in chunk order, so the order is the sequential one.
+fn bin_triangles(mesh: &Mesh, screen: &[DVec3], w: usize, h: usize) -> Vec<Vec<u32>> {
+    let n_strips = h.div_ceil(STRIP_ROWS);
+    let chunks: Vec<Vec<Vec<u32>>> = mesh
+        .triangles
+        .par_chunks(BIN_CHUNK)
+        .enumerate()
+        .map(|(k, tris)| {
+            let mut bins: Vec<Vec<u32>> = vec![Vec::new(); n_strips];
+            for (i, tri) in tris.iter().enumerate() {
+                let Some([a, b, c]) = corners(screen, tri) else {
+                    continue;
+                };
+                let Some((r0, r1)) = centre_range(a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y), h)
+                else {
+                    continue;
+                };
+                if centre_range(a.x.min(b.x).min(c.x), a.x.max(b.x).max(c.x), w).is_none() {
+                    continue;
+                }
+                let t = (k * BIN_CHUNK + i) as u32;
+                for bin in &mut bins[r0 / STRIP_ROWS..=r1 / STRIP_ROWS] {
+                    bin.push(t);
+                }
+            }
+            bins
+        })
+        .collect();
+    let mut chunks = chunks.into_iter();
+    let Some(mut bins) = chunks.next() else {
+        return vec![Vec::new(); n_strips];
+    };
+    for chunk in chunks {
+        for (bin, part) in bins.iter_mut().zip(chunk) {
+            bin.extend(part);
+        }
+    }
+    bins
 }
 
 /// The pixels of one view being rendered.

@@ -20,8 +20,8 @@
 //! Rasterisation samples each pixel centre, keeps the nearest triangle (z-buffer) and colours
 //! the pixel with the surface colour at the screen-space barycentrics of the sample (exact for an
 //! orthographic projection). Opposite views are mirror images with reversed depth, so one pass
-//! renders two of them (see [`Pair`]): each triangle is set up once per pass (barycentrics and
-//! depth affine in the pixel offset, [`TriSetup`]) and its bounding box scanned against a
+//! renders two of them (see `Pair`): each triangle is set up once per pass (barycentrics and
+//! depth affine in the pixel offset, `TriSetup`) and its bounding box scanned against a
 //! z-buffer that keeps both the nearest and the farthest fragment. The image rows are split
 //! into strips, triangles are binned into the strips their bounding box touches, and strips
 //! are rendered in parallel (rayon), so no work is shared between threads and nothing is
@@ -89,7 +89,7 @@ impl SideViews {
 /// (at least `2·MARGIN + 2`; fewer rows only for a pot more than [`MAX_ASPECT`] times wider
 /// than tall). A mesh without triangles gives four empty views with `px_size = 1`.
 ///
-/// Opposite views come in pairs from one pass (see [`Pair`]): 0° with 180°, 90° with 270°,
+/// Opposite views come in pairs from one pass (see `Pair`): 0° with 180°, 90° with 270°,
 /// and the two passes run in parallel.
 pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));

@@ -142,11 +142,48 @@ pub fn measure_all_with(
     triangles: &[[u32; 3]],
     angles: bool,
 ) -> Measured {
+    measure_all_known(space, plane, triangles, angles, None)
+}
+
+/// The 3D side of [`measure`] for every triangle of `mesh`: its area `A3` when it is
+/// measurable in 3D (corners in range and finite, `2 A3 > DEGENERATE_REL × longest²`), NaN
+/// when not; computed as [`measure`] computes them (the same bits). In parallel for large
+/// meshes.
+pub fn space_areas(space: &[DVec3], triangles: &[[u32; 3]]) -> Vec<f64> {
+    let one = |t: &[u32; 3]| space_area(space, t).unwrap_or(f64::NAN);
+    if triangles.len() >= PAR_MIN {
+        triangles.par_iter().with_min_len(CHUNK).map(one).collect()
+    } else {
+        triangles.iter().map(one).collect()
+    }
+}
+
+/// Triangles whose 3D side is known before measuring: triangle `t` is triangle `origin[t]`
+/// of a mesh whose [`space_areas`] are `area3`, with the same corners in the same order
+/// (`origin[t] ≥ area3.len()`, e.g. `u32::MAX`, for one that mesh does not have). Used only
+/// when `origin` has one entry per triangle.
+#[derive(Clone, Copy, Debug)]
+pub struct KnownAreas<'a> {
+    pub origin: &'a [u32],
+    pub area3: &'a [f64],
+}
+
+/// [`measure_all_with`], reading the 3D area and 3D degeneracy of the triangles `known` has
+/// from it instead of computing them: the same measurements bit for bit.
+pub fn measure_all_known(
+    space: &[DVec3],
+    plane: &[DVec2],
+    triangles: &[[u32; 3]],
+    angles: bool,
+    known: Option<KnownAreas>,
+) -> Measured {
+    let known = known.filter(|k| k.origin.len() == triangles.len());
     let mut tris = vec![AreaLog::default(); triangles.len()];
-    let job = |(out, tri): (&mut [AreaLog], &[[u32; 3]])| {
+    let job = |(c, (out, tri)): (usize, (&mut [AreaLog], &[[u32; 3]]))| {
         let mut sums = Sums::default();
-        for (o, t) in out.iter_mut().zip(tri) {
-            if let Some(m) = measure(space, plane, t, angles) {
+        for (i, (o, t)) in out.iter_mut().zip(tri).enumerate() {
+            let area3 = known.and_then(|k| k.area3.get(k.origin[c * CHUNK + i] as usize));
+            if let Some(m) = measure_known(space, plane, t, angles, area3.copied()) {
                 let [a, b, c] = m.abc;
                 sums.count += 1;
                 sums.area3 += m.area3;
@@ -173,11 +210,13 @@ pub fn measure_all_with(
     let chunk_sums: Vec<Sums> = if triangles.len() >= PAR_MIN {
         tris.par_chunks_mut(CHUNK)
             .zip(triangles.par_chunks(CHUNK))
+            .enumerate()
             .map(job)
             .collect()
     } else {
         tris.chunks_mut(CHUNK)
             .zip(triangles.chunks(CHUNK))
+            .enumerate()
             .map(job)
             .collect()
     };
@@ -280,26 +319,61 @@ struct Tri {
 /// The corner-angle error is NaN unless `angles`.
 #[inline]
 fn measure(space: &[DVec3], plane: &[DVec2], tri: &[u32; 3], angles: bool) -> Option<Tri> {
+    measure_known(space, plane, tri, angles, None)
+}
+
+/// The 3D area of triangle `tri` of `space` when it is measurable in 3D (see the module
+/// docs), as [`measure`] takes it.
+#[inline]
+fn space_area(space: &[DVec3], tri: &[u32; 3]) -> Option<f64> {
+    let idx = tri.map(|i| i as usize);
+    if idx.iter().any(|&i| i >= space.len()) {
+        return None;
+    }
+    let q = idx.map(|i| space[i]);
+    if !q.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let area3 = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).length();
+    let longest3 = (0..3)
+        .map(|i| (q[(i + 1) % 3] - q[i]).length_squared())
+        .fold(0.0, f64::max);
+    // Written so that NaN counts as degenerate.
+    (2.0 * area3 > DEGENERATE_REL * longest3).then_some(area3)
+}
+
+/// [`measure`], with the triangle's [`space_area`] given (`Some(NaN)`: not measurable in
+/// 3D) or computed (`None`).
+#[inline]
+fn measure_known(
+    space: &[DVec3],
+    plane: &[DVec2],
+    tri: &[u32; 3],
+    angles: bool,
+    area3: Option<f64>,
+) -> Option<Tri> {
     let idx = tri.map(|i| i as usize);
     if idx.iter().any(|&i| i >= space.len() || i >= plane.len()) {
         return None;
     }
-    let q = idx.map(|i| space[i]);
     let p = idx.map(|i| plane[i]);
-    if !q.iter().all(|v| v.is_finite()) || !p.iter().all(|v| v.is_finite()) {
+    if !p.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let area3 = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).length();
+    let area3 = match area3 {
+        Some(a) => a,
+        None => space_area(space, tri)?,
+    };
+    if area3.is_nan() {
+        return None;
+    }
+    let q = idx.map(|i| space[i]);
     let area2 = 0.5 * (p[1] - p[0]).perp_dot(p[2] - p[0]);
-    let longest3 = (0..3)
-        .map(|i| (q[(i + 1) % 3] - q[i]).length_squared())
-        .fold(0.0, f64::max);
     let longest2 = (0..3)
         .map(|i| (p[(i + 1) % 3] - p[i]).length_squared())
         .fold(0.0, f64::max);
     // Written so that NaN counts as degenerate.
-    let measurable =
-        2.0 * area3 > DEGENERATE_REL * longest3 && 2.0 * area2.abs() > DEGENERATE_REL * longest2;
+    let measurable = 2.0 * area2.abs() > DEGENERATE_REL * longest2;
     if !measurable {
         return None;
     }
@@ -454,6 +528,41 @@ mod tests {
         assert_near(d.area_error, 0.0, 1e-12);
         assert!(d.angle_error_deg > 1.0, "a shear changes angles");
         assert_eq!(d.flipped, 0);
+    }
+
+    /// Known 3D areas (all, some, or from a mesh in another order) give the same
+    /// measurements bit for bit, degenerate and out-of-range triangles included.
+    #[test]
+    fn known_areas_measure_the_same_bits() {
+        let (plane, mut tris) = grid(90);
+        let mut space = embed(&plane, |v| DVec2::new(v.x + 0.3 * v.y * v.y, 0.7 * v.y));
+        // A degenerate triangle, a non-finite corner and an index out of range.
+        tris.push([0, 0, 1]);
+        space[5].z = f64::NAN;
+        tris.push([0, 1, space.len() as u32]);
+        assert!(tris.len() >= PAR_MIN);
+        let bits = |m: &Measured| format!("{:?} {:?}", summarize(m), m.sums);
+        let want = bits(&measure_all_with(&space, &plane, &tris, true));
+        let area3 = space_areas(&space, &tris);
+        assert!(area3.iter().any(|a| a.is_nan()));
+        // Every triangle known; every other one; known through a reversed list.
+        let all: Vec<u32> = (0..tris.len() as u32).collect();
+        let some: Vec<u32> = all
+            .iter()
+            .map(|&t| if t % 2 == 0 { t } else { u32::MAX })
+            .collect();
+        let reversed_area3: Vec<f64> = area3.iter().rev().copied().collect();
+        let n = tris.len() as u32;
+        let through_reversed: Vec<u32> = all.iter().map(|&t| n - 1 - t).collect();
+        for (origin, area3) in [
+            (&all, &area3),
+            (&some, &area3),
+            (&through_reversed, &reversed_area3),
+        ] {
+            let known = KnownAreas { origin, area3 };
+            let got = measure_all_known(&space, &plane, &tris, true, Some(known));
+            assert_eq!(bits(&got), want);
+        }
     }
 
     #[test]

@@ -26,7 +26,7 @@ use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
 use crate::curve::{GradientCurve, gradient_curve};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
-use crate::distortion::{Distortion, Measured, summarize_parts};
+use crate::distortion::{Distortion, KnownAreas, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, MomentSums, TriTerms, fit_sums};
 use crate::handles::{HandleParams, Handles, detect_handles_welded};
@@ -107,6 +107,13 @@ pub struct Prepared {
     /// The natural azimuth of every vertex of `wall` about the seam of `params.seam_deg`,
     /// computed once: a re-cut's seam split reads them instead of taking their `atan2`.
     pub wall_azimuths: WallAzimuths,
+    /// The tilt-test terms of every triangle of `wall`, computed once: a re-cut's tilt test
+    /// reads them for the triangles no plane crosses.
+    pub wall_tilts: Vec<crate::facets::TiltTerms>,
+    /// The 3D area of every triangle of `wall` as the distortion measure takes it (NaN when
+    /// degenerate), computed once: a re-cut's measurements read them for the triangles no
+    /// cut splits.
+    pub wall_area3: Vec<f64>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
@@ -242,7 +249,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let (wall, wall_terms, wall_azimuths) = timings.time("side", || {
+    let (wall, wall_terms, wall_azimuths, wall_tilts, wall_area3) = timings.time("side", || {
         let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
         let terms = wall_tri_terms(&wall);
         let seam = seam_rad(params);
@@ -250,7 +257,9 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             seam_rad: seam,
             phi: crate::seam::natural_azimuths(&wall.positions, seam),
         };
-        (wall, terms, azimuths)
+        let tilts = crate::facets::TiltTerms::of_mesh(&wall);
+        let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
+        (wall, terms, azimuths, tilts, area3)
     });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
@@ -272,6 +281,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall,
         wall_terms,
         wall_azimuths,
+        wall_tilts,
+        wall_area3,
         raw_curve,
         curve,
         warnings,
@@ -332,6 +343,10 @@ pub struct Segmentation {
     /// wall's vertices for one a cut made); empty for all when the wall was not
     /// `Prepared::wall` (another side).
     pub sources: Vec<Vec<u32>>,
+    /// Per piece, the triangle of [`Prepared::wall`] each of its triangles is (`u32::MAX`
+    /// for a piece of a triangle a cut split); empty for all when the wall was not
+    /// `Prepared::wall`.
+    pub origins: Vec<Vec<u32>>,
 }
 
 /// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order).
@@ -543,8 +558,9 @@ fn visit_pieces(
 }
 
 /// The pieces of `cut` as compacted meshes (in parallel; as [`crate::segment::cut_by_planes`]
-/// makes them), each with the vertex of the cut mesh each of its vertices is.
-fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>)> {
+/// makes them), each with the vertex of the cut mesh each of its vertices is and the
+/// triangle of the cut mesh each of its triangles is (`SPLIT_PIECE` for a split one).
+fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>, Vec<u32>)> {
     let Cut { splitter, pieces } = cut;
     let n = splitter.len();
     pieces
@@ -553,7 +569,8 @@ fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>)> {
             || vec![u32::MAX; n],
             |remap, piece| {
                 let m = if has_mat { piece.mats } else { Vec::new() };
-                assemble(&splitter, &piece.tris, m, remap)
+                let (mesh, used) = assemble(&splitter, &piece.tris, m, remap);
+                (mesh, used, piece.origin)
             },
         )
         .collect()
@@ -665,30 +682,49 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .collect();
     let pieces = piece_meshes(cut, has_mat);
     // Leave out the tilted facets of every fitted piece (in parallel, in order).
-    let kept: Vec<(usize, Frustum, Mesh, Vec<u32>, crate::facets::Tilted)> = pieces
+    type Kept = (
+        usize,
+        Frustum,
+        Mesh,
+        Vec<u32>,
+        Vec<u32>,
+        crate::facets::Tilted,
+    );
+    let kept: Vec<Kept> = pieces
         .into_par_iter()
         .zip(fits)
         .enumerate()
-        .filter_map(|(k, ((piece, used), frustum))| {
+        .filter_map(|(k, ((piece, used, origin), frustum))| {
             let frustum = frustum?;
+            let known = own_wall.then_some(crate::facets::KnownTilts {
+                origin: &origin,
+                terms: &prep.wall_tilts,
+            });
             let (piece, tilted, kept) =
-                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg);
-            let used = match kept {
-                _ if !own_wall => Vec::new(),
-                None => used,
-                // Vertex v of the kept piece is vertex kept[v] of the cut piece.
-                Some(kept) => kept
-                    .iter()
-                    .map(|&v| used.get(v as usize).copied().unwrap_or(u32::MAX))
-                    .collect(),
+                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg, known);
+            let (used, origin) = match kept {
+                _ if !own_wall => (Vec::new(), Vec::new()),
+                None => (used, origin),
+                // Vertex v of the kept piece is vertex verts[v] of the cut piece, triangle t
+                // is triangle tris[t].
+                Some((verts, tris)) => (
+                    verts
+                        .iter()
+                        .map(|&v| used.get(v as usize).copied().unwrap_or(u32::MAX))
+                        .collect(),
+                    tris.iter()
+                        .map(|&t| origin.get(t as usize).copied().unwrap_or(u32::MAX))
+                        .collect(),
+                ),
             };
-            Some((k, frustum, piece, used, tilted))
+            Some((k, frustum, piece, used, origin, tilted))
         })
         .collect();
     let mut segments = Vec::with_capacity(kept.len());
     let mut pieces = Vec::with_capacity(kept.len());
     let mut sources = Vec::with_capacity(kept.len());
-    for (k, frustum, piece, used, tilted) in kept {
+    let mut origins = Vec::with_capacity(kept.len());
+    for (k, frustum, piece, used, origin, tilted) in kept {
         let (bottom, top) = bounds(&cuts, k);
         segments.push(SegmentInfo {
             index: segments.len(),
@@ -701,6 +737,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         });
         pieces.push(piece);
         sources.push(used);
+        origins.push(origin);
     }
     if segments.is_empty() {
         return Err(Error::Degenerate {
@@ -715,6 +752,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         segments,
         pieces,
         sources,
+        origins,
     })
 }
 
@@ -769,7 +807,13 @@ pub fn unroll_all_with(
                     sources,
                     phi: &azimuths.phi,
                 });
-            unroll_measured_known(s.index, piece, &s.frustum, seam, inside, angles, known)
+            let areas = seg.origins.get(k).map(|origin| KnownAreas {
+                origin,
+                area3: &prep.wall_area3,
+            });
+            unroll_measured_known(
+                s.index, piece, &s.frustum, seam, inside, angles, known, areas,
+            )
         })
         .unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();

@@ -17,6 +17,9 @@ pub struct SeamSplit {
     /// Azimuth of each vertex measured from the seam, in `[0, 2π]`; within one triangle the
     /// spread is below π.
     pub phi: Vec<f64>,
+    /// Per triangle of `mesh`, the triangle of the segment it is with the same corners in
+    /// the same order (one the split left alone), `u32::MAX` for a piece of a split one.
+    pub origin: Vec<u32>,
 }
 
 /// Splits every triangle of `segment` (local coordinates) that straddles the half-plane at
@@ -202,6 +205,7 @@ pub fn split_at_seam_known(
     let mut fresh: Vec<u64> =
         Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
     let mut triangles = Vec::with_capacity(segment.triangles.len());
+    let mut origin = Vec::with_capacity(segment.triangles.len());
     let mut tri_material = Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 });
     let mut number = |k: u64| -> u32 {
         let c = &mut copies[k as usize];
@@ -217,12 +221,14 @@ pub fn split_at_seam_known(
             triangles.push(std::array::from_fn(|k| {
                 number(2 * tri[k] as u64 + (bits >> k & 1) as u64)
             }));
+            origin.push(t as u32);
             if has_mat {
                 tri_material.push(segment.tri_material[t]);
             }
         } else if let Some(list) = special.next() {
             for &(keys, mat) in list {
                 triangles.push(keys.map(|k| number(fix(k))));
+                origin.push(u32::MAX);
                 if has_mat {
                     tri_material.push(mat);
                 }
@@ -290,6 +296,7 @@ pub fn split_at_seam_known(
             .with_min_len(PAR_MIN)
             .map(|&k| azimuth_of(k))
             .collect(),
+        origin,
     }
 }
 
@@ -614,6 +621,16 @@ mod tests {
             let spread = f[0].max(f[1]).max(f[2]) - f[0].min(f[1]).min(f[2]);
             assert!(spread < PI, "triangle {t}: spread {spread}");
             assert!(m.triangle_area(t) > 0.0, "triangle {t} has no area");
+        }
+        // A triangle left alone is the segment's, corner for corner; the others are pieces
+        // of split ones (less area).
+        assert_eq!(s.origin.len(), m.triangles.len());
+        for (t, &o) in s.origin.iter().enumerate() {
+            let corners = m.triangles[t].map(|v| bits(m.positions[v as usize]));
+            match mesh.triangles.get(o as usize) {
+                Some(w) => assert_eq!(corners, w.map(|v| bits(mesh.positions[v as usize]))),
+                None => assert_eq!(o, u32::MAX),
+            }
         }
         s
     }

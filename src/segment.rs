@@ -103,6 +103,16 @@ pub(crate) fn filter_triangles_par_used(
     mesh: &Mesh,
     keep: impl Fn(usize) -> bool + Sync,
 ) -> (Mesh, Vec<u32>) {
+    let (out, used, _) = filter_triangles_par_kept(mesh, keep);
+    (out, used)
+}
+
+/// [`filter_triangles_par_used`], also returning the kept triangles (per triangle of the
+/// result, the triangle of `mesh` it is).
+pub(crate) fn filter_triangles_par_kept(
+    mesh: &Mesh,
+    keep: impl Fn(usize) -> bool + Sync,
+) -> (Mesh, Vec<u32>, Vec<u32>) {
     let kept: Vec<u32> = (0..mesh.triangles.len())
         .into_par_iter()
         .with_min_len(8192)
@@ -133,7 +143,7 @@ pub(crate) fn filter_triangles_par_used(
         tri_material: gather(&mesh.tri_material, &kept),
         triangles,
     };
-    (out, used)
+    (out, used, kept)
 }
 
 /// `src[i]` for every `i` of `idx`, in order, in parallel (empty when `src` is: an attribute

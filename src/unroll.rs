@@ -1,6 +1,6 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
-use crate::distortion::{Distortion, Measured, measure_all_with, summarize};
+use crate::distortion::{Distortion, KnownAreas, Measured, measure_all_known, summarize};
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
 use crate::outline::Outline;
@@ -50,13 +50,16 @@ pub fn unroll_measured(
     seam_rad: f64,
     inside: bool,
 ) -> (Fragment, Measured) {
-    unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None)
+    unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None, None)
 }
 
 /// [`unroll_measured`], measuring the corner-angle error only when `angles` (see
 /// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN), with the
 /// natural azimuths of the vertices `known` has (see [`crate::seam::split_at_seam_known`]):
-/// the same fragment bit for bit as without them, fewer `atan2`s.
+/// the same fragment bit for bit as without them, fewer `atan2`s; and with the 3D areas of
+/// the triangles `areas` has (its `origin` one per triangle of `segment`, see
+/// [`crate::distortion::KnownAreas`]): the same measurements bit for bit, fewer products.
+#[allow(clippy::too_many_arguments)]
 pub fn unroll_measured_known(
     index: usize,
     segment: &Mesh,
@@ -65,6 +68,7 @@ pub fn unroll_measured_known(
     inside: bool,
     angles: bool,
     known: Option<KnownAzimuths>,
+    areas: Option<KnownAreas>,
 ) -> (Fragment, Measured) {
     let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known);
     let plane: Vec<DVec2> = split
@@ -78,7 +82,27 @@ pub fn unroll_measured_known(
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();
-    let measured = measure_all_with(&split.mesh.positions, &plane, &split.mesh.triangles, angles);
+    // The seam split's triangles that are the segment's, traced back to `areas`' mesh.
+    let areas = areas.filter(|a| a.origin.len() == segment.triangles.len());
+    let origin: Vec<u32> = match areas {
+        Some(a) => split
+            .origin
+            .iter()
+            .map(|&t| a.origin.get(t as usize).copied().unwrap_or(u32::MAX))
+            .collect(),
+        None => Vec::new(),
+    };
+    let known_areas = areas.map(|a| KnownAreas {
+        origin: &origin,
+        area3: a.area3,
+    });
+    let measured = measure_all_known(
+        &split.mesh.positions,
+        &plane,
+        &split.mesh.triangles,
+        angles,
+        known_areas,
+    );
     let distortion = summarize(&measured);
     let fragment = Fragment {
         index,

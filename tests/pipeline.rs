@@ -276,14 +276,19 @@ fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
 }
 
 #[test]
-fn the_wall_azimuths_cached_by_prepare_change_no_bit_of_the_rollout() {
+fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
     let (mesh, _) = synth::sample(SampleKind::Vase);
     let params = Params::default();
     let prep = prepared(mesh, &params);
     assert_eq!(prep.wall_azimuths.phi.len(), prep.wall.positions.len());
-    // The same model without the cache: every azimuth is computed by the seam split.
+    assert_eq!(prep.wall_tilts.len(), prep.wall.triangles.len());
+    assert_eq!(prep.wall_area3.len(), prep.wall.triangles.len());
+    // The same model without the caches: every azimuth is computed by the seam split, every
+    // tilt term by the tilt test, every 3D area by the distortion measure.
     let mut bare = prep.clone();
     bare.wall_azimuths = Default::default();
+    bare.wall_tilts = Default::default();
+    bare.wall_area3 = Default::default();
     let other_seam = Params {
         seam_deg: 123.0,
         ..params.clone()
@@ -307,6 +312,28 @@ fn the_wall_azimuths_cached_by_prepare_change_no_bit_of_the_rollout() {
                     assert_eq!(*w, piece.positions[v], "{name}");
                 }
             }
+        }
+        // A triangle from the wall is that triangle of the wall, corner for corner.
+        assert_eq!(seg.origins.len(), seg.pieces.len(), "{name}");
+        let mut from_wall = 0;
+        for (piece, origin) in seg.pieces.iter().zip(&seg.origins) {
+            assert_eq!(origin.len(), piece.triangles.len(), "{name}");
+            for (t, &o) in origin.iter().enumerate() {
+                if let Some(w) = prep.wall.triangles.get(o as usize) {
+                    let wall_corners = w.map(|v| prep.wall.positions[v as usize]);
+                    let corners = piece.triangles[t].map(|v| piece.positions[v as usize]);
+                    assert_eq!(wall_corners, corners, "{name}");
+                    from_wall += 1;
+                }
+            }
+        }
+        let total: usize = seg.pieces.iter().map(|p| p.triangles.len()).sum();
+        assert!(from_wall > total / 2, "{name}: {from_wall} of {total}");
+        // Without the tilt terms: the same segmentation.
+        let seg_bare = segment(&bare, p).unwrap();
+        assert_eq!(seg_bare.segments, seg.segments, "{name}");
+        for (a, b) in seg.pieces.iter().zip(&seg_bare.pieces) {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}");
         }
         let dropped: usize = seg.segments.iter().map(|s| s.tilted.triangles).sum();
         assert_eq!(

@@ -26,7 +26,7 @@ use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
 use crate::curve::{GradientCurve, gradient_curve};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
-use crate::distortion::{Distortion, KnownAreas, Measured, summarize_parts};
+use crate::distortion::{Distortion, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::frustum::{Frustum, MomentSums, TriTerms, fit_sums};
 use crate::handles::{HandleParams, Handles, detect_handles_welded};
@@ -42,7 +42,7 @@ use crate::segment::{
     plane_heights, sane_tolerance, select_side,
 };
 use crate::split::assemble;
-use crate::unroll::{Fragment, unroll_measured_known};
+use crate::unroll::{Fragment, KnownTriangles, unroll_measured_known};
 use crate::views::render_side_views;
 use crate::{Error, Result};
 use glam::DVec2;
@@ -130,6 +130,10 @@ pub struct WallAzimuths {
     pub seam_rad: f64,
     /// One per wall vertex, in `[0, 2π)`.
     pub phi: Vec<f64>,
+    /// One per wall triangle: left alone by a seam split at `seam_rad` with a tolerance up
+    /// to `clear_tol` ([`crate::seam::clear_triangles`]).
+    pub clear: Vec<bool>,
+    pub clear_tol: f64,
 }
 
 /// The seam of `params` in radians, in `[0, 2π)`.
@@ -253,9 +257,14 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
         let terms = wall_tri_terms(&wall);
         let seam = seam_rad(params);
+        // Twice the wall's tolerance: at least that of any piece (a piece's bounding box is
+        // within the wall's), which the seam split checks.
+        let clear_tol = 2.0 * default_tolerance(&wall);
         let azimuths = WallAzimuths {
             seam_rad: seam,
             phi: crate::seam::natural_azimuths(&wall.positions, seam),
+            clear: crate::seam::clear_triangles(&wall, seam, clear_tol),
+            clear_tol,
         };
         let tilts = crate::facets::TiltTerms::of_mesh(&wall);
         let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
@@ -807,12 +816,14 @@ pub fn unroll_all_with(
                     sources,
                     phi: &azimuths.phi,
                 });
-            let areas = seg.origins.get(k).map(|origin| KnownAreas {
+            let tris = seg.origins.get(k).map(|origin| KnownTriangles {
                 origin,
                 area3: &prep.wall_area3,
+                clear: if cached { &azimuths.clear } else { &[] },
+                clear_tol: azimuths.clear_tol,
             });
             unroll_measured_known(
-                s.index, piece, &s.frustum, seam, inside, angles, known, areas,
+                s.index, piece, &s.frustum, seam, inside, angles, known, tris,
             )
         })
         .unzip();

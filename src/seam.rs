@@ -73,7 +73,7 @@ const LEVEL_AXIS: u32 = 1;
 /// numbers the vertex copies in order of first use (a table lookup per corner), and the copies'
 /// positions, attributes and azimuths (the `atan2`s) are gathered in parallel.
 pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
-    split_at_seam_known(segment, seam_rad, tol, None)
+    split_at_seam_known(segment, seam_rad, tol, None, None)
 }
 
 /// Azimuths known before a seam split, so that it need not take their `atan2`: vertex `v` of
@@ -99,6 +99,41 @@ pub fn natural_azimuths(positions: &[DVec3], seam_rad: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Triangles known to be left alone by every seam split at one seam with a tolerance up to
+/// `tol`: triangle `t` of the segment is triangle `origin[t]` of a mesh (same corners, same
+/// order) whose flags are `clear` ([`clear_triangles`]; `origin[t] ≥ clear.len()` for one the
+/// mesh does not have). Used only when `origin` has one entry per triangle of the segment
+/// and the split's tolerance is at most `tol`.
+#[derive(Clone, Copy, Debug)]
+pub struct KnownClear<'a> {
+    pub origin: &'a [u32],
+    pub clear: &'a [bool],
+    pub tol: f64,
+}
+
+/// Per triangle of `mesh`, whether [`split_at_seam_tol`] at `seam_rad` with any tolerance
+/// up to `tol` (≥ 0) leaves it alone and gives its corners their natural copies: when, in the
+/// seam frame, its corners lie strictly beyond `tol` on one side of a line `x = ±tol` or
+/// `y = ±tol` (the axis pass's fast path) and all strictly beyond `tol` on one side of
+/// `y' = 0` (no edge crosses the seam's plane, no corner is on the seam). Both tests only
+/// get easier with a smaller tolerance. In parallel.
+pub fn clear_triangles(mesh: &Mesh, seam_rad: f64, tol: f64) -> Vec<bool> {
+    let rot = seam_rotation(seam_rad);
+    mesh.triangles
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|tri| {
+            let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+            let (Some(a), Some(b), Some(c)) = (a, b, c) else {
+                return false;
+            };
+            let xy = [a, b, c].map(|p| p.truncate());
+            let y = [a, b, c].map(|p| rot(p).y);
+            axis_clear(xy, tol) && (y.iter().all(|&y| y > tol) || y.iter().all(|&y| y < -tol))
+        })
+        .collect()
+}
+
 /// The map into the seam frame, `p ↦ (x cos s + y sin s, −x sin s + y cos s)` (`s =
 /// seam_rad`, 0 when not finite).
 fn seam_rotation(seam_rad: f64) -> impl Fn(DVec3) -> DVec2 + Copy + Send + Sync {
@@ -114,6 +149,7 @@ pub fn split_at_seam_known(
     seam_rad: f64,
     tol: f64,
     known: Option<KnownAzimuths>,
+    clear: Option<KnownClear>,
 ) -> SeamSplit {
     let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
     let seam = if seam_rad.is_finite() { seam_rad } else { 0.0 };
@@ -122,7 +158,6 @@ pub fn split_at_seam_known(
     let known = known.filter(|k| k.sources.len() == segment.positions.len());
     // Unit vector of +y' in local coordinates.
     let ey = DVec3::new(-sin, cos, 0.0);
-    let on_axis = move |p: DVec3| p.truncate().length() <= tol;
     let y_of = move |p: DVec3| rot(p).y;
     let snap = move |p: DVec3| p - ey * ey.dot(p);
 
@@ -137,12 +172,6 @@ pub fn split_at_seam_known(
             .with_min_len(PAR_MIN)
             .map(|&p| rot(p))
             .collect(),
-        axis: segment
-            .positions
-            .par_iter()
-            .with_min_len(PAR_MIN)
-            .map(|&p| on_axis(p))
-            .collect(),
         axis_copies: IndexMap::default(),
         axis_keys: Vec::new(),
         tol,
@@ -151,11 +180,16 @@ pub fn split_at_seam_known(
     // not cross the seam: its one output triangle's corner keys depend on it alone (found
     // in parallel: bit k is corner k's copy variant). The others go through passes 1–2 one
     // at a time, in order.
+    let clear = clear.filter(|c| c.origin.len() == segment.triangles.len() && tol <= c.tol);
     let plain: Vec<u8> = segment
         .triangles
         .par_iter()
         .with_min_len(PAR_MIN)
-        .map(|&tri| {
+        .enumerate()
+        .map(|(t, &tri)| {
+            if clear.is_some_and(|c| c.clear.get(c.origin[t] as usize) == Some(&true)) {
+                return 0;
+            }
             let clear = axis_clear(tri.map(|v| segment.positions[v as usize].truncate()), tol);
             if clear && !crosses_seam(&state.seam_q, tri, tol) {
                 state.variants(tri)
@@ -175,7 +209,7 @@ pub fn split_at_seam_known(
         let mut out = Vec::new();
         around.clear();
         split_at_axis(&mut sp, tri, tol, mat, &mut around);
-        state.extend(&sp, &rot, &on_axis);
+        state.extend(&sp, &rot);
         for &(piece, mat) in &around {
             if !crosses_seam(&state.seam_q, piece, tol) {
                 out.push((state.emit(&sp, piece, &rot), mat));
@@ -184,7 +218,7 @@ pub fn split_at_seam_known(
             neg.clear();
             pos.clear();
             sp.split_triangle(piece, LEVEL_SEAM, &y_of, tol, &snap, &mut neg, &mut pos);
-            state.extend(&sp, &rot, &on_axis);
+            state.extend(&sp, &rot);
             for &piece in neg.iter().chain(&pos) {
                 out.push((state.emit(&sp, piece, &rot), mat));
             }
@@ -313,8 +347,6 @@ const AXIS_KEY: u64 = 1 << 63;
 struct Output {
     /// Vertex `v` in the seam frame.
     seam_q: Vec<DVec2>,
-    /// Is vertex `v` on the axis?
-    axis: Vec<bool>,
     /// Provisional key of each axis copy, per (vertex, azimuth bits).
     axis_copies: IndexMap<(u32, u64), u64>,
     /// Vertex and azimuth of each axis copy.
@@ -324,16 +356,10 @@ struct Output {
 
 impl Output {
     /// Makes room for the vertices `verts` has added since the last call.
-    fn extend(
-        &mut self,
-        verts: &Splitter,
-        rot: &dyn Fn(DVec3) -> DVec2,
-        on_axis: &dyn Fn(DVec3) -> bool,
-    ) {
+    fn extend(&mut self, verts: &Splitter, rot: &dyn Fn(DVec3) -> DVec2) {
         for v in self.seam_q.len()..verts.len() {
             let p = verts.pos(v as u32);
             self.seam_q.push(rot(p));
-            self.axis.push(on_axis(p));
         }
     }
 
@@ -355,7 +381,8 @@ impl Output {
     /// an axis corner's copy per azimuth is an [`AXIS_KEY`] one).
     fn emit(&mut self, verts: &Splitter, tri: [u32; 3], rot: &dyn Fn(DVec3) -> DVec2) -> [u64; 3] {
         let tol = self.tol;
-        let on = tri.map(|v| self.axis[v as usize]);
+        // On the axis: r ≤ tol.
+        let on = tri.map(|v| verts.pos(v).truncate().length() <= tol);
         let q = tri.map(|v| self.seam_q[v as usize]);
         let far_side = q.iter().any(|q| q.y < -tol);
         let azimuth = |k: usize| -> Option<f64> {
@@ -663,7 +690,7 @@ mod tests {
                 phi: &phi,
             };
             let want = split_bits(&split_at_seam_tol(&m, seam, tol));
-            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(known)));
+            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(known), None));
             assert_eq!(got, want, "seam {deg}°");
             // Azimuths that are not the wall's would show: the cache is read.
             let wrong: Vec<f64> = phi.iter().map(|f| f + 1.0).collect();
@@ -671,15 +698,59 @@ mod tests {
                 sources: &sources,
                 phi: &wrong,
             };
-            let moved = split_bits(&split_at_seam_known(&m, seam, tol, Some(wrong)));
+            let moved = split_bits(&split_at_seam_known(&m, seam, tol, Some(wrong), None));
             assert_ne!(moved.1, want.1, "seam {deg}°");
             // A source list of the wrong length is ignored.
             let short = KnownAzimuths {
                 sources: &sources[1..],
                 phi: &phi,
             };
-            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(short)));
+            let got = split_bits(&split_at_seam_known(&m, seam, tol, Some(short), None));
             assert_eq!(got, want, "seam {deg}°");
+        }
+    }
+
+    /// Triangles known to be clear of the seam and the axis give the same split bit for bit,
+    /// at seams between and through vertex columns, with a base disc around the axis.
+    #[test]
+    fn known_clear_triangles_give_the_same_split_bit_for_bit() {
+        let m = vase(48, true);
+        let n = m.triangles.len() as u32;
+        // A "wall" holding the segment's triangles in reverse order; triangle 3 is marked as
+        // not the wall's.
+        let wall = Mesh {
+            triangles: m.triangles.iter().rev().copied().collect(),
+            ..m.clone()
+        };
+        let mut origin: Vec<u32> = (0..n).map(|t| n - 1 - t).collect();
+        origin[3] = u32::MAX;
+        let tol = default_tolerance(&m);
+        for deg in [0.0f64, 37.0, 37.5, 200.0, -100.0] {
+            let seam = deg.to_radians();
+            let want = split_at_seam_tol(&m, seam, tol);
+            for wall_tol in [tol, 2.0 * tol, 0.05] {
+                let clear = clear_triangles(&wall, seam, wall_tol);
+                let count = clear.iter().filter(|&&c| c).count();
+                assert!(count > 0 && count < clear.len(), "seam {deg}°: {count}");
+                let known = KnownClear {
+                    origin: &origin,
+                    clear: &clear,
+                    tol: wall_tol,
+                };
+                let got = split_at_seam_known(&m, seam, tol, None, Some(known));
+                assert_eq!(split_bits(&got), split_bits(&want), "seam {deg}°");
+                assert_eq!(got.origin, want.origin, "seam {deg}°");
+            }
+            // Flags for a smaller tolerance than the split's are not used: all clear would
+            // leave the seam's triangles whole.
+            let all = vec![true; m.triangles.len()];
+            let loose = KnownClear {
+                origin: &origin,
+                clear: &all,
+                tol: 0.5 * tol,
+            };
+            let got = split_at_seam_known(&m, seam, tol, None, Some(loose));
+            assert_eq!(split_bits(&got), split_bits(&want), "seam {deg}°");
         }
     }
 

@@ -120,7 +120,7 @@ pub(crate) fn filter_triangles_par_kept(
         .map(|t| t as u32)
         .collect();
     let mut remap = vec![u32::MAX; mesh.positions.len()];
-    let mut used: Vec<u32> = Vec::new();
+    let mut used: Vec<u32> = Vec::with_capacity(kept.len().min(mesh.positions.len()));
     let triangles: Vec<[u32; 3]> = kept
         .iter()
         .map(|&t| {

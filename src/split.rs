@@ -261,7 +261,9 @@ pub(crate) fn assemble(
     mats: Vec<u32>,
     remap: &mut [u32],
 ) -> (Mesh, Vec<u32>) {
-    let mut used: Vec<u32> = Vec::new();
+    // Reserved for every triangle to bring a vertex of its own at most once (a closed mesh
+    // has about half as many vertices): the pages not written are never touched.
+    let mut used: Vec<u32> = Vec::with_capacity(tris.len().min(verts.len()));
     let triangles: Vec<[u32; 3]> = tris
         .iter()
         .map(|tri| {

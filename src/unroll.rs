@@ -4,13 +4,27 @@ use crate::distortion::{Distortion, KnownAreas, Measured, measure_all_known, sum
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
 use crate::outline::Outline;
-use crate::seam::{KnownAzimuths, split_at_seam_known};
+use crate::seam::{KnownAzimuths, KnownClear, split_at_seam_known};
 use crate::segment::default_tolerance;
 use glam::DVec2;
 use rayon::prelude::*;
 
 /// Vertices per job of the development (in parallel for large fragments).
 const DEVELOP_MIN: usize = 8192;
+
+/// What is known of a segment's triangles before unrolling it: triangle `t` is triangle
+/// `origin[t]` of a mesh (the wall it was cut from; same corners, same order; `u32::MAX` for
+/// one it does not have) whose triangles have the 3D areas `area3`
+/// ([`crate::distortion::space_areas`]) and the seam flags `clear`
+/// ([`crate::seam::clear_triangles`] at the seam of the unroll, tolerance `clear_tol`; empty
+/// when not known for that seam).
+#[derive(Clone, Copy, Debug)]
+pub struct KnownTriangles<'a> {
+    pub origin: &'a [u32],
+    pub area3: &'a [f64],
+    pub clear: &'a [bool],
+    pub clear_tol: f64,
+}
 
 /// One unrolled segment: its seam-split mesh and the plane position of every vertex.
 #[derive(Clone, Debug)]
@@ -56,9 +70,9 @@ pub fn unroll_measured(
 /// [`unroll_measured`], measuring the corner-angle error only when `angles` (see
 /// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN), with the
 /// natural azimuths of the vertices `known` has (see [`crate::seam::split_at_seam_known`]):
-/// the same fragment bit for bit as without them, fewer `atan2`s; and with the 3D areas of
-/// the triangles `areas` has (its `origin` one per triangle of `segment`, see
-/// [`crate::distortion::KnownAreas`]): the same measurements bit for bit, fewer products.
+/// the same fragment bit for bit as without them, fewer `atan2`s; and with what `tris` knows
+/// of the triangles of `segment` (see [`KnownTriangles`]): the same fragment and
+/// measurements bit for bit, fewer tests and products.
 #[allow(clippy::too_many_arguments)]
 pub fn unroll_measured_known(
     index: usize,
@@ -68,9 +82,15 @@ pub fn unroll_measured_known(
     inside: bool,
     angles: bool,
     known: Option<KnownAzimuths>,
-    areas: Option<KnownAreas>,
+    tris: Option<KnownTriangles>,
 ) -> (Fragment, Measured) {
-    let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known);
+    let tris = tris.filter(|k| k.origin.len() == segment.triangles.len());
+    let clear = tris.map(|k| KnownClear {
+        origin: k.origin,
+        clear: k.clear,
+        tol: k.clear_tol,
+    });
+    let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known, clear);
     let plane: Vec<DVec2> = split
         .mesh
         .positions
@@ -82,9 +102,8 @@ pub fn unroll_measured_known(
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();
-    // The seam split's triangles that are the segment's, traced back to `areas`' mesh.
-    let areas = areas.filter(|a| a.origin.len() == segment.triangles.len());
-    let origin: Vec<u32> = match areas {
+    // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
+    let origin: Vec<u32> = match tris {
         Some(a) => split
             .origin
             .iter()
@@ -92,7 +111,7 @@ pub fn unroll_measured_known(
             .collect(),
         None => Vec::new(),
     };
-    let known_areas = areas.map(|a| KnownAreas {
+    let known_areas = tris.map(|a| KnownAreas {
         origin: &origin,
         area3: a.area3,
     });

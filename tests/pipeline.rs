@@ -283,8 +283,12 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
     assert_eq!(prep.wall_azimuths.phi.len(), prep.wall.positions.len());
     assert_eq!(prep.wall_tilts.len(), prep.wall.triangles.len());
     assert_eq!(prep.wall_area3.len(), prep.wall.triangles.len());
+    let clear = &prep.wall_azimuths.clear;
+    assert_eq!(clear.len(), prep.wall.triangles.len());
+    assert!(clear.iter().any(|&c| c) && !clear.iter().all(|&c| c));
     // The same model without the caches: every azimuth is computed by the seam split, every
-    // tilt term by the tilt test, every 3D area by the distortion measure.
+    // tilt term by the tilt test, every 3D area by the distortion measure, every triangle
+    // tested against the seam.
     let mut bare = prep.clone();
     bare.wall_azimuths = Default::default();
     bare.wall_tilts = Default::default();

@@ -160,12 +160,27 @@ pub fn space_areas(space: &[DVec3], triangles: &[[u32; 3]]) -> Vec<f64> {
 
 /// Triangles whose 3D side is known before measuring: triangle `t` is triangle `origin[t]`
 /// of a mesh whose [`space_areas`] are `area3`, with the same corners in the same order
-/// (`origin[t] ≥ area3.len()`, e.g. `u32::MAX`, for one that mesh does not have). Used only
-/// when `origin` has one entry per triangle.
+/// (`origin[t] ≥ area3.len()`, e.g. `u32::MAX`, for one that mesh does not have); or, when
+/// `through` is not empty, triangle `through[origin[t]]` of it (two maps composed, e.g. a
+/// seam split's and a cut's, without a list of the composition). Used only when `origin` has
+/// one entry per triangle.
 #[derive(Clone, Copy, Debug)]
 pub struct KnownAreas<'a> {
     pub origin: &'a [u32],
+    pub through: &'a [u32],
     pub area3: &'a [f64],
+}
+
+impl KnownAreas<'_> {
+    /// The known 3D area of triangle `t` (NaN: not measurable), if known.
+    #[inline]
+    fn of(&self, t: usize) -> Option<f64> {
+        let mut o = *self.origin.get(t)?;
+        if !self.through.is_empty() {
+            o = *self.through.get(o as usize)?;
+        }
+        self.area3.get(o as usize).copied()
+    }
 }
 
 /// [`measure_all_with`], reading the 3D area and 3D degeneracy of the triangles `known` has
@@ -182,8 +197,8 @@ pub fn measure_all_known(
     let job = |(c, (out, tri)): (usize, (&mut [AreaLog], &[[u32; 3]]))| {
         let mut sums = Sums::default();
         for (i, (o, t)) in out.iter_mut().zip(tri).enumerate() {
-            let area3 = known.and_then(|k| k.area3.get(k.origin[c * CHUNK + i] as usize));
-            if let Some(m) = measure_known(space, plane, t, angles, area3.copied()) {
+            let area3 = known.and_then(|k| k.of(c * CHUNK + i));
+            if let Some(m) = measure_known(space, plane, t, angles, area3) {
                 let [a, b, c] = m.abc;
                 sums.count += 1;
                 sums.area3 += m.area3;
@@ -559,10 +574,22 @@ mod tests {
             (&some, &area3),
             (&through_reversed, &reversed_area3),
         ] {
-            let known = KnownAreas { origin, area3 };
+            let known = KnownAreas {
+                origin,
+                through: &[],
+                area3,
+            };
             let got = measure_all_known(&space, &plane, &tris, true, Some(known));
             assert_eq!(bits(&got), want);
         }
+        // Through a second map: reversed twice.
+        let known = KnownAreas {
+            origin: &through_reversed,
+            through: &through_reversed,
+            area3: &area3,
+        };
+        let got = measure_all_known(&space, &plane, &tris, true, Some(known));
+        assert_eq!(bits(&got), want);
     }
 
     #[test]

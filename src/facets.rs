@@ -110,6 +110,10 @@ pub struct KnownTilts<'a> {
     pub terms: &'a [TiltTerms],
 }
 
+/// Per vertex of a filtered piece the vertex of the piece it is, and per triangle the
+/// triangle.
+pub(crate) type KeptOf = (Vec<u32>, Vec<u32>);
+
 /// [`drop_tilted_owned`], also returning, when facets were left out (and the vertices
 /// renumbered), the vertex of `piece` each vertex of the result is and the triangle of
 /// `piece` each triangle of the result is. The terms of the triangles `known` has are read
@@ -119,7 +123,7 @@ pub(crate) fn drop_tilted_used(
     frustum: &Frustum,
     max_deg: f64,
     known: Option<KnownTilts>,
-) -> (Mesh, Tilted, Option<(Vec<u32>, Vec<u32>)>) {
+) -> (Mesh, Tilted, Option<KeptOf>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
         return (piece, Tilted::default(), None);
     }

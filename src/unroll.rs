@@ -103,16 +103,9 @@ pub fn unroll_measured_known(
         })
         .collect();
     // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
-    let origin: Vec<u32> = match tris {
-        Some(a) => split
-            .origin
-            .iter()
-            .map(|&t| a.origin.get(t as usize).copied().unwrap_or(u32::MAX))
-            .collect(),
-        None => Vec::new(),
-    };
     let known_areas = tris.map(|a| KnownAreas {
-        origin: &origin,
+        origin: &split.origin,
+        through: a.origin,
         area3: a.area3,
     });
     let measured = measure_all_known(

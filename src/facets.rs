@@ -47,67 +47,8 @@ const PAR_MIN: usize = 16384;
 /// left out. The test is [`tilt_deg`]'s without the `acos`: a facet is left out when
 /// `cos θ < cos(max_deg)` (`acos` decreases), all of them with a normal when `max_deg < 0`.
 pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh, Tilted) {
-    let (piece, tilted, _) = drop_tilted_used(piece, frustum, max_deg, None);
+    let (piece, tilted, _) = drop_tilted_used(piece, frustum, max_deg);
     (piece, tilted)
-}
-
-/// What the tilt test of [`drop_tilted_used`] needs of one triangle `a, b, c` that does not
-/// depend on the frustum: with `n = (b − a) × (c − a)` and `c_xy = (a + b + c)_xy`, the
-/// radial product `u = n_xy · c_xy`, `n_z`, `|n|²` and `l = |c_xy|` (each computed as the test
-/// computes it, so the test gives the same answer from them bit for bit). A triangle with a
-/// corner out of range has `n2 = NaN` (never tested as tilted).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TiltTerms {
-    u: f64,
-    nz: f64,
-    n2: f64,
-    l: f64,
-}
-
-impl TiltTerms {
-    /// The terms of triangle `t` of `mesh`.
-    #[inline]
-    pub fn of(mesh: &Mesh, t: usize) -> TiltTerms {
-        let none = TiltTerms {
-            n2: f64::NAN,
-            ..TiltTerms::default()
-        };
-        let Some(tri) = mesh.triangles.get(t) else {
-            return none;
-        };
-        let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
-        let (Some(a), Some(b), Some(c)) = (a, b, c) else {
-            return none;
-        };
-        let n = (b - a).cross(c - a);
-        let cxy = (a + b + c).truncate();
-        TiltTerms {
-            u: n.truncate().dot(cxy),
-            nz: n.z,
-            n2: n.length_squared(),
-            l: cxy.length(),
-        }
-    }
-
-    /// The terms of every triangle of `mesh` (in parallel for large meshes).
-    pub fn of_mesh(mesh: &Mesh) -> Vec<TiltTerms> {
-        use rayon::prelude::*;
-        (0..mesh.triangles.len())
-            .into_par_iter()
-            .with_min_len(PAR_MIN / 2)
-            .map(|t| TiltTerms::of(mesh, t))
-            .collect()
-    }
-}
-
-/// Triangles whose [`TiltTerms`] are known before a tilt test: triangle `t` of the piece is
-/// triangle `origin[t]` of a mesh whose terms are `terms` (`origin[t] ≥ terms.len()`, e.g.
-/// `u32::MAX`, for one that mesh does not have). Used only when `origin`
-/// has one entry per triangle of the piece.
-#[derive(Clone, Copy, Debug)]
-pub struct KnownTilts<'a> {
-    pub origin: &'a [u32],
-    pub terms: &'a [TiltTerms],
 }
 
 /// Per vertex of a filtered piece the vertex of the piece it is, and per triangle the
@@ -116,13 +57,11 @@ pub(crate) type KeptOf = (Vec<u32>, Vec<u32>);
 
 /// [`drop_tilted_owned`], also returning, when facets were left out (and the vertices
 /// renumbered), the vertex of `piece` each vertex of the result is and the triangle of
-/// `piece` each triangle of the result is. The terms of the triangles `known` has are read
-/// from it (the same answers as computing them).
+/// `piece` each triangle of the result is.
 pub(crate) fn drop_tilted_used(
     piece: Mesh,
     frustum: &Frustum,
     max_deg: f64,
-    known: Option<KnownTilts>,
 ) -> (Mesh, Tilted, Option<KeptOf>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
         return (piece, Tilted::default(), None);
@@ -132,21 +71,27 @@ pub(crate) fn drop_tilted_used(
     } else {
         max_deg.to_radians().cos()
     };
-    let known = known.filter(|k| k.origin.len() == piece.triangles.len());
     // cos θ = |n·N'| / (|n| |N'|) with N' = (g.x c_xy, −|c_xy| g.y) (|N'| = |c_xy| |g|, c the
-    // centroid): compared squared, with one square root per facet (none for a known one).
+    // centroid): compared squared, with one square root per facet.
     let g = frustum.top - frustum.bottom;
     let (g2, cos2) = (g.length_squared(), cos_max * cos_max);
     let dropped = |t: usize| -> bool {
-        let k = known
-            .and_then(|k| k.terms.get(k.origin[t] as usize).copied())
-            .unwrap_or_else(|| TiltTerms::of(&piece, t));
-        let TiltTerms { u, nz, n2, l } = k;
+        let Some(tri) = piece.triangles.get(t) else {
+            return false;
+        };
+        let [a, b, c] = tri.map(|v| piece.positions.get(v as usize).copied());
+        let (Some(a), Some(b), Some(c)) = (a, b, c) else {
+            return false;
+        };
+        let n = (b - a).cross(c - a);
+        let n2 = n.length_squared();
+        let cxy = (a + b + c).truncate();
+        let l = cxy.length();
         let usable = n2 > 0.0 && n2.is_finite() && l > 0.0 && l.is_finite() && g2 > 0.0;
         if !usable || !g2.is_finite() {
             return false;
         }
-        let dot = g.x * u - l * g.y * nz;
+        let dot = g.x * n.truncate().dot(cxy) - l * g.y * n.z;
         dot * dot < cos2 * n2 * l * l * g2
     };
     let drop: Vec<bool> = if piece.triangles.len() >= PAR_MIN {
@@ -256,10 +201,9 @@ mod tests {
         assert_eq!((all.triangles.len(), none.triangles), (2, 0));
     }
 
-    /// Known tilt terms (of a mesh with the triangles in another order) drop the same
-    /// facets; the kept triangles are reported.
+    /// The kept triangles are reported, with the mesh `drop_tilted` keeps.
     #[test]
-    fn known_tilt_terms_drop_the_same_facets() {
+    fn the_kept_triangles_are_reported() {
         let cylinder = Frustum {
             bottom: DVec2::new(0.0, 10.0),
             top: DVec2::new(10.0, 10.0),
@@ -271,26 +215,17 @@ mod tests {
             })
             .collect();
         let piece = Mesh::join(&facets.iter().collect::<Vec<_>>());
-        let reversed = Mesh {
-            triangles: piece.triangles.iter().rev().copied().collect(),
-            ..piece.clone()
-        };
-        let terms = TiltTerms::of_mesh(&reversed);
         let n = piece.triangles.len() as u32;
-        let origin: Vec<u32> = (0..n).map(|t| n - 1 - t).collect();
-        let known = KnownTilts {
-            origin: &origin,
-            terms: &terms,
-        };
         for max_deg in [30.0, 45.0, 61.0] {
-            let (a, ta, ka) = drop_tilted_used(piece.clone(), &cylinder, max_deg, None);
-            let (b, tb, kb) = drop_tilted_used(piece.clone(), &cylinder, max_deg, Some(known));
+            let (a, ta, ka) = drop_tilted_used(piece.clone(), &cylinder, max_deg);
+            let (b, tb) = drop_tilted(&piece, &cylinder, max_deg);
             assert_eq!(format!("{a:?}"), format!("{b:?}"));
-            assert_eq!((ta, &ka), (tb, &kb));
-            let (_, tris) = ka.unwrap();
+            assert_eq!(ta, tb);
+            let (verts, tris) = ka.unwrap();
             // 8° steps: the facets at 0..=max_deg are kept.
             let kept = (max_deg / 8.0) as u32 + 1;
             assert_eq!(tris, (0..kept).collect::<Vec<_>>(), "{max_deg}");
+            assert_eq!(verts, (0..3 * kept).collect::<Vec<_>>(), "{max_deg}");
             assert_eq!(ta.triangles, (n - kept) as usize);
         }
     }

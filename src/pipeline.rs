@@ -107,9 +107,6 @@ pub struct Prepared {
     /// The natural azimuth of every vertex of `wall` about the seam of `params.seam_deg`,
     /// computed once: a re-cut's seam split reads them instead of taking their `atan2`.
     pub wall_azimuths: WallAzimuths,
-    /// The tilt-test terms of every triangle of `wall`, computed once: a re-cut's tilt test
-    /// reads them for the triangles no plane crosses.
-    pub wall_tilts: Vec<crate::facets::TiltTerms>,
     /// The 3D area of every triangle of `wall` as the distortion measure takes it (NaN when
     /// degenerate), computed once: a re-cut's measurements read them for the triangles no
     /// cut splits.
@@ -253,7 +250,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
-    let (wall, wall_terms, wall_azimuths, wall_tilts, wall_area3) = timings.time("side", || {
+    let (wall, wall_terms, wall_azimuths, wall_area3) = timings.time("side", || {
         let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
         let terms = wall_tri_terms(&wall);
         let seam = seam_rad(params);
@@ -266,9 +263,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             clear: crate::seam::clear_triangles(&wall, seam, clear_tol),
             clear_tol,
         };
-        let tilts = crate::facets::TiltTerms::of_mesh(&wall);
         let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
-        (wall, terms, azimuths, tilts, area3)
+        (wall, terms, azimuths, area3)
     });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
@@ -290,7 +286,6 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall,
         wall_terms,
         wall_azimuths,
-        wall_tilts,
         wall_area3,
         raw_curve,
         curve,
@@ -705,12 +700,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .enumerate()
         .filter_map(|(k, ((piece, used, origin), frustum))| {
             let frustum = frustum?;
-            let known = own_wall.then_some(crate::facets::KnownTilts {
-                origin: &origin,
-                terms: &prep.wall_tilts,
-            });
             let (piece, tilted, kept) =
-                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg, known);
+                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg);
             let (used, origin) = match kept {
                 _ if !own_wall => (Vec::new(), Vec::new()),
                 None => (used, origin),

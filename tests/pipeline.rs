@@ -281,17 +281,14 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
     let params = Params::default();
     let prep = prepared(mesh, &params);
     assert_eq!(prep.wall_azimuths.phi.len(), prep.wall.positions.len());
-    assert_eq!(prep.wall_tilts.len(), prep.wall.triangles.len());
     assert_eq!(prep.wall_area3.len(), prep.wall.triangles.len());
     let clear = &prep.wall_azimuths.clear;
     assert_eq!(clear.len(), prep.wall.triangles.len());
     assert!(clear.iter().any(|&c| c) && !clear.iter().all(|&c| c));
     // The same model without the caches: every azimuth is computed by the seam split, every
-    // tilt term by the tilt test, every 3D area by the distortion measure, every triangle
-    // tested against the seam.
+    // 3D area by the distortion measure, every triangle tested against the seam.
     let mut bare = prep.clone();
     bare.wall_azimuths = Default::default();
-    bare.wall_tilts = Default::default();
     bare.wall_area3 = Default::default();
     let other_seam = Params {
         seam_deg: 123.0,
@@ -333,7 +330,7 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
         }
         let total: usize = seg.pieces.iter().map(|p| p.triangles.len()).sum();
         assert!(from_wall > total / 2, "{name}: {from_wall} of {total}");
-        // Without the tilt terms: the same segmentation.
+        // Without the caches: the same segmentation.
         let seg_bare = segment(&bare, p).unwrap();
         assert_eq!(seg_bare.segments, seg.segments, "{name}");
         for (a, b) in seg.pieces.iter().zip(&seg_bare.pieces) {

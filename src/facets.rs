@@ -51,13 +51,18 @@ pub fn drop_tilted_owned(piece: Mesh, frustum: &Frustum, max_deg: f64) -> (Mesh,
     (piece, tilted)
 }
 
+/// Per vertex of a filtered piece the vertex of the piece it is, and per triangle the
+/// triangle.
+pub(crate) type KeptOf = (Vec<u32>, Vec<u32>);
+
 /// [`drop_tilted_owned`], also returning, when facets were left out (and the vertices
-/// renumbered), the vertex of `piece` each vertex of the result is.
+/// renumbered), the vertex of `piece` each vertex of the result is and the triangle of
+/// `piece` each triangle of the result is.
 pub(crate) fn drop_tilted_used(
     piece: Mesh,
     frustum: &Frustum,
     max_deg: f64,
-) -> (Mesh, Tilted, Option<Vec<u32>>) {
+) -> (Mesh, Tilted, Option<KeptOf>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
         return (piece, Tilted::default(), None);
     }
@@ -107,8 +112,8 @@ pub(crate) fn drop_tilted_used(
     if tilted.triangles == 0 {
         return (piece, tilted, None);
     }
-    let (kept, used) = crate::segment::filter_triangles_par_used(&piece, |t| !drop[t]);
-    (kept, tilted, Some(used))
+    let (kept, used, tris) = crate::segment::filter_triangles_par_kept(&piece, |t| !drop[t]);
+    (kept, tilted, Some((used, tris)))
 }
 
 /// `cos θ` of [`tilt_deg`] (in `0..=1`), or `None` as there.
@@ -194,5 +199,34 @@ mod tests {
         assert!((kept.area() - wall.area()).abs() < 1e-12);
         let (all, none) = drop_tilted(&both, &cylinder, 90.0);
         assert_eq!((all.triangles.len(), none.triangles), (2, 0));
+    }
+
+    /// The kept triangles are reported, with the mesh `drop_tilted` keeps.
+    #[test]
+    fn the_kept_triangles_are_reported() {
+        let cylinder = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(10.0, 10.0),
+        };
+        let facets: Vec<Mesh> = (0..12)
+            .map(|k| {
+                let a = (k as f64 * 8.0).to_radians();
+                facet(DVec3::new(a.cos(), 0.0, a.sin()))
+            })
+            .collect();
+        let piece = Mesh::join(&facets.iter().collect::<Vec<_>>());
+        let n = piece.triangles.len() as u32;
+        for max_deg in [30.0, 45.0, 61.0] {
+            let (a, ta, ka) = drop_tilted_used(piece.clone(), &cylinder, max_deg);
+            let (b, tb) = drop_tilted(&piece, &cylinder, max_deg);
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+            assert_eq!(ta, tb);
+            let (verts, tris) = ka.unwrap();
+            // 8° steps: the facets at 0..=max_deg are kept.
+            let kept = (max_deg / 8.0) as u32 + 1;
+            assert_eq!(tris, (0..kept).collect::<Vec<_>>(), "{max_deg}");
+            assert_eq!(verts, (0..3 * kept).collect::<Vec<_>>(), "{max_deg}");
+            assert_eq!(ta.triangles, (n - kept) as usize);
+        }
     }
 }

@@ -42,7 +42,7 @@ use crate::segment::{
     plane_heights, sane_tolerance, select_side,
 };
 use crate::split::assemble;
-use crate::unroll::{Fragment, unroll_measured_known};
+use crate::unroll::{Fragment, KnownTriangles, unroll_measured_known};
 use crate::views::render_side_views;
 use crate::{Error, Result};
 use glam::DVec2;
@@ -107,6 +107,10 @@ pub struct Prepared {
     /// The natural azimuth of every vertex of `wall` about the seam of `params.seam_deg`,
     /// computed once: a re-cut's seam split reads them instead of taking their `atan2`.
     pub wall_azimuths: WallAzimuths,
+    /// The 3D area of every triangle of `wall` as the distortion measure takes it (NaN when
+    /// degenerate), computed once: a re-cut's measurements read them for the triangles no
+    /// cut splits.
+    pub wall_area3: Vec<f64>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
@@ -123,6 +127,10 @@ pub struct WallAzimuths {
     pub seam_rad: f64,
     /// One per wall vertex, in `[0, 2π)`.
     pub phi: Vec<f64>,
+    /// One per wall triangle: left alone by a seam split at `seam_rad` with a tolerance up
+    /// to `clear_tol` ([`crate::seam::clear_triangles`]).
+    pub clear: Vec<bool>,
+    pub clear_tol: f64,
 }
 
 /// The seam of `params` in radians, in `[0, 2π)`.
@@ -241,18 +249,24 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     // The wall is selected beside the side views (both read only the body): "views" is the
     // wall time of both, "side" the selection's own.
     let views_start = Instant::now();
-    let (views, ((wall, wall_terms, wall_azimuths), side_ms)) = rayon::join(
+    let (views, ((wall, wall_terms, wall_azimuths, wall_area3), side_ms)) = rayon::join(
         || render_side_views(&body, params.view_px.max(16)),
         || {
             timed(|| {
                 let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
                 let terms = wall_tri_terms(&wall);
                 let seam = seam_rad(params);
+                // Twice the wall's tolerance: at least that of any piece (a piece's bounding
+                // box is within the wall's), which the seam split checks.
+                let clear_tol = 2.0 * default_tolerance(&wall);
                 let azimuths = WallAzimuths {
                     seam_rad: seam,
                     phi: crate::seam::natural_azimuths(&wall.positions, seam),
+                    clear: crate::seam::clear_triangles(&wall, seam, clear_tol),
+                    clear_tol,
                 };
-                (wall, terms, azimuths)
+                let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
+                (wall, terms, azimuths, area3)
             })
         },
     );
@@ -290,6 +304,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall,
         wall_terms,
         wall_azimuths,
+        wall_area3,
         raw_curve,
         curve,
         warnings,
@@ -362,6 +377,10 @@ pub struct Segmentation {
     /// wall's vertices for one a cut made); empty for all when the wall was not
     /// `Prepared::wall` (another side).
     pub sources: Vec<Vec<u32>>,
+    /// Per piece, the triangle of [`Prepared::wall`] each of its triangles is (`u32::MAX`
+    /// for a piece of a triangle a cut split); empty for all when the wall was not
+    /// `Prepared::wall`.
+    pub origins: Vec<Vec<u32>>,
 }
 
 /// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order).
@@ -573,8 +592,9 @@ fn visit_pieces(
 }
 
 /// The pieces of `cut` as compacted meshes (in parallel; as [`crate::segment::cut_by_planes`]
-/// makes them), each with the vertex of the cut mesh each of its vertices is.
-fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>)> {
+/// makes them), each with the vertex of the cut mesh each of its vertices is and the
+/// triangle of the cut mesh each of its triangles is (`SPLIT_PIECE` for a split one).
+fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>, Vec<u32>)> {
     let Cut { splitter, pieces } = cut;
     let n = splitter.len();
     pieces
@@ -583,7 +603,8 @@ fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>)> {
             || vec![u32::MAX; n],
             |remap, piece| {
                 let m = if has_mat { piece.mats } else { Vec::new() };
-                assemble(&splitter, &piece.tris, m, remap)
+                let (mesh, used) = assemble(&splitter, &piece.tris, m, remap);
+                (mesh, used, piece.origin)
             },
         )
         .collect()
@@ -695,30 +716,45 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .collect();
     let pieces = piece_meshes(cut, has_mat);
     // Leave out the tilted facets of every fitted piece (in parallel, in order).
-    let kept: Vec<(usize, Frustum, Mesh, Vec<u32>, crate::facets::Tilted)> = pieces
+    type Kept = (
+        usize,
+        Frustum,
+        Mesh,
+        Vec<u32>,
+        Vec<u32>,
+        crate::facets::Tilted,
+    );
+    let kept: Vec<Kept> = pieces
         .into_par_iter()
         .zip(fits)
         .enumerate()
-        .filter_map(|(k, ((piece, used), frustum))| {
+        .filter_map(|(k, ((piece, used, origin), frustum))| {
             let frustum = frustum?;
             let (piece, tilted, kept) =
                 crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg);
-            let used = match kept {
-                _ if !own_wall => Vec::new(),
-                None => used,
-                // Vertex v of the kept piece is vertex kept[v] of the cut piece.
-                Some(kept) => kept
-                    .iter()
-                    .map(|&v| used.get(v as usize).copied().unwrap_or(u32::MAX))
-                    .collect(),
+            let (used, origin) = match kept {
+                _ if !own_wall => (Vec::new(), Vec::new()),
+                None => (used, origin),
+                // Vertex v of the kept piece is vertex verts[v] of the cut piece, triangle t
+                // is triangle tris[t].
+                Some((verts, tris)) => (
+                    verts
+                        .iter()
+                        .map(|&v| used.get(v as usize).copied().unwrap_or(u32::MAX))
+                        .collect(),
+                    tris.iter()
+                        .map(|&t| origin.get(t as usize).copied().unwrap_or(u32::MAX))
+                        .collect(),
+                ),
             };
-            Some((k, frustum, piece, used, tilted))
+            Some((k, frustum, piece, used, origin, tilted))
         })
         .collect();
     let mut segments = Vec::with_capacity(kept.len());
     let mut pieces = Vec::with_capacity(kept.len());
     let mut sources = Vec::with_capacity(kept.len());
-    for (k, frustum, piece, used, tilted) in kept {
+    let mut origins = Vec::with_capacity(kept.len());
+    for (k, frustum, piece, used, origin, tilted) in kept {
         let (bottom, top) = bounds(&cuts, k);
         segments.push(SegmentInfo {
             index: segments.len(),
@@ -731,6 +767,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         });
         pieces.push(piece);
         sources.push(used);
+        origins.push(origin);
     }
     if segments.is_empty() {
         return Err(Error::Degenerate {
@@ -745,6 +782,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         segments,
         pieces,
         sources,
+        origins,
     })
 }
 
@@ -799,7 +837,15 @@ pub fn unroll_all_with(
                     sources,
                     phi: &azimuths.phi,
                 });
-            unroll_measured_known(s.index, piece, &s.frustum, seam, inside, angles, known)
+            let tris = seg.origins.get(k).map(|origin| KnownTriangles {
+                origin,
+                area3: &prep.wall_area3,
+                clear: if cached { &azimuths.clear } else { &[] },
+                clear_tol: azimuths.clear_tol,
+            });
+            unroll_measured_known(
+                s.index, piece, &s.frustum, seam, inside, angles, known, tris,
+            )
         })
         .unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();

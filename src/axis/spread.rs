@@ -26,7 +26,6 @@ use super::Line;
 use super::linalg::solve_spd4;
 use super::sample::Sample;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// A wall side (outer or inner) of a slice with less than this share of the slice's weight
 /// is left out.
@@ -45,90 +44,72 @@ pub(super) struct Refined {
     pub converged: bool,
 }
 
-/// One sample's geometry relative to a line.
-#[derive(Clone, Copy, Debug)]
-struct SampleGeo {
-    /// Height `(p − c)·a`.
-    h: f64,
-    /// Radius `|q|`.
-    r: f64,
-    /// Radial vector `q = (p − c) − h·a`.
-    q: DVec3,
-    /// `area · n_r²`, 0 for samples on the axis (and for a wall side too small to fit).
-    geo: f64,
-    /// Group `2·slice + side`.
-    group: u32,
-}
-
 /// Per-sample geometry relative to a line, and the grouping.
 struct Geometry {
-    s: Vec<SampleGeo>,
+    h: Vec<f64>,
+    r: Vec<f64>,
+    q: Vec<DVec3>,
+    /// `area · n_r²`, 0 for samples on the axis.
+    geo: Vec<f64>,
+    group: Vec<usize>,
     groups: usize,
 }
 
-impl Geometry {
-    /// The geometric weights `area · n_r²`, sample by sample.
-    fn geo(&self) -> Vec<f64> {
-        self.s.iter().map(|s| s.geo).collect()
-    }
-}
-
-/// Samples per parallel task in the per-sample passes. Each sample's values depend on that
-/// sample alone, so how the work is split changes no bit; sums over samples stay sequential,
-/// in sample order.
-const PAR_MIN: usize = 2048;
-
 fn geometry(samples: &[Sample], line: &Line, slices: usize) -> Geometry {
-    // Side 1 (toward the axis) is kept in the group's low bit until the slice is known.
-    let mut s: Vec<SampleGeo> = samples
-        .par_iter()
-        .with_min_len(PAR_MIN)
-        .map(|s| {
-            let d = s.p - line.c;
-            let h = d.dot(line.a);
-            let q = d - line.a * h;
-            let r = q.length();
-            let nr = if r > 0.0 { s.n.dot(q) / r } else { 0.0 };
-            SampleGeo {
-                h,
-                r,
-                q,
-                geo: if r > 0.0 { s.w * nr * nr } else { 0.0 },
-                group: u32::from(nr < 0.0),
-            }
-        })
-        .collect();
+    let n = samples.len();
+    let mut h = Vec::with_capacity(n);
+    let mut r = Vec::with_capacity(n);
+    let mut q = Vec::with_capacity(n);
+    let mut geo = Vec::with_capacity(n);
+    let mut side = Vec::with_capacity(n);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for g in &s {
-        lo = lo.min(g.h);
-        hi = hi.max(g.h);
+    for s in samples {
+        let d = s.p - line.c;
+        let hh = d.dot(line.a);
+        let qq = d - line.a * hh;
+        let rr = qq.length();
+        let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
+        lo = lo.min(hh);
+        hi = hi.max(hh);
+        h.push(hh);
+        r.push(rr);
+        q.push(qq);
+        geo.push(if rr > 0.0 { s.w * nr * nr } else { 0.0 });
+        side.push(usize::from(nr < 0.0));
     }
-    let slices = slices.clamp(1, (u32::MAX / 2) as usize);
+    let slices = slices.max(1);
     let span = hi - lo;
     let inv = if span > 0.0 {
         slices as f64 / span
     } else {
         0.0
     };
-    s.par_iter_mut().with_min_len(PAR_MIN).for_each(|g| {
-        let k = (((g.h - lo) * inv) as usize).min(slices - 1);
-        g.group += 2 * k as u32;
-    });
+    let group: Vec<usize> = h
+        .iter()
+        .zip(&side)
+        .map(|(&hh, &sd)| {
+            let k = (((hh - lo) * inv) as usize).min(slices - 1);
+            2 * k + sd
+        })
+        .collect();
     // A wall side holding a small share of its slice is not a wall (the inside of a handle,
     // a stray facet): fitting a profile to it alone would let it pull the axis.
     let mut side_w = vec![0.0; 2 * slices];
-    for g in &s {
-        side_w[g.group as usize] += g.geo;
+    for (k, w) in group.iter().zip(&geo) {
+        side_w[*k] += w;
     }
-    for g in &mut s {
-        let k = g.group as usize;
+    for (k, w) in group.iter().zip(geo.iter_mut()) {
         let slice_w = side_w[k & !1] + side_w[k | 1];
-        if side_w[k] < MIN_SIDE_SHARE * slice_w {
-            g.geo = 0.0;
+        if side_w[*k] < MIN_SIDE_SHARE * slice_w {
+            *w = 0.0;
         }
     }
     Geometry {
-        s,
+        h,
+        r,
+        q,
+        geo,
+        group,
         groups: 2 * slices,
     }
 }
@@ -146,11 +127,11 @@ struct GroupFit {
 
 fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
     let mut f = vec![GroupFit::default(); g.groups];
-    for (s, &w) in g.s.iter().zip(w) {
-        let k = &mut f[s.group as usize];
-        k.sw += w;
-        k.h_mean += w * s.h;
-        k.r_mean += w * s.r;
+    for i in 0..g.h.len() {
+        let k = &mut f[g.group[i]];
+        k.sw += w[i];
+        k.h_mean += w[i] * g.h[i];
+        k.r_mean += w[i] * g.r[i];
     }
     for k in &mut f {
         if k.sw > 0.0 {
@@ -159,11 +140,11 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
         }
     }
     let mut shr = vec![0.0; g.groups];
-    for (s, &w) in g.s.iter().zip(w) {
-        let k = s.group as usize;
-        let dh = s.h - f[k].h_mean;
-        f[k].shh += w * dh * dh;
-        shr[k] += w * dh * (s.r - f[k].r_mean);
+    for i in 0..g.h.len() {
+        let k = g.group[i];
+        let dh = g.h[i] - f[k].h_mean;
+        f[k].shh += w[i] * dh * dh;
+        shr[k] += w[i] * dh * (g.r[i] - f[k].r_mean);
     }
     for (k, fit) in f.iter_mut().enumerate() {
         // A group at (numerically) one height gets a mean only.
@@ -179,11 +160,10 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
 }
 
 fn residuals(g: &Geometry, f: &[GroupFit]) -> Vec<f64> {
-    g.s.par_iter()
-        .with_min_len(PAR_MIN)
-        .map(|s| {
-            let k = &f[s.group as usize];
-            s.r - k.r_mean - k.slope * (s.h - k.h_mean)
+    (0..g.h.len())
+        .map(|i| {
+            let k = &f[g.group[i]];
+            g.r[i] - k.r_mean - k.slope * (g.h[i] - k.h_mean)
         })
         .collect()
 }
@@ -229,9 +209,9 @@ fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
 }
 
 fn mean_radius(g: &Geometry) -> f64 {
-    let sw: f64 = g.s.iter().map(|s| s.geo).sum();
+    let sw: f64 = g.geo.iter().sum();
     if sw > 0.0 {
-        g.s.iter().map(|s| s.geo * s.r).sum::<f64>() / sw
+        g.geo.iter().zip(&g.r).map(|(w, r)| w * r).sum::<f64>() / sw
     } else {
         0.0
     }
@@ -241,11 +221,10 @@ fn mean_radius(g: &Geometry) -> f64 {
 /// an exact pot does not divide by zero).
 fn robust_weights(g: &Geometry, e: &[f64], tukey: bool) -> (Vec<f64>, f64) {
     let rbar = mean_radius(g);
-    let geo = g.geo();
-    let sigma = (1.4826 * weighted_median_abs(e, &geo)).max(1e-7 * rbar.max(f64::MIN_POSITIVE));
-    let w = geo
-        .par_iter()
-        .with_min_len(PAR_MIN)
+    let sigma = (1.4826 * weighted_median_abs(e, &g.geo)).max(1e-7 * rbar.max(f64::MIN_POSITIVE));
+    let w = g
+        .geo
+        .iter()
         .zip(e)
         .map(|(&geo, &e)| {
             let u = e.abs() / sigma;
@@ -276,7 +255,7 @@ pub(super) fn refine(
 ) -> Refined {
     let mut line = start;
     let mut g = geometry(samples, &line, slices);
-    let fits = fit_groups(&g, &g.geo());
+    let fits = fit_groups(&g, &g.geo);
     let e = residuals(&g, &fits);
     let (mut w, mut sigma) = robust_weights(&g, &e, false);
     let mut lambda = 1e-3;
@@ -289,34 +268,25 @@ pub(super) fn refine(
         let f0 = objective(&e, &w);
         let (e1, e2) = line.a.any_orthonormal_pair();
         // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2.
-        let jac: Vec<[f64; 4]> =
-            g.s.par_iter()
-                .with_min_len(PAR_MIN)
-                .zip(&w)
-                .map(|(s, &w)| {
-                    if s.r > 0.0 && w > 0.0 {
-                        let (q1, q2, r, h) = (s.q.dot(e1), s.q.dot(e2), s.r, s.h);
-                        let sl = fits[s.group as usize].slope;
-                        [
-                            -h * q1 / r - sl * q1,
-                            -h * q2 / r - sl * q2,
-                            -q1 / r,
-                            -q2 / r,
-                        ]
-                    } else {
-                        [0.0; 4]
-                    }
-                })
-                .collect();
+        let mut jac = Vec::with_capacity(samples.len());
         let mut sj = vec![[0.0f64; 4]; g.groups];
         let mut shj = vec![[0.0f64; 4]; g.groups];
-        for ((s, &w), j) in g.s.iter().zip(&w).zip(&jac) {
-            let k = s.group as usize;
-            let dh = s.h - fits[k].h_mean;
+        for i in 0..samples.len() {
+            let (r, h) = (g.r[i], g.h[i]);
+            let j = if r > 0.0 && w[i] > 0.0 {
+                let (q1, q2) = (g.q[i].dot(e1), g.q[i].dot(e2));
+                let s = fits[g.group[i]].slope;
+                [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
+            } else {
+                [0.0; 4]
+            };
+            let k = g.group[i];
+            let dh = h - fits[k].h_mean;
             for c in 0..4 {
-                sj[k][c] += w * j[c];
-                shj[k][c] += w * dh * j[c];
+                sj[k][c] += w[i] * j[c];
+                shj[k][c] += w[i] * dh * j[c];
             }
+            jac.push(j);
         }
         let mut nm = [[0.0f64; 4]; 4];
         let mut grad = [0.0f64; 4];
@@ -324,9 +294,9 @@ pub(super) fn refine(
             if w[i] <= 0.0 {
                 continue;
             }
-            let k = g.s[i].group as usize;
+            let k = g.group[i];
             let fit = &fits[k];
-            let dh = g.s[i].h - fit.h_mean;
+            let dh = g.h[i] - fit.h_mean;
             let mut j = jac[i];
             for c in 0..4 {
                 j[c] -= sj[k][c] / fit.sw;
@@ -372,7 +342,7 @@ pub(super) fn refine(
         let tukey = it + 1 >= HUBER_ITERS;
         match accepted {
             Some((trial, gt, et, step)) => {
-                line = trial.recentred(gt.s.iter().map(|s| s.h));
+                line = trial.recentred(&gt.h);
                 let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
                 (w, sigma) = robust_weights(&gt, &et, tukey);
@@ -411,13 +381,12 @@ pub(super) fn refine(
 /// weighted mean radius. Not robust, so handles and relief raise it.
 pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
     let g = geometry(samples, line, slices);
-    let geo = g.geo();
-    let fits = fit_groups(&g, &geo);
+    let fits = fit_groups(&g, &g.geo);
     let e = residuals(&g, &fits);
-    let sw: f64 = geo.iter().sum();
+    let sw: f64 = g.geo.iter().sum();
     let rbar = mean_radius(&g);
     if sw > 0.0 && rbar > 0.0 {
-        (objective(&e, &geo) / sw).sqrt() / rbar
+        (objective(&e, &g.geo) / sw).sqrt() / rbar
     } else {
         f64::INFINITY
     }

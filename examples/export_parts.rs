@@ -5,22 +5,12 @@
 use potroll::bench::{cpu_ns, median};
 use potroll::linework::{TraceParams, flatten_radius, flatten_shading, luminance_field, trace};
 use potroll::overlay::MIN_INK_CONTRAST;
-use potroll::params::Params;
-use potroll::pipeline::{bake_all, bake_px_size, prepare, segment, unroll_all};
+use potroll::pipeline::{bake_all, bake_px_size};
 use std::collections::BTreeMap;
 
 fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let model = std::path::PathBuf::from(args.get(1).map_or("vase.obj", String::as_str));
-    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
-    let params = Params {
-        date: Some("2026-01-01".into()),
-        ..Params::default()
-    };
-    let loaded = potroll::io::load_model(&model)?;
-    let prep = prepare(&model, loaded, &params)?;
-    let seg = segment(&prep, &params)?;
-    let unrolled = unroll_all(&prep, &seg, &params);
+    let (model, runs, params) = potroll::bench::example_args();
+    let (prep, _, unrolled) = potroll::bench::unrolled_model(&model, &params)?;
     let px = bake_px_size(&prep, &unrolled, &params, &mut Vec::new());
     let mut t: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
     let mut time = |name: &'static str, f: &mut dyn FnMut()| {

@@ -4,23 +4,13 @@
 //! `timings_ms` and of the whole export's wall and CPU time:
 //! `cargo run --release --example export_stages -- MODEL [RUNS]`.
 use potroll::bench::{cpu_ns, median};
-use potroll::params::Params;
-use potroll::pipeline::{Timings, prepare, segment, unroll_all};
+use potroll::pipeline::Timings;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let model = std::path::PathBuf::from(args.get(1).map_or("vase.obj", String::as_str));
-    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
-    let params = Params {
-        date: Some("2026-01-01".into()),
-        ..Params::default()
-    };
-    let loaded = potroll::io::load_model(&model)?;
-    let prep = prepare(&model, loaded, &params)?;
-    let seg = segment(&prep, &params)?;
-    let unrolled = unroll_all(&prep, &seg, &params);
+    let (model, runs, params) = potroll::bench::example_args();
+    let (prep, seg, unrolled) = potroll::bench::unrolled_model(&model, &params)?;
     let dir = std::env::temp_dir().join(format!("export-stages-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let mut stages: BTreeMap<String, Vec<f64>> = BTreeMap::new();

@@ -142,6 +142,35 @@ impl Run {
     }
 }
 
+/// The example programs' arguments `MODEL [RUNS]` (defaults `vase.obj`, 5) and the default
+/// parameters with a fixed date (so outputs compare byte for byte).
+pub fn example_args() -> (PathBuf, usize, Params) {
+    let args: Vec<String> = std::env::args().collect();
+    let model = PathBuf::from(args.get(1).map_or("vase.obj", String::as_str));
+    let runs = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
+    let params = Params {
+        date: Some("2026-01-01".into()),
+        ..Params::default()
+    };
+    (model, runs, params)
+}
+
+/// `model` loaded, prepared, segmented and unrolled: where the export examples start.
+pub fn unrolled_model(
+    model: &Path,
+    params: &Params,
+) -> Result<(
+    crate::pipeline::Prepared,
+    crate::pipeline::Segmentation,
+    crate::pipeline::Unrolled,
+)> {
+    let loaded = crate::io::load_model(model)?;
+    let prep = prepare(model, loaded, params)?;
+    let seg = segment(&prep, params)?;
+    let unrolled = unroll_all(&prep, &seg, params);
+    Ok((prep, seg, unrolled))
+}
+
 /// Peak resident memory of this process in MiB (`VmHWM`), if the system says.
 pub fn peak_rss_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

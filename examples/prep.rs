@@ -57,7 +57,7 @@ fn main() {
         let loaded = potroll::io::load_model(Path::new(model)).expect("model loads");
         let prep = potroll::pipeline::prepare(model, loaded, &params).expect("prepares");
         // A checksum of the pixels and of the curve, to compare builds bit for bit.
-        let views = potroll::views::render_side_views(&prep.body, params.view_px);
+        let views = potroll::views::render_side_views(prep.body(), params.view_px);
         let curve = potroll::curve::gradient_curve(&views);
         let mut hash = 0xcbf2_9ce4_8422_2325u64;
         let mut eat = |b: u8| hash = (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3);
@@ -73,7 +73,7 @@ fn main() {
         println!("views+curve checksum {hash:016x}");
         for _ in 0..runs {
             let (t, c) = (Instant::now(), cpu_ms());
-            let views = potroll::views::render_side_views(&prep.body, params.view_px);
+            let views = potroll::views::render_side_views(prep.body(), params.view_px);
             push("views only wall", t.elapsed().as_secs_f64() * 1e3);
             push("views only cpu", cpu_ms() - c);
             let (t, c) = (Instant::now(), cpu_ms());

@@ -92,8 +92,9 @@ pub struct Prepared {
     pub aligned: Mesh,
     /// The handles found on `aligned` (none with `params.keep_handles`).
     pub handles: Handles,
-    /// `aligned` without the handles: what the views, the curve and the walls are made of.
-    pub body: Mesh,
+    /// `aligned` without the handles, `None` when there are none (then the body is
+    /// `aligned` itself, not a copy): see [`Prepared::body`].
+    pub without_handles: Option<Mesh>,
     /// The pot's height in model units.
     pub height: f64,
     /// The model's length unit (asked for, or resolved automatically).
@@ -117,6 +118,13 @@ pub struct Prepared {
     pub curve: GradientCurve,
     pub warnings: Vec<String>,
     pub timings: Timings,
+}
+
+impl Prepared {
+    /// `aligned` without the handles: what the views, the curve and the walls are made of.
+    pub fn body(&self) -> &Mesh {
+        self.without_handles.as_ref().unwrap_or(&self.aligned)
+    }
 }
 
 /// The natural azimuths ([`crate::seam::natural_azimuths`]) of a wall's vertices about one
@@ -240,20 +248,19 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
              gaps in the rollout"
         ));
     }
-    let body = if handles.count() == 0 {
-        aligned.clone()
-    } else {
+    let without_handles = (handles.count() > 0).then(|| {
         warnings.push(crate::handles::summary(&handles, aligned.triangles.len()));
         aligned.filter_triangles(|t| !handles.is_flagged(t))
-    };
+    });
+    let body = without_handles.as_ref().unwrap_or(&aligned);
     // The wall is selected beside the side views (both read only the body): "views" is the
     // wall time of both, "side" the selection's own.
     let views_start = Instant::now();
     let (views, ((wall, wall_terms, wall_azimuths, wall_area3), side_ms)) = rayon::join(
-        || render_side_views(&body, params.view_px.max(16)),
+        || render_side_views(body, params.view_px.max(16)),
         || {
             timed(|| {
-                let wall = select_side(&body, params.side, CAP_ANGLE_DEG);
+                let wall = select_side(body, params.side, CAP_ANGLE_DEG);
                 let terms = wall_tri_terms(&wall);
                 let seam = seam_rad(params);
                 // Twice the wall's tolerance: at least that of any piece (a piece's bounding
@@ -297,7 +304,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         frame,
         aligned,
         handles,
-        body,
+        without_handles,
         height,
         units,
         side: params.side,
@@ -622,7 +629,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (wall, wall_terms) = if own_wall {
         (&prep.wall, &prep.wall_terms[..])
     } else {
-        recomputed = select_side(&prep.body, params.side, CAP_ANGLE_DEG);
+        recomputed = select_side(prep.body(), params.side, CAP_ANGLE_DEG);
         recomputed_terms = wall_tri_terms(&recomputed);
         (&recomputed, &recomputed_terms[..])
     };

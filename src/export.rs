@@ -18,6 +18,7 @@ use crate::io::svg::to_svg;
 use crate::params::{Paper, Params};
 use crate::pipeline::{
     Prepared, Segmentation, Timings, Unrolled, bake_all, bake_px_size, draw, mm_per_unit, relayout,
+    timed,
 };
 use crate::profile::Profile;
 use crate::{Error, Result, report};
@@ -144,7 +145,7 @@ pub fn export(
     let (obj_side, sheet_side) = std::thread::scope(|io| {
         let (obj_side, sheet_side) = rayon::join(
             || {
-                let (parts, ms) = timed_ms(|| unrolled_obj_parts(prep, unrolled));
+                let (parts, ms) = timed(|| unrolled_obj_parts(prep, unrolled));
                 let writer = io.spawn(move || {
                     let bytes: Vec<&[u8]> = parts.iter().map(|p| p.as_bytes()).collect();
                     stage(&out_ref.obj, &bytes)
@@ -156,8 +157,8 @@ pub fn export(
                     Some(profile) => (profile, timings.time("bake", || bake_all(unrolled, px))),
                     None => {
                         let ((profile, profile_ms), (baked, bake_ms)) = rayon::join(
-                            || timed_ms(|| crate::pipeline::profile(prep, given)),
-                            || timed_ms(|| bake_all(unrolled, px)),
+                            || timed(|| crate::pipeline::profile(prep, given)),
+                            || timed(|| bake_all(unrolled, px)),
                         );
                         timings.0.push(("profile", profile_ms));
                         timings.0.push(("bake", bake_ms));
@@ -168,7 +169,7 @@ pub fn export(
                 // preview (see `Substitute`).
                 let ((drawing, drawing_ms), fast) = rayon::join(
                     || {
-                        timed_ms(|| -> Result<Drawing> {
+                        timed(|| -> Result<Drawing> {
                             let rollout = draw(prep, unrolled, &baked, params, &title)?;
                             let drawn = profile_block(&profile, &marks, prep, params);
                             compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
@@ -195,18 +196,9 @@ pub fn export(
                 // The SVG's writer is joined within this scope (it borrows the text).
                 let (svg_staged, ((png, png_ms), (pdf, pdf_ms))) = std::thread::scope(|w| {
                     let svg_writer = w.spawn(|| stage(&out_ref.svg, &[svg.as_bytes()]));
-                    let timed = |f: &(dyn Fn() -> Result<Vec<u8>> + Sync)| {
-                        let start = std::time::Instant::now();
-                        let out = f();
-                        (out, start.elapsed().as_secs_f64() * 1e3)
-                    };
                     let rendered = rayon::join(
-                        || {
-                            timed(&|| {
-                                svg_to_png_with(&svg, params.preview_px.max(16), &substitutes)
-                            })
-                        },
-                        || params.pdf.then(|| timed(&|| svg_to_pdf(&svg))).unzip(),
+                        || timed(|| svg_to_png_with(&svg, params.preview_px.max(16), &substitutes)),
+                        || params.pdf.then(|| timed(|| svg_to_pdf(&svg))).unzip(),
                     );
                     (joined(svg_writer), rendered)
                 });
@@ -293,13 +285,6 @@ fn joined<T>(writer: std::thread::ScopedJoinHandle<'_, T>) -> T {
     writer
         .join()
         .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-}
-
-/// `f()` and its wall time, ms.
-fn timed_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
-    let start = std::time::Instant::now();
-    let out = f();
-    (out, start.elapsed().as_secs_f64() * 1e3)
 }
 
 /// The profile drawn at the scale of `params`, its block at the origin.

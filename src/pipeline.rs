@@ -70,9 +70,8 @@ pub struct Timings(pub Vec<(&'static str, f64)>);
 impl Timings {
     /// Runs `f`, recording its duration under `stage`.
     pub fn time<T>(&mut self, stage: &'static str, f: impl FnOnce() -> T) -> T {
-        let start = Instant::now();
-        let out = f();
-        self.0.push((stage, start.elapsed().as_secs_f64() * 1e3));
+        let (out, ms) = timed(f);
+        self.0.push((stage, ms));
         out
     }
 }
@@ -138,6 +137,7 @@ pub struct WallAzimuths {
     /// One per wall triangle: left alone by a seam split at `seam_rad` with a tolerance up
     /// to `clear_tol` ([`crate::seam::clear_triangles`]).
     pub clear: Vec<bool>,
+    /// The largest seam-split tolerance `clear` holds for (model units).
     pub clear_tol: f64,
 }
 
@@ -320,7 +320,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
 }
 
 /// `f()` and its wall time, ms: for a stage run beside another, whose time is pushed after.
-fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+pub(crate) fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let start = Instant::now();
     let out = f();
     (out, ms_since(start))

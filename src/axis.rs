@@ -148,11 +148,12 @@ impl Line {
     }
 
     /// The same line with `c` moved to the mean of the heights `h` (measured from `c`).
-    fn recentred(self, h: &[f64]) -> Line {
-        if h.is_empty() {
+    fn recentred(self, h: impl ExactSizeIterator<Item = f64>) -> Line {
+        let n = h.len();
+        if n == 0 {
             return self;
         }
-        let mean = h.iter().sum::<f64>() / h.len() as f64;
+        let mean = h.sum::<f64>() / n as f64;
         Line {
             c: self.c + self.a * mean,
             a: self.a,

@@ -44,24 +44,37 @@ pub(super) struct Refined {
     pub converged: bool,
 }
 
-/// Per-sample geometry relative to a line, and the grouping.
-struct Geometry {
-    h: Vec<f64>,
-    r: Vec<f64>,
-    q: Vec<DVec3>,
-    /// `area · n_r²`, 0 for samples on the axis.
-    geo: Vec<f64>,
-    group: Vec<usize>,
-    groups: usize,
+/// One sample's geometry relative to a line.
+#[derive(Clone, Copy, Debug, Default)]
+struct At {
+    /// Height `h = (p−c)·a`.
+    h: f64,
+    /// Radius `r = |q|`.
+    r: f64,
+    /// Radial vector `q = (p−c) − h·a`.
+    q: DVec3,
+    /// `area · n_r²`, 0 for samples on the axis (and for a minor wall side, see below).
+    geo: f64,
+    /// Group `2·slice + side` (side 1: the normal points toward the axis).
+    group: u32,
 }
 
-fn geometry(samples: &[Sample], line: &Line, slices: usize) -> Geometry {
-    let n = samples.len();
-    let mut h = Vec::with_capacity(n);
-    let mut r = Vec::with_capacity(n);
-    let mut q = Vec::with_capacity(n);
-    let mut geo = Vec::with_capacity(n);
-    let mut side = Vec::with_capacity(n);
+/// Per-sample geometry relative to a line, and the grouping. Kept between calls of
+/// [`geometry_into`], which overwrites it: the refinement recomputes it a few times per
+/// iteration, and fresh buffers of 50 000 samples cost more in page faults than the
+/// arithmetic.
+#[derive(Default)]
+struct Geometry {
+    at: Vec<At>,
+    groups: usize,
+    /// Weight per group (scratch of the minor-side test).
+    side_w: Vec<f64>,
+}
+
+/// Fills `g` with the geometry of `samples` relative to `line`, in `slices` height slices.
+fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usize) {
+    g.at.clear();
+    g.at.reserve(samples.len());
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in samples {
         let d = s.p - line.c;
@@ -71,11 +84,14 @@ fn geometry(samples: &[Sample], line: &Line, slices: usize) -> Geometry {
         let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
         lo = lo.min(hh);
         hi = hi.max(hh);
-        h.push(hh);
-        r.push(rr);
-        q.push(qq);
-        geo.push(if rr > 0.0 { s.w * nr * nr } else { 0.0 });
-        side.push(usize::from(nr < 0.0));
+        g.at.push(At {
+            h: hh,
+            r: rr,
+            q: qq,
+            geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
+            // The side for now; the slice is added below, once the height range is known.
+            group: u32::from(nr < 0.0),
+        });
     }
     let slices = slices.max(1);
     let span = hi - lo;
@@ -84,33 +100,23 @@ fn geometry(samples: &[Sample], line: &Line, slices: usize) -> Geometry {
     } else {
         0.0
     };
-    let group: Vec<usize> = h
-        .iter()
-        .zip(&side)
-        .map(|(&hh, &sd)| {
-            let k = (((hh - lo) * inv) as usize).min(slices - 1);
-            2 * k + sd
-        })
-        .collect();
     // A wall side holding a small share of its slice is not a wall (the inside of a handle,
     // a stray facet): fitting a profile to it alone would let it pull the axis.
-    let mut side_w = vec![0.0; 2 * slices];
-    for (k, w) in group.iter().zip(&geo) {
-        side_w[*k] += w;
+    g.groups = 2 * slices;
+    g.side_w.clear();
+    g.side_w.resize(2 * slices, 0.0);
+    for a in g.at.iter_mut() {
+        let k = (((a.h - lo) * inv) as usize).min(slices - 1);
+        a.group += 2 * k as u32;
+        g.side_w[a.group as usize] += a.geo;
     }
-    for (k, w) in group.iter().zip(geo.iter_mut()) {
+    let side_w = &g.side_w;
+    for a in g.at.iter_mut() {
+        let k = a.group as usize;
         let slice_w = side_w[k & !1] + side_w[k | 1];
-        if side_w[*k] < MIN_SIDE_SHARE * slice_w {
-            *w = 0.0;
+        if side_w[k] < MIN_SIDE_SHARE * slice_w {
+            a.geo = 0.0;
         }
-    }
-    Geometry {
-        h,
-        r,
-        q,
-        geo,
-        group,
-        groups: 2 * slices,
     }
 }
 
@@ -127,11 +133,11 @@ struct GroupFit {
 
 fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
     let mut f = vec![GroupFit::default(); g.groups];
-    for i in 0..g.h.len() {
-        let k = &mut f[g.group[i]];
-        k.sw += w[i];
-        k.h_mean += w[i] * g.h[i];
-        k.r_mean += w[i] * g.r[i];
+    for (a, &wi) in g.at.iter().zip(w) {
+        let k = &mut f[a.group as usize];
+        k.sw += wi;
+        k.h_mean += wi * a.h;
+        k.r_mean += wi * a.r;
     }
     for k in &mut f {
         if k.sw > 0.0 {
@@ -140,11 +146,11 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
         }
     }
     let mut shr = vec![0.0; g.groups];
-    for i in 0..g.h.len() {
-        let k = g.group[i];
-        let dh = g.h[i] - f[k].h_mean;
-        f[k].shh += w[i] * dh * dh;
-        shr[k] += w[i] * dh * (g.r[i] - f[k].r_mean);
+    for (a, &wi) in g.at.iter().zip(w) {
+        let k = a.group as usize;
+        let dh = a.h - f[k].h_mean;
+        f[k].shh += wi * dh * dh;
+        shr[k] += wi * dh * (a.r - f[k].r_mean);
     }
     for (k, fit) in f.iter_mut().enumerate() {
         // A group at (numerically) one height gets a mean only.
@@ -159,13 +165,13 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
     f
 }
 
-fn residuals(g: &Geometry, f: &[GroupFit]) -> Vec<f64> {
-    (0..g.h.len())
-        .map(|i| {
-            let k = &f[g.group[i]];
-            g.r[i] - k.r_mean - k.slope * (g.h[i] - k.h_mean)
-        })
-        .collect()
+/// The residuals `e = r − r̄ − s·(h − h̄)` of every sample, into `e`.
+fn residuals_into(g: &Geometry, f: &[GroupFit], e: &mut Vec<f64>) {
+    e.clear();
+    e.extend(g.at.iter().map(|a| {
+        let k = &f[a.group as usize];
+        a.r - k.r_mean - k.slope * (a.h - k.h_mean)
+    }));
 }
 
 fn objective(e: &[f64], w: &[f64]) -> f64 {
@@ -181,13 +187,14 @@ fn objective(e: &[f64], w: &[f64]) -> f64 {
 /// less the weight left behind). In exact arithmetic this is the sorted scan's answer; the
 /// weights are summed in another order, so a total landing within rounding of a crossing
 /// could pick the neighbouring value.
-fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
-    let mut v: Vec<(f64, f64)> = e
-        .iter()
-        .zip(w)
-        .filter(|(e, w)| **w > 0.0 && e.is_finite())
-        .map(|(e, w)| (e.abs(), *w))
-        .collect();
+fn weighted_median_abs(e: &[f64], w: impl Iterator<Item = f64>, v: &mut Vec<(f64, f64)>) -> f64 {
+    v.clear();
+    v.extend(
+        e.iter()
+            .zip(w)
+            .filter(|(e, w)| *w > 0.0 && e.is_finite())
+            .map(|(e, w)| (e.abs(), w)),
+    );
     let total: f64 = v.iter().map(|x| x.1).sum();
     let mut target = 0.5 * total;
     let mut rest = v.as_mut_slice();
@@ -209,37 +216,40 @@ fn weighted_median_abs(e: &[f64], w: &[f64]) -> f64 {
 }
 
 fn mean_radius(g: &Geometry) -> f64 {
-    let sw: f64 = g.geo.iter().sum();
+    let sw: f64 = g.at.iter().map(|a| a.geo).sum();
     if sw > 0.0 {
-        g.geo.iter().zip(&g.r).map(|(w, r)| w * r).sum::<f64>() / sw
+        g.at.iter().map(|a| a.geo * a.r).sum::<f64>() / sw
     } else {
         0.0
     }
 }
 
-/// Robust weights `geo · ρ(e/σ)` and the scale `σ` (floored at `1e-7` of the mean radius so
-/// an exact pot does not divide by zero).
-fn robust_weights(g: &Geometry, e: &[f64], tukey: bool) -> (Vec<f64>, f64) {
+/// Robust weights `geo · ρ(e/σ)` into `w`, and the scale `σ` (floored at `1e-7` of the mean
+/// radius so an exact pot does not divide by zero); `scratch` holds the median's pairs.
+fn robust_weights(
+    g: &Geometry,
+    e: &[f64],
+    tukey: bool,
+    w: &mut Vec<f64>,
+    scratch: &mut Vec<(f64, f64)>,
+) -> f64 {
     let rbar = mean_radius(g);
-    let sigma = (1.4826 * weighted_median_abs(e, &g.geo)).max(1e-7 * rbar.max(f64::MIN_POSITIVE));
-    let w = g
-        .geo
-        .iter()
-        .zip(e)
-        .map(|(&geo, &e)| {
-            let u = e.abs() / sigma;
-            let rho = if tukey {
-                let t = u / 4.685;
-                if t < 1.0 { (1.0 - t * t).powi(2) } else { 0.0 }
-            } else if u <= 1.345 {
-                1.0
-            } else {
-                1.345 / u
-            };
-            geo * rho
-        })
-        .collect();
-    (w, sigma)
+    let sigma = (1.4826 * weighted_median_abs(e, g.at.iter().map(|a| a.geo), scratch))
+        .max(1e-7 * rbar.max(f64::MIN_POSITIVE));
+    w.clear();
+    w.extend(g.at.iter().zip(e).map(|(a, &e)| {
+        let u = e.abs() / sigma;
+        let rho = if tukey {
+            let t = u / 4.685;
+            if t < 1.0 { (1.0 - t * t).powi(2) } else { 0.0 }
+        } else if u <= 1.345 {
+            1.0
+        } else {
+            1.345 / u
+        };
+        a.geo * rho
+    }));
+    sigma
 }
 
 /// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
@@ -254,49 +264,57 @@ pub(super) fn refine(
     max_iter: usize,
 ) -> Refined {
     let mut line = start;
-    let mut g = geometry(samples, &line, slices);
-    let fits = fit_groups(&g, &g.geo);
-    let e = residuals(&g, &fits);
-    let (mut w, mut sigma) = robust_weights(&g, &e, false);
+    // Buffers kept across iterations: the current and the trial geometry, their residuals,
+    // the weights, the Jacobian rows and the median's scratch.
+    let (mut g, mut gt) = (Geometry::default(), Geometry::default());
+    let (mut e, mut et, mut w) = (Vec::new(), Vec::new(), Vec::new());
+    let mut scratch = Vec::new();
+    let mut jac: Vec<[f64; 4]> = Vec::with_capacity(samples.len());
+    geometry_into(&mut g, samples, &line, slices);
+    w.extend(g.at.iter().map(|a| a.geo));
+    let fits = fit_groups(&g, &w);
+    residuals_into(&g, &fits, &mut e);
+    let mut sigma = robust_weights(&g, &e, false, &mut w, &mut scratch);
     let mut lambda = 1e-3;
     let mut converged = false;
     let mut iterations = 0;
     for it in 0..max_iter {
         iterations = it + 1;
         let fits = fit_groups(&g, &w);
-        let e = residuals(&g, &fits);
+        residuals_into(&g, &fits, &mut e);
         let f0 = objective(&e, &w);
         let (e1, e2) = line.a.any_orthonormal_pair();
         // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2.
-        let mut jac = Vec::with_capacity(samples.len());
+        jac.clear();
         let mut sj = vec![[0.0f64; 4]; g.groups];
         let mut shj = vec![[0.0f64; 4]; g.groups];
-        for i in 0..samples.len() {
-            let (r, h) = (g.r[i], g.h[i]);
-            let j = if r > 0.0 && w[i] > 0.0 {
-                let (q1, q2) = (g.q[i].dot(e1), g.q[i].dot(e2));
-                let s = fits[g.group[i]].slope;
+        for (at, &wi) in g.at.iter().zip(&w) {
+            let (r, h) = (at.r, at.h);
+            let k = at.group as usize;
+            let j = if r > 0.0 && wi > 0.0 {
+                let (q1, q2) = (at.q.dot(e1), at.q.dot(e2));
+                let s = fits[k].slope;
                 [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
             } else {
                 [0.0; 4]
             };
-            let k = g.group[i];
             let dh = h - fits[k].h_mean;
             for c in 0..4 {
-                sj[k][c] += w[i] * j[c];
-                shj[k][c] += w[i] * dh * j[c];
+                sj[k][c] += wi * j[c];
+                shj[k][c] += wi * dh * j[c];
             }
             jac.push(j);
         }
         let mut nm = [[0.0f64; 4]; 4];
         let mut grad = [0.0f64; 4];
-        for i in 0..samples.len() {
-            if w[i] <= 0.0 {
+        for (i, at) in g.at.iter().enumerate() {
+            let wi = w[i];
+            if wi <= 0.0 {
                 continue;
             }
-            let k = g.group[i];
+            let k = at.group as usize;
             let fit = &fits[k];
-            let dh = g.h[i] - fit.h_mean;
+            let dh = at.h - fit.h_mean;
             let mut j = jac[i];
             for c in 0..4 {
                 j[c] -= sj[k][c] / fit.sw;
@@ -305,9 +323,9 @@ pub(super) fn refine(
                 }
             }
             for a in 0..4 {
-                grad[a] += w[i] * j[a] * e[i];
+                grad[a] += wi * j[a] * e[i];
                 for b in 0..4 {
-                    nm[a][b] += w[i] * j[a] * j[b];
+                    nm[a][b] += wi * j[a] * j[b];
                 }
             }
         }
@@ -329,24 +347,24 @@ pub(super) fn refine(
                 lambda *= 4.0;
                 continue;
             }
-            let gt = geometry(samples, &trial, slices);
+            geometry_into(&mut gt, samples, &trial, slices);
             let ft = fit_groups(&gt, &w);
-            let et = residuals(&gt, &ft);
+            residuals_into(&gt, &ft, &mut et);
             if objective(&et, &w) <= f0 {
                 lambda = (lambda / 3.0).max(1e-12);
-                accepted = Some((trial, gt, et, step));
+                accepted = Some((trial, step));
                 break;
             }
             lambda *= 4.0;
         }
         let tukey = it + 1 >= HUBER_ITERS;
         match accepted {
-            Some((trial, gt, et, step)) => {
-                line = trial.recentred(&gt.h);
+            Some((trial, step)) => {
+                line = trial.recentred(gt.at.iter().map(|a| a.h));
                 let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
-                (w, sigma) = robust_weights(&gt, &et, tukey);
-                g = geometry(samples, &line, slices);
+                sigma = robust_weights(&gt, &et, tukey, &mut w, &mut scratch);
+                geometry_into(&mut g, samples, &line, slices);
                 if small && it + 1 > HUBER_ITERS {
                     converged = true;
                     break;
@@ -354,7 +372,7 @@ pub(super) fn refine(
             }
             None => {
                 // No descent at any damping: a minimum for these weights.
-                (w, sigma) = robust_weights(&g, &e, tukey);
+                sigma = robust_weights(&g, &e, tukey, &mut w, &mut scratch);
                 lambda = 1e-3;
                 if it + 1 > HUBER_ITERS {
                     converged = true;
@@ -380,13 +398,16 @@ pub(super) fn refine(
 /// by `area · n_r²`, of the deviation of the radius from each group's line fit, over the
 /// weighted mean radius. Not robust, so handles and relief raise it.
 pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
-    let g = geometry(samples, line, slices);
-    let fits = fit_groups(&g, &g.geo);
-    let e = residuals(&g, &fits);
-    let sw: f64 = g.geo.iter().sum();
+    let mut g = Geometry::default();
+    geometry_into(&mut g, samples, line, slices);
+    let geo: Vec<f64> = g.at.iter().map(|a| a.geo).collect();
+    let fits = fit_groups(&g, &geo);
+    let mut e = Vec::new();
+    residuals_into(&g, &fits, &mut e);
+    let sw: f64 = geo.iter().sum();
     let rbar = mean_radius(&g);
     if sw > 0.0 && rbar > 0.0 {
-        (objective(&e, &g.geo) / sw).sqrt() / rbar
+        (objective(&e, &geo) / sw).sqrt() / rbar
     } else {
         f64::INFINITY
     }

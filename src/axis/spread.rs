@@ -363,8 +363,12 @@ pub(super) fn refine(
                 line = trial.recentred(gt.at.iter().map(|a| a.h));
                 let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
-                sigma = robust_weights(&gt, &et, tukey, &mut w, &mut scratch);
-                geometry_into(&mut g, samples, &line, slices);
+                // The new weights (from the trial's geometry) and the recentred line's
+                // geometry are independent: side by side.
+                (sigma, ()) = rayon::join(
+                    || robust_weights(&gt, &et, tukey, &mut w, &mut scratch),
+                    || geometry_into(&mut g, samples, &line, slices),
+                );
                 if small && it + 1 > HUBER_ITERS {
                     converged = true;
                     break;

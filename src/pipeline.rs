@@ -461,7 +461,15 @@ struct RawPass<'a> {
     crossed: Vec<u32>,
     /// `crossed` cut by the raw planes (its pieces hold only split triangles).
     split: Cut<'a>,
+    /// Per chunk of [`SUM_CHUNK`] wall triangles, the raw piece each lies in whole
+    /// ([`CROSSED_RAW`] for a crossed one); empty when there are [`CROSSED_RAW`] raw pieces or
+    /// more, or when the raw cuts are not sorted without NaN (then
+    /// [`crate::segment::cut_core_labelled`] could not read the final cut from them).
+    labels: Vec<Vec<u8>>,
 }
+
+/// [`RawPass::labels`]' mark of a triangle some raw plane crosses.
+const CROSSED_RAW: u8 = u8::MAX;
 
 impl<'a> RawPass<'a> {
     /// One parallel pass over `wall_terms` (chunks of [`SUM_CHUNK`] triangles, combined in
@@ -470,7 +478,8 @@ impl<'a> RawPass<'a> {
         let heights = plane_heights(cuts);
         let tol = sane_tolerance(tol);
         let n = heights.len() + 1;
-        let chunks: Vec<(Vec<MomentSums>, Vec<u32>)> = wall_terms
+        let keep_labels = n < CROSSED_RAW as usize && cuts.is_sorted_by(|a, b| a <= b);
+        let chunks: Vec<(Vec<MomentSums>, Vec<u32>, Vec<u8>)> = wall_terms
             .par_chunks(SUM_CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
@@ -486,16 +495,28 @@ impl<'a> RawPass<'a> {
                         }
                     })
                     .collect();
-                (MomentSums::of_labelled(chunk, &labels, n), crossed)
+                let small = if keep_labels {
+                    labels
+                        .iter()
+                        .map(|&k| k.min(CROSSED_RAW as u32) as u8)
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                (MomentSums::of_labelled(chunk, &labels, n), crossed, small)
             })
             .collect();
         let mut whole = vec![MomentSums::default(); n];
         let mut crossed = Vec::new();
-        for (sums, list) in &chunks {
-            for (w, s) in whole.iter_mut().zip(sums) {
+        let mut labels = Vec::with_capacity(if keep_labels { chunks.len() } else { 0 });
+        for (sums, list, small) in chunks {
+            for (w, s) in whole.iter_mut().zip(&sums) {
                 *w = w.combine(s);
             }
-            crossed.extend_from_slice(list);
+            crossed.extend_from_slice(&list);
+            if keep_labels {
+                labels.push(small);
+            }
         }
         let split = cut_core_of(wall, cuts, tol, Some(&crossed));
         RawPass {
@@ -504,7 +525,28 @@ impl<'a> RawPass<'a> {
             whole,
             crossed,
             split,
+            labels,
         }
+    }
+
+    /// The wall cut at the final cuts `cuts` (the raw cuts that start the groups `groups`
+    /// after the first), as [`cut_core`] cuts it, reading the classification of the
+    /// triangles no raw plane crosses from [`RawPass::labels`] (see
+    /// [`crate::segment::cut_core_labelled`]); [`cut_core`] itself when they were not kept.
+    fn final_cut(&self, wall: &'a Mesh, cuts: &[f64], groups: &[Group]) -> Cut<'a> {
+        if self.labels.is_empty() && !wall.triangles.is_empty() {
+            return cut_core(wall, cuts, self.tol);
+        }
+        // The final piece of every raw piece: the group it is in.
+        let mut final_of = [0u32; CROSSED_RAW as usize];
+        for (j, g) in groups.iter().enumerate() {
+            for k in g.clone() {
+                if let Some(f) = final_of.get_mut(k) {
+                    *f = j as u32;
+                }
+            }
+        }
+        crate::segment::cut_core_labelled(wall, cuts, self.tol, &self.labels, SUM_CHUNK, &final_of)
     }
 
     /// The moments of every raw piece: its whole triangles' and its split ones'.
@@ -706,7 +748,10 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .skip(1)
         .map(|g| raw_cuts[*g.start() - 1])
         .collect();
-    let cut = cut_core(wall, &cuts, tol);
+    let cut = match &raw_pass {
+        Some(raw) => raw.final_cut(wall, &cuts, &groups),
+        None => cut_core(wall, &cuts, tol),
+    };
     let sums = match &raw_pass {
         Some(raw) => raw.final_sums(&cut, &cuts, &groups, wall_terms),
         None => piece_sums(&cut, wall_terms),

@@ -238,9 +238,13 @@ pub fn split_at_seam_known(
     let mut copies = vec![u32::MAX; axis_base as usize + state.axis_keys.len()];
     let mut fresh: Vec<u64> =
         Vec::with_capacity(segment.positions.len() + segment.positions.len() / 8);
-    let mut triangles = Vec::with_capacity(segment.triangles.len());
-    let mut origin = Vec::with_capacity(segment.triangles.len());
-    let mut tri_material = Vec::with_capacity(if has_mat { segment.triangles.len() } else { 0 });
+    // Exactly the output's triangles: one per plain triangle, the pieces of the others (no
+    // growth, so no copy of the lists and no fresh pages for a larger one).
+    let n_out =
+        segment.triangles.len() - special.len() + special.iter().map(Vec::len).sum::<usize>();
+    let mut triangles = Vec::with_capacity(n_out);
+    let mut origin = Vec::with_capacity(n_out);
+    let mut tri_material = Vec::with_capacity(if has_mat { n_out } else { 0 });
     let mut number = |k: u64| -> u32 {
         let c = &mut copies[k as usize];
         if *c == u32::MAX {

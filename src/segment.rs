@@ -236,7 +236,6 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
     let tol = sane_tolerance(tol);
     let h = plane_heights(cuts);
     let n_pieces = h.len() + 1;
-    let has_mat = aligned.tri_material.len() == n;
     let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
     // Per chunk and piece, the triangles in order: an input triangle `t` kept whole, or
     // `t | CROSSED` for one whose split pieces go there; and the chunk's crossed triangles.
@@ -259,6 +258,86 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
             (lists, crossed)
         })
         .collect();
+    cut_from_lists(aligned, &h, tol, chunks)
+}
+
+/// [`cut_core`] of `aligned` at the final cuts `cuts`, a subset of the planes of a finer cut
+/// whose classification is known: per chunk of `chunk` triangles (in order), `labels[c][i]`
+/// is the piece of the finer cut that triangle `c · chunk + i` lies in whole, or `u8::MAX`
+/// when a plane of the finer cut crosses it; `final_of[k]` is the piece of this cut that
+/// piece `k` of the finer one lies in. Only the crossed ones are classified again; the
+/// result is [`cut_core`]'s (the same lists, splits and vertices).
+///
+/// Why the labels give the classification: with the finer cut's sorted heights `h` and a
+/// triangle of corner heights `z` that no plane of `h` crosses, lying in its piece `k`, the
+/// planes with `c ≤ min z + tol` are the first `k` of `h` and those with `c < max z − tol`
+/// a prefix of at most `k` of them ([`crossed_planes`]); so of any subset of the planes the
+/// second kind is contained in the first and the triangle is crossed by none of the subset,
+/// lying in the piece numbered by the subset's planes among the first `k`. The caller must
+/// pass finer cuts sorted without NaN (then their order is `h`'s) and `cuts` a subset of
+/// them, with `final_of` counting as described.
+pub(crate) fn cut_core_labelled<'a>(
+    aligned: &'a Mesh,
+    cuts: &[f64],
+    tol: f64,
+    labels: &[Vec<u8>],
+    chunk: usize,
+    final_of: &[u32],
+) -> Cut<'a> {
+    let n = aligned.triangles.len();
+    let covered = chunk > 0
+        && labels.len() == n.div_ceil(chunk)
+        && labels
+            .iter()
+            .enumerate()
+            .all(|(c, l)| l.len() == chunk.min(n - c * chunk));
+    if n >= CROSSED as usize || !covered {
+        return cut_core(aligned, cuts, tol);
+    }
+    let tol = sane_tolerance(tol);
+    let h = plane_heights(cuts);
+    let n_pieces = h.len() + 1;
+    let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
+    let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = labels
+        .par_iter()
+        .enumerate()
+        .map(|(c, labels)| {
+            let mut lists = vec![Vec::new(); n_pieces];
+            let mut crossed = Vec::new();
+            for (i, &label) in labels.iter().enumerate() {
+                let t = c * chunk + i;
+                let whole = final_of.get(label as usize).filter(|_| label != u8::MAX);
+                let (lo, hi) = match whole {
+                    Some(&j) if (j as usize) < n_pieces => (j as usize, j as usize),
+                    _ => crossed_planes(z_of(t), &h, tol),
+                };
+                if lo == hi {
+                    lists[lo].push(t as u32);
+                } else {
+                    crossed.push(t as u32);
+                    for list in &mut lists[lo..=hi] {
+                        list.push(t as u32 | CROSSED);
+                    }
+                }
+            }
+            (lists, crossed)
+        })
+        .collect();
+    cut_from_lists(aligned, &h, tol, chunks)
+}
+
+/// The rest of [`cut_core`] once every chunk's triangles are listed per piece (`t`, or
+/// `t | CROSSED` for one whose split pieces go there) with the chunk's crossed triangles:
+/// the crossed ones split in order, and the pieces assembled (in parallel).
+fn cut_from_lists<'a>(
+    aligned: &'a Mesh,
+    h: &[f64],
+    tol: f64,
+    chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)>,
+) -> Cut<'a> {
+    let n_pieces = h.len() + 1;
+    let has_mat = aligned.tri_material.len() == aligned.triangles.len();
+    let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
     // The crossed triangles, split in order (as the sequential pass splits them): their
     // pieces in `parts`, and for each (crossed triangle, piece) the range of them.
     let crossed: Vec<u32> = chunks.iter().flat_map(|(_, c)| c.iter().copied()).collect();
@@ -268,8 +347,8 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
     let mut bufs = Default::default();
     for (c, &t) in crossed.iter().enumerate() {
         let tri = aligned.triangles[t as usize];
-        let (lo, hi) = crossed_planes(z_of(t as usize), &h, tol);
-        split_across(&mut splitter, tri, lo, hi, &h, tol, &mut bufs, |k, tris| {
+        let (lo, hi) = crossed_planes(z_of(t as usize), h, tol);
+        split_across(&mut splitter, tri, lo, hi, h, tol, &mut bufs, |k, tris| {
             ranges.push((c as u32, k as u32, parts.len(), parts.len() + tris.len()));
             parts.extend_from_slice(tris);
         });
@@ -543,6 +622,68 @@ mod tests {
             assert_eq!(a.mats, b.mats);
             assert_eq!(a.origin, b.origin);
         }
+    }
+
+    /// The final cut read from a finer cut's labels is the cut itself (splits, vertices,
+    /// lists), for several subsets of the finer planes and chunk sizes, on a pot with planes
+    /// through rings of vertices and between them.
+    #[test]
+    fn labelled_cut_is_the_cut() {
+        let mut mesh = pot(
+            &[(0.0, 6.0), (5.0, 10.0), (12.0, 8.0), (20.0, 5.0)],
+            120,
+            20,
+            true,
+        );
+        mesh.tri_material = (0..mesh.triangles.len() as u32).map(|t| t % 2).collect();
+        let tol = default_tolerance(&mesh);
+        let fine = [3.3, 5.0, 9.99, 15.0, 15.0, 15.2];
+        let h = plane_heights(&fine);
+        let n = mesh.triangles.len();
+        let z = |t: usize| mesh.triangles[t].map(|v| mesh.positions[v as usize].z);
+        // Subsets of the fine planes by index, as groups of fine pieces start after them.
+        for subset in [
+            vec![],
+            vec![1, 3],
+            vec![0, 1, 2, 3, 4, 5],
+            vec![4],
+            vec![2, 5],
+        ] {
+            let cuts: Vec<f64> = subset.iter().map(|&i| fine[i]).collect();
+            let final_of: Vec<u32> = (0..=fine.len())
+                .map(|k| subset.iter().filter(|&&i| i < k).count() as u32)
+                .collect();
+            for chunk in [1000, 4096, n] {
+                let labels: Vec<Vec<u8>> = (0..n)
+                    .step_by(chunk)
+                    .map(|s| {
+                        (s..(s + chunk).min(n))
+                            .map(|t| match crossed_planes(z(t), &h, tol) {
+                                (lo, hi) if lo == hi => lo as u8,
+                                _ => u8::MAX,
+                            })
+                            .collect()
+                    })
+                    .collect();
+                assert!(labels.iter().flatten().any(|&l| l == u8::MAX));
+                let got = cut_core_labelled(&mesh, &cuts, tol, &labels, chunk, &final_of);
+                let want = cut_core_of(&mesh, &cuts, tol, None);
+                assert_eq!(got.splitter.len(), want.splitter.len(), "{subset:?}");
+                for v in 0..got.splitter.len() as u32 {
+                    assert_eq!(got.splitter.pos(v), want.splitter.pos(v));
+                }
+                assert_eq!(got.pieces.len(), want.pieces.len());
+                for (a, b) in got.pieces.iter().zip(&want.pieces) {
+                    assert_eq!(a.tris, b.tris);
+                    assert_eq!(a.mats, b.mats);
+                    assert_eq!(a.origin, b.origin);
+                }
+            }
+        }
+        // Labels that do not cover the mesh: the plain cut.
+        let got = cut_core_labelled(&mesh, &[5.0], tol, &[vec![0; 10]], 10, &[0, 1]);
+        let want = cut_core_of(&mesh, &[5.0], tol, None);
+        assert_eq!(got.pieces[1].tris, want.pieces[1].tris);
     }
 
     fn rel(a: f64, b: f64) -> f64 {

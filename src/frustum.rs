@@ -664,9 +664,37 @@ impl Frustum {
     /// module docs; `ρ` is the distance from the apex to the closest point of the generator
     /// line (taken as `|·|` beyond the apex).
     pub fn develop_with(&self, phi: f64, h: f64, r: f64, slope_tol: f64) -> DVec2 {
-        let Some(cone) = self.cone(slope_tol) else {
-            let r_mean = 0.5 * (self.bottom.y + self.top.y);
-            return DVec2::new(r_mean * (phi - PI), h);
+        self.development(slope_tol).develop(phi, h, r)
+    }
+
+    /// The development of [`Frustum::develop_with`] for `slope_tol`, with what does not
+    /// depend on the point (the cone's angle, apex distance and generator direction: a
+    /// square root and four divisions) computed once, for developing many points.
+    pub fn development(&self, slope_tol: f64) -> Development {
+        Development {
+            bottom: self.bottom,
+            r_mean: 0.5 * (self.bottom.y + self.top.y),
+            cone: self.cone(slope_tol),
+        }
+    }
+}
+
+/// A frustum's development map made ready for many points ([`Frustum::development`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Development {
+    bottom: DVec2,
+    /// The cylinder's radius (mean of the two radii), used when `cone` is `None`.
+    r_mean: f64,
+    cone: Option<Cone>,
+}
+
+impl Development {
+    /// [`Frustum::develop_with`] of the frustum and tolerance this was made from, the same
+    /// value bit for bit.
+    #[inline]
+    pub fn develop(&self, phi: f64, h: f64, r: f64) -> DVec2 {
+        let Some(cone) = self.cone else {
+            return DVec2::new(self.r_mean * (phi - PI), h);
         };
         let t = (DVec2::new(h, r) - self.bottom).dot(cone.away);
         let rho_signed = cone.rho_bottom + t;
@@ -688,7 +716,9 @@ impl Frustum {
         };
         DVec2::new(x, y)
     }
+}
 
+impl Frustum {
     /// The developed outline of the frustum band.
     ///
     /// Cone: `Sector` about the plane apex `(0, YA)` with `rho_min..rho_max` the slant
@@ -1101,6 +1131,44 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// The prepared development is `develop_with` bit for bit, on cones either way up,
+    /// cylinders, flat rings, a point past the apex and tolerances that make a slight cone a
+    /// cylinder.
+    #[test]
+    fn development_is_develop_with() {
+        let mut rng = crate::synth::SplitMix(11);
+        let mut frusta: Vec<Frustum> = SHAPES
+            .iter()
+            .map(|s| Frustum {
+                bottom: DVec2::from(s[0]),
+                top: DVec2::from(s[1]),
+            })
+            .collect();
+        frusta.push(Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(20.0, 10.0 + 1e-10),
+        });
+        frusta.push(Frustum {
+            bottom: DVec2::new(3.0, 4.0),
+            top: DVec2::new(-1.0, 9.0),
+        });
+        let mut cones = 0;
+        for f in &frusta {
+            for tol in [0.0, CYLINDER_SLOPE_TOL, 1e-3] {
+                let d = f.development(tol);
+                cones += d.cone.is_some() as usize;
+                for _ in 0..200 {
+                    let phi = TAU * rng.uniform();
+                    let (h, r) = (40.0 * rng.uniform() - 10.0, 30.0 * rng.uniform());
+                    let (a, b) = (d.develop(phi, h, r), f.develop_with(phi, h, r, tol));
+                    assert_eq!(a.x.to_bits(), b.x.to_bits());
+                    assert_eq!(a.y.to_bits(), b.y.to_bits());
+                }
+            }
+        }
+        assert!(cones > 0 && cones < 3 * frusta.len());
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
 use crate::distortion::{Distortion, KnownAreas, Measured, measure_all_known, summarize};
-use crate::frustum::Frustum;
+use crate::frustum::{CYLINDER_SLOPE_TOL, Frustum};
 use crate::mesh::Mesh;
 use crate::outline::Outline;
 use crate::seam::{KnownAzimuths, KnownClear, split_at_seam_known};
@@ -91,6 +91,8 @@ pub fn unroll_measured_known(
         tol: k.clear_tol,
     });
     let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known, clear);
+    // The cone's terms once, not per vertex (the same points bit for bit).
+    let development = frustum.development(CYLINDER_SLOPE_TOL);
     let plane: Vec<DVec2> = split
         .mesh
         .positions
@@ -98,7 +100,7 @@ pub fn unroll_measured_known(
         .with_min_len(DEVELOP_MIN)
         .zip(&split.phi)
         .map(|(p, &phi)| {
-            let q = frustum.develop(phi, p.z, p.truncate().length());
+            let q = development.develop(phi, p.z, p.truncate().length());
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();

@@ -116,11 +116,32 @@ pub fn luminance_field(baked: &Baked) -> Vec<f64> {
 /// The 256-bin histogram of the finite values of `y` (bin `round(255·Y)`, clamped to 0..=255).
 fn field_histogram(y: &[f64]) -> [u64; 256] {
     let mut hist = [0u64; 256];
-    // `rounding::round` is `f64::round` bit for bit, without the libm call.
     for &v in y.iter().filter(|v| v.is_finite()) {
-        hist[(crate::rounding::round(v * 255.0).max(0.0) as usize).min(255)] += 1;
+        hist[bin(v)] += 1;
     }
     hist
+}
+
+/// The histogram bin of a finite luminance: `round(255·Y)` clamped to 0..=255
+/// (`rounding::round` is `f64::round` bit for bit, without the libm call).
+#[inline]
+fn bin(v: f64) -> usize {
+    (crate::rounding::round(v * 255.0).max(0.0) as usize).min(255)
+}
+
+/// `a + b`, bin by bin.
+fn add_histograms(mut a: [u64; 256], b: [u64; 256]) -> [u64; 256] {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+    a
+}
+
+/// [`field_histogram`] in parallel blocks (counts: the same in any order).
+fn field_histogram_par(y: &[f64]) -> [u64; 256] {
+    y.par_chunks(1 << 16)
+        .map(field_histogram)
+        .reduce(|| [0u64; 256], add_histograms)
 }
 
 /// Shading flattening: `Y' = Y · c / B`, where `B` is the local mean luminance of the clay
@@ -146,43 +167,38 @@ pub fn flatten_shading(y: &[f64], w: usize, h: usize, r: usize) -> Vec<f64> {
 /// Fewer fresh pages than a copy per round: on a 1.6 Mpx bake they cost as much as the
 /// arithmetic.
 pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f64> {
+    flatten_counted(y, w, h, r).0
+}
+
+/// [`flatten_shading_owned`] and the 256-bin histogram of what it returns
+/// ([`field_histogram`]). Each round's histogram is counted while the round before writes
+/// its pixels (in the same parallel pass), so the rounds' Otsu thresholds and the caller's
+/// ink threshold need no pass over the image of their own.
+fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64; 256]) {
     const ROUNDS: usize = 3;
     // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
     const EVEN_LIGHT: f64 = 0.01;
+    let y_hist = field_histogram_par(&y);
     if w == 0 || h == 0 || y.len() != w * h {
-        return y;
+        return (y, y_hist);
     }
     // Summed-area tables of the clay's luminance and count, (w+1) × (h+1): allocated once
     // (every round rewrites all of them but the tables' zero first row and column).
     let stride = w + 1;
     let mut sum = vec![0.0f64; stride * (h + 1)];
     let mut cnt = vec![0u32; stride * (h + 1)];
-    // The current image when it is no longer `y` itself (after the first round).
+    // The current image when it is no longer `y` itself (after the first round), and its
+    // histogram.
     let mut flat: Option<Vec<f64>> = None;
+    let mut hist = y_hist;
     for _ in 0..ROUNDS {
         let cur: &[f64] = flat.as_deref().unwrap_or(&y);
-        let Some((t, _, _)) = otsu(&field_histogram(cur)) else {
-            return flat.unwrap_or(y);
+        let Some((t, _, _)) = otsu(&hist) else {
+            return (flat.unwrap_or(y), hist);
         };
-        let clay = |i: usize| cur[i].is_finite() && cur[i] >= t;
-        let (mut total, mut n) = (0.0, 0u64);
-        for j in 0..h {
-            let (mut row_s, mut row_c) = (0.0, 0u32);
-            for i in 0..w {
-                let k = j * w + i;
-                if clay(k) {
-                    row_s += y[k];
-                    row_c += 1;
-                    total += y[k];
-                    n += 1;
-                }
-                let at = (j + 1) * stride + i + 1;
-                sum[at] = sum[at - stride] + row_s;
-                cnt[at] = cnt[at - stride] + row_c;
-            }
-        }
+        let (total, n) = clay_tables(&y, cur, t, w, &mut sum, &mut cnt);
         if n == 0 {
-            return flat.unwrap_or(y);
+            return (flat.unwrap_or(y), hist);
         }
         let c = total / n as f64;
         let boxed = |i: usize, j: usize, r: usize| {
@@ -195,47 +211,134 @@ pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f
                 - cnt[j1 * stride + i0];
             (s, k)
         };
+        let r1 = r.max(1);
         // The round's output: over the image it was masked by (no longer read), or fresh
         // (zeroed pages, faulted in by the rows that write them) in the first round.
         let mut next = flat.take().unwrap_or_else(|| vec![0.0f64; w * h]);
-        // Rows in parallel; each pixel depends only on `y` and the tables.
-        let spread = next
+        // Rows in parallel; each pixel depends only on `y` and the tables. The output's
+        // histogram is counted on the way.
+        let (spread, next_hist) = next
             .par_chunks_mut(w)
             .enumerate()
-            .map(|(j, row)| {
-                let mut spread = 0.0f64;
-                for (i, out) in row.iter_mut().enumerate() {
-                    let k = j * w + i;
-                    if !y[k].is_finite() {
-                        *out = f64::NAN;
-                        continue;
+            .fold(
+                || (0.0f64, [0u64; 256]),
+                |(mut spread, mut hist), (j, row)| {
+                    // The window's first and last table rows, taken once per image row
+                    // (the sums are those of `boxed`, term for term).
+                    let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
+                    let (s0, s1) = (&sum[j0 * stride..][..stride], &sum[j1 * stride..][..stride]);
+                    let (c0, c1) = (&cnt[j0 * stride..][..stride], &cnt[j1 * stride..][..stride]);
+                    let yrow = &y[j * w..][..w];
+                    for (i, (out, &yk)) in row.iter_mut().zip(yrow).enumerate() {
+                        if !yk.is_finite() {
+                            *out = f64::NAN;
+                            continue;
+                        }
+                        let (i0, i1) = (i.saturating_sub(r1), (i + r1 + 1).min(w));
+                        let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
+                        let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
+                        // Without clay in the window it grows (doubling) until it holds
+                        // some: paint wider than the window takes the brightness of the
+                        // nearest clay, not its own.
+                        let b = if bc > 0 {
+                            bs / bc as f64
+                        } else {
+                            let mut rr = r1;
+                            loop {
+                                if rr >= w.max(h) {
+                                    break c;
+                                }
+                                rr *= 2;
+                                let (bs, bc) = boxed(i, j, rr);
+                                if bc > 0 {
+                                    break bs / bc as f64;
+                                }
+                            }
+                        };
+                        let v = if b > 0.0 { yk * c / b } else { yk };
+                        *out = v;
+                        if v.is_finite() {
+                            hist[bin(v)] += 1;
+                        }
+                        spread = spread.max((b / c - 1.0).abs());
                     }
-                    // The window grows (doubling) until it holds clay: paint wider than the
-                    // window takes the brightness of the nearest clay, not its own.
-                    let mut rr = r.max(1);
-                    let b = loop {
-                        let (bs, bc) = boxed(i, j, rr);
-                        if bc > 0 {
-                            break bs / bc as f64;
-                        }
-                        if rr >= w.max(h) {
-                            break c;
-                        }
-                        rr *= 2;
-                    };
-                    *out = if b > 0.0 { y[k] * c / b } else { y[k] };
-                    spread = spread.max((b / c - 1.0).abs());
-                }
-                spread
-            })
-            .reduce(|| 0.0, f64::max);
+                    (spread, hist)
+                },
+            )
+            .reduce(
+                || (0.0, [0u64; 256]),
+                |a, b| (a.0.max(b.0), add_histograms(a.1, b.1)),
+            );
         if spread < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
-            return y;
+            return (y, y_hist);
         }
         flat = Some(next);
+        hist = next_hist;
     }
-    flat.unwrap_or(y)
+    (flat.unwrap_or(y), hist)
+}
+
+/// The summed-area tables of the clay (the pixels with `cur ≥ t`, `cur` finite) of the
+/// `w`-wide image `y`: `sum[(j+1)(w+1) + i+1] = Σ y` and `cnt[…]` the count over the clay in
+/// rows `≤ j`, columns `≤ i` (row and column 0 stay zero). Returns `(Σ y, count)` over all
+/// the clay, summed in row-major order.
+///
+/// Built in two passes: the rows' running sums in parallel, then each table row plus the
+/// one above it (`above + running`, the same additions as a single row-by-row sweep, so the
+/// same bits), a streaming pass; the total, a sequential sum, is taken beside them.
+fn clay_tables(
+    y: &[f64],
+    cur: &[f64],
+    t: f64,
+    w: usize,
+    sum: &mut [f64],
+    cnt: &mut [u32],
+) -> (f64, u64) {
+    let stride = w + 1;
+    let clay = |v: f64| v.is_finite() && v >= t;
+    let (totals, ()) = rayon::join(
+        || {
+            let (mut total, mut n) = (0.0, 0u64);
+            for (&v, &m) in y.iter().zip(cur) {
+                if clay(m) {
+                    total += v;
+                    n += 1;
+                }
+            }
+            (total, n)
+        },
+        || {
+            sum[stride..]
+                .par_chunks_mut(stride)
+                .zip(cnt[stride..].par_chunks_mut(stride))
+                .zip(y.par_chunks(w).zip(cur.par_chunks(w)))
+                .for_each(|((srow, crow), (yrow, mrow))| {
+                    let (mut row_s, mut row_c) = (0.0, 0u32);
+                    for (i, (&v, &m)) in yrow.iter().zip(mrow).enumerate() {
+                        if clay(m) {
+                            row_s += v;
+                            row_c += 1;
+                        }
+                        srow[i + 1] = row_s;
+                        crow[i + 1] = row_c;
+                    }
+                });
+            for j in 2..sum.len() / stride {
+                let (above, rest) = sum.split_at_mut(j * stride);
+                let prev = &above[(j - 1) * stride..];
+                for (b, &a) in rest[..stride].iter_mut().zip(prev) {
+                    *b = a + *b;
+                }
+                let (above, rest) = cnt.split_at_mut(j * stride);
+                let prev = &above[(j - 1) * stride..];
+                for (b, &a) in rest[..stride].iter_mut().zip(prev) {
+                    *b += a;
+                }
+            }
+        },
+    );
+    totals
 }
 
 /// The flattening window's half width in pixels for a `w × h` raster: a sixteenth of the
@@ -307,7 +410,12 @@ fn ink_threshold_of(y: &[f64], params: &TraceParams) -> Option<f64> {
     if let Some(t) = params.threshold {
         return Some(t);
     }
-    let (t, mu0, mu1) = otsu(&field_histogram(y))?;
+    threshold_of_histogram(&field_histogram(y), params)
+}
+
+/// Otsu's threshold of `hist` when its classes differ by at least `params.min_contrast`.
+fn threshold_of_histogram(hist: &[u64; 256], params: &TraceParams) -> Option<f64> {
+    let (t, mu0, mu1) = otsu(hist)?;
     (mu1 - mu0 >= params.min_contrast).then_some(t)
 }
 
@@ -317,12 +425,19 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
     let raw = luminance_field(baked);
     // An automatic threshold works on the shading-flattened luminance; a given one on the
     // luminance as baked.
-    let y = if params.threshold.is_none() && raw.len() == w * h {
-        flatten_shading_owned(raw, w, h, flatten_radius(w, h))
-    } else {
-        raw
+    let (y, threshold) = match params.threshold {
+        Some(t) => (raw, Some(t)),
+        None => {
+            let (y, hist) = if raw.len() == w * h {
+                flatten_counted(raw, w, h, flatten_radius(w, h))
+            } else {
+                let hist = field_histogram_par(&raw);
+                (raw, hist)
+            };
+            (y, threshold_of_histogram(&hist, params))
+        }
     };
-    let Some(threshold) = ink_threshold_of(&y, params) else {
+    let Some(threshold) = threshold else {
         return Linework::default();
     };
     if w == 0 || h == 0 || baked.rgba.len() != w * h * 4 {
@@ -361,70 +476,98 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
 /// every side (`(w + 2E) × (h + 2E)`, row-major): transparent pixels (and those of the margin)
 /// next to opaque ones take their 4-neighbours' mean, ring by ring, [`EXTEND_PX`] times; the
 /// rest are −1 (clay).
+///
+/// A ring's pixel depends only on the rows next to it in the ring before, so bands of
+/// [`FIELD_BAND`] rows are made in parallel, each from its own rows of `y` and `E` rows
+/// either side, ring after ring in two small buffers (cache-sized, reused along a worker's
+/// bands); the field itself is written once.
 fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
     let e = EXTEND_PX;
     let (w, h) = (bw + 2 * e, bh + 2 * e);
-    let mut field = vec![f32::NAN; w * h];
-    for (j, row) in y.chunks_exact(bw).enumerate() {
-        for (i, &v) in row.iter().enumerate() {
-            if v.is_finite() {
-                field[(j + e) * w + i + e] = (threshold - v) as f32;
+    let mut field = vec![0.0f32; w * h];
+    // Padded row `jj` before any ring: `t − Y` where opaque, NaN elsewhere.
+    let base_row = |jj: usize, out: &mut [f32]| {
+        out.fill(f32::NAN);
+        if (e..bh + e).contains(&jj) {
+            let row = &y[(jj - e) * bw..][..bw];
+            for (o, &v) in out[e..e + bw].iter_mut().zip(row) {
+                if v.is_finite() {
+                    *o = (threshold - v) as f32;
+                }
             }
         }
-    }
-    for _ in 0..EXTEND_PX {
-        // Rows in parallel: every pixel of this ring reads only the previous one, so the
-        // ring's values are gathered first (a thin list, not a copy of the field), then set.
-        let field_ref = &field;
-        let ring: Vec<Vec<(usize, f32)>> = (0..h)
-            .into_par_iter()
-            .map(|j| {
-                let prev = field_ref;
-                let mut set = Vec::new();
-                for i in 0..w {
-                    if !prev[j * w + i].is_nan() {
-                        continue;
-                    }
-                    let mut acc = 0.0;
-                    let mut n = 0;
-                    let mut take = |v: f32| {
-                        if !v.is_nan() {
-                            acc += v;
-                            n += 1;
-                        }
-                    };
-                    if i > 0 {
-                        take(prev[j * w + i - 1]);
-                    }
-                    if i + 1 < w {
-                        take(prev[j * w + i + 1]);
-                    }
-                    if j > 0 {
-                        take(prev[(j - 1) * w + i]);
-                    }
-                    if j + 1 < h {
-                        take(prev[(j + 1) * w + i]);
-                    }
-                    if n > 0 {
-                        set.push((j * w + i, acc / n as f32));
-                    }
-                }
-                set
-            })
-            .collect();
-        if ring.iter().all(Vec::is_empty) {
-            break;
-        }
-        for (k, v) in ring.into_iter().flatten() {
-            field[k] = v;
-        }
-    }
-    for v in &mut field {
-        if v.is_nan() {
-            *v = -1.0;
-        }
-    }
+    };
     field
+        .par_chunks_mut(w * FIELD_BAND)
+        .enumerate()
+        .for_each_init(
+            || (Vec::new(), Vec::new()),
+            |(cur, next): &mut (Vec<f32>, Vec<f32>), (band, out)| {
+                let a = band * FIELD_BAND;
+                let b = a + out.len() / w;
+                // Ring k is needed on rows a − (E − k) .. b + (E − k) (within the field).
+                let rows = |k: usize| (a.saturating_sub(e - k), (b + e - k).min(h));
+                let (mut lo, hi) = rows(0);
+                cur.resize((hi - lo) * w, 0.0);
+                for (jj, row) in (lo..hi).zip(cur.chunks_exact_mut(w)) {
+                    base_row(jj, row);
+                }
+                for k in 1..=e {
+                    let (nlo, nhi) = rows(k);
+                    next.resize((nhi - nlo) * w, 0.0);
+                    for (jj, dst) in (nlo..nhi).zip(next.chunks_exact_mut(w)) {
+                        let row_of = |g: usize| &cur[(g - lo) * w..][..w];
+                        let up = (jj > 0).then(|| row_of(jj - 1));
+                        let down = (jj + 1 < h).then(|| row_of(jj + 1));
+                        ring_row(up, row_of(jj), down, dst);
+                    }
+                    std::mem::swap(cur, next);
+                    lo = nlo;
+                }
+                for (o, &v) in out.iter_mut().zip(cur.iter()) {
+                    *o = if v.is_nan() { -1.0 } else { v };
+                }
+            },
+        );
+    field
+}
+
+/// Rows of the line-art field made together by one task of [`ink_field`].
+const FIELD_BAND: usize = 16;
+
+/// One ring of [`ink_field`] on one row: every NaN pixel of `row` with a non-NaN
+/// 4-neighbour (left, right, `up`, `down`, in that order; `None` past the field's edge)
+/// takes their mean, the others are copied.
+fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f32]) {
+    let w = row.len();
+    for (i, o) in out.iter_mut().enumerate() {
+        let v = row[i];
+        if !v.is_nan() {
+            *o = v;
+            continue;
+        }
+        let mut acc = 0.0f32;
+        let mut n = 0u32;
+        let mut take = |v: f32| {
+            if !v.is_nan() {
+                acc += v;
+                n += 1;
+            }
+        };
+        if i > 0 {
+            take(row[i - 1]);
+        }
+        if i + 1 < w {
+            take(row[i + 1]);
+        }
+        if let Some(u) = up {
+            take(u[i]);
+        }
+        if let Some(d) = down {
+            take(d[i]);
+        }
+        *o = if n > 0 { acc / n as f32 } else { f32::NAN };
+    }
 }
 
 /// Marching squares on `field` (`w × h`, row-major, row 0 at the top), padded with −1 all
@@ -857,6 +1000,132 @@ mod tests {
         assert_eq!(back, even);
         let back = flatten_shading_owned(even, w, h, 4);
         assert_eq!(back.as_ptr(), at, "given back, not copied");
+    }
+
+    /// [`ink_field`] as first written: the whole field, then each ring gathered over all of
+    /// it and set.
+    fn ink_field_ring_by_ring(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
+        let e = EXTEND_PX;
+        let (w, h) = (bw + 2 * e, bh + 2 * e);
+        let mut field = vec![f32::NAN; w * h];
+        for (j, row) in y.chunks_exact(bw).enumerate() {
+            for (i, &v) in row.iter().enumerate() {
+                if v.is_finite() {
+                    field[(j + e) * w + i + e] = (threshold - v) as f32;
+                }
+            }
+        }
+        for _ in 0..EXTEND_PX {
+            // Rows in parallel: every pixel of this ring reads only the previous one, so the
+            // ring's values are gathered first (a thin list, not a copy of the field), then set.
+            let field_ref = &field;
+            let ring: Vec<Vec<(usize, f32)>> = (0..h)
+                .into_par_iter()
+                .map(|j| {
+                    let prev = field_ref;
+                    let mut set = Vec::new();
+                    for i in 0..w {
+                        if !prev[j * w + i].is_nan() {
+                            continue;
+                        }
+                        let mut acc = 0.0;
+                        let mut n = 0;
+                        let mut take = |v: f32| {
+                            if !v.is_nan() {
+                                acc += v;
+                                n += 1;
+                            }
+                        };
+                        if i > 0 {
+                            take(prev[j * w + i - 1]);
+                        }
+                        if i + 1 < w {
+                            take(prev[j * w + i + 1]);
+                        }
+                        if j > 0 {
+                            take(prev[(j - 1) * w + i]);
+                        }
+                        if j + 1 < h {
+                            take(prev[(j + 1) * w + i]);
+                        }
+                        if n > 0 {
+                            set.push((j * w + i, acc / n as f32));
+                        }
+                    }
+                    set
+                })
+                .collect();
+            if ring.iter().all(Vec::is_empty) {
+                break;
+            }
+            for (k, v) in ring.into_iter().flatten() {
+                field[k] = v;
+            }
+        }
+        for v in &mut field {
+            if v.is_nan() {
+                *v = -1.0;
+            }
+        }
+        field
+    }
+
+    /// The banded field is the ring-by-ring one bit for bit: transparent corners, holes and
+    /// columns, bands cut across them, a raster narrower than a band and one row high.
+    #[test]
+    fn banded_field_is_the_ring_by_ring_field() {
+        for (bw, bh) in [
+            (53usize, 71usize),
+            (7, 3),
+            (40, 1),
+            (1, 40),
+            (33, 2 * FIELD_BAND),
+        ] {
+            let y: Vec<f64> = (0..bw * bh)
+                .map(|k| {
+                    let (i, j) = (k % bw, k / bw);
+                    let hole = (i as isize - 20).pow(2) + (j as isize - 30).pow(2) < 40;
+                    if i + j < 9 || hole || i % 17 == 5 || (i * 7 + j * 13) % 29 == 0 {
+                        f64::NAN
+                    } else {
+                        ((i * 31 + j * 17) % 100) as f64 / 100.0
+                    }
+                })
+                .collect();
+            let a = ink_field(&y, bw, bh, 0.43);
+            let b = ink_field_ring_by_ring(&y, bw, bh, 0.43);
+            assert_eq!(a.len(), b.len());
+            for (k, (p, q)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(p.to_bits(), q.to_bits(), "{bw}×{bh} pixel {k}: {p} vs {q}");
+            }
+            if bw * bh > 1000 {
+                assert!(a.iter().any(|&v| v == -1.0) && a.iter().any(|&v| v > 0.0));
+            }
+        }
+    }
+
+    /// The histogram counted by the rounds is that of the image they give back.
+    #[test]
+    fn flattening_counts_the_histogram_of_its_output() {
+        let (w, h) = (61, 37);
+        let y: Vec<f64> = (0..w * h)
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                if i + j < 5 {
+                    f64::NAN
+                } else if (i / 6 + j / 4) % 3 == 0 && i % 6 < 3 {
+                    0.1
+                } else {
+                    0.4 + 0.5 * i as f64 / w as f64
+                }
+            })
+            .collect();
+        let (flat, hist) = flatten_counted(y.clone(), w, h, 5);
+        assert_ne!(flat, y, "lighting flattened");
+        assert_eq!(hist, field_histogram(&flat));
+        let even = vec![0.7; w * h];
+        let (back, hist) = flatten_counted(even.clone(), w, h, 5);
+        assert_eq!((back, hist), (even.clone(), field_histogram(&even)));
     }
 
     #[test]

@@ -115,18 +115,54 @@ pub fn luminance_field(baked: &Baked) -> Vec<f64> {
 
 /// The 256-bin histogram of the finite values of `y` (bin `round(255·Y)`, clamped to 0..=255).
 fn field_histogram(y: &[f64]) -> [u64; 256] {
-    let mut hist = [0u64; 256];
-    for &v in y.iter().filter(|v| v.is_finite()) {
-        hist[bin(v)] += 1;
+    let mut lanes = Lanes::new();
+    for (k, &v) in y.iter().enumerate() {
+        if v.is_finite() {
+            lanes.count(k, v);
+        }
     }
-    hist
+    lanes.total()
 }
 
-/// The histogram bin of a finite luminance: `round(255·Y)` clamped to 0..=255
-/// (`rounding::round` is `f64::round` bit for bit, without the libm call).
+/// A 256-bin histogram counted in four interleaved lanes (pixel `k` in lane `k mod 4`),
+/// added up at the end: runs of one bin (clay) then make four independent chains of
+/// increments instead of one, each waiting on the store before it.
+struct Lanes(Box<[[u64; 256]; 4]>);
+
+impl Lanes {
+    fn new() -> Lanes {
+        Lanes(Box::new([[0; 256]; 4]))
+    }
+
+    /// Counts the finite luminance `v` of pixel `k`.
+    #[inline]
+    fn count(&mut self, k: usize, v: f64) {
+        self.0[k & 3][bin(v)] += 1;
+    }
+
+    fn total(&self) -> [u64; 256] {
+        let mut hist = [0u64; 256];
+        for lane in self.0.iter() {
+            for (h, c) in hist.iter_mut().zip(lane) {
+                *h += c;
+            }
+        }
+        hist
+    }
+}
+
+/// The histogram bin of a finite luminance: `round(255·Y)` (half away from zero) clamped to
+/// 0..=255, without the libm call: for `0 < x = 255·Y ≤ 256` the truncation `t` and the
+/// fraction `x − t` are exact, and `round x = t + [x − t ≥ ½]`; `x ≤ 0` rounds to at most 0.
 #[inline]
 fn bin(v: f64) -> usize {
-    (crate::rounding::round(v * 255.0).max(0.0) as usize).min(255)
+    let x = (v * 255.0).min(256.0);
+    if x > 0.0 {
+        let t = x as usize;
+        (t + usize::from(x - t as f64 >= 0.5)).min(255)
+    } else {
+        0
+    }
 }
 
 /// `a + b`, bin by bin.
@@ -217,12 +253,12 @@ fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64
         let mut next = flat.take().unwrap_or_else(|| vec![0.0f64; w * h]);
         // Rows in parallel; each pixel depends only on `y` and the tables. The output's
         // histogram is counted on the way.
-        let (spread, next_hist) = next
+        let (b_min, b_max, next_hist) = next
             .par_chunks_mut(w)
             .enumerate()
             .fold(
-                || (0.0f64, [0u64; 256]),
-                |(mut spread, mut hist), (j, row)| {
+                || (f64::INFINITY, f64::NEG_INFINITY, Lanes::new()),
+                |(mut b_min, mut b_max, mut hist), (j, row)| {
                     // The window's first and last table rows, taken once per image row
                     // (the sums are those of `boxed`, term for term).
                     let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
@@ -258,17 +294,26 @@ fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64
                         let v = if b > 0.0 { yk * c / b } else { yk };
                         *out = v;
                         if v.is_finite() {
-                            hist[bin(v)] += 1;
+                            hist.count(i, v);
                         }
-                        spread = spread.max((b / c - 1.0).abs());
+                        b_min = b_min.min(b);
+                        b_max = b_max.max(b);
                     }
-                    (spread, hist)
+                    (b_min, b_max, hist)
                 },
             )
+            .map(|(b_min, b_max, hist)| (b_min, b_max, hist.total()))
             .reduce(
-                || (0.0, [0u64; 256]),
-                |a, b| (a.0.max(b.0), add_histograms(a.1, b.1)),
+                || (f64::INFINITY, f64::NEG_INFINITY, [0u64; 256]),
+                |a, b| (a.0.min(b.0), a.1.max(b.1), add_histograms(a.2, b.2)),
             );
+        // The largest `|B/c − 1|` over the pixels: `B ↦ B/c − 1` is monotone (division and
+        // subtraction round monotonically), so it is reached at the smallest or the largest
+        // `B` (NaN terms, as from `c = 0`, are skipped as `f64::max` skips them).
+        let spread = [b_min, b_max]
+            .into_iter()
+            .filter(|b| b.is_finite())
+            .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()));
         if spread < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
             return (y, y_hist);
@@ -328,7 +373,9 @@ fn clay_tables(
                 let (above, rest) = sum.split_at_mut(j * stride);
                 let prev = &above[(j - 1) * stride..];
                 for (b, &a) in rest[..stride].iter_mut().zip(prev) {
-                    *b = a + *b;
+                    // `running + above`: IEEE addition is commutative, so these are the
+                    // bits of the sweep's `above + running`.
+                    *b += a;
                 }
                 let (above, rest) = cnt.split_at_mut(j * stride);
                 let prev = &above[(j - 1) * stride..];
@@ -1101,6 +1148,30 @@ mod tests {
             if bw * bh > 1000 {
                 assert!(a.iter().any(|&v| v == -1.0) && a.iter().any(|&v| v > 0.0));
             }
+        }
+    }
+
+    /// The bin without libm is `round(255·Y)` clamped, halves and the ends included.
+    #[test]
+    fn bins_round_half_away_and_clamp() {
+        let by_definition = |v: f64| ((v * 255.0).round().max(0.0) as usize).min(255);
+        let mut vs = vec![
+            0.0,
+            -0.0,
+            -1.0,
+            1.0,
+            2.0,
+            1e300,
+            -1e300,
+            0.5 / 255.0,
+            254.5 / 255.0,
+        ];
+        vs.extend((0..=600).map(|k| k as f64 / 510.0));
+        vs.extend((0..=600).map(|k| (k as f64 / 510.0).next_up()));
+        vs.extend((1..=600).map(|k| (k as f64 / 510.0).next_down()));
+        vs.extend((0..1000).map(|k| (k as f64 * 0.618_033_988_7).fract() * 1.2 - 0.1));
+        for v in vs {
+            assert_eq!(bin(v), by_definition(v), "{v}");
         }
     }
 

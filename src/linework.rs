@@ -158,8 +158,9 @@ impl Lanes {
 fn bin(v: f64) -> usize {
     let x = (v * 255.0).min(256.0);
     if x > 0.0 {
-        let t = x as usize;
-        (t + usize::from(x - t as f64 >= 0.5)).min(255)
+        // `x ≤ 256`: the cast to i32 is one instruction (to usize it is not, on x86-64).
+        let t = x as i32;
+        (t as usize + usize::from(x - t as f64 >= 0.5)).min(255)
     } else {
         0
     }
@@ -639,8 +640,16 @@ fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
             let mut links = Vec::new();
             // Which nodes of this row and the next are ink (index i + 1): uniform cells are
             // skipped on these alone.
-            let ink_row =
-                |j: isize| -> Vec<bool> { (-1..=w as isize).map(|i| value(i, j) > 0.0).collect() };
+            let ink_row = |j: isize| -> Vec<bool> {
+                let mut row = vec![false; w + 2];
+                if j >= 0 && (j as usize) < h {
+                    let values = &field[j as usize * w..][..w];
+                    for (o, &v) in row[1..=w].iter_mut().zip(values) {
+                        *o = v > 0.0;
+                    }
+                }
+                row
+            };
             let (upper, lower) = (ink_row(j), ink_row(j + 1));
             for i in -1..w as isize {
                 let n = (i + 1) as usize;

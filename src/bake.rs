@@ -5,12 +5,19 @@
 //! sharing an edge compute exactly opposite values; a centre exactly on the edge goes to the
 //! triangle on the edge's positive (left) side. This is the same as nudging every sample by an
 //! infinitesimal fixed offset, so shared edges and vertices are covered exactly once: no
-//! cracks, no double hits. Rows are processed in parallel bands, each with the triangles binned
-//! to it; nothing is allocated per pixel.
+//! cracks, no double hits. Along a pixel row each edge's test passes on a prefix or a suffix of
+//! the row (the edge value is monotone in the column, rounding included), so a triangle's
+//! covered pixels on a row are one interval, found exactly by testing the columns next to
+//! each edge's crossing (`RasterTri::span`); the pixels inside it are coloured without further
+//! tests. Texel coordinates are affine in the pixel offset, set up once per triangle and
+//! stepped (`texture_paint`): no per-pixel division or interpolation. Rows are processed in
+//! parallel bands, each with the triangles binned to it; nothing is allocated per pixel.
 
-use crate::mesh::{Material, Mesh, Shade};
+use crate::mesh::{Material, Mesh, Shade, Texture};
 use crate::outline::{InsideTest, Outline};
-use crate::rounding::{ceil, floor, unit_to_byte};
+#[cfg(doc)]
+use crate::rounding::unit_to_byte;
+use crate::rounding::{ceil, floor, floor_i64};
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -80,24 +87,26 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     let mesh = &fragment.mesh;
     let plane = &fragment.plane;
     let inside = fragment.outline.inside_test();
-    // Pass 1: every triangle's band range (in parallel), then the triangle indices binned
-    // per band in triangle order (a counting sort). Only 8 bytes per triangle are kept: the
-    // triangles are set up for rasterising in the band loop, where they are used.
+    // Pass 1: every triangle's row range (in parallel; `(1, 0)`: none), then the triangle
+    // indices binned per band in triangle order (a counting sort). Only 8 bytes per
+    // triangle are kept: the triangles are set up for rasterising in the band loop, where
+    // they are used.
     let bands = height.div_ceil(BAND_ROWS);
     let spans: Vec<(u32, u32)> = (0..mesh.triangles.len())
         .into_par_iter()
         .map(|t| {
             plane_corners(mesh, plane, t)
                 .and_then(|verts| row_range(verts, top_left, px_size, height))
-                .map_or((1, 0), |(r0, r1)| {
-                    ((r0 / BAND_ROWS) as u32, (r1 / BAND_ROWS) as u32)
-                })
+                .map_or((1, 0), |(r0, r1)| (r0 as u32, r1 as u32))
         })
         .collect();
+    let band_of = |r: u32| r as usize / BAND_ROWS;
     let mut first = vec![0usize; bands + 1];
-    for &(b0, b1) in &spans {
-        for b in b0..=b1 {
-            first[b as usize + 1] += 1;
+    for &(r0, r1) in &spans {
+        if r0 <= r1 {
+            for b in band_of(r0)..=band_of(r1) {
+                first[b + 1] += 1;
+            }
         }
     }
     for b in 0..bands {
@@ -105,13 +114,14 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     }
     let mut bins = vec![0u32; first[bands]];
     let mut fill_at = first.clone();
-    for (t, &(b0, b1)) in spans.iter().enumerate() {
-        for b in b0 as usize..=b1 as usize {
-            bins[fill_at[b]] = t as u32;
-            fill_at[b] += 1;
+    for (t, &(r0, r1)) in spans.iter().enumerate() {
+        if r0 <= r1 {
+            for b in band_of(r0)..=band_of(r1) {
+                bins[fill_at[b]] = t as u32;
+                fill_at[b] += 1;
+            }
         }
     }
-    drop(spans);
 
     let mut rgba = vec![0u8; bytes];
     let ctx = Ctx {
@@ -126,10 +136,12 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
             let first_row = band * BAND_ROWS;
             let last_row = (first_row + BAND_ROWS).min(height) - 1;
             for &t in &bins[first[band]..first[band + 1]] {
-                if let Some(tri) =
-                    RasterTri::new(mesh, plane, t as usize, top_left, px_size, height)
-                {
-                    tri.fill(&ctx, pixels, first_row, last_row);
+                let t = t as usize;
+                let (r0, r1) = spans[t];
+                if let Some(verts) = plane_corners(mesh, plane, t) {
+                    let rows = (r0 as usize, r1 as usize);
+                    RasterTri::with_rows(mesh, t, verts, rows, top_left, px_size)
+                        .fill(&ctx, pixels, first_row, last_row);
                 }
             }
         });
@@ -299,6 +311,30 @@ struct Ctx<'a> {
     width: usize,
 }
 
+impl Ctx<'_> {
+    /// The `x` of column `col`'s pixel centres ([`pixel_centre`]'s expression).
+    #[inline(always)]
+    fn x(&self, col: usize) -> f64 {
+        self.top_left.x + (col as f64 + 0.5) * self.px_size
+    }
+}
+
+/// Which columns of a row an edge's inside test passes. The edge value
+/// `E = row_term − dir.y·(x − from.x)` is computed with monotone operations only (each
+/// correctly rounded step is monotone in its argument), and `x` grows with the column, so
+/// along a row `E` is monotone in the column as computed, bits included: the test passes on
+/// a prefix of the row (`Upper`), a suffix (`Lower`) or all or none of it (`Flat`,
+/// `dir.y = 0`, where `E = row_term` whatever `x`).
+#[derive(Clone, Copy, PartialEq)]
+enum Bound {
+    /// The test passes up to a last column.
+    Upper,
+    /// The test passes from a first column on.
+    Lower,
+    /// The test passes everywhere or nowhere on the row.
+    Flat,
+}
+
 /// One edge in canonical direction `from → from + dir` (lexicographically increasing).
 /// `E(p) = dir × (p − from)`; the triangle lies on side `side` (±1) of it.
 #[derive(Clone, Copy)]
@@ -306,17 +342,37 @@ struct Edge {
     from: DVec2,
     dir: DVec2,
     side: f64,
+    bound: Bound,
+    /// The column where `E = 0` on a row, estimated (only a starting point for the exact
+    /// search, see [`RasterTri::span`]): `cross_at + row_term·cross_per`, from
+    /// `x = from.x + row_term/dir.y` and column `(x − top.x)/px − ½`.
+    cross_at: f64,
+    cross_per: f64,
 }
 
 impl Edge {
-    /// Edge `p → q` of a triangle with orientation `orientation` (±1).
-    fn new(p: DVec2, q: DVec2, orientation: f64) -> Edge {
+    /// Edge `p → q` of a triangle with orientation `orientation` (±1), in a raster with
+    /// top-left corner `top_left` and pixels of `px_size`.
+    fn new(p: DVec2, q: DVec2, orientation: f64, top_left: DVec2, px_size: f64) -> Edge {
         let forward = (p.x, p.y) < (q.x, q.y);
         let (from, to) = if forward { (p, q) } else { (q, p) };
+        let dir = to - from;
+        let side = if forward { orientation } else { -orientation };
+        // E falls along the row when dir.y > 0; the inside is E ≥ 0 for side > 0, E < 0 else.
+        let bound = if dir.y == 0.0 {
+            Bound::Flat
+        } else if (dir.y > 0.0) == (side > 0.0) {
+            Bound::Upper
+        } else {
+            Bound::Lower
+        };
         Edge {
             from,
-            dir: to - from,
-            side: if forward { orientation } else { -orientation },
+            dir,
+            side,
+            bound,
+            cross_at: (from.x - top_left.x) / px_size - 0.5,
+            cross_per: 1.0 / (dir.y * px_size),
         }
     }
 
@@ -325,12 +381,25 @@ impl Edge {
         self.dir.x * (y - self.from.y)
     }
 
+    /// `E(p)` for the row with `row_term`, at `x`.
+    #[inline(always)]
+    fn value(&self, row_term: f64, x: f64) -> f64 {
+        row_term - self.dir.y * (x - self.from.x)
+    }
+
+    /// Is `p` inside (ties on the edge go to the triangle on the positive side)?
+    #[inline(always)]
+    fn inside(&self, row_term: f64, x: f64) -> bool {
+        let e = self.value(row_term, x);
+        if self.side > 0.0 { e >= 0.0 } else { e < 0.0 }
+    }
+
     /// `E(p)` signed so the triangle's inside is positive, or None when `p` is outside
-    /// (ties on the edge go to the triangle on the positive side).
+    /// ([`Edge::inside`]).
+    #[inline(always)]
     fn weight(&self, row_term: f64, x: f64) -> Option<f64> {
-        let e = row_term - self.dir.y * (x - self.from.x);
-        let inside = if self.side > 0.0 { e >= 0.0 } else { e < 0.0 };
-        inside.then_some(self.side * e)
+        self.inside(row_term, x)
+            .then_some(self.side * self.value(row_term, x))
     }
 }
 
@@ -349,6 +418,8 @@ struct RasterTri<'a> {
 }
 
 impl<'a> RasterTri<'a> {
+    /// Triangle `t` set up from scratch (the tests' brute-force references).
+    #[cfg(test)]
     fn new(
         mesh: &'a Mesh,
         plane: &[DVec2],
@@ -359,52 +430,91 @@ impl<'a> RasterTri<'a> {
     ) -> Option<RasterTri<'a>> {
         let verts = plane_corners(mesh, plane, t)?;
         let rows = row_range(verts, top_left, px_size, height)?;
+        Some(RasterTri::with_rows(
+            mesh, t, verts, rows, top_left, px_size,
+        ))
+    }
+
+    /// The triangle `t` with plane corners `verts` ([`plane_corners`]) on pixel rows `rows`
+    /// ([`row_range`]).
+    fn with_rows(
+        mesh: &'a Mesh,
+        t: usize,
+        verts: [DVec2; 3],
+        rows: (usize, usize),
+        top_left: DVec2,
+        px_size: f64,
+    ) -> RasterTri<'a> {
         let area2 = (verts[1] - verts[0]).perp_dot(verts[2] - verts[0]);
         let orientation = area2.signum();
+        let edge = |p, q| Edge::new(p, q, orientation, top_left, px_size);
         let edges = [
-            Edge::new(verts[1], verts[2], orientation),
-            Edge::new(verts[2], verts[0], orientation),
-            Edge::new(verts[0], verts[1], orientation),
+            edge(verts[1], verts[2]),
+            edge(verts[2], verts[0]),
+            edge(verts[0], verts[1]),
         ];
-        Some(RasterTri {
+        RasterTri {
             verts,
             edges,
             rows,
             mesh,
             t,
-        })
+        }
     }
 
-    /// Columns whose centre may lie in the triangle on the horizontal line `y` (inclusive,
-    /// one pixel of slack each side: an edge test near a steep crossing is not the
-    /// interpolated crossing to the last bit), or None.
-    fn columns(&self, ctx: &Ctx, y: f64) -> Option<(usize, usize)> {
-        let (mut x_min, mut x_max) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in 0..3 {
-            let (p, q) = (self.verts[k], self.verts[(k + 1) % 3]);
-            let (lo, hi) = if p.y <= q.y { (p, q) } else { (q, p) };
-            if y < lo.y || y > hi.y {
-                continue;
+    /// The columns `lo..=hi` of the row with edge row terms `terms` whose centre passes all
+    /// three edge tests, or None. Exact: each edge's tests pass on a prefix, a suffix, or all
+    /// or none of the row ([`Bound`]), so the covered columns are one interval, and each of
+    /// its ends is found by testing columns next to the edge's estimated crossing
+    /// ([`Edge::cross_at`]) and stepping while the tests say so (one or two tests an edge:
+    /// the estimate is off by far less than a pixel). The tests are [`Edge::inside`] itself,
+    /// so this is the set of centres a test of every column would give.
+    #[inline(always)]
+    fn span(&self, ctx: &Ctx, terms: [f64; 3]) -> Option<(usize, usize)> {
+        let (mut lo, mut hi) = (0i64, ctx.width as i64 - 1);
+        // The clamp keeps the estimate (finite, or NaN for an edge of denormal height, which
+        // casts to 0) in range for the integer rounding; the search corrects it either way.
+        let limit = ctx.width as f64 + 1.0;
+        for (edge, &term) in self.edges.iter().zip(&terms) {
+            let inside = |c: i64| edge.inside(term, ctx.x(c as usize));
+            let guess = || floor_i64((edge.cross_at + term * edge.cross_per).clamp(-2.0, limit));
+            match edge.bound {
+                Bound::Flat => {
+                    if !inside(lo) {
+                        return None;
+                    }
+                }
+                Bound::Upper => {
+                    // The last passing column in lo..=hi (lo − 1: none).
+                    let mut c = guess().clamp(lo - 1, hi);
+                    while c < hi && inside(c + 1) {
+                        c += 1;
+                    }
+                    while c >= lo && !inside(c) {
+                        c -= 1;
+                    }
+                    if c < lo {
+                        return None;
+                    }
+                    hi = c;
+                }
+                Bound::Lower => {
+                    // The first passing column in lo..=hi (hi + 1: none).
+                    let mut c = (guess() + 1).clamp(lo, hi + 1);
+                    while c > lo && inside(c - 1) {
+                        c -= 1;
+                    }
+                    while c <= hi && !inside(c) {
+                        c += 1;
+                    }
+                    if c > hi {
+                        return None;
+                    }
+                    lo = c;
+                }
             }
-            let x = if hi.y > lo.y {
-                lo.x + (y - lo.y) / (hi.y - lo.y) * (hi.x - lo.x)
-            } else {
-                x_min = x_min.min(lo.x.min(hi.x));
-                lo.x.max(hi.x)
-            };
-            x_min = x_min.min(x);
-            x_max = x_max.max(x);
         }
-        if x_min > x_max {
-            return None;
-        }
-        let first = floor((x_min - ctx.top_left.x) / ctx.px_size - 0.5) - 1.0;
-        let last = ceil((x_max - ctx.top_left.x) / ctx.px_size - 0.5) + 1.0;
-        let max_col = ctx.width as f64 - 1.0;
-        if last < 0.0 || first > max_col {
-            return None;
-        }
-        Some((first.max(0.0) as usize, last.min(max_col) as usize))
+        Some((lo as usize, hi as usize))
     }
 
     /// Fills this triangle's pixels within rows `first_row..=last_row`, `pixels` holding
@@ -414,51 +524,168 @@ impl<'a> RasterTri<'a> {
         if rows.0 > rows.1 {
             return;
         }
-        // (within the outline, colouring), resolved at the first covered pixel; None inside
-        // when the triangle has no colouring (an attribute out of range): nothing is drawn.
-        let mut resolved: Option<Option<(bool, Shade)>> = None;
+        // Resolved at the first covered pixel; None inside when the triangle has no colouring
+        // (an attribute out of range): nothing is drawn.
+        let mut resolved: Option<Option<Resolved>> = None;
+        let row_bytes = ctx.width * 4;
         for row in rows.0..=rows.1 {
             let y = ctx.top_left.y - (row as f64 + 0.5) * ctx.px_size;
-            let Some((c0, c1)) = self.columns(ctx, y) else {
+            let terms = self.edges.map(|e| e.row_term(y));
+            let Some((lo, hi)) = self.span(ctx, terms) else {
                 continue;
             };
-            let terms = self.edges.map(|e| e.row_term(y));
-            let line = (row - first_row) * ctx.width * 4;
-            for col in c0..=c1 {
-                // The centre's y is the row's (`pixel_centre`'s expression); the edges are
-                // tested one after the other, most candidates failing the first or second.
-                let x = ctx.top_left.x + (col as f64 + 0.5) * ctx.px_size;
-                let Some(w0) = self.edges[0].weight(terms[0], x) else {
-                    continue;
-                };
-                let Some(w1) = self.edges[1].weight(terms[1], x) else {
-                    continue;
-                };
-                let Some(w2) = self.edges[2].weight(terms[2], x) else {
-                    continue;
-                };
-                let p = DVec2::new(x, y);
-                let sum = w0 + w1 + w2;
-                if sum.is_nan() || sum <= 0.0 {
+            let Some(r) = resolved.get_or_insert_with(|| self.resolve(ctx, lo, row)) else {
+                return;
+            };
+            let start = (row - first_row) * row_bytes;
+            let Some(line) = pixels.get_mut(start + lo * 4..start + (hi + 1) * 4) else {
+                continue;
+            };
+            let ky = row as f64 - r.origin.1;
+            let kx0 = lo as f64 - r.origin.0;
+            // `kf` steps through the integers exactly: `kx0 + k` for the k-th pixel.
+            let mut kf = kx0;
+            for (col, out) in (lo..=hi).zip(line.chunks_exact_mut(4)) {
+                let kx = kf;
+                kf += 1.0;
+                if !r.within && !ctx.inside.contains(DVec2::new(ctx.x(col), y)) {
                     continue;
                 }
-                let Some((within, shade)) = *resolved.get_or_insert_with(|| {
-                    let shade = self.mesh.shade(self.t)?;
-                    Some((triangle_within(ctx.inside, self.verts), shade))
-                }) else {
-                    return;
+                let colour = match &r.paint {
+                    Paint::Texture {
+                        texture,
+                        fx,
+                        fy,
+                        base,
+                    } => {
+                        let c = texture.sample_texel(
+                            (fx[0] + fx[2] * ky) + fx[1] * kx,
+                            (fy[0] + fy[2] * ky) + fy[1] * kx,
+                        );
+                        to_bytes([
+                            c[0] * base[0],
+                            c[1] * base[1],
+                            c[2] * base[2],
+                            c[3] * base[3],
+                        ])
+                    }
+                    Paint::Solid(bytes) => *bytes,
+                    Paint::Weights(shade) => {
+                        let x = ctx.x(col);
+                        let w = [0, 1, 2].map(|k| self.edges[k].weight(terms[k], x));
+                        let [Some(w0), Some(w1), Some(w2)] = w else {
+                            continue;
+                        };
+                        let sum = w0 + w1 + w2;
+                        if sum.is_nan() || sum <= 0.0 {
+                            continue;
+                        }
+                        to_bytes(shade.at(DVec3::new(w0, w1, w2) / sum))
+                    }
                 };
-                if !within && !ctx.inside.contains(p) {
-                    continue;
-                }
-                let colour = shade.at(DVec3::new(w0, w1, w2) / sum);
-                let i = line + col * 4;
-                for (byte, c) in pixels[i..i + 4].iter_mut().zip(colour) {
-                    *byte = unit_to_byte(c);
-                }
+                out.copy_from_slice(&colour);
             }
         }
     }
+
+    /// The colouring of this triangle and whether it lies wholly inside the outline, worked
+    /// out at its first covered pixel `(col, row)` (None: [`Mesh::shade`] has none).
+    fn resolve(&self, ctx: &Ctx, col: usize, row: usize) -> Option<Resolved<'a>> {
+        let shade = self.mesh.shade(self.t)?;
+        let origin = (col as f64, row as f64);
+        let paint = match shade {
+            Shade::Texture { texture, uv, base } => texture_paint(
+                self.verts,
+                texture,
+                uv,
+                base,
+                ctx,
+                pixel_centre(ctx.top_left, ctx.px_size, col, row),
+            ),
+            Shade::Flat(c) => Paint::Solid(to_bytes(c)),
+            vertex @ Shade::Vertex(_) => Paint::Weights(vertex),
+        };
+        Some(Resolved {
+            within: triangle_within(ctx.inside, self.verts),
+            paint,
+            origin,
+        })
+    }
+}
+
+/// A triangle's colouring and clipping, resolved once.
+struct Resolved<'a> {
+    /// Surely inside the outline ([`triangle_within`]): no per-pixel test.
+    within: bool,
+    paint: Paint<'a>,
+    /// The pixel `(col, row)` the texel coordinates are measured from.
+    origin: (f64, f64),
+}
+
+/// How a triangle's covered pixels get their colour.
+enum Paint<'a> {
+    /// Texture × base colour, the texel coordinates `(u·width − ½, v·height − ½)` affine in
+    /// the pixel offset `(kx, ky)` from [`Resolved::origin`]:
+    /// `fx(kx, ky) = (fx[0] + fx[2]·ky) + fx[1]·kx`, `fy` likewise ([`texture_paint`]).
+    Texture {
+        texture: &'a Texture,
+        fx: [f64; 3],
+        fy: [f64; 3],
+        base: [f32; 4],
+    },
+    /// One colour, as bytes.
+    Solid([u8; 4]),
+    /// Vertex colours: [`Shade::at`] the edge weights normalised, as the edge tests give them.
+    Weights(Shade<'a>),
+}
+
+/// The texture paint of the triangle `verts` (corners `a, b, c`) with texture coordinates
+/// `uv`, its texel coordinates measured from the pixel centre `p0`.
+///
+/// In the plane, `uv(p) = uv_a + λ_b(p)·(uv_b − uv_a) + λ_c(p)·(uv_c − uv_a)` with the
+/// barycentrics `λ_b = (p − a)×(c − a) / D`, `λ_c = (b − a)×(p − a) / D`,
+/// `D = (b − a)×(c − a)`: affine in `p`, with gradients `∇λ_b = ((c − a).y, −(c − a).x)/D`
+/// and `∇λ_c = (−(b − a).y, (b − a).x)/D`. A column step moves `p` by `(px, 0)`, a row step
+/// by `(0, −px)`. The texel coordinate `u·width − ½` is then `fx[0]` at `p0`, plus `fx[1]`
+/// per column and `fx[2]` per row (likewise `fy` with `v·height`). Stepping these replaces
+/// the per-pixel barycentric division and uv interpolation; the values agree with them to
+/// rounding (about 10⁻¹³ texel).
+fn texture_paint<'a>(
+    verts: [DVec2; 3],
+    texture: &'a Texture,
+    uv: [DVec2; 3],
+    base: [f32; 4],
+    ctx: &Ctx,
+    p0: DVec2,
+) -> Paint<'a> {
+    let [a, b, c] = verts;
+    let (ab, ac, ap) = (b - a, c - a, p0 - a);
+    let d = ab.perp_dot(ac);
+    let (lb, lc) = (ap.perp_dot(ac) / d, ab.perp_dot(ap) / d);
+    let (gb, gc) = (DVec2::new(ac.y, -ac.x) / d, DVec2::new(-ab.y, ab.x) / d);
+    let px = ctx.px_size;
+    let affine = |at: f64, db: f64, dc: f64, scale: f64| {
+        [
+            (at + lb * db + lc * dc) * scale - 0.5,
+            (gb.x * db + gc.x * dc) * scale * px,
+            -(gb.y * db + gc.y * dc) * scale * px,
+        ]
+    };
+    let (db, dc) = (uv[1] - uv[0], uv[2] - uv[0]);
+    Paint::Texture {
+        texture,
+        fx: affine(uv[0].x, db.x, dc.x, texture.width as f64),
+        fy: affine(uv[0].y, db.y, dc.y, texture.height as f64),
+        base,
+    }
+}
+
+/// RGBA in 0..1 to bytes: [`unit_to_byte`] bit for bit. `s = clamp(v)·255` (f32) is in
+/// 0..=255 or NaN; `s + ½` is exact in f64 and truncating it rounds halves up, which for
+/// `s ≥ 0` is `unit_to_byte`'s half away from zero (NaN casts to 0 in both).
+#[inline(always)]
+fn to_bytes(c: [f32; 4]) -> [u8; 4] {
+    c.map(|v| ((v.clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8)
 }
 
 #[cfg(test)]
@@ -784,6 +1011,265 @@ mod tests {
         assert!(count.iter().all(|&c| c == 1), "{count:?}");
         let b = bake(&f, px_size);
         assert!(b.rgba.chunks(4).all(|p| p[3] == 255));
+    }
+
+    /// A mesh over `[0, 5]²` from the jittered grid of `jittered_grid_is_covered_exactly_once`
+    /// plus slivers and triangles reaching outside it (overlapping the grid), each triangle
+    /// with its own flat colour (`colour_of`) and texture coordinates that wrap.
+    fn mixed_mesh(px_size: f64) -> (Mesh, Vec<DVec2>) {
+        let n = 10;
+        let top_left = DVec2::new(0.0, 5.0);
+        let mut plane = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let mut p = DVec2::new(i as f64 * 0.5, j as f64 * 0.5);
+                if i > 0 && i < n && j > 0 && j < n {
+                    p = if (i + j) % 3 == 0 {
+                        pixel_centre(top_left, px_size, 4 * i, 40 - 4 * j)
+                    } else {
+                        p + 0.1 * DVec2::new((i as f64 * 7.3).sin(), (j as f64 * 3.1).cos())
+                    };
+                }
+                plane.push(p);
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = |a: usize, b: usize| ((j + b) * (n + 1) + i + a) as u32;
+                if (i + j) % 2 == 0 {
+                    triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
+                    triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
+                } else {
+                    triangles.push([v(0, 0), v(0, 1), v(1, 0)]);
+                    triangles.push([v(1, 0), v(0, 1), v(1, 1)]);
+                }
+            }
+        }
+        let extra = [
+            // Slivers: nearly horizontal, nearly vertical, and one along a pixel row.
+            [(0.1, 0.2), (4.9, 0.2000001), (4.9, 0.3)],
+            [(2.2, 0.1), (2.2000003, 4.9), (2.3, 4.9)],
+            [
+                (0.3, 5.0 - 3.5 * px_size),
+                (4.7, 5.0 - 3.5 * px_size),
+                (2.5, 3.0),
+            ],
+            // Reaching out of the image on every side.
+            [(-2.0, 2.5), (7.0, -1.0), (3.0, 8.0)],
+            [(-1.0, 4.8), (1.0, 6.0), (1.5, 4.0)],
+        ];
+        for tri in extra {
+            let base = plane.len() as u32;
+            plane.extend(tri.map(|(x, y)| DVec2::new(x, y)));
+            triangles.push([base, base + 1, base + 2]);
+        }
+        let count = triangles.len();
+        let mesh = Mesh {
+            positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
+            uvs: plane
+                .iter()
+                .map(|p| DVec2::new(0.43 * p.x - 0.3 + 0.05 * p.y, 0.31 * p.y - 0.2))
+                .collect(),
+            triangles,
+            tri_material: (0..count as u32).collect(),
+            materials: Arc::new((0..count).map(|t| flat(colour_of(t))).collect()),
+            ..Mesh::default()
+        };
+        (mesh, plane)
+    }
+
+    /// Triangle `t`'s flat colour, exact in bytes: `[t, 255 − t, 7·t mod 256, 255] / 255`.
+    fn colour_of(t: usize) -> [f32; 4] {
+        let t = t as u32;
+        [t % 256, 255 - t % 256, (7 * t) % 256, 255].map(|k| k as f32 / 255.0)
+    }
+
+    /// Per pixel, the last triangle (in mesh order, as the bake draws them) whose edge tests
+    /// pass at the centre, when the centre is inside the outline, with its edge weights.
+    fn owners(
+        f: &Fragment,
+        px_size: f64,
+        width: usize,
+        height: usize,
+    ) -> Vec<Option<(usize, DVec3)>> {
+        let (lo, hi) = f.outline.bounds();
+        let top_left = DVec2::new(lo.x, hi.y);
+        let mut owner = vec![None; width * height];
+        for t in 0..f.mesh.triangles.len() {
+            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
+                continue;
+            };
+            for row in 0..height {
+                let y = top_left.y - (row as f64 + 0.5) * px_size;
+                let terms = tri.edges.map(|e| e.row_term(y));
+                for col in 0..width {
+                    let p = pixel_centre(top_left, px_size, col, row);
+                    let w = [0, 1, 2].map(|k| tri.edges[k].weight(terms[k], p.x));
+                    if let [Some(a), Some(b), Some(c)] = w {
+                        if f.outline.contains(p) {
+                            owner[row * width + col] = Some((t, DVec3::new(a, b, c)));
+                        }
+                    }
+                }
+            }
+        }
+        owner
+    }
+
+    fn mixed_outlines() -> [Outline; 3] {
+        [
+            rect(5.0, 5.0),
+            // Cuts the mesh: the image bounds clip it.
+            Outline::Rect {
+                min: DVec2::new(0.3, 0.4),
+                max: DVec2::new(4.6, 4.1),
+            },
+            // Per-pixel outline tests on the triangles crossing the ring.
+            Outline::Sector {
+                apex: DVec2::new(2.5, 2.5),
+                rho_min: 0.7,
+                rho_max: 2.4,
+                theta: TAU,
+                apex_above: false,
+            },
+        ]
+    }
+
+    #[test]
+    fn spans_paint_exactly_the_pixels_every_edge_test_gives() {
+        // The row spans found by searching from each edge's crossing must be the centres a
+        // test of every pixel gives, to the pixel and the triangle.
+        for px_size in [0.125, 0.37, 0.05, 0.0173] {
+            let (mesh, plane) = mixed_mesh(px_size);
+            for o in mixed_outlines() {
+                let f = fragment(mesh.clone(), plane.clone(), o);
+                let b = bake(&f, px_size);
+                let (w, h) = (b.width as usize, b.height as usize);
+                let owner = owners(&f, px_size, w, h);
+                let mut painted = 0;
+                for (i, o) in owner.iter().enumerate() {
+                    let want = o.map_or([0; 4], |(t, _)| to_bytes(colour_of(t)));
+                    let got = px(&b, (i % w) as u32, (i / w) as u32);
+                    assert_eq!(got, want, "px {px_size}, pixel {i}, {o:?}");
+                    painted += o.is_some() as usize;
+                }
+                assert!(painted > w * h / 10, "{painted} of {}", w * h);
+            }
+        }
+    }
+
+    #[test]
+    fn stepped_texel_coordinates_match_the_barycentric_colour() {
+        // The texture paint steps texel coordinates; the colour from the normalised edge
+        // weights through `Mesh::color_at` is the reference. Bilinear sampling is continuous,
+        // so rounding-level differences of the coordinates change a byte by at most 1, and
+        // only at the rare pixels where a value sits on a rounding boundary.
+        let texels: Vec<[u8; 4]> = (0..35u32)
+            .map(|k| {
+                [
+                    (k * 73 % 256) as u8,
+                    (k * 151 % 256) as u8,
+                    (k * 29 % 256) as u8,
+                    200 + (k % 56) as u8,
+                ]
+            })
+            .collect();
+        let tex = texture(7, 5, &texels);
+        let (mut total, mut differ) = (0usize, 0usize);
+        for px_size in [0.125, 0.037] {
+            let (mut mesh, plane) = mixed_mesh(px_size);
+            mesh.tri_material.clear();
+            mesh.materials = Arc::new(vec![Material {
+                base_color: [1.0, 0.9, 0.8, 1.0],
+                ..textured(tex.clone())
+            }]);
+            for o in mixed_outlines() {
+                let f = fragment(mesh.clone(), plane.clone(), o);
+                let b = bake(&f, px_size);
+                let (w, h) = (b.width as usize, b.height as usize);
+                for (i, o) in owners(&f, px_size, w, h).iter().enumerate() {
+                    let got = px(&b, (i % w) as u32, (i / w) as u32);
+                    let Some((t, weights)) = *o else {
+                        assert_eq!(got, [0; 4]);
+                        continue;
+                    };
+                    let sum = weights.x + weights.y + weights.z;
+                    let want = to_bytes(f.mesh.color_at(t, weights / sum));
+                    let most = (0..4).map(|k| got[k].abs_diff(want[k])).max().unwrap_or(0);
+                    assert!(most <= 1, "pixel {i}: {got:?} vs {want:?}");
+                    total += 1;
+                    differ += (got != want) as usize;
+                }
+            }
+        }
+        assert!(
+            total > 10_000 && differ * 1000 <= total,
+            "{differ} of {total} differ"
+        );
+    }
+
+    #[test]
+    fn vertex_colours_are_the_normalised_edge_weights() {
+        let (mut mesh, plane) = mixed_mesh(0.1);
+        mesh.uvs.clear();
+        mesh.colors = (0..mesh.positions.len())
+            .map(|v| [(v % 7) as f32 / 6.0, (v % 5) as f32 / 4.0, 0.5, 1.0])
+            .collect();
+        for o in mixed_outlines() {
+            let f = fragment(mesh.clone(), plane.clone(), o);
+            let b = bake(&f, 0.1);
+            let (w, h) = (b.width as usize, b.height as usize);
+            for (i, o) in owners(&f, 0.1, w, h).iter().enumerate() {
+                let want = o.map_or([0; 4], |(t, wt)| {
+                    to_bytes(f.mesh.color_at(t, wt / (wt.x + wt.y + wt.z)))
+                });
+                assert_eq!(px(&b, (i % w) as u32, (i / w) as u32), want, "pixel {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn to_bytes_is_unit_to_byte_bit_for_bit() {
+        let mut values = vec![
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            f32::MIN_POSITIVE,
+            f32::EPSILON,
+        ];
+        for k in 0..=510u32 {
+            // Every byte value and every half between two, and their neighbours.
+            let v = k as f32 / 510.0;
+            values.extend([
+                v,
+                f32::from_bits(v.to_bits() + 1),
+                f32::from_bits(v.to_bits().max(1) - 1),
+            ]);
+            let s = k as f32 * 0.5;
+            for s in [
+                s,
+                f32::from_bits(s.to_bits() + 1),
+                f32::from_bits(s.to_bits().max(1) - 1),
+            ] {
+                values.push(s / 255.0);
+            }
+        }
+        let mut bits = 0x1234_5678u32;
+        for _ in 0..200_000 {
+            bits = bits.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            values.push(f32::from_bits(bits));
+            values.push(f32::from_bits(bits >> 2) * 1e-9 + (bits % 1000) as f32 / 999.0);
+        }
+        for v in values {
+            let c = [v, 1.0 - v, v * 0.5, v];
+            assert_eq!(to_bytes(c), c.map(crate::rounding::unit_to_byte), "{v:e}");
+        }
     }
 
     #[test]

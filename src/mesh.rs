@@ -64,6 +64,14 @@ impl Texture {
         [r, g, b]
     }
 
+    /// The bilinear sample at texel coordinates `(fx, fy) = (u·width − ½, v·height − ½)`:
+    /// [`Texture::sample_bilinear`] at `uv`, for a caller that steps the texel coordinates
+    /// across a triangle (the bake).
+    #[inline(always)]
+    pub fn sample_texel(&self, fx: f64, fy: f64) -> [f32; 4] {
+        self.bilinear_texel::<4>(fx, fy)
+    }
+
     /// The first `N ≤ 4` channels of the bilinear sample; every channel's arithmetic is the
     /// same whatever `N`, so fewer channels are a prefix of the four.
     #[inline(always)]
@@ -79,15 +87,7 @@ impl Texture {
         if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
             return [0.0; N];
         }
-        let lerp = |a: [f32; N], b: [f32; N], c: [f32; N], d: [f32; N], tx: f32, ty: f32| {
-            let mut out = [0.0f32; N];
-            for k in 0..N {
-                let top = a[k] + (b[k] - a[k]) * tx;
-                let bottom = c[k] + (d[k] - c[k]) * tx;
-                out[k] = top + (bottom - top) * ty;
-            }
-            out
-        };
+        let lerp = lerp_texels::<N>;
         // Byte k → k / 255 (the correctly rounded f32 division, from a table), the four
         // channels side by side (a function forced inline: as a closure it stayed a call per
         // texel in the bake's inner loop).
@@ -137,6 +137,27 @@ impl Texture {
         let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
         lerp(a, b, c, d, tx, ty)
     }
+}
+
+/// The bilinear blend of texels `a b` (top row) and `c d` (bottom row) at fractions
+/// `(tx, ty)`, channel by channel (a function forced inline: as a closure it stayed a call
+/// per pixel in the bake's inner loop).
+#[inline(always)]
+fn lerp_texels<const N: usize>(
+    a: [f32; N],
+    b: [f32; N],
+    c: [f32; N],
+    d: [f32; N],
+    tx: f32,
+    ty: f32,
+) -> [f32; N] {
+    let mut out = [0.0f32; N];
+    for k in 0..N {
+        let top = a[k] + (b[k] - a[k]) * tx;
+        let bottom = c[k] + (d[k] - c[k]) * tx;
+        out[k] = top + (bottom - top) * ty;
+    }
+    out
 }
 
 /// The first `N` bytes of `p` as `UNIT[byte]`.

@@ -87,7 +87,9 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     let mesh = &fragment.mesh;
     let plane = &fragment.plane;
     let inside = fragment.outline.inside_test();
-    // Pass 1: every triangle's row range (in parallel; `(1, 0)`: none), then the triangle
+    // Pass 1: every triangle's row range (in parallel; `(1, 0)`: none, also when no column
+    // centre lies within its width, which drops most triangles smaller than a pixel that
+    // cover none), then the triangle
     // indices binned per band in triangle order (a counting sort). Only 8 bytes per
     // triangle are kept: the triangles are set up for rasterising in the band loop, where
     // they are used.
@@ -96,6 +98,7 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
         .into_par_iter()
         .map(|t| {
             plane_corners(mesh, plane, t)
+                .filter(|&verts| col_range(verts, top_left, px_size, width).is_some())
                 .and_then(|verts| row_range(verts, top_left, px_size, height))
                 .map_or((1, 0), |(r0, r1)| (r0 as u32, r1 as u32))
         })
@@ -126,8 +129,10 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     let mut rgba = vec![0u8; bytes];
     let ctx = Ctx {
         inside: &inside,
+        within: Within::new(&inside),
         top_left,
         px_size,
+        inv_px: 1.0 / px_size,
         width,
     };
     rgba.par_chunks_mut(BAND_ROWS * width * 4)
@@ -138,9 +143,13 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
             for &t in &bins[first[band]..first[band + 1]] {
                 let t = t as usize;
                 let (r0, r1) = spans[t];
-                if let Some(verts) = plane_corners(mesh, plane, t) {
-                    let rows = (r0 as usize, r1 as usize);
-                    RasterTri::with_rows(mesh, t, verts, rows, top_left, px_size)
+                let verts = plane_corners(mesh, plane, t);
+                let ranges = verts.and_then(|verts| {
+                    let cols = col_range(verts, top_left, px_size, width)?;
+                    Some((verts, (r0 as usize, r1 as usize), cols))
+                });
+                if let Some((verts, rows, cols)) = ranges {
+                    RasterTri::with_ranges(mesh, t, verts, rows, cols, top_left, ctx.inv_px)
                         .fill(&ctx, pixels, first_row, last_row);
                 }
             }
@@ -225,39 +234,109 @@ fn pixel_centre(top_left: DVec2, px_size: f64, col: usize, row: usize) -> DVec2 
     )
 }
 
-/// Is the triangle `verts` surely inside `outline` (conservative: false when unsure)?
-/// Rectangles and discs are convex; a sector also needs every edge to stay out of the inner
-/// disc, and its wedge is convex only up to a half turn.
-fn triangle_within(inside: &InsideTest, verts: [DVec2; 3]) -> bool {
-    if !verts.iter().all(|v| inside.contains(*v)) {
-        return false;
-    }
-    match *inside.outline() {
-        Outline::Rect { .. } => true,
-        Outline::Sector {
-            apex,
-            rho_min,
-            theta,
-            ..
-        } => {
-            let wedge_convex =
-                theta <= std::f64::consts::PI || theta >= std::f64::consts::TAU - 1e-9;
-            let clear_of_hole = (0..3).all(|k| {
-                let (a, b) = (verts[k], verts[(k + 1) % 3]);
-                let ab = b - a;
-                let t = ((apex - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-                apex.distance(a + t * ab) >= rho_min
-            });
-            let signs = (0..3).map(|k| (verts[(k + 1) % 3] - verts[k]).perp_dot(apex - verts[k]));
-            let (mut pos, mut neg) = (false, false);
-            for d in signs {
-                pos |= d > 0.0;
-                neg |= d < 0.0;
+/// A quick test of whether a triangle lies wholly inside the outline (conservative: false
+/// when unsure), set up once per bake. Only squared distances and products: no square root
+/// or division per triangle.
+///
+/// Rectangles are convex: the three corners inside suffice. A sector `ρ_min ≤ |p − apex| ≤
+/// ρ_max` within the wedge `along ≥ |p − apex|·cos(θ/2)` needs
+/// - every corner within the outer disc, `r² ≤ ρ_max²` (a disc is convex);
+/// - with a hole, the apex outside the triangle and every edge `ab` clear of the inner disc:
+///   along the edge `|p − apex|² = (1 − t)·r_a² + t·r_b² − t(1 − t)·|ab|²`, so its closest
+///   approach is at least `min(r_a², r_b²) − |ab|²/4`, which must be `≥ ρ_min²`;
+/// - short of a full turn, a convex wedge (`θ ≤ π`, so `cos(θ/2) ≥ 0`) with every corner in
+///   it: `along ≥ 0` and `along² ≥ r²·cos²(θ/2)`.
+///
+/// Each condition is the outline's own test ([`InsideTest::contains`]) without its 10⁻¹²
+/// slack, or stricter, so a triangle it passes has every point inside.
+#[derive(Clone, Copy)]
+enum Within<'a> {
+    Rect(&'a InsideTest),
+    Sector {
+        apex: DVec2,
+        rho_max2: f64,
+        /// `ρ_min²`, or None without a hole.
+        hole2: Option<f64>,
+        /// None for a full turn; else `(apex_above, cos²(θ/2))`, or the triangle is never
+        /// surely inside (`wedge_convex` false).
+        wedge: Option<(bool, f64)>,
+        wedge_convex: bool,
+    },
+}
+
+impl<'a> Within<'a> {
+    fn new(inside: &'a InsideTest) -> Within<'a> {
+        match *inside.outline() {
+            Outline::Rect { .. } => Within::Rect(inside),
+            Outline::Sector {
+                apex,
+                rho_min,
+                rho_max,
+                theta,
+                apex_above,
+            } => {
+                let full_turn = theta >= std::f64::consts::TAU - 1e-9;
+                let cos_half = (0.5 * theta).cos();
+                Within::Sector {
+                    apex,
+                    rho_max2: rho_max * rho_max,
+                    hole2: (rho_min > 0.0).then_some(rho_min * rho_min),
+                    wedge: (!full_turn).then_some((apex_above, cos_half * cos_half)),
+                    wedge_convex: full_turn || theta <= std::f64::consts::PI,
+                }
             }
-            let apex_outside = pos && neg;
-            wedge_convex && clear_of_hole && (rho_min <= 0.0 || apex_outside)
         }
     }
+
+    /// Is the triangle `verts` surely inside?
+    fn triangle(&self, verts: [DVec2; 3]) -> bool {
+        match *self {
+            Within::Rect(inside) => verts.iter().all(|v| inside.contains(*v)),
+            Within::Sector {
+                apex,
+                rho_max2,
+                hole2,
+                wedge,
+                wedge_convex,
+            } => {
+                let d = verts.map(|v| v - apex);
+                let r2 = d.map(|v| v.length_squared());
+                if !wedge_convex || !r2.iter().all(|&r| r <= rho_max2) {
+                    return false;
+                }
+                if let Some(hole2) = hole2 {
+                    // The apex strictly outside: the corner cross products have both signs.
+                    let (mut pos, mut neg) = (false, false);
+                    for k in 0..3 {
+                        let side = (verts[(k + 1) % 3] - verts[k]).perp_dot(apex - verts[k]);
+                        pos |= side > 0.0;
+                        neg |= side < 0.0;
+                    }
+                    let clear = (0..3).all(|k| {
+                        let j = (k + 1) % 3;
+                        let ab2 = (verts[j] - verts[k]).length_squared();
+                        r2[k].min(r2[j]) - 0.25 * ab2 >= hole2
+                    });
+                    if !(pos && neg && clear) {
+                        return false;
+                    }
+                }
+                match wedge {
+                    None => true,
+                    Some((apex_above, cos2)) => (0..3).all(|k| {
+                        let along = if apex_above { -d[k].y } else { d[k].y };
+                        along >= 0.0 && along * along >= r2[k] * cos2
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// [`Within::triangle`] for one triangle.
+#[cfg(test)]
+fn triangle_within(inside: &InsideTest, verts: [DVec2; 3]) -> bool {
+    Within::new(inside).triangle(verts)
 }
 
 /// The plane positions of triangle `t`'s corners, or None when one is missing or the
@@ -303,11 +382,39 @@ fn row_range(
     Some((first.max(0.0) as usize, last.min(max_row) as usize))
 }
 
+/// The inclusive pixel columns whose centre may lie within the triangle's width range:
+/// column `c`'s centre `x_c = top.x + (c + ½)·px` within [`RANGE_SLACK_PX`] pixels of
+/// `[x_min, x_max]` (as for [`row_range`]), clamped to the image's `width` columns; None
+/// when none is left.
+fn col_range(
+    verts: [DVec2; 3],
+    top_left: DVec2,
+    px_size: f64,
+    width: usize,
+) -> Option<(usize, usize)> {
+    let x_min = verts[0].x.min(verts[1].x).min(verts[2].x);
+    let x_max = verts[0].x.max(verts[1].x).max(verts[2].x);
+    let first = ceil((x_min - top_left.x) / px_size - 0.5 - RANGE_SLACK_PX);
+    let last = floor((x_max - top_left.x) / px_size - 0.5 + RANGE_SLACK_PX);
+    let max_col = width as f64 - 1.0;
+    if !(last >= 0.0 && first <= max_col && first <= last) {
+        return None;
+    }
+    Some((first.max(0.0) as usize, last.min(max_col) as usize))
+}
+
+/// Triangles at most this many columns wide have their row spans found by testing every
+/// column of their width ([`RasterTri::span`]); wider ones search from the edge crossings.
+const SCAN_COLS: usize = 2;
+
 /// What every band needs to fill pixels.
 struct Ctx<'a> {
     inside: &'a InsideTest,
+    within: Within<'a>,
     top_left: DVec2,
     px_size: f64,
+    /// `1 / px_size`, for estimates.
+    inv_px: f64,
     width: usize,
 }
 
@@ -352,8 +459,16 @@ struct Edge {
 
 impl Edge {
     /// Edge `p → q` of a triangle with orientation `orientation` (±1), in a raster with
-    /// top-left corner `top_left` and pixels of `px_size`.
-    fn new(p: DVec2, q: DVec2, orientation: f64, top_left: DVec2, px_size: f64) -> Edge {
+    /// top-left corner `top_left` and `inv_px` pixels per model unit.
+    /// The crossing estimate is set up only when `estimate` (else 0).
+    fn new(
+        p: DVec2,
+        q: DVec2,
+        orientation: f64,
+        top_left: DVec2,
+        inv_px: f64,
+        estimate: bool,
+    ) -> Edge {
         let forward = (p.x, p.y) < (q.x, q.y);
         let (from, to) = if forward { (p, q) } else { (q, p) };
         let dir = to - from;
@@ -366,13 +481,18 @@ impl Edge {
         } else {
             Bound::Lower
         };
+        let (cross_at, cross_per) = if estimate {
+            ((from.x - top_left.x) * inv_px - 0.5, inv_px / dir.y)
+        } else {
+            (0.0, 0.0)
+        };
         Edge {
             from,
             dir,
             side,
             bound,
-            cross_at: (from.x - top_left.x) / px_size - 0.5,
-            cross_per: 1.0 / (dir.y * px_size),
+            cross_at,
+            cross_per,
         }
     }
 
@@ -410,6 +530,8 @@ struct RasterTri<'a> {
     edges: [Edge; 3],
     /// Inclusive pixel row range (clamped to the image).
     rows: (usize, usize),
+    /// Inclusive pixel column range ([`col_range`]).
+    cols: (usize, usize),
     /// The mesh and the triangle's index: its colouring and whether it lies wholly inside
     /// the outline are worked out at its first covered pixel (most triangles of a fine mesh
     /// cover none).
@@ -430,24 +552,34 @@ impl<'a> RasterTri<'a> {
     ) -> Option<RasterTri<'a>> {
         let verts = plane_corners(mesh, plane, t)?;
         let rows = row_range(verts, top_left, px_size, height)?;
-        Some(RasterTri::with_rows(
-            mesh, t, verts, rows, top_left, px_size,
+        // Wide enough for every column to be tested.
+        let cols = (0, usize::MAX >> 2);
+        Some(RasterTri::with_ranges(
+            mesh,
+            t,
+            verts,
+            rows,
+            cols,
+            top_left,
+            1.0 / px_size,
         ))
     }
 
     /// The triangle `t` with plane corners `verts` ([`plane_corners`]) on pixel rows `rows`
-    /// ([`row_range`]).
-    fn with_rows(
+    /// ([`row_range`]) and columns `cols` ([`col_range`]).
+    fn with_ranges(
         mesh: &'a Mesh,
         t: usize,
         verts: [DVec2; 3],
         rows: (usize, usize),
+        cols: (usize, usize),
         top_left: DVec2,
-        px_size: f64,
+        inv_px: f64,
     ) -> RasterTri<'a> {
         let area2 = (verts[1] - verts[0]).perp_dot(verts[2] - verts[0]);
         let orientation = area2.signum();
-        let edge = |p, q| Edge::new(p, q, orientation, top_left, px_size);
+        let estimate = cols.1 - cols.0 >= SCAN_COLS;
+        let edge = |p, q| Edge::new(p, q, orientation, top_left, inv_px, estimate);
         let edges = [
             edge(verts[1], verts[2]),
             edge(verts[2], verts[0]),
@@ -457,6 +589,7 @@ impl<'a> RasterTri<'a> {
             verts,
             edges,
             rows,
+            cols,
             mesh,
             t,
         }
@@ -471,13 +604,26 @@ impl<'a> RasterTri<'a> {
     /// so this is the set of centres a test of every column would give.
     #[inline(always)]
     fn span(&self, ctx: &Ctx, terms: [f64; 3]) -> Option<(usize, usize)> {
-        let (mut lo, mut hi) = (0i64, ctx.width as i64 - 1);
+        let (c0, c1) = (self.cols.0, self.cols.1.min(ctx.width - 1));
+        if c1 < c0 + SCAN_COLS {
+            // A narrow triangle: every column tested (the passing ones are an interval).
+            let mut found: Option<(usize, usize)> = None;
+            for c in c0..=c1 {
+                let x = ctx.x(c);
+                if (0..3).all(|k| self.edges[k].inside(terms[k], x)) {
+                    found = Some((found.map_or(c, |f| f.0), c));
+                }
+            }
+            return found;
+        }
+        let (mut lo, mut hi) = (c0 as i64, c1 as i64);
         // The clamp keeps the estimate (finite, or NaN for an edge of denormal height, which
         // casts to 0) in range for the integer rounding; the search corrects it either way.
-        let limit = ctx.width as f64 + 1.0;
+        let limit = (lo as f64 - 2.0, hi as f64 + 1.0);
         for (edge, &term) in self.edges.iter().zip(&terms) {
             let inside = |c: i64| edge.inside(term, ctx.x(c as usize));
-            let guess = || floor_i64((edge.cross_at + term * edge.cross_per).clamp(-2.0, limit));
+            let guess =
+                || floor_i64((edge.cross_at + term * edge.cross_per).clamp(limit.0, limit.1));
             match edge.bound {
                 Bound::Flat => {
                     if !inside(lo) {
@@ -524,9 +670,8 @@ impl<'a> RasterTri<'a> {
         if rows.0 > rows.1 {
             return;
         }
-        // Resolved at the first covered pixel; None inside when the triangle has no colouring
-        // (an attribute out of range): nothing is drawn.
-        let mut resolved: Option<Option<Resolved>> = None;
+        // Resolved at the first covered pixel.
+        let mut resolved: Option<Resolved> = None;
         let row_bytes = ctx.width * 4;
         for row in rows.0..=rows.1 {
             let y = ctx.top_left.y - (row as f64 + 0.5) * ctx.px_size;
@@ -534,56 +679,55 @@ impl<'a> RasterTri<'a> {
             let Some((lo, hi)) = self.span(ctx, terms) else {
                 continue;
             };
-            let Some(r) = resolved.get_or_insert_with(|| self.resolve(ctx, lo, row)) else {
+            if resolved.is_none() {
+                // No colouring (an attribute out of range): nothing is drawn.
+                let Some(r) = self.resolve(ctx, lo, row) else {
+                    return;
+                };
+                resolved = Some(r);
+            }
+            let Some(r) = &resolved else {
                 return;
             };
             let start = (row - first_row) * row_bytes;
             let Some(line) = pixels.get_mut(start + lo * 4..start + (hi + 1) * 4) else {
                 continue;
             };
-            let ky = row as f64 - r.origin.1;
-            let kx0 = lo as f64 - r.origin.0;
-            // `kf` steps through the integers exactly: `kx0 + k` for the k-th pixel.
-            let mut kf = kx0;
-            for (col, out) in (lo..=hi).zip(line.chunks_exact_mut(4)) {
-                let kx = kf;
-                kf += 1.0;
-                if !r.within && !ctx.inside.contains(DVec2::new(ctx.x(col), y)) {
-                    continue;
-                }
-                let colour = match &r.paint {
-                    Paint::Texture {
+            let span = Span {
+                ctx,
+                y,
+                lo,
+                clip: !r.within,
+            };
+            match &r.paint {
+                Paint::Texture {
+                    texture,
+                    fx,
+                    fy,
+                    base,
+                } => {
+                    let ky = row as f64 - r.origin.1;
+                    let (fx_row, fy_row) = (fx[0] + fx[2] * ky, fy[0] + fy[2] * ky);
+                    let (fx_col, fy_col) = (fx[1], fy[1]);
+                    let kx0 = lo as f64 - r.origin.0;
+                    let texels = Texels {
                         texture,
-                        fx,
-                        fy,
-                        base,
-                    } => {
-                        let c = texture.sample_texel(
-                            (fx[0] + fx[2] * ky) + fx[1] * kx,
-                            (fy[0] + fy[2] * ky) + fy[1] * kx,
-                        );
-                        to_bytes([
-                            c[0] * base[0],
-                            c[1] * base[1],
-                            c[2] * base[2],
-                            c[3] * base[3],
-                        ])
-                    }
-                    Paint::Solid(bytes) => *bytes,
-                    Paint::Weights(shade) => {
-                        let x = ctx.x(col);
-                        let w = [0, 1, 2].map(|k| self.edges[k].weight(terms[k], x));
-                        let [Some(w0), Some(w1), Some(w2)] = w else {
-                            continue;
-                        };
-                        let sum = w0 + w1 + w2;
-                        if sum.is_nan() || sum <= 0.0 {
-                            continue;
-                        }
-                        to_bytes(shade.at(DVec3::new(w0, w1, w2) / sum))
-                    }
-                };
-                out.copy_from_slice(&colour);
+                        fx: (fx_row, fx_col),
+                        fy: (fy_row, fy_col),
+                        base: *base,
+                    };
+                    span.paint(line, kx0, &texels);
+                }
+                Paint::Solid(bytes) => span.paint(line, 0.0, &Solid(*bytes)),
+                Paint::Weights(shade) => {
+                    let weights = Weights {
+                        ctx,
+                        edges: &self.edges,
+                        terms,
+                        shade,
+                    };
+                    span.paint(line, 0.0, &weights)
+                }
             }
         }
     }
@@ -606,10 +750,120 @@ impl<'a> RasterTri<'a> {
             vertex @ Shade::Vertex(_) => Paint::Weights(vertex),
         };
         Some(Resolved {
-            within: triangle_within(ctx.inside, self.verts),
+            within: ctx.within.triangle(self.verts),
             paint,
             origin,
         })
+    }
+}
+
+/// One covered run of a row, columns `lo..`, at height `y`.
+struct Span<'c, 'a> {
+    ctx: &'c Ctx<'a>,
+    y: f64,
+    lo: usize,
+    /// Test every centre against the outline (the triangle is not surely inside it).
+    clip: bool,
+}
+
+impl Span<'_, '_> {
+    /// Writes `colour.at(col, kx)` (None: leave the pixel) into the pixels of `line`, the
+    /// run's bytes, `kx` stepping by 1 from `kx0`; pixels outside the outline are left when
+    /// clipping. The clipping branch is taken out of the loop.
+    #[inline(always)]
+    fn paint(&self, line: &mut [u8], kx0: f64, colour: &impl Colour) {
+        if self.clip {
+            self.run::<true>(line, kx0, colour);
+        } else {
+            self.run::<false>(line, kx0, colour);
+        }
+    }
+
+    #[inline(always)]
+    fn run<const CLIP: bool>(&self, line: &mut [u8], kx0: f64, colour: &impl Colour) {
+        // `kf` steps through the integers exactly: `kx0 + k` at the k-th pixel.
+        let mut kf = kx0;
+        for (k, out) in line.chunks_exact_mut(4).enumerate() {
+            let (col, kx) = (self.lo + k, kf);
+            kf += 1.0;
+            if CLIP
+                && !self
+                    .ctx
+                    .inside
+                    .contains(DVec2::new(self.ctx.x(col), self.y))
+            {
+                continue;
+            }
+            if let Some(c) = colour.at(col, kx) {
+                out.copy_from_slice(&c);
+            }
+        }
+    }
+}
+
+/// The colour of a covered pixel, column `col` at offset `kx` from [`Resolved::origin`]
+/// (None: leave it). Methods forced inline, so each paint gets its own pixel loop.
+trait Colour {
+    fn at(&self, col: usize, kx: f64) -> Option<[u8; 4]>;
+}
+
+/// Texture × base colour at texel coordinates `fx.0 + fx.1·kx`, `fy` likewise (the row's
+/// part of [`Paint::Texture`] worked out).
+struct Texels<'t> {
+    texture: &'t Texture,
+    fx: (f64, f64),
+    fy: (f64, f64),
+    base: [f32; 4],
+}
+
+impl Colour for Texels<'_> {
+    #[inline(always)]
+    fn at(&self, _: usize, kx: f64) -> Option<[u8; 4]> {
+        let (b, c) = (
+            self.base,
+            self.texture
+                .sample_texel(self.fx.0 + self.fx.1 * kx, self.fy.0 + self.fy.1 * kx),
+        );
+        Some(to_bytes([
+            c[0] * b[0],
+            c[1] * b[1],
+            c[2] * b[2],
+            c[3] * b[3],
+        ]))
+    }
+}
+
+/// One colour.
+struct Solid([u8; 4]);
+
+impl Colour for Solid {
+    #[inline(always)]
+    fn at(&self, _: usize, _: f64) -> Option<[u8; 4]> {
+        Some(self.0)
+    }
+}
+
+/// [`Shade::at`] the normalised edge weights of the row with edge row terms `terms`.
+struct Weights<'c, 'a> {
+    ctx: &'c Ctx<'a>,
+    edges: &'c [Edge; 3],
+    terms: [f64; 3],
+    shade: &'c Shade<'a>,
+}
+
+impl Colour for Weights<'_, '_> {
+    #[inline(always)]
+    fn at(&self, col: usize, _: f64) -> Option<[u8; 4]> {
+        let x = self.ctx.x(col);
+        let w = [0, 1, 2].map(|k| self.edges[k].weight(self.terms[k], x));
+        let [Some(w0), Some(w1), Some(w2)] = w else {
+            return None;
+        };
+        let sum = w0 + w1 + w2;
+        if sum.is_nan() || sum <= 0.0 {
+            return None;
+        }
+        Some(to_bytes(self.shade.at(DVec3::new(w0, w1, w2) / sum)))
     }
 }
 
@@ -660,9 +914,12 @@ fn texture_paint<'a>(
 ) -> Paint<'a> {
     let [a, b, c] = verts;
     let (ab, ac, ap) = (b - a, c - a, p0 - a);
-    let d = ab.perp_dot(ac);
-    let (lb, lc) = (ap.perp_dot(ac) / d, ab.perp_dot(ap) / d);
-    let (gb, gc) = (DVec2::new(ac.y, -ac.x) / d, DVec2::new(-ab.y, ab.x) / d);
+    let inv_d = 1.0 / ab.perp_dot(ac);
+    let (lb, lc) = (ap.perp_dot(ac) * inv_d, ab.perp_dot(ap) * inv_d);
+    let (gb, gc) = (
+        DVec2::new(ac.y, -ac.x) * inv_d,
+        DVec2::new(-ab.y, ab.x) * inv_d,
+    );
     let px = ctx.px_size;
     let affine = |at: f64, db: f64, dc: f64, scale: f64| {
         [
@@ -680,12 +937,24 @@ fn texture_paint<'a>(
     }
 }
 
-/// RGBA in 0..1 to bytes: [`unit_to_byte`] bit for bit. `s = clamp(v)·255` (f32) is in
-/// 0..=255 or NaN; `s + ½` is exact in f64 and truncating it rounds halves up, which for
-/// `s ≥ 0` is `unit_to_byte`'s half away from zero (NaN casts to 0 in both).
+/// RGBA in 0..1 to bytes: [`unit_to_byte`] bit for bit, in f32 and integers only, with no
+/// float-to-integer cast. `s = clamp(v)·255` (f32; NaN taken as 0, where `unit_to_byte`
+/// gives 0 too) is in 0..=255 and `x = 2s` is exact. With `s = k + f` (`k` an integer,
+/// `0 ≤ f < 1`), `⌊x⌋ = 2k + ⌊2f⌋`, so `(⌊x⌋ + 1) >> 1` is `k + 1` when `f ≥ ½` and `k`
+/// otherwise: `s` rounded half away from zero. `⌊x⌋` comes from `x + 2²³`, whose unit in the
+/// last place is 1: it holds `r`, `x` rounded to an integer, in its low mantissa bits, and
+/// `r − 2²³` is exact, so `⌊x⌋ = r − [r > x]`.
 #[inline(always)]
 fn to_bytes(c: [f32; 4]) -> [u8; 4] {
-    c.map(|v| ((v.clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8)
+    const SHIFT: f32 = 8_388_608.0;
+    c.map(|v| {
+        // `max` and `min` return the other argument for a NaN: NaN → 0.
+        let x = v.max(0.0).min(1.0) * 255.0 * 2.0;
+        let shifted = x + SHIFT;
+        let r = shifted - SHIFT;
+        let floor = (shifted.to_bits() & 0x3ff) - u32::from(r > x);
+        ((floor + 1) >> 1) as u8
+    })
 }
 
 #[cfg(test)]
@@ -1266,6 +1535,8 @@ mod tests {
             values.push(f32::from_bits(bits));
             values.push(f32::from_bits(bits >> 2) * 1e-9 + (bits % 1000) as f32 / 999.0);
         }
+        // A sweep through every bit pattern's neighbourhood, 4099 apart.
+        values.extend((0..=u32::MAX / 4099).map(|k| f32::from_bits(k * 4099)));
         for v in values {
             let c = [v, 1.0 - v, v * 0.5, v];
             assert_eq!(to_bytes(c), c.map(crate::rounding::unit_to_byte), "{v:e}");

@@ -948,7 +948,9 @@ fn texture_paint<'a>(
 fn to_bytes(c: [f32; 4]) -> [u8; 4] {
     const SHIFT: f32 = 8_388_608.0;
     c.map(|v| {
-        // `max` and `min` return the other argument for a NaN: NaN → 0.
+        // `max` and `min` return the other argument for a NaN: NaN → 0 (`clamp` would keep
+        // the NaN).
+        #[allow(clippy::manual_clamp)]
         let x = v.max(0.0).min(1.0) * 255.0 * 2.0;
         let shifted = x + SHIFT;
         let r = shifted - SHIFT;
@@ -1375,10 +1377,10 @@ mod tests {
                 for col in 0..width {
                     let p = pixel_centre(top_left, px_size, col, row);
                     let w = [0, 1, 2].map(|k| tri.edges[k].weight(terms[k], p.x));
-                    if let [Some(a), Some(b), Some(c)] = w {
-                        if f.outline.contains(p) {
-                            owner[row * width + col] = Some((t, DVec3::new(a, b, c)));
-                        }
+                    if let [Some(a), Some(b), Some(c)] = w
+                        && f.outline.contains(p)
+                    {
+                        owner[row * width + col] = Some((t, DVec3::new(a, b, c)));
                     }
                 }
             }

@@ -5,12 +5,19 @@
 //! sharing an edge compute exactly opposite values; a centre exactly on the edge goes to the
 //! triangle on the edge's positive (left) side. This is the same as nudging every sample by an
 //! infinitesimal fixed offset, so shared edges and vertices are covered exactly once: no
-//! cracks, no double hits. Rows are processed in parallel bands, each with the triangles binned
-//! to it; nothing is allocated per pixel.
+//! cracks, no double hits. Along a pixel row each edge's test passes on a prefix or a suffix of
+//! the row (the edge value is monotone in the column, rounding included), so a triangle's
+//! covered pixels on a row are one interval, found exactly by testing the columns next to
+//! each edge's crossing (`RasterTri::span`); the pixels inside it are coloured without further
+//! tests. Texel coordinates are affine in the pixel offset, set up once per triangle and
+//! stepped (`texture_paint`): no per-pixel division or interpolation. Rows are processed in
+//! parallel bands, each with the triangles binned to it; nothing is allocated per pixel.
 
-use crate::mesh::{Material, Mesh, Shade};
+use crate::mesh::{Material, Mesh, Shade, Texture};
 use crate::outline::{InsideTest, Outline};
-use crate::rounding::{ceil, floor, unit_to_byte};
+#[cfg(doc)]
+use crate::rounding::unit_to_byte;
+use crate::rounding::{ceil, floor, floor_i64};
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -80,24 +87,29 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     let mesh = &fragment.mesh;
     let plane = &fragment.plane;
     let inside = fragment.outline.inside_test();
-    // Pass 1: every triangle's band range (in parallel), then the triangle indices binned
-    // per band in triangle order (a counting sort). Only 8 bytes per triangle are kept: the
-    // triangles are set up for rasterising in the band loop, where they are used.
+    // Pass 1: every triangle's row range (in parallel; `(1, 0)`: none, also when no column
+    // centre lies within its width, which drops most triangles smaller than a pixel that
+    // cover none), then the triangle
+    // indices binned per band in triangle order (a counting sort). Only 8 bytes per
+    // triangle are kept: the triangles are set up for rasterising in the band loop, where
+    // they are used.
     let bands = height.div_ceil(BAND_ROWS);
     let spans: Vec<(u32, u32)> = (0..mesh.triangles.len())
         .into_par_iter()
         .map(|t| {
             plane_corners(mesh, plane, t)
+                .filter(|&verts| col_range(verts, top_left, px_size, width).is_some())
                 .and_then(|verts| row_range(verts, top_left, px_size, height))
-                .map_or((1, 0), |(r0, r1)| {
-                    ((r0 / BAND_ROWS) as u32, (r1 / BAND_ROWS) as u32)
-                })
+                .map_or((1, 0), |(r0, r1)| (r0 as u32, r1 as u32))
         })
         .collect();
+    let band_of = |r: u32| r as usize / BAND_ROWS;
     let mut first = vec![0usize; bands + 1];
-    for &(b0, b1) in &spans {
-        for b in b0..=b1 {
-            first[b as usize + 1] += 1;
+    for &(r0, r1) in &spans {
+        if r0 <= r1 {
+            for b in band_of(r0)..=band_of(r1) {
+                first[b + 1] += 1;
+            }
         }
     }
     for b in 0..bands {
@@ -105,19 +117,22 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
     }
     let mut bins = vec![0u32; first[bands]];
     let mut fill_at = first.clone();
-    for (t, &(b0, b1)) in spans.iter().enumerate() {
-        for b in b0 as usize..=b1 as usize {
-            bins[fill_at[b]] = t as u32;
-            fill_at[b] += 1;
+    for (t, &(r0, r1)) in spans.iter().enumerate() {
+        if r0 <= r1 {
+            for b in band_of(r0)..=band_of(r1) {
+                bins[fill_at[b]] = t as u32;
+                fill_at[b] += 1;
+            }
         }
     }
-    drop(spans);
 
     let mut rgba = vec![0u8; bytes];
     let ctx = Ctx {
         inside: &inside,
+        within: Within::new(&inside),
         top_left,
         px_size,
+        inv_px: 1.0 / px_size,
         width,
     };
     rgba.par_chunks_mut(BAND_ROWS * width * 4)
@@ -126,10 +141,16 @@ pub fn bake(fragment: &Fragment, px_size: f64) -> Baked {
             let first_row = band * BAND_ROWS;
             let last_row = (first_row + BAND_ROWS).min(height) - 1;
             for &t in &bins[first[band]..first[band + 1]] {
-                if let Some(tri) =
-                    RasterTri::new(mesh, plane, t as usize, top_left, px_size, height)
-                {
-                    tri.fill(&ctx, pixels, first_row, last_row);
+                let t = t as usize;
+                let (r0, r1) = spans[t];
+                let verts = plane_corners(mesh, plane, t);
+                let ranges = verts.and_then(|verts| {
+                    let cols = col_range(verts, top_left, px_size, width)?;
+                    Some((verts, (r0 as usize, r1 as usize), cols))
+                });
+                if let Some((verts, rows, cols)) = ranges {
+                    RasterTri::with_ranges(mesh, t, verts, rows, cols, top_left, ctx.inv_px)
+                        .fill(&ctx, pixels, first_row, last_row);
                 }
             }
         });
@@ -213,39 +234,109 @@ fn pixel_centre(top_left: DVec2, px_size: f64, col: usize, row: usize) -> DVec2 
     )
 }
 
-/// Is the triangle `verts` surely inside `outline` (conservative: false when unsure)?
-/// Rectangles and discs are convex; a sector also needs every edge to stay out of the inner
-/// disc, and its wedge is convex only up to a half turn.
-fn triangle_within(inside: &InsideTest, verts: [DVec2; 3]) -> bool {
-    if !verts.iter().all(|v| inside.contains(*v)) {
-        return false;
-    }
-    match *inside.outline() {
-        Outline::Rect { .. } => true,
-        Outline::Sector {
-            apex,
-            rho_min,
-            theta,
-            ..
-        } => {
-            let wedge_convex =
-                theta <= std::f64::consts::PI || theta >= std::f64::consts::TAU - 1e-9;
-            let clear_of_hole = (0..3).all(|k| {
-                let (a, b) = (verts[k], verts[(k + 1) % 3]);
-                let ab = b - a;
-                let t = ((apex - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-                apex.distance(a + t * ab) >= rho_min
-            });
-            let signs = (0..3).map(|k| (verts[(k + 1) % 3] - verts[k]).perp_dot(apex - verts[k]));
-            let (mut pos, mut neg) = (false, false);
-            for d in signs {
-                pos |= d > 0.0;
-                neg |= d < 0.0;
+/// A quick test of whether a triangle lies wholly inside the outline (conservative: false
+/// when unsure), set up once per bake. Only squared distances and products: no square root
+/// or division per triangle.
+///
+/// Rectangles are convex: the three corners inside suffice. A sector `ρ_min ≤ |p − apex| ≤
+/// ρ_max` within the wedge `along ≥ |p − apex|·cos(θ/2)` needs
+/// - every corner within the outer disc, `r² ≤ ρ_max²` (a disc is convex);
+/// - with a hole, the apex outside the triangle and every edge `ab` clear of the inner disc:
+///   along the edge `|p − apex|² = (1 − t)·r_a² + t·r_b² − t(1 − t)·|ab|²`, so its closest
+///   approach is at least `min(r_a², r_b²) − |ab|²/4`, which must be `≥ ρ_min²`;
+/// - short of a full turn, a convex wedge (`θ ≤ π`, so `cos(θ/2) ≥ 0`) with every corner in
+///   it: `along ≥ 0` and `along² ≥ r²·cos²(θ/2)`.
+///
+/// Each condition is the outline's own test ([`InsideTest::contains`]) without its 10⁻¹²
+/// slack, or stricter, so a triangle it passes has every point inside.
+#[derive(Clone, Copy)]
+enum Within<'a> {
+    Rect(&'a InsideTest),
+    Sector {
+        apex: DVec2,
+        rho_max2: f64,
+        /// `ρ_min²`, or None without a hole.
+        hole2: Option<f64>,
+        /// None for a full turn; else `(apex_above, cos²(θ/2))`, or the triangle is never
+        /// surely inside (`wedge_convex` false).
+        wedge: Option<(bool, f64)>,
+        wedge_convex: bool,
+    },
+}
+
+impl<'a> Within<'a> {
+    fn new(inside: &'a InsideTest) -> Within<'a> {
+        match *inside.outline() {
+            Outline::Rect { .. } => Within::Rect(inside),
+            Outline::Sector {
+                apex,
+                rho_min,
+                rho_max,
+                theta,
+                apex_above,
+            } => {
+                let full_turn = theta >= std::f64::consts::TAU - 1e-9;
+                let cos_half = (0.5 * theta).cos();
+                Within::Sector {
+                    apex,
+                    rho_max2: rho_max * rho_max,
+                    hole2: (rho_min > 0.0).then_some(rho_min * rho_min),
+                    wedge: (!full_turn).then_some((apex_above, cos_half * cos_half)),
+                    wedge_convex: full_turn || theta <= std::f64::consts::PI,
+                }
             }
-            let apex_outside = pos && neg;
-            wedge_convex && clear_of_hole && (rho_min <= 0.0 || apex_outside)
         }
     }
+
+    /// Is the triangle `verts` surely inside?
+    fn triangle(&self, verts: [DVec2; 3]) -> bool {
+        match *self {
+            Within::Rect(inside) => verts.iter().all(|v| inside.contains(*v)),
+            Within::Sector {
+                apex,
+                rho_max2,
+                hole2,
+                wedge,
+                wedge_convex,
+            } => {
+                let d = verts.map(|v| v - apex);
+                let r2 = d.map(|v| v.length_squared());
+                if !wedge_convex || !r2.iter().all(|&r| r <= rho_max2) {
+                    return false;
+                }
+                if let Some(hole2) = hole2 {
+                    // The apex strictly outside: the corner cross products have both signs.
+                    let (mut pos, mut neg) = (false, false);
+                    for k in 0..3 {
+                        let side = (verts[(k + 1) % 3] - verts[k]).perp_dot(apex - verts[k]);
+                        pos |= side > 0.0;
+                        neg |= side < 0.0;
+                    }
+                    let clear = (0..3).all(|k| {
+                        let j = (k + 1) % 3;
+                        let ab2 = (verts[j] - verts[k]).length_squared();
+                        r2[k].min(r2[j]) - 0.25 * ab2 >= hole2
+                    });
+                    if !(pos && neg && clear) {
+                        return false;
+                    }
+                }
+                match wedge {
+                    None => true,
+                    Some((apex_above, cos2)) => (0..3).all(|k| {
+                        let along = if apex_above { -d[k].y } else { d[k].y };
+                        along >= 0.0 && along * along >= r2[k] * cos2
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// [`Within::triangle`] for one triangle.
+#[cfg(test)]
+fn triangle_within(inside: &InsideTest, verts: [DVec2; 3]) -> bool {
+    Within::new(inside).triangle(verts)
 }
 
 /// The plane positions of triangle `t`'s corners, or None when one is missing or the
@@ -291,12 +382,64 @@ fn row_range(
     Some((first.max(0.0) as usize, last.min(max_row) as usize))
 }
 
-/// What every band needs to fill pixels.
-struct Ctx<'a> {
-    inside: &'a InsideTest,
+/// The inclusive pixel columns whose centre may lie within the triangle's width range:
+/// column `c`'s centre `x_c = top.x + (c + ½)·px` within [`RANGE_SLACK_PX`] pixels of
+/// `[x_min, x_max]` (as for [`row_range`]), clamped to the image's `width` columns; None
+/// when none is left.
+fn col_range(
+    verts: [DVec2; 3],
     top_left: DVec2,
     px_size: f64,
     width: usize,
+) -> Option<(usize, usize)> {
+    let x_min = verts[0].x.min(verts[1].x).min(verts[2].x);
+    let x_max = verts[0].x.max(verts[1].x).max(verts[2].x);
+    let first = ceil((x_min - top_left.x) / px_size - 0.5 - RANGE_SLACK_PX);
+    let last = floor((x_max - top_left.x) / px_size - 0.5 + RANGE_SLACK_PX);
+    let max_col = width as f64 - 1.0;
+    if !(last >= 0.0 && first <= max_col && first <= last) {
+        return None;
+    }
+    Some((first.max(0.0) as usize, last.min(max_col) as usize))
+}
+
+/// Triangles at most this many columns wide have their row spans found by testing every
+/// column of their width ([`RasterTri::span`]); wider ones search from the edge crossings.
+const SCAN_COLS: usize = 2;
+
+/// What every band needs to fill pixels.
+struct Ctx<'a> {
+    inside: &'a InsideTest,
+    within: Within<'a>,
+    top_left: DVec2,
+    px_size: f64,
+    /// `1 / px_size`, for estimates.
+    inv_px: f64,
+    width: usize,
+}
+
+impl Ctx<'_> {
+    /// The `x` of column `col`'s pixel centres ([`pixel_centre`]'s expression).
+    #[inline(always)]
+    fn x(&self, col: usize) -> f64 {
+        self.top_left.x + (col as f64 + 0.5) * self.px_size
+    }
+}
+
+/// Which columns of a row an edge's inside test passes. The edge value
+/// `E = row_term − dir.y·(x − from.x)` is computed with monotone operations only (each
+/// correctly rounded step is monotone in its argument), and `x` grows with the column, so
+/// along a row `E` is monotone in the column as computed, bits included: the test passes on
+/// a prefix of the row (`Upper`), a suffix (`Lower`) or all or none of it (`Flat`,
+/// `dir.y = 0`, where `E = row_term` whatever `x`).
+#[derive(Clone, Copy, PartialEq)]
+enum Bound {
+    /// The test passes up to a last column.
+    Upper,
+    /// The test passes from a first column on.
+    Lower,
+    /// The test passes everywhere or nowhere on the row.
+    Flat,
 }
 
 /// One edge in canonical direction `from → from + dir` (lexicographically increasing).
@@ -306,17 +449,50 @@ struct Edge {
     from: DVec2,
     dir: DVec2,
     side: f64,
+    bound: Bound,
+    /// The column where `E = 0` on a row, estimated (only a starting point for the exact
+    /// search, see [`RasterTri::span`]): `cross_at + row_term·cross_per`, from
+    /// `x = from.x + row_term/dir.y` and column `(x − top.x)/px − ½`.
+    cross_at: f64,
+    cross_per: f64,
 }
 
 impl Edge {
-    /// Edge `p → q` of a triangle with orientation `orientation` (±1).
-    fn new(p: DVec2, q: DVec2, orientation: f64) -> Edge {
+    /// Edge `p → q` of a triangle with orientation `orientation` (±1), in a raster with
+    /// top-left corner `top_left` and `inv_px` pixels per model unit.
+    /// The crossing estimate is set up only when `estimate` (else 0).
+    fn new(
+        p: DVec2,
+        q: DVec2,
+        orientation: f64,
+        top_left: DVec2,
+        inv_px: f64,
+        estimate: bool,
+    ) -> Edge {
         let forward = (p.x, p.y) < (q.x, q.y);
         let (from, to) = if forward { (p, q) } else { (q, p) };
+        let dir = to - from;
+        let side = if forward { orientation } else { -orientation };
+        // E falls along the row when dir.y > 0; the inside is E ≥ 0 for side > 0, E < 0 else.
+        let bound = if dir.y == 0.0 {
+            Bound::Flat
+        } else if (dir.y > 0.0) == (side > 0.0) {
+            Bound::Upper
+        } else {
+            Bound::Lower
+        };
+        let (cross_at, cross_per) = if estimate {
+            ((from.x - top_left.x) * inv_px - 0.5, inv_px / dir.y)
+        } else {
+            (0.0, 0.0)
+        };
         Edge {
             from,
-            dir: to - from,
-            side: if forward { orientation } else { -orientation },
+            dir,
+            side,
+            bound,
+            cross_at,
+            cross_per,
         }
     }
 
@@ -325,12 +501,25 @@ impl Edge {
         self.dir.x * (y - self.from.y)
     }
 
+    /// `E(p)` for the row with `row_term`, at `x`.
+    #[inline(always)]
+    fn value(&self, row_term: f64, x: f64) -> f64 {
+        row_term - self.dir.y * (x - self.from.x)
+    }
+
+    /// Is `p` inside (ties on the edge go to the triangle on the positive side)?
+    #[inline(always)]
+    fn inside(&self, row_term: f64, x: f64) -> bool {
+        let e = self.value(row_term, x);
+        if self.side > 0.0 { e >= 0.0 } else { e < 0.0 }
+    }
+
     /// `E(p)` signed so the triangle's inside is positive, or None when `p` is outside
-    /// (ties on the edge go to the triangle on the positive side).
+    /// ([`Edge::inside`]).
+    #[inline(always)]
     fn weight(&self, row_term: f64, x: f64) -> Option<f64> {
-        let e = row_term - self.dir.y * (x - self.from.x);
-        let inside = if self.side > 0.0 { e >= 0.0 } else { e < 0.0 };
-        inside.then_some(self.side * e)
+        self.inside(row_term, x)
+            .then_some(self.side * self.value(row_term, x))
     }
 }
 
@@ -341,6 +530,8 @@ struct RasterTri<'a> {
     edges: [Edge; 3],
     /// Inclusive pixel row range (clamped to the image).
     rows: (usize, usize),
+    /// Inclusive pixel column range ([`col_range`]).
+    cols: (usize, usize),
     /// The mesh and the triangle's index: its colouring and whether it lies wholly inside
     /// the outline are worked out at its first covered pixel (most triangles of a fine mesh
     /// cover none).
@@ -349,6 +540,8 @@ struct RasterTri<'a> {
 }
 
 impl<'a> RasterTri<'a> {
+    /// Triangle `t` set up from scratch (the tests' brute-force references).
+    #[cfg(test)]
     fn new(
         mesh: &'a Mesh,
         plane: &[DVec2],
@@ -359,52 +552,115 @@ impl<'a> RasterTri<'a> {
     ) -> Option<RasterTri<'a>> {
         let verts = plane_corners(mesh, plane, t)?;
         let rows = row_range(verts, top_left, px_size, height)?;
+        // Wide enough for every column to be tested.
+        let cols = (0, usize::MAX >> 2);
+        Some(RasterTri::with_ranges(
+            mesh,
+            t,
+            verts,
+            rows,
+            cols,
+            top_left,
+            1.0 / px_size,
+        ))
+    }
+
+    /// The triangle `t` with plane corners `verts` ([`plane_corners`]) on pixel rows `rows`
+    /// ([`row_range`]) and columns `cols` ([`col_range`]).
+    fn with_ranges(
+        mesh: &'a Mesh,
+        t: usize,
+        verts: [DVec2; 3],
+        rows: (usize, usize),
+        cols: (usize, usize),
+        top_left: DVec2,
+        inv_px: f64,
+    ) -> RasterTri<'a> {
         let area2 = (verts[1] - verts[0]).perp_dot(verts[2] - verts[0]);
         let orientation = area2.signum();
+        let estimate = cols.1 - cols.0 >= SCAN_COLS;
+        let edge = |p, q| Edge::new(p, q, orientation, top_left, inv_px, estimate);
         let edges = [
-            Edge::new(verts[1], verts[2], orientation),
-            Edge::new(verts[2], verts[0], orientation),
-            Edge::new(verts[0], verts[1], orientation),
+            edge(verts[1], verts[2]),
+            edge(verts[2], verts[0]),
+            edge(verts[0], verts[1]),
         ];
-        Some(RasterTri {
+        RasterTri {
             verts,
             edges,
             rows,
+            cols,
             mesh,
             t,
-        })
+        }
     }
 
-    /// Columns whose centre may lie in the triangle on the horizontal line `y` (inclusive,
-    /// one pixel of slack each side: an edge test near a steep crossing is not the
-    /// interpolated crossing to the last bit), or None.
-    fn columns(&self, ctx: &Ctx, y: f64) -> Option<(usize, usize)> {
-        let (mut x_min, mut x_max) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in 0..3 {
-            let (p, q) = (self.verts[k], self.verts[(k + 1) % 3]);
-            let (lo, hi) = if p.y <= q.y { (p, q) } else { (q, p) };
-            if y < lo.y || y > hi.y {
-                continue;
+    /// The columns `lo..=hi` of the row with edge row terms `terms` whose centre passes all
+    /// three edge tests, or None. Exact: each edge's tests pass on a prefix, a suffix, or all
+    /// or none of the row ([`Bound`]), so the covered columns are one interval, and each of
+    /// its ends is found by testing columns next to the edge's estimated crossing
+    /// ([`Edge::cross_at`]) and stepping while the tests say so (one or two tests an edge:
+    /// the estimate is off by far less than a pixel). The tests are [`Edge::inside`] itself,
+    /// so this is the set of centres a test of every column would give.
+    #[inline(always)]
+    fn span(&self, ctx: &Ctx, terms: [f64; 3]) -> Option<(usize, usize)> {
+        let (c0, c1) = (self.cols.0, self.cols.1.min(ctx.width - 1));
+        if c1 < c0 + SCAN_COLS {
+            // A narrow triangle: every column tested (the passing ones are an interval).
+            let mut found: Option<(usize, usize)> = None;
+            for c in c0..=c1 {
+                let x = ctx.x(c);
+                if (0..3).all(|k| self.edges[k].inside(terms[k], x)) {
+                    found = Some((found.map_or(c, |f| f.0), c));
+                }
             }
-            let x = if hi.y > lo.y {
-                lo.x + (y - lo.y) / (hi.y - lo.y) * (hi.x - lo.x)
-            } else {
-                x_min = x_min.min(lo.x.min(hi.x));
-                lo.x.max(hi.x)
-            };
-            x_min = x_min.min(x);
-            x_max = x_max.max(x);
+            return found;
         }
-        if x_min > x_max {
-            return None;
+        let (mut lo, mut hi) = (c0 as i64, c1 as i64);
+        // The clamp keeps the estimate (finite, or NaN for an edge of denormal height, which
+        // casts to 0) in range for the integer rounding; the search corrects it either way.
+        let limit = (lo as f64 - 2.0, hi as f64 + 1.0);
+        for (edge, &term) in self.edges.iter().zip(&terms) {
+            let inside = |c: i64| edge.inside(term, ctx.x(c as usize));
+            let guess =
+                || floor_i64((edge.cross_at + term * edge.cross_per).clamp(limit.0, limit.1));
+            match edge.bound {
+                Bound::Flat => {
+                    if !inside(lo) {
+                        return None;
+                    }
+                }
+                Bound::Upper => {
+                    // The last passing column in lo..=hi (lo − 1: none).
+                    let mut c = guess().clamp(lo - 1, hi);
+                    while c < hi && inside(c + 1) {
+                        c += 1;
+                    }
+                    while c >= lo && !inside(c) {
+                        c -= 1;
+                    }
+                    if c < lo {
+                        return None;
+                    }
+                    hi = c;
+                }
+                Bound::Lower => {
+                    // The first passing column in lo..=hi (hi + 1: none).
+                    let mut c = (guess() + 1).clamp(lo, hi + 1);
+                    while c > lo && inside(c - 1) {
+                        c -= 1;
+                    }
+                    while c <= hi && !inside(c) {
+                        c += 1;
+                    }
+                    if c > hi {
+                        return None;
+                    }
+                    lo = c;
+                }
+            }
         }
-        let first = floor((x_min - ctx.top_left.x) / ctx.px_size - 0.5) - 1.0;
-        let last = ceil((x_max - ctx.top_left.x) / ctx.px_size - 0.5) + 1.0;
-        let max_col = ctx.width as f64 - 1.0;
-        if last < 0.0 || first > max_col {
-            return None;
-        }
-        Some((first.max(0.0) as usize, last.min(max_col) as usize))
+        Some((lo as usize, hi as usize))
     }
 
     /// Fills this triangle's pixels within rows `first_row..=last_row`, `pixels` holding
@@ -414,51 +670,293 @@ impl<'a> RasterTri<'a> {
         if rows.0 > rows.1 {
             return;
         }
-        // (within the outline, colouring), resolved at the first covered pixel; None inside
-        // when the triangle has no colouring (an attribute out of range): nothing is drawn.
-        let mut resolved: Option<Option<(bool, Shade)>> = None;
+        // Resolved at the first covered pixel.
+        let mut resolved: Option<Resolved> = None;
+        let row_bytes = ctx.width * 4;
         for row in rows.0..=rows.1 {
             let y = ctx.top_left.y - (row as f64 + 0.5) * ctx.px_size;
-            let Some((c0, c1)) = self.columns(ctx, y) else {
+            let terms = self.edges.map(|e| e.row_term(y));
+            let Some((lo, hi)) = self.span(ctx, terms) else {
                 continue;
             };
-            let terms = self.edges.map(|e| e.row_term(y));
-            let line = (row - first_row) * ctx.width * 4;
-            for col in c0..=c1 {
-                // The centre's y is the row's (`pixel_centre`'s expression); the edges are
-                // tested one after the other, most candidates failing the first or second.
-                let x = ctx.top_left.x + (col as f64 + 0.5) * ctx.px_size;
-                let Some(w0) = self.edges[0].weight(terms[0], x) else {
-                    continue;
-                };
-                let Some(w1) = self.edges[1].weight(terms[1], x) else {
-                    continue;
-                };
-                let Some(w2) = self.edges[2].weight(terms[2], x) else {
-                    continue;
-                };
-                let p = DVec2::new(x, y);
-                let sum = w0 + w1 + w2;
-                if sum.is_nan() || sum <= 0.0 {
-                    continue;
-                }
-                let Some((within, shade)) = *resolved.get_or_insert_with(|| {
-                    let shade = self.mesh.shade(self.t)?;
-                    Some((triangle_within(ctx.inside, self.verts), shade))
-                }) else {
+            if resolved.is_none() {
+                // No colouring (an attribute out of range): nothing is drawn.
+                let Some(r) = self.resolve(ctx, lo, row) else {
                     return;
                 };
-                if !within && !ctx.inside.contains(p) {
-                    continue;
+                resolved = Some(r);
+            }
+            let Some(r) = &resolved else {
+                return;
+            };
+            let start = (row - first_row) * row_bytes;
+            let Some(line) = pixels.get_mut(start + lo * 4..start + (hi + 1) * 4) else {
+                continue;
+            };
+            let span = Span {
+                ctx,
+                y,
+                lo,
+                clip: !r.within,
+            };
+            match &r.paint {
+                Paint::Texture {
+                    texture,
+                    fx,
+                    fy,
+                    base,
+                } => {
+                    let ky = row as f64 - r.origin.1;
+                    let (fx_row, fy_row) = (fx[0] + fx[2] * ky, fy[0] + fy[2] * ky);
+                    let (fx_col, fy_col) = (fx[1], fy[1]);
+                    let kx0 = lo as f64 - r.origin.0;
+                    let texels = Texels {
+                        texture,
+                        fx: (fx_row, fx_col),
+                        fy: (fy_row, fy_col),
+                        base: *base,
+                    };
+                    span.paint(line, kx0, &texels);
                 }
-                let colour = shade.at(DVec3::new(w0, w1, w2) / sum);
-                let i = line + col * 4;
-                for (byte, c) in pixels[i..i + 4].iter_mut().zip(colour) {
-                    *byte = unit_to_byte(c);
+                Paint::Solid(bytes) => span.paint(line, 0.0, &Solid(*bytes)),
+                Paint::Weights(shade) => {
+                    let weights = Weights {
+                        ctx,
+                        edges: &self.edges,
+                        terms,
+                        shade,
+                    };
+                    span.paint(line, 0.0, &weights)
                 }
             }
         }
     }
+
+    /// The colouring of this triangle and whether it lies wholly inside the outline, worked
+    /// out at its first covered pixel `(col, row)` (None: [`Mesh::shade`] has none).
+    fn resolve(&self, ctx: &Ctx, col: usize, row: usize) -> Option<Resolved<'a>> {
+        let shade = self.mesh.shade(self.t)?;
+        let origin = (col as f64, row as f64);
+        let paint = match shade {
+            Shade::Texture { texture, uv, base } => texture_paint(
+                self.verts,
+                texture,
+                uv,
+                base,
+                ctx,
+                pixel_centre(ctx.top_left, ctx.px_size, col, row),
+            ),
+            Shade::Flat(c) => Paint::Solid(to_bytes(c)),
+            vertex @ Shade::Vertex(_) => Paint::Weights(vertex),
+        };
+        Some(Resolved {
+            within: ctx.within.triangle(self.verts),
+            paint,
+            origin,
+        })
+    }
+}
+
+/// One covered run of a row, columns `lo..`, at height `y`.
+struct Span<'c, 'a> {
+    ctx: &'c Ctx<'a>,
+    y: f64,
+    lo: usize,
+    /// Test every centre against the outline (the triangle is not surely inside it).
+    clip: bool,
+}
+
+impl Span<'_, '_> {
+    /// Writes `colour.at(col, kx)` (None: leave the pixel) into the pixels of `line`, the
+    /// run's bytes, `kx` stepping by 1 from `kx0`; pixels outside the outline are left when
+    /// clipping. The clipping branch is taken out of the loop.
+    #[inline(always)]
+    fn paint(&self, line: &mut [u8], kx0: f64, colour: &impl Colour) {
+        if self.clip {
+            self.run::<true>(line, kx0, colour);
+        } else {
+            self.run::<false>(line, kx0, colour);
+        }
+    }
+
+    #[inline(always)]
+    fn run<const CLIP: bool>(&self, line: &mut [u8], kx0: f64, colour: &impl Colour) {
+        // `kf` steps through the integers exactly: `kx0 + k` at the k-th pixel.
+        let mut kf = kx0;
+        for (k, out) in line.chunks_exact_mut(4).enumerate() {
+            let (col, kx) = (self.lo + k, kf);
+            kf += 1.0;
+            if CLIP
+                && !self
+                    .ctx
+                    .inside
+                    .contains(DVec2::new(self.ctx.x(col), self.y))
+            {
+                continue;
+            }
+            if let Some(c) = colour.at(col, kx) {
+                out.copy_from_slice(&c);
+            }
+        }
+    }
+}
+
+/// The colour of a covered pixel, column `col` at offset `kx` from [`Resolved::origin`]
+/// (None: leave it). Methods forced inline, so each paint gets its own pixel loop.
+trait Colour {
+    fn at(&self, col: usize, kx: f64) -> Option<[u8; 4]>;
+}
+
+/// Texture × base colour at texel coordinates `fx.0 + fx.1·kx`, `fy` likewise (the row's
+/// part of [`Paint::Texture`] worked out).
+struct Texels<'t> {
+    texture: &'t Texture,
+    fx: (f64, f64),
+    fy: (f64, f64),
+    base: [f32; 4],
+}
+
+impl Colour for Texels<'_> {
+    #[inline(always)]
+    fn at(&self, _: usize, kx: f64) -> Option<[u8; 4]> {
+        let (b, c) = (
+            self.base,
+            self.texture
+                .sample_texel(self.fx.0 + self.fx.1 * kx, self.fy.0 + self.fy.1 * kx),
+        );
+        Some(to_bytes([
+            c[0] * b[0],
+            c[1] * b[1],
+            c[2] * b[2],
+            c[3] * b[3],
+        ]))
+    }
+}
+
+/// One colour.
+struct Solid([u8; 4]);
+
+impl Colour for Solid {
+    #[inline(always)]
+    fn at(&self, _: usize, _: f64) -> Option<[u8; 4]> {
+        Some(self.0)
+    }
+}
+
+/// [`Shade::at`] the normalised edge weights of the row with edge row terms `terms`.
+struct Weights<'c, 'a> {
+    ctx: &'c Ctx<'a>,
+    edges: &'c [Edge; 3],
+    terms: [f64; 3],
+    shade: &'c Shade<'a>,
+}
+
+impl Colour for Weights<'_, '_> {
+    #[inline(always)]
+    fn at(&self, col: usize, _: f64) -> Option<[u8; 4]> {
+        let x = self.ctx.x(col);
+        let w = [0, 1, 2].map(|k| self.edges[k].weight(self.terms[k], x));
+        let [Some(w0), Some(w1), Some(w2)] = w else {
+            return None;
+        };
+        let sum = w0 + w1 + w2;
+        if sum.is_nan() || sum <= 0.0 {
+            return None;
+        }
+        Some(to_bytes(self.shade.at(DVec3::new(w0, w1, w2) / sum)))
+    }
+}
+
+/// A triangle's colouring and clipping, resolved once.
+struct Resolved<'a> {
+    /// Surely inside the outline ([`triangle_within`]): no per-pixel test.
+    within: bool,
+    paint: Paint<'a>,
+    /// The pixel `(col, row)` the texel coordinates are measured from.
+    origin: (f64, f64),
+}
+
+/// How a triangle's covered pixels get their colour.
+enum Paint<'a> {
+    /// Texture × base colour, the texel coordinates `(u·width − ½, v·height − ½)` affine in
+    /// the pixel offset `(kx, ky)` from [`Resolved::origin`]:
+    /// `fx(kx, ky) = (fx[0] + fx[2]·ky) + fx[1]·kx`, `fy` likewise ([`texture_paint`]).
+    Texture {
+        texture: &'a Texture,
+        fx: [f64; 3],
+        fy: [f64; 3],
+        base: [f32; 4],
+    },
+    /// One colour, as bytes.
+    Solid([u8; 4]),
+    /// Vertex colours: [`Shade::at`] the edge weights normalised, as the edge tests give them.
+    Weights(Shade<'a>),
+}
+
+/// The texture paint of the triangle `verts` (corners `a, b, c`) with texture coordinates
+/// `uv`, its texel coordinates measured from the pixel centre `p0`.
+///
+/// In the plane, `uv(p) = uv_a + λ_b(p)·(uv_b − uv_a) + λ_c(p)·(uv_c − uv_a)` with the
+/// barycentrics `λ_b = (p − a)×(c − a) / D`, `λ_c = (b − a)×(p − a) / D`,
+/// `D = (b − a)×(c − a)`: affine in `p`, with gradients `∇λ_b = ((c − a).y, −(c − a).x)/D`
+/// and `∇λ_c = (−(b − a).y, (b − a).x)/D`. A column step moves `p` by `(px, 0)`, a row step
+/// by `(0, −px)`. The texel coordinate `u·width − ½` is then `fx[0]` at `p0`, plus `fx[1]`
+/// per column and `fx[2]` per row (likewise `fy` with `v·height`). Stepping these replaces
+/// the per-pixel barycentric division and uv interpolation; the values agree with them to
+/// rounding (about 10⁻¹³ texel).
+fn texture_paint<'a>(
+    verts: [DVec2; 3],
+    texture: &'a Texture,
+    uv: [DVec2; 3],
+    base: [f32; 4],
+    ctx: &Ctx,
+    p0: DVec2,
+) -> Paint<'a> {
+    let [a, b, c] = verts;
+    let (ab, ac, ap) = (b - a, c - a, p0 - a);
+    let inv_d = 1.0 / ab.perp_dot(ac);
+    let (lb, lc) = (ap.perp_dot(ac) * inv_d, ab.perp_dot(ap) * inv_d);
+    let (gb, gc) = (
+        DVec2::new(ac.y, -ac.x) * inv_d,
+        DVec2::new(-ab.y, ab.x) * inv_d,
+    );
+    let px = ctx.px_size;
+    let affine = |at: f64, db: f64, dc: f64, scale: f64| {
+        [
+            (at + lb * db + lc * dc) * scale - 0.5,
+            (gb.x * db + gc.x * dc) * scale * px,
+            -(gb.y * db + gc.y * dc) * scale * px,
+        ]
+    };
+    let (db, dc) = (uv[1] - uv[0], uv[2] - uv[0]);
+    Paint::Texture {
+        texture,
+        fx: affine(uv[0].x, db.x, dc.x, texture.width as f64),
+        fy: affine(uv[0].y, db.y, dc.y, texture.height as f64),
+        base,
+    }
+}
+
+/// RGBA in 0..1 to bytes: [`unit_to_byte`] bit for bit, in f32 and integers only, with no
+/// float-to-integer cast. `s = clamp(v)·255` (f32; NaN taken as 0, where `unit_to_byte`
+/// gives 0 too) is in 0..=255 and `x = 2s` is exact. With `s = k + f` (`k` an integer,
+/// `0 ≤ f < 1`), `⌊x⌋ = 2k + ⌊2f⌋`, so `(⌊x⌋ + 1) >> 1` is `k + 1` when `f ≥ ½` and `k`
+/// otherwise: `s` rounded half away from zero. `⌊x⌋` comes from `x + 2²³`, whose unit in the
+/// last place is 1: it holds `r`, `x` rounded to an integer, in its low mantissa bits, and
+/// `r − 2²³` is exact, so `⌊x⌋ = r − [r > x]`.
+#[inline(always)]
+fn to_bytes(c: [f32; 4]) -> [u8; 4] {
+    const SHIFT: f32 = 8_388_608.0;
+    c.map(|v| {
+        // `max` and `min` return the other argument for a NaN: NaN → 0 (`clamp` would keep
+        // the NaN).
+        #[allow(clippy::manual_clamp)]
+        let x = v.max(0.0).min(1.0) * 255.0 * 2.0;
+        let shifted = x + SHIFT;
+        let r = shifted - SHIFT;
+        let floor = (shifted.to_bits() & 0x3ff) - u32::from(r > x);
+        ((floor + 1) >> 1) as u8
+    })
 }
 
 #[cfg(test)]
@@ -784,6 +1282,267 @@ mod tests {
         assert!(count.iter().all(|&c| c == 1), "{count:?}");
         let b = bake(&f, px_size);
         assert!(b.rgba.chunks(4).all(|p| p[3] == 255));
+    }
+
+    /// A mesh over `[0, 5]²` from the jittered grid of `jittered_grid_is_covered_exactly_once`
+    /// plus slivers and triangles reaching outside it (overlapping the grid), each triangle
+    /// with its own flat colour (`colour_of`) and texture coordinates that wrap.
+    fn mixed_mesh(px_size: f64) -> (Mesh, Vec<DVec2>) {
+        let n = 10;
+        let top_left = DVec2::new(0.0, 5.0);
+        let mut plane = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let mut p = DVec2::new(i as f64 * 0.5, j as f64 * 0.5);
+                if i > 0 && i < n && j > 0 && j < n {
+                    p = if (i + j) % 3 == 0 {
+                        pixel_centre(top_left, px_size, 4 * i, 40 - 4 * j)
+                    } else {
+                        p + 0.1 * DVec2::new((i as f64 * 7.3).sin(), (j as f64 * 3.1).cos())
+                    };
+                }
+                plane.push(p);
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = |a: usize, b: usize| ((j + b) * (n + 1) + i + a) as u32;
+                if (i + j) % 2 == 0 {
+                    triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
+                    triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
+                } else {
+                    triangles.push([v(0, 0), v(0, 1), v(1, 0)]);
+                    triangles.push([v(1, 0), v(0, 1), v(1, 1)]);
+                }
+            }
+        }
+        let extra = [
+            // Slivers: nearly horizontal, nearly vertical, and one along a pixel row.
+            [(0.1, 0.2), (4.9, 0.2000001), (4.9, 0.3)],
+            [(2.2, 0.1), (2.2000003, 4.9), (2.3, 4.9)],
+            [
+                (0.3, 5.0 - 3.5 * px_size),
+                (4.7, 5.0 - 3.5 * px_size),
+                (2.5, 3.0),
+            ],
+            // Reaching out of the image on every side.
+            [(-2.0, 2.5), (7.0, -1.0), (3.0, 8.0)],
+            [(-1.0, 4.8), (1.0, 6.0), (1.5, 4.0)],
+        ];
+        for tri in extra {
+            let base = plane.len() as u32;
+            plane.extend(tri.map(|(x, y)| DVec2::new(x, y)));
+            triangles.push([base, base + 1, base + 2]);
+        }
+        let count = triangles.len();
+        let mesh = Mesh {
+            positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
+            uvs: plane
+                .iter()
+                .map(|p| DVec2::new(0.43 * p.x - 0.3 + 0.05 * p.y, 0.31 * p.y - 0.2))
+                .collect(),
+            triangles,
+            tri_material: (0..count as u32).collect(),
+            materials: Arc::new((0..count).map(|t| flat(colour_of(t))).collect()),
+            ..Mesh::default()
+        };
+        (mesh, plane)
+    }
+
+    /// Triangle `t`'s flat colour, exact in bytes: `[t, 255 − t, 7·t mod 256, 255] / 255`.
+    fn colour_of(t: usize) -> [f32; 4] {
+        let t = t as u32;
+        [t % 256, 255 - t % 256, (7 * t) % 256, 255].map(|k| k as f32 / 255.0)
+    }
+
+    /// Per pixel, the last triangle (in mesh order, as the bake draws them) whose edge tests
+    /// pass at the centre, when the centre is inside the outline, with its edge weights.
+    fn owners(
+        f: &Fragment,
+        px_size: f64,
+        width: usize,
+        height: usize,
+    ) -> Vec<Option<(usize, DVec3)>> {
+        let (lo, hi) = f.outline.bounds();
+        let top_left = DVec2::new(lo.x, hi.y);
+        let mut owner = vec![None; width * height];
+        for t in 0..f.mesh.triangles.len() {
+            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
+                continue;
+            };
+            for row in 0..height {
+                let y = top_left.y - (row as f64 + 0.5) * px_size;
+                let terms = tri.edges.map(|e| e.row_term(y));
+                for col in 0..width {
+                    let p = pixel_centre(top_left, px_size, col, row);
+                    let w = [0, 1, 2].map(|k| tri.edges[k].weight(terms[k], p.x));
+                    if let [Some(a), Some(b), Some(c)] = w
+                        && f.outline.contains(p)
+                    {
+                        owner[row * width + col] = Some((t, DVec3::new(a, b, c)));
+                    }
+                }
+            }
+        }
+        owner
+    }
+
+    fn mixed_outlines() -> [Outline; 3] {
+        [
+            rect(5.0, 5.0),
+            // Cuts the mesh: the image bounds clip it.
+            Outline::Rect {
+                min: DVec2::new(0.3, 0.4),
+                max: DVec2::new(4.6, 4.1),
+            },
+            // Per-pixel outline tests on the triangles crossing the ring.
+            Outline::Sector {
+                apex: DVec2::new(2.5, 2.5),
+                rho_min: 0.7,
+                rho_max: 2.4,
+                theta: TAU,
+                apex_above: false,
+            },
+        ]
+    }
+
+    #[test]
+    fn spans_paint_exactly_the_pixels_every_edge_test_gives() {
+        // The row spans found by searching from each edge's crossing must be the centres a
+        // test of every pixel gives, to the pixel and the triangle.
+        for px_size in [0.125, 0.37, 0.05, 0.0173] {
+            let (mesh, plane) = mixed_mesh(px_size);
+            for o in mixed_outlines() {
+                let f = fragment(mesh.clone(), plane.clone(), o);
+                let b = bake(&f, px_size);
+                let (w, h) = (b.width as usize, b.height as usize);
+                let owner = owners(&f, px_size, w, h);
+                let mut painted = 0;
+                for (i, o) in owner.iter().enumerate() {
+                    let want = o.map_or([0; 4], |(t, _)| to_bytes(colour_of(t)));
+                    let got = px(&b, (i % w) as u32, (i / w) as u32);
+                    assert_eq!(got, want, "px {px_size}, pixel {i}, {o:?}");
+                    painted += o.is_some() as usize;
+                }
+                assert!(painted > w * h / 10, "{painted} of {}", w * h);
+            }
+        }
+    }
+
+    #[test]
+    fn stepped_texel_coordinates_match_the_barycentric_colour() {
+        // The texture paint steps texel coordinates; the colour from the normalised edge
+        // weights through `Mesh::color_at` is the reference. Bilinear sampling is continuous,
+        // so rounding-level differences of the coordinates change a byte by at most 1, and
+        // only at the rare pixels where a value sits on a rounding boundary.
+        let texels: Vec<[u8; 4]> = (0..35u32)
+            .map(|k| {
+                [
+                    (k * 73 % 256) as u8,
+                    (k * 151 % 256) as u8,
+                    (k * 29 % 256) as u8,
+                    200 + (k % 56) as u8,
+                ]
+            })
+            .collect();
+        let tex = texture(7, 5, &texels);
+        let (mut total, mut differ) = (0usize, 0usize);
+        for px_size in [0.125, 0.037] {
+            let (mut mesh, plane) = mixed_mesh(px_size);
+            mesh.tri_material.clear();
+            mesh.materials = Arc::new(vec![Material {
+                base_color: [1.0, 0.9, 0.8, 1.0],
+                ..textured(tex.clone())
+            }]);
+            for o in mixed_outlines() {
+                let f = fragment(mesh.clone(), plane.clone(), o);
+                let b = bake(&f, px_size);
+                let (w, h) = (b.width as usize, b.height as usize);
+                for (i, o) in owners(&f, px_size, w, h).iter().enumerate() {
+                    let got = px(&b, (i % w) as u32, (i / w) as u32);
+                    let Some((t, weights)) = *o else {
+                        assert_eq!(got, [0; 4]);
+                        continue;
+                    };
+                    let sum = weights.x + weights.y + weights.z;
+                    let want = to_bytes(f.mesh.color_at(t, weights / sum));
+                    let most = (0..4).map(|k| got[k].abs_diff(want[k])).max().unwrap_or(0);
+                    assert!(most <= 1, "pixel {i}: {got:?} vs {want:?}");
+                    total += 1;
+                    differ += (got != want) as usize;
+                }
+            }
+        }
+        assert!(
+            total > 10_000 && differ * 1000 <= total,
+            "{differ} of {total} differ"
+        );
+    }
+
+    #[test]
+    fn vertex_colours_are_the_normalised_edge_weights() {
+        let (mut mesh, plane) = mixed_mesh(0.1);
+        mesh.uvs.clear();
+        mesh.colors = (0..mesh.positions.len())
+            .map(|v| [(v % 7) as f32 / 6.0, (v % 5) as f32 / 4.0, 0.5, 1.0])
+            .collect();
+        for o in mixed_outlines() {
+            let f = fragment(mesh.clone(), plane.clone(), o);
+            let b = bake(&f, 0.1);
+            let (w, h) = (b.width as usize, b.height as usize);
+            for (i, o) in owners(&f, 0.1, w, h).iter().enumerate() {
+                let want = o.map_or([0; 4], |(t, wt)| {
+                    to_bytes(f.mesh.color_at(t, wt / (wt.x + wt.y + wt.z)))
+                });
+                assert_eq!(px(&b, (i % w) as u32, (i / w) as u32), want, "pixel {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn to_bytes_is_unit_to_byte_bit_for_bit() {
+        let mut values = vec![
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            f32::MIN_POSITIVE,
+            f32::EPSILON,
+        ];
+        for k in 0..=510u32 {
+            // Every byte value and every half between two, and their neighbours.
+            let v = k as f32 / 510.0;
+            values.extend([
+                v,
+                f32::from_bits(v.to_bits() + 1),
+                f32::from_bits(v.to_bits().max(1) - 1),
+            ]);
+            let s = k as f32 * 0.5;
+            for s in [
+                s,
+                f32::from_bits(s.to_bits() + 1),
+                f32::from_bits(s.to_bits().max(1) - 1),
+            ] {
+                values.push(s / 255.0);
+            }
+        }
+        let mut bits = 0x1234_5678u32;
+        for _ in 0..200_000 {
+            bits = bits.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            values.push(f32::from_bits(bits));
+            values.push(f32::from_bits(bits >> 2) * 1e-9 + (bits % 1000) as f32 / 999.0);
+        }
+        // A sweep through every bit pattern's neighbourhood, 4099 apart.
+        values.extend((0..=u32::MAX / 4099).map(|k| f32::from_bits(k * 4099)));
+        for v in values {
+            let c = [v, 1.0 - v, v * 0.5, v];
+            assert_eq!(to_bytes(c), c.map(crate::rounding::unit_to_byte), "{v:e}");
+        }
     }
 
     #[test]

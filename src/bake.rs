@@ -1213,11 +1213,18 @@ mod tests {
         }
     }
 
-    /// How many triangles claim each pixel centre (through the rasteriser's own tests).
-    fn claims(f: &Fragment, px_size: f64, width: usize, height: usize) -> Vec<u8> {
+    /// Every (triangle, pixel, edge weights) whose three edge tests (the rasteriser's own)
+    /// pass at the pixel centre, by brute force: every pixel against every triangle, in mesh
+    /// order.
+    fn brute_force(
+        f: &Fragment,
+        px_size: f64,
+        width: usize,
+        height: usize,
+        mut visit: impl FnMut(usize, usize, DVec2, DVec3),
+    ) {
         let (lo, hi) = f.outline.bounds();
         let top_left = DVec2::new(lo.x, hi.y);
-        let mut count = vec![0u8; width * height];
         for t in 0..f.mesh.triangles.len() {
             let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
                 continue;
@@ -1227,20 +1234,26 @@ mod tests {
                 let terms = tri.edges.map(|e| e.row_term(y));
                 for col in 0..width {
                     let p = pixel_centre(top_left, px_size, col, row);
-                    if (0..3).all(|k| tri.edges[k].weight(terms[k], p.x).is_some()) {
-                        count[row * width + col] += 1;
+                    let w = [0, 1, 2].map(|k| tri.edges[k].weight(terms[k], p.x));
+                    if let [Some(a), Some(b), Some(c)] = w {
+                        visit(t, row * width + col, p, DVec3::new(a, b, c));
                     }
                 }
             }
         }
+    }
+
+    /// How many triangles claim each pixel centre (through the rasteriser's own tests).
+    fn claims(f: &Fragment, px_size: f64, width: usize, height: usize) -> Vec<u8> {
+        let mut count = vec![0u8; width * height];
+        brute_force(f, px_size, width, height, |_, i, _, _| count[i] += 1);
         count
     }
 
-    #[test]
-    fn jittered_grid_is_covered_exactly_once() {
-        // A 10 × 10 grid over [0, 5]², vertices on pixel centres (px 0.125) or jittered,
-        // diagonals alternating; every interior centre must be claimed by exactly one triangle.
-        let px_size = 0.125;
+    /// A 10 × 10 grid over [0, 5]² (as plane positions and triangles), vertices jittered or
+    /// exactly on pixel centres of `px_size` (computed as the rasteriser does), diagonals
+    /// alternating and every other cell's triangles clockwise (orientation must not matter).
+    fn jittered_grid(px_size: f64) -> (Vec<DVec2>, Vec<[u32; 3]>) {
         let n = 10;
         let top_left = DVec2::new(0.0, 5.0);
         let mut plane = Vec::new();
@@ -1249,7 +1262,6 @@ mod tests {
                 let mut p = DVec2::new(i as f64 * 0.5, j as f64 * 0.5);
                 if i > 0 && i < n && j > 0 && j < n {
                     p = if (i + j) % 3 == 0 {
-                        // Exactly a pixel centre, computed as the rasteriser does.
                         pixel_centre(top_left, px_size, 4 * i, 40 - 4 * j)
                     } else {
                         p + 0.1 * DVec2::new((i as f64 * 7.3).sin(), (j as f64 * 3.1).cos())
@@ -1266,12 +1278,20 @@ mod tests {
                     triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
                     triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
                 } else {
-                    // Clockwise on purpose: orientation must not matter.
                     triangles.push([v(0, 0), v(0, 1), v(1, 0)]);
                     triangles.push([v(1, 0), v(0, 1), v(1, 1)]);
                 }
             }
         }
+        (plane, triangles)
+    }
+
+    #[test]
+    fn jittered_grid_is_covered_exactly_once() {
+        // A 10 × 10 grid over [0, 5]², vertices on pixel centres (px 0.125) or jittered,
+        // diagonals alternating; every interior centre must be claimed by exactly one triangle.
+        let px_size = 0.125;
+        let (plane, triangles) = jittered_grid(px_size);
         let mesh = Mesh {
             positions: plane.iter().map(|p| DVec3::new(p.x, 0.0, p.y)).collect(),
             triangles,
@@ -1288,35 +1308,7 @@ mod tests {
     /// plus slivers and triangles reaching outside it (overlapping the grid), each triangle
     /// with its own flat colour (`colour_of`) and texture coordinates that wrap.
     fn mixed_mesh(px_size: f64) -> (Mesh, Vec<DVec2>) {
-        let n = 10;
-        let top_left = DVec2::new(0.0, 5.0);
-        let mut plane = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let mut p = DVec2::new(i as f64 * 0.5, j as f64 * 0.5);
-                if i > 0 && i < n && j > 0 && j < n {
-                    p = if (i + j) % 3 == 0 {
-                        pixel_centre(top_left, px_size, 4 * i, 40 - 4 * j)
-                    } else {
-                        p + 0.1 * DVec2::new((i as f64 * 7.3).sin(), (j as f64 * 3.1).cos())
-                    };
-                }
-                plane.push(p);
-            }
-        }
-        let mut triangles = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let v = |a: usize, b: usize| ((j + b) * (n + 1) + i + a) as u32;
-                if (i + j) % 2 == 0 {
-                    triangles.push([v(0, 0), v(1, 0), v(1, 1)]);
-                    triangles.push([v(0, 0), v(1, 1), v(0, 1)]);
-                } else {
-                    triangles.push([v(0, 0), v(0, 1), v(1, 0)]);
-                    triangles.push([v(1, 0), v(0, 1), v(1, 1)]);
-                }
-            }
-        }
+        let (mut plane, mut triangles) = jittered_grid(px_size);
         let extra = [
             // Slivers: nearly horizontal, nearly vertical, and one along a pixel row.
             [(0.1, 0.2), (4.9, 0.2000001), (4.9, 0.3)],
@@ -1364,27 +1356,12 @@ mod tests {
         width: usize,
         height: usize,
     ) -> Vec<Option<(usize, DVec3)>> {
-        let (lo, hi) = f.outline.bounds();
-        let top_left = DVec2::new(lo.x, hi.y);
         let mut owner = vec![None; width * height];
-        for t in 0..f.mesh.triangles.len() {
-            let Some(tri) = RasterTri::new(&f.mesh, &f.plane, t, top_left, px_size, height) else {
-                continue;
-            };
-            for row in 0..height {
-                let y = top_left.y - (row as f64 + 0.5) * px_size;
-                let terms = tri.edges.map(|e| e.row_term(y));
-                for col in 0..width {
-                    let p = pixel_centre(top_left, px_size, col, row);
-                    let w = [0, 1, 2].map(|k| tri.edges[k].weight(terms[k], p.x));
-                    if let [Some(a), Some(b), Some(c)] = w
-                        && f.outline.contains(p)
-                    {
-                        owner[row * width + col] = Some((t, DVec3::new(a, b, c)));
-                    }
-                }
+        brute_force(f, px_size, width, height, |t, i, p, w| {
+            if f.outline.contains(p) {
+                owner[i] = Some((t, w));
             }
-        }
+        });
         owner
     }
 

@@ -223,6 +223,25 @@ pub(crate) struct Cut<'a> {
     pub pieces: Vec<CutPiece>,
 }
 
+/// Files triangle `t`, which lies in pieces `lo..=hi`, in the chunk's `lists`: `t` itself
+/// when it lies in one piece, else `t | CROSSED` in every piece it crosses (and `t` in
+/// `crossed`, to be split).
+fn file_triangle(
+    lists: &mut [Vec<u32>],
+    crossed: &mut Vec<u32>,
+    t: usize,
+    (lo, hi): (usize, usize),
+) {
+    if lo == hi {
+        lists[lo].push(t as u32);
+    } else {
+        crossed.push(t as u32);
+        for list in &mut lists[lo..=hi] {
+            list.push(t as u32 | CROSSED);
+        }
+    }
+}
+
 /// Cuts as [`cut_by_planes_tol`] describes, keeping the pieces as triangle lists over the
 /// splitter's vertices (the input's vertices, borrowed, plus the new ones).
 ///
@@ -245,15 +264,12 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
             let mut lists = vec![Vec::new(); n_pieces];
             let mut crossed = Vec::new();
             for t in c * CUT_CHUNK..((c + 1) * CUT_CHUNK).min(n) {
-                let (lo, hi) = crossed_planes(z_of(t), &h, tol);
-                if lo == hi {
-                    lists[lo].push(t as u32);
-                } else {
-                    crossed.push(t as u32);
-                    for list in &mut lists[lo..=hi] {
-                        list.push(t as u32 | CROSSED);
-                    }
-                }
+                file_triangle(
+                    &mut lists,
+                    &mut crossed,
+                    t,
+                    crossed_planes(z_of(t), &h, tol),
+                );
             }
             (lists, crossed)
         })
@@ -307,18 +323,11 @@ pub(crate) fn cut_core_labelled<'a>(
             for (i, &label) in labels.iter().enumerate() {
                 let t = c * chunk + i;
                 let whole = final_of.get(label as usize).filter(|_| label != u8::MAX);
-                let (lo, hi) = match whole {
+                let span = match whole {
                     Some(&j) if (j as usize) < n_pieces => (j as usize, j as usize),
                     _ => crossed_planes(z_of(t), &h, tol),
                 };
-                if lo == hi {
-                    lists[lo].push(t as u32);
-                } else {
-                    crossed.push(t as u32);
-                    for list in &mut lists[lo..=hi] {
-                        list.push(t as u32 | CROSSED);
-                    }
-                }
+                file_triangle(&mut lists, &mut crossed, t, span);
             }
             (lists, crossed)
         })

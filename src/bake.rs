@@ -352,12 +352,12 @@ fn plane_corners(mesh: &Mesh, plane: &[DVec2], t: usize) -> Option<[DVec2; 3]> {
     (area2 != 0.0 && area2.is_finite()).then_some(verts)
 }
 
-/// Slack of the row range, pixels: a row is tested when its centre is within this distance
-/// of the triangle's height range. Only rows whose centre `y` lies in `[y_min, y_max]` can
-/// be covered (on any other row no edge spans `y`, see [`RasterTri::columns`]); the slack is
-/// far above the rounding of the range arithmetic (about 10⁻¹³ px on a raster of some
-/// thousand pixels) and far below a pixel, so a triangle smaller than a pixel is binned and
-/// set up only where a row's centre line crosses it.
+/// Slack of the row and column ranges, pixels: a row is tested when its centre is within
+/// this distance of the triangle's height range (a column likewise for its width). Only rows
+/// whose centre `y` lies in `[y_min, y_max]` can be covered (on any other row no edge spans
+/// `y`); the slack is far above the rounding of the range arithmetic (about 10⁻¹³ px on a
+/// raster of some thousand pixels) and far below a pixel, so a triangle smaller than a pixel
+/// is binned and set up only where a row's centre line crosses it.
 const RANGE_SLACK_PX: f64 = 1e-6;
 
 /// The inclusive pixel rows whose centre may lie within the triangle's height range: row
@@ -372,14 +372,11 @@ fn row_range(
 ) -> Option<(usize, usize)> {
     let y_min = verts[0].y.min(verts[1].y).min(verts[2].y);
     let y_max = verts[0].y.max(verts[1].y).max(verts[2].y);
-    let first = ceil((top_left.y - y_max) / px_size - 0.5 - RANGE_SLACK_PX);
-    let last = floor((top_left.y - y_min) / px_size - 0.5 + RANGE_SLACK_PX);
-    let max_row = height as f64 - 1.0;
-    // Also None for NaN bounds (every comparison false).
-    if !(last >= 0.0 && first <= max_row && first <= last) {
-        return None;
-    }
-    Some((first.max(0.0) as usize, last.min(max_row) as usize))
+    centre_range(
+        (top_left.y - y_max) / px_size,
+        (top_left.y - y_min) / px_size,
+        height,
+    )
 }
 
 /// The inclusive pixel columns whose centre may lie within the triangle's width range:
@@ -394,13 +391,24 @@ fn col_range(
 ) -> Option<(usize, usize)> {
     let x_min = verts[0].x.min(verts[1].x).min(verts[2].x);
     let x_max = verts[0].x.max(verts[1].x).max(verts[2].x);
-    let first = ceil((x_min - top_left.x) / px_size - 0.5 - RANGE_SLACK_PX);
-    let last = floor((x_max - top_left.x) / px_size - 0.5 + RANGE_SLACK_PX);
-    let max_col = width as f64 - 1.0;
-    if !(last >= 0.0 && first <= max_col && first <= last) {
+    centre_range(
+        (x_min - top_left.x) / px_size,
+        (x_max - top_left.x) / px_size,
+        width,
+    )
+}
+
+/// The pixels `k` in `0..n` whose centre `k + ½` lies in `[lo, hi]` (pixel units) within
+/// [`RANGE_SLACK_PX`]: `⌈lo − ½ − s⌉ ≤ k ≤ ⌊hi − ½ + s⌋`, clamped; None when none is left
+/// (also for NaN bounds: every comparison is false).
+fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
+    let first = ceil(lo - 0.5 - RANGE_SLACK_PX);
+    let last = floor(hi - 0.5 + RANGE_SLACK_PX);
+    let max = n as f64 - 1.0;
+    if !(last >= 0.0 && first <= max && first <= last) {
         return None;
     }
-    Some((first.max(0.0) as usize, last.min(max_col) as usize))
+    Some((first.max(0.0) as usize, last.min(max) as usize))
 }
 
 /// Triangles at most this many columns wide have their row spans found by testing every

@@ -21,6 +21,9 @@
 //! - Vertex colours (`v x y z r g b`) are kept; values above 1 mean a 0–255 scale and are
 //!   divided by 255. If only some vertices carry colours, colours are dropped with a warning.
 //! - A missing or unreadable MTL or texture is a warning; the load goes on.
+//! - The textures of the material libraries named in the first 64 KiB (where exporters write
+//!   `mtllib`) are decoded beside the parse of the geometry, and taken from there when the
+//!   materials are built; any other texture is decoded then. The result is the same either way.
 
 use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
@@ -79,15 +82,51 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
             .collect();
         Ok((names, map))
     };
-    // The parallel reader gives tobj's models; what it declines (invalid UTF-8, the forms
-    // the prescan rewrites, any error), the prescan and tobj read, and word the error of.
-    let models = match fast_models(bytes, loader) {
+    // The textures named near the top of the file are decoded beside the parse (they are
+    // looked up there when the materials are built, see `Prefetched`).
+    let mut prefetched = Prefetched::default();
+    let parsed = rayon::in_place_scope(|scope| {
+        scope.spawn(|_| prefetched = prefetch_textures(bytes, &dir));
+        parse_models(path, bytes, loader, &libs, &mtl_warnings, &mut warnings)
+    });
+    let models = parsed?;
+    warnings.extend(mtl_warnings.into_inner());
+    let libs = libs.into_inner();
+
+    let (mesh, objects) = merge_models(&models, &libs, prefetched, &mut warnings);
+    check_mesh(path, &mesh)?;
+    Ok((
+        Loaded {
+            mesh,
+            warnings,
+            ..Loaded::default()
+        },
+        objects,
+    ))
+}
+
+/// The models of the OBJ text `bytes` (`path` names it in errors): the parallel reader's, or
+/// when it declines (invalid UTF-8, the forms the prescan rewrites, any error) the prescan's
+/// and tobj's, which word the error. `libs` and `mtl_warnings` are the material loader's
+/// (cleared before tobj reads again).
+fn parse_models<ML>(
+    path: &Path,
+    bytes: &[u8],
+    loader: ML,
+    libs: &RefCell<Vec<MtlMaterial>>,
+    mtl_warnings: &RefCell<Vec<String>>,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<tobj::Model>>
+where
+    ML: Fn(&Path) -> tobj::MTLLoadResult + Copy,
+{
+    Ok(match fast_models(bytes, loader) {
         Some(models) => models,
         None => {
             libs.borrow_mut().clear();
             mtl_warnings.borrow_mut().clear();
             let text = String::from_utf8_lossy(bytes);
-            let text = prescan(&text, &mut warnings).map_err(|m| Error::bad_model(path, m))?;
+            let text = prescan(&text, warnings).map_err(|m| Error::bad_model(path, m))?;
             // `..Default::default()` covers the fields tobj adds behind its optional features.
             #[allow(clippy::needless_update)]
             let options = tobj::LoadOptions {
@@ -101,20 +140,48 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
                 .map_err(|e| Error::bad_model(path, format!("not a readable OBJ file: {e}")))?
                 .0
         }
-    };
-    warnings.extend(mtl_warnings.into_inner());
-    let libs = libs.into_inner();
+    })
+}
 
-    let (mesh, objects) = merge_models(&models, &libs, &mut warnings);
-    check_mesh(path, &mesh)?;
-    Ok((
-        Loaded {
-            mesh,
-            warnings,
-            ..Loaded::default()
-        },
-        objects,
-    ))
+/// Bytes at the head of an OBJ file searched for `mtllib` statements whose textures are
+/// decoded beside the parse: exporters write them on the first lines.
+const PREFETCH_HEAD: usize = 64 << 10;
+
+/// Textures decoded ahead, by resolved file: the decoding's result and the warnings it gave.
+/// Only a cache: a material takes its texture from here when its file is here (as if decoded
+/// at that moment, warnings included), and decodes it itself otherwise.
+type Prefetched = HashMap<PathBuf, (Result<Texture, String>, Vec<String>)>;
+
+/// The `map_Kd` textures of the material libraries named by `mtllib` lines in the first
+/// [`PREFETCH_HEAD`] bytes of the OBJ text `bytes` (libraries looked up in `dir`, as the
+/// loader does), decoded in parallel. Whatever goes wrong here (a missing library, a bad
+/// image) is only left out or recorded: the loader meets it again and words it then.
+fn prefetch_textures(bytes: &[u8], dir: &Path) -> Prefetched {
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(PREFETCH_HEAD)]);
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut ignored = Vec::new();
+    for line in head.lines() {
+        let mut words = line.split_whitespace();
+        if words.next() != Some("mtllib") {
+            continue;
+        }
+        let lib = line.split_once(' ').unwrap_or_default().1.trim();
+        for m in load_mtl_libs(dir, Path::new(lib), &mut ignored) {
+            if let Some(file) = m.map_kd.as_deref().and_then(|n| resolve(&m.dir, n))
+                && !files.contains(&file)
+            {
+                files.push(file);
+            }
+        }
+    }
+    files
+        .into_par_iter()
+        .map(|file| {
+            let mut warnings = Vec::new();
+            let texture = texture::load_file(&file, MAX_TEXTURE_SIDE, &mut warnings);
+            (file, (texture, warnings))
+        })
+        .collect()
 }
 
 /// One `newmtl` block of an MTL file, with the folder its file names are relative to.
@@ -472,6 +539,7 @@ fn resolve(dir: &Path, name: &str) -> Option<PathBuf> {
 fn build_material(
     m: &MtlMaterial,
     cache: &mut HashMap<PathBuf, Option<Arc<Texture>>>,
+    prefetched: &mut Prefetched,
     warnings: &mut Vec<String>,
 ) -> Material {
     let mut texture = None;
@@ -486,7 +554,14 @@ fn build_material(
                 texture = cache
                     .entry(file.clone())
                     .or_insert_with(|| {
-                        match texture::load_file(&file, MAX_TEXTURE_SIDE, warnings) {
+                        let decoded = match prefetched.remove(&file) {
+                            Some((texture, given)) => {
+                                warnings.extend(given);
+                                texture
+                            }
+                            None => texture::load_file(&file, MAX_TEXTURE_SIDE, warnings),
+                        };
+                        match decoded {
                             Ok(t) => Some(Arc::new(t)),
                             Err(e) => {
                                 warnings.push(format!(
@@ -527,6 +602,7 @@ fn build_material(
 fn merge_models(
     models: &[tobj::Model],
     libs: &[MtlMaterial],
+    mut prefetched: Prefetched,
     warnings: &mut Vec<String>,
 ) -> (Mesh, Vec<Object>) {
     let any_uv = models.iter().any(|m| has_uvs(&m.mesh));
@@ -554,7 +630,7 @@ fn merge_models(
         let key = lib.map(|_| m.material_id.unwrap_or(0));
         let mat_index = *slot.entry(key).or_insert_with(|| {
             materials.push(match lib {
-                Some(l) => build_material(l, &mut cache, warnings),
+                Some(l) => build_material(l, &mut cache, &mut prefetched, warnings),
                 None => Material::default(),
             });
             (materials.len() - 1) as u32
@@ -669,6 +745,61 @@ mod tests {
         let tex = mat.texture.as_ref().unwrap();
         assert_eq!((tex.width, tex.height), (4, 2));
         assert!(m.has_texture());
+    }
+
+    #[test]
+    fn prefetched_textures_load_as_late_decoded_ones() {
+        // Two materials, one with a good texture, one with a broken one: the same OBJ with its
+        // `mtllib` on the first line (textures decoded beside the parse) and after 64 KiB of
+        // comments (decoded when the materials are built) loads the same, warnings included.
+        let d = test_dir("obj-prefetch");
+        fs::write(
+            d.join("tex.png"),
+            png_bytes(3, 5, |x, y| [x as u8 * 40, y as u8 * 30, 7, 255]),
+        )
+        .unwrap();
+        fs::write(d.join("broken.png"), b"\x89PNG not really").unwrap();
+        fs::write(
+            d.join("m.mtl"),
+            "newmtl good\nmap_Kd tex.png\nnewmtl bad\nmap_Kd broken.png\n",
+        )
+        .unwrap();
+        let body = format!(
+            "{QUAD}vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl good\nf 1/1 2/2 3/3\nusemtl bad\nf 1/1 3/3 4/4\n"
+        );
+        let comments = "# padding\n".repeat(PREFETCH_HEAD / 10 + 1);
+        fs::write(d.join("early.obj"), format!("mtllib m.mtl\n{body}")).unwrap();
+        fs::write(
+            d.join("late.obj"),
+            format!("{comments}mtllib m.mtl\n{body}"),
+        )
+        .unwrap();
+        let early_bytes = fs::read(d.join("early.obj")).unwrap();
+        let late_bytes = fs::read(d.join("late.obj")).unwrap();
+        assert_eq!(prefetch_textures(&early_bytes, &d).len(), 2);
+        assert!(prefetch_textures(&late_bytes, &d).is_empty());
+        let early = load(&d.join("early.obj")).unwrap();
+        let late = load(&d.join("late.obj")).unwrap();
+        assert_eq!(early.warnings, late.warnings);
+        assert_eq!(early.warnings.len(), 1, "{:?}", early.warnings);
+        assert!(
+            early.warnings[0].contains("broken.png"),
+            "{:?}",
+            early.warnings
+        );
+        let (a, b) = (&early.mesh, &late.mesh);
+        assert_eq!(a.triangles, b.triangles);
+        assert_eq!(a.tri_material, b.tri_material);
+        assert_eq!(a.materials.len(), 2);
+        let tex = |m: &Mesh| {
+            m.materials[0]
+                .texture
+                .as_ref()
+                .map(|t| (t.width, t.height, t.rgba.clone()))
+        };
+        assert_eq!(tex(a), tex(b));
+        assert_eq!(tex(a).map(|t| (t.0, t.1)), Some((3, 5)));
+        assert!(a.materials[1].texture.is_none() && b.materials[1].texture.is_none());
     }
 
     #[test]

@@ -300,22 +300,33 @@ fn floats<'a>(
 }
 
 /// The integer of a corner part as `isize::from_str` reads it (an optional sign, then
-/// decimal digits), or `None`.
+/// decimal digits), or `None` (also for `i64::MIN`, which tobj is left to read).
 fn parse_index(part: &[u8]) -> Option<i64> {
     let (negative, digits) = match part {
         [b'-', rest @ ..] => (true, rest),
         [b'+', rest @ ..] => (false, rest),
         _ => (false, part),
     };
-    if digits.is_empty() || !digits.iter().all(u8::is_ascii_digit) {
+    if digits.is_empty() {
         return None;
     }
-    // Up to 18 digits cannot overflow an i64; longer ones are checked.
+    // Up to 18 digits cannot overflow an i64 (one pass: check and accumulate); longer ones
+    // are checked.
     let x = if digits.len() <= 18 {
-        digits.iter().fold(0i64, |x, &d| x * 10 + (d - b'0') as i64)
+        let mut x = 0i64;
+        for &d in digits {
+            let v = d.wrapping_sub(b'0');
+            if v > 9 {
+                return None;
+            }
+            x = x * 10 + v as i64;
+        }
+        x
     } else {
         digits.iter().try_fold(0i64, |x, &d| {
-            x.checked_mul(10)?.checked_add((d - b'0') as i64)
+            let v = d.wrapping_sub(b'0');
+            (v <= 9).then_some(())?;
+            x.checked_mul(10)?.checked_add(v as i64)
         })?
     };
     Some(if negative { -x } else { x })
@@ -333,32 +344,23 @@ fn corner(
     max_index: &mut [usize; 3],
 ) -> Option<[u32; 3]> {
     let mut out = [MISSING; 3];
-    let w = word.as_bytes();
-    let (mut k, mut at) = (0usize, 0usize);
-    loop {
-        let end = w[at..]
-            .iter()
-            .position(|&b| b == b'/')
-            .map_or(w.len(), |p| at + p);
-        let part = &w[at..end];
-        if !part.is_empty() {
-            let slot = out.get_mut(k)?;
-            let x = parse_index(part)?;
-            if x < 0 {
-                relative.push((i, k, seen[k] + x));
-                *slot = 0;
-            } else if x > 0 {
-                let x = usize::try_from(x).ok()?;
-                max_index[k] = max_index[k].max(x);
-                *slot = u32::try_from(x - 1).ok()?;
-            } else {
-                return None;
-            }
+    // Empty parts (`1//3`, a trailing `/`) are absent; a fourth part with digits is an error.
+    for (k, part) in word.as_bytes().split(|&b| b == b'/').enumerate() {
+        if part.is_empty() {
+            continue;
         }
-        if end == w.len() {
-            break;
+        let slot = out.get_mut(k)?;
+        let x = parse_index(part)?;
+        if x < 0 {
+            relative.push((i, k, seen[k] + x));
+            *slot = 0;
+        } else if x > 0 {
+            let x = usize::try_from(x).ok()?;
+            max_index[k] = max_index[k].max(x);
+            *slot = u32::try_from(x - 1).ok()?;
+        } else {
+            return None;
         }
-        (k, at) = (k + 1, end + 1);
     }
     Some(out)
 }
@@ -803,6 +805,66 @@ mod tests {
     /// (bad numbers, indices 0, past the end or before the start, empty faces, objects and
     /// materials anywhere, odd spacing): the fast reader either declines or gives tobj's
     /// models, and it declines every text tobj rejects.
+    #[test]
+    fn corner_indices_read_as_isize_from_str() {
+        let cases = [
+            "0",
+            "7",
+            "+7",
+            "-7",
+            "-",
+            "+",
+            "",
+            "007",
+            "1a",
+            "a1",
+            "--1",
+            "+-1",
+            " 1",
+            "1 ",
+            "123456789012345678",
+            "-123456789012345678",
+            "1234567890123456789",
+            "9223372036854775807",
+            "-9223372036854775808",
+            "9223372036854775808",
+            "99999999999999999999",
+            "12/3",
+            "\u{663}",
+        ];
+        for c in cases {
+            // i64::MIN alone is declined (its magnitude overflows before the sign is applied);
+            // the reader then leaves the file to tobj.
+            let expect = c
+                .parse::<isize>()
+                .ok()
+                .map(|x| x as i64)
+                .filter(|&x| x != i64::MIN);
+            assert_eq!(parse_index(c.as_bytes()), expect, "{c:?}");
+        }
+        let corner_of = |w: &str| {
+            let (mut rel, mut max) = (Vec::new(), [0usize; 3]);
+            corner(w, 4, [10, 20, 30], &mut rel, &mut max).map(|c| (c, rel, max))
+        };
+        assert_eq!(corner_of("3/5/7"), Some(([2, 4, 6], vec![], [3, 5, 7])));
+        assert_eq!(
+            corner_of("3//7/"),
+            Some(([2, MISSING, 6], vec![], [3, 0, 7]))
+        );
+        assert_eq!(
+            corner_of("-1/2"),
+            Some(([0, 1, MISSING], vec![(4, 0, 9)], [0, 2, 0]))
+        );
+        for bad in ["1/2/3/4", "0", "1/0", "1/x", "/"] {
+            let expect = if bad == "/" {
+                Some(([MISSING; 3], vec![], [0; 3]))
+            } else {
+                None
+            };
+            assert_eq!(corner_of(bad), expect, "{bad:?}");
+        }
+    }
+
     #[test]
     fn same_as_tobj_on_random_texts() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;

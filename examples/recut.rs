@@ -2,7 +2,7 @@
 //! the sample vase scaled to about N triangles, repeated for a profiler:
 //! `cargo run --release --example recut -- [N] [RUNS] [angles]` (default 101,200 triangles,
 //! 40 runs, without the corner-angle error). Prints the CPU time (all threads) and wall time
-//! per re-cut, and a checksum of the output (fragment count, triangles, L2) to compare builds.
+//! per re-cut (and of its segmentation and unroll apart), and a checksum of the output (fragment count, triangles, L2) to compare builds.
 use potroll::bench::cpu_ns;
 use potroll::params::Params;
 use potroll::synth;
@@ -21,9 +21,17 @@ fn main() {
     let prep = potroll::pipeline::prepare("vase", loaded, &params).expect("prepare");
     let (c0, w0) = (cpu_ns(), Instant::now());
     let mut last = None;
+    // CPU ns and wall s of the segmentation alone, summed over the runs.
+    let (mut seg_cpu, mut seg_wall) = (0u64, 0.0f64);
+    // The fastest re-cut's wall time (less sensitive to a busy host than the mean).
+    let mut best = f64::INFINITY;
     for _ in 0..runs {
+        let (c1, w1) = (cpu_ns(), Instant::now());
         let seg = potroll::pipeline::segment(&prep, &params).expect("segment");
+        seg_cpu += cpu_ns() - c1;
+        seg_wall += w1.elapsed().as_secs_f64();
         let un = potroll::pipeline::unroll_all_with(&prep, &seg, &params, angles);
+        best = best.min(w1.elapsed().as_secs_f64());
         last = Some((seg, un));
     }
     let (cpu, wall) = (cpu_ns() - c0, w0.elapsed());
@@ -34,6 +42,15 @@ fn main() {
         if angles { "" } else { " L2" },
         cpu as f64 / (runs as f64 * 1e6),
         wall.as_secs_f64() * 1e3 / runs as f64
+    );
+    let per = |ns: f64| ns / (runs.max(1) as f64 * 1e6);
+    println!(
+        "  segment {:.2} ms CPU, {:.2} ms wall; unroll {:.2} ms CPU, {:.2} ms wall; fastest re-cut {:.2} ms wall",
+        per(seg_cpu as f64),
+        per(seg_wall * 1e9),
+        per((cpu - seg_cpu) as f64),
+        per((wall.as_secs_f64() - seg_wall) * 1e9),
+        best * 1e3
     );
     if let Some((seg, un)) = last {
         let tris: usize = un.fragments.iter().map(|f| f.mesh.triangles.len()).sum();

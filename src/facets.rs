@@ -14,7 +14,7 @@
 
 use crate::frustum::Frustum;
 use crate::mesh::Mesh;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use serde::Serialize;
 
 /// What was left out of one segment.
@@ -63,6 +63,91 @@ pub(crate) fn drop_tilted_used(
     frustum: &Frustum,
     max_deg: f64,
 ) -> (Mesh, Tilted, Option<KeptOf>) {
+    drop_tilted_known(piece, frustum, max_deg, None)
+}
+
+/// What the tilt test needs of one triangle with corners `a, b, c` (local coordinates),
+/// whatever the frustum: with `n = (b − a) × (c − a)` and `c_xy = (a + b + c)_xy`, the dot
+/// `n_xy · c_xy`, `n_z`, `|n|²` and `|c_xy|`, each computed as [`drop_tilted_owned`]'s test
+/// computes it (the same bits), so that the test of a triangle left whole by the cuts can
+/// read them from its wall triangle's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TiltTerms {
+    ndc: f64,
+    nz: f64,
+    n2: f64,
+    l: f64,
+}
+
+impl TiltTerms {
+    /// The terms of the triangle `a, b, c`.
+    #[inline]
+    pub fn of(a: DVec3, b: DVec3, c: DVec3) -> TiltTerms {
+        let n = (b - a).cross(c - a);
+        let cxy = (a + b + c).truncate();
+        TiltTerms {
+            ndc: n.truncate().dot(cxy),
+            nz: n.z,
+            n2: n.length_squared(),
+            l: cxy.length(),
+        }
+    }
+
+    /// The terms of every triangle of `mesh` (in parallel; `TiltTerms::default()`, never
+    /// left out, for one with a corner index out of range).
+    pub fn of_mesh(mesh: &Mesh) -> Vec<TiltTerms> {
+        use rayon::prelude::*;
+        mesh.triangles
+            .par_iter()
+            .with_min_len(PAR_MIN / 2)
+            .map(|tri| {
+                let [a, b, c] = tri.map(|v| mesh.positions.get(v as usize).copied());
+                match (a, b, c) {
+                    (Some(a), Some(b), Some(c)) => TiltTerms::of(a, b, c),
+                    _ => TiltTerms::default(),
+                }
+            })
+            .collect()
+    }
+
+    /// Is the triangle left out of a frustum of generator `g` (`g2 = |g|²`) at the squared
+    /// cosine limit `cos2`? `cos θ = |n · N'| / (|n| |N'|)` with `N' = (g.x c_xy, −|c_xy| g.y)`
+    /// (`|N'| = |c_xy| |g|`), compared squared: `(g.x n_xy·c_xy − |c_xy| g.y n_z)² <
+    /// cos² |n|² |c_xy|² |g|²`. Not for a degenerate triangle (no normal), a centroid on the
+    /// axis, or a generator without a finite, positive length.
+    ///
+    /// The caller tests `g2` once (`0 < g2 < ∞`); here `0 < x < ∞` is `x > 0` and finite, and
+    /// the tests are combined without branches (the product of an unusable triangle may be
+    /// NaN, which its flags then outweigh).
+    #[inline]
+    fn dropped(&self, g: DVec2, g2: f64, cos2: f64) -> bool {
+        let TiltTerms { ndc, nz, n2, l } = *self;
+        let inf = f64::INFINITY;
+        let usable = (n2 > 0.0) & (n2 < inf) & (l > 0.0) & (l < inf);
+        let dot = g.x * ndc - l * g.y * nz;
+        usable & (dot * dot < cos2 * n2 * l * l * g2)
+    }
+}
+
+/// Tilt terms known before the test: triangle `t` of the piece is triangle `origin[t]` of a
+/// mesh whose [`TiltTerms`] are `terms` (same corners, same order; `origin[t] ≥ terms.len()`,
+/// e.g. `u32::MAX`, for one it does not have). Used only when `origin` has one entry per
+/// triangle of the piece.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct KnownTilt<'a> {
+    pub origin: &'a [u32],
+    pub terms: &'a [TiltTerms],
+}
+
+/// [`drop_tilted_used`], reading the tilt terms of the triangles `known` has from it instead
+/// of computing them from the piece's corners (the same terms, so the same result bit for
+/// bit).
+pub(crate) fn drop_tilted_known(
+    piece: Mesh,
+    frustum: &Frustum,
+    max_deg: f64,
+    known: Option<KnownTilt>,
+) -> (Mesh, Tilted, Option<KeptOf>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
         return (piece, Tilted::default(), None);
     }
@@ -71,11 +156,14 @@ pub(crate) fn drop_tilted_used(
     } else {
         max_deg.to_radians().cos()
     };
-    // cos θ = |n·N'| / (|n| |N'|) with N' = (g.x c_xy, −|c_xy| g.y) (|N'| = |c_xy| |g|, c the
-    // centroid): compared squared, with one square root per facet.
+    let known = known.filter(|k| k.origin.len() == piece.triangles.len());
     let g = frustum.top - frustum.bottom;
     let (g2, cos2) = (g.length_squared(), cos_max * cos_max);
-    let dropped = |t: usize| -> bool {
+    if !(g2 > 0.0 && g2 < f64::INFINITY) {
+        // No generator to stand across.
+        return (piece, Tilted::default(), None);
+    }
+    let computed = |t: usize| -> bool {
         let Some(tri) = piece.triangles.get(t) else {
             return false;
         };
@@ -83,27 +171,33 @@ pub(crate) fn drop_tilted_used(
         let (Some(a), Some(b), Some(c)) = (a, b, c) else {
             return false;
         };
-        let n = (b - a).cross(c - a);
-        let n2 = n.length_squared();
-        let cxy = (a + b + c).truncate();
-        let l = cxy.length();
-        let usable = n2 > 0.0 && n2.is_finite() && l > 0.0 && l.is_finite() && g2 > 0.0;
-        if !usable || !g2.is_finite() {
-            return false;
+        TiltTerms::of(a, b, c).dropped(g, g2, cos2)
+    };
+    // The flags of the triangles `start..start + out.len()`, in one loop.
+    let job = |start: usize, out: &mut [bool]| match known {
+        Some(k) => {
+            for ((i, o), &w) in out.iter_mut().enumerate().zip(&k.origin[start..]) {
+                *o = match k.terms.get(w as usize) {
+                    Some(terms) => terms.dropped(g, g2, cos2),
+                    None => computed(start + i),
+                };
+            }
         }
-        let dot = g.x * n.truncate().dot(cxy) - l * g.y * n.z;
-        dot * dot < cos2 * n2 * l * l * g2
+        None => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = computed(start + i);
+            }
+        }
     };
-    let drop: Vec<bool> = if piece.triangles.len() >= PAR_MIN {
+    let mut drop = vec![false; piece.triangles.len()];
+    if drop.len() >= PAR_MIN {
         use rayon::prelude::*;
-        (0..piece.triangles.len())
-            .into_par_iter()
-            .with_min_len(PAR_MIN / 2)
-            .map(dropped)
-            .collect()
+        drop.par_chunks_mut(PAR_MIN / 2)
+            .enumerate()
+            .for_each(|(c, out)| job(c * (PAR_MIN / 2), out));
     } else {
-        (0..piece.triangles.len()).map(dropped).collect()
-    };
+        job(0, &mut drop);
+    }
     let mut tilted = Tilted::default();
     for (t, _) in drop.iter().enumerate().filter(|(_, d)| **d) {
         tilted.triangles += 1;
@@ -134,7 +228,6 @@ fn tilt_cos(piece: &Mesh, t: usize, frustum: &Frustum) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec2;
 
     /// One facet at azimuth 0, radius 10: normal along `n` (unit), spanning 1 unit.
     fn facet(n: DVec3) -> Mesh {
@@ -228,5 +321,41 @@ mod tests {
             assert_eq!(verts, (0..3 * kept).collect::<Vec<_>>(), "{max_deg}");
             assert_eq!(ta.triangles, (n - kept) as usize);
         }
+    }
+
+    /// Reading the tilt terms of a mesh the piece's triangles come from gives the result of
+    /// computing them (some triangles known, some not, some known from another order).
+    #[test]
+    fn known_tilt_terms_drop_the_same_facets() {
+        let cone = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(10.0, 7.0),
+        };
+        let facets: Vec<Mesh> = (0..24)
+            .map(|k| {
+                let a = (k as f64 * 4.0).to_radians();
+                facet(DVec3::new(a.cos(), 0.3 * a.sin(), a.sin()))
+            })
+            .collect();
+        let piece = Mesh::join(&facets.iter().collect::<Vec<_>>());
+        let n = piece.triangles.len();
+        // The "wall": the piece's triangles in reverse order, so origin[t] = n − 1 − t.
+        let terms: Vec<TiltTerms> = TiltTerms::of_mesh(&piece).into_iter().rev().collect();
+        let origin: Vec<u32> = (0..n)
+            .map(|t| if t % 5 == 3 { u32::MAX } else { (n - 1 - t) as u32 })
+            .collect();
+        let known = KnownTilt {
+            origin: &origin,
+            terms: &terms,
+        };
+        for max_deg in [-1.0, 0.0, 20.0, 41.0, 60.0, 89.0] {
+            let (a, ta, ka) = drop_tilted_known(piece.clone(), &cone, max_deg, Some(known));
+            let (b, tb, kb) = drop_tilted_used(piece.clone(), &cone, max_deg);
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{max_deg}");
+            assert_eq!(ta, tb);
+            assert_eq!(ka, kb);
+        }
+        let (_, some, _) = drop_tilted_known(piece.clone(), &cone, 30.0, Some(known));
+        assert!(some.triangles > 0 && some.triangles < n);
     }
 }

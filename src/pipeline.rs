@@ -111,6 +111,9 @@ pub struct Prepared {
     /// degenerate), computed once: a re-cut's measurements read them for the triangles no
     /// cut splits.
     pub wall_area3: Vec<f64>,
+    /// The tilt terms of every triangle of `wall`, computed once: a re-cut's tilt test reads
+    /// them for the triangles no cut splits.
+    pub wall_tilt: Vec<crate::facets::TiltTerms>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
@@ -256,7 +259,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     // The wall is selected beside the side views (both read only the body): "views" is the
     // wall time of both, "side" the selection's own.
     let views_start = Instant::now();
-    let (views, ((wall, wall_terms, wall_azimuths, wall_area3), side_ms)) = rayon::join(
+    let (views, ((wall, wall_terms, wall_azimuths, wall_area3, wall_tilt), side_ms)) = rayon::join(
         || render_side_views(body, params.view_px.max(16)),
         || {
             timed(|| {
@@ -273,7 +276,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                     clear_tol,
                 };
                 let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
-                (wall, terms, azimuths, area3)
+                let tilt = crate::facets::TiltTerms::of_mesh(&wall);
+                (wall, terms, azimuths, area3, tilt)
             })
         },
     );
@@ -312,6 +316,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_terms,
         wall_azimuths,
         wall_area3,
+        wall_tilt,
         raw_curve,
         curve,
         warnings,
@@ -782,8 +787,12 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         .enumerate()
         .filter_map(|(k, ((piece, used, origin), frustum))| {
             let frustum = frustum?;
+            let known = own_wall.then_some(crate::facets::KnownTilt {
+                origin: &origin,
+                terms: &prep.wall_tilt,
+            });
             let (piece, tilted, kept) =
-                crate::facets::drop_tilted_used(piece, &frustum, params.max_tilt_deg);
+                crate::facets::drop_tilted_known(piece, &frustum, params.max_tilt_deg, known);
             let (used, origin) = match kept {
                 _ if !own_wall => (Vec::new(), Vec::new()),
                 None => (used, origin),

@@ -454,14 +454,31 @@ pub(crate) fn sane_tolerance(tol: f64) -> f64 {
 /// The planes `lo..hi` of the sorted heights `h` that a triangle with corner heights `z`
 /// strictly crosses (see [`cut_by_planes_tol`]); the planes below `lo` have it above them.
 /// `lo == hi`: it crosses none and lies whole in piece `lo`.
+///
+/// Both ends are counts of a prefix of `h` (the predicates `c ≤ min z + tol` and
+/// `c < max z − tol` hold on a prefix of sorted heights): up to [`COUNT_MAX`] planes they are
+/// counted over all of `h` without branches (a binary search mispredicts about every other
+/// step), beyond by binary search; the same numbers.
 #[inline]
 pub(crate) fn crossed_planes(z: [f64; 3], h: &[f64], tol: f64) -> (usize, usize) {
     let zmin = z[0].min(z[1]).min(z[2]);
     let zmax = z[0].max(z[1]).max(z[2]);
-    let lo = h.partition_point(|&c| c <= zmin + tol);
-    let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
-    (lo, hi)
+    let (below, under) = (zmin + tol, zmax - tol);
+    let (lo, hi) = if h.len() <= COUNT_MAX {
+        h.iter().fold((0, 0), |(lo, hi), &c| {
+            (lo + (c <= below) as usize, hi + (c < under) as usize)
+        })
+    } else {
+        (
+            h.partition_point(|&c| c <= below),
+            h.partition_point(|&c| c < under),
+        )
+    };
+    (lo, hi.max(lo))
 }
+
+/// Plane counts up to which [`crossed_planes`] counts instead of searching.
+const COUNT_MAX: usize = 32;
 
 /// [`cut_core`] of the triangles `only` of `aligned` (all of them when `None`), in the order
 /// given.
@@ -543,6 +560,40 @@ mod tests {
         assert_eq!(a.triangles, b.triangles);
         assert_eq!(a.tri_material, b.tri_material);
         assert!(a.triangles.len() < m.triangles.len());
+    }
+
+    /// The counted plane ranges are the binary searches' (duplicate heights, infinities,
+    /// heights on a corner, NaN corners), for few planes and many.
+    #[test]
+    fn crossed_planes_counts_as_it_searches() {
+        let search = |z: [f64; 3], h: &[f64], tol: f64| {
+            let zmin = z[0].min(z[1]).min(z[2]);
+            let zmax = z[0].max(z[1]).max(z[2]);
+            let lo = h.partition_point(|&c| c <= zmin + tol);
+            let hi = h.partition_point(|&c| c < zmax - tol).max(lo);
+            (lo, hi)
+        };
+        let mut rng = SplitMix(11);
+        for n in [0, 1, 2, 6, COUNT_MAX, COUNT_MAX + 1, 80] {
+            let mut cuts: Vec<f64> = (0..n).map(|_| (rng.uniform() * 20.0).round() / 2.0).collect();
+            if n > 3 {
+                cuts[1] = f64::INFINITY;
+                cuts[2] = f64::NAN;
+            }
+            let h = plane_heights(&cuts);
+            for _ in 0..2000 {
+                let mut z = [0.0; 3].map(|_| (rng.uniform() * 24.0 - 2.0).round() / 2.0);
+                if rng.uniform() < 0.3 {
+                    z[0] += rng.gauss();
+                }
+                if rng.uniform() < 0.02 {
+                    z[1] = f64::NAN;
+                }
+                for tol in [0.0, 0.25, 1e-9] {
+                    assert_eq!(crossed_planes(z, &h, tol), search(z, &h, tol), "{z:?} {h:?}");
+                }
+            }
+        }
     }
 
     /// The parallel diagonal is that of `Mesh::bounds`, with and without NaN coordinates

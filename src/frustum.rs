@@ -233,9 +233,25 @@ impl MomentSums {
     /// The moments of the triangles `terms[i]` labelled `labels[i] < n`, one set per label
     /// (`n` of them; other labels are skipped). Two passes, like [`MomentSums::of_tris`].
     pub fn of_labelled(terms: &[TriTerms], labels: &[u32], n: usize) -> Vec<MomentSums> {
+        let mut labels = labels.iter();
+        MomentSums::of_labelling(terms, n, |_, _| labels.next().copied().unwrap_or(u32::MAX)).0
+    }
+
+    /// [`MomentSums::of_labelled`] with the labels given by `label(i, &terms[i])` as the first
+    /// pass reaches each triangle (called once per triangle, in order), returned beside the
+    /// moments: one pass fewer over `terms` than labelling them first. The same sums in the
+    /// same order, so the same bits.
+    pub fn of_labelling(
+        terms: &[TriTerms],
+        n: usize,
+        mut label: impl FnMut(usize, &TriTerms) -> u32,
+    ) -> (Vec<MomentSums>, Vec<u32>) {
         let mut out = vec![MomentSums::default(); n];
         let mut first = vec![DVec2::ZERO; n];
-        for (t, &k) in terms.iter().zip(labels) {
+        let mut labels = Vec::with_capacity(terms.len());
+        for (i, t) in terms.iter().enumerate() {
+            let k = label(i, t);
+            labels.push(k);
             let Some(s) = out.get_mut(k as usize) else {
                 continue;
             };
@@ -254,7 +270,7 @@ impl MomentSums {
                 s.area = 0.0;
             }
         }
-        for (t, &k) in terms.iter().zip(labels) {
+        for (t, &k) in terms.iter().zip(&labels) {
             if let Some(s) = out.get_mut(k as usize)
                 && t.usable
                 && s.area > 0.0
@@ -262,7 +278,7 @@ impl MomentSums {
                 accumulate_centred(&mut s.m2, t, s.mean);
             }
         }
-        out
+        (out, labels)
     }
 
     /// The moments of the union of the two sets (see the type's docs).

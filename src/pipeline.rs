@@ -489,17 +489,15 @@ impl<'a> RawPass<'a> {
             .enumerate()
             .map(|(c, chunk)| {
                 let mut crossed = Vec::new();
-                let labels: Vec<u32> = chunk
-                    .iter()
-                    .enumerate()
-                    .map(|(i, t)| match whole_piece(t, &heights, tol) {
+                // Labelled as the moments' first pass reaches each triangle.
+                let (sums, labels) =
+                    MomentSums::of_labelling(chunk, n, |i, t| match whole_piece(t, &heights, tol) {
                         Some(k) => k as u32,
                         None => {
                             crossed.push((c * SUM_CHUNK + i) as u32);
                             u32::MAX
                         }
-                    })
-                    .collect();
+                    });
                 let small = if keep_labels {
                     labels
                         .iter()
@@ -508,7 +506,7 @@ impl<'a> RawPass<'a> {
                 } else {
                     Vec::new()
                 };
-                (MomentSums::of_labelled(chunk, &labels, n), crossed, small)
+                (sums, crossed, small)
             })
             .collect();
         let mut whole = vec![MomentSums::default(); n];

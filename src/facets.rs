@@ -342,7 +342,13 @@ mod tests {
         // The "wall": the piece's triangles in reverse order, so origin[t] = n − 1 − t.
         let terms: Vec<TiltTerms> = TiltTerms::of_mesh(&piece).into_iter().rev().collect();
         let origin: Vec<u32> = (0..n)
-            .map(|t| if t % 5 == 3 { u32::MAX } else { (n - 1 - t) as u32 })
+            .map(|t| {
+                if t % 5 == 3 {
+                    u32::MAX
+                } else {
+                    (n - 1 - t) as u32
+                }
+            })
             .collect();
         let known = KnownTilt {
             origin: &origin,

@@ -490,14 +490,15 @@ impl<'a> RawPass<'a> {
             .map(|(c, chunk)| {
                 let mut crossed = Vec::new();
                 // Labelled as the moments' first pass reaches each triangle.
-                let (sums, labels) =
-                    MomentSums::of_labelling(chunk, n, |i, t| match whole_piece(t, &heights, tol) {
+                let (sums, labels) = MomentSums::of_labelling(chunk, n, |i, t| {
+                    match whole_piece(t, &heights, tol) {
                         Some(k) => k as u32,
                         None => {
                             crossed.push((c * SUM_CHUNK + i) as u32);
                             u32::MAX
                         }
-                    });
+                    }
+                });
                 let small = if keep_labels {
                     labels
                         .iter()

@@ -575,7 +575,9 @@ mod tests {
         };
         let mut rng = SplitMix(11);
         for n in [0, 1, 2, 6, COUNT_MAX, COUNT_MAX + 1, 80] {
-            let mut cuts: Vec<f64> = (0..n).map(|_| (rng.uniform() * 20.0).round() / 2.0).collect();
+            let mut cuts: Vec<f64> = (0..n)
+                .map(|_| (rng.uniform() * 20.0).round() / 2.0)
+                .collect();
             if n > 3 {
                 cuts[1] = f64::INFINITY;
                 cuts[2] = f64::NAN;
@@ -590,7 +592,11 @@ mod tests {
                     z[1] = f64::NAN;
                 }
                 for tol in [0.0, 0.25, 1e-9] {
-                    assert_eq!(crossed_planes(z, &h, tol), search(z, &h, tol), "{z:?} {h:?}");
+                    assert_eq!(
+                        crossed_planes(z, &h, tol),
+                        search(z, &h, tol),
+                        "{z:?} {h:?}"
+                    );
                 }
             }
         }

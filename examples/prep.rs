@@ -71,6 +71,12 @@ fn main() {
             .flat_map(|x| x.to_le_bytes())
             .for_each(&mut eat);
         println!("views+curve checksum {hash:016x}");
+        let rows = potroll::views::render_side_gradients(prep.body(), params.view_px);
+        let same = potroll::curve::gradient_curve_of_rows(&rows) == curve;
+        println!(
+            "curve shaded straight into row sums: {}",
+            if same { "same" } else { "DIFFERENT" }
+        );
         for _ in 0..runs {
             let (t, c) = (Instant::now(), cpu_ms());
             let views = potroll::views::render_side_views(prep.body(), params.view_px);
@@ -80,6 +86,11 @@ fn main() {
             let _ = potroll::curve::gradient_curve(&views);
             push("curve only wall", t.elapsed().as_secs_f64() * 1e3);
             push("curve only cpu", cpu_ms() - c);
+            let (t, c) = (Instant::now(), cpu_ms());
+            let rows = potroll::views::render_side_gradients(prep.body(), params.view_px);
+            let _ = potroll::curve::gradient_curve_of_rows(&rows);
+            push("rows+curve wall", t.elapsed().as_secs_f64() * 1e3);
+            push("rows+curve cpu", cpu_ms() - c);
         }
     }
     println!("{model}: medians of {runs} runs, ms");

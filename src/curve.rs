@@ -24,7 +24,7 @@
 //! which is independent of the radius, but it also amplifies noise in the few-pixel rows near
 //! the foot and the rim. [`gradient_curve`] keeps the paper's sum as the main curve.
 
-use crate::views::{SideViews, View};
+use crate::views::{SideGradients, SideViews, View};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -58,7 +58,7 @@ impl GradientCurve {
 pub fn gradient_curve(views: &SideViews) -> GradientCurve {
     let rows = row_gradients(views);
     let raw: Vec<f64> = rows.iter().map(|r| r.sum).collect();
-    finish(views, &rows, raw)
+    finish(|row| views.row_height(row), &rows, raw)
 }
 
 /// The width-normalised variant: each row's summed `|Gx|` divided by its number of interior
@@ -76,18 +76,61 @@ pub fn gradient_curve_per_width(views: &SideViews) -> GradientCurve {
             }
         })
         .collect();
-    finish(views, &rows, raw)
+    finish(|row| views.row_height(row), &rows, raw)
 }
 
-/// What one image row (top-first index) contributes, summed over the views.
-#[derive(Clone, Copy, Debug, Default)]
-struct RowGradient {
+/// What one image row (top-first index) contributes: of one view, or summed over the views.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RowGradient {
     /// Σ |Gx| over the interior pixels.
-    sum: f64,
+    pub sum: f64,
     /// Number of interior pixels.
-    interior: usize,
+    pub interior: usize,
     /// Does the pot cover any pixel of this row?
-    covered: bool,
+    pub covered: bool,
+}
+
+/// The luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B` of an 8-bit colour, in f32 (the one
+/// expression both the RGBA path and the side views' own shading use, so they agree bit for
+/// bit).
+#[inline(always)]
+pub(crate) fn luma(r: u8, g: u8, b: u8) -> f32 {
+    0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32
+}
+
+/// Σ |Gx| over the interior pixels of the middle row of three (`up`, `mid`, `down`: the
+/// luminance of rows `y − 1`, `y`, `y + 1`, with their masks), and the number of interior
+/// pixels: columns `1..w−1` whose 3×3 neighbourhood is all covered. The rows have the same
+/// length `w ≥ 3` (shorter rows give `(0, 0)`); `column` and `inside` are scratch buffers.
+/// Uncovered pixels may hold any finite luminance: they never reach the sum.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sobel_row(
+    [up, mid, down]: [&[f32]; 3],
+    [mup, mmid, mdown]: [&[bool]; 3],
+    column: &mut Vec<f32>,
+    inside: &mut Vec<bool>,
+) -> (f64, usize) {
+    let w = mid.len();
+    if w < 3 {
+        return (0.0, 0);
+    }
+    let (up, down, mup, mmid, mdown) = (&up[..w], &down[..w], &mup[..w], &mmid[..w], &mdown[..w]);
+    // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
+    column.clear();
+    column.extend((0..w).map(|x| up[x] + 2.0 * mid[x] + down[x]));
+    inside.clear();
+    inside.extend((0..w).map(|x| mup[x] && mmid[x] && mdown[x]));
+    // Summed in locals, in column order. No branch per pixel: an outside pixel adds +0.0,
+    // which leaves the sum (never −0.0) as it is, so the sum is the branching loop's bit for
+    // bit.
+    let (mut sum, mut interior) = (0.0f64, 0usize);
+    for x in 1..w - 1 {
+        let ok = inside[x - 1] & inside[x] & inside[x + 1];
+        let g = f64::from((column[x + 1] - column[x - 1]).abs());
+        sum += if ok { g } else { 0.0 };
+        interior += usize::from(ok);
+    }
+    (sum, interior)
 }
 
 /// Per image row (row 0 = top), the gradient summed over every view.
@@ -95,13 +138,31 @@ fn row_gradients(views: &SideViews) -> Vec<RowGradient> {
     let height = views.views.first().map_or(0, |v| v.height as usize);
     let mut rows = vec![RowGradient::default(); height];
     for view in &views.views {
-        for (acc, r) in rows.iter_mut().zip(view_row_gradients(view)) {
-            acc.sum += r.sum;
-            acc.interior += r.interior;
-            acc.covered |= r.covered;
-        }
+        add_view(&mut rows, &view_row_gradients(view));
     }
     rows
+}
+
+/// Adds one view's rows into the running sums `acc` (views are added in azimuth order, each
+/// row's sum starting from `+0.0`).
+fn add_view(acc: &mut [RowGradient], view: &[RowGradient]) {
+    for (acc, r) in acc.iter_mut().zip(view) {
+        acc.sum += r.sum;
+        acc.interior += r.interior;
+        acc.covered |= r.covered;
+    }
+}
+
+/// [`gradient_curve`] from the row gradients that the side views' own shading summed
+/// ([`crate::views::render_side_gradients`], no image kept): the same curve bit for bit, as
+/// the rows are the same numbers added in the same order.
+pub fn gradient_curve_of_rows(g: &SideGradients) -> GradientCurve {
+    let mut rows = vec![RowGradient::default(); g.height];
+    for view in &g.views {
+        add_view(&mut rows, view);
+    }
+    let raw: Vec<f64> = rows.iter().map(|r| r.sum).collect();
+    finish(|row| g.row_height(row), &rows, raw)
 }
 
 /// Rows per band of [`view_row_gradients`] (the unit of parallel work).
@@ -110,7 +171,7 @@ const BAND_ROWS: usize = 32;
 /// Per image row of one view, Σ |Gx| over its interior pixels. Rows are done in bands of
 /// [`BAND_ROWS`] in parallel; a band converts to luminance only the rows it reads (its own and
 /// one either side) into a buffer its thread reuses, so no image-sized array is made.
-fn view_row_gradients(view: &View) -> Vec<RowGradient> {
+pub(crate) fn view_row_gradients(view: &View) -> Vec<RowGradient> {
     let (w, h) = (view.width as usize, view.height as usize);
     let mut rows = vec![RowGradient::default(); h];
     if view.mask.len() < w * h || view.rgba.len() < w * h * 4 || w == 0 {
@@ -127,7 +188,7 @@ fn view_row_gradients(view: &View) -> Vec<RowGradient> {
             luma.extend(
                 rgba[first * w * 4..(last + 1) * w * 4]
                     .chunks_exact(4)
-                    .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32),
+                    .map(|p| self::luma(p[0], p[1], p[2])),
             );
             for (k, row) in band.iter_mut().enumerate() {
                 let y = y0 + k;
@@ -142,31 +203,27 @@ fn view_row_gradients(view: &View) -> Vec<RowGradient> {
                 // Offsets of the rows above, at and below y: in `luma` and in `mask`.
                 let (up, mid, down) = ((y - 1 - first) * w, (y - first) * w, (y + 1 - first) * w);
                 let (mup, mmid, mdown) = ((y - 1) * w, y * w, (y + 1) * w);
-                // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
-                column.clear();
-                column.extend((0..w).map(|x| luma[up + x] + 2.0 * luma[mid + x] + luma[down + x]));
-                inside.clear();
-                inside.extend((0..w).map(|x| mask[mup + x] && mask[mmid + x] && mask[mdown + x]));
-                // Summed in locals (in the same order), not through `row`, which the compiler
-                // would store back on every pixel.
-                // No branch per pixel: an outside pixel adds +0.0, which leaves the sum (never
-                // −0.0) as it is, so the sum is the branching loop's bit for bit.
-                let (mut sum, mut interior) = (0.0f64, 0usize);
-                for x in 1..w - 1 {
-                    let ok = inside[x - 1] & inside[x] & inside[x + 1];
-                    let g = f64::from((column[x + 1] - column[x - 1]).abs());
-                    sum += if ok { g } else { 0.0 };
-                    interior += usize::from(ok);
-                }
-                row.sum = sum;
-                row.interior = interior;
+                (row.sum, row.interior) = sobel_row(
+                    [
+                        &luma[up..up + w],
+                        &luma[mid..mid + w],
+                        &luma[down..down + w],
+                    ],
+                    [
+                        &mask[mup..mup + w],
+                        &mask[mmid..mmid + w],
+                        &mask[mdown..mdown + w],
+                    ],
+                    column,
+                    inside,
+                );
             }
         },
     );
     rows
 }
 /// Keeps the covered rows, orders them bottom to top and normalises by the maximum.
-fn finish(views: &SideViews, rows: &[RowGradient], raw: Vec<f64>) -> GradientCurve {
+fn finish(row_height: impl Fn(usize) -> f64, rows: &[RowGradient], raw: Vec<f64>) -> GradientCurve {
     let covered: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].covered).collect();
     // The pot covers rows first..=last (top-first); with no silhouette keep every row.
     let (first, last) = match (covered.first(), covered.last()) {
@@ -182,7 +239,7 @@ fn finish(views: &SideViews, rows: &[RowGradient], raw: Vec<f64>) -> GradientCur
     let scale = if raw_max > 0.0 { 1.0 / raw_max } else { 0.0 };
     let (mut heights, mut values) = (Vec::new(), Vec::new());
     for row in kept.rev() {
-        heights.push(views.row_height(row));
+        heights.push(row_height(row));
         values.push(raw[row] * scale);
     }
     GradientCurve {

@@ -24,7 +24,7 @@
 
 use crate::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::bake::{Baked, bake, texel_size};
-use crate::curve::{GradientCurve, gradient_curve};
+use crate::curve::{GradientCurve, gradient_curve_of_rows};
 use crate::cuts::{auto_threshold, find_cuts, smooth_curve};
 use crate::distortion::{Distortion, Measured, summarize_parts};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
@@ -43,7 +43,7 @@ use crate::segment::{
 };
 use crate::split::assemble;
 use crate::unroll::{Fragment, KnownTriangles, unroll_measured_known};
-use crate::views::render_side_views;
+use crate::views::render_side_gradients;
 use crate::{Error, Result};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -254,10 +254,11 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     });
     let body = without_handles.as_ref().unwrap_or(&aligned);
     // The wall is selected beside the side views (both read only the body): "views" is the
-    // wall time of both, "side" the selection's own.
+    // wall time of both, "side" the selection's own. The views are shaded straight into the
+    // curve's row sums (no image is kept); "curve" is their sum over the views.
     let views_start = Instant::now();
     let (views, ((wall, wall_terms, wall_azimuths, wall_area3), side_ms)) = rayon::join(
-        || render_side_views(body, params.view_px.max(16)),
+        || render_side_gradients(body, params.view_px.max(16)),
         || {
             timed(|| {
                 let wall = select_side(body, params.side, CAP_ANGLE_DEG);
@@ -279,7 +280,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     );
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
-    let raw_curve = timings.time("curve", || gradient_curve(&views));
+    let raw_curve = timings.time("curve", || gradient_curve_of_rows(&views));
     if raw_curve.raw_max <= 0.0 {
         let why = if !mesh.has_texture() && mesh.colors.is_empty() {
             "the model has no texture and no vertex colours"

@@ -27,6 +27,7 @@
 //! are rendered in parallel (rayon), so no work is shared between threads and nothing is
 //! allocated per pixel.
 
+use crate::curve::{RowGradient, sobel_row};
 use crate::mesh::{Mesh, Shade, Texture};
 use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec3;
@@ -81,6 +82,50 @@ impl SideViews {
     pub fn row_height(&self, row: usize) -> f64 {
         let h = self.views.first().map_or(0, |v| v.height as usize);
         self.h_bottom + (h - 1 - row) as f64 * self.px_size
+    }
+}
+
+/// What the gradient curve needs of the four views, without the images: per view (in
+/// [`AZIMUTHS_DEG`] order) and image row (row 0 = top), the Sobel sum of
+/// [`crate::curve`] over the row's interior pixels, and the mapping from rows to heights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SideGradients {
+    pub views: [Vec<RowGradient>; 4],
+    /// Image rows (of every view).
+    pub height: usize,
+    /// Height `h` (local z) of the centre of image row `height-1` (the bottom row).
+    pub h_bottom: f64,
+    /// Model units per pixel (same horizontally and vertically).
+    pub px_size: f64,
+}
+
+impl SideGradients {
+    /// Height at the centre of image row `row` (row 0 = top): [`SideViews::row_height`].
+    pub fn row_height(&self, row: usize) -> f64 {
+        self.h_bottom + (self.height - 1 - row) as f64 * self.px_size
+    }
+}
+
+/// The row gradients of the four views that [`render_side_views`] would render, computed
+/// strip by strip as the pixels are shaded, so that no image is kept: each strip shades the
+/// luminance of one view at a time into a buffer its thread reuses and sums `|Gx|` over its
+/// rows whose neighbours are in the strip; the first and last row of a strip need a row of
+/// the strip beside it, so every strip keeps its first two and last two rows (luminance and
+/// mask) and those rows are summed once all strips are done. The luminance is that of the
+/// RGBA path's bytes (each channel rounded to 8 bits first) and every sum has the same terms
+/// in the same order, so [`crate::curve::gradient_curve_of_rows`] of the result equals
+/// [`crate::curve::gradient_curve`] of the rendered views bit for bit.
+pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
+    let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
+    let ([v0, v180], [v90, v270]) = rayon::join(
+        || pair_gradients(aligned, &frame, Pair::Zero),
+        || pair_gradients(aligned, &frame, Pair::Ninety),
+    );
+    SideGradients {
+        views: [v0, v90, v180, v270],
+        height: frame.height,
+        h_bottom: frame.h_bottom,
+        px_size: frame.px,
     }
 }
 
@@ -267,6 +312,145 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
     }
     let (beta_front, beta_back) = pair.azimuths_deg();
     (front.into_view(beta_front), back.into_view(beta_back))
+}
+
+/// One strip's share of [`pair_gradients`], per view (front, back).
+#[derive(Default)]
+struct StripGradients {
+    /// The strip's rows; the first and the last are completed afterwards.
+    rows: [Vec<RowGradient>; 2],
+    /// The image rows kept: the strip's first two and last two (fewer when it is short).
+    edge_ys: Vec<usize>,
+    /// Their luminance and mask, `edge_ys.len()` rows of `w` each.
+    edge_luma: [Vec<f32>; 2],
+    edge_mask: [Vec<bool>; 2],
+}
+
+/// The row gradients of the front and the back view of `pair` (see
+/// [`render_side_gradients`]).
+fn pair_gradients(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> [Vec<RowGradient>; 2] {
+    let (w, h) = (frame.width, frame.height);
+    if w == 0 {
+        return [
+            vec![RowGradient::default(); h],
+            vec![RowGradient::default(); h],
+        ];
+    }
+    let screen: Vec<DVec3> = mesh
+        .positions
+        .par_iter()
+        .map(|&p| frame.project(p, pair))
+        .collect();
+    let bins = bin_triangles(mesh, &screen, w, h);
+    let strips: Vec<StripGradients> = bins
+        .par_iter()
+        .enumerate()
+        .map_init(StripBuffers::default, |buffers, (s, bin)| {
+            let row0 = s * STRIP_ROWS;
+            let strip = StripFrame {
+                row0,
+                rows: STRIP_ROWS.min(h - row0),
+                w,
+                h,
+            };
+            rasterise_strip(&screen, mesh, bin, &strip, buffers);
+            let StripBuffers {
+                near_hit,
+                far_hit,
+                tris,
+                luma,
+                mask,
+                column,
+                inside,
+                ..
+            } = buffers;
+            let rows = strip.rows;
+            let mut out = StripGradients {
+                edge_ys: (0..rows)
+                    .filter(|&r| r < 2 || r + 2 >= rows)
+                    .map(|r| row0 + r)
+                    .collect(),
+                ..StripGradients::default()
+            };
+            for v in 0..2 {
+                let hit = if v == 0 { &near_hit[..] } else { &far_hit[..] };
+                shade_strip_luma(tris, hit, &strip, v == 1, luma, mask);
+                out.rows[v] = strip_row_gradients(&strip, luma, mask, column, inside);
+                for &y in &out.edge_ys {
+                    let r = (y - row0) * w;
+                    out.edge_luma[v].extend_from_slice(&luma[r..r + w]);
+                    out.edge_mask[v].extend_from_slice(&mask[r..r + w]);
+                }
+            }
+            out
+        })
+        .collect();
+    let (mut column, mut inside) = (Vec::with_capacity(w), Vec::with_capacity(w));
+    std::array::from_fn(|v| {
+        let mut rows: Vec<RowGradient> = strips
+            .iter()
+            .flat_map(|s| s.rows[v].iter().copied())
+            .collect();
+        // Image row `y` of view `v`, kept by its strip.
+        let edge = |y: usize| -> Option<(&[f32], &[bool])> {
+            let s = strips.get(y / STRIP_ROWS)?;
+            let i = s.edge_ys.iter().position(|&e| e == y)?;
+            Some((
+                s.edge_luma[v].get(i * w..(i + 1) * w)?,
+                s.edge_mask[v].get(i * w..(i + 1) * w)?,
+            ))
+        };
+        for s in 0..strips.len() {
+            let (row0, n) = (s * STRIP_ROWS, STRIP_ROWS.min(h - s * STRIP_ROWS));
+            // The strip's first and last row (one row when the strip has only one).
+            for y in [row0, row0 + n - 1]
+                .into_iter()
+                .take(if n == 1 { 1 } else { 2 })
+            {
+                if y == 0 || y + 1 >= h || !rows[y].covered {
+                    continue;
+                }
+                if let (Some(a), Some(b), Some(c)) = (edge(y - 1), edge(y), edge(y + 1)) {
+                    (rows[y].sum, rows[y].interior) =
+                        sobel_row([a.0, b.0, c.0], [a.1, b.1, c.1], &mut column, &mut inside);
+                }
+            }
+        }
+        rows
+    })
+}
+
+/// The row gradients of a strip's rows from its luminance and mask (`rows × w`, the strip's
+/// rows): covered or not for every row, the sum for the rows with both neighbours inside the
+/// strip (the first and the last row are left at 0).
+fn strip_row_gradients(
+    strip: &StripFrame,
+    luma: &[f32],
+    mask: &[bool],
+    column: &mut Vec<f32>,
+    inside: &mut Vec<bool>,
+) -> Vec<RowGradient> {
+    let (w, h, row0, rows) = (strip.w, strip.h, strip.row0, strip.rows);
+    (0..rows)
+        .map(|r| {
+            let y = row0 + r;
+            let covered = mask[r * w..(r + 1) * w].contains(&true);
+            let mut g = RowGradient {
+                covered,
+                ..RowGradient::default()
+            };
+            if covered && y > 0 && y + 1 < h && r > 0 && r + 1 < rows {
+                let (up, mid, down) = ((r - 1) * w, r * w, (r + 1) * w);
+                (g.sum, g.interior) = sobel_row(
+                    [&luma[up..mid], &luma[mid..down], &luma[down..down + w]],
+                    [&mask[up..mid], &mask[mid..down], &mask[down..down + w]],
+                    column,
+                    inside,
+                );
+            }
+            g
+        })
+        .collect()
 }
 
 /// Triangles per chunk of [`bin_triangles`] (the unit of parallel work).
@@ -544,6 +728,12 @@ struct StripBuffers<'a> {
     near_hit: Vec<u32>,
     far_hit: Vec<u32>,
     tris: Vec<TriSetup<'a>>,
+    /// One view of the strip shaded to luminance, and its mask ([`shade_strip_luma`]).
+    luma: Vec<f32>,
+    mask: Vec<bool>,
+    /// Scratch rows of [`sobel_row`].
+    column: Vec<f32>,
+    inside: Vec<bool>,
 }
 
 /// Z-buffers the triangles of `bin` into the strip. A fragment is a pixel centre of a
@@ -564,6 +754,7 @@ fn rasterise_strip<'a>(
         near_hit,
         far_hit,
         tris,
+        ..
     } = buffers;
     near.clear();
     near.resize(rows * w, f64::NEG_INFINITY);
@@ -648,11 +839,50 @@ fn shade_strip(
             let out = r * w + if mirrored { w - 1 - x } else { x };
             let p = &mut rgba[out * 4..out * 4 + 4];
             for k in 0..3 {
-                // `round` of a value in 0..=255 (or NaN → 0): adding ½ is exact in f64 and the
-                // cast truncates (NaN → 0), which is `f32::round` here without the libm call.
-                p[k] = ((c[k].clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8;
+                p[k] = channel_byte(c[k]);
             }
             p[3] = 255;
+            mask[out] = true;
+        }
+    }
+}
+
+/// A colour channel in 0..1 as a byte: `round(255·clamp(c, 0, 1))`, NaN → 0. Adding ½ is
+/// exact in f64 and the cast truncates (NaN → 0), which is `f32::round` here without the libm
+/// call.
+#[inline(always)]
+fn channel_byte(c: f32) -> u8 {
+    ((c.clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8
+}
+
+/// [`shade_strip`] to luminance: each covered pixel gets the luminance
+/// ([`crate::curve`]'s weights) of the bytes [`shade_strip`] would write, uncovered ones 0;
+/// `luma` and `mask` are resized to the strip (`rows × w`, the back view mirrored).
+fn shade_strip_luma(
+    tris: &[TriSetup],
+    hit: &[u32],
+    strip: &StripFrame,
+    mirrored: bool,
+    luma: &mut Vec<f32>,
+    mask: &mut Vec<bool>,
+) {
+    let w = strip.w;
+    luma.clear();
+    luma.resize(hit.len(), 0.0);
+    mask.clear();
+    mask.resize(hit.len(), false);
+    for (r, row) in hit.chunks_exact(w).enumerate() {
+        let y = strip.row0 + r;
+        for (x, &k) in row.iter().enumerate() {
+            let Some(s) = tris.get(k as usize) else {
+                continue;
+            };
+            // As in `shade_strip`: offsets within the image, exact through u32.
+            let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
+            let c = s.paint.rgb(s, kx, ky);
+            let out = r * w + if mirrored { w - 1 - x } else { x };
+            luma[out] =
+                crate::curve::luma(channel_byte(c[0]), channel_byte(c[1]), channel_byte(c[2]));
             mask[out] = true;
         }
     }
@@ -675,6 +905,47 @@ mod tests {
             texture_size: (512, 256),
         };
         revolve(&spec, paint)
+    }
+
+    /// `n` triangles scattered at random in a box, triangle `t` of flat colour
+    /// [`soup_colour`]`(t)` (its own material).
+    fn random_soup(n: usize) -> Mesh {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut mesh = Mesh::default();
+        for t in 0..n {
+            let centre = DVec3::new(rnd() * 40.0 - 20.0, rnd() * 40.0 - 20.0, rnd() * 50.0);
+            for _ in 0..3 {
+                let d = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 24.0;
+                mesh.positions.push(centre + d);
+            }
+            let v = 3 * t as u32;
+            mesh.triangles.push([v, v + 1, v + 2]);
+            mesh.tri_material.push(t as u32);
+        }
+        mesh.materials = Arc::new(
+            (0..n)
+                .map(|t| crate::mesh::Material {
+                    name: format!("t{t}"),
+                    base_color: {
+                        let [r, g, b] = soup_colour(t);
+                        [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
+                    },
+                    texture: None,
+                })
+                .collect(),
+        );
+        mesh
+    }
+
+    /// The colour of triangle `t` of [`random_soup`].
+    fn soup_colour(t: usize) -> [u8; 3] {
+        [t as u8 + 1, 250 - t as u8, 7 * t as u8]
     }
 
     fn pixel(v: &View, x: usize, y: usize) -> [u8; 4] {
@@ -820,38 +1091,8 @@ mod tests {
     /// no pixel centre lies within rounding of an edge and no two depths tie).
     #[test]
     fn paired_views_match_a_brute_force_render_of_each_view() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
         let n = 40;
-        let mut mesh = Mesh::default();
-        for t in 0..n {
-            let centre = DVec3::new(rnd() * 40.0 - 20.0, rnd() * 40.0 - 20.0, rnd() * 50.0);
-            for _ in 0..3 {
-                let d = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 24.0;
-                mesh.positions.push(centre + d);
-            }
-            let v = 3 * t as u32;
-            mesh.triangles.push([v, v + 1, v + 2]);
-            mesh.tri_material.push(t as u32);
-        }
-        let colour = |t: usize| [t as u8 + 1, 250 - t as u8, 7 * t as u8];
-        mesh.materials = Arc::new(
-            (0..n)
-                .map(|t| crate::mesh::Material {
-                    name: format!("t{t}"),
-                    base_color: {
-                        let [r, g, b] = colour(t);
-                        [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
-                    },
-                    texture: None,
-                })
-                .collect(),
-        );
+        let mesh = random_soup(n);
         let sv = render_side_views(&mesh, 72);
         let mut covered = 0;
         for v in &sv.views {
@@ -890,7 +1131,7 @@ mod tests {
                         }
                     }
                     let expect = best.map_or([0, 0, 0, 0], |(_, t)| {
-                        let [r, g, b] = colour(t);
+                        let [r, g, b] = soup_colour(t);
                         [r, g, b, 255]
                     });
                     assert_eq!(pixel(v, x, y), expect, "view {beta}, pixel ({x}, {y})");
@@ -902,6 +1143,70 @@ mod tests {
         // The test means something: a good share of the pixels is covered.
         let total: usize = sv.views.iter().map(|v| v.mask.len()).sum();
         assert!(8 * covered > total, "{covered} of {total} pixels covered");
+    }
+
+    /// The row gradients shaded straight from the z-buffer must be those of the rendered RGBA
+    /// views, bit for bit, view by view and row by row, and so must the curve: on a textured
+    /// pot (the texture path) and a soup of flat-coloured triangles (the barycentric path), at
+    /// image heights whose last strip has 1, 8 or all 32 rows, on a plate (fewer rows than
+    /// asked) and on an empty mesh.
+    #[test]
+    fn row_gradients_shaded_straight_equal_those_of_the_rgba_views() {
+        let paint = |phi: f64, h: f64| {
+            if ((h / 7.0) as i32 + (phi * 5.0) as i32) % 2 == 0 {
+                [200, 30, 40]
+            } else {
+                [20, 180, 90 + (h as u8 % 50)]
+            }
+        };
+        let spec = PotSpec {
+            profile: vec![
+                DVec2::new(0.0, 20.0),
+                DVec2::new(30.0, 34.0),
+                DVec2::new(60.0, 15.0),
+            ],
+            around: 96,
+            rings_per_span: 12,
+            base: true,
+            texture_size: (256, 128),
+        };
+        let pot = revolve(&spec, &paint);
+        let soup = random_soup(40);
+        let plate = cylinder(100.0, 4.0, 64, &paint);
+        let cases: [(&str, &Mesh, &[u32]); 4] = [
+            ("pot", &pot, &[65, 72, 96, 97, 256]),
+            ("soup", &soup, &[65, 72]),
+            ("plate", &plate, &[100]),
+            ("empty", &Mesh::default(), &[64]),
+        ];
+        for (name, mesh, sizes) in cases {
+            for &px in sizes {
+                let sv = render_side_views(mesh, px);
+                let g = render_side_gradients(mesh, px);
+                assert_eq!(g.height, sv.views[0].height as usize, "{name} {px}");
+                assert_eq!((g.h_bottom, g.px_size), (sv.h_bottom, sv.px_size));
+                for (i, v) in sv.views.iter().enumerate() {
+                    let rows = crate::curve::view_row_gradients(v);
+                    assert_eq!(
+                        g.views[i], rows,
+                        "{name} at {px} px, view {}",
+                        v.azimuth_deg
+                    );
+                }
+                let (a, b) = (
+                    crate::curve::gradient_curve(&sv),
+                    crate::curve::gradient_curve_of_rows(&g),
+                );
+                assert_eq!(a, b, "{name} at {px} px");
+                let bits = |c: &crate::curve::GradientCurve| -> Vec<u64> {
+                    c.values.iter().map(|v| v.to_bits()).collect()
+                };
+                assert_eq!(bits(&a), bits(&b));
+                if name != "empty" {
+                    assert!(a.raw_max > 0.0, "{name} at {px} px has no gradient");
+                }
+            }
+        }
     }
 
     /// Benchmark, not a test: `cargo test --lib views::tests::bench -- --ignored --nocapture`.

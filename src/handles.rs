@@ -222,16 +222,11 @@ pub(crate) fn detect_handles_welded(
             &own
         }
     };
-    let mut whole = UnionFind::new(weld.count);
+    // (The candidates have valid triangles: an invalid one's offset is −∞.)
     let mut cand = UnionFind::new(weld.count);
     for (t, tri) in aligned.triangles.iter().enumerate() {
-        if tris[t].is_none() {
-            continue;
-        }
-        let [a, b, c] = tri.map(|v| weld.id[v as usize]);
-        whole.union(a, b);
-        whole.union(b, c);
         if offset[t] > weak {
+            let [a, b, c] = tri.map(|v| weld.id[v as usize]);
             cand.union(a, b);
             cand.union(b, c);
         }
@@ -267,7 +262,20 @@ pub(crate) fn detect_handles_welded(
     }
 
     // Separate parts: the largest by area is the body; a smaller one that touches a handle
-    // and covers few sectors is taken whole.
+    // and covers few sectors is taken whole. With no handle so far no part touches one, so
+    // nothing more can be flagged and there is nothing to group: the mesh's connectivity (a
+    // union–find pass over every triangle) is only built when a handle was found.
+    if !out.flagged.contains(&true) {
+        return out;
+    }
+    let mut whole = UnionFind::new(weld.count);
+    for (t, tri) in aligned.triangles.iter().enumerate() {
+        if tris[t].is_some() {
+            let [a, b, c] = tri.map(|v| weld.id[v as usize]);
+            whole.union(a, b);
+            whole.union(b, c);
+        }
+    }
     // Parts by root, in order of first appearance (`slot[root]`).
     let whole_root: Vec<u32> = (0..n)
         .map(|t| {

@@ -142,16 +142,6 @@ pub(crate) fn interior_boundary_edges_welded(
     for i in 0..n_weld {
         start[i + 1] += start[i];
     }
-    let mut fill = start.clone();
-    let mut entries = vec![[0u32; 3]; start[n_weld]];
-    for tri in aligned.triangles.iter().filter(usable) {
-        for k in 0..3 {
-            if let Some((a, b, v, w)) = edge(tri, k) {
-                entries[fill[a as usize]] = [b, v, w];
-                fill[a as usize] += 1;
-            }
-        }
-    }
     let (lo, hi) = aligned
         .positions
         .iter()
@@ -163,22 +153,41 @@ pub(crate) fn interior_boundary_edges_welded(
         let z = aligned.positions[v as usize].z;
         z > lo + margin && z < hi - margin
     };
-    let open = |e: &[u32; 3]| inside(e[1]) && inside(e[2]);
+    // Per edge its upper welded end and, side by side, whether both its own (unwelded) ends
+    // are away from the rim and the foot: 5 bytes an edge, not the 12 of the ends themselves.
+    let mut fill = start.clone();
+    let mut upper = vec![0u32; start[n_weld]];
+    let mut open = vec![false; start[n_weld]];
+    for tri in aligned.triangles.iter().filter(usable) {
+        for k in 0..3 {
+            if let Some((a, b, v, w)) = edge(tri, k) {
+                let i = fill[a as usize];
+                upper[i] = b;
+                open[i] = inside(v) && inside(w);
+                fill[a as usize] += 1;
+            }
+        }
+    }
     (0..n_weld)
         .into_par_iter()
         .map(|a| {
-            let bucket = &entries[start[a]..start[a + 1]];
+            let (bucket, opens) = (
+                &upper[start[a]..start[a + 1]],
+                &open[start[a]..start[a + 1]],
+            );
             if bucket.len() <= 32 {
                 bucket
                     .iter()
-                    .filter(|e| bucket.iter().filter(|f| f[0] == e[0]).count() == 1 && open(e))
+                    .zip(opens)
+                    .filter(|&(e, &o)| o && bucket.iter().filter(|&f| f == e).count() == 1)
                     .count()
             } else {
-                let mut sorted = bucket.to_vec();
-                sorted.sort_unstable_by_key(|e| e[0]);
+                let mut sorted: Vec<(u32, bool)> =
+                    bucket.iter().copied().zip(opens.iter().copied()).collect();
+                sorted.sort_unstable_by_key(|e| e.0);
                 sorted
-                    .chunk_by(|x, y| x[0] == y[0])
-                    .filter(|run| run.len() == 1 && open(&run[0]))
+                    .chunk_by(|x, y| x.0 == y.0)
+                    .filter(|run| run.len() == 1 && run[0].1)
                     .count()
             }
         })

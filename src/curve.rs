@@ -95,8 +95,28 @@ pub struct RowGradient {
 /// bit).
 #[inline(always)]
 pub(crate) fn luma(r: u8, g: u8, b: u8) -> f32 {
-    0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32
+    // `(0.2126·R + 0.7152·G) + 0.0722·B` with each product from a table (the same f32
+    // products, made at compile time).
+    (LUMA[0][r as usize] + LUMA[1][g as usize]) + LUMA[2][b as usize]
 }
+
+/// The luminance weights.
+const LUMA_WEIGHTS: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+/// `LUMA[c][k] = LUMA_WEIGHTS[c] · k` in f32, for every byte `k`.
+static LUMA: [[f32; 256]; 3] = {
+    let mut t = [[0.0f32; 256]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut k = 0;
+        while k < 256 {
+            t[c][k] = LUMA_WEIGHTS[c] * k as f32;
+            k += 1;
+        }
+        c += 1;
+    }
+    t
+};
 
 /// Σ |Gx| over the interior pixels of the middle row of three (`up`, `mid`, `down`: the
 /// luminance of rows `y − 1`, `y`, `y + 1`, with their masks), and the number of interior
@@ -324,6 +344,36 @@ mod tests {
         assert_eq!(c.raw_max, 0.0);
         assert_eq!(c.values.len(), 6);
         assert!(c.values.iter().all(|&v| v == 0.0));
+    }
+
+    /// The table-driven luminance is the expression `0.2126 R + 0.7152 G + 0.0722 B` in f32,
+    /// bit for bit, on every channel value (each channel alone, and mixed ones).
+    #[test]
+    fn tabled_luminance_is_the_expression_bit_for_bit() {
+        let direct =
+            |r: u8, g: u8, b: u8| 0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32;
+        for k in 0..=255u8 {
+            for (r, g, b) in [
+                (k, 0, 0),
+                (0, k, 0),
+                (0, 0, k),
+                (k, k, k),
+                (k, 255 - k, k / 3),
+            ] {
+                assert_eq!(
+                    luma(r, g, b).to_bits(),
+                    direct(r, g, b).to_bits(),
+                    "{r} {g} {b}"
+                );
+            }
+        }
+        for r in (0..=255u8).step_by(5) {
+            for g in (0..=255u8).step_by(3) {
+                for b in (0..=255u8).step_by(7) {
+                    assert_eq!(luma(r, g, b).to_bits(), direct(r, g, b).to_bits());
+                }
+            }
+        }
     }
 
     #[test]

@@ -34,7 +34,6 @@
 //! nothing is flagged.
 
 use crate::mesh::Mesh;
-use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -156,11 +155,22 @@ pub(crate) fn detect_handles_welded(
         return out;
     };
     let valid: Vec<&Tri> = tris.iter().flatten().collect();
-    let (h_min, h_max) = valid
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, t| {
-            (a.0.min(t.z_range[0]), a.1.max(t.z_range[1]))
-        });
+    // The lowest and highest corner of the usable triangles (min and max are exact in any
+    // order, so the chunks are folded in parallel).
+    let (h_min, h_max) = aligned
+        .triangles
+        .par_iter()
+        .zip(&tris)
+        .filter(|(_, t)| t.is_some())
+        .filter_map(|(tri, _)| corner_z_range(aligned, tri))
+        .fold(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, [lo, hi]| (a.0.min(lo), a.1.max(hi)),
+        )
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
     let span = h_max - h_min;
     if span.is_nan() || span <= 0.0 || valid.len() < MIN_TRIANGLES {
         return out;
@@ -175,7 +185,7 @@ pub(crate) fn detect_handles_welded(
     // Per (slice, sector): the largest centroid radius.
     let mut cell_max = vec![f64::NEG_INFINITY; slices * sectors];
     for t in &valid {
-        let c = slice_of(t.centroid.z) * sectors + sector_of(t.phi);
+        let c = slice_of(t.z) * sectors + sector_of(t.phi);
         cell_max[c] = cell_max[c].max(t.rho);
     }
     let mut profile: Vec<Option<f64>> = cell_max
@@ -205,9 +215,8 @@ pub(crate) fn detect_handles_welded(
     let offset: Vec<f64> = tris
         .iter()
         .map(|t| {
-            t.as_ref().map_or(f64::NEG_INFINITY, |t| {
-                t.rho - envelope[slice_of(t.centroid.z)]
-            })
+            t.as_ref()
+                .map_or(f64::NEG_INFINITY, |t| t.rho - envelope[slice_of(t.z)])
         })
         .collect();
     let weak = params.weak_frac * r_scale;
@@ -338,8 +347,10 @@ pub(crate) fn detect_handles_welded(
         let g = acc.entry(root(&mut groups, t)).or_default();
         g.triangles += 1;
         g.area += tri.area;
-        g.z_min = g.z_min.min(tri.z_range[0]);
-        g.z_max = g.z_max.max(tri.z_range[1]);
+        if let Some([lo, hi]) = corner_z_range(aligned, &aligned.triangles[t]) {
+            g.z_min = g.z_min.min(lo);
+            g.z_max = g.z_max.max(hi);
+        }
         g.max_offset = g.max_offset.max(offset[t]);
         g.separate |= is_taken(t);
         g.phis.extend(aligned.triangles[t].map(|v| {
@@ -365,13 +376,24 @@ pub(crate) fn detect_handles_welded(
 /// What the detection needs of one triangle.
 #[derive(Clone, Copy, Debug)]
 struct Tri {
-    centroid: DVec3,
+    /// Height of the centroid.
+    z: f64,
     /// Distance of the centroid from the axis.
     rho: f64,
     /// Azimuth of the centroid, radians.
     phi: f64,
     area: f64,
-    z_range: [f64; 2],
+}
+
+/// The lowest and the highest corner height of `tri`, or `None` when an index is out of range.
+#[inline]
+fn corner_z_range(mesh: &Mesh, tri: &[u32; 3]) -> Option<[f64; 2]> {
+    let [a, b, c] = [
+        mesh.positions.get(tri[0] as usize)?.z,
+        mesh.positions.get(tri[1] as usize)?.z,
+        mesh.positions.get(tri[2] as usize)?.z,
+    ];
+    Some([a.min(b).min(c), a.max(b).max(c)])
 }
 
 /// Per triangle, its data, or `None` when an index is out of range or a corner not finite.
@@ -388,11 +410,10 @@ fn triangle_data(mesh: &Mesh) -> Option<Vec<Option<Tri>>> {
             }
             let centroid = (a + b + c) / 3.0;
             Some(Tri {
-                centroid,
+                z: centroid.z,
                 rho: centroid.truncate().length(),
                 phi: centroid.y.atan2(centroid.x),
                 area: 0.5 * (b - a).cross(c - a).length(),
-                z_range: [a.z.min(b.z).min(c.z), a.z.max(b.z).max(c.z)],
             })
         })
         .collect();
@@ -582,6 +603,7 @@ mod tests {
     use super::*;
     use crate::axis::{AxisParams, estimate_axis};
     use crate::synth::{SampleKind, add_noise, loop_handle, sample, transform};
+    use glam::DVec3;
 
     /// The sample vase with a loop handle at azimuth 1 rad, joined as a separate part; the
     /// handle's triangles are the last ones.

@@ -95,35 +95,14 @@ pub struct RowGradient {
 /// bit).
 #[inline(always)]
 pub(crate) fn luma(r: u8, g: u8, b: u8) -> f32 {
-    // `(0.2126·R + 0.7152·G) + 0.0722·B` with each product from a table (the same f32
-    // products, made at compile time).
-    (LUMA[0][r as usize] + LUMA[1][g as usize]) + LUMA[2][b as usize]
+    0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32
 }
-
-/// The luminance weights.
-const LUMA_WEIGHTS: [f32; 3] = [0.2126, 0.7152, 0.0722];
-
-/// `LUMA[c][k] = LUMA_WEIGHTS[c] · k` in f32, for every byte `k`.
-static LUMA: [[f32; 256]; 3] = {
-    let mut t = [[0.0f32; 256]; 3];
-    let mut c = 0;
-    while c < 3 {
-        let mut k = 0;
-        while k < 256 {
-            t[c][k] = LUMA_WEIGHTS[c] * k as f32;
-            k += 1;
-        }
-        c += 1;
-    }
-    t
-};
 
 /// Σ |Gx| over the interior pixels of the middle row of three (`up`, `mid`, `down`: the
 /// luminance of rows `y − 1`, `y`, `y + 1`, with their masks), and the number of interior
 /// pixels: columns `1..w−1` whose 3×3 neighbourhood is all covered. The rows have the same
 /// length `w ≥ 3` (shorter rows give `(0, 0)`); `column` and `inside` are scratch buffers.
 /// Uncovered pixels may hold any finite luminance: they never reach the sum.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn sobel_row(
     [up, mid, down]: [&[f32]; 3],
     [mup, mmid, mdown]: [&[bool]; 3],
@@ -134,17 +113,28 @@ pub(crate) fn sobel_row(
     if w < 3 {
         return (0.0, 0);
     }
-    let (up, down, mup, mmid, mdown) = (&up[..w], &down[..w], &mup[..w], &mmid[..w], &mdown[..w]);
+    let mmid = &mmid[..w];
+    // An interior pixel `x` has its neighbours `x ± 1` covered, so it lies strictly between
+    // the middle row's first and last covered pixel; only columns `first..=last` are read.
+    let (Some(first), Some(last)) = (mmid.iter().position(|&m| m), mmid.iter().rposition(|&m| m))
+    else {
+        return (0.0, 0);
+    };
+    let span = first..last + 1;
+    let (up, mid, down) = (&up[span.clone()], &mid[span.clone()], &down[span.clone()]);
+    let (mup, mmid, mdown) = (&mup[span.clone()], &mmid[span.clone()], &mdown[span]);
+    let n = last + 1 - first;
     // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
     column.clear();
-    column.extend((0..w).map(|x| up[x] + 2.0 * mid[x] + down[x]));
+    column.extend((0..n).map(|x| up[x] + 2.0 * mid[x] + down[x]));
     inside.clear();
-    inside.extend((0..w).map(|x| mup[x] && mmid[x] && mdown[x]));
+    inside.extend((0..n).map(|x| mup[x] && mmid[x] && mdown[x]));
     // Summed in locals, in column order. No branch per pixel: an outside pixel adds +0.0,
     // which leaves the sum (never −0.0) as it is, so the sum is the branching loop's bit for
-    // bit.
+    // bit (and so is leaving out the columns outside `first + 1..last`, whose terms would
+    // all be +0.0).
     let (mut sum, mut interior) = (0.0f64, 0usize);
-    for x in 1..w - 1 {
+    for x in 1..n.saturating_sub(1) {
         let ok = inside[x - 1] & inside[x] & inside[x + 1];
         let g = f64::from((column[x + 1] - column[x - 1]).abs());
         sum += if ok { g } else { 0.0 };
@@ -346,34 +336,63 @@ mod tests {
         assert!(c.values.iter().all(|&v| v == 0.0));
     }
 
-    /// The table-driven luminance is the expression `0.2126 R + 0.7152 G + 0.0722 B` in f32,
-    /// bit for bit, on every channel value (each channel alone, and mixed ones).
+    /// The row kernel against the definition, pixel by pixel over the whole row (every 3×3
+    /// neighbourhood tested, the column sums in f32 as the module states, the terms added in
+    /// column order), on random rows with random covered runs: the same sum bit for bit and
+    /// the same count.
     #[test]
-    fn tabled_luminance_is_the_expression_bit_for_bit() {
-        let direct =
-            |r: u8, g: u8, b: u8| 0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32;
-        for k in 0..=255u8 {
-            for (r, g, b) in [
-                (k, 0, 0),
-                (0, k, 0),
-                (0, 0, k),
-                (k, k, k),
-                (k, 255 - k, k / 3),
-            ] {
-                assert_eq!(
-                    luma(r, g, b).to_bits(),
-                    direct(r, g, b).to_bits(),
-                    "{r} {g} {b}"
+    fn sobel_row_is_the_definition_bit_for_bit() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let (mut column, mut inside) = (Vec::new(), Vec::new());
+        let mut nonzero = 0;
+        for case in 0..400 {
+            let w = 1 + (rnd() % 60) as usize;
+            let luma: [Vec<f32>; 3] =
+                std::array::from_fn(|_| (0..w).map(|_| (rnd() % 25600) as f32 / 100.0).collect());
+            // Covered runs: a random interval per row, widened on most cases.
+            let mask: [Vec<bool>; 3] = std::array::from_fn(|_| {
+                let (a, b) = (
+                    (rnd() % (w as u64 + 1)) as usize,
+                    (rnd() % (w as u64 + 1)) as usize,
                 );
-            }
-        }
-        for r in (0..=255u8).step_by(5) {
-            for g in (0..=255u8).step_by(3) {
-                for b in (0..=255u8).step_by(7) {
-                    assert_eq!(luma(r, g, b).to_bits(), direct(r, g, b).to_bits());
+                let (a, b) = if case % 4 == 0 {
+                    (a.min(b), a.max(b))
+                } else {
+                    (0, a.max(b))
+                };
+                (0..w)
+                    .map(|x| (a..b).contains(&x) && rnd() % 50 != 0)
+                    .collect()
+            });
+            let (mut sum, mut count) = (0.0f64, 0usize);
+            for x in 1..w.saturating_sub(1) {
+                let all = (x - 1..=x + 1).all(|i| mask.iter().all(|m| m[i]));
+                if all {
+                    let col = |i: usize| luma[0][i] + 2.0 * luma[1][i] + luma[2][i];
+                    sum += f64::from((col(x + 1) - col(x - 1)).abs());
+                    count += 1;
                 }
             }
+            let (got_sum, got_count) = sobel_row(
+                [&luma[0], &luma[1], &luma[2]],
+                [&mask[0], &mask[1], &mask[2]],
+                &mut column,
+                &mut inside,
+            );
+            assert_eq!(
+                (got_sum.to_bits(), got_count),
+                (sum.to_bits(), count),
+                "case {case}"
+            );
+            nonzero += usize::from(count > 0);
         }
+        assert!(nonzero > 100, "only {nonzero} cases with interior pixels");
     }
 
     #[test]

@@ -867,21 +867,20 @@ fn shade_strip_luma(
     mask: &mut Vec<bool>,
 ) {
     let w = strip.w;
-    // Every pixel is written below, so the buffers are only sized, not cleared.
+    luma.clear();
     luma.resize(hit.len(), 0.0);
+    mask.clear();
     mask.resize(hit.len(), false);
     for (r, row) in hit.chunks_exact(w).enumerate() {
         let y = strip.row0 + r;
         for (x, &k) in row.iter().enumerate() {
-            let out = r * w + if mirrored { w - 1 - x } else { x };
             let Some(s) = tris.get(k as usize) else {
-                luma[out] = 0.0;
-                mask[out] = false;
                 continue;
             };
             // As in `shade_strip`: offsets within the image, exact through u32.
             let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
             let c = s.paint.rgb(s, kx, ky);
+            let out = r * w + if mirrored { w - 1 - x } else { x };
             luma[out] =
                 crate::curve::luma(channel_byte(c[0]), channel_byte(c[1]), channel_byte(c[2]));
             mask[out] = true;

@@ -154,7 +154,9 @@ pub(crate) fn detect_handles_welded(
     let Some(tris) = triangle_data(aligned) else {
         return out;
     };
-    let valid: Vec<&Tri> = tris.iter().flatten().collect();
+    // The usable triangles are `tris.iter().flatten()` (walked again where needed rather than
+    // collected: 16 MB of references at 2 M triangles).
+    let n_valid = tris.iter().flatten().count();
     // The lowest and highest corner of the usable triangles (min and max are exact in any
     // order, so the chunks are folded in parallel).
     let (h_min, h_max) = aligned
@@ -172,11 +174,11 @@ pub(crate) fn detect_handles_welded(
             |a, b| (a.0.min(b.0), a.1.max(b.1)),
         );
     let span = h_max - h_min;
-    if span.is_nan() || span <= 0.0 || valid.len() < MIN_TRIANGLES {
+    if span.is_nan() || span <= 0.0 || n_valid < MIN_TRIANGLES {
         return out;
     }
     // About four triangles per cell on the outer wall (half the mesh, say): cells ≈ n / 8.
-    let cells = (valid.len() / 8).max(16);
+    let cells = (n_valid / 8).max(16);
     let sectors = ((cells as f64).sqrt() as usize).clamp(8, params.sectors.max(8));
     let slices = (cells / sectors).clamp(4, params.slices.max(4));
     let slice_of = |z: f64| (((z - h_min) / span * slices as f64) as usize).min(slices - 1);
@@ -184,7 +186,7 @@ pub(crate) fn detect_handles_welded(
 
     // Per (slice, sector): the largest centroid radius.
     let mut cell_max = vec![f64::NEG_INFINITY; slices * sectors];
-    for t in &valid {
+    for t in tris.iter().flatten() {
         let c = slice_of(t.z) * sectors + sector_of(t.phi);
         cell_max[c] = cell_max[c].max(t.rho);
     }
@@ -243,7 +245,7 @@ pub(crate) fn detect_handles_welded(
     let root = |uf: &mut UnionFind, t: usize| uf.find(weld.id[aligned.triangles[t][0] as usize]);
 
     // Candidate regions: area and whether they reach the strong offset.
-    let total_area: f64 = valid.iter().map(|t| t.area).sum();
+    let total_area: f64 = tris.iter().flatten().map(|t| t.area).sum();
     // Indexed by the region's root (a welded vertex id); the candidate roots are computed once.
     let cand_root: Vec<u32> = (0..n)
         .map(|t| {

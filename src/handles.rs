@@ -34,7 +34,6 @@
 //! nothing is flagged.
 
 use crate::mesh::Mesh;
-use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -155,18 +154,31 @@ pub(crate) fn detect_handles_welded(
     let Some(tris) = triangle_data(aligned) else {
         return out;
     };
-    let valid: Vec<&Tri> = tris.iter().flatten().collect();
-    let (h_min, h_max) = valid
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, t| {
-            (a.0.min(t.z_range[0]), a.1.max(t.z_range[1]))
-        });
+    // The usable triangles are `tris.iter().flatten()` (walked again where needed rather than
+    // collected: 16 MB of references at 2 M triangles).
+    let n_valid = tris.iter().flatten().count();
+    // The lowest and highest corner of the usable triangles (min and max are exact in any
+    // order, so the chunks are folded in parallel).
+    let (h_min, h_max) = aligned
+        .triangles
+        .par_iter()
+        .zip(&tris)
+        .filter(|(_, t)| t.is_some())
+        .filter_map(|(tri, _)| corner_z_range(aligned, tri))
+        .fold(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, [lo, hi]| (a.0.min(lo), a.1.max(hi)),
+        )
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
     let span = h_max - h_min;
-    if span.is_nan() || span <= 0.0 || valid.len() < MIN_TRIANGLES {
+    if span.is_nan() || span <= 0.0 || n_valid < MIN_TRIANGLES {
         return out;
     }
     // About four triangles per cell on the outer wall (half the mesh, say): cells ≈ n / 8.
-    let cells = (valid.len() / 8).max(16);
+    let cells = (n_valid / 8).max(16);
     let sectors = ((cells as f64).sqrt() as usize).clamp(8, params.sectors.max(8));
     let slices = (cells / sectors).clamp(4, params.slices.max(4));
     let slice_of = |z: f64| (((z - h_min) / span * slices as f64) as usize).min(slices - 1);
@@ -174,8 +186,8 @@ pub(crate) fn detect_handles_welded(
 
     // Per (slice, sector): the largest centroid radius.
     let mut cell_max = vec![f64::NEG_INFINITY; slices * sectors];
-    for t in &valid {
-        let c = slice_of(t.centroid.z) * sectors + sector_of(t.phi);
+    for t in tris.iter().flatten() {
+        let c = slice_of(t.z) * sectors + sector_of(t.phi);
         cell_max[c] = cell_max[c].max(t.rho);
     }
     let mut profile: Vec<Option<f64>> = cell_max
@@ -205,9 +217,8 @@ pub(crate) fn detect_handles_welded(
     let offset: Vec<f64> = tris
         .iter()
         .map(|t| {
-            t.as_ref().map_or(f64::NEG_INFINITY, |t| {
-                t.rho - envelope[slice_of(t.centroid.z)]
-            })
+            t.as_ref()
+                .map_or(f64::NEG_INFINITY, |t| t.rho - envelope[slice_of(t.z)])
         })
         .collect();
     let weak = params.weak_frac * r_scale;
@@ -222,16 +233,11 @@ pub(crate) fn detect_handles_welded(
             &own
         }
     };
-    let mut whole = UnionFind::new(weld.count);
+    // (The candidates have valid triangles: an invalid one's offset is −∞.)
     let mut cand = UnionFind::new(weld.count);
     for (t, tri) in aligned.triangles.iter().enumerate() {
-        if tris[t].is_none() {
-            continue;
-        }
-        let [a, b, c] = tri.map(|v| weld.id[v as usize]);
-        whole.union(a, b);
-        whole.union(b, c);
         if offset[t] > weak {
+            let [a, b, c] = tri.map(|v| weld.id[v as usize]);
             cand.union(a, b);
             cand.union(b, c);
         }
@@ -239,7 +245,7 @@ pub(crate) fn detect_handles_welded(
     let root = |uf: &mut UnionFind, t: usize| uf.find(weld.id[aligned.triangles[t][0] as usize]);
 
     // Candidate regions: area and whether they reach the strong offset.
-    let total_area: f64 = valid.iter().map(|t| t.area).sum();
+    let total_area: f64 = tris.iter().flatten().map(|t| t.area).sum();
     // Indexed by the region's root (a welded vertex id); the candidate roots are computed once.
     let cand_root: Vec<u32> = (0..n)
         .map(|t| {
@@ -267,7 +273,20 @@ pub(crate) fn detect_handles_welded(
     }
 
     // Separate parts: the largest by area is the body; a smaller one that touches a handle
-    // and covers few sectors is taken whole.
+    // and covers few sectors is taken whole. With no handle so far no part touches one, so
+    // nothing more can be flagged and there is nothing to group: the mesh's connectivity (a
+    // union–find pass over every triangle) is only built when a handle was found.
+    if !out.flagged.contains(&true) {
+        return out;
+    }
+    let mut whole = UnionFind::new(weld.count);
+    for (t, tri) in aligned.triangles.iter().enumerate() {
+        if tris[t].is_some() {
+            let [a, b, c] = tri.map(|v| weld.id[v as usize]);
+            whole.union(a, b);
+            whole.union(b, c);
+        }
+    }
     // Parts by root, in order of first appearance (`slot[root]`).
     let whole_root: Vec<u32> = (0..n)
         .map(|t| {
@@ -330,8 +349,10 @@ pub(crate) fn detect_handles_welded(
         let g = acc.entry(root(&mut groups, t)).or_default();
         g.triangles += 1;
         g.area += tri.area;
-        g.z_min = g.z_min.min(tri.z_range[0]);
-        g.z_max = g.z_max.max(tri.z_range[1]);
+        if let Some([lo, hi]) = corner_z_range(aligned, &aligned.triangles[t]) {
+            g.z_min = g.z_min.min(lo);
+            g.z_max = g.z_max.max(hi);
+        }
         g.max_offset = g.max_offset.max(offset[t]);
         g.separate |= is_taken(t);
         g.phis.extend(aligned.triangles[t].map(|v| {
@@ -357,13 +378,24 @@ pub(crate) fn detect_handles_welded(
 /// What the detection needs of one triangle.
 #[derive(Clone, Copy, Debug)]
 struct Tri {
-    centroid: DVec3,
+    /// Height of the centroid.
+    z: f64,
     /// Distance of the centroid from the axis.
     rho: f64,
     /// Azimuth of the centroid, radians.
     phi: f64,
     area: f64,
-    z_range: [f64; 2],
+}
+
+/// The lowest and the highest corner height of `tri`, or `None` when an index is out of range.
+#[inline]
+fn corner_z_range(mesh: &Mesh, tri: &[u32; 3]) -> Option<[f64; 2]> {
+    let [a, b, c] = [
+        mesh.positions.get(tri[0] as usize)?.z,
+        mesh.positions.get(tri[1] as usize)?.z,
+        mesh.positions.get(tri[2] as usize)?.z,
+    ];
+    Some([a.min(b).min(c), a.max(b).max(c)])
 }
 
 /// Per triangle, its data, or `None` when an index is out of range or a corner not finite.
@@ -380,11 +412,10 @@ fn triangle_data(mesh: &Mesh) -> Option<Vec<Option<Tri>>> {
             }
             let centroid = (a + b + c) / 3.0;
             Some(Tri {
-                centroid,
+                z: centroid.z,
                 rho: centroid.truncate().length(),
                 phi: centroid.y.atan2(centroid.x),
                 area: 0.5 * (b - a).cross(c - a).length(),
-                z_range: [a.z.min(b.z).min(c.z), a.z.max(b.z).max(c.z)],
             })
         })
         .collect();
@@ -574,6 +605,7 @@ mod tests {
     use super::*;
     use crate::axis::{AxisParams, estimate_axis};
     use crate::synth::{SampleKind, add_noise, loop_handle, sample, transform};
+    use glam::DVec3;
 
     /// The sample vase with a loop handle at azimuth 1 rad, joined as a separate part; the
     /// handle's triangles are the last ones.

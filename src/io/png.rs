@@ -53,6 +53,13 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
 /// [`svg_to_png`], an embedded PNG equal to some `substitutes[i].embedded` being decoded
 /// from `substitutes[i].fast` instead (the same pixels: the same preview, sooner).
 pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> Result<Vec<u8>> {
+    render_png(svg, width_px, substitutes, true)
+}
+
+/// [`svg_to_png_with`]; `cull`: each strip leaves out the clipped elements wholly outside
+/// it ([`clipped_rows`], [`culled_text`]; the same pixels, less work), else every strip
+/// draws the whole tree.
+fn render_png(svg: &str, width_px: u32, substitutes: &[Substitute], cull: bool) -> Result<Vec<u8>> {
     let err = |message: String| Error::Output {
         path: PathBuf::from("PNG preview"),
         message,
@@ -62,7 +69,7 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
     }
     // Parsed for bilinear resampling of the embedded rasters first; parsed again for
     // resvg's bicubic default when some raster would be enlarged (see `downscaled_only`).
-    let parse = |mode| {
+    let parse = |text: &str, mode| {
         let default = usvg::ImageHrefResolver::default_data_resolver();
         let resolve_data: usvg::ImageHrefDataResolverFn = Box::new(
             move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match substitutes
@@ -81,10 +88,11 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
             },
             ..usvg::Options::default()
         };
-        usvg::Tree::from_str(svg, &opts)
+        usvg::Tree::from_str(text, &opts)
             .map_err(|e| err(format!("the SVG could not be parsed: {e}")))
     };
-    let mut tree = parse(usvg::ImageRendering::Smooth)?;
+    let mut mode = usvg::ImageRendering::Smooth;
+    let mut tree = parse(svg, mode)?;
     let size = tree.size();
     let (w, h) = (size.width() as f64, size.height() as f64);
     if !(w > 0.0 && h > 0.0) {
@@ -92,7 +100,8 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
     }
     let scale = width_px as f64 / w;
     if !downscaled_only(tree.root(), scale as f32) {
-        tree = parse(usvg::ImageRendering::OptimizeQuality)?;
+        mode = usvg::ImageRendering::OptimizeQuality;
+        tree = parse(svg, mode)?;
     }
     let height_f = (h * scale).round().max(1.0);
     if height_f > u32::MAX as f64 {
@@ -118,11 +127,18 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
     } else {
         0
     };
+    // resvg draws a clipped element's whole layer whichever part of it the pixmap shows,
+    // so each strip leaves out the clipped elements that fall wholly outside its rows.
+    let clipped = (split > 0 && cull).then(|| clipped_rows(svg, &tree, transform.sy));
     let strip = |y0: u32, rows: u32| -> Option<Pixmap> {
         let mut part = Pixmap::new(width_px, rows)?;
         part.fill(Color::WHITE);
         let moved = transform.post_translate(0.0, -(y0 as f32));
-        resvg::render(&tree, moved, &mut part.as_mut());
+        let culled = clipped
+            .as_ref()
+            .and_then(|c| culled_text(svg, c, y0 as f32, (y0 + rows) as f32))
+            .and_then(|text| parse(&text, mode).ok());
+        resvg::render(culled.as_ref().unwrap_or(&tree), moved, &mut part.as_mut());
         Some(part)
     };
     let pixmap = if split == 0 {
@@ -141,6 +157,110 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
         pixmap
     };
     encode_opaque(&pixmap).map_err(|e| err(format!("PNG encoding failed: {e}")))
+}
+
+/// The elements of `svg` clipped by one clip path, and the preview rows they can touch.
+#[derive(Clone, Debug, PartialEq)]
+struct Clipped {
+    /// Byte ranges of the elements in `svg` (self-closing tags), in order.
+    spans: Vec<std::ops::Range<usize>>,
+    /// The rows (device pixels, `top ≤ bottom`) their layers span, margins included.
+    top: f32,
+    bottom: f32,
+}
+
+/// Margin round a clipped element's layer, device pixels: resvg grows a layer by 2 px on
+/// every side (and rounds it outwards); the rest covers the rounding of the transforms.
+const LAYER_MARGIN_PX: f32 = 4.0;
+
+/// The clipped elements of `svg` that a strip may leave out, by clip path: for each clip
+/// path `id` referenced in the parsed `tree`, the union of the layers of the groups it
+/// clips (device rows at `sy` pixels per user unit), and the text of the elements with
+/// `clip-path="url(#id)"`. A clip path is only listed when every such element is one
+/// self-closing tag and there are as many as clipped groups in the tree (so what is left
+/// out of the text is exactly what the listed layers draw).
+///
+/// resvg draws a clipped group as a layer (its layer bounding box, grown by 2 px and
+/// rounded out) composited by a pixel-aligned rectangle: nothing outside those rows of the
+/// pixmap changes, so leaving the group out of a strip that does not reach them gives the
+/// same strip, bit for bit.
+fn clipped_rows(svg: &str, tree: &usvg::Tree, sy: f32) -> Vec<Clipped> {
+    use std::collections::BTreeMap;
+    // id → (top, bottom, groups); an unbounded group makes the rows infinite.
+    let mut rows: BTreeMap<String, (f32, f32, usize)> = BTreeMap::new();
+    fn walk(g: &usvg::Group, sy: f32, rows: &mut BTreeMap<String, (f32, f32, usize)>) {
+        for node in g.children() {
+            if let usvg::Node::Group(child) = node {
+                if let Some(clip) = child.clip_path() {
+                    let (top, bottom) = child
+                        .abs_layer_bounding_box()
+                        .map_or((f32::NEG_INFINITY, f32::INFINITY), |b| {
+                            (b.top() * sy, b.bottom() * sy)
+                        });
+                    let e = rows.entry(clip.id().to_string()).or_insert((
+                        f32::INFINITY,
+                        f32::NEG_INFINITY,
+                        0,
+                    ));
+                    *e = (e.0.min(top), e.1.max(bottom), e.2 + 1);
+                }
+                walk(child, sy, rows);
+            }
+        }
+    }
+    walk(tree.root(), sy, &mut rows);
+    rows.into_iter()
+        .filter(|(id, _)| !id.is_empty())
+        .filter_map(|(id, (top, bottom, groups))| {
+            let spans = clip_references(svg, &id)?;
+            (spans.len() == groups && top.is_finite() && bottom.is_finite()).then(|| Clipped {
+                spans,
+                top: top - LAYER_MARGIN_PX,
+                bottom: bottom + LAYER_MARGIN_PX,
+            })
+        })
+        .collect()
+}
+
+/// The byte ranges of the elements of `svg` carrying `clip-path="url(#id)"`, or `None` when
+/// one of them is not a single self-closing tag.
+fn clip_references(svg: &str, id: &str) -> Option<Vec<std::ops::Range<usize>>> {
+    let attr = format!("clip-path=\"url(#{id})\"");
+    let mut spans = Vec::new();
+    for (at, _) in svg.match_indices(&attr) {
+        // `<` cannot occur inside an attribute value; `>` can, so the tag must end `/>`
+        // at its first `>`, else it is not taken.
+        let start = svg[..at].rfind('<')?;
+        let end = at + svg[at..].find('>')? + 1;
+        let opens = svg[start + 1..].starts_with(|c: char| c.is_ascii_alphabetic());
+        if !opens || !svg[..end].ends_with("/>") {
+            return None;
+        }
+        spans.push(start..end);
+    }
+    Some(spans)
+}
+
+/// `svg` without the clipped elements whose rows lie wholly outside `y0..y1` (device rows),
+/// or `None` when every one of them reaches the strip.
+fn culled_text(svg: &str, clipped: &[Clipped], y0: f32, y1: f32) -> Option<String> {
+    let mut out: Vec<&std::ops::Range<usize>> = clipped
+        .iter()
+        .filter(|c| c.bottom < y0 || c.top > y1)
+        .flat_map(|c| &c.spans)
+        .collect();
+    if out.is_empty() {
+        return None;
+    }
+    out.sort_by_key(|r| r.start);
+    let mut text = String::with_capacity(svg.len());
+    let mut from = 0;
+    for r in out {
+        text.push_str(&svg[from..r.start]);
+        from = r.end;
+    }
+    text.push_str(&svg[from..]);
+    Some(text)
 }
 
 /// Is every raster image under `group` drawn at most at its own size in both directions,
@@ -342,6 +462,87 @@ mod tests {
         let worst = diffs.iter().copied().max().unwrap_or(0);
         let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
         assert!(worst <= 16 && mean < 0.05, "worst {worst}, mean {mean}");
+    }
+
+    /// Two clipped rasters with line art, one in each half of the sheet, a third across
+    /// the cut: each strip leaves out the clipped elements of the fragment it does not
+    /// reach, and the preview is the one of every strip drawing everything, bit for bit.
+    #[test]
+    fn strips_leave_out_what_they_do_not_reach_with_the_same_pixels() {
+        let rect = |y0: f64, y1: f64| Outline::Rect {
+            min: DVec2::new(-40.0, y0),
+            max: DVec2::new(40.0, y1),
+        };
+        let outlines = [rect(0.0, 20.0), rect(0.0, 30.0), rect(0.0, 20.0)];
+        let offsets = [DVec2::ZERO, DVec2::new(0.0, 45.0), DVec2::new(0.0, 100.0)];
+        // A gradient raster a little larger than the outline (clipped), 0.5 units per px.
+        let gradient = |h: f64| {
+            let (w, rows) = (170u32, (h / 0.5) as u32 + 10);
+            let rgba = (0..w * rows)
+                .flat_map(|k| {
+                    let (i, j) = (k % w, k / w);
+                    [(i * 3 % 256) as u8, (j * 5 % 256) as u8, 120, 255]
+                })
+                .collect();
+            crate::bake::Baked {
+                width: w,
+                height: rows,
+                rgba,
+                top_left: DVec2::new(-42.5, h + 2.5),
+                px_size: 0.5,
+            }
+        };
+        let baked = [gradient(20.0), gradient(30.0), gradient(20.0)];
+        let frags: Vec<_> = (0..3).map(|k| fragment(k, outlines[k])).collect();
+        let mut d =
+            build_drawing(&frags, &outlines, &offsets, &baked, &sheet(1.0, 1.0)).expect("drawing");
+        for f in &mut d.fragments {
+            // A diamond of ink poking out of the outline (the clip cuts it).
+            let c = f.image_min + 0.5 * f.image_size;
+            f.overlay.traced = true;
+            f.overlay.linework = vec![vec![
+                c + DVec2::new(-45.0, 0.0),
+                c + DVec2::new(0.0, 14.0),
+                c + DVec2::new(45.0, 0.0),
+                c + DVec2::new(0.0, -14.0),
+            ]];
+        }
+        let svg = to_svg(&d);
+        let width_px = 300;
+        let culled = render_png(&svg, width_px, &[], true).expect("png");
+        let whole = render_png(&svg, width_px, &[], false).expect("png");
+        assert!(culled == whole, "culled strips differ from whole ones");
+        // What was left out: the sheet is drawn y down, so fragment 2 (offset highest) is
+        // at the top, fragment 0 at the bottom, fragment 1 across the cut.
+        let tree = usvg::Tree::from_str(&svg, &usvg::Options::default()).expect("svg");
+        let sy = width_px as f32 / tree.size().width();
+        let clipped = clipped_rows(&svg, &tree, sy);
+        assert_eq!(clipped.len(), 3, "{clipped:?}");
+        for c in &clipped {
+            // The image and the line art.
+            assert_eq!(c.spans.len(), 2);
+        }
+        let height = (tree.size().height() * sy).round();
+        let half = (height / 2.0).round();
+        let top = culled_text(&svg, &clipped, 0.0, half + 8.0).expect("culled");
+        let bottom = culled_text(&svg, &clipped, half - 8.0, height).expect("culled");
+        for (text, gone, kept) in [(&top, 0, [1, 2]), (&bottom, 2, [0, 1])] {
+            assert!(!text.contains(&format!("url(#clip-{gone})")));
+            assert!(
+                text.contains(&format!("id=\"clip-{gone}\"")),
+                "the def stays"
+            );
+            for k in kept {
+                assert_eq!(text.matches(&format!("url(#clip-{k})")).count(), 2);
+            }
+        }
+        // A strip reaching everything leaves nothing out.
+        assert_eq!(culled_text(&svg, &clipped, 0.0, height), None);
+        // Elements that are not single self-closing tags are never taken.
+        let open = r##"<svg><g clip-path="url(#c)"><rect/></g></svg>"##;
+        assert_eq!(clip_references(open, "c"), None);
+        let closed = r##"<svg><rect clip-path="url(#c)" x="1"/></svg>"##;
+        assert_eq!(clip_references(closed, "c"), Some(vec![5..38]));
     }
 
     #[test]

@@ -100,17 +100,76 @@ pub fn histogram(baked: &Baked) -> [u64; 256] {
 
 /// The luminance of every pixel of `baked` (row-major), NaN where it is transparent.
 pub fn luminance_field(baked: &Baked) -> Vec<f64> {
-    baked
-        .rgba
-        .par_chunks_exact(4)
-        .map(|p| {
-            if p[3] >= OPAQUE_ALPHA {
+    let mut y = Vec::new();
+    let n = luminance_into(baked, &mut y);
+    y.truncate(n);
+    y
+}
+
+/// [`luminance_field`] into `y[..n]` (`y` grown when shorter, never shrunk), `n` the pixel
+/// count, which is returned.
+fn luminance_into(baked: &Baked, y: &mut Vec<f64>) -> usize {
+    let n = baked.rgba.len() / 4;
+    grow(y, n, 0.0);
+    y[..n]
+        .par_iter_mut()
+        .zip(baked.rgba.par_chunks_exact(4))
+        .for_each(|(o, p)| {
+            *o = if p[3] >= OPAQUE_ALPHA {
                 luminance([p[0], p[1], p[2]])
             } else {
                 f64::NAN
             }
-        })
-        .collect()
+        });
+    n
+}
+
+/// `v` at least `n` long: grown with `fill` when shorter, otherwise left as it is (the
+/// caller overwrites what it reads).
+fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
+    if v.len() < n {
+        v.resize(n, fill);
+    }
+}
+
+/// Working buffers of [`trace_with`], reused from one raster to the next: every one is
+/// written before it is read, so what a buffer held before does not matter. Fresh memory is
+/// costly (each new page is a fault that clears it), and a trace needs about 32 bytes per
+/// pixel: reusing one set over several rasters saves all but the largest raster's pages.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    /// The luminance (8 B/px).
+    lum: Vec<f64>,
+    /// The flattened luminance (8 B/px).
+    flat: Vec<f64>,
+    /// The flattening's summed-area tables ((w+1)(h+1) each, 12 B/px together).
+    sum: Vec<f64>,
+    cnt: Vec<u32>,
+    /// The contour field ((w+2E)(h+2E), 4 B/px).
+    field: Vec<f32>,
+}
+
+/// A few [`Scratch`] sets shared by parallel traces ([`ScratchPool::with`]): a trace takes
+/// one (or a new one when none is free) and gives it back when done.
+#[derive(Debug, Default)]
+pub struct ScratchPool(std::sync::Mutex<Vec<Scratch>>);
+
+impl ScratchPool {
+    /// `f` run with a free scratch set of the pool.
+    pub fn with<R>(&self, f: impl FnOnce(&mut Scratch) -> R) -> R {
+        // A poisoned lock (a panic elsewhere) only costs the reuse.
+        let mut scratch = self
+            .0
+            .lock()
+            .ok()
+            .and_then(|mut free| free.pop())
+            .unwrap_or_default();
+        let r = f(&mut scratch);
+        if let Ok(mut free) = self.0.lock() {
+            free.push(scratch);
+        }
+        r
+    }
 }
 
 /// The 256-bin histogram of the finite values of `y` (bin `round(255·Y)`, clamped to 0..=255).
@@ -212,32 +271,67 @@ pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f
 /// its pixels (in the same parallel pass), so the rounds' Otsu thresholds and the caller's
 /// ink threshold need no pass over the image of their own.
 fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64; 256]) {
+    let (mut flat, mut sum, mut cnt) = (Vec::new(), Vec::new(), Vec::new());
+    let (flattened, hist) = flatten_into(&y, w, h, r, &mut flat, &mut sum, &mut cnt);
+    if flattened {
+        flat.truncate(w * h);
+        (flat, hist)
+    } else {
+        (y, hist)
+    }
+}
+
+/// [`flatten_counted`] in reused buffers (`flat` for the image, `sum` and `cnt` for the
+/// tables; each grown when shorter, never shrunk): returns whether the image was flattened
+/// (then it is `flat[..w·h]`; else it is `y` as it came) and the histogram of the image.
+fn flatten_into(
+    y: &[f64],
+    w: usize,
+    h: usize,
+    r: usize,
+    flat: &mut Vec<f64>,
+    sum: &mut Vec<f64>,
+    cnt: &mut Vec<u32>,
+) -> (bool, [u64; 256]) {
     const ROUNDS: usize = 3;
     // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
     const EVEN_LIGHT: f64 = 0.01;
-    let y_hist = field_histogram_par(&y);
+    let y_hist = field_histogram_par(y);
     if w == 0 || h == 0 || y.len() != w * h {
-        return (y, y_hist);
+        return (false, y_hist);
     }
-    // Summed-area tables of the clay's luminance and count, (w+1) × (h+1): allocated once
-    // (every round rewrites all of them but the tables' zero first row and column).
+    // Summed-area tables of the clay's luminance and count, (w+1) × (h+1): every round
+    // rewrites all of them but the tables' first row and column, zeroed here.
     let stride = w + 1;
-    let mut sum = vec![0.0f64; stride * (h + 1)];
-    let mut cnt = vec![0u32; stride * (h + 1)];
-    // The current image when it is no longer `y` itself (after the first round), and its
-    // histogram.
-    let mut flat: Option<Vec<f64>> = None;
+    let cells = stride * (h + 1);
+    grow(sum, cells, 0.0);
+    grow(cnt, cells, 0);
+    let (sum, cnt) = (&mut sum[..cells], &mut cnt[..cells]);
+    sum[..stride].fill(0.0);
+    cnt[..stride].fill(0);
+    for j in 1..=h {
+        sum[j * stride] = 0.0;
+        cnt[j * stride] = 0;
+    }
+    // The round's output: over the image it was masked by (no longer read) after the
+    // first round.
+    grow(flat, w * h, 0.0);
+    let flat_buf = &mut flat[..w * h];
+    // Whether the current image is `flat_buf` (after the first round) rather than `y`, and
+    // its histogram.
+    let mut flattened = false;
     let mut hist = y_hist;
     for _ in 0..ROUNDS {
-        let cur: &[f64] = flat.as_deref().unwrap_or(&y);
+        let cur: &[f64] = if flattened { flat_buf } else { y };
         let Some((t, _, _)) = otsu(&hist) else {
-            return (flat.unwrap_or(y), hist);
+            return (flattened, hist);
         };
-        let (total, n) = clay_tables(&y, cur, t, w, &mut sum, &mut cnt);
+        let (total, n) = clay_tables(y, cur, t, w, sum, cnt);
         if n == 0 {
-            return (flat.unwrap_or(y), hist);
+            return (flattened, hist);
         }
         let c = total / n as f64;
+        let (sum, cnt) = (&*sum, &*cnt);
         let boxed = |i: usize, j: usize, r: usize| {
             let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(w));
             let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(h));
@@ -249,12 +343,9 @@ fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64
             (s, k)
         };
         let r1 = r.max(1);
-        // The round's output: over the image it was masked by (no longer read), or fresh
-        // (zeroed pages, faulted in by the rows that write them) in the first round.
-        let mut next = flat.take().unwrap_or_else(|| vec![0.0f64; w * h]);
         // Rows in parallel; each pixel depends only on `y` and the tables. The output's
         // histogram is counted on the way.
-        let (b_min, b_max, next_hist) = next
+        let (b_min, b_max, next_hist) = flat_buf
             .par_chunks_mut(w)
             .enumerate()
             .fold(
@@ -317,12 +408,12 @@ fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64
             .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()));
         if spread < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
-            return (y, y_hist);
+            return (false, y_hist);
         }
-        flat = Some(next);
+        flattened = true;
         hist = next_hist;
     }
-    (flat.unwrap_or(y), hist)
+    (flattened, hist)
 }
 
 /// The summed-area tables of the clay (the pixels with `cur ≥ t`, `cur` finite) of the
@@ -469,20 +560,31 @@ fn threshold_of_histogram(hist: &[u64; 256], params: &TraceParams) -> Option<f64
 
 /// Traces the ink of `baked` into closed loops (see the module docs).
 pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
+    trace_with(baked, params, &mut Scratch::default())
+}
+
+/// [`trace`] in the working buffers of `scratch` (the same loops whatever they held).
+pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) -> Linework {
     let (w, h) = (baked.width as usize, baked.height as usize);
-    let raw = luminance_field(baked);
+    let Scratch {
+        lum,
+        flat,
+        sum,
+        cnt,
+        field,
+    } = scratch;
+    let n = luminance_into(baked, lum);
     // An automatic threshold works on the shading-flattened luminance; a given one on the
     // luminance as baked.
-    let (y, threshold) = match params.threshold {
-        Some(t) => (raw, Some(t)),
+    let (flattened, threshold) = match params.threshold {
+        Some(t) => (false, Some(t)),
         None => {
-            let (y, hist) = if raw.len() == w * h {
-                flatten_counted(raw, w, h, flatten_radius(w, h))
+            let (flattened, hist) = if n == w * h {
+                flatten_into(&lum[..n], w, h, flatten_radius(w, h), flat, sum, cnt)
             } else {
-                let hist = field_histogram_par(&raw);
-                (raw, hist)
+                (false, field_histogram_par(&lum[..n]))
             };
-            (y, threshold_of_histogram(&hist, params))
+            (flattened, threshold_of_histogram(&hist, params))
         }
     };
     let Some(threshold) = threshold else {
@@ -494,9 +596,10 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
             loops: Vec::new(),
         };
     }
-    let field = ink_field(&y, w, h, threshold);
+    let y = if flattened { &flat[..n] } else { &lum[..n] };
+    let field = ink_field_into(y, w, h, threshold, field);
     let m = EXTEND_PX as f64;
-    let grid_loops = contours(&field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
+    let grid_loops = contours(field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
     let px = baked.px_size;
     let to_plane = |g: DVec2| {
         DVec2::new(
@@ -529,10 +632,27 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
 /// [`FIELD_BAND`] rows are made in parallel, each from its own rows of `y` and `E` rows
 /// either side, ring after ring in two small buffers (cache-sized, reused along a worker's
 /// bands); the field itself is written once.
+#[cfg(test)]
 fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
+    let mut field = Vec::new();
+    let n = ink_field_into(y, bw, bh, threshold, &mut field).len();
+    field.truncate(n);
+    field
+}
+
+/// [`ink_field`] into `field` (grown when shorter, never shrunk); returns the field, its
+/// first `(w + 2E)(h + 2E)` values.
+fn ink_field_into<'a>(
+    y: &[f64],
+    bw: usize,
+    bh: usize,
+    threshold: f64,
+    field: &'a mut Vec<f32>,
+) -> &'a [f32] {
     let e = EXTEND_PX;
     let (w, h) = (bw + 2 * e, bh + 2 * e);
-    let mut field = vec![0.0f32; w * h];
+    grow(field, w * h, 0.0);
+    let field = &mut field[..w * h];
     // Padded row `jj` before any ring: `t − Y` where opaque, NaN elsewhere.
     let base_row = |jj: usize, out: &mut [f32]| {
         out.fill(f32::NAN);
@@ -912,6 +1032,59 @@ mod tests {
             }
         }
         assert!(lw.threshold.is_some());
+    }
+
+    /// One scratch set reused over rasters of other sizes, shadings and transparency (and
+    /// first filled with garbage) gives every raster the loops of a fresh trace.
+    #[test]
+    fn reused_scratch_traces_the_same_loops() {
+        let shaded = raster(200, 40, 1.0, |p| {
+            let light = 1.0 - 0.55 * p.x / 200.0;
+            let ink = p.distance(DVec2::new(60.0, 20.0)) < 6.0;
+            let f = if ink { light / 3.0 } else { light };
+            Some(CLAY.map(|c| (c as f64 * f).round() as u8))
+        });
+        let ring = raster(40, 40, 0.25, |p| {
+            let r = p.distance(DVec2::splat(5.0));
+            Some(if r > 2.0 && r < 4.0 { INK } else { CLAY })
+        });
+        // Ink stripes on a disc, transparent outside it (the field is extended past it).
+        let disc = raster(60, 50, 0.5, |p| {
+            let r = p.distance(DVec2::new(15.0, 12.5));
+            (r < 11.0).then_some(if (p.x / 3.0) as i32 % 2 == 0 { INK } else { CLAY })
+        });
+        let given = TraceParams {
+            threshold: Some(0.45),
+            ..params()
+        };
+        let mut scratch = Scratch {
+            lum: vec![f64::NAN; 90_000],
+            flat: vec![-3.0; 70_000],
+            sum: vec![1e9; 50_000],
+            cnt: vec![7; 50_000],
+            field: vec![f32::NAN; 90_000],
+        };
+        for (b, p) in [
+            (&shaded, params()),
+            (&ring, params()),
+            (&disc, params()),
+            (&shaded, given),
+            (&disc, given),
+            (&ring, params()),
+            (&shaded, params()),
+        ] {
+            let fresh = trace(b, &p);
+            assert!(!fresh.loops.is_empty());
+            assert_eq!(trace_with(b, &p, &mut scratch), fresh);
+        }
+        // A pool hands out distinct sets to traces running at once and keeps them.
+        let pool = ScratchPool::default();
+        pool.with(|a| {
+            a.lum.push(1.0);
+            pool.with(|b| assert!(b.lum.is_empty()));
+        });
+        assert_eq!(pool.0.lock().map(|v| v.len()).ok(), Some(2));
+        pool.with(|s| assert!(s.lum.len() <= 1));
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use crate::bake::Baked;
 use crate::distortion_map::{MAP_CLASSES, Patch, class_colour, class_value, shade};
 use crate::drawing::{BAR_TEXT_MM, Drawing, LABEL_HEIGHT_MM, format_number, glyphs};
-use crate::linework::{Linework, TraceParams, trace};
+use crate::linework::{Linework, ScratchPool, TraceParams, trace_with};
 use crate::params::{DistortionMap, Params};
 use crate::unroll::Fragment;
 use crate::{Error, Result};
@@ -168,6 +168,8 @@ pub fn add_overlays(
 /// before layout), None for each when `params` asks for none. Needs nothing of the drawing,
 /// so it can be made while the drawing is laid out.
 pub fn trace_all(baked: &[Baked], params: &OverlayParams) -> Vec<Option<Linework>> {
+    // The traces running at once share their working buffers with the ones after them.
+    let pool = ScratchPool::default();
     baked
         .par_iter()
         .map(|bake| {
@@ -176,7 +178,7 @@ pub fn trace_all(baked: &[Baked], params: &OverlayParams) -> Vec<Option<Linework
                     min_area: tp.min_area.max(SPECKLE_PX2 * bake.px_size * bake.px_size),
                     ..tp
                 };
-                trace(bake, &tp)
+                pool.with(|scratch| trace_with(bake, &tp, scratch))
             })
         })
         .collect()

@@ -124,6 +124,33 @@ fn luminance_into(baked: &Baked, y: &mut Vec<f64>) -> usize {
     n
 }
 
+/// [`luminance_into`] and the histogram of the luminance ([`field_histogram`]), counted in
+/// the same pass.
+fn luminance_counted(baked: &Baked, y: &mut Vec<f64>) -> (usize, [u64; 256]) {
+    // Pixels per parallel block.
+    const BLOCK: usize = 1 << 14;
+    let n = baked.rgba.len() / 4;
+    grow(y, n, 0.0);
+    let hist = y[..n]
+        .par_chunks_mut(BLOCK)
+        .zip(baked.rgba.par_chunks(4 * BLOCK))
+        .fold(Lanes::new, |mut lanes, (out, rgba)| {
+            for (k, (o, p)) in out.iter_mut().zip(rgba.chunks_exact(4)).enumerate() {
+                *o = if p[3] >= OPAQUE_ALPHA {
+                    let v = luminance([p[0], p[1], p[2]]);
+                    lanes.count(k, v);
+                    v
+                } else {
+                    f64::NAN
+                };
+            }
+            lanes
+        })
+        .map(|lanes| lanes.total())
+        .reduce(|| [0u64; 256], add_histograms);
+    (n, hist)
+}
+
 /// `v` at least `n` long: grown with `fill` when shorter, otherwise left as it is (the
 /// caller overwrites what it reads).
 fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
@@ -272,7 +299,8 @@ pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f
 /// ink threshold need no pass over the image of their own.
 fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64; 256]) {
     let (mut flat, mut sum, mut cnt) = (Vec::new(), Vec::new(), Vec::new());
-    let (flattened, hist) = flatten_into(&y, w, h, r, &mut flat, &mut sum, &mut cnt);
+    let y_hist = field_histogram_par(&y);
+    let (flattened, hist) = flatten_into(&y, y_hist, w, h, r, &mut flat, &mut sum, &mut cnt);
     if flattened {
         flat.truncate(w * h);
         (flat, hist)
@@ -282,10 +310,11 @@ fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64
 }
 
 /// [`flatten_counted`] in reused buffers (`flat` for the image, `sum` and `cnt` for the
-/// tables; each grown when shorter, never shrunk): returns whether the image was flattened
+/// tables; each grown when shorter, never shrunk), `y_hist` the histogram of `y`: returns whether the image was flattened
 /// (then it is `flat[..w·h]`; else it is `y` as it came) and the histogram of the image.
 fn flatten_into(
     y: &[f64],
+    y_hist: [u64; 256],
     w: usize,
     h: usize,
     r: usize,
@@ -296,7 +325,6 @@ fn flatten_into(
     const ROUNDS: usize = 3;
     // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
     const EVEN_LIGHT: f64 = 0.01;
-    let y_hist = field_histogram_par(y);
     if w == 0 || h == 0 || y.len() != w * h {
         return (false, y_hist);
     }
@@ -573,18 +601,27 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
         cnt,
         field,
     } = scratch;
-    let n = luminance_into(baked, lum);
-    // An automatic threshold works on the shading-flattened luminance; a given one on the
-    // luminance as baked.
-    let (flattened, threshold) = match params.threshold {
-        Some(t) => (false, Some(t)),
+    // An automatic threshold works on the shading-flattened luminance (its histogram
+    // counted as the luminance is made); a given one on the luminance as baked.
+    let (n, flattened, threshold) = match params.threshold {
+        Some(t) => (luminance_into(baked, lum), false, Some(t)),
         None => {
+            let (n, y_hist) = luminance_counted(baked, lum);
             let (flattened, hist) = if n == w * h {
-                flatten_into(&lum[..n], w, h, flatten_radius(w, h), flat, sum, cnt)
+                flatten_into(
+                    &lum[..n],
+                    y_hist,
+                    w,
+                    h,
+                    flatten_radius(w, h),
+                    flat,
+                    sum,
+                    cnt,
+                )
             } else {
-                (false, field_histogram_par(&lum[..n]))
+                (false, y_hist)
             };
-            (flattened, threshold_of_histogram(&hist, params))
+            (n, flattened, threshold_of_histogram(&hist, params))
         }
     };
     let Some(threshold) = threshold else {
@@ -1051,7 +1088,11 @@ mod tests {
         // Ink stripes on a disc, transparent outside it (the field is extended past it).
         let disc = raster(60, 50, 0.5, |p| {
             let r = p.distance(DVec2::new(15.0, 12.5));
-            (r < 11.0).then_some(if (p.x / 3.0) as i32 % 2 == 0 { INK } else { CLAY })
+            (r < 11.0).then_some(if (p.x / 3.0) as i32 % 2 == 0 {
+                INK
+            } else {
+                CLAY
+            })
         });
         let given = TraceParams {
             threshold: Some(0.45),
@@ -1076,6 +1117,13 @@ mod tests {
             let fresh = trace(b, &p);
             assert!(!fresh.loops.is_empty());
             assert_eq!(trace_with(b, &p, &mut scratch), fresh);
+        }
+        // The luminance's histogram counted as it is made is the one counted after.
+        for b in [&shaded, &ring, &disc] {
+            let (n, hist) = luminance_counted(b, &mut scratch.lum);
+            let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&scratch.lum[..n]), bits(&luminance_field(b)));
+            assert_eq!(hist, histogram(b));
         }
         // A pool hands out distinct sets to traces running at once and keeps them.
         let pool = ScratchPool::default();

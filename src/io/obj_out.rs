@@ -147,22 +147,24 @@ fn push_fixed(s: &mut String, v: f64, decimals: usize) -> bool {
             f /= 10;
             digits -= 1;
         }
-        let mut buf = [b'0'; 9];
-        for k in (0..digits).rev() {
+        let mut buf = [b'.'; 10];
+        for k in (1..=digits).rev() {
             buf[k] = b'0' + (f % 10) as u8;
             f /= 10;
         }
-        s.push('.');
-        for &d in &buf[..digits] {
-            s.push(d as char);
-        }
+        push_ascii(s, &buf[..=digits]);
     }
     true
 }
 
-/// Appends the decimal digits of `n`.
-fn push_uint(s: &mut String, mut n: u64) {
-    let mut buf = [0u8; 20];
+/// Appends ASCII bytes (digits, signs, points) in one copy instead of a `push` per char.
+fn push_ascii(s: &mut String, ascii: &[u8]) {
+    // Always ASCII here, so never the empty fallback.
+    s.push_str(std::str::from_utf8(ascii).unwrap_or_default());
+}
+
+/// The decimal digits of `n`: `buf[k..]` for the returned `k`.
+fn digits(buf: &mut [u8; 20], mut n: u64) -> usize {
     let mut k = buf.len();
     loop {
         k -= 1;
@@ -172,19 +174,27 @@ fn push_uint(s: &mut String, mut n: u64) {
             break;
         }
     }
-    for &d in &buf[k..] {
-        s.push(d as char);
-    }
+    k
 }
 
-/// Appends the OBJ face line `f a/a b/b c/c`.
+/// Appends the decimal digits of `n`.
+fn push_uint(s: &mut String, n: u64) {
+    let mut buf = [0u8; 20];
+    let k = digits(&mut buf, n);
+    push_ascii(s, &buf[k..]);
+}
+
+/// Appends the OBJ face line `f a/a b/b c/c` (each index formatted once).
 fn push_face(s: &mut String, [a, b, c]: [usize; 3]) {
     s.push('f');
+    let mut buf = [0u8; 20];
     for v in [a, b, c] {
+        let k = digits(&mut buf, v as u64);
+        let d = std::str::from_utf8(&buf[k..]).unwrap_or_default();
         s.push(' ');
-        push_uint(s, v as u64);
+        s.push_str(d);
         s.push('/');
-        push_uint(s, v as u64);
+        s.push_str(d);
     }
     s.push('\n');
 }

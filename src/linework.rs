@@ -151,11 +151,12 @@ fn luminance_counted(baked: &Baked, y: &mut Vec<f64>) -> (usize, [u64; 256]) {
     (n, hist)
 }
 
-/// `v` at least `n` long: grown with `fill` when shorter, otherwise left as it is (the
-/// caller overwrites what it reads).
+/// `v` at least `n` long: replaced by `n` times `fill` when shorter (a fresh buffer: of
+/// zeros, that is pages the kernel hands out cleared, not a pass writing them), otherwise
+/// left as it is (the caller overwrites what it reads).
 fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
     if v.len() < n {
-        v.resize(n, fill);
+        *v = vec![fill; n];
     }
 }
 

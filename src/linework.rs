@@ -693,14 +693,19 @@ fn ink_field_into<'a>(
     let field = &mut field[..w * h];
     // Padded row `jj` before any ring: `t − Y` where opaque, NaN elsewhere.
     let base_row = |jj: usize, out: &mut [f32]| {
-        out.fill(f32::NAN);
         if (e..bh + e).contains(&jj) {
             let row = &y[(jj - e) * bw..][..bw];
+            out[..e].fill(f32::NAN);
+            out[e + bw..].fill(f32::NAN);
             for (o, &v) in out[e..e + bw].iter_mut().zip(row) {
-                if v.is_finite() {
-                    *o = (threshold - v) as f32;
-                }
+                *o = if v.is_finite() {
+                    (threshold - v) as f32
+                } else {
+                    f32::NAN
+                };
             }
+        } else {
+            out.fill(f32::NAN);
         }
     };
     field
@@ -718,20 +723,29 @@ fn ink_field_into<'a>(
                 for (jj, row) in (lo..hi).zip(cur.chunks_exact_mut(w)) {
                     base_row(jj, row);
                 }
+                if e == 0 {
+                    for (o, &v) in out.iter_mut().zip(cur.iter()) {
+                        *o = if v.is_nan() { -1.0 } else { v };
+                    }
+                }
+                // The last ring (rows a..b) is written straight into the field, its NaN
+                // (pixels still transparent) as −1.
                 for k in 1..=e {
                     let (nlo, nhi) = rows(k);
-                    next.resize((nhi - nlo) * w, 0.0);
-                    for (jj, dst) in (nlo..nhi).zip(next.chunks_exact_mut(w)) {
+                    let (dst, blank): (&mut [f32], f32) = if k == e {
+                        (&mut *out, -1.0)
+                    } else {
+                        next.resize((nhi - nlo) * w, 0.0);
+                        (next.as_mut_slice(), f32::NAN)
+                    };
+                    for (jj, dst) in (nlo..nhi).zip(dst.chunks_exact_mut(w)) {
                         let row_of = |g: usize| &cur[(g - lo) * w..][..w];
                         let up = (jj > 0).then(|| row_of(jj - 1));
                         let down = (jj + 1 < h).then(|| row_of(jj + 1));
-                        ring_row(up, row_of(jj), down, dst);
+                        ring_row(up, row_of(jj), down, dst, blank);
                     }
                     std::mem::swap(cur, next);
                     lo = nlo;
-                }
-                for (o, &v) in out.iter_mut().zip(cur.iter()) {
-                    *o = if v.is_nan() { -1.0 } else { v };
                 }
             },
         );
@@ -743,8 +757,8 @@ const FIELD_BAND: usize = 16;
 
 /// One ring of [`ink_field`] on one row: every NaN pixel of `row` with a non-NaN
 /// 4-neighbour (left, right, `up`, `down`, in that order; `None` past the field's edge)
-/// takes their mean, the others are copied.
-fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f32]) {
+/// takes their mean, the other NaN pixels become `blank`, the rest are copied.
+fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f32], blank: f32) {
     let w = row.len();
     for (i, o) in out.iter_mut().enumerate() {
         let v = row[i];
@@ -772,7 +786,7 @@ fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f3
         if let Some(d) = down {
             take(d[i]);
         }
-        *o = if n > 0 { acc / n as f32 } else { f32::NAN };
+        *o = if n > 0 { acc / n as f32 } else { blank };
     }
 }
 

@@ -168,13 +168,20 @@ fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
 pub struct Scratch {
     /// The luminance (8 B/px).
     lum: Vec<f64>,
-    /// The flattened luminance (8 B/px).
-    flat: Vec<f64>,
-    /// The flattening's summed-area tables ((w+1)(h+1) each, 12 B/px together).
-    sum: Vec<f64>,
-    cnt: Vec<u32>,
+    /// The flattening's.
+    flatten: FlattenBuffers,
     /// The contour field ((w+2E)(h+2E), 4 B/px).
     field: Vec<f32>,
+}
+
+/// Working buffers of the shading flattening ([`flatten_into`]).
+#[derive(Debug, Default)]
+struct FlattenBuffers {
+    /// The flattened luminance (8 B/px).
+    flat: Vec<f64>,
+    /// The summed-area tables ((w+1)(h+1) each, 12 B/px together).
+    sum: Vec<f64>,
+    cnt: Vec<u32>,
 }
 
 /// A few [`Scratch`] sets shared by parallel traces ([`ScratchPool::with`]): a trace takes
@@ -299,30 +306,29 @@ pub fn flatten_shading_owned(y: Vec<f64>, w: usize, h: usize, r: usize) -> Vec<f
 /// its pixels (in the same parallel pass), so the rounds' Otsu thresholds and the caller's
 /// ink threshold need no pass over the image of their own.
 fn flatten_counted(y: Vec<f64>, w: usize, h: usize, r: usize) -> (Vec<f64>, [u64; 256]) {
-    let (mut flat, mut sum, mut cnt) = (Vec::new(), Vec::new(), Vec::new());
+    let mut bufs = FlattenBuffers::default();
     let y_hist = field_histogram_par(&y);
-    let (flattened, hist) = flatten_into(&y, y_hist, w, h, r, &mut flat, &mut sum, &mut cnt);
+    let (flattened, hist) = flatten_into(&y, y_hist, w, h, r, &mut bufs);
     if flattened {
-        flat.truncate(w * h);
-        (flat, hist)
+        bufs.flat.truncate(w * h);
+        (bufs.flat, hist)
     } else {
         (y, hist)
     }
 }
 
-/// [`flatten_counted`] in reused buffers (`flat` for the image, `sum` and `cnt` for the
-/// tables; each grown when shorter, never shrunk), `y_hist` the histogram of `y`: returns whether the image was flattened
-/// (then it is `flat[..w·h]`; else it is `y` as it came) and the histogram of the image.
+/// [`flatten_counted`] in reused buffers (each grown when shorter, never shrunk), `y_hist`
+/// the histogram of `y`: returns whether the image was flattened (then it is
+/// `bufs.flat[..w·h]`; else it is `y` as it came) and the histogram of the image.
 fn flatten_into(
     y: &[f64],
     y_hist: [u64; 256],
     w: usize,
     h: usize,
     r: usize,
-    flat: &mut Vec<f64>,
-    sum: &mut Vec<f64>,
-    cnt: &mut Vec<u32>,
+    bufs: &mut FlattenBuffers,
 ) -> (bool, [u64; 256]) {
+    let FlattenBuffers { flat, sum, cnt } = bufs;
     const ROUNDS: usize = 3;
     // Clay whose local brightness stays within 1 % of its mean counts as evenly lit.
     const EVEN_LIGHT: f64 = 0.01;
@@ -597,9 +603,7 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     let (w, h) = (baked.width as usize, baked.height as usize);
     let Scratch {
         lum,
-        flat,
-        sum,
-        cnt,
+        flatten,
         field,
     } = scratch;
     // An automatic threshold works on the shading-flattened luminance (its histogram
@@ -609,16 +613,7 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
         None => {
             let (n, y_hist) = luminance_counted(baked, lum);
             let (flattened, hist) = if n == w * h {
-                flatten_into(
-                    &lum[..n],
-                    y_hist,
-                    w,
-                    h,
-                    flatten_radius(w, h),
-                    flat,
-                    sum,
-                    cnt,
-                )
+                flatten_into(&lum[..n], y_hist, w, h, flatten_radius(w, h), flatten)
             } else {
                 (false, y_hist)
             };
@@ -634,7 +629,11 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
             loops: Vec::new(),
         };
     }
-    let y = if flattened { &flat[..n] } else { &lum[..n] };
+    let y = if flattened {
+        &flatten.flat[..n]
+    } else {
+        &lum[..n]
+    };
     let field = ink_field_into(y, w, h, threshold, field);
     let m = EXTEND_PX as f64;
     let grid_loops = contours(field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
@@ -1115,9 +1114,11 @@ mod tests {
         };
         let mut scratch = Scratch {
             lum: vec![f64::NAN; 90_000],
-            flat: vec![-3.0; 70_000],
-            sum: vec![1e9; 50_000],
-            cnt: vec![7; 50_000],
+            flatten: FlattenBuffers {
+                flat: vec![-3.0; 70_000],
+                sum: vec![1e9; 50_000],
+                cnt: vec![7; 50_000],
+            },
             field: vec![f32::NAN; 90_000],
         };
         for (b, p) in [

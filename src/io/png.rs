@@ -213,7 +213,7 @@ fn clipped_rows(svg: &str, tree: &usvg::Tree, sy: f32) -> Vec<Clipped> {
         .filter(|(id, _)| !id.is_empty())
         .filter_map(|(id, (top, bottom, groups))| {
             let spans = clip_references(svg, &id)?;
-            (spans.len() == groups && top.is_finite() && bottom.is_finite()).then(|| Clipped {
+            (spans.len() == groups && top.is_finite() && bottom.is_finite()).then_some(Clipped {
                 spans,
                 top: top - LAYER_MARGIN_PX,
                 bottom: bottom + LAYER_MARGIN_PX,
@@ -542,7 +542,9 @@ mod tests {
         let open = r##"<svg><g clip-path="url(#c)"><rect/></g></svg>"##;
         assert_eq!(clip_references(open, "c"), None);
         let closed = r##"<svg><rect clip-path="url(#c)" x="1"/></svg>"##;
-        assert_eq!(clip_references(closed, "c"), Some(vec![5..38]));
+        let spans =
+            clip_references(closed, "c").map(|v| v.iter().map(|r| (r.start, r.end)).collect());
+        assert_eq!(spans, Some(vec![(5, 38)]));
     }
 
     #[test]

@@ -153,11 +153,13 @@ fn luminance_counted(baked: &Baked, y: &mut Vec<f64>) -> (usize, [u64; 256]) {
 
 /// `v` at least `n` long: replaced by `n` times `fill` when shorter (a fresh buffer: of
 /// zeros, that is pages the kernel hands out cleared, not a pass writing them), otherwise
-/// left as it is (the caller overwrites what it reads).
-fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
-    if v.len() < n {
+/// left as it is (the caller overwrites what it reads). Returns whether it was replaced.
+fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) -> bool {
+    let fresh = v.len() < n;
+    if fresh {
         *v = vec![fill; n];
     }
+    fresh
 }
 
 /// Working buffers of [`trace_with`], reused from one raster to the next: every one is
@@ -339,14 +341,17 @@ fn flatten_into(
     // rewrites all of them but the tables' first row and column, zeroed here.
     let stride = w + 1;
     let cells = stride * (h + 1);
-    grow(sum, cells, 0.0);
-    grow(cnt, cells, 0);
+    // Fresh tables are zero already (and their pages are first touched by the parallel
+    // row pass, not by a sequential loop here).
+    let fresh = grow(sum, cells, 0.0) & grow(cnt, cells, 0);
     let (sum, cnt) = (&mut sum[..cells], &mut cnt[..cells]);
-    sum[..stride].fill(0.0);
-    cnt[..stride].fill(0);
-    for j in 1..=h {
-        sum[j * stride] = 0.0;
-        cnt[j * stride] = 0;
+    if !fresh {
+        sum[..stride].fill(0.0);
+        cnt[..stride].fill(0);
+        for j in 1..=h {
+            sum[j * stride] = 0.0;
+            cnt[j * stride] = 0;
+        }
     }
     // The round's output: over the image it was masked by (no longer read) after the
     // first round.

@@ -1,11 +1,16 @@
 //! The `potroll` binary: parses the command line and maps failures to exit codes
 //! (0 success, 1 bad input, 2 bad usage).
+//!
+//! The library forbids `unsafe`; the binary denies it but for one measured exception, the
+//! allocator's settings ([`tune_malloc`]).
+#![deny(unsafe_code)]
 
 use clap::{CommandFactory, FromArgMatches};
 use potroll::cli::{Cli, Failure, run};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    tune_malloc();
     let matches = match Cli::command().try_get_matches() {
         Ok(m) => m,
         Err(e) => return usage_error(e),
@@ -52,3 +57,27 @@ fn usage_error(e: clap::Error) -> ExitCode {
     eprintln!("potroll: error: {message} (see potroll --help)");
     ExitCode::from(2)
 }
+
+/// glibc's malloc maps every block above its mmap threshold (128 KiB at first, raised as
+/// mapped blocks are freed) afresh and unmaps it when freed, and gives free memory at the top
+/// of the heap back to the system above 128 KiB. A run of potroll allocates and frees buffers
+/// of 0.1–30 MB stage after stage, so stage after stage the kernel faulted in and zeroed new
+/// pages for memory the process had just freed. With the mmap threshold at 32 MiB (glibc's
+/// largest) and the trim threshold at 256 MiB the heap reuses them: measured on the 87.6k
+/// vase (`perf stat -e page-faults,task-clock potroll unroll`), page faults 30k → 23k and CPU
+/// 453–513 → 430–446 ms; on the 2 M vase system time 0.89–1.63 → 0.71–0.78 s and wall
+/// 2.45–3.32 → 2.28–2.37 s, for 1–3 % more peak memory (README, Performance).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+fn tune_malloc() {
+    // SAFETY: `mallopt` takes two integers and only changes malloc's parameters (a value it
+    // refuses leaves them as they were); it is called first thing in `main`, before any other
+    // thread exists.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 256 << 20);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn tune_malloc() {}

@@ -60,27 +60,13 @@ pub(super) fn sample_surface(mesh: &Mesh, max_samples: usize) -> Vec<Sample> {
     }
     let step = total / max_samples as f64;
     const GOLDEN: f64 = 0.618_033_988_749_894_9;
-    // The targets increase with k, so within a run of consecutive k the triangle is found by
-    // one binary search and then a walk forward (the same index: the first cumulative area
-    // above the target, the cumulative areas being non-decreasing).
-    const RUN: usize = 1024;
-    let (cumulative, last) = (&cumulative, areas.len() - 1);
-    (0..max_samples.div_ceil(RUN))
+    (0..max_samples)
         .into_par_iter()
-        .flat_map_iter(|run| {
-            let ks = run * RUN..((run + 1) * RUN).min(max_samples);
-            let first = (ks.start as f64 + 0.5) * step;
-            let mut above = cumulative.partition_point(|&c| c <= first);
-            ks.map(move |k| {
-                let target = (k as f64 + 0.5) * step;
-                while above < cumulative.len() && cumulative[above] <= target {
-                    above += 1;
-                }
-                (k, above.min(last))
-            })
-        })
-        .filter_map(|(k, t)| {
+        .filter_map(|k| {
             let target = (k as f64 + 0.5) * step;
+            let t = cumulative
+                .partition_point(|&c| c <= target)
+                .min(areas.len() - 1);
             let ([a, b, c], n, area) = face(&mesh.triangles[areas[t].0 as usize])?;
             let start = cumulative[t] - area;
             let s = ((target - start) / area).clamp(0.0, 1.0);
@@ -151,52 +137,6 @@ mod tests {
             );
         }
         assert_eq!(sub, sample_surface(&m, 200));
-    }
-
-    #[test]
-    fn subsamples_fall_in_the_triangle_a_binary_search_finds() {
-        // Three runs of consecutive targets: each sample's triangle is the first whose
-        // cumulative area exceeds its target, as one binary search per sample finds it.
-        let spec = PotSpec {
-            profile: vec![DVec2::new(0.0, 10.0), DVec2::new(30.0, 14.0)],
-            around: 96,
-            rings_per_span: 20,
-            base: true,
-            texture_size: (4, 4),
-        };
-        let m = revolve(&spec, &|_, _| [0, 0, 0]);
-        let n = 2500;
-        assert!(m.triangles.len() > n);
-        let sub = sample_surface(&m, n);
-        assert_eq!(sub.len(), n);
-        let area = |t: &[u32; 3]| {
-            let [a, b, c] = t.map(|v| m.positions[v as usize]);
-            0.5 * (b - a).cross(c - a).length()
-        };
-        let mut cumulative = Vec::new();
-        let mut total = 0.0;
-        for t in &m.triangles {
-            total += area(t);
-            cumulative.push(total);
-        }
-        let step = total / n as f64;
-        for (k, s) in sub.iter().enumerate() {
-            let target = (k as f64 + 0.5) * step;
-            let t = cumulative
-                .partition_point(|&c| c <= target)
-                .min(m.triangles.len() - 1);
-            let [a, b, c] = m.triangles[t].map(|v| m.positions[v as usize]);
-            // The sample is inside triangle t: its barycentric coordinates are in [0, 1].
-            let (e1, e2, d) = (b - a, c - a, s.p - a);
-            let nrm = e1.cross(e2);
-            let u = d.cross(e2).dot(nrm) / nrm.length_squared();
-            let v = e1.cross(d).dot(nrm) / nrm.length_squared();
-            assert!(
-                u >= -1e-9 && v >= -1e-9 && u + v <= 1.0 + 1e-9,
-                "sample {k} not in triangle {t}: {u} {v}"
-            );
-            assert!((s.n - nrm.normalize()).length() < 1e-12, "sample {k}");
-        }
     }
 
     #[test]

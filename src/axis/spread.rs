@@ -71,64 +71,28 @@ struct Geometry {
     side_w: Vec<f64>,
 }
 
-/// Samples per parallel chunk of the per-sample passes. Below [`PAR_MIN`] samples (the coarse
-/// starts, run side by side already) the passes run on the calling thread.
-const PAR_CHUNK: usize = 4096;
-const PAR_MIN: usize = 2 * PAR_CHUNK;
-
-/// Runs `f(start, items, out)` on consecutive chunks of `items` zipped with the same chunks
-/// of `out` (`start`: the chunk's first index; in parallel
-/// when `items` is long), returning the per-chunk results in order. Only maps go through here:
-/// every element is computed exactly as in a sequential loop, so the bits do not depend on the
-/// thread count; sums over samples stay sequential, in sample order.
-fn chunked<T: Sync, U: Send, R: Send>(
-    items: &[T],
-    out: &mut [U],
-    f: impl Fn(usize, &[T], &mut [U]) -> R + Sync + Send,
-) -> Vec<R> {
-    use rayon::prelude::*;
-    if items.len() < PAR_MIN {
-        return vec![f(0, items, out)];
-    }
-    items
-        .par_chunks(PAR_CHUNK)
-        .zip(out.par_chunks_mut(PAR_CHUNK))
-        .enumerate()
-        .map(|(k, (i, o))| f(k * PAR_CHUNK, i, o))
-        .collect()
-}
-
 /// Fills `g` with the geometry of `samples` relative to `line`, in `slices` height slices.
 fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usize) {
-    // Every field of every record is overwritten below: a buffer of the right length is
-    // reused as it is.
-    g.at.resize(samples.len(), At::default());
-    // The height range is a min / max: the same whichever chunks it is gathered in.
-    let (lo, hi) = chunked(samples, &mut g.at, |_, ss, at| {
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (s, a) in ss.iter().zip(at) {
-            let d = s.p - line.c;
-            let hh = d.dot(line.a);
-            let qq = d - line.a * hh;
-            let rr = qq.length();
-            let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
-            lo = lo.min(hh);
-            hi = hi.max(hh);
-            *a = At {
-                h: hh,
-                r: rr,
-                q: qq,
-                geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
-                // The side for now; the slice is added below, once the height range is known.
-                group: u32::from(nr < 0.0),
-            };
-        }
-        (lo, hi)
-    })
-    .into_iter()
-    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (l, h)| {
-        (lo.min(l), hi.max(h))
-    });
+    g.at.clear();
+    g.at.reserve(samples.len());
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in samples {
+        let d = s.p - line.c;
+        let hh = d.dot(line.a);
+        let qq = d - line.a * hh;
+        let rr = qq.length();
+        let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
+        lo = lo.min(hh);
+        hi = hi.max(hh);
+        g.at.push(At {
+            h: hh,
+            r: rr,
+            q: qq,
+            geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
+            // The side for now; the slice is added below, once the height range is known.
+            group: u32::from(nr < 0.0),
+        });
+    }
     let slices = slices.max(1);
     let span = hi - lo;
     let inv = if span > 0.0 {
@@ -141,25 +105,19 @@ fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usiz
     g.groups = 2 * slices;
     g.side_w.clear();
     g.side_w.resize(2 * slices, 0.0);
-    chunked(samples, &mut g.at, |_, _, at| {
-        for a in at {
-            let k = (((a.h - lo) * inv) as usize).min(slices - 1);
-            a.group += 2 * k as u32;
-        }
-    });
-    for a in &g.at {
+    for a in g.at.iter_mut() {
+        let k = (((a.h - lo) * inv) as usize).min(slices - 1);
+        a.group += 2 * k as u32;
         g.side_w[a.group as usize] += a.geo;
     }
     let side_w = &g.side_w;
-    chunked(samples, &mut g.at, |_, _, at| {
-        for a in at {
-            let k = a.group as usize;
-            let slice_w = side_w[k & !1] + side_w[k | 1];
-            if side_w[k] < MIN_SIDE_SHARE * slice_w {
-                a.geo = 0.0;
-            }
+    for a in g.at.iter_mut() {
+        let k = a.group as usize;
+        let slice_w = side_w[k & !1] + side_w[k | 1];
+        if side_w[k] < MIN_SIDE_SHARE * slice_w {
+            a.geo = 0.0;
         }
-    });
+    }
 }
 
 /// A group's weighted line fit `r ≈ r_mean + slope·(h − h_mean)`.
@@ -209,13 +167,11 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
 
 /// The residuals `e = r − r̄ − s·(h − h̄)` of every sample, into `e`.
 fn residuals_into(g: &Geometry, f: &[GroupFit], e: &mut Vec<f64>) {
-    e.resize(g.at.len(), 0.0);
-    chunked(&g.at, e, |_, at, e| {
-        for (a, e) in at.iter().zip(e) {
-            let k = &f[a.group as usize];
-            *e = a.r - k.r_mean - k.slope * (a.h - k.h_mean);
-        }
-    });
+    e.clear();
+    e.extend(g.at.iter().map(|a| {
+        let k = &f[a.group as usize];
+        a.r - k.r_mean - k.slope * (a.h - k.h_mean)
+    }));
 }
 
 fn objective(e: &[f64], w: &[f64]) -> f64 {
@@ -280,21 +236,19 @@ fn robust_weights(
     let rbar = mean_radius(g);
     let sigma = (1.4826 * weighted_median_abs(e, g.at.iter().map(|a| a.geo), scratch))
         .max(1e-7 * rbar.max(f64::MIN_POSITIVE));
-    w.resize(g.at.len(), 0.0);
-    chunked(&g.at, w, |start, at, w| {
-        for ((a, &e), w) in at.iter().zip(&e[start..]).zip(w) {
-            let u = e.abs() / sigma;
-            let rho = if tukey {
-                let t = u / 4.685;
-                if t < 1.0 { (1.0 - t * t).powi(2) } else { 0.0 }
-            } else if u <= 1.345 {
-                1.0
-            } else {
-                1.345 / u
-            };
-            *w = a.geo * rho;
-        }
-    });
+    w.clear();
+    w.extend(g.at.iter().zip(e).map(|(a, &e)| {
+        let u = e.abs() / sigma;
+        let rho = if tukey {
+            let t = u / 4.685;
+            if t < 1.0 { (1.0 - t * t).powi(2) } else { 0.0 }
+        } else if u <= 1.345 {
+            1.0
+        } else {
+            1.345 / u
+        };
+        a.geo * rho
+    }));
     sigma
 }
 
@@ -331,54 +285,43 @@ pub(super) fn refine(
         let f0 = objective(&e, &w);
         let (e1, e2) = line.a.any_orthonormal_pair();
         // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2.
-        // The rows are maps (in parallel); the group sums run in sample order.
-        jac.resize(g.at.len(), [0.0; 4]);
-        chunked(&g.at, &mut jac, |start, at, jac| {
-            for ((at, &wi), j) in at.iter().zip(&w[start..]).zip(jac) {
-                let (r, h) = (at.r, at.h);
-                *j = if r > 0.0 && wi > 0.0 {
-                    let (q1, q2) = (at.q.dot(e1), at.q.dot(e2));
-                    let s = fits[at.group as usize].slope;
-                    [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
-                } else {
-                    [0.0; 4]
-                };
-            }
-        });
+        jac.clear();
         let mut sj = vec![[0.0f64; 4]; g.groups];
         let mut shj = vec![[0.0f64; 4]; g.groups];
-        for ((at, &wi), j) in g.at.iter().zip(&w).zip(&jac) {
+        for (at, &wi) in g.at.iter().zip(&w) {
+            let (r, h) = (at.r, at.h);
             let k = at.group as usize;
-            let dh = at.h - fits[k].h_mean;
+            let j = if r > 0.0 && wi > 0.0 {
+                let (q1, q2) = (at.q.dot(e1), at.q.dot(e2));
+                let s = fits[k].slope;
+                [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
+            } else {
+                [0.0; 4]
+            };
+            let dh = h - fits[k].h_mean;
             for c in 0..4 {
                 sj[k][c] += wi * j[c];
                 shj[k][c] += wi * dh * j[c];
             }
+            jac.push(j);
         }
-        // Each row less its group's projection (a map), then the normal equations (in order).
-        chunked(&g.at, &mut jac, |start, at, jac| {
-            for ((at, &wi), j) in at.iter().zip(&w[start..]).zip(jac) {
-                if wi <= 0.0 {
-                    continue;
-                }
-                let k = at.group as usize;
-                let fit = &fits[k];
-                let dh = at.h - fit.h_mean;
-                for c in 0..4 {
-                    j[c] -= sj[k][c] / fit.sw;
-                    if fit.shh > 0.0 {
-                        j[c] -= dh * shj[k][c] / fit.shh;
-                    }
-                }
-            }
-        });
         let mut nm = [[0.0f64; 4]; 4];
         let mut grad = [0.0f64; 4];
-        for (i, &wi) in w.iter().enumerate() {
+        for (i, at) in g.at.iter().enumerate() {
+            let wi = w[i];
             if wi <= 0.0 {
                 continue;
             }
-            let j = jac[i];
+            let k = at.group as usize;
+            let fit = &fits[k];
+            let dh = at.h - fit.h_mean;
+            let mut j = jac[i];
+            for c in 0..4 {
+                j[c] -= sj[k][c] / fit.sw;
+                if fit.shh > 0.0 {
+                    j[c] -= dh * shj[k][c] / fit.shh;
+                }
+            }
             for a in 0..4 {
                 grad[a] += wi * j[a] * e[i];
                 for b in 0..4 {

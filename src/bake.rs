@@ -275,7 +275,7 @@ impl<'a> Within<'a> {
                 theta,
                 apex_above,
             } => {
-                let full_turn = theta >= std::f64::consts::TAU - 1e-9;
+                let full_turn = crate::outline::is_full_turn(theta);
                 let cos_half = (0.5 * theta).cos();
                 Within::Sector {
                     apex,

@@ -288,7 +288,7 @@ impl Outline {
 }
 
 /// Is `theta` a full turn (within [`FULL_TURN_EPS`] of 2π, or more)?
-fn is_full_turn(theta: f64) -> bool {
+pub(crate) fn is_full_turn(theta: f64) -> bool {
     theta >= TAU - FULL_TURN_EPS
 }
 

@@ -59,8 +59,20 @@ pub fn load_model_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
 /// whose estimated memory ([`memory::estimate`]) exceeds `max_memory` bytes.
 pub fn load_model_objects_within(path: &Path, max_memory: u64) -> Result<(Loaded, Vec<Object>)> {
     preflight(path, max_memory)?;
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    load_model_bytes(path, &bytes)
+    let load = format_of(path)?;
+    // OBJ text is read by pieces as it is parsed (see `obj::load_objects`).
+    let is_obj = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let (loaded, mut objects) = if is_obj {
+        obj::load_objects(path)?
+    } else {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        load(path, &bytes)?
+    };
+    objects::tidy(&mut objects);
+    Ok((loaded, objects))
 }
 
 /// The checks that need no parsing: `path` is a file (not a folder, not missing) of a

@@ -35,6 +35,7 @@ use rayon::prelude::*;
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::fs::File;
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -45,14 +46,32 @@ pub fn load(path: &Path) -> Result<Loaded> {
 }
 
 /// Loads an OBJ file and the objects it holds (see [`Object`]).
+///
+/// The file is not read whole first: the parallel reader's tasks read their own pieces
+/// (see [`file_models`]), so that reading overlaps parsing and no buffer of the file's size
+/// is touched. Only when that reader declines is the file read whole, for tobj.
 pub fn load_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    from_bytes(path, &bytes)
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    from_source(path, Source::File(&file))
 }
 
 /// [`load_objects`] from the file's content: `path` only names the file in messages and
 /// gives the folder that material libraries are looked up in.
 pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
+    from_source(path, Source::Bytes(bytes))
+}
+
+/// Where the OBJ text comes from.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The whole text, in memory.
+    Bytes(&'a [u8]),
+    /// An open file (read by pieces).
+    File(&'a File),
+}
+
+/// [`load_objects`] / [`from_bytes`] on either source.
+fn from_source(path: &Path, source: Source) -> Result<(Loaded, Vec<Object>)> {
     let mut warnings = Vec::new();
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
 
@@ -84,10 +103,24 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
     };
     // The textures named near the top of the file are decoded beside the parse (they are
     // looked up there when the materials are built, see `Prefetched`).
+    let head = match source {
+        Source::Bytes(bytes) => Cow::Borrowed(&bytes[..bytes.len().min(PREFETCH_HEAD)]),
+        // An unreadable head only means nothing is decoded ahead; the reading proper words
+        // the error.
+        Source::File(file) => {
+            let mut head = Vec::new();
+            let len = file.metadata().map_or(0, |m| m.len());
+            let end = len.min(PREFETCH_HEAD as u64);
+            if read_range(file, 0, end, &mut head, 0).is_err() {
+                head.clear();
+            }
+            Cow::Owned(head)
+        }
+    };
     let mut prefetched = Prefetched::default();
     let parsed = rayon::in_place_scope(|scope| {
-        scope.spawn(|_| prefetched = prefetch_textures(bytes, &dir));
-        parse_models(path, bytes, loader, &libs, &mtl_warnings, &mut warnings)
+        scope.spawn(|_| prefetched = prefetch_textures(&head, &dir));
+        parse_models(path, source, loader, &libs, &mtl_warnings, &mut warnings)
     });
     let models = parsed?;
     warnings.extend(mtl_warnings.into_inner());
@@ -111,7 +144,7 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
 /// (cleared before tobj reads again).
 fn parse_models<ML>(
     path: &Path,
-    bytes: &[u8],
+    source: Source,
     loader: ML,
     libs: &RefCell<Vec<MtlMaterial>>,
     mtl_warnings: &RefCell<Vec<String>>,
@@ -120,12 +153,20 @@ fn parse_models<ML>(
 where
     ML: Fn(&Path) -> tobj::MTLLoadResult + Copy,
 {
-    Ok(match fast_models(bytes, loader) {
+    let fast = match source {
+        Source::Bytes(bytes) => fast_models(bytes, loader),
+        Source::File(file) => file_models(file, FAST_CHUNK, loader),
+    };
+    Ok(match fast {
         Some(models) => models,
         None => {
             libs.borrow_mut().clear();
             mtl_warnings.borrow_mut().clear();
-            let text = String::from_utf8_lossy(bytes);
+            let bytes = match source {
+                Source::Bytes(bytes) => Cow::Borrowed(bytes),
+                Source::File(_) => Cow::Owned(std::fs::read(path).map_err(|e| Error::io(path, e))?),
+            };
+            let text = String::from_utf8_lossy(&bytes);
             let text = prescan(&text, warnings).map_err(|m| Error::bad_model(path, m))?;
             // `..Default::default()` covers the fields tobj adds behind its optional features.
             #[allow(clippy::needless_update)]
@@ -266,6 +307,112 @@ where
         .map(|r| std::str::from_utf8(&bytes[r]).ok())
         .collect::<Option<_>>()?;
     super::obj_par::load_chunks(&chunks, loader)
+}
+
+/// [`fast_models`] on an open file, read by pieces: piece `k` holds the lines that start in
+/// bytes `k·size .. (k+1)·size`, read by the task that parses it into a buffer its thread
+/// keeps (so the file's text is never in memory whole, and reading overlaps parsing on the
+/// cores). `None` also when a read fails (the caller then reads the file whole and words the
+/// error).
+pub(super) fn file_models<ML>(file: &File, size: usize, loader: ML) -> Option<Vec<tobj::Model>>
+where
+    ML: Fn(&Path) -> tobj::MTLLoadResult,
+{
+    let len = file.metadata().ok()?.len();
+    let size = size.max(1) as u64;
+    let parsed = (0..len.div_ceil(size))
+        .into_par_iter()
+        .map(|k| {
+            PIECE.with_borrow_mut(|buf| {
+                let lines = read_piece(file, len, k, size, buf).ok()?;
+                super::obj_par::parse(std::str::from_utf8(buf.get(lines)?).ok()?)
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    super::obj_par::finish(parsed, loader)
+}
+
+thread_local! {
+    /// The buffer a thread reads its pieces of an OBJ file into ([`file_models`]), kept for
+    /// the next piece and the next file: fresh memory costs more than the reading.
+    static PIECE: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Bytes read at a time past a piece's end while looking for the end of its last line.
+const TAIL_STEP: u64 = 4 << 10;
+
+/// Reads into `buf` the lines of `file` (`len` bytes) that start in bytes
+/// `k·size .. (k+1)·size`, returning where they are in `buf`: from just after the first
+/// `\n` at or after byte `k·size − 1` (from byte 0 for `k = 0`) to just after the first
+/// `\n` at or after byte `(k+1)·size − 1` (or the end of the file). The pieces `k = 0, 1, …`
+/// are thus line-aligned and, one after the other, the whole file. `buf` keeps its length
+/// (only grows), so that a reused buffer is not cleared every time.
+fn read_piece(
+    file: &File,
+    len: u64,
+    k: u64,
+    size: u64,
+    buf: &mut Vec<u8>,
+) -> std::io::Result<std::ops::Range<usize>> {
+    let start = k * size;
+    let from = start.saturating_sub(1).min(len);
+    let end = (start + size).min(len);
+    let mut filled = read_range(file, from, end, buf, 0)?;
+    let first = if k == 0 {
+        0
+    } else {
+        match buf[..filled].iter().position(|&b| b == b'\n') {
+            Some(i) => i + 1,
+            // No line starts here: the one that does not end here began before.
+            None => return Ok(0..0),
+        }
+    };
+    // The last line runs on to its newline or the end of the file.
+    let mut at = end;
+    if first < filled && buf[filled - 1] != b'\n' {
+        while at < len {
+            let more = (at + TAIL_STEP).min(len);
+            let scanned = filled;
+            filled = read_range(file, at, more, buf, filled)?;
+            at = more;
+            if let Some(i) = buf[scanned..filled].iter().position(|&b| b == b'\n') {
+                filled = scanned + i + 1;
+                break;
+            }
+        }
+    }
+    Ok(first.min(filled)..filled)
+}
+
+/// Reads bytes `from..to` of `file` into `buf` at `at` (growing it if needed), returning the
+/// end of what was read in `buf` (`at + to − from`); an error if the file is shorter.
+fn read_range(
+    file: &File,
+    from: u64,
+    to: u64,
+    buf: &mut Vec<u8>,
+    at: usize,
+) -> std::io::Result<usize> {
+    let n = usize::try_from(to.saturating_sub(from)).map_err(std::io::Error::other)?;
+    let end = at + n;
+    if buf.len() < end {
+        buf.resize(end, 0);
+    }
+    read_exact_at(file, &mut buf[at..end], from)?;
+    Ok(end)
+}
+
+/// Fills `buf` from byte `offset` of `file`, without moving the file's cursor (so that
+/// threads can read one file at once).
+#[cfg(unix)]
+fn read_exact_at(file: &File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
+}
+
+/// Elsewhere no positioned reads: the pieces fail and the file is read whole.
+#[cfg(not(unix))]
+fn read_exact_at(_: &File, _: &mut [u8], _: u64) -> std::io::Result<()> {
+    Err(std::io::Error::other("positioned reads are not available"))
 }
 
 /// Bytes of OBJ text per parallel prescan chunk.
@@ -623,6 +770,20 @@ fn merge_models(
     let mut mesh = Mesh::default();
     let mut uvless_textured = false;
     let mut objects: Vec<Object> = Vec::new();
+    // Every array written once at its final size (growing one copies it into fresh memory).
+    let n_vertices: usize = models.iter().map(|m| m.mesh.positions.len() / 3).sum();
+    let n_triangles: usize = models.iter().map(|m| m.mesh.indices.len() / 3).sum();
+    mesh.positions.reserve_exact(n_vertices);
+    if any_uv {
+        mesh.uvs.reserve_exact(n_vertices);
+    }
+    if any_colour {
+        mesh.colors.reserve_exact(n_vertices);
+    }
+    mesh.triangles.reserve_exact(n_triangles);
+    // The material of each model's triangles, written out at the end only if there are
+    // several materials.
+    let mut runs: Vec<(usize, u32)> = Vec::with_capacity(models.len());
     for model in models {
         let first = mesh.triangles.len();
         let m = &model.mesh;
@@ -671,11 +832,13 @@ fn merge_models(
                 mesh.colors.extend(std::iter::repeat_n(mat.base_color, nv));
             }
         }
-        for t in m.indices.chunks_exact(3) {
-            mesh.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
-            mesh.tri_material.push(mat_index);
-        }
+        mesh.triangles.extend(
+            m.indices
+                .chunks_exact(3)
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
         let end = mesh.triangles.len();
+        runs.push((end - first, mat_index));
         match objects.last_mut() {
             Some(o) if o.name == model.name && o.triangles.end == first => o.triangles.end = end,
             _ => objects.push(Object {
@@ -690,8 +853,11 @@ fn merge_models(
     if uvless_textured {
         warnings.push("a textured material's faces have no texture coordinates".into());
     }
-    if materials.len() <= 1 {
-        mesh.tri_material.clear();
+    if materials.len() > 1 {
+        mesh.tri_material.reserve_exact(n_triangles);
+        for (n, mat_index) in runs {
+            mesh.tri_material.extend(std::iter::repeat_n(mat_index, n));
+        }
     }
     mesh.materials = Arc::new(materials);
     (mesh, objects)
@@ -1018,5 +1184,133 @@ mod tests {
         assert!(l.mesh.triangles.len() > 1000);
         assert!(!l.mesh.has_texture());
         assert!(l.mesh.area() > 0.0);
+    }
+
+    /// `read_piece` gives piece `k` exactly the lines (terminators included) that start in
+    /// bytes `k·size .. (k+1)·size`, whatever the piece size and whatever the buffer held.
+    #[test]
+    fn file_pieces_are_the_lines_starting_in_them() {
+        let d = test_dir("obj-pieces");
+        let long = "v 1 2 3\r\nvt 0 0\r\n\r\nf 1 2 3\na rather longer line of words\n".repeat(3);
+        let texts = [
+            String::new(),
+            "\n".into(),
+            "a".into(),
+            "a\n".into(),
+            "ab\ncd".into(),
+            "ab\ncd\n".into(),
+            "\n\n\nx\n\n".into(),
+            "one line without a newline at the end".into(),
+            format!("{long}end"),
+            "x".repeat(10_000) + "\ny\n",
+        ];
+        // Stale bytes, newlines among them, from an earlier piece.
+        let mut buf = b"\n\nstale\n".to_vec();
+        for (i, t) in texts.iter().enumerate() {
+            let p = d.join(format!("{i}.obj"));
+            fs::write(&p, t).unwrap();
+            let file = File::open(&p).unwrap();
+            let len = t.len() as u64;
+            for size in [1u64, 2, 3, 5, 8, 13, 64, 1000, 1 << 20] {
+                let n = len.div_ceil(size) as usize;
+                let mut expected = vec![String::new(); n];
+                let mut start = 0;
+                for line in t.split_inclusive('\n') {
+                    expected[start / size as usize].push_str(line);
+                    start += line.len();
+                }
+                for (k, e) in expected.iter().enumerate() {
+                    let r = read_piece(&file, len, k as u64, size, &mut buf).unwrap();
+                    assert_eq!(&buf[r], e.as_bytes(), "text {i}, size {size}, piece {k}");
+                }
+            }
+        }
+    }
+
+    /// The models of an OBJ file read by pieces of any size are those of its whole text, and
+    /// a file the reader declines whole is declined by pieces too.
+    #[test]
+    fn file_pieces_parse_as_the_whole_text() {
+        let d = test_dir("obj-piece-models");
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
+        let mut texts: Vec<String> = ["vase", "bowl", "beaker", "cone"]
+            .iter()
+            .map(|n| fs::read_to_string(root.join(format!("{n}.obj"))).unwrap())
+            .collect();
+        let mut t = String::from("mtllib a.mtl\n");
+        for i in 0..300 {
+            t.push_str(&format!("v {i} {} 0.5\nvt 0.{i} 0.25\n", i % 7));
+            if i >= 3 {
+                t.push_str(&format!("f -1/-1 -2/-2 -3/{}\n", i % 5 + 1));
+            }
+            if i % 50 == 0 {
+                t.push_str(&format!("o part{i}\nusemtl m{}\n", i % 3));
+            }
+        }
+        texts.push(t);
+        texts.push(format!("{QUAD}f 1 2 3\nf 1 2 9\n"));
+        let loader = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+        let mut declined = 0;
+        for (i, t) in texts.iter().enumerate() {
+            let p = d.join(format!("{i}.obj"));
+            fs::write(&p, t).unwrap();
+            let file = File::open(&p).unwrap();
+            let whole = format!("{:?}", fast_models(t.as_bytes(), loader));
+            declined += usize::from(whole == "None");
+            for size in [1, 7, 100, 4096, FAST_CHUNK] {
+                let pieces = format!("{:?}", file_models(&file, size, loader));
+                assert!(pieces == whole, "text {i}, pieces of {size} bytes");
+            }
+        }
+        assert_eq!(declined, 1);
+    }
+
+    /// Loading an OBJ file (by pieces) gives what loading its bytes gives: the mesh, the
+    /// objects, the warnings, the error; also where the parallel reader declines and tobj
+    /// reads or rejects the file.
+    #[test]
+    fn files_load_as_their_bytes() {
+        let d = test_dir("obj-file-bytes");
+        fs::write(
+            d.join("tex.png"),
+            png_bytes(4, 2, |x, y| [x as u8, y as u8, 9, 255]),
+        )
+        .unwrap();
+        fs::write(
+            d.join("m.mtl"),
+            "newmtl paint\nmap_Kd tex.png\nnewmtl red\nKd 1 0 0\n",
+        )
+        .unwrap();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
+        let cases = [
+            fs::read_to_string(root.join("vase.obj")).unwrap(),
+            format!(
+                "mtllib m.mtl\n{QUAD}vt 0 0\nvt 1 0\nvt 1 1\no a\nusemtl paint\nf 1/1 2/2 3/3\n\
+                 o b\nusemtl red\nf 1 3 4\n"
+            ),
+            // Mixed vertex colours (read by tobj after the prescan, with a warning), a bad
+            // index (an error), no faces (an error).
+            "v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_string(),
+            format!("{QUAD}f 1 2 3\nf 1 2 9\n"),
+            QUAD.to_string(),
+        ];
+        for (i, text) in cases.iter().enumerate() {
+            let p = d.join(format!("{i}.obj"));
+            fs::write(&p, text).unwrap();
+            let by_file = load_objects(&p);
+            let by_bytes = from_bytes(&p, text.as_bytes());
+            match (by_file, by_bytes) {
+                (Ok((a, oa)), Ok((b, ob))) => {
+                    assert_eq!(format!("{:?}", a.mesh), format!("{:?}", b.mesh), "case {i}");
+                    assert_eq!(a.warnings, b.warnings, "case {i}");
+                    assert_eq!(oa, ob, "case {i}");
+                }
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "case {i}"),
+                (a, b) => panic!("case {i}: {:?} / {:?}", a.err(), b.err()),
+            }
+        }
+        let missing = d.join("missing.obj");
+        let e = load_objects(&missing).unwrap_err().to_string();
+        assert!(e.contains("missing.obj"), "{e}");
     }
 }

@@ -43,16 +43,25 @@ pub fn load_chunks<ML>(chunks: &[&str], loader: ML) -> Option<Vec<tobj::Model>>
 where
     ML: Fn(&Path) -> tobj::MTLLoadResult,
 {
-    let parsed: Vec<Chunk> = chunks
-        .par_iter()
-        .map(|c| {
-            if c.is_ascii() {
-                parse_chunk(c, AsciiWords::new)
-            } else {
-                parse_chunk(c, str::split_whitespace)
-            }
-        })
-        .collect::<Option<_>>()?;
+    let parsed: Vec<Chunk> = chunks.par_iter().map(|c| parse(c)).collect::<Option<_>>()?;
+    finish(parsed, loader)
+}
+
+/// The first step of [`load_chunks`] for one chunk: its numbers, faces and statements, or
+/// `None` on anything the reader leaves to tobj.
+pub(super) fn parse(text: &str) -> Option<Chunk> {
+    if text.is_ascii() {
+        parse_chunk(text, AsciiWords::new)
+    } else {
+        parse_chunk(text, str::split_whitespace)
+    }
+}
+
+/// The rest of [`load_chunks`] once every chunk is [`parse`]d (`parsed` in file order).
+pub(super) fn finish<ML>(parsed: Vec<Chunk>, loader: ML) -> Option<Vec<tobj::Model>>
+where
+    ML: Fn(&Path) -> tobj::MTLLoadResult,
+{
     let data = Data::concat(parsed)?;
     let plan = replay(&data, &loader);
     plan.par_iter()
@@ -107,9 +116,9 @@ enum Event {
     MtlLib(String),
 }
 
-/// What one chunk (or, concatenated, the whole file) holds.
+/// What one chunk holds.
 #[derive(Default)]
-struct Chunk {
+pub(super) struct Chunk {
     pos: Vec<f32>,
     color: Vec<f32>,
     tex: Vec<f32>,
@@ -145,32 +154,68 @@ impl Chunk {
     }
 }
 
-type Data = Chunk;
+/// The whole file: the chunks' vertex data one after the other, their faces left where
+/// they were parsed (copying them would only touch fresh memory: the faces are most of the
+/// data), with global indices.
+struct Data {
+    pos: Vec<f32>,
+    color: Vec<f32>,
+    tex: Vec<f32>,
+    norm: Vec<f32>,
+    /// Every chunk's faces, in file order.
+    faces: Vec<Faces>,
+    /// The number of faces in all.
+    n_faces: usize,
+    events: Vec<(At, Event)>,
+}
 
-impl Chunk {
+/// The faces of one chunk: `corners` (`[v, vt, vn]`, 0-based global indices) and the corner
+/// count of each face, as in [`Chunk`].
+struct Faces {
+    corners: Vec<[u32; 3]>,
+    arity: Vec<u32>,
+}
+
+/// A place among the faces of [`Data`]: the chunk, and the face and corner within it.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cursor {
+    part: usize,
+    face: usize,
+    corner: usize,
+}
+
+impl Data {
+    fn at(&self) -> At {
+        [
+            self.n_faces,
+            self.pos.len(),
+            self.tex.len(),
+            self.norm.len(),
+            self.color.len(),
+        ]
+    }
+
     /// The chunks one after the other, positions of events and relative indices made
     /// global; `None` when an index is out of range or only some vertices have colours.
-    fn concat(parts: Vec<Chunk>) -> Option<Chunk> {
+    fn concat(parts: Vec<Chunk>) -> Option<Data> {
         let sum = |f: fn(&Chunk) -> usize| parts.iter().map(f).sum::<usize>();
-        let mut all = Chunk {
+        let mut all = Data {
             pos: Vec::with_capacity(sum(|c| c.pos.len())),
             color: Vec::with_capacity(sum(|c| c.color.len())),
             tex: Vec::with_capacity(sum(|c| c.tex.len())),
             norm: Vec::with_capacity(sum(|c| c.norm.len())),
-            corners: Vec::with_capacity(sum(|c| c.corners.len())),
-            arity: Vec::with_capacity(sum(|c| c.arity.len())),
-            ..Default::default()
+            faces: Vec::with_capacity(parts.len()),
+            n_faces: 0,
+            events: Vec::with_capacity(sum(|c| c.events.len())),
         };
-        for c in parts {
+        let (mut max_index, mut coloured, mut plain) = ([0usize; 3], 0usize, 0usize);
+        for mut c in parts {
             let offset = all.at();
             let counts = [all.pos.len() / 3, all.tex.len() / 2, all.norm.len() / 3];
-            let first_corner = all.corners.len();
             all.pos.extend_from_slice(&c.pos);
             all.color.extend_from_slice(&c.color);
             all.tex.extend_from_slice(&c.tex);
             all.norm.extend_from_slice(&c.norm);
-            all.corners.extend_from_slice(&c.corners);
-            all.arity.extend_from_slice(&c.arity);
             all.events.extend(
                 c.events
                     .into_iter()
@@ -178,18 +223,48 @@ impl Chunk {
             );
             for (i, k, local) in c.relative {
                 let global = u32::try_from(counts[k] as i64 + local).ok()?;
-                all.corners[first_corner + i][k] = global;
+                *c.corners.get_mut(i)?.get_mut(k)? = global;
             }
             for k in 0..3 {
-                all.max_index[k] = all.max_index[k].max(c.max_index[k]);
+                max_index[k] = max_index[k].max(c.max_index[k]);
             }
-            all.coloured += c.coloured;
-            all.plain += c.plain;
+            coloured += c.coloured;
+            plain += c.plain;
+            all.n_faces += c.arity.len();
+            all.faces.push(Faces {
+                corners: c.corners,
+                arity: c.arity,
+            });
         }
         let counts = [all.pos.len() / 3, all.tex.len() / 2, all.norm.len() / 3];
-        let in_range =
-            (0..3).all(|k| all.max_index[k] <= counts[k] && counts[k] < MISSING as usize);
-        (in_range && (all.coloured == 0 || all.plain == 0)).then_some(all)
+        let in_range = (0..3).all(|k| max_index[k] <= counts[k] && counts[k] < MISSING as usize);
+        (in_range && (coloured == 0 || plain == 0)).then_some(all)
+    }
+
+    /// Moves `at` forward by `n` faces (or to the end), returning the number of corners
+    /// passed.
+    fn skip(&self, at: &mut Cursor, n: usize) -> usize {
+        let (mut left, mut corners) = (n, 0);
+        while left > 0 {
+            let Some(part) = self.faces.get(at.part) else {
+                break;
+            };
+            let rest = part.arity.get(at.face..).unwrap_or_default();
+            let take = rest.len().min(left);
+            let c: usize = rest[..take].iter().map(|&a| a as usize).sum();
+            corners += c;
+            left -= take;
+            if take == rest.len() {
+                *at = Cursor {
+                    part: at.part + 1,
+                    ..Cursor::default()
+                };
+            } else {
+                at.face += take;
+                at.corner += c;
+            }
+        }
+        corners
     }
 }
 
@@ -372,8 +447,10 @@ struct Planned {
     name: String,
     material_id: Option<usize>,
     faces: (usize, usize),
-    /// Index of the first corner of the first face.
-    first_corner: usize,
+    /// Where the first face is.
+    start: Cursor,
+    /// The number of corners of the faces.
+    n_corners: usize,
     lens: [usize; 4],
 }
 
@@ -383,7 +460,8 @@ impl Planned {
             name: name.to_owned(),
             material_id,
             faces: (start, end[0]),
-            first_corner: 0,
+            start: Cursor::default(),
+            n_corners: 0,
             lens: [end[1], end[2], end[3], end[4]],
         }
     }
@@ -430,15 +508,12 @@ where
         }
     }
     plan.push(Planned::new(&name, mat_id, start, data.at()));
-    // Corner offsets of every model's first face.
-    let (mut corner, mut face) = (0usize, 0usize);
+    // Where every model's faces start (the models' faces follow one another from the
+    // first face on), and their corner counts.
+    let mut at = Cursor::default();
     for m in &mut plan {
-        corner += data.arity[face..m.faces.0]
-            .iter()
-            .map(|&a| a as usize)
-            .sum::<usize>();
-        face = m.faces.0;
-        m.first_corner = corner;
+        m.start = at;
+        m.n_corners = data.skip(&mut at, m.faces.1 - m.faces.0);
     }
     plan
 }
@@ -449,8 +524,7 @@ fn export(data: &Data, m: &Planned) -> Option<tobj::Model> {
     let [np, nt, nn, nc] = m.lens;
     let (pos, tex) = (&data.pos[..np], &data.tex[..nt]);
     let (norm, color) = (&data.norm[..nn], &data.color[..nc]);
-    let faces = &data.arity[m.faces.0..m.faces.1];
-    let n_corners: usize = faces.iter().map(|&a| a as usize).sum();
+    let n_corners = m.n_corners;
     let n_pos = pos.len() / 3;
     // The first vertex made from each position index, plus one (0 = none yet), for models
     // that are not much smaller than the file; other vertices of a position (another vt or
@@ -461,7 +535,8 @@ fn export(data: &Data, m: &Planned) -> Option<tobj::Model> {
         Vec::new()
     };
     let mut more: IndexMap<[u32; 3], u32> = IndexMap::default();
-    let mut keys: Vec<[u32; 3]> = Vec::new();
+    // At most one vertex per corner, about one per position.
+    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(n_corners.min(n_pos));
     let mut indices: Vec<u32> = Vec::with_capacity(3 * n_corners);
     let mut add = |k: [u32; 3], indices: &mut Vec<u32>| -> Option<()> {
         let v = k[0] as usize;
@@ -484,24 +559,46 @@ fn export(data: &Data, m: &Planned) -> Option<tobj::Model> {
         indices.push(id);
         Some(())
     };
-    let mut c = m.first_corner;
-    for &a in faces {
-        let f = &data.corners[c..c + a as usize];
-        c += a as usize;
-        // Points and lines (one or two corners) are ignored; the rest is a fan (a, b, c),
-        // (a, c, d), …: a triangle as is, a quad as `abc acd`.
-        for k in 2..f.len() {
-            add(f[0], &mut indices)?;
-            add(f[k - 1], &mut indices)?;
-            add(f[k], &mut indices)?;
+    // The faces chunk by chunk from the model's first one.
+    let (mut at, mut left) = (m.start, m.faces.1 - m.faces.0);
+    while left > 0 {
+        let part = data.faces.get(at.part)?;
+        let arity = part.arity.get(at.face..).unwrap_or_default();
+        let corners = part.corners.get(at.corner..).unwrap_or_default();
+        let take = arity.len().min(left);
+        let mut c = 0;
+        for &a in &arity[..take] {
+            let f = corners.get(c..c + a as usize)?;
+            c += a as usize;
+            // Points and lines (one or two corners) are ignored; the rest is a fan (a, b, c),
+            // (a, c, d), …: a triangle as is, a quad as `abc acd`.
+            for k in 2..f.len() {
+                add(f[0], &mut indices)?;
+                add(f[k - 1], &mut indices)?;
+                add(f[k], &mut indices)?;
+            }
         }
+        left -= take;
+        at = Cursor {
+            part: at.part + 1,
+            ..Cursor::default()
+        };
     }
     let mut mesh = tobj::Mesh {
         material_id: m.material_id,
         indices,
         ..Default::default()
     };
-    mesh.positions.reserve(keys.len() * 3);
+    mesh.positions.reserve_exact(keys.len() * 3);
+    if !tex.is_empty() {
+        mesh.texcoords.reserve_exact(keys.len() * 2);
+    }
+    if !norm.is_empty() {
+        mesh.normals.reserve_exact(keys.len() * 3);
+    }
+    if !color.is_empty() {
+        mesh.vertex_color.reserve_exact(keys.len() * 3);
+    }
     for &[v, vt, vn] in &keys {
         let v = v as usize;
         mesh.positions.extend_from_slice(pos.get(v * 3..v * 3 + 3)?);

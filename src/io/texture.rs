@@ -4,6 +4,7 @@
 
 use crate::mesh::Texture;
 use image::imageops::FilterType;
+use image::{ColorType, ImageDecoder};
 use std::io::Cursor;
 use std::path::Path;
 
@@ -45,6 +46,20 @@ pub fn decode(
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(DECODE_BUDGET);
     reader.limits(limits);
+    let max_side = max_side.max(1);
+    if w > 0 && h > 0 && w <= max_side && h <= max_side {
+        let decoder = reader
+            .into_decoder()
+            .map_err(|e| format!("texture {source} could not be decoded: {e}"))?;
+        return decode_rgba(decoder, w, h)
+            .map(|rgba| Texture {
+                width: w,
+                height: h,
+                rgba,
+                source: source.to_string(),
+            })
+            .map_err(|e| format!("texture {source} could not be decoded: {e}"));
+    }
     let mut img = reader
         .decode()
         .map_err(|e| format!("texture {source} could not be decoded: {e}"))?;
@@ -52,7 +67,6 @@ pub fn decode(
     if w == 0 || h == 0 {
         return Err(format!("texture {source} is empty ({w}×{h})"));
     }
-    let max_side = max_side.max(1);
     if w > max_side || h > max_side {
         img = img.resize(max_side, max_side, FilterType::Triangle);
         warnings.push(format!(
@@ -68,6 +82,35 @@ pub fn decode(
         rgba: rgba.into_raw(),
         source: source.to_string(),
     })
+}
+
+/// The `w × h` RGBA8 pixels of an image `decoder` decodes, as `DynamicImage::into_rgba8`
+/// gives them. An RGB8 image (most textures) is decoded straight into the RGBA buffer and
+/// widened in place, so that no RGB copy of it is made: fresh memory costs more than the
+/// copying.
+fn decode_rgba(decoder: impl ImageDecoder, w: u32, h: u32) -> image::ImageResult<Vec<u8>> {
+    if decoder.color_type() != ColorType::Rgb8 {
+        return Ok(image::DynamicImage::from_decoder(decoder)?
+            .into_rgba8()
+            .into_raw());
+    }
+    let pixels = w as usize * h as usize;
+    let rgb = usize::try_from(decoder.total_bytes()).unwrap_or(usize::MAX);
+    if rgb != pixels * 3 {
+        return Err(image::ImageError::Limits(
+            image::error::LimitError::from_kind(image::error::LimitErrorKind::DimensionError),
+        ));
+    }
+    let mut rgba = vec![0u8; pixels * 4];
+    decoder.read_image(&mut rgba[..rgb])?;
+    // Pixel i moves from 3i to 4i, the last first: a pixel's new place is at or after its
+    // old one and past the old places of every pixel before it.
+    for i in (0..pixels).rev() {
+        let (s, d) = (3 * i, 4 * i);
+        let [r, g, b] = [rgba[s], rgba[s + 1], rgba[s + 2]];
+        rgba[d..d + 4].copy_from_slice(&[r, g, b, 255]);
+    }
+    Ok(rgba)
 }
 
 /// Reads and decodes the image file at `path` (see [`decode`]); `source` in the texture is
@@ -109,6 +152,28 @@ mod tests {
         // pixel (2, 1): row 1, column 2
         assert_eq!(&t.rgba[(3 + 2) * 4..(3 + 2) * 4 + 4], &[20, 100, 7, 255]);
         assert!(w.is_empty());
+    }
+
+    /// An RGB image (widened in place) and a grey one decode to the pixels `into_rgba8`
+    /// gives.
+    #[test]
+    fn rgb_and_grey_images_decode_as_into_rgba8() {
+        let rgb = image::RgbImage::from_fn(37, 11, |x, y| {
+            image::Rgb([x as u8 * 7, y as u8 * 23, (x * y) as u8])
+        });
+        let grey = image::GrayImage::from_fn(5, 9, |x, y| image::Luma([(x * 40 + y) as u8]));
+        for img in [
+            image::DynamicImage::ImageRgb8(rgb),
+            image::DynamicImage::ImageLuma8(grey),
+        ] {
+            let mut png = Cursor::new(Vec::new());
+            img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+            let mut w = Vec::new();
+            let t = decode(png.get_ref(), "t.png", MAX_TEXTURE_SIDE, &mut w).unwrap();
+            assert_eq!((t.width, t.height), (img.width(), img.height()));
+            assert_eq!(t.rgba, img.into_rgba8().into_raw());
+            assert!(w.is_empty());
+        }
     }
 
     #[test]

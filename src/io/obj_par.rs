@@ -411,7 +411,55 @@ fn parse_index(part: &[u8]) -> Option<i64> {
 /// of this chunk), 0-based with [`MISSING`] where absent; a relative index is left 0 and
 /// noted in `relative` (as corner number `i`), the largest positive one in `max_index`.
 /// `None` on a malformed corner or an index 0.
+///
+/// The usual corner, unsigned parts of up to 18 digits, is read in one pass over its bytes;
+/// anything else (a sign, a long or malformed part) by [`any_corner`], which gives the same
+/// for the usual corner too (`tests::fast_corners_read_as_any_corner`).
 fn corner(
+    word: &str,
+    i: usize,
+    seen: [i64; 3],
+    relative: &mut Vec<(usize, usize, i64)>,
+    max_index: &mut [usize; 3],
+) -> Option<[u32; 3]> {
+    // Each part's value, if it has digits; the part (0 = v, 1 = vt, 2 = vn, more = too
+    // many), its value and digit count so far.
+    let mut found: [Option<u64>; 3] = [None; 3];
+    let (mut k, mut x, mut digits) = (0usize, 0u64, 0u32);
+    for &b in word.as_bytes() {
+        if b == b'/' {
+            if digits > 0 {
+                *found.get_mut(k)? = Some(x);
+            }
+            (k, x, digits) = (k + 1, 0, 0);
+            continue;
+        }
+        let d = b.wrapping_sub(b'0');
+        if d > 9 || digits == 18 {
+            return any_corner(word, i, seen, relative, max_index);
+        }
+        x = x * 10 + d as u64;
+        digits += 1;
+    }
+    if digits > 0 {
+        *found.get_mut(k)? = Some(x);
+    }
+    let mut out = [MISSING; 3];
+    for (part, x) in found.into_iter().enumerate() {
+        match x {
+            None => {}
+            Some(0) => return None,
+            Some(x) => {
+                max_index[part] = max_index[part].max(usize::try_from(x).ok()?);
+                out[part] = u32::try_from(x - 1).ok()?;
+            }
+        }
+    }
+    Some(out)
+}
+
+/// [`corner`] for any word (signs, long parts, errors), part by part.
+fn any_corner(
     word: &str,
     i: usize,
     seen: [i64; 3],
@@ -959,6 +1007,50 @@ mod tests {
                 None
             };
             assert_eq!(corner_of(bad), expect, "{bad:?}");
+        }
+    }
+
+    /// The one-pass corner reader gives what the part-by-part one gives (value, relative
+    /// indices, largest indices, or `None`) on every word of a small alphabet up to six
+    /// characters, and on long ones.
+    #[test]
+    fn fast_corners_read_as_any_corner() {
+        let alphabet = [b'0', b'1', b'7', b'9', b'/', b'-', b'+', b'x'];
+        let mut words: Vec<String> = vec![
+            "1234567890123456789".into(),
+            "123456789012345678/1".into(),
+            "4294967296".into(),
+            "4294967297/1".into(),
+            "18446744073709551615".into(),
+            "1/2/3/".into(),
+            "1/2/3//".into(),
+            "\u{663}".into(),
+        ];
+        for len in 1..=6u32 {
+            for code in 0..alphabet.len().pow(len) {
+                let mut c = code;
+                let w: Vec<u8> = (0..len)
+                    .map(|_| {
+                        let b = alphabet[c % alphabet.len()];
+                        c /= alphabet.len();
+                        b
+                    })
+                    .collect();
+                words.push(String::from_utf8(w).expect("ASCII"));
+            }
+        }
+        for w in &words {
+            let run = |f: fn(
+                &str,
+                usize,
+                [i64; 3],
+                &mut Vec<(usize, usize, i64)>,
+                &mut [usize; 3],
+            ) -> Option<[u32; 3]>| {
+                let (mut rel, mut max) = (vec![(0, 0, 5)], [3usize, 0, 9]);
+                f(w, 4, [10, 20, 30], &mut rel, &mut max).map(|c| (c, rel, max))
+            };
+            assert_eq!(run(corner), run(any_corner), "{w:?}");
         }
     }
 

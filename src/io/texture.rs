@@ -103,9 +103,22 @@ fn decode_rgba(decoder: impl ImageDecoder, w: u32, h: u32) -> image::ImageResult
     }
     let mut rgba = vec![0u8; pixels * 4];
     decoder.read_image(&mut rgba[..rgb])?;
-    // Pixel i moves from 3i to 4i, the last first: a pixel's new place is at or after its
-    // old one and past the old places of every pixel before it.
-    for i in (0..pixels).rev() {
+    // Pixel i moves from 3i to 4i, the last ones first, by blocks of pixels a..b whose new
+    // places 4a..4b lie past their old ones 3a..3b (4a ≥ 3b, so a ≥ ¾ b); the first four
+    // one at a time (a pixel's new place is past the old places of those before it).
+    let mut b = pixels;
+    while b > 4 {
+        let a = (3 * b).div_ceil(4);
+        let (old, new) = rgba.split_at_mut(4 * a);
+        for (d, s) in new[..4 * (b - a)]
+            .chunks_exact_mut(4)
+            .zip(old[3 * a..3 * b].chunks_exact(3))
+        {
+            d.copy_from_slice(&[s[0], s[1], s[2], 255]);
+        }
+        b = a;
+    }
+    for i in (0..b).rev() {
         let (s, d) = (3 * i, 4 * i);
         let [r, g, b] = [rgba[s], rgba[s + 1], rgba[s + 2]];
         rgba[d..d + 4].copy_from_slice(&[r, g, b, 255]);
@@ -158,14 +171,20 @@ mod tests {
     /// gives.
     #[test]
     fn rgb_and_grey_images_decode_as_into_rgba8() {
-        let rgb = image::RgbImage::from_fn(37, 11, |x, y| {
-            image::Rgb([x as u8 * 7, y as u8 * 23, (x * y) as u8])
-        });
-        let grey = image::GrayImage::from_fn(5, 9, |x, y| image::Luma([(x * 40 + y) as u8]));
-        for img in [
-            image::DynamicImage::ImageRgb8(rgb),
-            image::DynamicImage::ImageLuma8(grey),
-        ] {
+        let mut images = vec![image::DynamicImage::ImageLuma8(image::GrayImage::from_fn(
+            5,
+            9,
+            |x, y| image::Luma([(x * 40 + y) as u8]),
+        ))];
+        // RGB images of 1 to 407 pixels (widened by blocks, the first four one by one).
+        for (w, h) in [(1, 1), (2, 1), (1, 4), (5, 1), (3, 3), (37, 11)] {
+            images.push(image::DynamicImage::ImageRgb8(image::RgbImage::from_fn(
+                w,
+                h,
+                |x, y| image::Rgb([x as u8 * 7, y as u8 * 23, (x * y) as u8 ^ 0x5a]),
+            )));
+        }
+        for img in images {
             let mut png = Cursor::new(Vec::new());
             img.write_to(&mut png, image::ImageFormat::Png).unwrap();
             let mut w = Vec::new();

@@ -51,9 +51,9 @@ where
 /// `None` on anything the reader leaves to tobj.
 pub(super) fn parse(text: &str) -> Option<Chunk> {
     if text.is_ascii() {
-        parse_chunk(text, AsciiWords::new)
+        parse_chunk(AsciiLines { text, at: 0 }, AsciiWords::new)
     } else {
-        parse_chunk(text, str::split_whitespace)
+        parse_chunk(text.lines(), str::split_whitespace)
     }
 }
 
@@ -67,6 +67,33 @@ where
     plan.par_iter()
         .map(|m| export(&data, m))
         .collect::<Option<Vec<_>>>()
+}
+
+/// The lines of ASCII text, split at `\n` only: a `\r` before it stays, which changes
+/// nothing where lines are read (it is whitespace to [`AsciiWords`] and to `trim`), and
+/// finding one byte is cheaper than `str::lines`' search per line.
+struct AsciiLines<'a> {
+    text: &'a str,
+    at: usize,
+}
+
+impl<'a> Iterator for AsciiLines<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        let b = self.text.as_bytes();
+        let start = self.at;
+        if start >= b.len() {
+            return None;
+        }
+        let mut end = start;
+        while end < b.len() && b[end] != b'\n' {
+            end += 1;
+        }
+        self.at = end + 1;
+        // `\n` is ASCII, so both ends are character boundaries.
+        self.text.get(start..end)
+    }
 }
 
 /// The words of an ASCII line, split at ASCII whitespace (tab, line feed, vertical tab, form
@@ -270,15 +297,16 @@ impl Data {
 
 /// Parses one chunk, splitting lines into words with `words`; `None` on anything tobj would
 /// reject or an index the prescan would (0, or not below 2³²).
-fn parse_chunk<'a, W, I>(text: &'a str, words: W) -> Option<Chunk>
+fn parse_chunk<'a, L, W, I>(lines: L, words: W) -> Option<Chunk>
 where
+    L: Iterator<Item = &'a str>,
     W: Fn(&'a str) -> I,
     I: Iterator<Item = &'a str>,
 {
     let mut c = Chunk::default();
     // The numbers of `v`, `vt`, `vn` lines so far in this chunk.
     let mut seen = [0i64; 3];
-    for line in text.lines() {
+    for line in lines {
         let mut words = words(line);
         match words.next() {
             Some("#") | None => {}
@@ -369,9 +397,42 @@ fn floats<'a>(
 ) -> Option<()> {
     let start = out.len();
     for w in words.take(n) {
-        out.push(w.parse().ok()?);
+        out.push(parse_f32(w)?);
     }
     (out.len() == start + n).then_some(())
+}
+
+/// `word` as `str::parse::<f32>` reads it, `None` where that fails. A plain decimal
+/// (`-`? digits, `.` and digits maybe; at most 7 digits) is `m / 10^k` for integers
+/// `m < 10⁷ < 2²⁴` and `k ≤ 7`, both exact in `f32`, so one correctly rounded division gives
+/// the correctly rounded value, as `parse` does (the fast path of Clinger's algorithm);
+/// anything else is left to `parse`.
+fn parse_f32(word: &str) -> Option<f32> {
+    /// 10^k, exact in `f32` for k ≤ 10.
+    const TEN_TO: [f32; 8] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7];
+    let b = word.as_bytes();
+    let (negative, body) = match b {
+        [b'-', rest @ ..] => (true, rest),
+        _ => (false, b),
+    };
+    let (mut m, mut digits, mut point) = (0u32, 0usize, None);
+    for &c in body {
+        match c {
+            b'0'..=b'9' if digits < 7 => {
+                m = m * 10 + (c - b'0') as u32;
+                digits += 1;
+            }
+            b'.' if point.is_none() => point = Some(digits),
+            _ => return word.parse().ok(),
+        }
+    }
+    let whole = point.unwrap_or(digits);
+    // No digit before or after the point (`.5`, `5.`, `-`): left to `parse`.
+    if whole == 0 || (point.is_some() && whole == digits) {
+        return word.parse().ok();
+    }
+    let x = m as f32 / TEN_TO[digits - whole];
+    Some(if negative { -x } else { x })
 }
 
 /// The integer of a corner part as `isize::from_str` reads it (an optional sign, then
@@ -806,9 +867,22 @@ mod tests {
             " a  b\t\tc\r",
             "\x0bx\x0cy\nz ",
             "f 1/2/3 4//5\r",
+            "v 1 2\r\nvt 3\r\n\r\nf 1\n\n",
+            "a\rb\nc\r",
         ] {
             let ours: Vec<&str> = AsciiWords::new(t).collect();
             let std: Vec<&str> = t.split_whitespace().collect();
+            assert_eq!(ours, std, "{t:?}");
+            // Lines: `str::lines`' but for a `\r` before the `\n`, the same words.
+            let ours: Vec<Vec<&str>> = AsciiLines { text: t, at: 0 }
+                .map(|l| AsciiWords::new(l).collect())
+                .filter(|w: &Vec<&str>| !w.is_empty())
+                .collect();
+            let std: Vec<Vec<&str>> = t
+                .lines()
+                .map(|l| l.split_whitespace().collect())
+                .filter(|w: &Vec<&str>| !w.is_empty())
+                .collect();
             assert_eq!(ours, std, "{t:?}");
         }
     }
@@ -1007,6 +1081,58 @@ mod tests {
                 None
             };
             assert_eq!(corner_of(bad), expect, "{bad:?}");
+        }
+    }
+
+    /// The decimal fast path reads numbers bit for bit as `str::parse::<f32>` does: every
+    /// integer below 10⁵ and every 97th below 10⁷, with the point at each place, both signs,
+    /// and words that fall back.
+    #[test]
+    fn floats_parse_as_std() {
+        let check = |w: &str| {
+            let std = w.parse::<f32>().ok().map(f32::to_bits);
+            assert_eq!(parse_f32(w).map(f32::to_bits), std, "{w:?}");
+        };
+        for m in (0..100_000u32).chain((100_000..10_000_000).step_by(97)) {
+            let d = m.to_string();
+            for k in 0..=d.len() {
+                let (a, b) = d.split_at(k);
+                for w in [format!("{a}.{b}"), format!("-{a}.{b}")] {
+                    check(&w);
+                }
+            }
+            check(&d);
+            check(&format!("-{d}"));
+            check(&format!("00{d}.0"));
+        }
+        for w in [
+            "",
+            "-",
+            ".",
+            "-.",
+            "+1",
+            "1e3",
+            "1.5e-3",
+            "12345678",
+            "1234567.8",
+            "0.12345678",
+            "1..2",
+            "1.2.3",
+            "nan",
+            "inf",
+            "-inf",
+            "0x1",
+            " 1",
+            "1 ",
+            "-0",
+            "-0.0",
+            "0.0000001",
+            "9999999",
+            "99999999",
+            "16777217",
+            "3.4028236e38",
+        ] {
+            check(w);
         }
     }
 

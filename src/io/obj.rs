@@ -743,6 +743,10 @@ fn build_material(
     }
 }
 
+/// Vertices of a model from which [`merge_models`] writes its vertex and triangle arrays
+/// on two cores.
+const PARALLEL_MERGE: usize = 1 << 14;
+
 /// Merges tobj's models into one mesh; materials used by no triangle are not built. Each
 /// model becomes an object named as tobj names it (from `o` / `g`); consecutive models of
 /// the same name are one object (tobj starts a new model at every `usemtl`).
@@ -801,42 +805,58 @@ fn merge_models(
         };
         let base = mesh.positions.len() as u32;
         let nv = m.positions.len() / 3;
-        mesh.positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)),
-        );
-        if any_uv {
-            if has_uvs(m) {
-                mesh.uvs.extend(
-                    m.texcoords
-                        .chunks_exact(2)
-                        .map(|t| DVec2::new(t[0] as f64, 1.0 - t[1] as f64)),
-                );
-            } else {
-                uvless_textured |= mat.texture.is_some();
-                mesh.uvs.extend(std::iter::repeat_n(DVec2::ZERO, nv));
-            }
+        if any_uv && !has_uvs(m) {
+            uvless_textured |= mat.texture.is_some();
         }
-        if any_colour {
-            if has_colours(m) {
-                mesh.colors.extend(m.vertex_color.chunks_exact(3).map(|c| {
-                    [
-                        c[0] * colour_scale,
-                        c[1] * colour_scale,
-                        c[2] * colour_scale,
-                        1.0,
-                    ]
-                }));
-            } else {
-                mesh.colors.extend(std::iter::repeat_n(mat.base_color, nv));
+        let (positions, uvs) = (&mut mesh.positions, &mut mesh.uvs);
+        let (colors, triangles) = (&mut mesh.colors, &mut mesh.triangles);
+        let mut attributes = move || {
+            positions.extend(
+                m.positions
+                    .chunks_exact(3)
+                    .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)),
+            );
+            if any_uv {
+                if has_uvs(m) {
+                    uvs.extend(
+                        m.texcoords
+                            .chunks_exact(2)
+                            .map(|t| DVec2::new(t[0] as f64, 1.0 - t[1] as f64)),
+                    );
+                } else {
+                    uvs.extend(std::iter::repeat_n(DVec2::ZERO, nv));
+                }
             }
+            if any_colour {
+                if has_colours(m) {
+                    colors.extend(m.vertex_color.chunks_exact(3).map(|c| {
+                        [
+                            c[0] * colour_scale,
+                            c[1] * colour_scale,
+                            c[2] * colour_scale,
+                            1.0,
+                        ]
+                    }));
+                } else {
+                    colors.extend(std::iter::repeat_n(mat.base_color, nv));
+                }
+            }
+        };
+        let mut faces = move || {
+            triangles.extend(
+                m.indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+            )
+        };
+        // A large model's vertices and triangles are written on two cores: the arrays are
+        // fresh memory, whose first touch costs more than the conversion.
+        if nv >= PARALLEL_MERGE {
+            rayon::join(attributes, faces);
+        } else {
+            attributes();
+            faces();
         }
-        mesh.triangles.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-        );
         let end = mesh.triangles.len();
         runs.push((end - first, mat_index));
         match objects.last_mut() {

@@ -87,6 +87,16 @@ impl<'a> Iterator for AsciiLines<'a> {
             return None;
         }
         let mut end = start;
+        // Eight bytes at a time while none is `\n`: after `^ 0x0a…` a `\n` is a zero byte,
+        // and `(x − 0x01…) & !x & 0x80…` is non-zero exactly when `x` has one.
+        const ONES: u64 = u64::from_ne_bytes([1; 8]);
+        while let Some(Ok(w)) = b.get(end..end + 8).map(<[u8; 8]>::try_from) {
+            let x = u64::from_ne_bytes(w) ^ (ONES * b'\n' as u64);
+            if x.wrapping_sub(ONES) & !x & (ONES << 7) != 0 {
+                break;
+            }
+            end += 8;
+        }
         while end < b.len() && b[end] != b'\n' {
             end += 1;
         }
@@ -860,6 +870,11 @@ mod tests {
 
     #[test]
     fn ascii_words_are_split_whitespace_on_ascii_text() {
+        // Lines of every length up to 40, so that a newline falls at every place of an
+        // eight-byte word.
+        let long_lines: String = (0..40)
+            .map(|n| format!("{}{}\n", "w ".repeat(n / 2), "x".repeat(n % 2)))
+            .collect();
         for t in [
             "",
             " ",
@@ -869,11 +884,19 @@ mod tests {
             "f 1/2/3 4//5\r",
             "v 1 2\r\nvt 3\r\n\r\nf 1\n\n",
             "a\rb\nc\r",
+            &long_lines,
         ] {
             let ours: Vec<&str> = AsciiWords::new(t).collect();
             let std: Vec<&str> = t.split_whitespace().collect();
             assert_eq!(ours, std, "{t:?}");
-            // Lines: `str::lines`' but for a `\r` before the `\n`, the same words.
+            // Lines: the text split at `\n`, without an empty piece after a final one.
+            let lines: Vec<&str> = AsciiLines { text: t, at: 0 }.collect();
+            let mut pieces: Vec<&str> = t.split('\n').collect();
+            if t.is_empty() || t.ends_with('\n') {
+                pieces.pop();
+            }
+            assert_eq!(lines, pieces, "{t:?}");
+            // `str::lines`' but for a `\r` before the `\n`, the same words.
             let ours: Vec<Vec<&str>> = AsciiLines { text: t, at: 0 }
                 .map(|l| AsciiWords::new(l).collect())
                 .filter(|w: &Vec<&str>| !w.is_empty())

@@ -147,13 +147,13 @@ impl Line {
         (d - self.a * d.dot(self.a)).length()
     }
 
-    /// The same line with `c` moved to the mean of the heights `h` (measured from `c`).
-    fn recentred(self, h: impl ExactSizeIterator<Item = f64>) -> Line {
-        let n = h.len();
+    /// The same line with `c` moved to the mean `h_sum / n` of `n` heights (measured from
+    /// `c`); unchanged without heights.
+    fn recentred(self, h_sum: f64, n: usize) -> Line {
         if n == 0 {
             return self;
         }
-        let mean = h.sum::<f64>() / n as f64;
+        let mean = h_sum / n as f64;
         Line {
             c: self.c + self.a * mean,
             a: self.a,

@@ -44,15 +44,14 @@ pub(super) struct Refined {
     pub converged: bool,
 }
 
-/// One sample's geometry relative to a line.
+/// One sample's geometry relative to a line (32 bytes: the radial vector itself is not kept,
+/// see [`Geometry::q12`]).
 #[derive(Clone, Copy, Debug, Default)]
 struct At {
     /// Height `h = (p−c)·a`.
     h: f64,
-    /// Radius `r = |q|`.
+    /// Radius `r = |q|`, `q = (p−c) − h·a` the radial vector.
     r: f64,
-    /// Radial vector `q = (p−c) − h·a`.
-    q: DVec3,
     /// `area · n_r²`, 0 for samples on the axis (and for a minor wall side, see below).
     geo: f64,
     /// Group `2·slice + side` (side 1: the normal points toward the axis).
@@ -66,33 +65,71 @@ struct At {
 #[derive(Default)]
 struct Geometry {
     at: Vec<At>,
+    /// `(q·e₁, q·e₂)` per sample, `(e₁, e₂)` the line's `any_orthonormal_pair`: all the
+    /// Jacobian needs of the radial vector `q`. Filled only when asked for (the main geometry
+    /// of the refinement, not its trials).
+    q12: Vec<[f64; 2]>,
     groups: usize,
     /// Weight per group (scratch of the minor-side test).
     side_w: Vec<f64>,
+    /// `Σ h` in sample order (summed from −0.0, as `Iterator::sum`), for recentring.
+    h_sum: f64,
+    /// `Σ geo` after the minor-side test (summed as `Iterator::sum`).
+    geo_sum: f64,
+    /// The `geo`-weighted mean radius `Σ geo·r / Σ geo` (0 without weight).
+    rbar: f64,
 }
 
-/// Fills `g` with the geometry of `samples` relative to `line`, in `slices` height slices.
-fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usize) {
+/// Height `h = (p−c)·a` and radial vector `q = (p−c) − h·a` of `p` relative to `line`.
+#[inline]
+fn radial(p: DVec3, line: &Line) -> (f64, DVec3) {
+    let d = p - line.c;
+    let hh = d.dot(line.a);
+    (hh, d - line.a * hh)
+}
+
+/// The first pass of the geometry: height, radius, `area · n_r²` and side of every sample
+/// (and `q12` when `with_q12`), the sum of the heights; returns the height range.
+fn measure(g: &mut Geometry, samples: &[Sample], line: &Line, with_q12: bool) -> (f64, f64) {
     g.at.clear();
     g.at.reserve(samples.len());
+    g.q12.clear();
+    let (e1, e2) = line.a.any_orthonormal_pair();
+    if with_q12 {
+        g.q12.reserve(samples.len());
+    }
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut h_sum = -0.0;
     for s in samples {
-        let d = s.p - line.c;
-        let hh = d.dot(line.a);
-        let qq = d - line.a * hh;
+        let (hh, qq) = radial(s.p, line);
         let rr = qq.length();
         let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
         lo = lo.min(hh);
         hi = hi.max(hh);
+        h_sum += hh;
         g.at.push(At {
             h: hh,
             r: rr,
-            q: qq,
             geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
             // The side for now; the slice is added below, once the height range is known.
             group: u32::from(nr < 0.0),
         });
+        if with_q12 {
+            g.q12.push([qq.dot(e1), qq.dot(e2)]);
+        }
     }
+    g.h_sum = h_sum;
+    (lo, hi)
+}
+
+/// The second pass: adds the slice (of `slices` equal ones over `[lo, hi]`) to every group
+/// and sums each group's weight; `each(i, at)` sees every sample once its group is final.
+fn assign_groups(
+    g: &mut Geometry,
+    slices: usize,
+    (lo, hi): (f64, f64),
+    mut each: impl FnMut(usize, &At),
+) {
     let slices = slices.max(1);
     let span = hi - lo;
     let inv = if span > 0.0 {
@@ -100,24 +137,42 @@ fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usiz
     } else {
         0.0
     };
-    // A wall side holding a small share of its slice is not a wall (the inside of a handle,
-    // a stray facet): fitting a profile to it alone would let it pull the axis.
     g.groups = 2 * slices;
     g.side_w.clear();
     g.side_w.resize(2 * slices, 0.0);
-    for a in g.at.iter_mut() {
+    for (i, a) in g.at.iter_mut().enumerate() {
         let k = (((a.h - lo) * inv) as usize).min(slices - 1);
         a.group += 2 * k as u32;
         g.side_w[a.group as usize] += a.geo;
+        each(i, a);
     }
+}
+
+/// The third pass: a wall side holding a small share of its slice is not a wall (the inside
+/// of a handle, a stray facet): fitting a profile to it alone would let it pull the axis, so
+/// its samples get `geo = 0`. Also sums `geo` and `geo · r` for [`Geometry::rbar`].
+fn drop_minor_sides(g: &mut Geometry) {
     let side_w = &g.side_w;
+    let (mut sw, mut swr) = (-0.0, -0.0);
     for a in g.at.iter_mut() {
         let k = a.group as usize;
         let slice_w = side_w[k & !1] + side_w[k | 1];
         if side_w[k] < MIN_SIDE_SHARE * slice_w {
             a.geo = 0.0;
         }
+        sw += a.geo;
+        swr += a.geo * a.r;
     }
+    g.geo_sum = sw;
+    g.rbar = if sw > 0.0 { swr / sw } else { 0.0 };
+}
+
+/// Fills `g` with the geometry of `samples` relative to `line`, in `slices` height slices
+/// (and its `q12` when `with_q12`).
+fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usize, with_q12: bool) {
+    let range = measure(g, samples, line, with_q12);
+    assign_groups(g, slices, range, |_, _| {});
+    drop_minor_sides(g);
 }
 
 /// A group's weighted line fit `r ≈ r_mean + slope·(h − h_mean)`.
@@ -131,15 +186,18 @@ struct GroupFit {
     slope: f64,
 }
 
-fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
-    let mut f = vec![GroupFit::default(); g.groups];
-    for (a, &wi) in g.at.iter().zip(w) {
-        let k = &mut f[a.group as usize];
-        k.sw += wi;
-        k.h_mean += wi * a.h;
-        k.r_mean += wi * a.r;
-    }
-    for k in &mut f {
+/// Adds one sample of weight `wi` to its group's first sums (`Σw`, `Σw·h`, `Σw·r`).
+#[inline]
+fn add_to_fit(k: &mut GroupFit, wi: f64, a: &At) {
+    k.sw += wi;
+    k.h_mean += wi * a.h;
+    k.r_mean += wi * a.r;
+}
+
+/// Completes the fits from their first sums (see [`add_to_fit`]): the means, then a second
+/// pass for `Σ w (h − h̄)²` and `Σ w (h − h̄)(r − r̄)`, and the slopes.
+fn finish_fits(g: &Geometry, w: &[f64], f: &mut [GroupFit]) {
+    for k in f.iter_mut() {
         if k.sw > 0.0 {
             k.h_mean /= k.sw;
             k.r_mean /= k.sw;
@@ -162,20 +220,60 @@ fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
             fit.shh = 0.0;
         }
     }
+}
+
+fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
+    let mut f = vec![GroupFit::default(); g.groups];
+    for (a, &wi) in g.at.iter().zip(w) {
+        add_to_fit(&mut f[a.group as usize], wi, a);
+    }
+    finish_fits(g, w, &mut f);
     f
+}
+
+/// A trial's geometry (without `q12`, and without the minor-side test, which the fit does
+/// not read: [`drop_minor_sides`] follows if the trial is accepted) and its group fits with
+/// the weights `w`, the fits' first sums taken in the grouping pass.
+fn trial_fits(
+    g: &mut Geometry,
+    samples: &[Sample],
+    line: &Line,
+    slices: usize,
+    w: &[f64],
+) -> Vec<GroupFit> {
+    let range = measure(g, samples, line, false);
+    let mut f = vec![GroupFit::default(); 2 * slices.max(1)];
+    assign_groups(g, slices, range, |i, a| {
+        add_to_fit(&mut f[a.group as usize], w[i], a)
+    });
+    finish_fits(g, w, &mut f);
+    f
+}
+
+/// The residual `e = r − r̄ − s·(h − h̄)` of one sample.
+#[inline]
+fn residual(a: &At, k: &GroupFit) -> f64 {
+    a.r - k.r_mean - k.slope * (a.h - k.h_mean)
+}
+
+/// The residuals of every sample into `e`, and the objective `Σ w e²` (summed in sample
+/// order, as `Iterator::sum`).
+fn residuals_objective(g: &Geometry, f: &[GroupFit], w: &[f64], e: &mut Vec<f64>) -> f64 {
+    e.clear();
+    e.reserve(g.at.len());
+    let mut obj = -0.0;
+    for (a, &wi) in g.at.iter().zip(w) {
+        let ei = residual(a, &f[a.group as usize]);
+        e.push(ei);
+        obj += wi * ei * ei;
+    }
+    obj
 }
 
 /// The residuals `e = r − r̄ − s·(h − h̄)` of every sample, into `e`.
 fn residuals_into(g: &Geometry, f: &[GroupFit], e: &mut Vec<f64>) {
     e.clear();
-    e.extend(g.at.iter().map(|a| {
-        let k = &f[a.group as usize];
-        a.r - k.r_mean - k.slope * (a.h - k.h_mean)
-    }));
-}
-
-fn objective(e: &[f64], w: &[f64]) -> f64 {
-    e.iter().zip(w).map(|(e, w)| w * e * e).sum()
+    e.extend(g.at.iter().map(|a| residual(a, &f[a.group as usize])));
 }
 
 /// Weighted median of `|e|` (weights `w`), 0 without weight: the smallest `|eᵢ|` at which
@@ -215,15 +313,6 @@ fn weighted_median_abs(e: &[f64], w: impl Iterator<Item = f64>, v: &mut Vec<(f64
     0.0
 }
 
-fn mean_radius(g: &Geometry) -> f64 {
-    let sw: f64 = g.at.iter().map(|a| a.geo).sum();
-    if sw > 0.0 {
-        g.at.iter().map(|a| a.geo * a.r).sum::<f64>() / sw
-    } else {
-        0.0
-    }
-}
-
 /// Robust weights `geo · ρ(e/σ)` into `w`, and the scale `σ` (floored at `1e-7` of the mean
 /// radius so an exact pot does not divide by zero); `scratch` holds the median's pairs.
 fn robust_weights(
@@ -233,9 +322,8 @@ fn robust_weights(
     w: &mut Vec<f64>,
     scratch: &mut Vec<(f64, f64)>,
 ) -> f64 {
-    let rbar = mean_radius(g);
     let sigma = (1.4826 * weighted_median_abs(e, g.at.iter().map(|a| a.geo), scratch))
-        .max(1e-7 * rbar.max(f64::MIN_POSITIVE));
+        .max(1e-7 * g.rbar.max(f64::MIN_POSITIVE));
     w.clear();
     w.extend(g.at.iter().zip(e).map(|(a, &e)| {
         let u = e.abs() / sigma;
@@ -252,9 +340,27 @@ fn robust_weights(
     sigma
 }
 
+/// The raw Jacobian row of a sample's residual w.r.t. `(α, β, γ, δ)` (see [`refine`]), before
+/// the projection off its group's line fit; 0 on the axis and without weight.
+#[inline]
+fn jacobian_row(at: &At, q: &[f64; 2], wi: f64, s: f64) -> [f64; 4] {
+    let (r, h) = (at.r, at.h);
+    if r > 0.0 && wi > 0.0 {
+        let [q1, q2] = *q;
+        [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
+    } else {
+        [0.0; 4]
+    }
+}
+
 /// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
 /// less than `angle_tol` radians and the line by less than `angle_tol · size` (model units),
 /// after the Huber warm-up, or after `max_iter` iterations.
+///
+/// Each iteration makes two passes over the current geometry (residuals, objective and the
+/// Jacobian's per-group sums; then the normal equations, the Jacobian rows recomputed from
+/// `q12` rather than stored) and four over each trial (geometry, grouping with the fits'
+/// first sums, the fits' second sums, residuals with the objective).
 pub(super) fn refine(
     samples: &[Sample],
     start: Line,
@@ -265,12 +371,11 @@ pub(super) fn refine(
 ) -> Refined {
     let mut line = start;
     // Buffers kept across iterations: the current and the trial geometry, their residuals,
-    // the weights, the Jacobian rows and the median's scratch.
+    // the weights and the median's scratch.
     let (mut g, mut gt) = (Geometry::default(), Geometry::default());
     let (mut e, mut et, mut w) = (Vec::new(), Vec::new(), Vec::new());
     let mut scratch = Vec::new();
-    let mut jac: Vec<[f64; 4]> = Vec::with_capacity(samples.len());
-    geometry_into(&mut g, samples, &line, slices);
+    geometry_into(&mut g, samples, &line, slices, true);
     w.extend(g.at.iter().map(|a| a.geo));
     let fits = fit_groups(&g, &w);
     residuals_into(&g, &fits, &mut e);
@@ -281,30 +386,29 @@ pub(super) fn refine(
     for it in 0..max_iter {
         iterations = it + 1;
         let fits = fit_groups(&g, &w);
-        residuals_into(&g, &fits, &mut e);
-        let f0 = objective(&e, &w);
+        // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2
+        // (`g.q12` holds q·e1, q·e2 for this line).
         let (e1, e2) = line.a.any_orthonormal_pair();
-        // Jacobian of e w.r.t. (α, β, γ, δ): a' = norm(a + α e1 + β e2), c' = c + γ e1 + δ e2.
-        jac.clear();
+        // Residuals, objective and the raw rows' per-group sums `Σ w j`, `Σ w (h − h̄) j`.
+        e.clear();
+        e.reserve(g.at.len());
+        let mut f0 = -0.0;
         let mut sj = vec![[0.0f64; 4]; g.groups];
         let mut shj = vec![[0.0f64; 4]; g.groups];
-        for (at, &wi) in g.at.iter().zip(&w) {
-            let (r, h) = (at.r, at.h);
+        for ((at, &wi), q) in g.at.iter().zip(&w).zip(&g.q12) {
             let k = at.group as usize;
-            let j = if r > 0.0 && wi > 0.0 {
-                let (q1, q2) = (at.q.dot(e1), at.q.dot(e2));
-                let s = fits[k].slope;
-                [-h * q1 / r - s * q1, -h * q2 / r - s * q2, -q1 / r, -q2 / r]
-            } else {
-                [0.0; 4]
-            };
-            let dh = h - fits[k].h_mean;
+            let fit = &fits[k];
+            let ei = residual(at, fit);
+            e.push(ei);
+            f0 += wi * ei * ei;
+            let j = jacobian_row(at, q, wi, fit.slope);
+            let dh = at.h - fit.h_mean;
             for c in 0..4 {
                 sj[k][c] += wi * j[c];
                 shj[k][c] += wi * dh * j[c];
             }
-            jac.push(j);
         }
+        // Normal equations of the projected rows `j − Σwj/Σw − (h − h̄)·Σw(h − h̄)j/shh`.
         let mut nm = [[0.0f64; 4]; 4];
         let mut grad = [0.0f64; 4];
         for (i, at) in g.at.iter().enumerate() {
@@ -315,7 +419,7 @@ pub(super) fn refine(
             let k = at.group as usize;
             let fit = &fits[k];
             let dh = at.h - fit.h_mean;
-            let mut j = jac[i];
+            let mut j = jacobian_row(at, &g.q12[i], wi, fit.slope);
             for c in 0..4 {
                 j[c] -= sj[k][c] / fit.sw;
                 if fit.shh > 0.0 {
@@ -347,10 +451,8 @@ pub(super) fn refine(
                 lambda *= 4.0;
                 continue;
             }
-            geometry_into(&mut gt, samples, &trial, slices);
-            let ft = fit_groups(&gt, &w);
-            residuals_into(&gt, &ft, &mut et);
-            if objective(&et, &w) <= f0 {
+            let ft = trial_fits(&mut gt, samples, &trial, slices, &w);
+            if residuals_objective(&gt, &ft, &w, &mut et) <= f0 {
                 lambda = (lambda / 3.0).max(1e-12);
                 accepted = Some((trial, step));
                 break;
@@ -360,14 +462,15 @@ pub(super) fn refine(
         let tukey = it + 1 >= HUBER_ITERS;
         match accepted {
             Some((trial, step)) => {
-                line = trial.recentred(gt.at.iter().map(|a| a.h));
+                line = trial.recentred(gt.h_sum, gt.at.len());
+                drop_minor_sides(&mut gt);
                 let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
                 // The new weights (from the trial's geometry) and the recentred line's
                 // geometry are independent: side by side.
                 (sigma, ()) = rayon::join(
                     || robust_weights(&gt, &et, tukey, &mut w, &mut scratch),
-                    || geometry_into(&mut g, samples, &line, slices),
+                    || geometry_into(&mut g, samples, &line, slices, true),
                 );
                 if small && it + 1 > HUBER_ITERS {
                     converged = true;
@@ -385,7 +488,7 @@ pub(super) fn refine(
             }
         }
     }
-    let rbar = mean_radius(&g);
+    let rbar = g.rbar;
     Refined {
         line,
         scale: if rbar > 0.0 {
@@ -403,15 +506,14 @@ pub(super) fn refine(
 /// weighted mean radius. Not robust, so handles and relief raise it.
 pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
     let mut g = Geometry::default();
-    geometry_into(&mut g, samples, line, slices);
+    geometry_into(&mut g, samples, line, slices, false);
     let geo: Vec<f64> = g.at.iter().map(|a| a.geo).collect();
     let fits = fit_groups(&g, &geo);
     let mut e = Vec::new();
-    residuals_into(&g, &fits, &mut e);
-    let sw: f64 = geo.iter().sum();
-    let rbar = mean_radius(&g);
+    let obj = residuals_objective(&g, &fits, &geo, &mut e);
+    let (sw, rbar) = (g.geo_sum, g.rbar);
     if sw > 0.0 && rbar > 0.0 {
-        (objective(&e, &geo) / sw).sqrt() / rbar
+        (obj / sw).sqrt() / rbar
     } else {
         f64::INFINITY
     }

@@ -204,11 +204,22 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     // The starts are refined in parallel, then compared in order (the first of equals wins).
     let refined: Vec<spread::Refined> = starts
         .par_iter()
-        .map(|(line, _)| spread::refine(&coarse, *line, coarse_slices, 1e-4, size, COARSE_ITERS))
+        .map(|(line, _)| {
+            spread::refine(
+                &coarse,
+                *line,
+                coarse_slices,
+                1e-4,
+                size,
+                COARSE_ITERS,
+                true,
+            )
+        })
         .collect();
     let mut best: Option<(spread::Refined, &str)> = None;
     for (r, (_, name)) in refined.into_iter().zip(&starts) {
-        if best.as_ref().is_none_or(|(b, _)| r.scale < b.scale) {
+        let scale = |r: &spread::Refined| r.scale.unwrap_or(f64::INFINITY);
+        if best.as_ref().is_none_or(|(b, _)| scale(&r) < scale(b)) {
             best = Some((r, name));
         }
     }
@@ -220,6 +231,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         params.angle_tol,
         size,
         MAX_ITERS,
+        false,
     );
     if !fit.line.a.is_finite() || !fit.line.c.is_finite() {
         return None;

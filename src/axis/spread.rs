@@ -38,8 +38,9 @@ const HUBER_ITERS: usize = 3;
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Refined {
     pub line: Line,
-    /// Robust residual scale `σ` over the mean radius (dimensionless).
-    pub scale: f64,
+    /// Robust residual scale `σ` over the mean radius (dimensionless); `None` when not asked
+    /// for (see [`refine`]).
+    pub scale: Option<f64>,
     pub iterations: usize,
     pub converged: bool,
 }
@@ -141,7 +142,9 @@ fn assign_groups(
     g.side_w.clear();
     g.side_w.resize(2 * slices, 0.0);
     for (i, a) in g.at.iter_mut().enumerate() {
-        let k = (((a.h - lo) * inv) as usize).min(slices - 1);
+        // `(h − lo)·inv` is ≥ 0 (or NaN → 0): through `u32` (saturating, as the group is a
+        // `u32` anyway) the cast is a few instructions cheaper than to `usize`, same value.
+        let k = (((a.h - lo) * inv) as u32 as usize).min(slices - 1);
         a.group += 2 * k as u32;
         g.side_w[a.group as usize] += a.geo;
         each(i, a);
@@ -355,7 +358,8 @@ fn jacobian_row(at: &At, q: &[f64; 2], wi: f64, s: f64) -> [f64; 4] {
 
 /// Minimises the robust radius spread from `start`. Stops when a step moves the direction by
 /// less than `angle_tol` radians and the line by less than `angle_tol · size` (model units),
-/// after the Huber warm-up, or after `max_iter` iterations.
+/// after the Huber warm-up, or after `max_iter` iterations. The robust scale of the result
+/// (the weights and the geometry of the last line) is computed only when `want_scale`.
 ///
 /// Each iteration makes two passes over the current geometry (residuals, objective and the
 /// Jacobian's per-group sums; then the normal equations, the Jacobian rows recomputed from
@@ -368,6 +372,7 @@ pub(super) fn refine(
     angle_tol: f64,
     size: f64,
     max_iter: usize,
+    want_scale: bool,
 ) -> Refined {
     let mut line = start;
     // Buffers kept across iterations: the current and the trial geometry, their residuals,
@@ -408,7 +413,14 @@ pub(super) fn refine(
                 shj[k][c] += wi * dh * j[c];
             }
         }
-        // Normal equations of the projected rows `j − Σwj/Σw − (h − h̄)·Σw(h − h̄)j/shh`.
+        // Normal equations of the projected rows `j − Σwj/Σw − (h − h̄)·Σw(h − h̄)j/shh`;
+        // the quotients `Σwj/Σw` per group once (the same divisions, so the same values).
+        // (A group without weight gets NaN here and is never read.)
+        for (k, fit) in sj.iter_mut().zip(&fits) {
+            for c in k.iter_mut() {
+                *c /= fit.sw;
+            }
+        }
         let mut nm = [[0.0f64; 4]; 4];
         let mut grad = [0.0f64; 4];
         for (i, at) in g.at.iter().enumerate() {
@@ -421,7 +433,7 @@ pub(super) fn refine(
             let dh = at.h - fit.h_mean;
             let mut j = jacobian_row(at, &g.q12[i], wi, fit.slope);
             for c in 0..4 {
-                j[c] -= sj[k][c] / fit.sw;
+                j[c] -= sj[k][c];
                 if fit.shh > 0.0 {
                     j[c] -= dh * shj[k][c] / fit.shh;
                 }
@@ -460,25 +472,37 @@ pub(super) fn refine(
             lambda *= 4.0;
         }
         let tukey = it + 1 >= HUBER_ITERS;
+        // Without a scale to report, the weights and geometry after the last step are not
+        // needed.
+        let last = it + 1 == max_iter;
         match accepted {
             Some((trial, step)) => {
                 line = trial.recentred(gt.h_sum, gt.at.len());
-                drop_minor_sides(&mut gt);
                 let small = (step[0] * step[0] + step[1] * step[1]).sqrt() < angle_tol
                     && (step[2] * step[2] + step[3] * step[3]).sqrt() < angle_tol * size;
+                let stop = small && it + 1 > HUBER_ITERS;
+                if !want_scale && (stop || last) {
+                    converged = stop;
+                    break;
+                }
+                drop_minor_sides(&mut gt);
                 // The new weights (from the trial's geometry) and the recentred line's
                 // geometry are independent: side by side.
                 (sigma, ()) = rayon::join(
                     || robust_weights(&gt, &et, tukey, &mut w, &mut scratch),
                     || geometry_into(&mut g, samples, &line, slices, true),
                 );
-                if small && it + 1 > HUBER_ITERS {
+                if stop {
                     converged = true;
                     break;
                 }
             }
             None => {
                 // No descent at any damping: a minimum for these weights.
+                if !want_scale && (it + 1 > HUBER_ITERS || last) {
+                    converged = it + 1 > HUBER_ITERS;
+                    break;
+                }
                 sigma = robust_weights(&g, &e, tukey, &mut w, &mut scratch);
                 lambda = 1e-3;
                 if it + 1 > HUBER_ITERS {
@@ -491,11 +515,13 @@ pub(super) fn refine(
     let rbar = g.rbar;
     Refined {
         line,
-        scale: if rbar > 0.0 {
-            sigma / rbar
-        } else {
-            f64::INFINITY
-        },
+        scale: want_scale.then(|| {
+            if rbar > 0.0 {
+                sigma / rbar
+            } else {
+                f64::INFINITY
+            }
+        }),
         iterations,
         converged,
     }
@@ -562,7 +588,7 @@ mod tests {
             c: DVec3::new(0.8, -0.5, 3.0),
             a: DVec3::new(0.05, 0.03, 1.0).normalize(),
         };
-        let out = refine(&s, start, 16, 1e-9, 40.0, 60);
+        let out = refine(&s, start, 16, 1e-9, 40.0, 60, true);
         assert!(out.converged, "{out:?}");
         assert!(out.line.a.dot(DVec3::Z).abs() > (1e-7f64).cos(), "{out:?}");
         let d = out

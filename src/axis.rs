@@ -167,7 +167,12 @@ impl Line {
 pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     use rayon::prelude::*;
     let samples = sample::sample_surface(mesh, MAX_SAMPLES);
-    let (mean, cov) = sample::moments(&samples)?;
+    // The moments and the normal lines' axis are independent passes: side by side.
+    let (moments, normal_line) = rayon::join(
+        || sample::moments(&samples),
+        || normals::axis_from_normals(&samples),
+    );
+    let (mean, cov) = moments?;
     let (vals, vecs) = linalg::sym_eigen3(cov);
     let size = 2.0 * (3.0 * vals[2].max(0.0)).sqrt();
     if size.is_nan() || size <= 0.0 || !size.is_finite() {
@@ -195,7 +200,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         (pca(1), "PCA (middle eigenvector)"),
         (pca(if tall { 0 } else { 2 }), "PCA (other eigenvector)"),
     ];
-    if let Some(line) = normals::axis_from_normals(&samples) {
+    if let Some(line) = normal_line {
         starts.push((line, "normal lines"));
     }
     let stride = samples.len().div_ceil(COARSE_SAMPLES).max(1);
@@ -247,18 +252,32 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
             format!("stopped before the {:.1e} rad tolerance", params.angle_tol)
         }
     ));
-    let (direction, mouth_note) = mouth::orient(&samples, &fit.line);
-    notes.push(mouth_note);
     let c = fit.line.c;
     let n_pos = mesh.positions.len();
-    let foot = mesh
-        .triangles
-        .par_iter()
-        .flat_map_iter(|t| t.iter().copied())
-        .filter(|&v| (v as usize) < n_pos)
-        .map(|v| (mesh.positions[v as usize] - c).dot(direction))
-        .filter(|h| h.is_finite())
-        .reduce(|| f64::INFINITY, f64::min);
+    // The mouth rule, and beside it the mesh's extent along the fitted line: the foot is its
+    // low end if the direction stays, else minus its high end (the heights along `−a` are the
+    // exact negations of those along `a`).
+    let ((direction, mouth_note), (low, high)) = rayon::join(
+        || mouth::orient(&samples, &fit.line),
+        || {
+            mesh.triangles
+                .par_iter()
+                .flat_map_iter(|t| t.iter().copied())
+                .filter(|&v| (v as usize) < n_pos)
+                .map(|v| (mesh.positions[v as usize] - c).dot(fit.line.a))
+                .filter(|h| h.is_finite())
+                .fold(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l, h), x| (l.min(x), h.max(x)),
+                )
+                .reduce(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)),
+                )
+        },
+    );
+    notes.push(mouth_note);
+    let foot = if direction == fit.line.a { low } else { -high };
     if !foot.is_finite() {
         return None;
     }

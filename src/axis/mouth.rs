@@ -16,19 +16,20 @@ const CLOSED_COVERAGE: f64 = 0.5;
 const FLAT_COS: f64 = 0.7;
 
 /// Coverage of the disc of radius `0.8 R` about the axis at one end by near-horizontal facets,
-/// `R` the end's wall radius.
-fn cap_coverage(samples: &[Sample], line: &Line, top: bool) -> f64 {
-    let hs: Vec<f64> = samples.iter().map(|s| (s.p - line.c).dot(line.a)).collect();
-    let (lo, hi) = hs
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
+/// `R` the end's wall radius; `hs` are the samples' heights `(p − c)·a` and `(lo, hi)` their
+/// range.
+fn cap_coverage(
+    samples: &[Sample],
+    line: &Line,
+    hs: &[f64],
+    (lo, hi): (f64, f64),
+    top: bool,
+) -> f64 {
     let band = END_BAND * (hi - lo);
     let in_band = |h: f64| if top { h >= hi - band } else { h <= lo + band };
     let mut wall: Vec<(f64, f64)> = Vec::new();
     let mut rmax: f64 = 0.0;
-    for (s, &h) in samples.iter().zip(&hs) {
+    for (s, &h) in samples.iter().zip(hs) {
         if !in_band(h) {
             continue;
         }
@@ -57,7 +58,7 @@ fn cap_coverage(samples: &[Sample], line: &Line, top: bool) -> f64 {
     }
     let cap: f64 = samples
         .iter()
-        .zip(&hs)
+        .zip(hs)
         .filter(|(s, h)| {
             in_band(**h)
                 && s.n.dot(line.a).abs() > FLAT_COS
@@ -72,8 +73,17 @@ fn cap_coverage(samples: &[Sample], line: &Line, top: bool) -> f64 {
 /// Orients `line.a` toward the mouth; returns the direction and the reason.
 pub(super) fn orient(samples: &[Sample], line: &Line) -> (DVec3, String) {
     let a = line.a;
-    let bottom = cap_coverage(samples, line, false);
-    let top = cap_coverage(samples, line, true);
+    // The heights once for both ends, whose coverages are then independent: side by side.
+    let hs: Vec<f64> = samples.iter().map(|s| (s.p - line.c).dot(line.a)).collect();
+    let range = hs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
+    let (bottom, top) = rayon::join(
+        || cap_coverage(samples, line, &hs, range, false),
+        || cap_coverage(samples, line, &hs, range, true),
+    );
     let (bc, tc) = (bottom >= CLOSED_COVERAGE, top >= CLOSED_COVERAGE);
     let cover = format!(
         "near-axis flat area covers {:.0}% / {:.0}% of the ends",

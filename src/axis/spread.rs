@@ -582,6 +582,24 @@ mod tests {
     }
 
     #[test]
+    fn skipping_the_scale_leaves_the_line_bit_for_bit() {
+        let s = cone();
+        let start = Line {
+            c: DVec3::new(0.8, -0.5, 3.0),
+            a: DVec3::new(0.05, 0.03, 1.0).normalize(),
+        };
+        // Converging (tolerance reached) and stopped by the iteration bound.
+        for (tol, iters) in [(1e-9, 60), (1e-12, 5), (1e-9, 2)] {
+            let with = refine(&s, start, 16, tol, 40.0, iters, true);
+            let without = refine(&s, start, 16, tol, 40.0, iters, false);
+            assert_eq!(with.line, without.line, "tol {tol}, {iters} iterations");
+            assert_eq!(with.iterations, without.iterations);
+            assert_eq!(with.converged, without.converged);
+            assert!(with.scale.is_some_and(|x| x.is_finite()) && without.scale.is_none());
+        }
+    }
+
+    #[test]
     fn refine_returns_to_the_true_axis() {
         let s = cone();
         let start = Line {

@@ -123,20 +123,30 @@ pub(crate) fn sobel_row(
     let span = first..last + 1;
     let (up, mid, down) = (&up[span.clone()], &mid[span.clone()], &down[span.clone()]);
     let (mup, mmid, mdown) = (&mup[span.clone()], &mmid[span.clone()], &mdown[span]);
-    let n = last + 1 - first;
     // Per column, once: the vertical [1 2 1] sum and whether all three are covered.
     column.clear();
-    column.extend((0..n).map(|x| up[x] + 2.0 * mid[x] + down[x]));
+    column.extend(
+        up.iter()
+            .zip(mid)
+            .zip(down)
+            .map(|((&u, &m), &d)| u + 2.0 * m + d),
+    );
     inside.clear();
-    inside.extend((0..n).map(|x| mup[x] && mmid[x] && mdown[x]));
+    // `&`, not `&&`: no branch per pixel.
+    inside.extend(
+        mup.iter()
+            .zip(mmid)
+            .zip(mdown)
+            .map(|((&u, &m), &d)| u & m & d),
+    );
     // Summed in locals, in column order. No branch per pixel: an outside pixel adds +0.0,
     // which leaves the sum (never −0.0) as it is, so the sum is the branching loop's bit for
     // bit (and so is leaving out the columns outside `first + 1..last`, whose terms would
     // all be +0.0).
     let (mut sum, mut interior) = (0.0f64, 0usize);
-    for x in 1..n.saturating_sub(1) {
-        let ok = inside[x - 1] & inside[x] & inside[x + 1];
-        let g = f64::from((column[x + 1] - column[x - 1]).abs());
+    for (c, m) in column.windows(3).zip(inside.windows(3)) {
+        let ok = m[0] & m[1] & m[2];
+        let g = f64::from((c[2] - c[0]).abs());
         sum += if ok { g } else { 0.0 };
         interior += usize::from(ok);
     }

@@ -64,6 +64,36 @@ impl Texture {
         [r, g, b]
     }
 
+    /// [`Texture::sample_texel_rgb`] at texel coordinates the caller knows to be interior,
+    /// `0 ≤ fx < width − 1` and `0 ≤ fy < height − 1` (checked once for a whole triangle):
+    /// the same bits, without the per-sample finiteness, range and wrap tests. `None` only
+    /// when the texels are missing (pixel data shorter than its size). Coordinates outside
+    /// the interior give a wrong colour, never a panic.
+    #[inline(always)]
+    pub fn sample_interior_rgb(&self, fx: f64, fy: f64) -> Option<[f32; 3]> {
+        // 0 ≤ fx < w − 1 < 2³¹, so the truncating casts are ⌊·⌋ (as in the fast path of
+        // `bilinear_texel`) and the i32 → f64 conversions are exact.
+        let (x, y) = (fx as i32, fy as i32);
+        let tx = (fx - f64::from(x)) as f32;
+        let ty = (fy - f64::from(y)) as f32;
+        let w4 = self.width as usize * 4;
+        let i = y as usize * w4 + x as usize * 4;
+        let top: &[u8; 8] = self.rgba.get(i..i + 8)?.try_into().ok()?;
+        let bottom: &[u8; 8] = self.rgba.get(i + w4..i + w4 + 8)?.try_into().ok()?;
+        let unit = |p: &[u8; 8], k: usize| -> [f32; 3] {
+            std::array::from_fn(|c| UNIT[p[k + c] as usize])
+        };
+        let [r, g, b] = lerp_texels::<3>(
+            unit(top, 0),
+            unit(top, 4),
+            unit(bottom, 0),
+            unit(bottom, 4),
+            tx,
+            ty,
+        );
+        Some([r, g, b])
+    }
+
     /// The bilinear sample at texel coordinates `(fx, fy) = (u·width − ½, v·height − ½)`:
     /// [`Texture::sample_bilinear`] at `uv`, for a caller that steps the texel coordinates
     /// across a triangle (the bake).
@@ -524,6 +554,42 @@ mod tests {
         let far = DVec2::new(-123.4, 987.6);
         assert_eq!(t.sample_bilinear(far), reference_bilinear(&t, far));
         assert_eq!(t.sample_bilinear(DVec2::new(f64::NAN, 0.5)), [0.0; 4]);
+    }
+
+    /// The interior sampler is the general one bit for bit wherever its precondition holds
+    /// (`0 ≤ fx < w − 1`, `0 ≤ fy < h − 1`), texel centres and the last interior
+    /// coordinates included, and says `None` for pixel data shorter than its size.
+    #[test]
+    fn interior_sampling_is_the_general_sample_bit_for_bit() {
+        let (w, h) = (7u32, 5u32);
+        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 37 % 251) as u8).collect();
+        let t = Texture {
+            width: w,
+            height: h,
+            rgba,
+            source: "test".into(),
+        };
+        let below = |n: u32| f64::from(n - 1).next_down();
+        let mut n = 0;
+        for i in 0..=120 {
+            for j in 0..=80 {
+                let (fx, fy) = (i as f64 * 0.05, j as f64 * 0.05);
+                for (fx, fy) in [(fx, fy), (fx.min(below(w)), fy.min(below(h)))] {
+                    if fx < f64::from(w - 1) && fy < f64::from(h - 1) {
+                        let got = t.sample_interior_rgb(fx, fy).map(|c| c.map(f32::to_bits));
+                        let want = t.sample_texel_rgb(fx, fy).map(f32::to_bits);
+                        assert_eq!(got, Some(want), "({fx}, {fy})");
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert!(n > 8000);
+        let short = Texture {
+            rgba: t.rgba[..40].to_vec(),
+            ..t.clone()
+        };
+        assert_eq!(short.sample_interior_rgb(3.5, 2.5), None);
     }
 
     #[test]

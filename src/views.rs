@@ -755,6 +755,9 @@ enum Paint<'a> {
         fx: [f64; 3],
         fy: [f64; 3],
         base: [f32; 3],
+        /// Every pixel of the bounding box samples interior texels ([`texel_interior`]), so
+        /// [`Texture::sample_interior_rgb`] gives the sample.
+        interior: bool,
     },
     /// Vertex colours or one colour: [`Shade::rgb_at`] the barycentrics clamped to the
     /// triangle.
@@ -779,11 +782,16 @@ impl<'a> Paint<'a> {
                         (s.ya * da + s.yb * db) * scale,
                     ]
                 };
+                let fx = affine(uv[2].x, du_a.x, du_b.x, texture.width as f64);
+                let fy = affine(uv[2].y, du_a.y, du_b.y, texture.height as f64);
+                let (kx, ky) = (s.kx_last as f64, (s.y1 - s.y0) as f64);
                 Paint::Texture {
                     texture,
-                    fx: affine(uv[2].x, du_a.x, du_b.x, texture.width as f64),
-                    fy: affine(uv[2].y, du_a.y, du_b.y, texture.height as f64),
+                    fx,
+                    fy,
                     base: [base[0], base[1], base[2]],
+                    interior: texel_interior(fx, kx, ky, texture.width)
+                        && texel_interior(fy, kx, ky, texture.height),
                 }
             }
             Some(other) => Paint::Bary(other),
@@ -800,11 +808,16 @@ impl<'a> Paint<'a> {
                 fx,
                 fy,
                 base,
+                interior,
             } => {
-                let c = texture.sample_texel_rgb(
+                let (tx, ty) = (
                     (fx[0] + fx[2] * ky) + fx[1] * kx,
                     (fy[0] + fy[2] * ky) + fy[1] * kx,
                 );
+                let c = match interior.then(|| texture.sample_interior_rgb(tx, ty)) {
+                    Some(Some(c)) => c,
+                    _ => texture.sample_texel_rgb(tx, ty),
+                };
                 [c[0] * base[0], c[1] * base[1], c[2] * base[2]]
             }
             Paint::Bary(shade) => {
@@ -817,6 +830,23 @@ impl<'a> Paint<'a> {
             Paint::Black => [0.0; 3],
         }
     }
+}
+
+/// Whether the texel coordinate `f(kx, ky) = (f[0] + f[2]·ky) + f[1]·kx`, as [`Paint::rgb`]
+/// computes it, lies in `[0, n − 1)` at every pixel offset of the box `[0, kx] × [0, ky]`
+/// (then the bilinear sample needs no range or wrap test; `n` is at most 2³¹, so the texel
+/// indices fit an `i32`). The real affine function has its
+/// extremes at the box's corners, and every computed value (corners included) is within a
+/// few roundings, `2⁻⁵¹·S` with `S = |f[0]| + |f[2]|·ky + |f[1]|·kx`, of the real one; the
+/// corners are checked with a margin of `2⁻⁴⁹·S` and a tenth of a millionth of a texel. NaN
+/// or infinite coefficients give `false`.
+fn texel_interior(f: [f64; 3], kx: f64, ky: f64, n: u32) -> bool {
+    let margin = (f[0].abs() + f[2].abs() * ky + f[1].abs() * kx) * f64::powi(2.0, -49) + 1e-7;
+    let row0 = [f[0], f[0] + f[1] * kx];
+    let row1 = [f[0] + f[2] * ky, (f[0] + f[2] * ky) + f[1] * kx];
+    let [a, b, c, d] = [row0[0], row0[1], row1[0], row1[1]];
+    let (lo, hi) = (a.min(b).min(c).min(d), a.max(b).max(c).max(d));
+    (2..=1 << 31).contains(&n) && lo - margin >= 0.0 && hi + margin < f64::from(n - 1)
 }
 
 /// A strip's z-buffers for a pair of views: per pixel the largest depth (the front view's
@@ -1254,6 +1284,45 @@ mod tests {
             "{spanned} spanned, {passing} passing"
         );
         assert_eq!(slack_rows, 0);
+    }
+
+    /// [`texel_interior`] says yes only when every pixel offset of the box gives a texel
+    /// coordinate in `[0, n − 1)` as [`Paint::rgb`] computes it (checked at every offset), on
+    /// random affine maps near the texture's edges, and it says yes for most maps well inside.
+    #[test]
+    fn texel_interior_holds_at_every_pixel_of_the_box() {
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 64u32;
+        let (mut yes, mut inside_all) = (0, 0);
+        for case in 0..20_000 {
+            let (kx, ky) = ((rnd() * 12.0) as u32 as f64, (rnd() * 12.0) as u32 as f64);
+            let scale = [1e-9, 0.01, 0.5, 3.0][case % 4];
+            let f = [
+                rnd() * 66.0 - 1.0,
+                (rnd() - 0.5) * scale,
+                (rnd() - 0.5) * scale,
+            ];
+            let all = (0..=kx as u32).all(|i| {
+                (0..=ky as u32).all(|j| {
+                    let v = (f[0] + f[2] * j as f64) + f[1] * i as f64;
+                    (0.0..f64::from(n - 1)).contains(&v)
+                })
+            });
+            let claim = texel_interior(f, kx, ky, n);
+            assert!(!claim || all, "case {case}: {f:?} over {kx} x {ky}");
+            yes += usize::from(claim);
+            inside_all += usize::from(all);
+        }
+        assert!(yes * 100 > inside_all * 95, "{yes} of {inside_all}");
+        assert!(!texel_interior([f64::NAN, 0.0, 0.0], 1.0, 1.0, n));
+        assert!(!texel_interior([1.0, f64::INFINITY, 0.0], 0.0, 1.0, n));
+        assert!(!texel_interior([0.5, 0.0, 0.0], 0.0, 0.0, 1));
     }
 
     /// Triangles scattered at random in a box, each with its own flat colour, rendered by

@@ -642,108 +642,6 @@ impl<'a> TriSetup<'a> {
     }
 }
 
-/// The columns of a triangle's bounding box that can hold fragments, row by row: a superset
-/// of the pixels passing the rasteriser's exact inside test, found without testing them, so
-/// that only those are tested.
-///
-/// Along row `ky` the barycentrics are affine in the column offset `k`:
-///
-/// ```text
-/// t_e(k) = (c_e + y_e·ky) + x_e·k      e = a, b, c;  c_c = 1 − c_a − c_b, y_c = −y_a − y_b, x_c = −x_a − x_b
-/// ```
-///
-/// in real arithmetic on [`TriSetup`]'s coefficients. The rasteriser's values are these after
-/// a handful of roundings of relative size `2⁻⁵³` of terms bounded by
-/// `R = 1 + |c_a| + |c_b| + (|y_a| + |y_b|)·Ky + (|x_a| + |x_b|)·Kx` over the box (`Kx`, `Ky`
-/// its last offsets); `E = 2⁻⁴⁷·R` bounds their error (and that of `c_c`, `y_c`, `x_c` computed
-/// in floats) many times over. So a pixel that passes, `w_e ≥ −INSIDE_SLACK` for every edge, has
-/// `t_e(k) ≥ −INSIDE_SLACK − E`, that is
-///
-/// ```text
-/// k ≥ α_e + β_e·ky  if x_e > 0,      k ≤ α_e + β_e·ky  if x_e < 0,
-/// α_e = (−INSIDE_SLACK − E − c_e) / x_e,      β_e = −y_e / x_e.
-/// ```
-///
-/// Evaluated in floats these bounds are off by a few `2⁻⁵³·(|α_e| + |β_e|·Ky)`; each is moved
-/// outward by `2⁻⁴⁸·(|α_e| + |β_e|·Ky) + 2⁻²⁰` pixel, more than that. An edge with `x_e = 0`, or
-/// with bounds too large to evaluate safely, gives no bound. The span of a row is then
-/// `⌈max lower⌉ ..= ⌊min upper⌋` within the box, and the exact test still runs on every pixel
-/// of it, so the fragments are those of the whole box, bit for bit.
-#[derive(Clone, Copy, Debug)]
-struct RowSpans {
-    /// `(α, β)` of the lower bounds (at most two edges; unused ones are `(−∞, 0)`).
-    lower: [(f64, f64); 2],
-    /// `(α, β)` of the upper bounds (likewise, unused ones `(+∞, 0)`).
-    upper: [(f64, f64); 2],
-    /// The last column offset of the box, `Kx`.
-    k_last: f64,
-}
-
-impl RowSpans {
-    /// Bounds larger than this are not used (the box bounds them anyway).
-    const HUGE: f64 = 1e200;
-
-    fn new(s: &TriSetup) -> Self {
-        let (kx, ky) = (s.kx_last as f64, (s.y1 - s.y0) as f64);
-        let r = 1.0
-            + s.ca.abs()
-            + s.cb.abs()
-            + (s.ya.abs() + s.yb.abs()) * ky
-            + (s.xa.abs() + s.xb.abs()) * kx;
-        let e = r * f64::powi(2.0, -47);
-        let edges = [
-            (s.ca, s.ya, s.xa),
-            (s.cb, s.yb, s.xb),
-            (1.0 - s.ca - s.cb, -s.ya - s.yb, -s.xa - s.xb),
-        ];
-        let mut spans = RowSpans {
-            lower: [(f64::NEG_INFINITY, 0.0); 2],
-            upper: [(f64::INFINITY, 0.0); 2],
-            k_last: kx,
-        };
-        let (mut n_lower, mut n_upper) = (0, 0);
-        for (c, y, x) in edges {
-            if x == 0.0 {
-                continue;
-            }
-            let (alpha, beta) = ((-INSIDE_SLACK - e - c) / x, -y / x);
-            if !(alpha.abs() < Self::HUGE && beta.abs() < Self::HUGE) {
-                continue;
-            }
-            let margin =
-                (alpha.abs() + beta.abs() * ky) * f64::powi(2.0, -48) + f64::powi(2.0, -20);
-            if x > 0.0 && n_lower < 2 {
-                spans.lower[n_lower] = (alpha - margin, beta);
-                n_lower += 1;
-            } else if x < 0.0 && n_upper < 2 {
-                spans.upper[n_upper] = (alpha + margin, beta);
-                n_upper += 1;
-            }
-        }
-        spans
-    }
-
-    /// The column offsets `k0..=k1` of row offset `ky` that may hold fragments, or `None`.
-    #[inline(always)]
-    fn columns(&self, ky: f64) -> Option<(usize, usize)> {
-        let [(a0, b0), (a1, b1)] = self.lower;
-        let [(a2, b2), (a3, b3)] = self.upper;
-        // No NaN: the bounds are finite and below 10²⁰⁰ (or ±∞ with β = 0), and ky < 2³².
-        let max = |p: f64, q: f64| if p > q { p } else { q };
-        let min = |p: f64, q: f64| if p < q { p } else { q };
-        let lo = max(max(a0 + b0 * ky, a1 + b1 * ky), 0.0);
-        let hi = min(min(a2 + b2 * ky, a3 + b3 * ky), self.k_last);
-        if !(lo <= hi) {
-            return None;
-        }
-        // 0 ≤ lo ≤ hi ≤ Kx < 2³², so the truncating casts are ⌊·⌋; k0 = ⌈lo⌉, k1 = ⌊hi⌋.
-        let t = lo as u32;
-        let k0 = t + u32::from((t as f64) < lo);
-        let k1 = hi as u32;
-        (k0 <= k1).then_some((k0 as usize, k1 as usize))
-    }
-}
-
 /// How a triangle's pixels get their colour, resolved once per triangle and strip.
 #[derive(Clone, Copy, Debug)]
 enum Paint<'a> {
@@ -871,7 +769,7 @@ struct StripBuffers<'a> {
 /// Z-buffers the triangles of `bin` into the strip. A fragment is a pixel centre of a
 /// triangle's bounding box where all three barycentrics are `≥ −INSIDE_SLACK`; the front view
 /// keeps the fragment of largest depth, the back view the smallest, the first in bin order on
-/// a tie. Only the pixels of each row's [`RowSpans`] are tested (the others cannot pass).
+/// a tie.
 fn rasterise_strip<'a>(
     screen: &[DVec3],
     mesh: &'a Mesh,
@@ -911,17 +809,13 @@ fn rasterise_strip<'a>(
         let index = tris.len() as u32;
         s.paint = Paint::of(mesh.shade(t as usize), &s);
         tris.push(s);
-        let spans = RowSpans::new(&s);
         for y in first..=last {
             let ky = (y - s.y0) as f64;
-            let Some((k0, k1)) = spans.columns(ky) else {
-                continue;
-            };
             let (ra, rb, rz) = (s.ca + s.ya * ky, s.cb + s.yb * ky, s.cz + s.yz * ky);
             let start = (y - row0) * w + s.x0;
-            let span = start + k0..start + k1 + 1;
+            let span = start..start + s.kx_last + 1;
             // `kf` steps through the integers exactly, so it is `kx as f64` without the cast.
-            let mut kf = k0 as f64;
+            let mut kf = 0.0f64;
             for (((n, f), nh), fh) in near[span.clone()]
                 .iter_mut()
                 .zip(&mut far[span.clone()])
@@ -1218,72 +1112,6 @@ mod tests {
             .filter(|&r| v.mask[r * v.width as usize..(r + 1) * v.width as usize].contains(&true))
             .count();
         assert!((covered_rows as f64 - 4.0 / sv.px_size).abs() <= 1.0);
-    }
-
-    /// Every pixel of a bounding box that passes the rasteriser's inside test lies in its
-    /// row's [`RowSpans`] columns, on random triangles of every shape (small and large, thin
-    /// slivers, nearly horizontal and vertical edges, corners on pixel centres), and the
-    /// spans are tight: at most one pixel more than the passing ones at either end of a row.
-    #[test]
-    fn row_spans_hold_every_fragment_of_the_box() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (w, h) = (700usize, 300usize);
-        let (mut passing, mut spanned, mut slack_rows) = (0usize, 0usize, 0usize);
-        for case in 0..20_000 {
-            let size = [3.0, 12.0, 80.0, 400.0][case % 4];
-            let (ox, oy) = (rnd() * w as f64, rnd() * h as f64);
-            let mut p = [0usize; 3].map(|_| DVec3::new(ox + size * rnd(), oy + size * rnd(), 0.0));
-            match case % 7 {
-                // Corners on pixel centres (edges through rows of centres).
-                0 => p.iter_mut().for_each(|q| {
-                    q.x = (q.x as u32) as f64 + 0.5;
-                    q.y = (q.y as u32) as f64 + 0.5;
-                }),
-                // A nearly horizontal edge, a nearly vertical one, a sliver.
-                1 => p[1].y = p[0].y + 1e-9 * rnd(),
-                2 => p[1].x = p[0].x + 1e-11 * rnd(),
-                3 => p[2] = p[0] + (p[1] - p[0]) * rnd() + DVec3::new(0.0, 1e-6, 0.0),
-                _ => {}
-            }
-            let Some(s) = TriSetup::new(p, w, h) else {
-                continue;
-            };
-            let spans = RowSpans::new(&s);
-            for ky in 0..=s.y1 - s.y0 {
-                let kyf = ky as f64;
-                let inside: Vec<usize> = (0..=s.kx_last)
-                    .filter(|&k| {
-                        let (wa, wb) = s.bary(k as f64, kyf);
-                        let wc = 1.0 - wa - wb;
-                        wa >= -INSIDE_SLACK && wb >= -INSIDE_SLACK && wc >= -INSIDE_SLACK
-                    })
-                    .collect();
-                passing += inside.len();
-                match spans.columns(kyf) {
-                    None => assert!(inside.is_empty(), "case {case} row {ky}: {inside:?}"),
-                    Some((k0, k1)) => {
-                        assert!(k0 <= k1 && k1 <= s.kx_last);
-                        if let (Some(&first), Some(&last)) = (inside.first(), inside.last()) {
-                            assert!(k0 <= first && last <= k1, "case {case} row {ky}");
-                            slack_rows += usize::from(first - k0 > 1 || k1 - last > 1);
-                        }
-                        spanned += k1 + 1 - k0;
-                    }
-                }
-            }
-        }
-        assert!(passing > 1_000_000, "{passing} fragments");
-        assert!(
-            spanned < passing + passing / 20,
-            "{spanned} spanned, {passing} passing"
-        );
-        assert_eq!(slack_rows, 0);
     }
 
     /// [`texel_interior`] says yes only when every pixel offset of the box gives a texel

@@ -191,50 +191,109 @@ pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
     let nudge = 1e-9 * (hi - lo);
     let (a, b) = (lo + nudge, hi - nudge);
     let step = (b - a) / (rows - 1) as f64;
+    crossing_medians(wall, rows, a, step, CHUNK)
+}
+
+/// The median radius of the crossings of `wall`'s edges with each plane `z = a + k·step`,
+/// `k < rows`, as `(r, h)` points (rows without crossings left out), the triangles taken in
+/// parallel chunks of `chunk`.
+///
+/// The crossings go into one buffer of exactly their number (8 B each), chunk after chunk
+/// and, within a chunk, row after row: a first pass counts each chunk's crossings per row
+/// (an edge crosses the consecutive rows `k₀..=k₁`, counted by a difference array), a
+/// second computes them into the chunk's own part at those offsets. A row's median is taken
+/// over its pieces from every chunk, gathered into a small buffer per thread; it does not
+/// depend on the order they come in.
+fn crossing_medians(wall: &Mesh, rows: usize, a: f64, step: f64, chunk: usize) -> Vec<DVec2> {
     let height = |k: usize| a + step * k as f64;
-    // Crossings gathered per chunk of triangles in parallel, then per row; the median does
-    // not depend on the order they come in.
-    let parts: Vec<Vec<Vec<f64>>> = wall
+    // The rows `k₀..=k₁` an edge's span of heights holds (none when `k₀ > k₁`), and its ends.
+    let edges = |t: &[u32; 3]| {
+        [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
+            let p = wall.positions[t[i] as usize];
+            let q = wall.positions[t[j] as usize];
+            let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
+            if z1 <= z0 || z1.is_nan() || z0.is_nan() {
+                return (1, 0, p, q);
+            }
+            // Rows k with z0 ≤ h_k ≤ z1 (floor and ceil without libm calls).
+            let k0 = ceil((z0 - a) / step).max(0.0) as usize;
+            let k1 = floor((z1 - a) / step);
+            if k1 < 0.0 {
+                return (1, 0, p, q);
+            }
+            (k0, (k1 as usize).min(rows - 1), p, q)
+        })
+    };
+    // Each chunk's first crossing of every row in its part (`rows + 1` offsets, the last
+    // the part's length).
+    let starts: Vec<Vec<usize>> = wall
         .triangles
-        .par_chunks(CHUNK)
-        .map(|chunk| {
-            let mut radii: Vec<Vec<f64>> = vec![Vec::new(); rows];
-            for t in chunk {
-                for (i, j) in [(0, 1), (1, 2), (2, 0)] {
-                    let p = wall.positions[t[i] as usize];
-                    let q = wall.positions[t[j] as usize];
-                    let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
-                    if z1 <= z0 || z1.is_nan() || z0.is_nan() {
-                        continue;
-                    }
-                    // Rows k with z0 ≤ h_k ≤ z1 (floor and ceil without libm calls).
-                    let k0 = ceil((z0 - a) / step).max(0.0) as usize;
-                    let k1 = floor((z1 - a) / step);
-                    if k1 < 0.0 {
-                        continue;
-                    }
-                    let k1 = (k1 as usize).min(rows - 1);
-                    for (k, slot) in radii.iter_mut().enumerate().take(k1 + 1).skip(k0) {
-                        let h = height(k);
-                        let s = (h - p.z) / (q.z - p.z);
-                        let x = p + s * (q - p);
-                        slot.push(x.truncate().length());
+        .par_chunks(chunk)
+        .map(|tris| {
+            let mut diff = vec![0isize; rows + 1];
+            for t in tris {
+                for (k0, k1, _, _) in edges(t) {
+                    if k0 <= k1 {
+                        diff[k0] += 1;
+                        diff[k1 + 1] -= 1;
                     }
                 }
             }
-            radii
+            let (mut run, mut at) = (0isize, 0usize);
+            let mut starts = Vec::with_capacity(rows + 1);
+            for d in &diff[..rows] {
+                starts.push(at);
+                run += d;
+                at += run as usize;
+            }
+            starts.push(at);
+            starts
         })
         .collect();
-    let mut radii: Vec<Vec<f64>> = vec![Vec::new(); rows];
-    for part in parts {
-        for (all, mut some) in radii.iter_mut().zip(part) {
-            all.append(&mut some);
-        }
+    let total = starts.iter().map(|s| s[rows]).sum();
+    let mut radii = vec![0.0f64; total];
+    let mut parts: Vec<&mut [f64]> = Vec::with_capacity(starts.len());
+    let mut rest = radii.as_mut_slice();
+    for s in &starts {
+        let (part, after) = rest.split_at_mut(s[rows]);
+        parts.push(part);
+        rest = after;
     }
-    radii
+    parts
         .into_par_iter()
-        .enumerate()
-        .filter_map(|(k, mut rs)| median(&mut rs).map(|r| DVec2::new(r, height(k))))
+        .zip(wall.triangles.par_chunks(chunk))
+        .zip(&starts)
+        .for_each(|((part, tris), starts)| {
+            let mut next = starts[..rows].to_vec();
+            for t in tris {
+                for (k0, k1, p, q) in edges(t) {
+                    for (k, slot) in next.iter_mut().enumerate().take(k1 + 1).skip(k0) {
+                        let h = height(k);
+                        let s = (h - p.z) / (q.z - p.z);
+                        let x = p + s * (q - p);
+                        part[*slot] = x.truncate().length();
+                        *slot += 1;
+                    }
+                }
+            }
+        });
+    let mut parts: Vec<&[f64]> = Vec::with_capacity(starts.len());
+    let mut rest = radii.as_slice();
+    for s in &starts {
+        let (part, after) = rest.split_at(s[rows]);
+        parts.push(part);
+        rest = after;
+    }
+    (0..rows)
+        .into_par_iter()
+        .map_init(Vec::new, |row: &mut Vec<f64>, k| {
+            row.clear();
+            for (part, s) in parts.iter().zip(&starts) {
+                row.extend_from_slice(&part[s[k]..s[k + 1]]);
+            }
+            median(row).map(|r| DVec2::new(r, height(k)))
+        })
+        .flatten()
         .collect()
 }
 
@@ -503,6 +562,60 @@ mod tests {
         let line = wall_profile(&mesh, 50);
         for q in &line {
             assert!((q.x - 30.0).abs() < 30.0 * 0.003, "{q}");
+        }
+    }
+
+    /// The crossings' medians row by row as the definition says: every edge's crossing
+    /// with every plane it spans pushed onto that row's list.
+    fn medians_by_definition(wall: &Mesh, rows: usize, a: f64, step: f64) -> Vec<DVec2> {
+        let mut radii: Vec<Vec<f64>> = vec![Vec::new(); rows];
+        for t in &wall.triangles {
+            for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+                let (p, q) = (wall.positions[t[i] as usize], wall.positions[t[j] as usize]);
+                let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
+                if z1 <= z0 {
+                    continue;
+                }
+                // Rows k with z0 ≤ h_k ≤ z1, decided as `wall_profile` decides them.
+                let (k0, k1) = (((z0 - a) / step).ceil(), ((z1 - a) / step).floor());
+                for (k, slot) in radii.iter_mut().enumerate() {
+                    if k0 <= k as f64 && k as f64 <= k1 {
+                        let h = a + step * k as f64;
+                        let s = (h - p.z) / (q.z - p.z);
+                        slot.push((p + s * (q - p)).truncate().length());
+                    }
+                }
+            }
+        }
+        radii
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(k, rs)| median(rs).map(|r| DVec2::new(r, a + step * k as f64)))
+            .collect()
+    }
+
+    #[test]
+    fn chunked_crossings_give_the_medians_of_the_definition() {
+        for kind in SampleKind::ALL {
+            let mesh = revolve(&sample_spec(kind).0, &|_, _| [0, 0, 0]);
+            let (lo, hi) = mesh
+                .positions
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.z), b.max(p.z))
+                });
+            let rows = 37;
+            // Planes past both ends too (rows with no crossing are left out).
+            let (a, step) = (lo - 3.0, (hi - lo + 6.0) / (rows - 1) as f64);
+            let expected = medians_by_definition(&mesh, rows, a, step);
+            assert!(expected.len() > rows / 2, "{kind:?}");
+            for chunk in [1, 7, 100, 1 << 20] {
+                assert_eq!(
+                    crossing_medians(&mesh, rows, a, step, chunk),
+                    expected,
+                    "{kind:?}, chunks of {chunk}"
+                );
+            }
         }
     }
 

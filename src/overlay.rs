@@ -171,7 +171,7 @@ pub fn trace_all(baked: &[Baked], params: &OverlayParams) -> Vec<Option<Linework
     // The traces running at once share their working buffers with the ones after them.
     let pool = ScratchPool::default();
     baked
-        .par_iter()
+        .iter()
         .map(|bake| {
             params.trace.map(|tp| {
                 let tp = TraceParams {

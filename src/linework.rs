@@ -353,16 +353,12 @@ fn flatten_into(
             cnt[j * stride] = 0;
         }
     }
-    // The round's output: over the image it was masked by (no longer read) after the
-    // first round.
-    grow(flat, w * h, 0.0);
-    let flat_buf = &mut flat[..w * h];
-    // Whether the current image is `flat_buf` (after the first round) rather than `y`, and
+    // Whether the current image is `flat` (after the first round) rather than `y`, and
     // its histogram.
     let mut flattened = false;
     let mut hist = y_hist;
     for _ in 0..ROUNDS {
-        let cur: &[f64] = if flattened { flat_buf } else { y };
+        let cur: &[f64] = if flattened { &flat[..w * h] } else { y };
         let Some((t, _, _)) = otsu(&hist) else {
             return (flattened, hist);
         };
@@ -383,6 +379,88 @@ fn flatten_into(
             (s, k)
         };
         let r1 = r.max(1);
+        // The window's first and last table rows for image row `j`, taken once per row
+        // (the sums are those of `boxed`, term for term).
+        let window_rows = |j: usize| {
+            let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
+            (
+                (&sum[j0 * stride..][..stride], &sum[j1 * stride..][..stride]),
+                (&cnt[j0 * stride..][..stride], &cnt[j1 * stride..][..stride]),
+            )
+        };
+        // The clay's local brightness `B` at pixel `(i, j)`, from its row's window rows.
+        let brightness = |i: usize, j: usize, (s0, s1): (&[f64], &[f64]), (c0, c1): (&[u32], &[u32])| {
+            let (i0, i1) = (i.saturating_sub(r1), (i + r1 + 1).min(w));
+            let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
+            let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
+            // Without clay in the window it grows (doubling) until it holds some: paint
+            // wider than the window takes the brightness of the nearest clay, not its own.
+            if bc > 0 {
+                bs / bc as f64
+            } else {
+                let mut rr = r1;
+                loop {
+                    if rr >= w.max(h) {
+                        break c;
+                    }
+                    rr *= 2;
+                    let (bs, bc) = boxed(i, j, rr);
+                    if bc > 0 {
+                        break bs / bc as f64;
+                    }
+                }
+            }
+        };
+        // The largest `|B/c − 1|` given the smallest and largest `B` over some pixels: `B ↦
+        // B/c − 1` is monotone (division and subtraction round monotonically), so it is
+        // reached at one of them (NaN terms, as from `c = 0`, are skipped as `f64::max`
+        // skips them). Over more pixels it can only grow.
+        let spread_of = |b_min: f64, b_max: f64| {
+            [b_min, b_max]
+                .into_iter()
+                .filter(|b| b.is_finite())
+                .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()))
+        };
+        if !flattened {
+            // Before the first round writes an image: whether the clay is evenly lit, from
+            // `B` alone (the same values the round computes). Every `STRIDE`-th row first:
+            // uneven there is uneven (the usual case for scans, at a fraction of a pass);
+            // else all rows decide, and an evenly lit image is given back unwritten.
+            const STRIDE: usize = 8;
+            let b_range = |step: usize| {
+                (0..h)
+                    .into_par_iter()
+                    .step_by(step)
+                    .map(|j| {
+                        let (sums, cnts) = window_rows(j);
+                        let yrow = &y[j * w..][..w];
+                        let (mut b_min, mut b_max) = (f64::INFINITY, f64::NEG_INFINITY);
+                        for (i, &yk) in yrow.iter().enumerate() {
+                            if yk.is_finite() {
+                                let b = brightness(i, j, sums, cnts);
+                                b_min = b_min.min(b);
+                                b_max = b_max.max(b);
+                            }
+                        }
+                        (b_min, b_max)
+                    })
+                    .reduce(
+                        || (f64::INFINITY, f64::NEG_INFINITY),
+                        |a, b| (a.0.min(b.0), a.1.max(b.1)),
+                    )
+            };
+            let (lo, hi) = b_range(STRIDE);
+            if spread_of(lo, hi) < EVEN_LIGHT {
+                let (lo, hi) = b_range(1);
+                if spread_of(lo, hi) < EVEN_LIGHT {
+                    return (false, y_hist);
+                }
+            }
+        }
+        // The round's output: over the image it was masked by (no longer read) after the
+        // first round.
+        grow(flat, w * h, 0.0);
+        let flat_buf = &mut flat[..w * h];
         // Rows in parallel; each pixel depends only on `y` and the tables. The output's
         // histogram is counted on the way.
         let (b_min, b_max, next_hist) = flat_buf
@@ -391,38 +469,14 @@ fn flatten_into(
             .fold(
                 || (f64::INFINITY, f64::NEG_INFINITY, Lanes::new()),
                 |(mut b_min, mut b_max, mut hist), (j, row)| {
-                    // The window's first and last table rows, taken once per image row
-                    // (the sums are those of `boxed`, term for term).
-                    let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
-                    let (s0, s1) = (&sum[j0 * stride..][..stride], &sum[j1 * stride..][..stride]);
-                    let (c0, c1) = (&cnt[j0 * stride..][..stride], &cnt[j1 * stride..][..stride]);
+                    let (sums, cnts) = window_rows(j);
                     let yrow = &y[j * w..][..w];
                     for (i, (out, &yk)) in row.iter_mut().zip(yrow).enumerate() {
                         if !yk.is_finite() {
                             *out = f64::NAN;
                             continue;
                         }
-                        let (i0, i1) = (i.saturating_sub(r1), (i + r1 + 1).min(w));
-                        let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
-                        let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
-                        // Without clay in the window it grows (doubling) until it holds
-                        // some: paint wider than the window takes the brightness of the
-                        // nearest clay, not its own.
-                        let b = if bc > 0 {
-                            bs / bc as f64
-                        } else {
-                            let mut rr = r1;
-                            loop {
-                                if rr >= w.max(h) {
-                                    break c;
-                                }
-                                rr *= 2;
-                                let (bs, bc) = boxed(i, j, rr);
-                                if bc > 0 {
-                                    break bs / bc as f64;
-                                }
-                            }
-                        };
+                        let b = brightness(i, j, sums, cnts);
                         let v = if b > 0.0 { yk * c / b } else { yk };
                         *out = v;
                         if v.is_finite() {
@@ -439,14 +493,7 @@ fn flatten_into(
                 || (f64::INFINITY, f64::NEG_INFINITY, [0u64; 256]),
                 |a, b| (a.0.min(b.0), a.1.max(b.1), add_histograms(a.2, b.2)),
             );
-        // The largest `|B/c − 1|` over the pixels: `B ↦ B/c − 1` is monotone (division and
-        // subtraction round monotonically), so it is reached at the smallest or the largest
-        // `B` (NaN terms, as from `c = 0`, are skipped as `f64::max` skips them).
-        let spread = [b_min, b_max]
-            .into_iter()
-            .filter(|b| b.is_finite())
-            .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()));
-        if spread < EVEN_LIGHT {
+        if spread_of(b_min, b_max) < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
             return (false, y_hist);
         }
@@ -762,9 +809,38 @@ const FIELD_BAND: usize = 16;
 /// One ring of [`ink_field`] on one row: every NaN pixel of `row` with a non-NaN
 /// 4-neighbour (left, right, `up`, `down`, in that order; `None` past the field's edge)
 /// takes their mean, the other NaN pixels become `blank`, the rest are copied.
+///
+/// Runs of [`RING_RUN`] pixels with no NaN (most of a fragment: its opaque inside) are
+/// copied as they are, found without a branch per pixel.
 fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f32], blank: f32) {
     let w = row.len();
-    for (i, o) in out.iter_mut().enumerate() {
+    let mut start = 0;
+    for (run, o) in row.chunks(RING_RUN).zip(out.chunks_mut(RING_RUN)) {
+        let begin = start;
+        start += run.len();
+        if run.iter().fold(true, |all, &v| all & !v.is_nan()) {
+            o.copy_from_slice(run);
+            continue;
+        }
+        ring_pixels(up, row, down, o, blank, begin, w);
+    }
+}
+
+/// Pixels per run of [`ring_row`].
+const RING_RUN: usize = 16;
+
+/// [`ring_row`] pixel by pixel on `out`, the row's pixels from column `begin`.
+fn ring_pixels(
+    up: Option<&[f32]>,
+    row: &[f32],
+    down: Option<&[f32]>,
+    out: &mut [f32],
+    blank: f32,
+    begin: usize,
+    w: usize,
+) {
+    for (k, o) in out.iter_mut().enumerate() {
+        let i = begin + k;
         let v = row[i];
         if !v.is_nan() {
             *o = v;
@@ -1298,6 +1374,45 @@ mod tests {
         assert_eq!(back, even);
         let back = flatten_shading_owned(even, w, h, 4);
         assert_eq!(back.as_ptr(), at, "given back, not copied");
+    }
+
+    /// The first round's test for even light samples every eighth row first; light that
+    /// varies only between those rows is still found (and flattened as defined).
+    #[test]
+    fn uneven_light_between_the_sampled_rows_is_flattened() {
+        let (w, h) = (40, 30);
+        // Clay 0.8, a dark band (rows 3–5) and a bright one (11–13) of as many clay pixels:
+        // the clay's mean is 0.8, and with r = 1 the windows of rows 0, 8, 16 and 24 hold
+        // clay of 0.8 only, so the sampled rows alone look evenly lit.
+        let y: Vec<f64> = (0..w * h)
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                if i % 5 < 2 && j % 5 < 2 {
+                    0.08
+                } else if (3..=5).contains(&j) {
+                    0.6
+                } else if (11..=13).contains(&j) {
+                    1.0
+                } else {
+                    0.8
+                }
+            })
+            .collect();
+        let expected = flatten_by_definition(&y, w, h, 1);
+        let got = flatten_shading_owned(y.clone(), w, h, 1);
+        for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
+            assert!(
+                a.to_bits() == b.to_bits() || (a - b).abs() < 1e-12,
+                "pixel {k}: {a} vs {b}"
+            );
+        }
+        let moved = |rows: std::ops::RangeInclusive<usize>| {
+            rows.flat_map(|j| (0..w).map(move |i| j * w + i))
+                .filter(|&k| (y[k] - got[k]).abs() > 0.01)
+                .count()
+        };
+        assert!(moved(4..=4) > 0 && moved(12..=12) > 0);
+        assert_eq!(moved(0..=0) + moved(8..=8) + moved(24..=24), 0);
     }
 
     /// [`ink_field`] as first written: the whole field, then each ring gathered over all of

@@ -822,6 +822,20 @@ fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f3
             o.copy_from_slice(run);
             continue;
         }
+        // All NaN with no opaque 4-neighbour (outside the fragment, away from it): blank.
+        let nan = |v: Option<&f32>| v.is_none_or(|v| v.is_nan());
+        let all_nan = |s: Option<&[f32]>| {
+            s.is_none_or(|s| s[begin..start].iter().fold(true, |all, &v| all & v.is_nan()))
+        };
+        if all_nan(Some(row))
+            && nan(begin.checked_sub(1).and_then(|i| row.get(i)))
+            && nan(row.get(start))
+            && all_nan(up)
+            && all_nan(down)
+        {
+            o.fill(blank);
+            continue;
+        }
         ring_pixels(up, row, down, o, blank, begin, w);
     }
 }
@@ -1515,6 +1529,28 @@ mod tests {
                 assert!(a.iter().any(|&v| v == -1.0) && a.iter().any(|&v| v > 0.0));
             }
         }
+        // A disc in a wide transparent field: whole runs of transparent pixels far from it.
+        let (bw, bh) = (90usize, 50usize);
+        let y: Vec<f64> = (0..bw * bh)
+            .map(|k| {
+                let (i, j) = ((k % bw) as f64, (k / bw) as f64);
+                let d2 = (i - 45.0).powi(2) + (j - 25.0).powi(2);
+                if d2 > 400.0 {
+                    f64::NAN
+                } else {
+                    (i * 0.013 + j * 0.007) % 1.0
+                }
+            })
+            .collect();
+        let (a, b) = (
+            ink_field(&y, bw, bh, 0.43),
+            ink_field_ring_by_ring(&y, bw, bh, 0.43),
+        );
+        assert_eq!(a.len(), b.len());
+        for (k, (p, q)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(p.to_bits(), q.to_bits(), "disc pixel {k}: {p} vs {q}");
+        }
+        assert!(a.iter().filter(|&&v| v == -1.0).count() > bw * bh / 2);
     }
 
     /// The bin without libm is `round(255·Y)` clamped, halves and the ends included.

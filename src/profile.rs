@@ -207,17 +207,22 @@ pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
 fn crossing_medians(wall: &Mesh, rows: usize, a: f64, step: f64, chunk: usize) -> Vec<DVec2> {
     let height = |k: usize| a + step * k as f64;
     // The rows `k₀..=k₁` an edge's span of heights holds (none when `k₀ > k₁`), and its ends.
+    // Each corner's height in steps, `(z − a)/step`, is worked out once for its two edges.
     let edges = |t: &[u32; 3]| {
+        let corners = t.map(|v| {
+            let p = wall.positions[v as usize];
+            (p, (p.z - a) / step)
+        });
         [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
-            let p = wall.positions[t[i] as usize];
-            let q = wall.positions[t[j] as usize];
-            let (z0, z1) = (p.z.min(q.z), p.z.max(q.z));
-            if z1 <= z0 || z1.is_nan() || z0.is_nan() {
+            let ((p, kp), (q, kq)) = (corners[i], corners[j]);
+            if p.z.is_nan() || q.z.is_nan() || p.z == q.z {
                 return (1, 0, p, q);
             }
-            // Rows k with z0 ≤ h_k ≤ z1 (floor and ceil without libm calls).
-            let k0 = ceil((z0 - a) / step).max(0.0) as usize;
-            let k1 = floor((z1 - a) / step);
+            // Rows k with z0 ≤ h_k ≤ z1, z0 and z1 the lower and upper end (floor and ceil
+            // without libm calls).
+            let (k_lo, k_hi) = if p.z < q.z { (kp, kq) } else { (kq, kp) };
+            let k0 = ceil(k_lo).max(0.0) as usize;
+            let k1 = floor(k_hi);
             if k1 < 0.0 {
                 return (1, 0, p, q);
             }

@@ -367,49 +367,13 @@ fn flatten_into(
             return (flattened, hist);
         }
         let c = total / n as f64;
-        let (sum, cnt) = (&*sum, &*cnt);
-        let boxed = |i: usize, j: usize, r: usize| {
-            let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(w));
-            let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(h));
-            let s = sum[j1 * stride + i1] - sum[j0 * stride + i1] - sum[j1 * stride + i0]
-                + sum[j0 * stride + i0];
-            let k = cnt[j1 * stride + i1] + cnt[j0 * stride + i0]
-                - cnt[j0 * stride + i1]
-                - cnt[j1 * stride + i0];
-            (s, k)
-        };
-        let r1 = r.max(1);
-        // The window's first and last table rows for image row `j`, taken once per row
-        // (the sums are those of `boxed`, term for term).
-        let window_rows = |j: usize| {
-            let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
-            (
-                (&sum[j0 * stride..][..stride], &sum[j1 * stride..][..stride]),
-                (&cnt[j0 * stride..][..stride], &cnt[j1 * stride..][..stride]),
-            )
-        };
-        // The clay's local brightness `B` at pixel `(i, j)`, from its row's window rows.
-        let brightness = |i: usize, j: usize, (s0, s1): (&[f64], &[f64]), (c0, c1): (&[u32], &[u32])| {
-            let (i0, i1) = (i.saturating_sub(r1), (i + r1 + 1).min(w));
-            let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
-            let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
-            // Without clay in the window it grows (doubling) until it holds some: paint
-            // wider than the window takes the brightness of the nearest clay, not its own.
-            if bc > 0 {
-                bs / bc as f64
-            } else {
-                let mut rr = r1;
-                loop {
-                    if rr >= w.max(h) {
-                        break c;
-                    }
-                    rr *= 2;
-                    let (bs, bc) = boxed(i, j, rr);
-                    if bc > 0 {
-                        break bs / bc as f64;
-                    }
-                }
-            }
+        let clay = ClayWindows {
+            sum: &*sum,
+            cnt: &*cnt,
+            w,
+            h,
+            r1: r.max(1),
+            c,
         };
         // The largest `|B/c − 1|` given the smallest and largest `B` over some pixels: `B ↦
         // B/c − 1` is monotone (division and subtraction round monotonically), so it is
@@ -432,12 +396,12 @@ fn flatten_into(
                     .into_par_iter()
                     .step_by(step)
                     .map(|j| {
-                        let (sums, cnts) = window_rows(j);
+                        let rows = clay.rows(j);
                         let yrow = &y[j * w..][..w];
                         let (mut b_min, mut b_max) = (f64::INFINITY, f64::NEG_INFINITY);
                         for (i, &yk) in yrow.iter().enumerate() {
                             if yk.is_finite() {
-                                let b = brightness(i, j, sums, cnts);
+                                let b = clay.brightness(i, j, &rows);
                                 b_min = b_min.min(b);
                                 b_max = b_max.max(b);
                             }
@@ -469,14 +433,14 @@ fn flatten_into(
             .fold(
                 || (f64::INFINITY, f64::NEG_INFINITY, Lanes::new()),
                 |(mut b_min, mut b_max, mut hist), (j, row)| {
-                    let (sums, cnts) = window_rows(j);
+                    let rows = clay.rows(j);
                     let yrow = &y[j * w..][..w];
                     for (i, (out, &yk)) in row.iter_mut().zip(yrow).enumerate() {
                         if !yk.is_finite() {
                             *out = f64::NAN;
                             continue;
                         }
-                        let b = brightness(i, j, sums, cnts);
+                        let b = clay.brightness(i, j, &rows);
                         let v = if b > 0.0 { yk * c / b } else { yk };
                         *out = v;
                         if v.is_finite() {
@@ -501,6 +465,87 @@ fn flatten_into(
         hist = next_hist;
     }
     (flattened, hist)
+}
+
+/// The summed-area tables of one flattening round ([`clay_tables`], `(w+1) × (h+1)`), the
+/// window's half width `r1 ≥ 1` and the clay's mean `c`: the clay's local brightness `B`.
+struct ClayWindows<'a> {
+    sum: &'a [f64],
+    cnt: &'a [u32],
+    w: usize,
+    h: usize,
+    r1: usize,
+    c: f64,
+}
+
+/// The first and last table rows of image row `j`'s window ([`ClayWindows::rows`]).
+struct WindowRows<'a> {
+    s0: &'a [f64],
+    s1: &'a [f64],
+    c0: &'a [u32],
+    c1: &'a [u32],
+}
+
+impl<'a> ClayWindows<'a> {
+    /// Row `j`'s window rows, taken once per image row.
+    #[inline(always)]
+    fn rows(&self, j: usize) -> WindowRows<'a> {
+        let stride = self.w + 1;
+        let (j0, j1) = (j.saturating_sub(self.r1), (j + self.r1 + 1).min(self.h));
+        WindowRows {
+            s0: &self.sum[j0 * stride..][..stride],
+            s1: &self.sum[j1 * stride..][..stride],
+            c0: &self.cnt[j0 * stride..][..stride],
+            c1: &self.cnt[j1 * stride..][..stride],
+        }
+    }
+
+    /// The sum and count of the clay in the `(2r+1)²` window round `(i, j)` (clipped to
+    /// the image).
+    fn boxed(&self, i: usize, j: usize, r: usize) -> (f64, u32) {
+        let (stride, sum, cnt) = (self.w + 1, self.sum, self.cnt);
+        let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(self.w));
+        let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(self.h));
+        let s = sum[j1 * stride + i1] - sum[j0 * stride + i1] - sum[j1 * stride + i0]
+            + sum[j0 * stride + i0];
+        let k = cnt[j1 * stride + i1] + cnt[j0 * stride + i0]
+            - cnt[j0 * stride + i1]
+            - cnt[j1 * stride + i0];
+        (s, k)
+    }
+
+    /// `B` at pixel `(i, j)`, `rows` those of row `j`: the clay's mean over the window
+    /// (the sums of [`ClayWindows::boxed`], term for term).
+    #[inline(always)]
+    fn brightness(&self, i: usize, j: usize, rows: &WindowRows) -> f64 {
+        let WindowRows { s0, s1, c0, c1 } = rows;
+        let (i0, i1) = (i.saturating_sub(self.r1), (i + self.r1 + 1).min(self.w));
+        let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
+        let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
+        if bc > 0 {
+            bs / bc as f64
+        } else {
+            self.grown(i, j)
+        }
+    }
+
+    /// `B` where the window holds no clay: the window grows (doubling) until it holds some
+    /// (paint wider than the window takes the brightness of the nearest clay, not its own),
+    /// `c` when even the whole image's does not.
+    #[cold]
+    fn grown(&self, i: usize, j: usize) -> f64 {
+        let mut rr = self.r1;
+        loop {
+            if rr >= self.w.max(self.h) {
+                break self.c;
+            }
+            rr *= 2;
+            let (bs, bc) = self.boxed(i, j, rr);
+            if bc > 0 {
+                break bs / bc as f64;
+            }
+        }
+    }
 }
 
 /// The summed-area tables of the clay (the pixels with `cur ≥ t`, `cur` finite) of the

@@ -27,7 +27,7 @@
 //! wall (a scan of the outside only) the left half shows the outer profile as a line.
 
 use crate::mesh::Mesh;
-use crate::rounding::{ceil, floor};
+use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -207,26 +207,30 @@ pub fn wall_profile(wall: &Mesh, rows: usize) -> Vec<DVec2> {
 fn crossing_medians(wall: &Mesh, rows: usize, a: f64, step: f64, chunk: usize) -> Vec<DVec2> {
     let height = |k: usize| a + step * k as f64;
     // The rows `k₀..=k₁` an edge's span of heights holds (none when `k₀ > k₁`), and its ends.
-    // Each corner's height in steps, `(z − a)/step`, is worked out once for its two edges.
+    // Each corner's height in steps `x = (z − a)/step` (finite and within a step of
+    // `0..rows`, the mesh's heights being finite here), rounded up and down, is worked out
+    // once for its two edges; an edge holds the rows from the lower corner's `⌈x⌉` to the
+    // upper one's `⌊x⌋`.
     let edges = |t: &[u32; 3]| {
         let corners = t.map(|v| {
             let p = wall.positions[v as usize];
-            (p, (p.z - a) / step)
+            let x = (p.z - a) / step;
+            (p, ceil_i64(x), floor_i64(x))
         });
         [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
-            let ((p, kp), (q, kq)) = (corners[i], corners[j]);
+            let ((p, p_up, p_down), (q, q_up, q_down)) = (corners[i], corners[j]);
             if p.z.is_nan() || q.z.is_nan() || p.z == q.z {
                 return (1, 0, p, q);
             }
-            // Rows k with z0 ≤ h_k ≤ z1, z0 and z1 the lower and upper end (floor and ceil
-            // without libm calls).
-            let (k_lo, k_hi) = if p.z < q.z { (kp, kq) } else { (kq, kp) };
-            let k0 = ceil(k_lo).max(0.0) as usize;
-            let k1 = floor(k_hi);
-            if k1 < 0.0 {
+            let (k0, k1) = if p.z < q.z {
+                (p_up, q_down)
+            } else {
+                (q_up, p_down)
+            };
+            if k1 < 0 {
                 return (1, 0, p, q);
             }
-            (k0, (k1 as usize).min(rows - 1), p, q)
+            (k0.max(0) as usize, (k1 as usize).min(rows - 1), p, q)
         })
     };
     // Each chunk's first crossing of every row in its part (`rows + 1` offsets, the last

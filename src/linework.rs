@@ -164,16 +164,17 @@ fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) -> bool {
 
 /// Working buffers of [`trace_with`], reused from one raster to the next: every one is
 /// written before it is read, so what a buffer held before does not matter. Fresh memory is
-/// costly (each new page is a fault that clears it), and a trace needs about 32 bytes per
+/// costly (each new page is a fault that clears it), and a trace needs about 28 bytes per
 /// pixel: reusing one set over several rasters saves all but the largest raster's pages.
+/// The contour field has no buffer of its own: it is made once the flattening is done, in
+/// the summed-area table's ([`FlattenBuffers::sum`]).
 #[derive(Debug, Default)]
 pub struct Scratch {
     /// The luminance (8 B/px).
     lum: Vec<f64>,
-    /// The flattening's.
+    /// The flattening's; its `sum` also holds the contour field ((w+2E)(h+2E) values, each
+    /// an f32 widened) after the flattening.
     flatten: FlattenBuffers,
-    /// The contour field ((w+2E)(h+2E), 4 B/px).
-    field: Vec<f32>,
 }
 
 /// Working buffers of the shading flattening ([`flatten_into`]).
@@ -698,11 +699,16 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
 /// [`trace`] in the working buffers of `scratch` (the same loops whatever they held).
 pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) -> Linework {
     let (w, h) = (baked.width as usize, baked.height as usize);
-    let Scratch {
-        lum,
-        flatten,
-        field,
-    } = scratch;
+    let Scratch { lum, flatten } = scratch;
+    // The contour field goes into the summed-area table's buffer (free once the flattening
+    // is done), grown first to the larger of the two: no second buffer of about that size.
+    if w > 0 && h > 0 {
+        grow(
+            &mut flatten.sum,
+            (w + 2 * EXTEND_PX) * (h + 2 * EXTEND_PX),
+            0.0,
+        );
+    }
     // An automatic threshold works on the shading-flattened luminance (its histogram
     // counted as the luminance is made); a given one on the luminance as baked.
     let (n, flattened, threshold) = match params.threshold {
@@ -731,7 +737,7 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     } else {
         &lum[..n]
     };
-    let field = ink_field_into(y, w, h, threshold, field);
+    let field = ink_field_into(y, w, h, threshold, &mut flatten.sum);
     let m = EXTEND_PX as f64;
     let grid_loops = contours(field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
     let px = baked.px_size;
@@ -770,19 +776,19 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
 fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
     let mut field = Vec::new();
     let n = ink_field_into(y, bw, bh, threshold, &mut field).len();
-    field.truncate(n);
-    field
+    field[..n].iter().map(|&v| v as f32).collect()
 }
 
-/// [`ink_field`] into `field` (grown when shorter, never shrunk); returns the field, its
-/// first `(w + 2E)(h + 2E)` values.
+/// [`ink_field`] into `field` (grown when shorter, never shrunk), each f32 value widened
+/// to f64 (exactly: narrowed back it is the same f32), so that the field can live in the
+/// flattening's f64 table buffer; returns the field, its first `(w + 2E)(h + 2E)` values.
 fn ink_field_into<'a>(
     y: &[f64],
     bw: usize,
     bh: usize,
     threshold: f64,
-    field: &'a mut Vec<f32>,
-) -> &'a [f32] {
+    field: &'a mut Vec<f64>,
+) -> &'a [f64] {
     let e = EXTEND_PX;
     let (w, h) = (bw + 2 * e, bh + 2 * e);
     grow(field, w * h, 0.0);
@@ -808,8 +814,8 @@ fn ink_field_into<'a>(
         .par_chunks_mut(w * FIELD_BAND)
         .enumerate()
         .for_each_init(
-            || (Vec::new(), Vec::new()),
-            |(cur, next): &mut (Vec<f32>, Vec<f32>), (band, out)| {
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(cur, next, last): &mut (Vec<f32>, Vec<f32>, Vec<f32>), (band, out)| {
                 let a = band * FIELD_BAND;
                 let b = a + out.len() / w;
                 // Ring k is needed on rows a − (E − k) .. b + (E − k) (within the field).
@@ -821,27 +827,35 @@ fn ink_field_into<'a>(
                 }
                 if e == 0 {
                     for (o, &v) in out.iter_mut().zip(cur.iter()) {
-                        *o = if v.is_nan() { -1.0 } else { v };
+                        *o = if v.is_nan() { -1.0 } else { v as f64 };
                     }
                 }
-                // The last ring (rows a..b) is written straight into the field, its NaN
-                // (pixels still transparent) as −1.
+                // The last ring (rows a..b) goes row by row into the field, its NaN (pixels
+                // still transparent) as −1.
                 for k in 1..=e {
                     let (nlo, nhi) = rows(k);
-                    let (dst, blank): (&mut [f32], f32) = if k == e {
-                        (&mut *out, -1.0)
-                    } else {
-                        next.resize((nhi - nlo) * w, 0.0);
-                        (next.as_mut_slice(), f32::NAN)
-                    };
-                    for (jj, dst) in (nlo..nhi).zip(dst.chunks_exact_mut(w)) {
-                        let row_of = |g: usize| &cur[(g - lo) * w..][..w];
+                    let row_of = |g: usize| &cur[(g - lo) * w..][..w];
+                    let ring = |jj: usize, dst: &mut [f32], blank: f32| {
                         let up = (jj > 0).then(|| row_of(jj - 1));
                         let down = (jj + 1 < h).then(|| row_of(jj + 1));
                         ring_row(up, row_of(jj), down, dst, blank);
+                    };
+                    if k == e {
+                        last.resize(w, 0.0);
+                        for (jj, dst) in (nlo..nhi).zip(out.chunks_exact_mut(w)) {
+                            ring(jj, last, -1.0);
+                            for (o, &v) in dst.iter_mut().zip(last.iter()) {
+                                *o = v as f64;
+                            }
+                        }
+                    } else {
+                        next.resize((nhi - nlo) * w, 0.0);
+                        for (jj, dst) in (nlo..nhi).zip(next.chunks_exact_mut(w)) {
+                            ring(jj, dst, f32::NAN);
+                        }
+                        std::mem::swap(cur, next);
+                        lo = nlo;
                     }
-                    std::mem::swap(cur, next);
-                    lo = nlo;
                 }
             },
         );
@@ -932,14 +946,14 @@ fn ring_pixels(
 /// Marching squares on `field` (`w × h`, row-major, row 0 at the top), padded with −1 all
 /// round so every contour closes. Returns loops in grid coordinates (`x` = column, `y` = row
 /// of the pixel centre), ink on the left in the plane (y up).
-fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
+fn contours(field: &[f64], w: usize, h: usize) -> Vec<Vec<DVec2>> {
     // Padded node (i, j), i in −1..=w, j in −1..=h, stored at (i + 1, j + 1).
     let pw = w + 2;
     let value = |i: isize, j: isize| -> f32 {
         if i < 0 || j < 0 || i >= w as isize || j >= h as isize {
             -1.0
         } else {
-            field[j as usize * w + i as usize]
+            field[j as usize * w + i as usize] as f32
         }
     };
     let node_id = |i: isize, j: isize| ((j + 1) as u64) * pw as u64 + (i + 1) as u64;
@@ -1259,7 +1273,6 @@ mod tests {
                 sum: vec![1e9; 50_000],
                 cnt: vec![7; 50_000],
             },
-            field: vec![f32::NAN; 90_000],
         };
         for (b, p) in [
             (&shaded, params()),

@@ -147,13 +147,13 @@ impl Line {
         (d - self.a * d.dot(self.a)).length()
     }
 
-    /// The same line with `c` moved to the mean of the heights `h` (measured from `c`).
-    fn recentred(self, h: impl ExactSizeIterator<Item = f64>) -> Line {
-        let n = h.len();
+    /// The same line with `c` moved to the mean `h_sum / n` of `n` heights (measured from
+    /// `c`); unchanged without heights.
+    fn recentred(self, h_sum: f64, n: usize) -> Line {
         if n == 0 {
             return self;
         }
-        let mean = h.sum::<f64>() / n as f64;
+        let mean = h_sum / n as f64;
         Line {
             c: self.c + self.a * mean,
             a: self.a,
@@ -167,7 +167,12 @@ impl Line {
 pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     use rayon::prelude::*;
     let samples = sample::sample_surface(mesh, MAX_SAMPLES);
-    let (mean, cov) = sample::moments(&samples)?;
+    // The moments and the normal lines' axis are independent passes: side by side.
+    let (moments, normal_line) = rayon::join(
+        || sample::moments(&samples),
+        || normals::axis_from_normals(&samples),
+    );
+    let (mean, cov) = moments?;
     let (vals, vecs) = linalg::sym_eigen3(cov);
     let size = 2.0 * (3.0 * vals[2].max(0.0)).sqrt();
     if size.is_nan() || size <= 0.0 || !size.is_finite() {
@@ -195,7 +200,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         (pca(1), "PCA (middle eigenvector)"),
         (pca(if tall { 0 } else { 2 }), "PCA (other eigenvector)"),
     ];
-    if let Some(line) = normals::axis_from_normals(&samples) {
+    if let Some(line) = normal_line {
         starts.push((line, "normal lines"));
     }
     let stride = samples.len().div_ceil(COARSE_SAMPLES).max(1);
@@ -204,11 +209,22 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     // The starts are refined in parallel, then compared in order (the first of equals wins).
     let refined: Vec<spread::Refined> = starts
         .par_iter()
-        .map(|(line, _)| spread::refine(&coarse, *line, coarse_slices, 1e-4, size, COARSE_ITERS))
+        .map(|(line, _)| {
+            spread::refine(
+                &coarse,
+                *line,
+                coarse_slices,
+                1e-4,
+                size,
+                COARSE_ITERS,
+                true,
+            )
+        })
         .collect();
     let mut best: Option<(spread::Refined, &str)> = None;
     for (r, (_, name)) in refined.into_iter().zip(&starts) {
-        if best.as_ref().is_none_or(|(b, _)| r.scale < b.scale) {
+        let scale = |r: &spread::Refined| r.scale.unwrap_or(f64::INFINITY);
+        if best.as_ref().is_none_or(|(b, _)| scale(&r) < scale(b)) {
             best = Some((r, name));
         }
     }
@@ -220,6 +236,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         params.angle_tol,
         size,
         MAX_ITERS,
+        false,
     );
     if !fit.line.a.is_finite() || !fit.line.c.is_finite() {
         return None;
@@ -235,18 +252,32 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
             format!("stopped before the {:.1e} rad tolerance", params.angle_tol)
         }
     ));
-    let (direction, mouth_note) = mouth::orient(&samples, &fit.line);
-    notes.push(mouth_note);
     let c = fit.line.c;
     let n_pos = mesh.positions.len();
-    let foot = mesh
-        .triangles
-        .par_iter()
-        .flat_map_iter(|t| t.iter().copied())
-        .filter(|&v| (v as usize) < n_pos)
-        .map(|v| (mesh.positions[v as usize] - c).dot(direction))
-        .filter(|h| h.is_finite())
-        .reduce(|| f64::INFINITY, f64::min);
+    // The mouth rule, and beside it the mesh's extent along the fitted line: the foot is its
+    // low end if the direction stays, else minus its high end (the heights along `−a` are the
+    // exact negations of those along `a`).
+    let ((direction, mouth_note), (low, high)) = rayon::join(
+        || mouth::orient(&samples, &fit.line),
+        || {
+            mesh.triangles
+                .par_iter()
+                .flat_map_iter(|t| t.iter().copied())
+                .filter(|&v| (v as usize) < n_pos)
+                .map(|v| (mesh.positions[v as usize] - c).dot(fit.line.a))
+                .filter(|h| h.is_finite())
+                .fold(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l, h), x| (l.min(x), h.max(x)),
+                )
+                .reduce(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)),
+                )
+        },
+    );
+    notes.push(mouth_note);
+    let foot = if direction == fit.line.a { low } else { -high };
     if !foot.is_finite() {
         return None;
     }

@@ -164,16 +164,17 @@ fn grow<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) -> bool {
 
 /// Working buffers of [`trace_with`], reused from one raster to the next: every one is
 /// written before it is read, so what a buffer held before does not matter. Fresh memory is
-/// costly (each new page is a fault that clears it), and a trace needs about 32 bytes per
+/// costly (each new page is a fault that clears it), and a trace needs about 28 bytes per
 /// pixel: reusing one set over several rasters saves all but the largest raster's pages.
+/// The contour field has no buffer of its own: it is made once the flattening is done, in
+/// the summed-area table's ([`FlattenBuffers::sum`]).
 #[derive(Debug, Default)]
 pub struct Scratch {
     /// The luminance (8 B/px).
     lum: Vec<f64>,
-    /// The flattening's.
+    /// The flattening's; its `sum` also holds the contour field ((w+2E)(h+2E) values, each
+    /// an f32 widened) after the flattening.
     flatten: FlattenBuffers,
-    /// The contour field ((w+2E)(h+2E), 4 B/px).
-    field: Vec<f32>,
 }
 
 /// Working buffers of the shading flattening ([`flatten_into`]).
@@ -353,16 +354,12 @@ fn flatten_into(
             cnt[j * stride] = 0;
         }
     }
-    // The round's output: over the image it was masked by (no longer read) after the
-    // first round.
-    grow(flat, w * h, 0.0);
-    let flat_buf = &mut flat[..w * h];
-    // Whether the current image is `flat_buf` (after the first round) rather than `y`, and
+    // Whether the current image is `flat` (after the first round) rather than `y`, and
     // its histogram.
     let mut flattened = false;
     let mut hist = y_hist;
     for _ in 0..ROUNDS {
-        let cur: &[f64] = if flattened { flat_buf } else { y };
+        let cur: &[f64] = if flattened { &flat[..w * h] } else { y };
         let Some((t, _, _)) = otsu(&hist) else {
             return (flattened, hist);
         };
@@ -371,18 +368,64 @@ fn flatten_into(
             return (flattened, hist);
         }
         let c = total / n as f64;
-        let (sum, cnt) = (&*sum, &*cnt);
-        let boxed = |i: usize, j: usize, r: usize| {
-            let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(w));
-            let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(h));
-            let s = sum[j1 * stride + i1] - sum[j0 * stride + i1] - sum[j1 * stride + i0]
-                + sum[j0 * stride + i0];
-            let k = cnt[j1 * stride + i1] + cnt[j0 * stride + i0]
-                - cnt[j0 * stride + i1]
-                - cnt[j1 * stride + i0];
-            (s, k)
+        let clay = ClayWindows {
+            sum: &*sum,
+            cnt: &*cnt,
+            w,
+            h,
+            r1: r.max(1),
+            c,
         };
-        let r1 = r.max(1);
+        // The largest `|B/c − 1|` given the smallest and largest `B` over some pixels: `B ↦
+        // B/c − 1` is monotone (division and subtraction round monotonically), so it is
+        // reached at one of them (NaN terms, as from `c = 0`, are skipped as `f64::max`
+        // skips them). Over more pixels it can only grow.
+        let spread_of = |b_min: f64, b_max: f64| {
+            [b_min, b_max]
+                .into_iter()
+                .filter(|b| b.is_finite())
+                .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()))
+        };
+        if !flattened {
+            // Before the first round writes an image: whether the clay is evenly lit, from
+            // `B` alone (the same values the round computes). Every `STRIDE`-th row first:
+            // uneven there is uneven (the usual case for scans, at a fraction of a pass);
+            // else all rows decide, and an evenly lit image is given back unwritten.
+            const STRIDE: usize = 8;
+            let b_range = |step: usize| {
+                (0..h)
+                    .into_par_iter()
+                    .step_by(step)
+                    .map(|j| {
+                        let rows = clay.rows(j);
+                        let yrow = &y[j * w..][..w];
+                        let (mut b_min, mut b_max) = (f64::INFINITY, f64::NEG_INFINITY);
+                        for (i, &yk) in yrow.iter().enumerate() {
+                            if yk.is_finite() {
+                                let b = clay.brightness(i, j, &rows);
+                                b_min = b_min.min(b);
+                                b_max = b_max.max(b);
+                            }
+                        }
+                        (b_min, b_max)
+                    })
+                    .reduce(
+                        || (f64::INFINITY, f64::NEG_INFINITY),
+                        |a, b| (a.0.min(b.0), a.1.max(b.1)),
+                    )
+            };
+            let (lo, hi) = b_range(STRIDE);
+            if spread_of(lo, hi) < EVEN_LIGHT {
+                let (lo, hi) = b_range(1);
+                if spread_of(lo, hi) < EVEN_LIGHT {
+                    return (false, y_hist);
+                }
+            }
+        }
+        // The round's output: over the image it was masked by (no longer read) after the
+        // first round.
+        grow(flat, w * h, 0.0);
+        let flat_buf = &mut flat[..w * h];
         // Rows in parallel; each pixel depends only on `y` and the tables. The output's
         // histogram is counted on the way.
         let (b_min, b_max, next_hist) = flat_buf
@@ -391,38 +434,14 @@ fn flatten_into(
             .fold(
                 || (f64::INFINITY, f64::NEG_INFINITY, Lanes::new()),
                 |(mut b_min, mut b_max, mut hist), (j, row)| {
-                    // The window's first and last table rows, taken once per image row
-                    // (the sums are those of `boxed`, term for term).
-                    let (j0, j1) = (j.saturating_sub(r1), (j + r1 + 1).min(h));
-                    let (s0, s1) = (&sum[j0 * stride..][..stride], &sum[j1 * stride..][..stride]);
-                    let (c0, c1) = (&cnt[j0 * stride..][..stride], &cnt[j1 * stride..][..stride]);
+                    let rows = clay.rows(j);
                     let yrow = &y[j * w..][..w];
                     for (i, (out, &yk)) in row.iter_mut().zip(yrow).enumerate() {
                         if !yk.is_finite() {
                             *out = f64::NAN;
                             continue;
                         }
-                        let (i0, i1) = (i.saturating_sub(r1), (i + r1 + 1).min(w));
-                        let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
-                        let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
-                        // Without clay in the window it grows (doubling) until it holds
-                        // some: paint wider than the window takes the brightness of the
-                        // nearest clay, not its own.
-                        let b = if bc > 0 {
-                            bs / bc as f64
-                        } else {
-                            let mut rr = r1;
-                            loop {
-                                if rr >= w.max(h) {
-                                    break c;
-                                }
-                                rr *= 2;
-                                let (bs, bc) = boxed(i, j, rr);
-                                if bc > 0 {
-                                    break bs / bc as f64;
-                                }
-                            }
-                        };
+                        let b = clay.brightness(i, j, &rows);
                         let v = if b > 0.0 { yk * c / b } else { yk };
                         *out = v;
                         if v.is_finite() {
@@ -439,14 +458,7 @@ fn flatten_into(
                 || (f64::INFINITY, f64::NEG_INFINITY, [0u64; 256]),
                 |a, b| (a.0.min(b.0), a.1.max(b.1), add_histograms(a.2, b.2)),
             );
-        // The largest `|B/c − 1|` over the pixels: `B ↦ B/c − 1` is monotone (division and
-        // subtraction round monotonically), so it is reached at the smallest or the largest
-        // `B` (NaN terms, as from `c = 0`, are skipped as `f64::max` skips them).
-        let spread = [b_min, b_max]
-            .into_iter()
-            .filter(|b| b.is_finite())
-            .fold(0.0f64, |s, b| s.max((b / c - 1.0).abs()));
-        if spread < EVEN_LIGHT {
+        if spread_of(b_min, b_max) < EVEN_LIGHT {
             // Evenly lit clay: nothing to flatten (and the luminance stays exactly as baked).
             return (false, y_hist);
         }
@@ -454,6 +466,87 @@ fn flatten_into(
         hist = next_hist;
     }
     (flattened, hist)
+}
+
+/// The summed-area tables of one flattening round ([`clay_tables`], `(w+1) × (h+1)`), the
+/// window's half width `r1 ≥ 1` and the clay's mean `c`: the clay's local brightness `B`.
+struct ClayWindows<'a> {
+    sum: &'a [f64],
+    cnt: &'a [u32],
+    w: usize,
+    h: usize,
+    r1: usize,
+    c: f64,
+}
+
+/// The first and last table rows of image row `j`'s window ([`ClayWindows::rows`]).
+struct WindowRows<'a> {
+    s0: &'a [f64],
+    s1: &'a [f64],
+    c0: &'a [u32],
+    c1: &'a [u32],
+}
+
+impl<'a> ClayWindows<'a> {
+    /// Row `j`'s window rows, taken once per image row.
+    #[inline(always)]
+    fn rows(&self, j: usize) -> WindowRows<'a> {
+        let stride = self.w + 1;
+        let (j0, j1) = (j.saturating_sub(self.r1), (j + self.r1 + 1).min(self.h));
+        WindowRows {
+            s0: &self.sum[j0 * stride..][..stride],
+            s1: &self.sum[j1 * stride..][..stride],
+            c0: &self.cnt[j0 * stride..][..stride],
+            c1: &self.cnt[j1 * stride..][..stride],
+        }
+    }
+
+    /// The sum and count of the clay in the `(2r+1)²` window round `(i, j)` (clipped to
+    /// the image).
+    fn boxed(&self, i: usize, j: usize, r: usize) -> (f64, u32) {
+        let (stride, sum, cnt) = (self.w + 1, self.sum, self.cnt);
+        let (i0, i1) = (i.saturating_sub(r), (i + r + 1).min(self.w));
+        let (j0, j1) = (j.saturating_sub(r), (j + r + 1).min(self.h));
+        let s = sum[j1 * stride + i1] - sum[j0 * stride + i1] - sum[j1 * stride + i0]
+            + sum[j0 * stride + i0];
+        let k = cnt[j1 * stride + i1] + cnt[j0 * stride + i0]
+            - cnt[j0 * stride + i1]
+            - cnt[j1 * stride + i0];
+        (s, k)
+    }
+
+    /// `B` at pixel `(i, j)`, `rows` those of row `j`: the clay's mean over the window
+    /// (the sums of [`ClayWindows::boxed`], term for term).
+    #[inline(always)]
+    fn brightness(&self, i: usize, j: usize, rows: &WindowRows) -> f64 {
+        let WindowRows { s0, s1, c0, c1 } = rows;
+        let (i0, i1) = (i.saturating_sub(self.r1), (i + self.r1 + 1).min(self.w));
+        let bs = s1[i1] - s0[i1] - s1[i0] + s0[i0];
+        let bc = c1[i1] + c0[i0] - c0[i1] - c1[i0];
+        if bc > 0 {
+            bs / bc as f64
+        } else {
+            self.grown(i, j)
+        }
+    }
+
+    /// `B` where the window holds no clay: the window grows (doubling) until it holds some
+    /// (paint wider than the window takes the brightness of the nearest clay, not its own),
+    /// `c` when even the whole image's does not.
+    #[cold]
+    fn grown(&self, i: usize, j: usize) -> f64 {
+        let mut rr = self.r1;
+        loop {
+            if rr >= self.w.max(self.h) {
+                break self.c;
+            }
+            rr *= 2;
+            let (bs, bc) = self.boxed(i, j, rr);
+            if bc > 0 {
+                break bs / bc as f64;
+            }
+        }
+    }
 }
 
 /// The summed-area tables of the clay (the pixels with `cur ≥ t`, `cur` finite) of the
@@ -606,11 +699,16 @@ pub fn trace(baked: &Baked, params: &TraceParams) -> Linework {
 /// [`trace`] in the working buffers of `scratch` (the same loops whatever they held).
 pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) -> Linework {
     let (w, h) = (baked.width as usize, baked.height as usize);
-    let Scratch {
-        lum,
-        flatten,
-        field,
-    } = scratch;
+    let Scratch { lum, flatten } = scratch;
+    // The contour field goes into the summed-area table's buffer (free once the flattening
+    // is done), grown first to the larger of the two: no second buffer of about that size.
+    if w > 0 && h > 0 {
+        grow(
+            &mut flatten.sum,
+            (w + 2 * EXTEND_PX) * (h + 2 * EXTEND_PX),
+            0.0,
+        );
+    }
     // An automatic threshold works on the shading-flattened luminance (its histogram
     // counted as the luminance is made); a given one on the luminance as baked.
     let (n, flattened, threshold) = match params.threshold {
@@ -639,7 +737,7 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     } else {
         &lum[..n]
     };
-    let field = ink_field_into(y, w, h, threshold, field);
+    let field = ink_field_into(y, w, h, threshold, &mut flatten.sum);
     let m = EXTEND_PX as f64;
     let grid_loops = contours(field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
     let px = baked.px_size;
@@ -678,19 +776,19 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
 fn ink_field(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
     let mut field = Vec::new();
     let n = ink_field_into(y, bw, bh, threshold, &mut field).len();
-    field.truncate(n);
-    field
+    field[..n].iter().map(|&v| v as f32).collect()
 }
 
-/// [`ink_field`] into `field` (grown when shorter, never shrunk); returns the field, its
-/// first `(w + 2E)(h + 2E)` values.
+/// [`ink_field`] into `field` (grown when shorter, never shrunk), each f32 value widened
+/// to f64 (exactly: narrowed back it is the same f32), so that the field can live in the
+/// flattening's f64 table buffer; returns the field, its first `(w + 2E)(h + 2E)` values.
 fn ink_field_into<'a>(
     y: &[f64],
     bw: usize,
     bh: usize,
     threshold: f64,
-    field: &'a mut Vec<f32>,
-) -> &'a [f32] {
+    field: &'a mut Vec<f64>,
+) -> &'a [f64] {
     let e = EXTEND_PX;
     let (w, h) = (bw + 2 * e, bh + 2 * e);
     grow(field, w * h, 0.0);
@@ -716,8 +814,8 @@ fn ink_field_into<'a>(
         .par_chunks_mut(w * FIELD_BAND)
         .enumerate()
         .for_each_init(
-            || (Vec::new(), Vec::new()),
-            |(cur, next): &mut (Vec<f32>, Vec<f32>), (band, out)| {
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(cur, next, last): &mut (Vec<f32>, Vec<f32>, Vec<f32>), (band, out)| {
                 let a = band * FIELD_BAND;
                 let b = a + out.len() / w;
                 // Ring k is needed on rows a − (E − k) .. b + (E − k) (within the field).
@@ -729,27 +827,35 @@ fn ink_field_into<'a>(
                 }
                 if e == 0 {
                     for (o, &v) in out.iter_mut().zip(cur.iter()) {
-                        *o = if v.is_nan() { -1.0 } else { v };
+                        *o = if v.is_nan() { -1.0 } else { v as f64 };
                     }
                 }
-                // The last ring (rows a..b) is written straight into the field, its NaN
-                // (pixels still transparent) as −1.
+                // The last ring (rows a..b) goes row by row into the field, its NaN (pixels
+                // still transparent) as −1.
                 for k in 1..=e {
                     let (nlo, nhi) = rows(k);
-                    let (dst, blank): (&mut [f32], f32) = if k == e {
-                        (&mut *out, -1.0)
-                    } else {
-                        next.resize((nhi - nlo) * w, 0.0);
-                        (next.as_mut_slice(), f32::NAN)
-                    };
-                    for (jj, dst) in (nlo..nhi).zip(dst.chunks_exact_mut(w)) {
-                        let row_of = |g: usize| &cur[(g - lo) * w..][..w];
+                    let row_of = |g: usize| &cur[(g - lo) * w..][..w];
+                    let ring = |jj: usize, dst: &mut [f32], blank: f32| {
                         let up = (jj > 0).then(|| row_of(jj - 1));
                         let down = (jj + 1 < h).then(|| row_of(jj + 1));
                         ring_row(up, row_of(jj), down, dst, blank);
+                    };
+                    if k == e {
+                        last.resize(w, 0.0);
+                        for (jj, dst) in (nlo..nhi).zip(out.chunks_exact_mut(w)) {
+                            ring(jj, last, -1.0);
+                            for (o, &v) in dst.iter_mut().zip(last.iter()) {
+                                *o = v as f64;
+                            }
+                        }
+                    } else {
+                        next.resize((nhi - nlo) * w, 0.0);
+                        for (jj, dst) in (nlo..nhi).zip(next.chunks_exact_mut(w)) {
+                            ring(jj, dst, f32::NAN);
+                        }
+                        std::mem::swap(cur, next);
+                        lo = nlo;
                     }
-                    std::mem::swap(cur, next);
-                    lo = nlo;
                 }
             },
         );
@@ -762,9 +868,52 @@ const FIELD_BAND: usize = 16;
 /// One ring of [`ink_field`] on one row: every NaN pixel of `row` with a non-NaN
 /// 4-neighbour (left, right, `up`, `down`, in that order; `None` past the field's edge)
 /// takes their mean, the other NaN pixels become `blank`, the rest are copied.
+///
+/// Runs of [`RING_RUN`] pixels with no NaN (most of a fragment: its opaque inside) are
+/// copied as they are, found without a branch per pixel.
 fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f32], blank: f32) {
     let w = row.len();
-    for (i, o) in out.iter_mut().enumerate() {
+    let mut start = 0;
+    for (run, o) in row.chunks(RING_RUN).zip(out.chunks_mut(RING_RUN)) {
+        let begin = start;
+        start += run.len();
+        if run.iter().fold(true, |all, &v| all & !v.is_nan()) {
+            o.copy_from_slice(run);
+            continue;
+        }
+        // All NaN with no opaque 4-neighbour (outside the fragment, away from it): blank.
+        let nan = |v: Option<&f32>| v.is_none_or(|v| v.is_nan());
+        let all_nan = |s: Option<&[f32]>| {
+            s.is_none_or(|s| s[begin..start].iter().fold(true, |all, &v| all & v.is_nan()))
+        };
+        if all_nan(Some(row))
+            && nan(begin.checked_sub(1).and_then(|i| row.get(i)))
+            && nan(row.get(start))
+            && all_nan(up)
+            && all_nan(down)
+        {
+            o.fill(blank);
+            continue;
+        }
+        ring_pixels(up, row, down, o, blank, begin, w);
+    }
+}
+
+/// Pixels per run of [`ring_row`].
+const RING_RUN: usize = 16;
+
+/// [`ring_row`] pixel by pixel on `out`, the row's pixels from column `begin`.
+fn ring_pixels(
+    up: Option<&[f32]>,
+    row: &[f32],
+    down: Option<&[f32]>,
+    out: &mut [f32],
+    blank: f32,
+    begin: usize,
+    w: usize,
+) {
+    for (k, o) in out.iter_mut().enumerate() {
+        let i = begin + k;
         let v = row[i];
         if !v.is_nan() {
             *o = v;
@@ -797,14 +946,14 @@ fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f3
 /// Marching squares on `field` (`w × h`, row-major, row 0 at the top), padded with −1 all
 /// round so every contour closes. Returns loops in grid coordinates (`x` = column, `y` = row
 /// of the pixel centre), ink on the left in the plane (y up).
-fn contours(field: &[f32], w: usize, h: usize) -> Vec<Vec<DVec2>> {
+fn contours(field: &[f64], w: usize, h: usize) -> Vec<Vec<DVec2>> {
     // Padded node (i, j), i in −1..=w, j in −1..=h, stored at (i + 1, j + 1).
     let pw = w + 2;
     let value = |i: isize, j: isize| -> f32 {
         if i < 0 || j < 0 || i >= w as isize || j >= h as isize {
             -1.0
         } else {
-            field[j as usize * w + i as usize]
+            field[j as usize * w + i as usize] as f32
         }
     };
     let node_id = |i: isize, j: isize| ((j + 1) as u64) * pw as u64 + (i + 1) as u64;
@@ -1124,7 +1273,6 @@ mod tests {
                 sum: vec![1e9; 50_000],
                 cnt: vec![7; 50_000],
             },
-            field: vec![f32::NAN; 90_000],
         };
         for (b, p) in [
             (&shaded, params()),
@@ -1300,6 +1448,45 @@ mod tests {
         assert_eq!(back.as_ptr(), at, "given back, not copied");
     }
 
+    /// The first round's test for even light samples every eighth row first; light that
+    /// varies only between those rows is still found (and flattened as defined).
+    #[test]
+    fn uneven_light_between_the_sampled_rows_is_flattened() {
+        let (w, h) = (40, 30);
+        // Clay 0.8, a dark band (rows 3–5) and a bright one (11–13) of as many clay pixels:
+        // the clay's mean is 0.8, and with r = 1 the windows of rows 0, 8, 16 and 24 hold
+        // clay of 0.8 only, so the sampled rows alone look evenly lit.
+        let y: Vec<f64> = (0..w * h)
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                if i % 5 < 2 && j % 5 < 2 {
+                    0.08
+                } else if (3..=5).contains(&j) {
+                    0.6
+                } else if (11..=13).contains(&j) {
+                    1.0
+                } else {
+                    0.8
+                }
+            })
+            .collect();
+        let expected = flatten_by_definition(&y, w, h, 1);
+        let got = flatten_shading_owned(y.clone(), w, h, 1);
+        for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
+            assert!(
+                a.to_bits() == b.to_bits() || (a - b).abs() < 1e-12,
+                "pixel {k}: {a} vs {b}"
+            );
+        }
+        let moved = |rows: std::ops::RangeInclusive<usize>| {
+            rows.flat_map(|j| (0..w).map(move |i| j * w + i))
+                .filter(|&k| (y[k] - got[k]).abs() > 0.01)
+                .count()
+        };
+        assert!(moved(4..=4) > 0 && moved(12..=12) > 0);
+        assert_eq!(moved(0..=0) + moved(8..=8) + moved(24..=24), 0);
+    }
+
     /// [`ink_field`] as first written: the whole field, then each ring gathered over all of
     /// it and set.
     fn ink_field_ring_by_ring(y: &[f64], bw: usize, bh: usize, threshold: f64) -> Vec<f32> {
@@ -1400,6 +1587,28 @@ mod tests {
                 assert!(a.iter().any(|&v| v == -1.0) && a.iter().any(|&v| v > 0.0));
             }
         }
+        // A disc in a wide transparent field: whole runs of transparent pixels far from it.
+        let (bw, bh) = (90usize, 50usize);
+        let y: Vec<f64> = (0..bw * bh)
+            .map(|k| {
+                let (i, j) = ((k % bw) as f64, (k / bw) as f64);
+                let d2 = (i - 45.0).powi(2) + (j - 25.0).powi(2);
+                if d2 > 400.0 {
+                    f64::NAN
+                } else {
+                    (i * 0.013 + j * 0.007) % 1.0
+                }
+            })
+            .collect();
+        let (a, b) = (
+            ink_field(&y, bw, bh, 0.43),
+            ink_field_ring_by_ring(&y, bw, bh, 0.43),
+        );
+        assert_eq!(a.len(), b.len());
+        for (k, (p, q)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(p.to_bits(), q.to_bits(), "disc pixel {k}: {p} vs {q}");
+        }
+        assert!(a.iter().filter(|&&v| v == -1.0).count() > bw * bh / 2);
     }
 
     /// The bin without libm is `round(255·Y)` clamped, halves and the ends included.

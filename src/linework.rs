@@ -884,7 +884,11 @@ fn ring_row(up: Option<&[f32]>, row: &[f32], down: Option<&[f32]>, out: &mut [f3
         // All NaN with no opaque 4-neighbour (outside the fragment, away from it): blank.
         let nan = |v: Option<&f32>| v.is_none_or(|v| v.is_nan());
         let all_nan = |s: Option<&[f32]>| {
-            s.is_none_or(|s| s[begin..start].iter().fold(true, |all, &v| all & v.is_nan()))
+            s.is_none_or(|s| {
+                s[begin..start]
+                    .iter()
+                    .fold(true, |all, &v| all & v.is_nan())
+            })
         };
         if all_nan(Some(row))
             && nan(begin.checked_sub(1).and_then(|i| row.get(i)))

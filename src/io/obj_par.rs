@@ -262,8 +262,8 @@ impl Data {
                 let global = u32::try_from(counts[k] as i64 + local).ok()?;
                 *c.corners.get_mut(i)?.get_mut(k)? = global;
             }
-            for k in 0..3 {
-                max_index[k] = max_index[k].max(c.max_index[k]);
+            for (m, &c) in max_index.iter_mut().zip(&c.max_index) {
+                *m = (*m).max(c);
             }
             coloured += c.coloured;
             plain += c.plain;
@@ -1189,19 +1189,22 @@ mod tests {
             }
         }
         for w in &words {
-            let run = |f: fn(
-                &str,
-                usize,
-                [i64; 3],
-                &mut Vec<(usize, usize, i64)>,
-                &mut [usize; 3],
-            ) -> Option<[u32; 3]>| {
+            let run = |f: CornerParser| {
                 let (mut rel, mut max) = (vec![(0, 0, 5)], [3usize, 0, 9]);
                 f(w, 4, [10, 20, 30], &mut rel, &mut max).map(|c| (c, rel, max))
             };
             assert_eq!(run(corner), run(any_corner), "{w:?}");
         }
     }
+
+    /// The signature shared by [`corner`] and [`any_corner`].
+    type CornerParser = fn(
+        &str,
+        usize,
+        [i64; 3],
+        &mut Vec<(usize, usize, i64)>,
+        &mut [usize; 3],
+    ) -> Option<[u32; 3]>;
 
     #[test]
     fn same_as_tobj_on_random_texts() {

@@ -214,10 +214,13 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
                 &coarse,
                 *line,
                 coarse_slices,
-                1e-4,
-                size,
-                COARSE_ITERS,
+                spread::Stop {
+                    angle_tol: 1e-4,
+                    size,
+                    max_iter: COARSE_ITERS,
+                },
                 true,
+                false,
             )
         })
         .collect();
@@ -233,10 +236,13 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
         &samples,
         start.line,
         slices,
-        params.angle_tol,
-        size,
-        MAX_ITERS,
+        spread::Stop {
+            angle_tol: params.angle_tol,
+            size,
+            max_iter: MAX_ITERS,
+        },
         false,
+        true,
     );
     if !fit.line.a.is_finite() || !fit.line.c.is_finite() {
         return None;

@@ -26,6 +26,60 @@ use super::Line;
 use super::linalg::solve_spd4;
 use super::sample::Sample;
 use glam::DVec3;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Samples per chunk of every pass over the samples. Each sum is taken in sample order within
+/// a chunk (from −0.0, as `Iterator::sum`) and the chunks' partial sums are added in chunk
+/// order, so a pass gives the same bits whether its chunks run one after another or on the
+/// pool (see [`Geometry::parallel`]).
+const CHUNK: usize = 2048;
+
+/// `f` on every [`CHUNK`] of `out` (the chunk's first index and its part), on the pool when
+/// `parallel`; the results in chunk order.
+fn each_chunk<T: Send, R: Send>(
+    out: &mut [T],
+    parallel: bool,
+    f: impl Fn(usize, &mut [T]) -> R + Sync + Send,
+) -> Vec<R> {
+    if parallel {
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, s)| f(c * CHUNK, s))
+            .collect()
+    } else {
+        out.chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, s)| f(c * CHUNK, s))
+            .collect()
+    }
+}
+
+/// `f` on the index range of every [`CHUNK`] of `0..n`, as [`each_chunk`].
+fn each_range<R: Send>(
+    n: usize,
+    parallel: bool,
+    f: impl Fn(Range<usize>) -> R + Sync + Send,
+) -> Vec<R> {
+    let range = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
+    if parallel {
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| f(range(c)))
+            .collect()
+    } else {
+        (0..n.div_ceil(CHUNK)).map(|c| f(range(c))).collect()
+    }
+}
+
+/// The chunks' per-group partial sums added in chunk order into `total`.
+fn add_group_parts<T>(total: &mut [T], parts: &[Vec<T>], add: impl Fn(&mut T, &T)) {
+    for part in parts {
+        for (t, p) in total.iter_mut().zip(part) {
+            add(t, p);
+        }
+    }
+}
 
 /// A wall side (outer or inner) of a slice with less than this share of the slice's weight
 /// is left out.
@@ -33,6 +87,16 @@ pub(super) const MIN_SIDE_SHARE: f64 = 0.2;
 
 /// Iterations with Huber weights before switching to Tukey's biweight.
 const HUBER_ITERS: usize = 3;
+
+/// When [`refine`] stops: a step smaller than `angle_tol` radians in direction and
+/// `angle_tol · size` model units in position (after the Huber warm-up), or `max_iter`
+/// iterations.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Stop {
+    pub angle_tol: f64,
+    pub size: f64,
+    pub max_iter: usize,
+}
 
 /// Where the refinement ended.
 #[derive(Clone, Copy, Debug)]
@@ -79,6 +143,10 @@ struct Geometry {
     geo_sum: f64,
     /// The `geo`-weighted mean radius `Σ geo·r / Σ geo` (0 without weight).
     rbar: f64,
+    /// Whether the passes over this geometry run their chunks on the pool (the same bits
+    /// either way): for a refinement that runs alone, not for the coarse ones run side by
+    /// side.
+    parallel: bool,
 }
 
 /// Height `h = (p−c)·a` and radial vector `q = (p−c) − h·a` of `p` relative to `line`.
@@ -92,45 +160,71 @@ fn radial(p: DVec3, line: &Line) -> (f64, DVec3) {
 /// The first pass of the geometry: height, radius, `area · n_r²` and side of every sample
 /// (and `q12` when `with_q12`), the sum of the heights; returns the height range.
 fn measure(g: &mut Geometry, samples: &[Sample], line: &Line, with_q12: bool) -> (f64, f64) {
-    g.at.clear();
-    g.at.reserve(samples.len());
-    g.q12.clear();
+    let n = samples.len();
+    g.at.resize(n, At::default());
     let (e1, e2) = line.a.any_orthonormal_pair();
-    if with_q12 {
-        g.q12.reserve(samples.len());
-    }
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut h_sum = -0.0;
-    for s in samples {
-        let (hh, qq) = radial(s.p, line);
-        let rr = qq.length();
-        let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
-        lo = lo.min(hh);
-        hi = hi.max(hh);
-        h_sum += hh;
-        g.at.push(At {
-            h: hh,
-            r: rr,
-            geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
-            // The side for now; the slice is added below, once the height range is known.
-            group: u32::from(nr < 0.0),
-        });
-        if with_q12 {
-            g.q12.push([qq.dot(e1), qq.dot(e2)]);
+    // One chunk: its samples' records (and `q12`), height range and height sum.
+    let chunk = |start: usize, at: &mut [At], mut q12: Option<&mut [[f64; 2]]>| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut h_sum = -0.0;
+        for (i, (a, s)) in at.iter_mut().zip(&samples[start..]).enumerate() {
+            let (hh, qq) = radial(s.p, line);
+            let rr = qq.length();
+            let nr = if rr > 0.0 { s.n.dot(qq) / rr } else { 0.0 };
+            lo = lo.min(hh);
+            hi = hi.max(hh);
+            h_sum += hh;
+            *a = At {
+                h: hh,
+                r: rr,
+                geo: if rr > 0.0 { s.w * nr * nr } else { 0.0 },
+                // The side for now; the slice is added once the height range is known.
+                group: u32::from(nr < 0.0),
+            };
+            if let Some(q) = q12.as_deref_mut() {
+                q[i] = [qq.dot(e1), qq.dot(e2)];
+            }
         }
+        (lo, hi, h_sum)
+    };
+    let parts: Vec<(f64, f64, f64)> = if with_q12 {
+        g.q12.resize(n, [0.0; 2]);
+        if g.parallel {
+            g.at.par_chunks_mut(CHUNK)
+                .zip(g.q12.par_chunks_mut(CHUNK))
+                .enumerate()
+                .map(|(c, (at, q))| chunk(c * CHUNK, at, Some(q)))
+                .collect()
+        } else {
+            g.at.chunks_mut(CHUNK)
+                .zip(g.q12.chunks_mut(CHUNK))
+                .enumerate()
+                .map(|(c, (at, q))| chunk(c * CHUNK, at, Some(q)))
+                .collect()
+        }
+    } else {
+        g.q12.clear();
+        each_chunk(&mut g.at, g.parallel, |start, at| chunk(start, at, None))
+    };
+    let (mut lo, mut hi, mut h_sum) = (f64::INFINITY, f64::NEG_INFINITY, -0.0);
+    for (l, h, sum) in parts {
+        lo = lo.min(l);
+        hi = hi.max(h);
+        h_sum += sum;
     }
     g.h_sum = h_sum;
     (lo, hi)
 }
 
 /// The second pass: adds the slice (of `slices` equal ones over `[lo, hi]`) to every group
-/// and sums each group's weight; `each(i, at)` sees every sample once its group is final.
+/// and sums each group's weight; with weights `w`, also the first sums of every group's fit
+/// (`Σ w`, `Σ w·h`, `Σ w·r`, in [`GroupFit`]'s fields) for [`trial_fits`].
 fn assign_groups(
     g: &mut Geometry,
     slices: usize,
     (lo, hi): (f64, f64),
-    mut each: impl FnMut(usize, &At),
-) {
+    w: Option<&[f64]>,
+) -> Option<Vec<GroupFit>> {
     let slices = slices.max(1);
     let span = hi - lo;
     let inv = if span > 0.0 {
@@ -138,33 +232,67 @@ fn assign_groups(
     } else {
         0.0
     };
-    g.groups = 2 * slices;
+    let groups = 2 * slices;
+    g.groups = groups;
+    let parts = each_chunk(&mut g.at, g.parallel, |start, at| {
+        let mut side_w = vec![0.0; groups];
+        let mut fits = w.map(|_| vec![GroupFit::default(); groups]);
+        for (i, a) in at.iter_mut().enumerate() {
+            let k = (((a.h - lo) * inv) as u32 as usize).min(slices - 1);
+            a.group += 2 * k as u32;
+            side_w[a.group as usize] += a.geo;
+            if let (Some(f), Some(w)) = (fits.as_mut(), w) {
+                add_to_fit(&mut f[a.group as usize], w[start + i], a);
+            }
+        }
+        (side_w, fits)
+    });
     g.side_w.clear();
-    g.side_w.resize(2 * slices, 0.0);
-    for (i, a) in g.at.iter_mut().enumerate() {
-        // `(h − lo)·inv` is ≥ 0 (or NaN → 0): through `u32` (saturating, as the group is a
-        // `u32` anyway) the cast is a few instructions cheaper than to `usize`, same value.
-        let k = (((a.h - lo) * inv) as u32 as usize).min(slices - 1);
-        a.group += 2 * k as u32;
-        g.side_w[a.group as usize] += a.geo;
-        each(i, a);
+    g.side_w.resize(groups, 0.0);
+    let mut fits = w.map(|_| vec![GroupFit::default(); groups]);
+    for (side_w, part) in &parts {
+        for (t, p) in g.side_w.iter_mut().zip(side_w) {
+            *t += p;
+        }
+        if let (Some(f), Some(part)) = (fits.as_mut(), part) {
+            for (t, p) in f.iter_mut().zip(part) {
+                t.sw += p.sw;
+                t.h_mean += p.h_mean;
+                t.r_mean += p.r_mean;
+            }
+        }
     }
+    fits
 }
 
 /// The third pass: a wall side holding a small share of its slice is not a wall (the inside
 /// of a handle, a stray facet): fitting a profile to it alone would let it pull the axis, so
 /// its samples get `geo = 0`. Also sums `geo` and `geo · r` for [`Geometry::rbar`].
 fn drop_minor_sides(g: &mut Geometry) {
-    let side_w = &g.side_w;
-    let (mut sw, mut swr) = (-0.0, -0.0);
-    for a in g.at.iter_mut() {
-        let k = a.group as usize;
-        let slice_w = side_w[k & !1] + side_w[k | 1];
-        if side_w[k] < MIN_SIDE_SHARE * slice_w {
-            a.geo = 0.0;
+    let Geometry {
+        at,
+        side_w,
+        parallel,
+        ..
+    } = g;
+    let side_w = &*side_w;
+    let parts = each_chunk(at, *parallel, |_, at| {
+        let (mut sw, mut swr) = (-0.0, -0.0);
+        for a in at.iter_mut() {
+            let k = a.group as usize;
+            let slice_w = side_w[k & !1] + side_w[k | 1];
+            if side_w[k] < MIN_SIDE_SHARE * slice_w {
+                a.geo = 0.0;
+            }
+            sw += a.geo;
+            swr += a.geo * a.r;
         }
-        sw += a.geo;
-        swr += a.geo * a.r;
+        (sw, swr)
+    });
+    let (mut sw, mut swr) = (-0.0, -0.0);
+    for (a, b) in parts {
+        sw += a;
+        swr += b;
     }
     g.geo_sum = sw;
     g.rbar = if sw > 0.0 { swr / sw } else { 0.0 };
@@ -174,7 +302,7 @@ fn drop_minor_sides(g: &mut Geometry) {
 /// (and its `q12` when `with_q12`).
 fn geometry_into(g: &mut Geometry, samples: &[Sample], line: &Line, slices: usize, with_q12: bool) {
     let range = measure(g, samples, line, with_q12);
-    assign_groups(g, slices, range, |_, _| {});
+    assign_groups(g, slices, range, None);
     drop_minor_sides(g);
 }
 
@@ -206,12 +334,25 @@ fn finish_fits(g: &Geometry, w: &[f64], f: &mut [GroupFit]) {
             k.r_mean /= k.sw;
         }
     }
+    let f_ref = &*f;
+    let parts = each_range(g.at.len(), g.parallel, |range| {
+        let (mut shh, mut shr) = (vec![0.0; g.groups], vec![0.0; g.groups]);
+        for (a, &wi) in g.at[range.clone()].iter().zip(&w[range]) {
+            let k = a.group as usize;
+            let dh = a.h - f_ref[k].h_mean;
+            shh[k] += wi * dh * dh;
+            shr[k] += wi * dh * (a.r - f_ref[k].r_mean);
+        }
+        (shh, shr)
+    });
     let mut shr = vec![0.0; g.groups];
-    for (a, &wi) in g.at.iter().zip(w) {
-        let k = a.group as usize;
-        let dh = a.h - f[k].h_mean;
-        f[k].shh += wi * dh * dh;
-        shr[k] += wi * dh * (a.r - f[k].r_mean);
+    for (shh_part, shr_part) in &parts {
+        for (fit, p) in f.iter_mut().zip(shh_part) {
+            fit.shh += p;
+        }
+        for (t, p) in shr.iter_mut().zip(shr_part) {
+            *t += p;
+        }
     }
     for (k, fit) in f.iter_mut().enumerate() {
         // A group at (numerically) one height gets a mean only.
@@ -226,10 +367,19 @@ fn finish_fits(g: &Geometry, w: &[f64], f: &mut [GroupFit]) {
 }
 
 fn fit_groups(g: &Geometry, w: &[f64]) -> Vec<GroupFit> {
+    let parts = each_range(g.at.len(), g.parallel, |range| {
+        let mut f = vec![GroupFit::default(); g.groups];
+        for (a, &wi) in g.at[range.clone()].iter().zip(&w[range]) {
+            add_to_fit(&mut f[a.group as usize], wi, a);
+        }
+        f
+    });
     let mut f = vec![GroupFit::default(); g.groups];
-    for (a, &wi) in g.at.iter().zip(w) {
-        add_to_fit(&mut f[a.group as usize], wi, a);
-    }
+    add_group_parts(&mut f, &parts, |t, p| {
+        t.sw += p.sw;
+        t.h_mean += p.h_mean;
+        t.r_mean += p.r_mean;
+    });
     finish_fits(g, w, &mut f);
     f
 }
@@ -245,10 +395,7 @@ fn trial_fits(
     w: &[f64],
 ) -> Vec<GroupFit> {
     let range = measure(g, samples, line, false);
-    let mut f = vec![GroupFit::default(); 2 * slices.max(1)];
-    assign_groups(g, slices, range, |i, a| {
-        add_to_fit(&mut f[a.group as usize], w[i], a)
-    });
+    let mut f = assign_groups(g, slices, range, Some(w)).unwrap_or_default();
     finish_fits(g, w, &mut f);
     f
 }
@@ -259,24 +406,30 @@ fn residual(a: &At, k: &GroupFit) -> f64 {
     a.r - k.r_mean - k.slope * (a.h - k.h_mean)
 }
 
-/// The residuals of every sample into `e`, and the objective `Σ w e²` (summed in sample
-/// order, as `Iterator::sum`).
+/// The residuals of every sample into `e`, and the objective `Σ w e²` (summed by chunks, see
+/// [`CHUNK`]).
 fn residuals_objective(g: &Geometry, f: &[GroupFit], w: &[f64], e: &mut Vec<f64>) -> f64 {
-    e.clear();
-    e.reserve(g.at.len());
-    let mut obj = -0.0;
-    for (a, &wi) in g.at.iter().zip(w) {
-        let ei = residual(a, &f[a.group as usize]);
-        e.push(ei);
-        obj += wi * ei * ei;
-    }
-    obj
+    e.resize(g.at.len(), 0.0);
+    each_chunk(e, g.parallel, |start, e| {
+        let mut obj = -0.0;
+        for ((ei, a), &wi) in e.iter_mut().zip(&g.at[start..]).zip(&w[start..]) {
+            *ei = residual(a, &f[a.group as usize]);
+            obj += wi * *ei * *ei;
+        }
+        obj
+    })
+    .into_iter()
+    .fold(-0.0, |sum, part| sum + part)
 }
 
 /// The residuals `e = r − r̄ − s·(h − h̄)` of every sample, into `e`.
 fn residuals_into(g: &Geometry, f: &[GroupFit], e: &mut Vec<f64>) {
-    e.clear();
-    e.extend(g.at.iter().map(|a| residual(a, &f[a.group as usize])));
+    e.resize(g.at.len(), 0.0);
+    each_chunk(e, g.parallel, |start, e| {
+        for (ei, a) in e.iter_mut().zip(&g.at[start..]) {
+            *ei = residual(a, &f[a.group as usize]);
+        }
+    });
 }
 
 /// Weighted median of `|e|` (weights `w`), 0 without weight: the smallest `|eᵢ|` at which
@@ -369,15 +522,23 @@ pub(super) fn refine(
     samples: &[Sample],
     start: Line,
     slices: usize,
-    angle_tol: f64,
-    size: f64,
-    max_iter: usize,
+    stop: Stop,
     want_scale: bool,
+    parallel: bool,
 ) -> Refined {
+    let Stop {
+        angle_tol,
+        size,
+        max_iter,
+    } = stop;
     let mut line = start;
     // Buffers kept across iterations: the current and the trial geometry, their residuals,
     // the weights and the median's scratch.
-    let (mut g, mut gt) = (Geometry::default(), Geometry::default());
+    let geometry = || Geometry {
+        parallel,
+        ..Geometry::default()
+    };
+    let (mut g, mut gt) = (geometry(), geometry());
     let (mut e, mut et, mut w) = (Vec::new(), Vec::new(), Vec::new());
     let mut scratch = Vec::new();
     geometry_into(&mut g, samples, &line, slices, true);
@@ -395,22 +556,39 @@ pub(super) fn refine(
         // (`g.q12` holds q·e1, q·e2 for this line).
         let (e1, e2) = line.a.any_orthonormal_pair();
         // Residuals, objective and the raw rows' per-group sums `Σ w j`, `Σ w (h − h̄) j`.
-        e.clear();
-        e.reserve(g.at.len());
+        e.resize(g.at.len(), 0.0);
+        let parts = each_chunk(&mut e, parallel, |start, e| {
+            let mut f0 = -0.0;
+            let mut sj = vec![[0.0f64; 4]; g.groups];
+            let mut shj = vec![[0.0f64; 4]; g.groups];
+            let rest = g.at[start..].iter().zip(&w[start..]).zip(&g.q12[start..]);
+            for (ei, ((at, &wi), q)) in e.iter_mut().zip(rest) {
+                let k = at.group as usize;
+                let fit = &fits[k];
+                *ei = residual(at, fit);
+                f0 += wi * *ei * *ei;
+                let j = jacobian_row(at, q, wi, fit.slope);
+                let dh = at.h - fit.h_mean;
+                for c in 0..4 {
+                    sj[k][c] += wi * j[c];
+                    shj[k][c] += wi * dh * j[c];
+                }
+            }
+            (f0, sj, shj)
+        });
         let mut f0 = -0.0;
         let mut sj = vec![[0.0f64; 4]; g.groups];
         let mut shj = vec![[0.0f64; 4]; g.groups];
-        for ((at, &wi), q) in g.at.iter().zip(&w).zip(&g.q12) {
-            let k = at.group as usize;
-            let fit = &fits[k];
-            let ei = residual(at, fit);
-            e.push(ei);
-            f0 += wi * ei * ei;
-            let j = jacobian_row(at, q, wi, fit.slope);
-            let dh = at.h - fit.h_mean;
-            for c in 0..4 {
-                sj[k][c] += wi * j[c];
-                shj[k][c] += wi * dh * j[c];
+        for (f0_part, sj_part, shj_part) in &parts {
+            f0 += f0_part;
+            for (t, p) in sj
+                .iter_mut()
+                .zip(sj_part)
+                .chain(shj.iter_mut().zip(shj_part))
+            {
+                for c in 0..4 {
+                    t[c] += p[c];
+                }
             }
         }
         // Normal equations of the projected rows `j − Σwj/Σw − (h − h̄)·Σw(h − h̄)j/shh`;
@@ -421,27 +599,41 @@ pub(super) fn refine(
                 *c /= fit.sw;
             }
         }
-        let mut nm = [[0.0f64; 4]; 4];
-        let mut grad = [0.0f64; 4];
-        for (i, at) in g.at.iter().enumerate() {
-            let wi = w[i];
-            if wi <= 0.0 {
-                continue;
-            }
-            let k = at.group as usize;
-            let fit = &fits[k];
-            let dh = at.h - fit.h_mean;
-            let mut j = jacobian_row(at, &g.q12[i], wi, fit.slope);
-            for c in 0..4 {
-                j[c] -= sj[k][c];
-                if fit.shh > 0.0 {
-                    j[c] -= dh * shj[k][c] / fit.shh;
+        let parts = each_range(g.at.len(), parallel, |range| {
+            let mut nm = [[0.0f64; 4]; 4];
+            let mut grad = [0.0f64; 4];
+            for i in range {
+                let wi = w[i];
+                if wi <= 0.0 {
+                    continue;
+                }
+                let at = &g.at[i];
+                let k = at.group as usize;
+                let fit = &fits[k];
+                let dh = at.h - fit.h_mean;
+                let mut j = jacobian_row(at, &g.q12[i], wi, fit.slope);
+                for c in 0..4 {
+                    j[c] -= sj[k][c];
+                    if fit.shh > 0.0 {
+                        j[c] -= dh * shj[k][c] / fit.shh;
+                    }
+                }
+                for a in 0..4 {
+                    grad[a] += wi * j[a] * e[i];
+                    for b in 0..4 {
+                        nm[a][b] += wi * j[a] * j[b];
+                    }
                 }
             }
+            (nm, grad)
+        });
+        let mut nm = [[0.0f64; 4]; 4];
+        let mut grad = [0.0f64; 4];
+        for (nm_part, grad_part) in &parts {
             for a in 0..4 {
-                grad[a] += wi * j[a] * e[i];
+                grad[a] += grad_part[a];
                 for b in 0..4 {
-                    nm[a][b] += wi * j[a] * j[b];
+                    nm[a][b] += nm_part[a][b];
                 }
             }
         }
@@ -531,7 +723,10 @@ pub(super) fn refine(
 /// by `area · n_r²`, of the deviation of the radius from each group's line fit, over the
 /// weighted mean radius. Not robust, so handles and relief raise it.
 pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
-    let mut g = Geometry::default();
+    let mut g = Geometry {
+        parallel: true,
+        ..Geometry::default()
+    };
     geometry_into(&mut g, samples, line, slices, false);
     let geo: Vec<f64> = g.at.iter().map(|a| a.geo).collect();
     let fits = fit_groups(&g, &geo);
@@ -551,6 +746,15 @@ mod tests {
     use crate::axis::sample::sample_surface;
     use crate::synth::{PotSpec, revolve};
     use glam::DVec2;
+
+    /// The stopping rule of the tests (a pot about 40 units tall).
+    fn stop(angle_tol: f64, max_iter: usize) -> Stop {
+        Stop {
+            angle_tol,
+            size: 40.0,
+            max_iter,
+        }
+    }
 
     fn cone() -> Vec<Sample> {
         let spec = PotSpec {
@@ -590,12 +794,52 @@ mod tests {
         };
         // Converging (tolerance reached) and stopped by the iteration bound.
         for (tol, iters) in [(1e-9, 60), (1e-12, 5), (1e-9, 2)] {
-            let with = refine(&s, start, 16, tol, 40.0, iters, true);
-            let without = refine(&s, start, 16, tol, 40.0, iters, false);
+            let with = refine(&s, start, 16, stop(tol, iters), true, false);
+            let without = refine(&s, start, 16, stop(tol, iters), false, false);
             assert_eq!(with.line, without.line, "tol {tol}, {iters} iterations");
             assert_eq!(with.iterations, without.iterations);
             assert_eq!(with.converged, without.converged);
             assert!(with.scale.is_some_and(|x| x.is_finite()) && without.scale.is_none());
+        }
+    }
+
+    /// The chunked passes give the same bits on a two-thread pool as one chunk after another
+    /// on one thread: the refinement (converging and bound-stopped) and the residual.
+    #[test]
+    fn parallel_passes_are_the_sequential_ones_bit_for_bit() {
+        let spec = PotSpec {
+            profile: vec![
+                DVec2::new(0.0, 20.0),
+                DVec2::new(20.0, 26.0),
+                DVec2::new(40.0, 22.0),
+            ],
+            around: 96,
+            rings_per_span: 20,
+            base: true,
+            texture_size: (4, 4),
+        };
+        let s = sample_surface(&revolve(&spec, &|_, _| [0, 0, 0]), usize::MAX);
+        assert!(s.len() > 3 * CHUNK, "{} samples", s.len());
+        let start = Line {
+            c: DVec3::new(0.8, -0.5, 3.0),
+            a: DVec3::new(0.05, 0.03, 1.0).normalize(),
+        };
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .expect("pool")
+        };
+        let (one, two) = (pool(1), pool(2));
+        for (tol, iters, scale) in [(1e-9, 60, true), (1e-12, 3, false)] {
+            let a = one.install(|| refine(&s, start, 16, stop(tol, iters), scale, false));
+            let b = two.install(|| refine(&s, start, 16, stop(tol, iters), scale, true));
+            assert_eq!(a.line, b.line, "tol {tol}, {iters} iterations");
+            assert_eq!(a.scale.map(f64::to_bits), b.scale.map(f64::to_bits));
+            assert_eq!((a.iterations, a.converged), (b.iterations, b.converged));
+            let ra = one.install(|| symmetry_residual(&s, &a.line, 16));
+            let rb = two.install(|| symmetry_residual(&s, &a.line, 16));
+            assert_eq!(ra.to_bits(), rb.to_bits());
         }
     }
 
@@ -606,7 +850,7 @@ mod tests {
             c: DVec3::new(0.8, -0.5, 3.0),
             a: DVec3::new(0.05, 0.03, 1.0).normalize(),
         };
-        let out = refine(&s, start, 16, 1e-9, 40.0, 60, true);
+        let out = refine(&s, start, 16, stop(1e-9, 60), true, false);
         assert!(out.converged, "{out:?}");
         assert!(out.line.a.dot(DVec3::Z).abs() > (1e-7f64).cos(), "{out:?}");
         let d = out

@@ -206,7 +206,8 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     let stride = samples.len().div_ceil(COARSE_SAMPLES).max(1);
     let coarse: Vec<sample::Sample> = samples.iter().step_by(stride).copied().collect();
     let coarse_slices = slices.min((coarse.len() / 64).max(4));
-    // The starts are refined in parallel, then compared in order (the first of equals wins).
+    // The starts are refined in parallel (and their passes' chunks too: the pool balances the
+    // four), then compared in order (the first of equals wins).
     let refined: Vec<spread::Refined> = starts
         .par_iter()
         .map(|(line, _)| {
@@ -220,7 +221,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
                     max_iter: COARSE_ITERS,
                 },
                 true,
-                false,
+                true,
             )
         })
         .collect();

@@ -144,8 +144,7 @@ struct Geometry {
     /// The `geo`-weighted mean radius `Σ geo·r / Σ geo` (0 without weight).
     rbar: f64,
     /// Whether the passes over this geometry run their chunks on the pool (the same bits
-    /// either way): for a refinement that runs alone, not for the coarse ones run side by
-    /// side.
+    /// either way).
     parallel: bool,
 }
 

@@ -104,6 +104,9 @@ pub struct Prepared {
     /// The fit terms of every triangle of `wall`, computed once: a re-cut sums them for the
     /// triangles no plane crosses.
     pub wall_terms: Vec<TriTerms>,
+    /// Per chunk of [`SUM_CHUNK`] triangles of `wall_terms`, its height range and moments,
+    /// computed once: a re-cut takes a chunk that no raw plane comes near as it is.
+    pub wall_chunks: Vec<ChunkTerms>,
     /// The natural azimuth of every vertex of `wall` about the seam of `params.seam_deg`,
     /// computed once: a re-cut's seam split reads them instead of taking their `atan2`.
     pub wall_azimuths: WallAzimuths,
@@ -260,7 +263,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     // wall time of both, "side" the selection's own. The views are shaded straight into the
     // curve's row sums (no image is kept); "curve" is their sum over the views.
     let views_start = Instant::now();
-    let (views, ((wall, wall_terms, wall_azimuths, wall_area3, wall_tilt), side_ms)) = rayon::join(
+    let (views, (walls, side_ms)) = rayon::join(
         || render_side_gradients(body, params.view_px.max(16)),
         || {
             timed(|| {
@@ -278,10 +281,12 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 };
                 let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
                 let tilt = crate::facets::TiltTerms::of_mesh(&wall);
-                (wall, terms, azimuths, area3, tilt)
+                let chunks = chunk_terms(&terms);
+                (wall, terms, chunks, azimuths, area3, tilt)
             })
         },
     );
+    let (wall, wall_terms, wall_chunks, wall_azimuths, wall_area3, wall_tilt) = walls;
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
     let raw_curve = timings.time("curve", || gradient_curve_of_rows(&views));
@@ -315,6 +320,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         side: params.side,
         wall,
         wall_terms,
+        wall_chunks,
         wall_azimuths,
         wall_area3,
         wall_tilt,
@@ -408,8 +414,57 @@ fn wall_tri_terms(wall: &Mesh) -> Vec<TriTerms> {
         .collect()
 }
 
-/// Triangles per job of [`piece_sums`].
+/// Triangles per job of [`piece_sums`] and of the raw pass.
 const SUM_CHUNK: usize = 16384;
+
+/// What the raw pass needs of one chunk of [`SUM_CHUNK`] wall triangles, whatever the cuts:
+/// the range of its corners' heights and the moments of all its triangles, which are the
+/// chunk's moments in the raw piece it lies in whole when no raw plane comes near that range.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ChunkTerms {
+    /// Lowest and highest corner height (model units); `None` when a height is NaN.
+    z: Option<(f64, f64)>,
+    /// [`MomentSums::of_labelling`] of the chunk with every triangle in one piece.
+    all: MomentSums,
+}
+
+impl ChunkTerms {
+    /// The terms of the chunk `terms`.
+    fn of(terms: &[TriTerms]) -> ChunkTerms {
+        let (lo, hi, nan) = terms.iter().flat_map(|t| t.hr()).fold(
+            (f64::INFINITY, f64::NEG_INFINITY, false),
+            |(lo, hi, nan), p| (lo.min(p.x), hi.max(p.x), nan || p.x.is_nan()),
+        );
+        ChunkTerms {
+            z: (!nan && lo <= hi).then_some((lo, hi)),
+            all: MomentSums::of_labelling(terms, 1, |_, _| 0).0[0],
+        }
+    }
+
+    /// The piece of the cut at the sorted heights `h` (tolerance `tol` ≥ 0) that every
+    /// triangle of the chunk lies in whole, when no plane is within `tol` of the chunk's
+    /// heights; `None` otherwise (some triangle may be crossed, or none is known).
+    ///
+    /// With `lo = min z − tol` and `hi = max z + tol` (rounded) and no plane in `[lo, hi]`,
+    /// a plane `c < lo` has `c ≤ z_min + tol` and `c < z_max − tol` for every triangle (the
+    /// roundings are monotonic), and a plane `c > hi` neither: each triangle's
+    /// [`crossed_planes`] are `(k, k)` with `k` the planes below `lo`.
+    fn whole_in(&self, h: &[f64], tol: f64) -> Option<usize> {
+        let (z_lo, z_hi) = self.z?;
+        let (lo, hi) = (z_lo - tol, z_hi + tol);
+        let k = h.partition_point(|&c| c < lo);
+        (k == h.partition_point(|&c| c <= hi)).then_some(k)
+    }
+}
+
+/// The [`ChunkTerms`] of every chunk of [`SUM_CHUNK`] triangles of `wall_terms`, in order
+/// (in parallel).
+fn chunk_terms(wall_terms: &[TriTerms]) -> Vec<ChunkTerms> {
+    wall_terms
+        .par_chunks(SUM_CHUNK)
+        .map(ChunkTerms::of)
+        .collect()
+}
 
 /// The [`TriTerms`] of triangle `i` of `piece`: `wall_terms`' for a triangle kept whole,
 /// computed for a split one (the same values [`TriTerms::of_mesh`] gives the piece's mesh).
@@ -479,8 +534,16 @@ const CROSSED_RAW: u8 = u8::MAX;
 
 impl<'a> RawPass<'a> {
     /// One parallel pass over `wall_terms` (chunks of [`SUM_CHUNK`] triangles, combined in
-    /// order), then the crossed triangles cut by [`cut_core_of`].
-    fn new(wall: &'a Mesh, wall_terms: &[TriTerms], cuts: &[f64], tol: f64) -> RawPass<'a> {
+    /// order), then the crossed triangles cut by [`cut_core_of`]. A chunk that `chunks`
+    /// (the [`chunk_terms`] of `wall_terms`, when known) places whole in one raw piece is
+    /// not read: its moments are its [`ChunkTerms::all`], those the pass would sum.
+    fn new(
+        wall: &'a Mesh,
+        wall_terms: &[TriTerms],
+        chunks: Option<&[ChunkTerms]>,
+        cuts: &[f64],
+        tol: f64,
+    ) -> RawPass<'a> {
         let heights = plane_heights(cuts);
         let tol = sane_tolerance(tol);
         let n = heights.len() + 1;
@@ -489,6 +552,20 @@ impl<'a> RawPass<'a> {
             .par_chunks(SUM_CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
+                let whole = chunks
+                    .filter(|ch| ch.len() == wall_terms.len().div_ceil(SUM_CHUNK))
+                    .and_then(|ch| ch.get(c))
+                    .and_then(|ch| Some((ch.whole_in(&heights, tol)?, ch.all)));
+                if let Some((k, all)) = whole {
+                    let mut sums = vec![MomentSums::default(); n];
+                    sums[k] = all;
+                    let small = if keep_labels {
+                        vec![k as u8; chunk.len()]
+                    } else {
+                        Vec::new()
+                    };
+                    return (sums, Vec::new(), small);
+                }
                 let mut crossed = Vec::new();
                 // Labelled as the moments' first pass reaches each triangle.
                 let (sums, labels) = MomentSums::of_labelling(chunk, n, |i, t| {
@@ -717,7 +794,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
     let mut raw_pass = None;
     if params.auto_merge && groups.len() > 1 {
-        let raw = RawPass::new(wall, wall_terms, &raw_cuts, tol);
+        let chunks = own_wall.then_some(&prep.wall_chunks[..]);
+        let raw = RawPass::new(wall, wall_terms, chunks, &raw_cuts, tol);
         let raw_sums = raw.sums(wall_terms);
         let raw_gradient: Vec<f64> = (0..raw_sums.len())
             .map(|k| {
@@ -1042,4 +1120,74 @@ pub fn relayout(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Vec<DV
         params.gap_mm * per_mm,
         params.tolerance_mm * per_mm,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{SampleKind, sample_with_triangles};
+
+    /// The raw pass that takes the chunks no raw plane comes near from their [`ChunkTerms`]
+    /// is the one that sums every triangle (the moments bit for bit, the crossed triangles,
+    /// the labels and the split pieces), for cuts of every kind: through some chunks and not
+    /// others, on a chunk's height range, duplicated, infinite, NaN, none. A chunk it takes
+    /// whole has every triangle in that piece.
+    #[test]
+    fn the_raw_pass_from_chunk_terms_is_the_summed_one() {
+        let (wall, _) = sample_with_triangles(SampleKind::Vase, 70_000);
+        let terms = wall_tri_terms(&wall);
+        let chunks = chunk_terms(&terms);
+        assert!(chunks.len() >= 4);
+        let tol = default_tolerance(&wall);
+        let z: Vec<f64> = wall.positions.iter().map(|p| p.z).collect();
+        let (lo, hi) = z
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &z| {
+                (l.min(z), h.max(z))
+            });
+        let at = |f: f64| lo + f * (hi - lo);
+        // A chunk's own lowest corner height, exactly.
+        let edge = chunks[2].z.unwrap().0;
+        let cut_sets: Vec<Vec<f64>> = vec![
+            vec![],
+            vec![at(0.5)],
+            vec![at(0.1), at(0.37), at(0.8)],
+            vec![edge],
+            vec![edge - tol, at(0.6)],
+            vec![at(0.3), at(0.3), f64::INFINITY],
+            vec![at(0.2), f64::NAN],
+            vec![lo - 1.0, hi + 1.0],
+        ];
+        let (mut taken, mut read) = (0, 0);
+        for cuts in &cut_sets {
+            let fast = RawPass::new(&wall, &terms, Some(&chunks), cuts, tol);
+            let plain = RawPass::new(&wall, &terms, None, cuts, tol);
+            assert_eq!(
+                format!("{:?}", fast.whole),
+                format!("{:?}", plain.whole),
+                "{cuts:?}"
+            );
+            assert_eq!(fast.crossed, plain.crossed, "{cuts:?}");
+            assert_eq!(fast.labels, plain.labels, "{cuts:?}");
+            assert_eq!(fast.split.pieces.len(), plain.split.pieces.len());
+            for (a, b) in fast.split.pieces.iter().zip(&plain.split.pieces) {
+                assert_eq!((&a.tris, &a.mats, &a.origin), (&b.tris, &b.mats, &b.origin));
+            }
+            let h = plane_heights(cuts);
+            for (c, ch) in chunks.iter().enumerate() {
+                let range = c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(terms.len());
+                match ch.whole_in(&h, sane_tolerance(tol)) {
+                    Some(k) => {
+                        taken += 1;
+                        for t in &terms[range] {
+                            assert_eq!(whole_piece(t, &h, tol), Some(k), "{cuts:?}");
+                        }
+                    }
+                    None => read += 1,
+                }
+            }
+        }
+        // Both kinds of chunk occur.
+        assert!(taken > 0 && read > 0, "{taken} taken, {read} read");
+    }
 }

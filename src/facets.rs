@@ -129,6 +129,86 @@ impl TiltTerms {
     }
 }
 
+/// Margin of [`TiltRange::clear`]: a run is passed only when every triangle's `cos θ` is
+/// beyond the limit by this much, far more than the rounding of the test it stands for.
+const RANGE_MARGIN: f64 = 1e-9;
+
+/// Magnitudes within which [`TiltRange`] trusts a triangle's terms (their products in the
+/// test can neither overflow nor underflow); a run with a usable triangle outside is never
+/// passed.
+const RANGE_SANE: (f64, f64) = (1e-100, 1e100);
+
+/// The facing directions of a run of triangles, taken together so that a frustum can pass
+/// the whole run at once: the bounding box of `v = (n·ĉ, n_z) / |n|` (`ĉ` the unit direction
+/// of `c_xy`) over the usable triangles of the run (those [`TiltTerms::dropped`] tests;
+/// `|v| ≤ 1`). A triangle is left out when `|ĝ_x v_x − ĝ_y v_y| < cos(max_deg)` (`ĝ = g/|g|`),
+/// a linear function of `v` whose extremes over the box are at its corners.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TiltRange {
+    lo: DVec2,
+    hi: DVec2,
+    /// Every usable triangle's terms are within [`RANGE_SANE`].
+    sane: bool,
+}
+
+impl TiltRange {
+    /// The range of the triangles `terms`.
+    pub fn of(terms: &[TiltTerms]) -> TiltRange {
+        let (a, b) = RANGE_SANE;
+        let in_range = |x: f64| x > a && x < b;
+        let mut r = TiltRange {
+            lo: DVec2::INFINITY,
+            hi: DVec2::NEG_INFINITY,
+            sane: true,
+        };
+        for t in terms {
+            let inf = f64::INFINITY;
+            let usable = (t.n2 > 0.0) & (t.n2 < inf) & (t.l > 0.0) & (t.l < inf);
+            if !usable {
+                continue;
+            }
+            let n = t.n2.sqrt();
+            let v = DVec2::new(t.ndc / (t.l * n), t.nz / n);
+            r.sane &= in_range(t.n2) && in_range(t.l) && v.is_finite();
+            r.lo = r.lo.min(v);
+            r.hi = r.hi.max(v);
+        }
+        r
+    }
+
+    /// The ranges of every run of `len` (≥ 1) triangles of `terms`, in order (in parallel).
+    pub fn of_runs(terms: &[TiltTerms], len: usize) -> Vec<TiltRange> {
+        use rayon::prelude::*;
+        terms.par_chunks(len.max(1)).map(TiltRange::of).collect()
+    }
+
+    /// Does a frustum of generator `g` (`g2 = |g|²`, within [`RANGE_SANE`]) keep every
+    /// triangle of the run at the cosine limit `cos_max` (in `0..=1`), with a margin of
+    /// [`RANGE_MARGIN`]? `false` when unsure: then its triangles are tested one by one.
+    #[inline]
+    fn clear(&self, g: DVec2, g2: f64, cos_max: f64) -> bool {
+        if !self.sane {
+            return false;
+        }
+        if !(self.lo.x <= self.hi.x && self.lo.y <= self.hi.y) {
+            // No usable triangle: none is left out.
+            return true;
+        }
+        let u = g / g2.sqrt();
+        let f = |x: f64, y: f64| u.x * x - u.y * y;
+        let corners = [
+            f(self.lo.x, self.lo.y),
+            f(self.lo.x, self.hi.y),
+            f(self.hi.x, self.lo.y),
+            f(self.hi.x, self.hi.y),
+        ];
+        let min = corners.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = corners.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let limit = cos_max + RANGE_MARGIN;
+        min > limit || max < -limit
+    }
+}
+
 /// Tilt terms known before the test: triangle `t` of the piece is triangle `origin[t]` of a
 /// mesh whose [`TiltTerms`] are `terms` (same corners, same order; `origin[t] ≥ terms.len()`,
 /// e.g. `u32::MAX`, for one it does not have). Used only when `origin` has one entry per
@@ -137,6 +217,10 @@ impl TiltTerms {
 pub(crate) struct KnownTilt<'a> {
     pub origin: &'a [u32],
     pub terms: &'a [TiltTerms],
+    /// The [`TiltRange`] of every run of `run` triangles of `terms` (empty: none known), so
+    /// that a triangle of a run the frustum passes whole is not read.
+    pub ranges: &'a [TiltRange],
+    pub run: usize,
 }
 
 /// [`drop_tilted_used`], reading the tilt terms of the triangles `known` has from it instead
@@ -173,11 +257,28 @@ pub(crate) fn drop_tilted_known(
         };
         TiltTerms::of(a, b, c).dropped(g, g2, cos2)
     };
+    // Per run of the known terms, whether the frustum keeps all of it (none when unsure of
+    // the generator's size or of the limit).
+    let (a, b) = RANGE_SANE;
+    let passed: Vec<bool> = match known {
+        Some(k)
+            if k.run > 0
+                && k.ranges.len() == k.terms.len().div_ceil(k.run)
+                && g2 > a
+                && g2 < b
+                && (0.0..=1.0).contains(&cos_max) =>
+        {
+            k.ranges.iter().map(|r| r.clear(g, g2, cos_max)).collect()
+        }
+        _ => Vec::new(),
+    };
     // The flags of the triangles `start..start + out.len()`, in one loop.
     let job = |start: usize, out: &mut [bool]| match known {
         Some(k) => {
             for ((i, o), &w) in out.iter_mut().enumerate().zip(&k.origin[start..]) {
-                *o = match k.terms.get(w as usize) {
+                let w = w as usize;
+                *o = match k.terms.get(w) {
+                    Some(_) if passed.get(w / k.run.max(1)) == Some(&true) => false,
                     Some(terms) => terms.dropped(g, g2, cos2),
                     None => computed(start + i),
                 };
@@ -353,6 +454,8 @@ mod tests {
         let known = KnownTilt {
             origin: &origin,
             terms: &terms,
+            ranges: &[],
+            run: 0,
         };
         for max_deg in [-1.0, 0.0, 20.0, 41.0, 60.0, 89.0] {
             let (a, ta, ka) = drop_tilted_known(piece.clone(), &cone, max_deg, Some(known));
@@ -363,5 +466,68 @@ mod tests {
         }
         let (_, some, _) = drop_tilted_known(piece.clone(), &cone, 30.0, Some(known));
         assert!(some.triangles > 0 && some.triangles < n);
+    }
+
+    /// Passing whole runs of known terms by their [`TiltRange`] drops the facets testing
+    /// each one drops (runs passed and runs tested, facets dropped and kept, limits of every
+    /// kind); and a run is passed only when its frustum keeps every triangle of it.
+    #[test]
+    fn tilt_ranges_pass_only_runs_kept_whole() {
+        let cone = Frustum {
+            bottom: DVec2::new(0.0, 10.0),
+            top: DVec2::new(10.0, 7.0),
+        };
+        let mut facets: Vec<Mesh> = (0..120)
+            .map(|k| {
+                let a = (k as f64 * 1.5).to_radians();
+                facet(DVec3::new(a.cos(), 0.2 * (0.1 * k as f64).sin(), a.sin()))
+            })
+            .collect();
+        // A degenerate facet (no normal): never dropped.
+        facets[37].positions[2] = facets[37].positions[0];
+        let piece = Mesh::join(&facets.iter().collect::<Vec<_>>());
+        let n = piece.triangles.len();
+        let terms: Vec<TiltTerms> = TiltTerms::of_mesh(&piece).into_iter().rev().collect();
+        let origin: Vec<u32> = (0..n)
+            .map(|t| {
+                if t % 7 == 3 {
+                    u32::MAX
+                } else {
+                    (n - 1 - t) as u32
+                }
+            })
+            .collect();
+        let (mut passed, mut tested) = (0, 0);
+        for run in [1, 4, 9] {
+            let ranges = TiltRange::of_runs(&terms, run);
+            let with = KnownTilt {
+                origin: &origin,
+                terms: &terms,
+                ranges: &ranges,
+                run,
+            };
+            for max_deg in [-1.0, 0.0, 20.0, 41.0, 60.0, 75.0, 89.0, 90.0] {
+                let (a, ta, ka) = drop_tilted_known(piece.clone(), &cone, max_deg, Some(with));
+                let (b, tb, kb) = drop_tilted_used(piece.clone(), &cone, max_deg);
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{run} {max_deg}");
+                assert_eq!((ta, ka), (tb, kb), "{run} {max_deg}");
+                if !(0.0..90.0).contains(&max_deg) {
+                    continue;
+                }
+                let g = cone.top - cone.bottom;
+                let cos_max = max_deg.to_radians().cos();
+                for (r, range) in ranges.iter().enumerate() {
+                    if range.clear(g, g.length_squared(), cos_max) {
+                        passed += 1;
+                        for t in &terms[r * run..((r + 1) * run).min(n)] {
+                            assert!(!t.dropped(g, g.length_squared(), cos_max * cos_max));
+                        }
+                    } else {
+                        tested += 1;
+                    }
+                }
+            }
+        }
+        assert!(passed > 0 && tested > 0, "{passed} passed, {tested} tested");
     }
 }

@@ -117,6 +117,9 @@ pub struct Prepared {
     /// The tilt terms of every triangle of `wall`, computed once: a re-cut's tilt test reads
     /// them for the triangles no cut splits.
     pub wall_tilt: Vec<crate::facets::TiltTerms>,
+    /// The [`crate::facets::TiltRange`] of every run of [`TILT_RUN`] triangles of
+    /// `wall_tilt`: a re-cut's tilt test passes a run at once when its frustum keeps it all.
+    pub wall_tilt_ranges: Vec<crate::facets::TiltRange>,
     /// The gradient curve as the paper sums it.
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
@@ -281,12 +284,14 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 };
                 let area3 = crate::distortion::space_areas(&wall.positions, &wall.triangles);
                 let tilt = crate::facets::TiltTerms::of_mesh(&wall);
+                let tilt_ranges = crate::facets::TiltRange::of_runs(&tilt, TILT_RUN);
                 let chunks = chunk_terms(&terms);
-                (wall, terms, chunks, azimuths, area3, tilt)
+                (wall, terms, chunks, azimuths, area3, (tilt, tilt_ranges))
             })
         },
     );
-    let (wall, wall_terms, wall_chunks, wall_azimuths, wall_area3, wall_tilt) = walls;
+    let (wall, wall_terms, wall_chunks, wall_azimuths, wall_area3, (wall_tilt, wall_tilt_ranges)) =
+        walls;
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
     let raw_curve = timings.time("curve", || gradient_curve_of_rows(&views));
@@ -324,6 +329,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_azimuths,
         wall_area3,
         wall_tilt,
+        wall_tilt_ranges,
         raw_curve,
         curve,
         warnings,
@@ -413,6 +419,9 @@ fn wall_tri_terms(wall: &Mesh) -> Vec<TriTerms> {
         })
         .collect()
 }
+
+/// Wall triangles per [`crate::facets::TiltRange`] of [`Prepared::wall_tilt_ranges`].
+pub const TILT_RUN: usize = 256;
 
 /// Triangles per job of [`piece_sums`] and of the raw pass.
 const SUM_CHUNK: usize = 16384;
@@ -868,6 +877,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             let known = own_wall.then_some(crate::facets::KnownTilt {
                 origin: &origin,
                 terms: &prep.wall_tilt,
+                ranges: &prep.wall_tilt_ranges,
+                run: TILT_RUN,
             });
             let (piece, tilted, kept) =
                 crate::facets::drop_tilted_known(piece, &frustum, params.max_tilt_deg, known);

@@ -403,18 +403,19 @@ fn measure_known(
     // The sines' factors are the doubled areas, the same at every corner.
     let angle_err = if angles {
         let (s3, s2) = (2.0 * area3, two_a.abs());
-        let d0 = sine_cosine_difference(
+        let (y0, x0) = sine_cosine_terms(
             s3,
             (q[1] - q[0]).dot(q[2] - q[0]),
             s2,
             (p[1] - p[0]).dot(p[2] - p[0]),
         );
-        let d1 = sine_cosine_difference(
+        let (y1, x1) = sine_cosine_terms(
             s3,
             (q[2] - q[1]).dot(q[0] - q[1]),
             s2,
             (p[2] - p[1]).dot(p[0] - p[1]),
         );
+        let [d0, d1] = small_atan2_pair([y0, y1], [x0, x1]);
         (d0.abs() + d1.abs() + (d0 + d1).abs()) / 3.0
     } else {
         f64::NAN
@@ -439,12 +440,21 @@ fn angle_difference(u: DVec3, v: DVec3, s: DVec2, t: DVec2) -> f64 {
     sine_cosine_difference(s3, c3, s2, c2)
 }
 
-/// `θ3 − θ2` of [`angle_difference`] from each angle's sine and cosine, each pair scaled by
-/// any positive factor (which `atan2` ignores): at a triangle's corner, the doubled area and
-/// the dot product of its two edges.
-#[inline]
+/// `θ3 − θ2` of [`angle_difference`] from each angle's sine and cosine (see
+/// [`sine_cosine_terms`]).
+#[cfg(test)]
 fn sine_cosine_difference(s3: f64, c3: f64, s2: f64, c2: f64) -> f64 {
-    small_atan2(s3 * c2 - c3 * s2, c3 * c2 + s3 * s2)
+    let (y, x) = sine_cosine_terms(s3, c3, s2, c2);
+    small_atan2(y, x)
+}
+
+/// The `(y, x)` whose `atan2` is the angle difference `θ3 − θ2 = atan2(σ3 c2 − c3 σ2,
+/// c3 c2 + σ3 σ2)` from each angle's sine `σ` and cosine `c`, each pair scaled by any
+/// positive factor (which `atan2` ignores): at a triangle's corner, the doubled area and the
+/// dot product of its two edges.
+#[inline]
+fn sine_cosine_terms(s3: f64, c3: f64, s2: f64, c2: f64) -> (f64, f64) {
+    (s3 * c2 - c3 * s2, c3 * c2 + s3 * s2)
 }
 
 /// `atan2(y, x)`, by its Taylor series `z − z³/3 + z⁵/5 − …` (`z = y/x`) through `z¹⁵`
@@ -463,6 +473,23 @@ fn small_atan2(y: f64, x: f64) -> f64 {
     } else {
         y.atan2(x)
     }
+}
+
+/// [`small_atan2`] of two pairs (the same values, bit for bit): when both take the series,
+/// in step, which the compiler can do two at a time.
+#[inline]
+fn small_atan2_pair(y: [f64; 2], x: [f64; 2]) -> [f64; 2] {
+    let series = |i: usize| x[i] > 0.0 && 16.0 * y[i].abs() <= x[i];
+    if !(series(0) && series(1)) {
+        return [small_atan2(y[0], x[0]), small_atan2(y[1], x[1])];
+    }
+    let z = [y[0] / x[0], y[1] / x[1]];
+    let z2 = [z[0] * z[0], z[1] * z[1]];
+    let mut p = [-1.0 / 15.0; 2];
+    for k in [13.0, -11.0, 9.0, -7.0, 5.0, -3.0] {
+        p = [1.0 / k + z2[0] * p[0], 1.0 / k + z2[1] * p[1]];
+    }
+    [z[0] + z[0] * z2[0] * p[0], z[1] + z[1] * z2[1] * p[1]]
 }
 
 #[cfg(test)]
@@ -669,6 +696,33 @@ mod tests {
             let (got, want) = (small_atan2(y, x), y.atan2(x));
             assert!(got == want || (got.is_nan() && want.is_nan()), "{y}/{x}");
         }
+    }
+
+    /// The pair is each one's [`small_atan2`] bit for bit: both by the series, one, neither
+    /// (signs, zeros, NaN, the series' edge `16|y| = x`).
+    #[test]
+    fn small_atan2_pair_is_small_atan2_of_each() {
+        let mut rng = crate::synth::SplitMix(5);
+        let mut cases: Vec<(f64, f64)> = (0..4000)
+            .map(|_| {
+                let x = rng.uniform() * 3.0 - 0.3;
+                (x, (rng.uniform() * 2.0 - 1.0) * x.abs() * 0.12)
+            })
+            .collect();
+        cases.extend([
+            (1.0, 1.0 / 16.0),
+            (1.0, -1.0 / 16.0),
+            (0.0, 0.0),
+            (1.0, f64::NAN),
+        ]);
+        let mut both = 0;
+        for (a, b) in cases.iter().zip(cases.iter().rev()) {
+            let got = small_atan2_pair([a.1, b.1], [a.0, b.0]);
+            let want = [small_atan2(a.1, a.0), small_atan2(b.1, b.0)];
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{a:?} {b:?}");
+            both += (16.0 * a.1.abs() <= a.0 && 16.0 * b.1.abs() <= b.0) as usize;
+        }
+        assert!(both > 100 && both < cases.len() - 100, "{both}");
     }
 
     #[test]

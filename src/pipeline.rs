@@ -101,6 +101,8 @@ pub struct Prepared {
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
+    /// [`default_tolerance`] of `wall`, computed once.
+    pub wall_tolerance: f64,
     /// The fit terms of every triangle of `wall`, computed once: a re-cut sums them for the
     /// triangles no plane crosses.
     pub wall_terms: Vec<TriTerms>,
@@ -275,7 +277,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 let seam = seam_rad(params);
                 // Twice the wall's tolerance: at least that of any piece (a piece's bounding
                 // box is within the wall's), which the seam split checks.
-                let clear_tol = 2.0 * default_tolerance(&wall);
+                let wall_tol = default_tolerance(&wall);
+                let clear_tol = 2.0 * wall_tol;
                 let azimuths = WallAzimuths {
                     seam_rad: seam,
                     phi: crate::seam::natural_azimuths(&wall.positions, seam),
@@ -286,12 +289,25 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 let tilt = crate::facets::TiltTerms::of_mesh(&wall);
                 let tilt_ranges = crate::facets::TiltRange::of_runs(&tilt, TILT_RUN);
                 let chunks = chunk_terms(&terms);
-                (wall, terms, chunks, azimuths, area3, (tilt, tilt_ranges))
+                (
+                    (wall, wall_tol),
+                    terms,
+                    chunks,
+                    azimuths,
+                    area3,
+                    (tilt, tilt_ranges),
+                )
             })
         },
     );
-    let (wall, wall_terms, wall_chunks, wall_azimuths, wall_area3, (wall_tilt, wall_tilt_ranges)) =
-        walls;
+    let (
+        (wall, wall_tolerance),
+        wall_terms,
+        wall_chunks,
+        wall_azimuths,
+        wall_area3,
+        (wall_tilt, wall_tilt_ranges),
+    ) = walls;
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
     let raw_curve = timings.time("curve", || gradient_curve_of_rows(&views));
@@ -324,6 +340,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         units,
         side: params.side,
         wall,
+        wall_tolerance,
         wall_terms,
         wall_chunks,
         wall_azimuths,
@@ -789,7 +806,11 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         (bottom, top)
     };
     let cylinder = params.model != SurfaceModel::Frustum;
-    let tol = default_tolerance(wall);
+    let tol = if own_wall {
+        prep.wall_tolerance
+    } else {
+        default_tolerance(wall)
+    };
     let has_mat = wall.tri_material.len() == wall.triangles.len();
     let mut groups = singletons(raw_cuts.len() + 1);
     for k in (0..raw_cuts.len()).rev() {

@@ -282,6 +282,11 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
     let prep = prepared(mesh, &params);
     assert_eq!(prep.wall_azimuths.phi.len(), prep.wall.positions.len());
     assert_eq!(prep.wall_area3.len(), prep.wall.triangles.len());
+    assert_eq!(
+        prep.wall_tolerance.to_bits(),
+        potroll::segment::default_tolerance(&prep.wall).to_bits()
+    );
+    assert!(prep.wall_tolerance > 0.0);
     let clear = &prep.wall_azimuths.clear;
     assert_eq!(clear.len(), prep.wall.triangles.len());
     assert!(clear.iter().any(|&c| c) && !clear.iter().all(|&c| c));

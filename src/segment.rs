@@ -258,7 +258,7 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
     let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
     // Per chunk and piece, the triangles in order: an input triangle `t` kept whole, or
     // `t | CROSSED` for one whose split pieces go there; and the chunk's crossed triangles.
-    let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = (0..n.div_ceil(CUT_CHUNK))
+    let chunks: Vec<Filed> = (0..n.div_ceil(CUT_CHUNK))
         .into_par_iter()
         .map(|c| {
             let mut lists = vec![Vec::new(); n_pieces];
@@ -271,10 +271,26 @@ pub(crate) fn cut_core<'a>(aligned: &'a Mesh, cuts: &[f64], tol: f64) -> Cut<'a>
                     crossed_planes(z_of(t), &h, tol),
                 );
             }
-            (lists, crossed)
+            Filed::Lists { lists, crossed }
         })
         .collect();
     cut_from_lists(aligned, &h, tol, chunks)
+}
+
+/// One chunk's triangles as [`cut_core`] files them: per piece, the triangles in order (an
+/// input triangle `t` kept whole, or `t | CROSSED` for one whose split pieces go there) with
+/// the chunk's crossed triangles; or, when every triangle of the chunk lies whole in one
+/// piece, that piece and the chunk's run of triangles (the lists that would be: the run in
+/// that piece, nothing elsewhere, nothing crossed).
+enum Filed {
+    Lists {
+        lists: Vec<Vec<u32>>,
+        crossed: Vec<u32>,
+    },
+    Run {
+        piece: usize,
+        tris: std::ops::Range<usize>,
+    },
 }
 
 /// [`cut_core`] of `aligned` at the final cuts `cuts`, a subset of the planes of a finer cut
@@ -314,10 +330,22 @@ pub(crate) fn cut_core_labelled<'a>(
     let h = plane_heights(cuts);
     let n_pieces = h.len() + 1;
     let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
-    let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = labels
+    let chunks: Vec<Filed> = labels
         .par_iter()
         .enumerate()
         .map(|(c, labels)| {
+            // A chunk all in one piece of the finer cut lies in one piece of this one.
+            let first = labels.first().copied().unwrap_or(u8::MAX);
+            let whole = final_of.get(first as usize).filter(|_| first != u8::MAX);
+            if let Some(&j) = whole.filter(|&&j| (j as usize) < n_pieces)
+                && labels.iter().all(|&l| l == first)
+            {
+                let start = c * chunk;
+                return Filed::Run {
+                    piece: j as usize,
+                    tris: start..start + labels.len(),
+                };
+            }
             let mut lists = vec![Vec::new(); n_pieces];
             let mut crossed = Vec::new();
             for (i, &label) in labels.iter().enumerate() {
@@ -329,7 +357,7 @@ pub(crate) fn cut_core_labelled<'a>(
                 };
                 file_triangle(&mut lists, &mut crossed, t, span);
             }
-            (lists, crossed)
+            Filed::Lists { lists, crossed }
         })
         .collect();
     cut_from_lists(aligned, &h, tol, chunks)
@@ -338,18 +366,20 @@ pub(crate) fn cut_core_labelled<'a>(
 /// The rest of [`cut_core`] once every chunk's triangles are listed per piece (`t`, or
 /// `t | CROSSED` for one whose split pieces go there) with the chunk's crossed triangles:
 /// the crossed ones split in order, and the pieces assembled (in parallel).
-fn cut_from_lists<'a>(
-    aligned: &'a Mesh,
-    h: &[f64],
-    tol: f64,
-    chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)>,
-) -> Cut<'a> {
+fn cut_from_lists<'a>(aligned: &'a Mesh, h: &[f64], tol: f64, chunks: Vec<Filed>) -> Cut<'a> {
     let n_pieces = h.len() + 1;
     let has_mat = aligned.tri_material.len() == aligned.triangles.len();
     let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
     // The crossed triangles, split in order (as the sequential pass splits them): their
     // pieces in `parts`, and for each (crossed triangle, piece) the range of them.
-    let crossed: Vec<u32> = chunks.iter().flat_map(|(_, c)| c.iter().copied()).collect();
+    let crossed: Vec<u32> = chunks
+        .iter()
+        .flat_map(|f| match f {
+            Filed::Lists { crossed, .. } => &crossed[..],
+            Filed::Run { .. } => &[],
+        })
+        .copied()
+        .collect();
     let mut splitter = Splitter::new(aligned);
     let mut parts: Vec<[u32; 3]> = Vec::new();
     let mut ranges: Vec<(u32, u32, usize, usize)> = Vec::new();
@@ -365,13 +395,44 @@ fn cut_from_lists<'a>(
     let pieces: Vec<CutPiece> = (0..n_pieces)
         .into_par_iter()
         .map(|k| {
-            let len: usize = chunks.iter().map(|(l, _)| l[k].len()).sum();
+            let len: usize = chunks
+                .iter()
+                .map(|f| match f {
+                    Filed::Lists { lists, .. } => lists[k].len(),
+                    Filed::Run { piece, tris } => {
+                        if *piece == k {
+                            tris.len()
+                        } else {
+                            0
+                        }
+                    }
+                })
+                .sum();
             let mut piece = CutPiece {
                 tris: Vec::with_capacity(len),
                 mats: Vec::with_capacity(len),
                 origin: Vec::with_capacity(len),
             };
-            for (lists, _) in &chunks {
+            for filed in &chunks {
+                let lists = match filed {
+                    Filed::Lists { lists, .. } => lists,
+                    Filed::Run { piece: j, tris } => {
+                        if *j == k {
+                            piece
+                                .tris
+                                .extend_from_slice(&aligned.triangles[tris.clone()]);
+                            if has_mat {
+                                piece
+                                    .mats
+                                    .extend_from_slice(&aligned.tri_material[tris.clone()]);
+                            } else {
+                                piece.mats.extend(std::iter::repeat_n(0, tris.len()));
+                            }
+                            piece.origin.extend(tris.clone().map(|t| t as u32));
+                        }
+                        continue;
+                    }
+                };
                 for &e in &lists[k] {
                     let t = (e & !CROSSED) as usize;
                     let mat = if has_mat { aligned.tri_material[t] } else { 0 };
@@ -692,16 +753,29 @@ mod tests {
 
     /// The final cut read from a finer cut's labels is the cut itself (splits, vertices,
     /// lists), for several subsets of the finer planes and chunk sizes, on a pot with planes
-    /// through rings of vertices and between them.
+    /// through rings of vertices and between them, with materials and without; chunks
+    /// labelled all in one piece (taken as a run) and others occur.
     #[test]
     fn labelled_cut_is_the_cut() {
-        let mut mesh = pot(
+        let plain = pot(
             &[(0.0, 6.0), (5.0, 10.0), (12.0, 8.0), (20.0, 5.0)],
             120,
             20,
             true,
         );
-        mesh.tri_material = (0..mesh.triangles.len() as u32).map(|t| t % 2).collect();
+        let mut with_mat = plain.clone();
+        with_mat.tri_material = (0..plain.triangles.len() as u32).map(|t| t % 2).collect();
+        let (mut runs, mut lists) = (0, 0);
+        for mesh in [&with_mat, &plain] {
+            labelled_cut_is_the_cut_of(mesh, &mut runs, &mut lists);
+        }
+        assert!(runs > 0 && lists > 0, "{runs} runs, {lists} lists");
+    }
+
+    /// [`labelled_cut_is_the_cut`] of one mesh, counting the chunks all in one piece and the
+    /// others.
+    fn labelled_cut_is_the_cut_of(mesh: &Mesh, runs: &mut usize, lists: &mut usize) {
+        let mesh = mesh.clone();
         let tol = default_tolerance(&mesh);
         let fine = [3.3, 5.0, 9.99, 15.0, 15.0, 15.2];
         let h = plane_heights(&fine);
@@ -732,6 +806,13 @@ mod tests {
                     })
                     .collect();
                 assert!(labels.iter().flatten().any(|&l| l == u8::MAX));
+                for l in &labels {
+                    if l[0] != u8::MAX && l.iter().all(|&x| x == l[0]) {
+                        *runs += 1;
+                    } else {
+                        *lists += 1;
+                    }
+                }
                 let got = cut_core_labelled(&mesh, &cuts, tol, &labels, chunk, &final_of);
                 let want = cut_core_of(&mesh, &cuts, tol, None);
                 assert_eq!(got.splitter.len(), want.splitter.len(), "{subset:?}");

@@ -702,19 +702,22 @@ impl<'a> RawPass<'a> {
                 whole_again[j].push(terms);
             }
         }
+        // Every piece on its own (in parallel).
         groups
-            .iter()
+            .par_iter()
             .zip(&cut.pieces)
             .zip(&whole_again)
             .map(|((g, piece), again)| {
                 let whole = self.whole[g.clone()]
                     .iter()
                     .fold(MomentSums::default(), |acc, s| acc.combine(s));
-                let split = MomentSums::of_tris(
-                    (0..piece.tris.len())
-                        .filter(|&i| piece.origin[i] == SPLIT_PIECE)
-                        .map(|i| piece_tri(cut, piece, i, wall_terms)),
-                );
+                // The split triangles' terms, found and computed once (the sums take two
+                // passes over them).
+                let split: Vec<TriTerms> = (piece.origin.iter().enumerate())
+                    .filter(|&(_, &o)| o == SPLIT_PIECE)
+                    .map(|(i, _)| piece_tri(cut, piece, i, wall_terms))
+                    .collect();
+                let split = MomentSums::of_tris(split.iter().copied());
                 whole
                     .combine(&split)
                     .combine(&MomentSums::of_tris(again.iter().copied()))
@@ -1221,5 +1224,54 @@ mod tests {
         }
         // Both kinds of chunk occur.
         assert!(taken > 0 && read > 0, "{taken} taken, {read} read");
+    }
+
+    /// The final pieces' moments are the whole raw pieces' combined with those of the
+    /// piece's split triangles and of the crossed triangles no final plane crosses, summed
+    /// as they come (a reference written out here), and near the moments summed over the
+    /// final pieces' triangles.
+    #[test]
+    fn final_sums_combine_the_raw_pass() {
+        let (wall, _) = sample_with_triangles(SampleKind::Vase, 70_000);
+        let terms = wall_tri_terms(&wall);
+        let chunks = chunk_terms(&terms);
+        let tol = default_tolerance(&wall);
+        let (lo, hi) = wall
+            .positions
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+                (a.0.min(p.z), a.1.max(p.z))
+            });
+        let raw_cuts: Vec<f64> = [0.15, 0.3, 0.55, 0.8].map(|f| lo + f * (hi - lo)).to_vec();
+        let raw = RawPass::new(&wall, &terms, Some(&chunks), &raw_cuts, tol);
+        // Raw pieces 0, 1–2, 3–4: the final cuts are raw cuts 0 and 2.
+        let groups: Vec<Group> = vec![0..=0, 1..=2, 3..=4];
+        let cuts = vec![raw_cuts[0], raw_cuts[2]];
+        let cut = raw.final_cut(&wall, &cuts, &groups);
+        let got = raw.final_sums(&cut, &cuts, &groups, &terms);
+        let heights = plane_heights(&cuts);
+        let summed = piece_sums(&cut, &terms);
+        let mut split_seen = 0;
+        for (j, (g, piece)) in groups.iter().zip(&cut.pieces).enumerate() {
+            let whole = raw.whole[g.clone()]
+                .iter()
+                .fold(MomentSums::default(), |acc, s| acc.combine(s));
+            let split = MomentSums::of_tris(
+                (0..piece.tris.len())
+                    .filter(|&i| piece.origin[i] == SPLIT_PIECE)
+                    .map(|i| piece_tri(&cut, piece, i, &terms)),
+            );
+            split_seen += (split.area > 0.0) as usize;
+            let again = raw
+                .crossed
+                .iter()
+                .map(|&t| terms[t as usize])
+                .filter(|t| whole_piece(t, &heights, raw.tol) == Some(j));
+            let want = whole.combine(&split).combine(&MomentSums::of_tris(again));
+            assert_eq!(format!("{:?}", got[j]), format!("{want:?}"), "piece {j}");
+            let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+            assert!(near(got[j].area, summed[j].area) && near(got[j].mean.y, summed[j].mean.y));
+        }
+        assert!(split_seen >= 2, "{split_seen}");
     }
 }

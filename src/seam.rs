@@ -201,10 +201,9 @@ pub fn split_at_seam_known(
     // Output triangles (corner keys, material) of the other triangles, in order.
     let mut special: Vec<Vec<([u64; 3], u32)>> = Vec::new();
     let (mut around, mut neg, mut pos) = (Vec::new(), Vec::new(), Vec::new());
-    for (t, &tri) in segment.triangles.iter().enumerate() {
-        if plain[t] != SPECIAL {
-            continue;
-        }
+    // Found by their marks alone (a byte per triangle, not its corners).
+    for t in (0..plain.len()).filter(|&t| plain[t] == SPECIAL) {
+        let tri = segment.triangles[t];
         let mat = if has_mat { segment.tri_material[t] } else { 0 };
         let mut out = Vec::new();
         around.clear();

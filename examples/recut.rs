@@ -1,7 +1,7 @@
 //! The re-cut alone (`segment` + `unroll_all_with`, what the TUI redoes after an ε change) on
 //! the sample vase scaled to about N triangles, repeated for a profiler:
 //! `cargo run --release --example recut -- [N] [RUNS] [angles]` (default 101,200 triangles,
-//! 40 runs, without the corner-angle error). Prints the CPU time (all threads) and wall time
+//! 40 runs, without the corner-angle and area errors). Prints the CPU time (all threads) and wall time
 //! per re-cut (and of its segmentation and unroll apart), and a checksum of the output (fragment count, triangles, L2) to compare builds.
 use potroll::bench::cpu_ns;
 use potroll::params::Params;

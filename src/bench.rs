@@ -9,7 +9,7 @@
 //! development, layout, bake, drawing, the four files written. Then it times re-cutting (what
 //! the TUI redoes after an ε change: [`crate::pipeline::segment`] and
 //! [`crate::pipeline::unroll_all`], no bake), the median of a few runs, with and without the
-//! distortion's corner-angle error. It prints one line that the parent parses.
+//! distortion's corner-angle and area errors. It prints one line that the parent parses.
 //!
 //! Wall-clock figures on a shared machine depend on its load: the table's header gives the
 //! load average when the run started.
@@ -77,7 +77,7 @@ pub struct Run {
     pub in_memory_ms: f64,
     /// Median re-cut (segment + unroll_all), ms.
     pub recut_ms: f64,
-    /// The same without the corner-angle error ([`unroll_all_with`]), ms.
+    /// The same without the corner-angle and area errors ([`unroll_all_with`]), ms.
     pub recut_l2_ms: f64,
     /// Peak resident memory of the process, MiB (0 when unknown).
     pub peak_rss_mib: f64,

@@ -96,8 +96,9 @@ impl Sums {
 /// The measurements of a map's triangles (opaque: see [`measure_all`]).
 #[derive(Clone, Debug, Default)]
 pub struct Measured {
-    /// One entry per triangle (degenerate ones with zero weight).
-    tris: Vec<AreaLog>,
+    /// One entry per triangle (degenerate ones with zero weight); None when the area error
+    /// was not measured (see [`measure_all_with`]).
+    tris: Option<Vec<AreaLog>>,
     sums: Sums,
 }
 
@@ -128,9 +129,11 @@ pub fn measure_all(space: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> 
     measure_all_with(space, plane, triangles, true)
 }
 
-/// [`measure_all`], measuring the corner-angle error only when `angles` (it takes two
-/// `atan2` per triangle, the costliest part). Without it, `angle_error_deg` of the
-/// [`summarize`]d figures is NaN ("not measured"); every other figure is the same bit for bit.
+/// [`measure_all`], measuring the corner-angle error and the area error only when `angles`
+/// (the one takes two `atan2` per triangle, the costliest part, the other a `ln` per triangle
+/// and 16 bytes a triangle kept until the summary). Without them, `angle_error_deg` and
+/// `area_error` of the [`summarize`]d figures are NaN ("not measured"); every other figure is
+/// the same bit for bit.
 ///
 /// Everything but the area error is reduced to sums here, per chunk of [`CHUNK`] triangles
 /// (in parallel for large maps) combined in order; the area error needs the equal-area scale
@@ -193,10 +196,12 @@ pub fn measure_all_known(
     known: Option<KnownAreas>,
 ) -> Measured {
     let known = known.filter(|k| k.origin.len() == triangles.len());
-    let mut tris = vec![AreaLog::default(); triangles.len()];
+    // Without the area error there is nothing to keep per triangle: the chunks write into
+    // an empty slice each.
+    let mut tris = vec![AreaLog::default(); if angles { triangles.len() } else { 0 }];
     let job = |(c, (out, tri)): (usize, (&mut [AreaLog], &[[u32; 3]]))| {
         let mut sums = Sums::default();
-        for (i, (o, t)) in out.iter_mut().zip(tri).enumerate() {
+        for (i, t) in tri.iter().enumerate() {
             let area3 = known.and_then(|k| k.of(c * CHUNK + i));
             if let Some(m) = measure_known(space, plane, t, angles, area3) {
                 let [a, b, c] = m.abc;
@@ -214,22 +219,27 @@ pub fn measure_all_known(
                 } else {
                     sums.negative += 1;
                 }
-                *o = AreaLog {
-                    area3: m.area3,
-                    log_ratio: (m.area2.abs() / m.area3).ln(),
-                };
+                if let Some(o) = out.get_mut(i) {
+                    *o = AreaLog {
+                        area3: m.area3,
+                        log_ratio: (m.area2.abs() / m.area3).ln(),
+                    };
+                }
             }
         }
         sums
     };
+    let outs = |tris| chunk_outs(tris, triangles.len());
     let chunk_sums: Vec<Sums> = if triangles.len() >= PAR_MIN {
-        tris.par_chunks_mut(CHUNK)
+        outs(&mut tris)
+            .into_par_iter()
             .zip(triangles.par_chunks(CHUNK))
             .enumerate()
             .map(job)
             .collect()
     } else {
-        tris.chunks_mut(CHUNK)
+        outs(&mut tris)
+            .into_iter()
             .zip(triangles.chunks(CHUNK))
             .enumerate()
             .map(job)
@@ -239,7 +249,18 @@ pub fn measure_all_known(
     for c in &chunk_sums {
         sums.add(c);
     }
-    Measured { tris, sums }
+    Measured {
+        tris: angles.then_some(tris),
+        sums,
+    }
+}
+
+/// The [`CHUNK`]s of `tris` for a map of `n` triangles: one per chunk of its triangles, an
+/// empty one when `tris` is empty (the area error not measured).
+fn chunk_outs(tris: &mut [AreaLog], n: usize) -> Vec<&mut [AreaLog]> {
+    let mut v: Vec<&mut [AreaLog]> = tris.chunks_mut(CHUNK).collect();
+    v.resize_with(n.div_ceil(CHUNK), || &mut []);
+    v
 }
 
 /// The distortion figures of measured triangles (see [`distortion`]).
@@ -267,10 +288,15 @@ pub fn summarize_parts(parts: &[&Measured]) -> Distortion {
     };
     let mut area_acc = 0.0;
     for p in parts {
-        let chunks: Vec<f64> = if p.tris.len() >= PAR_MIN {
-            p.tris.par_chunks(CHUNK).map(area_job).collect()
+        let Some(tris) = &p.tris else {
+            // Not measured in one part: not measured.
+            area_acc = f64::NAN;
+            continue;
+        };
+        let chunks: Vec<f64> = if tris.len() >= PAR_MIN {
+            tris.par_chunks(CHUNK).map(area_job).collect()
         } else {
-            p.tris.chunks(CHUNK).map(area_job).collect()
+            tris.chunks(CHUNK).map(area_job).collect()
         };
         area_acc += chunks.iter().sum::<f64>();
     }
@@ -570,6 +596,37 @@ mod tests {
         assert_near(d.area_error, 0.0, 1e-12);
         assert!(d.angle_error_deg > 1.0, "a shear changes angles");
         assert_eq!(d.flipped, 0);
+    }
+
+    /// Without the angles the corner-angle and area errors are NaN (also for maps summed
+    /// together when one part lacks them) and every other figure is the same bit for bit.
+    #[test]
+    fn the_stretch_alone_is_the_full_measure_less_two_errors() {
+        let (plane, tris) = grid(90);
+        let space = embed(&plane, |v| DVec2::new(v.x * (1.0 + 0.3 * v.y), 0.7 * v.y));
+        assert!(tris.len() >= PAR_MIN);
+        let (full, stretch) = (
+            measure_all_with(&space, &plane, &tris, true),
+            measure_all_with(&space, &plane, &tris, false),
+        );
+        let (f, s) = (summarize(&full), summarize(&stretch));
+        assert!(f.area_error > 1e-3 && f.angle_error_deg > 1e-3, "{f:?}");
+        assert!(s.area_error.is_nan() && s.angle_error_deg.is_nan(), "{s:?}");
+        let rest = |d: &Distortion| (d.l2.to_bits(), d.linf.to_bits(), d.flipped);
+        assert_eq!(rest(&s), rest(&f));
+        let mixed = summarize_parts(&[&full, &stretch]);
+        let both = summarize_parts(&[&full, &full]);
+        assert!(mixed.area_error.is_nan());
+        assert_eq!(rest(&mixed), rest(&both));
+        // Small maps (measured in one thread) too.
+        let (few_plane, few) = grid(6);
+        let few_space = embed(&few_plane, |v| {
+            DVec2::new(v.x * (1.0 + 0.3 * v.y), 0.5 * v.y)
+        });
+        let s = summarize(&measure_all_with(&few_space, &few_plane, &few, false));
+        let f = summarize(&measure_all_with(&few_space, &few_plane, &few, true));
+        assert!(s.area_error.is_nan() && f.area_error > 1e-3, "{f:?}");
+        assert_eq!(rest(&s), rest(&f));
     }
 
     /// Known 3D areas (all, some, or from a mesh in another order) give the same

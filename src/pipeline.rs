@@ -981,10 +981,11 @@ pub fn unroll_all(prep: &Prepared, seg: &Segmentation, params: &Params) -> Unrol
     unroll_all_with(prep, seg, params, true)
 }
 
-/// [`unroll_all`], measuring the distortion's corner-angle error only when `angles`: without
-/// it (about half the cost of the distortion, the costliest part of a re-cut) every
-/// `angle_error_deg` is NaN and everything else is the same bit for bit. For interactive
-/// re-cuts that show the L2 stretch; a report wants [`unroll_all`].
+/// [`unroll_all`], measuring the distortion's corner-angle and area errors only when `angles`:
+/// without them (two `atan2` and a `ln` a triangle, over half the cost of the distortion, the
+/// costliest part of a re-cut) every `angle_error_deg` and `area_error` is NaN and everything
+/// else is the same bit for bit. For interactive re-cuts that show the L2 stretch; a report
+/// wants [`unroll_all`].
 pub fn unroll_all_with(
     prep: &Prepared,
     seg: &Segmentation,

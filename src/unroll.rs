@@ -67,8 +67,9 @@ pub fn unroll_measured(
     unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None, None)
 }
 
-/// [`unroll_measured`], measuring the corner-angle error only when `angles` (see
-/// [`crate::distortion::measure_all_with`]; without it `angle_error_deg` is NaN), with the
+/// [`unroll_measured`], measuring the corner-angle and the area error only when `angles` (see
+/// [`crate::distortion::measure_all_with`]; without them `angle_error_deg` and `area_error`
+/// are NaN), with the
 /// natural azimuths of the vertices `known` has (see [`crate::seam::split_at_seam_known`]):
 /// the same fragment bit for bit as without them, fewer `atan2`s; and with what `tris` knows
 /// of the triangles of `segment` (see [`KnownTriangles`]): the same fragment and

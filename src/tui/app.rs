@@ -222,8 +222,8 @@ impl App {
 
     /// Recomputes the segmentation and rollout of `self.params` (cheap stages only). On an
     /// error (e.g. a merge that no longer applies) the previous state is kept and the error
-    /// returned. The distortion is measured without the corner-angle error (the screen shows
-    /// the L2 stretch; the export measures the angles too).
+    /// returned. The distortion is measured without the corner-angle and area errors (the
+    /// screen shows the L2 stretch; the export measures them too).
     pub fn recompute(&mut self) -> crate::Result<()> {
         let seg = crate::pipeline::segment(&self.prep, &self.params)?;
         self.unrolled = crate::pipeline::unroll_all_with(&self.prep, &seg, &self.params, false);

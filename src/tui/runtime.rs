@@ -502,7 +502,7 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
                 .unwrap_or_else(|| "model".into());
             spawn("potroll-export", move || {
                 let r = caught(|| {
-                    // The screen's rollout has no corner-angle errors; the report wants
+                    // The screen's rollout has no corner-angle or area errors; the report wants
                     // them: developed again, measured in full (what `potroll unroll` does).
                     let unrolled = crate::pipeline::unroll_all(&prep, &seg, &params);
                     std::fs::create_dir_all(&dir)

@@ -17,6 +17,7 @@ use crate::mesh::{Material, Mesh, Shade, Texture};
 use crate::outline::{InsideTest, Outline};
 #[cfg(doc)]
 use crate::rounding::unit_to_byte;
+use crate::rounding::unit_to_bytes as to_bytes;
 use crate::rounding::{ceil, floor, floor_i64};
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
@@ -945,28 +946,6 @@ fn texture_paint<'a>(
     }
 }
 
-/// RGBA in 0..1 to bytes: [`unit_to_byte`] bit for bit, in f32 and integers only, with no
-/// float-to-integer cast. `s = clamp(v)·255` (f32; NaN taken as 0, where `unit_to_byte`
-/// gives 0 too) is in 0..=255 and `x = 2s` is exact. With `s = k + f` (`k` an integer,
-/// `0 ≤ f < 1`), `⌊x⌋ = 2k + ⌊2f⌋`, so `(⌊x⌋ + 1) >> 1` is `k + 1` when `f ≥ ½` and `k`
-/// otherwise: `s` rounded half away from zero. `⌊x⌋` comes from `x + 2²³`, whose unit in the
-/// last place is 1: it holds `r`, `x` rounded to an integer, in its low mantissa bits, and
-/// `r − 2²³` is exact, so `⌊x⌋ = r − [r > x]`.
-#[inline(always)]
-fn to_bytes(c: [f32; 4]) -> [u8; 4] {
-    const SHIFT: f32 = 8_388_608.0;
-    c.map(|v| {
-        // `max` and `min` return the other argument for a NaN: NaN → 0 (`clamp` would keep
-        // the NaN).
-        #[allow(clippy::manual_clamp)]
-        let x = v.max(0.0).min(1.0) * 255.0 * 2.0;
-        let shifted = x + SHIFT;
-        let r = shifted - SHIFT;
-        let floor = (shifted.to_bits() & 0x3ff) - u32::from(r > x);
-        ((floor + 1) >> 1) as u8
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1482,51 +1461,6 @@ mod tests {
                 });
                 assert_eq!(px(&b, (i % w) as u32, (i / w) as u32), want, "pixel {i}");
             }
-        }
-    }
-
-    #[test]
-    fn to_bytes_is_unit_to_byte_bit_for_bit() {
-        let mut values = vec![
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            2.0,
-            f32::MIN_POSITIVE,
-            f32::EPSILON,
-        ];
-        for k in 0..=510u32 {
-            // Every byte value and every half between two, and their neighbours.
-            let v = k as f32 / 510.0;
-            values.extend([
-                v,
-                f32::from_bits(v.to_bits() + 1),
-                f32::from_bits(v.to_bits().max(1) - 1),
-            ]);
-            let s = k as f32 * 0.5;
-            for s in [
-                s,
-                f32::from_bits(s.to_bits() + 1),
-                f32::from_bits(s.to_bits().max(1) - 1),
-            ] {
-                values.push(s / 255.0);
-            }
-        }
-        let mut bits = 0x1234_5678u32;
-        for _ in 0..200_000 {
-            bits = bits.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            values.push(f32::from_bits(bits));
-            values.push(f32::from_bits(bits >> 2) * 1e-9 + (bits % 1000) as f32 / 999.0);
-        }
-        // A sweep through every bit pattern's neighbourhood, 4099 apart.
-        values.extend((0..=u32::MAX / 4099).map(|k| f32::from_bits(k * 4099)));
-        for v in values {
-            let c = [v, 1.0 - v, v * 0.5, v];
-            assert_eq!(to_bytes(c), c.map(crate::rounding::unit_to_byte), "{v:e}");
         }
     }
 

@@ -29,6 +29,7 @@
 
 use crate::curve::{RowGradient, sobel_row};
 use crate::mesh::{Mesh, Shade, Texture};
+use crate::rounding::unit_to_bytes;
 use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -867,22 +868,11 @@ fn shade_strip(
             // Alpha is not kept, so only the colour channels are sampled.
             let c = s.paint.rgb(s, kx, ky);
             let out = r * w + if mirrored { w - 1 - x } else { x };
-            let p = &mut rgba[out * 4..out * 4 + 4];
-            for k in 0..3 {
-                p[k] = channel_byte(c[k]);
-            }
-            p[3] = 255;
+            let [r, g, b, _] = unit_to_bytes([c[0], c[1], c[2], 0.0]);
+            rgba[out * 4..out * 4 + 4].copy_from_slice(&[r, g, b, 255]);
             mask[out] = true;
         }
     }
-}
-
-/// A colour channel in 0..1 as a byte: `round(255·clamp(c, 0, 1))`, NaN → 0. Adding ½ is
-/// exact in f64 and the cast truncates (NaN → 0), which is `f32::round` here without the libm
-/// call.
-#[inline(always)]
-fn channel_byte(c: f32) -> u8 {
-    ((c.clamp(0.0, 1.0) * 255.0) as f64 + 0.5) as i32 as u8
 }
 
 /// [`shade_strip`] to luminance: each covered pixel gets the luminance
@@ -911,8 +901,8 @@ fn shade_strip_luma(
             let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
             let c = s.paint.rgb(s, kx, ky);
             let out = r * w + if mirrored { w - 1 - x } else { x };
-            luma[out] =
-                crate::curve::luma(channel_byte(c[0]), channel_byte(c[1]), channel_byte(c[2]));
+            let [r, g, b, _] = unit_to_bytes([c[0], c[1], c[2], 0.0]);
+            luma[out] = crate::curve::luma(r, g, b);
             mask[out] = true;
         }
     }

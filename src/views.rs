@@ -927,16 +927,20 @@ mod tests {
         revolve(&spec, paint)
     }
 
-    /// `n` triangles scattered at random in a box, triangle `t` of flat colour
-    /// [`soup_colour`]`(t)` (its own material).
-    fn random_soup(n: usize) -> Mesh {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
+    /// Uniform numbers in `[0, 1)` from an xorshift generator seeded with `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    /// `n` triangles scattered at random in a box, triangle `t` of flat colour
+    /// [`soup_colour`]`(t)` (its own material).
+    fn random_soup(n: usize) -> Mesh {
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         let mut mesh = Mesh::default();
         for t in 0..n {
             let centre = DVec3::new(rnd() * 40.0 - 20.0, rnd() * 40.0 - 20.0, rnd() * 50.0);
@@ -1109,13 +1113,7 @@ mod tests {
     /// random affine maps near the texture's edges, and it says yes for most maps well inside.
     #[test]
     fn texel_interior_holds_at_every_pixel_of_the_box() {
-        let mut seed = 0x1234_5678_9abc_def1u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(0x1234_5678_9abc_def1);
         let n = 64u32;
         let (mut yes, mut inside_all) = (0, 0);
         for case in 0..20_000 {

@@ -14,6 +14,20 @@ pub(super) struct Sample {
     pub w: f64,
 }
 
+/// A triangle's corners, unit normal and area, or `None` when it has no usable area (a corner
+/// out of range, a zero or non-finite area).
+#[inline]
+fn usable_face(mesh: &Mesh, tri: &[u32; 3]) -> Option<([DVec3; 3], DVec3, f64)> {
+    if tri.iter().any(|&v| v as usize >= mesh.positions.len()) {
+        return None;
+    }
+    let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
+    let cr = (b - a).cross(c - a);
+    let len = cr.length();
+    let area = 0.5 * len;
+    (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
+}
+
 /// Samples the surface of `mesh`. With at most `max_samples` usable triangles every triangle
 /// gives its centroid, weighted by its area. Otherwise `max_samples` points are drawn by
 /// systematic sampling of the cumulative area (the k-th at area `(k + ½)·A/N`), each placed
@@ -25,18 +39,7 @@ pub(super) struct Sample {
 /// triangle, summed in place over the areas (0 for an unusable triangle, which adds nothing
 /// to the sums and is never picked).
 pub(super) fn sample_surface(mesh: &Mesh, max_samples: usize) -> Vec<Sample> {
-    let n_pos = mesh.positions.len();
-    // A triangle's corners, unit normal and area, or `None` when it has no usable area.
-    let face = |tri: &[u32; 3]| -> Option<([DVec3; 3], DVec3, f64)> {
-        if tri.iter().any(|&v| v as usize >= n_pos) {
-            return None;
-        }
-        let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
-        let cr = (b - a).cross(c - a);
-        let len = cr.length();
-        let area = 0.5 * len;
-        (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
-    };
+    let face = |tri: &[u32; 3]| usable_face(mesh, tri);
     // The centroid sample of a triangle; weight 0 (dropped below) when it has no usable area.
     let centroid = |tri: &[u32; 3]| match face(tri) {
         Some(([a, b, c], n, w)) => Sample {
@@ -176,17 +179,7 @@ mod tests {
     /// The subsample as first written: the usable triangles' own cumulative area, searched
     /// per sample (one sequential loop).
     fn reference(mesh: &Mesh, max_samples: usize) -> Vec<Sample> {
-        let n_pos = mesh.positions.len();
-        let face = |tri: &[u32; 3]| -> Option<([DVec3; 3], DVec3, f64)> {
-            if tri.iter().any(|&v| v as usize >= n_pos) {
-                return None;
-            }
-            let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
-            let cr = (b - a).cross(c - a);
-            let len = cr.length();
-            let area = 0.5 * len;
-            (area.is_finite() && area > 0.0).then(|| ([a, b, c], cr / len, area))
-        };
+        let face = |tri: &[u32; 3]| usable_face(mesh, tri);
         let usable: Vec<(usize, f64)> = (0..mesh.triangles.len())
             .filter_map(|t| face(&mesh.triangles[t]).map(|f| (t, f.2)))
             .collect();

@@ -293,6 +293,25 @@ enum Filed {
     },
 }
 
+impl Filed {
+    /// The chunk's crossed triangles, in order.
+    fn crossed(&self) -> &[u32] {
+        match self {
+            Filed::Lists { crossed, .. } => crossed,
+            Filed::Run { .. } => &[],
+        }
+    }
+
+    /// How many entries the chunk files in piece `k`.
+    fn count_in(&self, k: usize) -> usize {
+        match self {
+            Filed::Lists { lists, .. } => lists[k].len(),
+            Filed::Run { piece, tris } if *piece == k => tris.len(),
+            Filed::Run { .. } => 0,
+        }
+    }
+}
+
 /// [`cut_core`] of `aligned` at the final cuts `cuts`, a subset of the planes of a finer cut
 /// whose classification is known: per chunk of `chunk` triangles (in order), `labels[c][i]`
 /// is the piece of the finer cut that triangle `c · chunk + i` lies in whole, or `u8::MAX`
@@ -372,14 +391,7 @@ fn cut_from_lists<'a>(aligned: &'a Mesh, h: &[f64], tol: f64, chunks: Vec<Filed>
     let z_of = |t: usize| aligned.triangles[t].map(|v| aligned.positions[v as usize].z);
     // The crossed triangles, split in order (as the sequential pass splits them): their
     // pieces in `parts`, and for each (crossed triangle, piece) the range of them.
-    let crossed: Vec<u32> = chunks
-        .iter()
-        .flat_map(|f| match f {
-            Filed::Lists { crossed, .. } => &crossed[..],
-            Filed::Run { .. } => &[],
-        })
-        .copied()
-        .collect();
+    let crossed: Vec<u32> = chunks.iter().flat_map(Filed::crossed).copied().collect();
     let mut splitter = Splitter::new(aligned);
     let mut parts: Vec<[u32; 3]> = Vec::new();
     let mut ranges: Vec<(u32, u32, usize, usize)> = Vec::new();
@@ -395,19 +407,7 @@ fn cut_from_lists<'a>(aligned: &'a Mesh, h: &[f64], tol: f64, chunks: Vec<Filed>
     let pieces: Vec<CutPiece> = (0..n_pieces)
         .into_par_iter()
         .map(|k| {
-            let len: usize = chunks
-                .iter()
-                .map(|f| match f {
-                    Filed::Lists { lists, .. } => lists[k].len(),
-                    Filed::Run { piece, tris } => {
-                        if *piece == k {
-                            tris.len()
-                        } else {
-                            0
-                        }
-                    }
-                })
-                .sum();
+            let len: usize = chunks.iter().map(|f| f.count_in(k)).sum();
             let mut piece = CutPiece {
                 tris: Vec::with_capacity(len),
                 mats: Vec::with_capacity(len),

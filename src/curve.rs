@@ -1,8 +1,8 @@
 //! Stage 4: the gradient curve (Sobel |Gx| summed per row inside the silhouette).
 //!
 //! For each of the four side views, the luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B`
-//! (Rec. 709 weights on the 0..255 values) is differentiated horizontally with the Sobel
-//! operator
+//! (Rec. 709 weights on the 0..255 scale, of the surface colour before it is rounded to the
+//! view's bytes: [`View::luma`]) is differentiated horizontally with the Sobel operator
 //!
 //! ```text
 //! Gx(x, y) = [Y(x+1, y−1) + 2 Y(x+1, y) + Y(x+1, y+1)] − [Y(x−1, y−1) + 2 Y(x−1, y) + Y(x−1, y+1)]
@@ -88,14 +88,6 @@ pub struct RowGradient {
     pub interior: usize,
     /// Does the pot cover any pixel of this row?
     pub covered: bool,
-}
-
-/// The luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B` of an 8-bit colour, in f32 (the one
-/// expression both the RGBA path and the side views' own shading use, so they agree bit for
-/// bit).
-#[inline(always)]
-pub(crate) fn luma(r: u8, g: u8, b: u8) -> f32 {
-    0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32
 }
 
 /// Σ |Gx| over the interior pixels of the middle row of three (`up`, `mid`, `down`: the
@@ -188,28 +180,19 @@ pub fn gradient_curve_of_rows(g: &SideGradients) -> GradientCurve {
 /// Rows per band of [`view_row_gradients`] (the unit of parallel work).
 const BAND_ROWS: usize = 32;
 
-/// Per image row of one view, Σ |Gx| over its interior pixels. Rows are done in bands of
-/// [`BAND_ROWS`] in parallel; a band converts to luminance only the rows it reads (its own and
-/// one either side) into a buffer its thread reuses, so no image-sized array is made.
+/// Per image row of one view, Σ |Gx| of its luminance ([`View::luma`]) over its interior
+/// pixels. Rows are done in bands of [`BAND_ROWS`] in parallel.
 pub(crate) fn view_row_gradients(view: &View) -> Vec<RowGradient> {
     let (w, h) = (view.width as usize, view.height as usize);
     let mut rows = vec![RowGradient::default(); h];
-    if view.mask.len() < w * h || view.rgba.len() < w * h * 4 || w == 0 {
+    if view.mask.len() < w * h || view.luma.len() < w * h || w == 0 {
         return rows;
     }
-    let (rgba, mask) = (&view.rgba, &view.mask);
+    let (luma, mask) = (&view.luma, &view.mask);
     rows.par_chunks_mut(BAND_ROWS).enumerate().for_each_init(
-        || (Vec::new(), Vec::with_capacity(w), Vec::with_capacity(w)),
-        |(luma, column, inside), (b, band)| {
+        || (Vec::with_capacity(w), Vec::with_capacity(w)),
+        |(column, inside), (b, band)| {
             let y0 = b * BAND_ROWS;
-            // Luminance of rows first..=last, the band and its neighbours inside the image.
-            let (first, last) = (y0.saturating_sub(1), (y0 + band.len()).min(h - 1));
-            luma.clear();
-            luma.extend(
-                rgba[first * w * 4..(last + 1) * w * 4]
-                    .chunks_exact(4)
-                    .map(|p| self::luma(p[0], p[1], p[2])),
-            );
             for (k, row) in band.iter_mut().enumerate() {
                 let y = y0 + k;
                 let covered = mask[y * w..(y + 1) * w].contains(&true);
@@ -220,9 +203,8 @@ pub(crate) fn view_row_gradients(view: &View) -> Vec<RowGradient> {
                 if y == 0 || y + 1 >= h || w < 3 || !covered {
                     continue;
                 }
-                // Offsets of the rows above, at and below y: in `luma` and in `mask`.
-                let (up, mid, down) = ((y - 1 - first) * w, (y - first) * w, (y + 1 - first) * w);
-                let (mup, mmid, mdown) = ((y - 1) * w, y * w, (y + 1) * w);
+                // Offsets of the rows above, at and below y.
+                let (up, mid, down) = ((y - 1) * w, y * w, (y + 1) * w);
                 (row.sum, row.interior) = sobel_row(
                     [
                         &luma[up..up + w],
@@ -230,9 +212,9 @@ pub(crate) fn view_row_gradients(view: &View) -> Vec<RowGradient> {
                         &luma[down..down + w],
                     ],
                     [
-                        &mask[mup..mup + w],
-                        &mask[mmid..mmid + w],
-                        &mask[mdown..mdown + w],
+                        &mask[up..up + w],
+                        &mask[mid..mid + w],
+                        &mask[down..down + w],
                     ],
                     column,
                     inside,
@@ -242,6 +224,7 @@ pub(crate) fn view_row_gradients(view: &View) -> Vec<RowGradient> {
     );
     rows
 }
+
 /// Keeps the covered rows, orders them bottom to top and normalises by the maximum.
 fn finish(row_height: impl Fn(usize) -> f64, rows: &[RowGradient], raw: Vec<f64>) -> GradientCurve {
     let covered: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].covered).collect();
@@ -286,11 +269,16 @@ mod tests {
                 }
             }
         }
+        let luma = rgba
+            .chunks_exact(4)
+            .map(|p| crate::views::luma_of_unit([p[0], p[1], p[2]].map(|b| f32::from(b) / 255.0)))
+            .collect();
         View {
             azimuth_deg: 0.0,
             width: w as u32,
             height: h as u32,
             rgba,
+            luma,
             mask,
         }
     }
@@ -301,6 +289,7 @@ mod tests {
             width: w as u32,
             height: h as u32,
             rgba: vec![0; w * h * 4],
+            luma: vec![0.0; w * h],
             mask: vec![false; w * h],
         }
     }

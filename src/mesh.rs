@@ -111,6 +111,85 @@ impl Texture {
         self.bilinear_texel(fx, fy)
     }
 
+    /// The luminance of the bilinear sample at texel coordinates `(fx, fy)` (as
+    /// [`Texture::sample_texel_rgb`] takes them, wrapping at the edges) with weights `k`:
+    /// `k₀·r + k₁·g + k₂·b` of the blend of the four texels' bytes, in byte units. This is
+    /// `255 ×` the weighted sample of [`Texture::sample_texel_rgb`] in exact arithmetic, but
+    /// blends the bytes as they are (no `÷ 255` per channel) and is never rounded to a byte:
+    /// the side views' inner loop. Non-finite coordinates or an empty texture give 0.
+    #[inline(always)]
+    pub fn sample_texel_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> f32 {
+        if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
+            return 0.0;
+        }
+        let (w, h) = (self.width as usize, self.height as usize);
+        if fx >= 0.0
+            && fy >= 0.0
+            && fx < (w - 1) as f64
+            && fy < (h - 1) as f64
+            && let Some(y) = self.sample_interior_luma(fx, fy, k)
+        {
+            return y;
+        }
+        let (corners, tx, ty) = self.wrapped_corners(fx, fy);
+        let [a, b, c, d] = corners.map(|i| self.rgba.get(i..i + 4).map_or([0.0; 4], byte_values));
+        weighted(lerp_texels::<4>(a, b, c, d, tx, ty), k)
+    }
+
+    /// [`Texture::sample_texel_luma`] at texel coordinates the caller knows to be interior
+    /// (as for [`Texture::sample_interior_rgb`]): the same bits, without the tests. `None`
+    /// only when the texels are missing.
+    #[inline(always)]
+    pub fn sample_interior_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> Option<f32> {
+        // As in `sample_interior_rgb`: the casts are ⌊·⌋ and the conversions exact.
+        let (x, y) = (fx as i32, fy as i32);
+        let tx = (fx - f64::from(x)) as f32;
+        let ty = (fy - f64::from(y)) as f32;
+        let w4 = self.width as usize * 4;
+        let i = y as usize * w4 + x as usize * 4;
+        let top: &[u8; 8] = self.rgba.get(i..i + 8)?.try_into().ok()?;
+        let bottom: &[u8; 8] = self.rgba.get(i + w4..i + w4 + 8)?.try_into().ok()?;
+        let b = byte_values;
+        let c = lerp_texels::<4>(
+            b(&top[..4]),
+            b(&top[4..]),
+            b(&bottom[..4]),
+            b(&bottom[4..]),
+            tx,
+            ty,
+        );
+        Some(weighted(c, k))
+    }
+
+    /// The byte offsets of the four texels of the bilinear sample at `(fx, fy)` (finite;
+    /// the texture not empty), wrapped into the texture, in the order top left, top right,
+    /// bottom left, bottom right, and the fractions `(tx, ty)` between them.
+    fn wrapped_corners(&self, fx: f64, fy: f64) -> ([usize; 4], f32, f32) {
+        // `rounding::floor` is `f64::floor` bit for bit, without the libm call.
+        let x0 = crate::rounding::floor(fx);
+        let y0 = crate::rounding::floor(fy);
+        let tx = (fx - x0) as f32;
+        let ty = (fy - y0) as f32;
+        let wrap = |v: i64, n: i64| {
+            if (0..n).contains(&v) {
+                v
+            } else if (-n..0).contains(&v) {
+                v + n
+            } else if (n..2 * n).contains(&v) {
+                v - n
+            } else {
+                v.rem_euclid(n)
+            }
+        };
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
+        let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
+        let row = self.width as usize;
+        let at = |x: usize, y: usize| (y * row + x) * 4;
+        ([at(xa, ya), at(xb, ya), at(xa, yb), at(xb, yb)], tx, ty)
+    }
+
     /// [`Texture::bilinear`] at texel coordinates `(fx, fy)`.
     #[inline(always)]
     fn bilinear_texel<const N: usize>(&self, fx: f64, fy: f64) -> [f32; N] {
@@ -139,32 +218,9 @@ impl Texture {
                 return lerp(a, b, unit(&r1[..4]), unit(&r1[4..]), tx, ty);
             }
         }
-        // `rounding::floor` is `f64::floor` bit for bit, without the libm call.
-        let x0 = crate::rounding::floor(fx);
-        let y0 = crate::rounding::floor(fy);
-        let tx = (fx - x0) as f32;
-        let ty = (fy - y0) as f32;
-        let wrap = |v: i64, n: i64| {
-            if (0..n).contains(&v) {
-                v
-            } else if (-n..0).contains(&v) {
-                v + n
-            } else if (n..2 * n).contains(&v) {
-                v - n
-            } else {
-                v.rem_euclid(n)
-            }
-        };
-        let (w, h) = (self.width as i64, self.height as i64);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
-        let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
-        let row = self.width as usize;
-        let texel = |x: usize, y: usize| -> [f32; N] {
-            let i = (y * row + x) * 4;
-            self.rgba.get(i..i + 4).map_or([0.0; N], unit)
-        };
-        let (a, b, c, d) = (texel(xa, ya), texel(xb, ya), texel(xa, yb), texel(xb, yb));
+        let ([a, b, c, d], tx, ty) = self.wrapped_corners(fx, fy);
+        let texel = |i: usize| -> [f32; N] { self.rgba.get(i..i + 4).map_or([0.0; N], unit) };
+        let (a, b, c, d) = (texel(a), texel(b), texel(c), texel(d));
         lerp(a, b, c, d, tx, ty)
     }
 }
@@ -188,6 +244,19 @@ fn lerp_texels<const N: usize>(
         out[k] = top + (bottom - top) * ty;
     }
     out
+}
+
+/// The first four bytes of `p` as floats (byte units: the four channels side by side, which
+/// the compiler converts in one vector).
+#[inline(always)]
+fn byte_values(p: &[u8]) -> [f32; 4] {
+    std::array::from_fn(|c| f32::from(p[c]))
+}
+
+/// `k₀·c₀ + k₁·c₁ + k₂·c₂` (alpha ignored).
+#[inline(always)]
+fn weighted(c: [f32; 4], k: [f32; 3]) -> f32 {
+    k[0] * c[0] + k[1] * c[1] + k[2] * c[2]
 }
 
 /// The first `N` bytes of `p` as `UNIT[byte]`.
@@ -579,6 +648,10 @@ mod tests {
                         let got = t.sample_interior_rgb(fx, fy).map(|c| c.map(f32::to_bits));
                         let want = t.sample_texel_rgb(fx, fy).map(f32::to_bits);
                         assert_eq!(got, Some(want), "({fx}, {fy})");
+                        let k = [0.2, 0.7, 0.1];
+                        let got = t.sample_interior_luma(fx, fy, k).map(f32::to_bits);
+                        let want = t.sample_texel_luma(fx, fy, k).to_bits();
+                        assert_eq!(got, Some(want), "luminance at ({fx}, {fy})");
                         n += 1;
                     }
                 }
@@ -590,6 +663,48 @@ mod tests {
             ..t.clone()
         };
         assert_eq!(short.sample_interior_rgb(3.5, 2.5), None);
+        assert_eq!(short.sample_interior_luma(3.5, 2.5, [1.0; 3]), None);
+    }
+
+    /// The luminance sample is 255 × the weighted colour sample (the same blend, of the bytes
+    /// instead of the bytes ÷ 255), wrapping included, to f32 rounding; bad input gives 0.
+    #[test]
+    fn luminance_sample_is_the_weighted_colour_sample() {
+        let (w, h) = (6u32, 4u32);
+        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 53 % 256) as u8).collect();
+        let t = Texture {
+            width: w,
+            height: h,
+            rgba,
+            source: "test".into(),
+        };
+        let k = [0.2126, 0.7152, 0.0722];
+        for i in -30..=90 {
+            for j in -20..=60 {
+                let (fx, fy) = (i as f64 * 0.0937, j as f64 * 0.0911);
+                let c = t.sample_texel_rgb(fx, fy);
+                let want = 255.0 * (k[0] * c[0] + k[1] * c[1] + k[2] * c[2]);
+                let got = t.sample_texel_luma(fx, fy, k);
+                assert!((got - want).abs() < 1e-3, "({fx}, {fy}): {got} vs {want}");
+            }
+        }
+        // A texel centre is the texel's own luminance, exactly: 0.2·10 + 0.5·20 + 0.25·40.
+        let one = Texture {
+            width: 2,
+            height: 2,
+            rgba: [10, 20, 40, 255].repeat(4),
+            source: "test".into(),
+        };
+        assert_eq!(one.sample_texel_luma(0.0, 0.0, [0.2, 0.5, 0.25]), 22.0);
+        assert_eq!(one.sample_texel_luma(-3.0, 7.0, [0.2, 0.5, 0.25]), 22.0);
+        assert_eq!(t.sample_texel_luma(f64::NAN, 1.0, k), 0.0);
+        let empty = Texture {
+            width: 0,
+            height: 0,
+            rgba: Vec::new(),
+            source: "test".into(),
+        };
+        assert_eq!(empty.sample_texel_luma(0.5, 0.5, k), 0.0);
     }
 
     #[test]

@@ -64,6 +64,10 @@ pub struct View {
     /// RGBA8, row 0 at the TOP of the image (highest h). Covered pixels are opaque (alpha 255,
     /// whatever the texture's alpha); uncovered ones are transparent black.
     pub rgba: Vec<u8>,
+    /// The luminance the gradient curve differentiates, per pixel (0 where uncovered): that of
+    /// the surface colour before it is rounded to the bytes of `rgba` (`luma_of_unit`; for a
+    /// texture, of the texels blended, see [`Texture::sample_texel_luma`]), in byte units.
+    pub luma: Vec<f32>,
     /// True where a pot triangle covers the pixel.
     pub mask: Vec<bool>,
 }
@@ -112,8 +116,8 @@ impl SideGradients {
 /// luminance of one view at a time into a buffer its thread reuses and sums `|Gx|` over its
 /// rows whose neighbours are in the strip; the first and last row of a strip need a row of
 /// the strip beside it, so every strip keeps its first two and last two rows (luminance and
-/// mask) and those rows are summed once all strips are done. The luminance is that of the
-/// RGBA path's bytes (each channel rounded to 8 bits first) and every sum has the same terms
+/// mask) and those rows are summed once all strips are done. The luminance is the RGBA
+/// path's ([`View::luma`], the same `Paint::luma`) and every sum has the same terms
 /// in the same order, so [`crate::curve::gradient_curve_of_rows`] of the result equals
 /// [`crate::curve::gradient_curve`] of the rendered views bit for bit.
 pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
@@ -283,19 +287,16 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
     if w > 0 {
         let strip = STRIP_ROWS * w;
         front
-            .rgba
-            .par_chunks_mut(strip * 4)
-            .zip(front.mask.par_chunks_mut(strip))
-            .zip(back.rgba.par_chunks_mut(strip * 4))
-            .zip(back.mask.par_chunks_mut(strip))
+            .strips(strip)
+            .zip(back.strips(strip))
             .zip(bins.par_iter())
             .enumerate()
             .for_each_init(
                 StripBuffers::default,
-                |buffers, (s, ((((f_rgba, f_mask), b_rgba), b_mask), bin))| {
+                |buffers, (s, ((mut f, mut b), bin))| {
                     let strip = StripFrame {
                         row0: s * STRIP_ROWS,
-                        rows: f_mask.len() / w,
+                        rows: f.mask.len() / w,
                         w,
                         h,
                     };
@@ -306,8 +307,8 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
                         tris,
                         ..
                     } = buffers;
-                    shade_strip(tris, near_hit, &strip, false, f_rgba, f_mask);
-                    shade_strip(tris, far_hit, &strip, true, b_rgba, b_mask);
+                    shade_strip(tris, near_hit, &strip, false, &mut f);
+                    shade_strip(tris, far_hit, &strip, true, &mut b);
                 },
             );
     }
@@ -504,6 +505,7 @@ struct Image {
     w: usize,
     h: usize,
     rgba: Vec<u8>,
+    luma: Vec<f32>,
     mask: Vec<bool>,
 }
 
@@ -513,8 +515,18 @@ impl Image {
             w,
             h,
             rgba: vec![0u8; w * h * 4],
+            luma: vec![0.0; w * h],
             mask: vec![false; w * h],
         }
+    }
+
+    /// The image's pixels in strips of `pixels` (a multiple of the width).
+    fn strips(&mut self, pixels: usize) -> impl IndexedParallelIterator<Item = StripPixels<'_>> {
+        self.rgba
+            .par_chunks_mut(pixels * 4)
+            .zip(self.luma.par_chunks_mut(pixels))
+            .zip(self.mask.par_chunks_mut(pixels))
+            .map(|((rgba, luma), mask)| StripPixels { rgba, luma, mask })
     }
 
     fn into_view(self, azimuth_deg: f64) -> View {
@@ -523,6 +535,7 @@ impl Image {
             width: self.w as u32,
             height: self.h as u32,
             rgba: self.rgba,
+            luma: self.luma,
             mask: self.mask,
         }
     }
@@ -654,6 +667,10 @@ enum Paint<'a> {
         fx: [f64; 3],
         fy: [f64; 3],
         base: [f32; 3],
+        /// The luminance weights times the base colour clamped to `0..=1`, for
+        /// [`Texture::sample_texel_luma`] ([`luma_of_unit`] of texture × base, the texture's
+        /// bytes standing for `byte / 255`).
+        luma_k: [f32; 3],
         /// Every pixel of the bounding box samples interior texels ([`texel_interior`]), so
         /// [`Texture::sample_interior_rgb`] gives the sample.
         interior: bool,
@@ -689,6 +706,7 @@ impl<'a> Paint<'a> {
                     fx,
                     fy,
                     base: [base[0], base[1], base[2]],
+                    luma_k: std::array::from_fn(|c| LUMA[c] * unit(base[c])),
                     interior: texel_interior(fx, kx, ky, texture.width)
                         && texel_interior(fy, kx, ky, texture.height),
                 }
@@ -708,6 +726,7 @@ impl<'a> Paint<'a> {
                 fy,
                 base,
                 interior,
+                ..
             } => {
                 let (tx, ty) = (
                     (fx[0] + fx[2] * ky) + fx[1] * kx,
@@ -729,6 +748,52 @@ impl<'a> Paint<'a> {
             Paint::Black => [0.0; 3],
         }
     }
+
+    /// The luminance at pixel offset `(kx, ky)` of triangle `s`, in byte units: for a texture,
+    /// [`Texture::sample_texel_luma`] at the texel coordinates [`Paint::rgb`] samples;
+    /// otherwise [`luma_of_unit`] of [`Paint::rgb`].
+    #[inline(always)]
+    fn luma(&self, s: &TriSetup, kx: f64, ky: f64) -> f32 {
+        match self {
+            Paint::Texture {
+                texture,
+                fx,
+                fy,
+                luma_k,
+                interior,
+                ..
+            } => {
+                let (tx, ty) = (
+                    (fx[0] + fx[2] * ky) + fx[1] * kx,
+                    (fy[0] + fy[2] * ky) + fy[1] * kx,
+                );
+                match interior.then(|| texture.sample_interior_luma(tx, ty, *luma_k)) {
+                    Some(Some(y)) => y,
+                    _ => texture.sample_texel_luma(tx, ty, *luma_k),
+                }
+            }
+            other => luma_of_unit(other.rgb(s, kx, ky)),
+        }
+    }
+}
+
+/// The Rec. 709 luminance weights of red, green and blue ([`crate::curve`]).
+const LUMA: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+/// `v` clamped to `0..=1`, NaN taken as 0.
+#[inline(always)]
+fn unit(v: f32) -> f32 {
+    // `max` returns the other argument for a NaN (`clamp` would keep it).
+    #[allow(clippy::manual_clamp)]
+    v.max(0.0).min(1.0)
+}
+
+/// The luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B` of a colour in `0..1` (each channel
+/// clamped to `0..=1` first, NaN taken as 0), in byte units (`0..=255`): the colour before
+/// it is rounded to bytes, so the gradient curve sees no 8-bit steps.
+#[inline(always)]
+pub(crate) fn luma_of_unit(c: [f32; 3]) -> f32 {
+    (LUMA[0] * 255.0) * unit(c[0]) + (LUMA[1] * 255.0) * unit(c[1]) + (LUMA[2] * 255.0) * unit(c[2])
 }
 
 /// Whether the texel coordinate `f(kx, ky) = (f[0] + f[2]·ky) + f[1]·kx`, as [`Paint::rgb`]
@@ -843,16 +908,23 @@ fn rasterise_strip<'a>(
     }
 }
 
+/// One view's pixels of a strip, being shaded.
+struct StripPixels<'a> {
+    rgba: &'a mut [u8],
+    luma: &'a mut [f32],
+    mask: &'a mut [bool],
+}
+
 /// Shades one view of the strip from its z-buffer `hit` (indices into `tris`): each covered
 /// pixel gets the surface colour at the barycentrics of its centre (clamped to the triangle),
-/// opaque; `mirrored` writes pass column `x` to column `w − 1 − x` (the back view).
+/// opaque, and its luminance ([`Paint::luma`]); `mirrored` writes pass column `x` to column
+/// `w − 1 − x` (the back view).
 fn shade_strip(
     tris: &[TriSetup],
     hit: &[u32],
     strip: &StripFrame,
     mirrored: bool,
-    rgba: &mut [u8],
-    mask: &mut [bool],
+    out: &mut StripPixels,
 ) {
     let w = strip.w;
     for (r, row) in hit.chunks_exact(w).enumerate() {
@@ -867,17 +939,18 @@ fn shade_strip(
             let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
             // Alpha is not kept, so only the colour channels are sampled.
             let c = s.paint.rgb(s, kx, ky);
-            let out = r * w + if mirrored { w - 1 - x } else { x };
+            let i = r * w + if mirrored { w - 1 - x } else { x };
             let [r, g, b, _] = unit_to_bytes([c[0], c[1], c[2], 0.0]);
-            rgba[out * 4..out * 4 + 4].copy_from_slice(&[r, g, b, 255]);
-            mask[out] = true;
+            out.rgba[i * 4..i * 4 + 4].copy_from_slice(&[r, g, b, 255]);
+            out.luma[i] = s.paint.luma(s, kx, ky);
+            out.mask[i] = true;
         }
     }
 }
 
-/// [`shade_strip`] to luminance: each covered pixel gets the luminance
-/// ([`crate::curve`]'s weights) of the bytes [`shade_strip`] would write, uncovered ones 0;
-/// `luma` and `mask` are resized to the strip (`rows × w`, the back view mirrored).
+/// [`shade_strip`]'s luminance and mask alone (no colour): each covered pixel gets
+/// [`Paint::luma`], uncovered ones 0; `luma` and `mask` are resized to the strip (`rows × w`,
+/// the back view mirrored).
 fn shade_strip_luma(
     tris: &[TriSetup],
     hit: &[u32],
@@ -899,10 +972,8 @@ fn shade_strip_luma(
             };
             // As in `shade_strip`: offsets within the image, exact through u32.
             let (kx, ky) = ((x - s.x0) as u32 as f64, (y - s.y0) as u32 as f64);
-            let c = s.paint.rgb(s, kx, ky);
             let out = r * w + if mirrored { w - 1 - x } else { x };
-            let [r, g, b, _] = unit_to_bytes([c[0], c[1], c[2], 0.0]);
-            luma[out] = crate::curve::luma(r, g, b);
+            luma[out] = s.paint.luma(s, kx, ky);
             mask[out] = true;
         }
     }
@@ -1263,6 +1334,42 @@ mod tests {
                     assert!(a.raw_max > 0.0, "{name} at {px} px has no gradient");
                 }
             }
+        }
+    }
+
+    /// The luminance the curve differentiates is that of the colour before its rounding to
+    /// the view's bytes: within half a byte step of the bytes' own luminance (the weights sum
+    /// to 1), 0 where uncovered, and not the bytes' luminance everywhere (it is not rounded).
+    #[test]
+    fn luminance_is_the_colour_before_rounding() {
+        let paint = |phi: f64, h: f64| [(phi * 40.0) as u8, (h * 3.0) as u8, 255 - (h * 2.0) as u8];
+        let pot = cylinder(20.0, 40.0, 96, &paint);
+        let soup = random_soup(40);
+        for (name, mesh) in [("textured", &pot), ("vertex colours", &soup)] {
+            let sv = render_side_views(mesh, 120);
+            let (mut covered, mut unrounded) = (0, 0);
+            for v in &sv.views {
+                for (i, (&m, &y)) in v.mask.iter().zip(&v.luma).enumerate() {
+                    let [r, g, b, _] = pixel(v, i % v.width as usize, i / v.width as usize);
+                    let bytes = 0.2126 * r as f32 + 0.7152 * g as f32 + 0.0722 * b as f32;
+                    if !m {
+                        assert_eq!(y, 0.0, "{name}: uncovered pixel {i}");
+                        continue;
+                    }
+                    covered += 1;
+                    assert!(
+                        (y - bytes).abs() <= 0.5 + 1e-3,
+                        "{name} {i}: {y} vs {bytes}"
+                    );
+                    unrounded += usize::from((y - bytes).abs() > 1e-3);
+                }
+            }
+            // (The soup's triangles are one colour each, of whole bytes.)
+            let blended = if name == "textured" { covered / 4 } else { 0 };
+            assert!(
+                covered > 1000 && unrounded >= blended,
+                "{name}: {unrounded} of {covered}"
+            );
         }
     }
 

@@ -33,6 +33,7 @@ use crate::rounding::unit_to_bytes;
 use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::hint::select_unpredictable;
 
 /// Empty pixels kept above and below the pot (and left and right of it), in pixels.
 pub const MARGIN: u32 = 3;
@@ -895,13 +896,20 @@ fn rasterise_strip<'a>(
                 let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
                 // Selects rather than branches: whether a bounding-box pixel is inside, and
                 // which of two walls is nearer, are coin tosses pixel by pixel, and a
-                // mispredicted branch costs more than the stores.
+                // mispredicted branch costs more than the stores. A plain `if` is turned
+                // back into branches by the compiler, and so is `select_unpredictable` of
+                // two floats on this target (no conditional move between float registers):
+                // the depths are selected as bits, with integer conditional moves (one
+                // thread's views of the 87.6k vase: 88 → 78 ms of CPU).
                 let nearer = inside & (z > *n);
                 let farther = inside & (z < *f);
-                *n = if nearer { z } else { *n };
-                *nh = if nearer { index } else { *nh };
-                *f = if farther { z } else { *f };
-                *fh = if farther { index } else { *fh };
+                let pick = |c: bool, a: f64, b: f64| {
+                    f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
+                };
+                *n = pick(nearer, z, *n);
+                *nh = select_unpredictable(nearer, index, *nh);
+                *f = pick(farther, z, *f);
+                *fh = select_unpredictable(farther, index, *fh);
                 kf += 1.0;
             }
         }

@@ -345,9 +345,21 @@ impl TriTerms {
     /// The terms of the triangle `a, b, c`.
     #[inline]
     pub fn of(a: DVec3, b: DVec3, c: DVec3) -> TriTerms {
+        TriTerms::with_radii(a, b, c, [a, b, c].map(|p| p.truncate().length()))
+    }
+
+    /// [`TriTerms::of`] with the corners' distances from the axis given (`r[k] =
+    /// |corner k|` in xy, as `of` computes them): the same terms, for a caller that works out
+    /// each vertex's radius once for all the triangles sharing it.
+    #[inline]
+    pub fn with_radii(a: DVec3, b: DVec3, c: DVec3, r: [f64; 3]) -> TriTerms {
         let n = (b - a).cross(c - a);
         let area = 0.5 * n.length();
-        let hr = [a, b, c].map(|p| DVec2::new(p.z, p.truncate().length()));
+        let hr = [
+            DVec2::new(a.z, r[0]),
+            DVec2::new(b.z, r[1]),
+            DVec2::new(c.z, r[2]),
+        ];
         let radial = ((a + b + c) / 3.0).truncate().normalize_or_zero();
         TriTerms {
             hr,

@@ -111,29 +111,16 @@ impl Texture {
         self.bilinear_texel(fx, fy)
     }
 
-    /// The luminance of the bilinear sample at texel coordinates `(fx, fy)` (as
-    /// [`Texture::sample_texel_rgb`] takes them, wrapping at the edges) with weights `k`:
-    /// `k₀·r + k₁·g + k₂·b` of the blend of the four texels' bytes, in byte units. This is
-    /// `255 ×` the weighted sample of [`Texture::sample_texel_rgb`] in exact arithmetic, but
-    /// blends the bytes as they are (no `÷ 255` per channel) and is never rounded to a byte:
-    /// the side views' inner loop. Non-finite coordinates or an empty texture give 0.
+    /// The luminance of the texture at texel coordinates `(fx, fy)` (as
+    /// [`Texture::sample_texel_rgb`] takes them, wrapping at the edges) with weights `k`: the
+    /// bilinear blend of the four texels' luminances `k₀·r + k₁·g + k₂·b` (their bytes, so
+    /// in byte units, and never rounded). The same number in exact arithmetic as `255 ×` the
+    /// weighted colour sample, and what a [`LumaPlane`] of the texture gives bit for bit.
+    /// Non-finite coordinates or an empty texture give 0.
     #[inline(always)]
     pub fn sample_texel_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> f32 {
-        if !fx.is_finite() || !fy.is_finite() || self.width == 0 || self.height == 0 {
-            return 0.0;
-        }
-        let (w, h) = (self.width as usize, self.height as usize);
-        if fx >= 0.0
-            && fy >= 0.0
-            && fx < (w - 1) as f64
-            && fy < (h - 1) as f64
-            && let Some(y) = self.sample_interior_luma(fx, fy, k)
-        {
-            return y;
-        }
-        let (corners, tx, ty) = self.wrapped_corners(fx, fy);
-        let [a, b, c, d] = corners.map(|i| self.rgba.get(i..i + 4).map_or([0.0; 4], byte_values));
-        weighted(lerp_texels::<4>(a, b, c, d, tx, ty), k)
+        let texel = |i: usize| self.rgba.get(4 * i..4 * i + 3).map(|p| texel_luma(p, k));
+        luma_sample(self.width, self.height, fx, fy, texel)
     }
 
     /// [`Texture::sample_texel_luma`] at texel coordinates the caller knows to be interior
@@ -141,53 +128,8 @@ impl Texture {
     /// only when the texels are missing.
     #[inline(always)]
     pub fn sample_interior_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> Option<f32> {
-        // As in `sample_interior_rgb`: the casts are ⌊·⌋ and the conversions exact.
-        let (x, y) = (fx as i32, fy as i32);
-        let tx = (fx - f64::from(x)) as f32;
-        let ty = (fy - f64::from(y)) as f32;
-        let w4 = self.width as usize * 4;
-        let i = y as usize * w4 + x as usize * 4;
-        let top: &[u8; 8] = self.rgba.get(i..i + 8)?.try_into().ok()?;
-        let bottom: &[u8; 8] = self.rgba.get(i + w4..i + w4 + 8)?.try_into().ok()?;
-        let b = byte_values;
-        let c = lerp_texels::<4>(
-            b(&top[..4]),
-            b(&top[4..]),
-            b(&bottom[..4]),
-            b(&bottom[4..]),
-            tx,
-            ty,
-        );
-        Some(weighted(c, k))
-    }
-
-    /// The byte offsets of the four texels of the bilinear sample at `(fx, fy)` (finite;
-    /// the texture not empty), wrapped into the texture, in the order top left, top right,
-    /// bottom left, bottom right, and the fractions `(tx, ty)` between them.
-    fn wrapped_corners(&self, fx: f64, fy: f64) -> ([usize; 4], f32, f32) {
-        // `rounding::floor` is `f64::floor` bit for bit, without the libm call.
-        let x0 = crate::rounding::floor(fx);
-        let y0 = crate::rounding::floor(fy);
-        let tx = (fx - x0) as f32;
-        let ty = (fy - y0) as f32;
-        let wrap = |v: i64, n: i64| {
-            if (0..n).contains(&v) {
-                v
-            } else if (-n..0).contains(&v) {
-                v + n
-            } else if (n..2 * n).contains(&v) {
-                v - n
-            } else {
-                v.rem_euclid(n)
-            }
-        };
-        let (w, h) = (self.width as i64, self.height as i64);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
-        let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
-        let row = self.width as usize;
-        let at = |x: usize, y: usize| (y * row + x) * 4;
-        ([at(xa, ya), at(xb, ya), at(xa, yb), at(xb, yb)], tx, ty)
+        let texel = |i: usize| self.rgba.get(4 * i..4 * i + 3).map(|p| texel_luma(p, k));
+        interior_luma(self.width, fx, fy, texel)
     }
 
     /// [`Texture::bilinear`] at texel coordinates `(fx, fy)`.
@@ -218,10 +160,139 @@ impl Texture {
                 return lerp(a, b, unit(&r1[..4]), unit(&r1[4..]), tx, ty);
             }
         }
-        let ([a, b, c, d], tx, ty) = self.wrapped_corners(fx, fy);
-        let texel = |i: usize| -> [f32; N] { self.rgba.get(i..i + 4).map_or([0.0; N], unit) };
+        let ([a, b, c, d], tx, ty) = wrapped_corners(self.width, self.height, fx, fy);
+        let texel =
+            |i: usize| -> [f32; N] { self.rgba.get(4 * i..4 * i + 4).map_or([0.0; N], unit) };
         let (a, b, c, d) = (texel(a), texel(b), texel(c), texel(d));
         lerp(a, b, c, d, tx, ty)
+    }
+}
+
+/// The indices (row-major) of the four texels of the bilinear sample at texel coordinates
+/// `(fx, fy)` (finite) of a `width × height` texture (not empty), wrapped into it, in the
+/// order top left, top right, bottom left, bottom right, and the fractions `(tx, ty)`
+/// between them.
+fn wrapped_corners(width: u32, height: u32, fx: f64, fy: f64) -> ([usize; 4], f32, f32) {
+    // `rounding::floor` is `f64::floor` bit for bit, without the libm call.
+    let x0 = crate::rounding::floor(fx);
+    let y0 = crate::rounding::floor(fy);
+    let tx = (fx - x0) as f32;
+    let ty = (fy - y0) as f32;
+    let wrap = |v: i64, n: i64| {
+        if (0..n).contains(&v) {
+            v
+        } else if (-n..0).contains(&v) {
+            v + n
+        } else if (n..2 * n).contains(&v) {
+            v - n
+        } else {
+            v.rem_euclid(n)
+        }
+    };
+    let (w, h) = (i64::from(width), i64::from(height));
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let (xa, xb) = (wrap(x0, w) as usize, wrap(x0 + 1, w) as usize);
+    let (ya, yb) = (wrap(y0, h) as usize, wrap(y0 + 1, h) as usize);
+    let row = width as usize;
+    let at = |x: usize, y: usize| y * row + x;
+    ([at(xa, ya), at(xb, ya), at(xa, yb), at(xb, yb)], tx, ty)
+}
+
+/// The luminance sample at texel coordinates `(fx, fy)` of a `width × height` texture whose
+/// texel `i` (row-major) has luminance `texel(i)` (None: missing, taken as 0): the bilinear
+/// blend, wrapping at the edges; [`interior_luma`] when the four texels are inside. Non-finite
+/// coordinates or an empty texture give 0.
+#[inline(always)]
+fn luma_sample(
+    width: u32,
+    height: u32,
+    fx: f64,
+    fy: f64,
+    texel: impl Fn(usize) -> Option<f32>,
+) -> f32 {
+    if !fx.is_finite() || !fy.is_finite() || width == 0 || height == 0 {
+        return 0.0;
+    }
+    let (w, h) = (width as usize, height as usize);
+    if fx >= 0.0
+        && fy >= 0.0
+        && fx < (w - 1) as f64
+        && fy < (h - 1) as f64
+        && let Some(y) = interior_luma(width, fx, fy, &texel)
+    {
+        return y;
+    }
+    let (corners, tx, ty) = wrapped_corners(width, height, fx, fy);
+    let [a, b, c, d] = corners.map(|i| [texel(i).unwrap_or(0.0)]);
+    lerp_texels::<1>(a, b, c, d, tx, ty)[0]
+}
+
+/// [`luma_sample`] at interior coordinates, `0 ≤ fx < width − 1` and `0 ≤ fy < height − 1`:
+/// the same bits without the tests (so the truncating casts are ⌊·⌋ and the conversions
+/// exact); None when a texel is missing.
+#[inline(always)]
+fn interior_luma(
+    width: u32,
+    fx: f64,
+    fy: f64,
+    texel: impl Fn(usize) -> Option<f32>,
+) -> Option<f32> {
+    let (x, y) = (fx as i32, fy as i32);
+    let tx = (fx - f64::from(x)) as f32;
+    let ty = (fy - f64::from(y)) as f32;
+    let w = width as usize;
+    let i = y as usize * w + x as usize;
+    let [a, b, c, d] = [texel(i)?, texel(i + 1)?, texel(i + w)?, texel(i + w + 1)?];
+    Some(lerp_texels::<1>([a], [b], [c], [d], tx, ty)[0])
+}
+
+/// The luminance of every texel of a texture with weights `k` (`k₀·r + k₁·g + k₂·b` of its
+/// bytes, [`Texture::sample_texel_luma`]'s), kept so that a renderer sampling the texture
+/// many times reads one float per texel instead of three bytes: [`LumaPlane::sample`] is
+/// [`Texture::sample_texel_luma`] bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LumaPlane {
+    width: u32,
+    height: u32,
+    values: Vec<f32>,
+}
+
+impl LumaPlane {
+    /// The plane of `texture` with weights `k` (rows in parallel). Texels missing from a
+    /// short pixel buffer are 0, as the texture's own sampling takes them.
+    pub fn of(texture: &Texture, k: [f32; 3]) -> LumaPlane {
+        use rayon::prelude::*;
+        let n = texture.width as usize * texture.height as usize;
+        let mut values = vec![0.0f32; n];
+        values
+            .par_chunks_mut(1 << 14)
+            .enumerate()
+            .for_each(|(c, out)| {
+                let start = c << 14;
+                for (i, v) in out.iter_mut().enumerate() {
+                    let j = 4 * (start + i);
+                    *v = texture.rgba.get(j..j + 3).map_or(0.0, |p| texel_luma(p, k));
+                }
+            });
+        LumaPlane {
+            width: texture.width,
+            height: texture.height,
+            values,
+        }
+    }
+
+    /// [`Texture::sample_texel_luma`] of the plane's texture and weights, bit for bit.
+    #[inline(always)]
+    pub fn sample(&self, fx: f64, fy: f64) -> f32 {
+        luma_sample(self.width, self.height, fx, fy, |i| {
+            self.values.get(i).copied()
+        })
+    }
+
+    /// [`Texture::sample_interior_luma`] of the plane's texture and weights, bit for bit.
+    #[inline(always)]
+    pub fn sample_interior(&self, fx: f64, fy: f64) -> Option<f32> {
+        interior_luma(self.width, fx, fy, |i| self.values.get(i).copied())
     }
 }
 
@@ -246,17 +317,11 @@ fn lerp_texels<const N: usize>(
     out
 }
 
-/// The first four bytes of `p` as floats (byte units: the four channels side by side, which
-/// the compiler converts in one vector).
+/// `k₀·r + k₁·g + k₂·b` of the first three bytes of `p`: a texel's luminance in byte units,
+/// for `k` the luminance weights times the base colour.
 #[inline(always)]
-fn byte_values(p: &[u8]) -> [f32; 4] {
-    std::array::from_fn(|c| f32::from(p[c]))
-}
-
-/// `k₀·c₀ + k₁·c₁ + k₂·c₂` (alpha ignored).
-#[inline(always)]
-fn weighted(c: [f32; 4], k: [f32; 3]) -> f32 {
-    k[0] * c[0] + k[1] * c[1] + k[2] * c[2]
+fn texel_luma(p: &[u8], k: [f32; 3]) -> f32 {
+    k[0] * f32::from(p[0]) + k[1] * f32::from(p[1]) + k[2] * f32::from(p[2])
 }
 
 /// The first `N` bytes of `p` as `UNIT[byte]`.
@@ -664,6 +729,57 @@ mod tests {
         };
         assert_eq!(short.sample_interior_rgb(3.5, 2.5), None);
         assert_eq!(short.sample_interior_luma(3.5, 2.5, [1.0; 3]), None);
+    }
+
+    /// A luminance plane is the texture's luminance sampling bit for bit: at interior and
+    /// wrapped coordinates, from a short pixel buffer (missing texels 0) and when empty.
+    #[test]
+    fn luminance_plane_samples_the_texture_bit_for_bit() {
+        let (w, h) = (9u32, 5u32);
+        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 97 % 256) as u8).collect();
+        let full = Texture {
+            width: w,
+            height: h,
+            rgba,
+            source: "test".into(),
+        };
+        let short = Texture {
+            rgba: full.rgba[..70].to_vec(),
+            ..full.clone()
+        };
+        let k = [0.2126, 0.7152 * 0.8, 0.0722 * 0.5];
+        for t in [&full, &short] {
+            let plane = LumaPlane::of(t, k);
+            let mut n = 0;
+            for i in -40..=140 {
+                for j in -25..=80 {
+                    let (fx, fy) = (i as f64 * 0.0913, j as f64 * 0.0887);
+                    let want = t.sample_texel_luma(fx, fy, k);
+                    assert_eq!(
+                        plane.sample(fx, fy).to_bits(),
+                        want.to_bits(),
+                        "({fx}, {fy})"
+                    );
+                    if fx >= 0.0 && fy >= 0.0 && fx < f64::from(w - 1) && fy < f64::from(h - 1) {
+                        // (The plane has every texel, a missing one as 0: its interior
+                        // sample is the texture's full one even where the texture's own
+                        // interior sample finds texels missing.)
+                        let got = plane.sample_interior(fx, fy).map(f32::to_bits);
+                        assert_eq!(got, Some(want.to_bits()), "interior ({fx}, {fy})");
+                        n += 1;
+                    }
+                }
+            }
+            assert!(n > 3000);
+            assert_eq!(plane.sample(f64::INFINITY, 0.5), 0.0);
+        }
+        let empty = Texture {
+            width: 0,
+            height: 0,
+            rgba: Vec::new(),
+            source: "test".into(),
+        };
+        assert_eq!(LumaPlane::of(&empty, k).sample(0.5, 0.5), 0.0);
     }
 
     /// The luminance sample is 255 × the weighted colour sample (the same blend, of the bytes

@@ -425,14 +425,22 @@ pub struct Segmentation {
     pub origins: Vec<Vec<u32>>,
 }
 
-/// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order).
+/// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order),
+/// each vertex's distance from the axis worked out once (the same terms as
+/// [`TriTerms::of`]).
 fn wall_tri_terms(wall: &Mesh) -> Vec<TriTerms> {
+    let radii: Vec<f64> = wall
+        .positions
+        .par_iter()
+        .with_min_len(4096)
+        .map(|p| p.truncate().length())
+        .collect();
     wall.triangles
         .par_iter()
         .with_min_len(4096)
         .map(|t| {
             let [a, b, c] = t.map(|i| wall.positions[i as usize]);
-            TriTerms::of(a, b, c)
+            TriTerms::with_radii(a, b, c, t.map(|i| radii[i as usize]))
         })
         .collect()
 }
@@ -1172,6 +1180,8 @@ mod tests {
     fn the_raw_pass_from_chunk_terms_is_the_summed_one() {
         let (wall, _) = sample_with_triangles(SampleKind::Vase, 70_000);
         let terms = wall_tri_terms(&wall);
+        // The radii worked out per vertex give every triangle's terms as its own corners do.
+        assert_eq!(terms, TriTerms::of_mesh(&wall));
         let chunks = chunk_terms(&terms);
         assert!(chunks.len() >= 4);
         let tol = default_tolerance(&wall);

@@ -28,7 +28,7 @@
 //! allocated per pixel.
 
 use crate::curve::{RowGradient, sobel_row};
-use crate::mesh::{Mesh, Shade, Texture};
+use crate::mesh::{LumaPlane, Mesh, Shade, Texture};
 use crate::rounding::unit_to_bytes;
 use crate::rounding::{ceil_i64, floor_i64};
 use glam::DVec3;
@@ -123,9 +123,10 @@ impl SideGradients {
 /// [`crate::curve::gradient_curve`] of the rendered views bit for bit.
 pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
+    let scene = Scene::new(aligned, &frame);
     let ([v0, v180], [v90, v270]) = rayon::join(
-        || pair_gradients(aligned, &frame, Pair::Zero),
-        || pair_gradients(aligned, &frame, Pair::Ninety),
+        || pair_gradients(&scene, &frame, Pair::Zero),
+        || pair_gradients(&scene, &frame, Pair::Ninety),
     );
     SideGradients {
         views: [v0, v90, v180, v270],
@@ -144,9 +145,10 @@ pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
 /// and the two passes run in parallel.
 pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
+    let scene = Scene::new(aligned, &frame);
     let ((v0, v180), (v90, v270)) = rayon::join(
-        || render_pair(aligned, &frame, Pair::Zero),
-        || render_pair(aligned, &frame, Pair::Ninety),
+        || render_pair(&scene, &frame, Pair::Zero),
+        || render_pair(&scene, &frame, Pair::Ninety),
     );
     SideViews {
         views: vec![v0, v90, v180, v270],
@@ -273,7 +275,8 @@ impl Pair {
 /// Renders the front and the back view of `pair`. The image rows are split into strips,
 /// triangles are binned into the strips their bounding box touches, and strips are rendered
 /// in parallel.
-fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
+fn render_pair(scene: &Scene, frame: &ImageFrame, pair: Pair) -> (View, View) {
+    let mesh = scene.mesh;
     let (w, h) = (frame.width, frame.height);
     let screen: Vec<DVec3> = mesh
         .positions
@@ -301,7 +304,7 @@ fn render_pair(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> (View, View) {
                         w,
                         h,
                     };
-                    rasterise_strip(&screen, mesh, bin, &strip, buffers);
+                    rasterise_strip(&screen, scene, bin, &strip, buffers);
                     let StripBuffers {
                         near_hit,
                         far_hit,
@@ -331,7 +334,8 @@ struct StripGradients {
 
 /// The row gradients of the front and the back view of `pair` (see
 /// [`render_side_gradients`]).
-fn pair_gradients(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> [Vec<RowGradient>; 2] {
+fn pair_gradients(scene: &Scene, frame: &ImageFrame, pair: Pair) -> [Vec<RowGradient>; 2] {
+    let mesh = scene.mesh;
     let (w, h) = (frame.width, frame.height);
     if w == 0 {
         return [
@@ -356,7 +360,7 @@ fn pair_gradients(mesh: &Mesh, frame: &ImageFrame, pair: Pair) -> [Vec<RowGradie
                 w,
                 h,
             };
-            rasterise_strip(&screen, mesh, bin, &strip, buffers);
+            rasterise_strip(&screen, scene, bin, &strip, buffers);
             let StripBuffers {
                 near_hit,
                 far_hit,
@@ -672,6 +676,9 @@ enum Paint<'a> {
         /// [`Texture::sample_texel_luma`] ([`luma_of_unit`] of texture × base, the texture's
         /// bytes standing for `byte / 255`).
         luma_k: [f32; 3],
+        /// The texture's luminance with those weights, when it was worth keeping
+        /// ([`Scene::new`]): [`Paint::luma`] reads it instead of the texels, same bits.
+        plane: Option<&'a LumaPlane>,
         /// Every pixel of the bounding box samples interior texels ([`texel_interior`]), so
         /// [`Texture::sample_interior_rgb`] gives the sample.
         interior: bool,
@@ -688,7 +695,7 @@ impl<'a> Paint<'a> {
     /// pixel are `uv_c + w_a·(uv_a − uv_c) + w_b·(uv_b − uv_c)`, so they inherit the
     /// barycentrics' affine form. (At a centre inside only by the rasteriser's slack this
     /// extrapolates by at most `INSIDE_SLACK` of the triangle's texture extent.)
-    fn of(shade: Option<Shade<'a>>, s: &TriSetup) -> Self {
+    fn of(shade: Option<Shade<'a>>, s: &TriSetup, plane: Option<&'a LumaPlane>) -> Self {
         match shade {
             Some(Shade::Texture { texture, uv, base }) => {
                 let (du_a, du_b) = (uv[0] - uv[2], uv[1] - uv[2]);
@@ -707,7 +714,8 @@ impl<'a> Paint<'a> {
                     fx,
                     fy,
                     base: [base[0], base[1], base[2]],
-                    luma_k: std::array::from_fn(|c| LUMA[c] * unit(base[c])),
+                    luma_k: luma_weights(base),
+                    plane,
                     interior: texel_interior(fx, kx, ky, texture.width)
                         && texel_interior(fy, kx, ky, texture.height),
                 }
@@ -761,6 +769,7 @@ impl<'a> Paint<'a> {
                 fx,
                 fy,
                 luma_k,
+                plane,
                 interior,
                 ..
             } => {
@@ -768,9 +777,15 @@ impl<'a> Paint<'a> {
                     (fx[0] + fx[2] * ky) + fx[1] * kx,
                     (fy[0] + fy[2] * ky) + fy[1] * kx,
                 );
-                match interior.then(|| texture.sample_interior_luma(tx, ty, *luma_k)) {
-                    Some(Some(y)) => y,
-                    _ => texture.sample_texel_luma(tx, ty, *luma_k),
+                match (plane, *interior) {
+                    (Some(p), true) => p
+                        .sample_interior(tx, ty)
+                        .unwrap_or_else(|| p.sample(tx, ty)),
+                    (Some(p), false) => p.sample(tx, ty),
+                    (None, true) => texture
+                        .sample_interior_luma(tx, ty, *luma_k)
+                        .unwrap_or_else(|| texture.sample_texel_luma(tx, ty, *luma_k)),
+                    (None, false) => texture.sample_texel_luma(tx, ty, *luma_k),
                 }
             }
             other => luma_of_unit(other.rgb(s, kx, ky)),
@@ -780,6 +795,52 @@ impl<'a> Paint<'a> {
 
 /// The Rec. 709 luminance weights of red, green and blue ([`crate::curve`]).
 const LUMA: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+/// The luminance weights of a texture under base colour `base` (clamped to `0..=1`): the
+/// texture's bytes stand for `byte / 255`, so these give [`luma_of_unit`] of texture × base.
+fn luma_weights(base: [f32; 4]) -> [f32; 3] {
+    std::array::from_fn(|c| LUMA[c] * unit(base[c]))
+}
+
+/// The mesh being rendered and, per material, the luminance plane of its texture when one
+/// is worth keeping.
+struct Scene<'a> {
+    mesh: &'a Mesh,
+    planes: Vec<Option<LumaPlane>>,
+}
+
+/// A texture gets a [`LumaPlane`] when it has at most this many texels per pixel of the
+/// four views: each view pixel samples four texels, so a plane made once (one pass over the
+/// texels) is repaid when the views sample about as many pixels as it has texels. Larger
+/// textures are sampled as they are (a 4096² texture for 1024-row views would cost more to
+/// convert than it saves, and 64 MB).
+const PLANE_TEXELS_PER_PIXEL: usize = 2;
+
+impl<'a> Scene<'a> {
+    /// The scene of `mesh` rendered in `frame`: planes for the textured materials (when the
+    /// mesh has texture coordinates) whose texture is small enough
+    /// ([`PLANE_TEXELS_PER_PIXEL`]).
+    fn new(mesh: &'a Mesh, frame: &ImageFrame) -> Scene<'a> {
+        let pixels = 4 * frame.width * frame.height;
+        let planes = mesh
+            .materials
+            .iter()
+            .map(|m| {
+                let texture = m.texture.as_deref().filter(|_| !mesh.uvs.is_empty())?;
+                let texels = texture.width as usize * texture.height as usize;
+                (texels <= PLANE_TEXELS_PER_PIXEL * pixels)
+                    .then(|| LumaPlane::of(texture, luma_weights(m.base_color)))
+            })
+            .collect();
+        Scene { mesh, planes }
+    }
+
+    /// The plane of triangle `t`'s material ([`Mesh::shade`]'s material), if it has one.
+    fn plane(&self, t: usize) -> Option<&LumaPlane> {
+        let m = self.mesh.tri_material.get(t).copied().unwrap_or(0) as usize;
+        self.planes.get(m)?.as_ref()
+    }
+}
 
 /// `v` clamped to `0..=1`, NaN taken as 0.
 #[inline(always)]
@@ -839,7 +900,7 @@ struct StripBuffers<'a> {
 /// a tie.
 fn rasterise_strip<'a>(
     screen: &[DVec3],
-    mesh: &'a Mesh,
+    scene: &'a Scene,
     bin: &[u32],
     strip: &StripFrame,
     buffers: &mut StripBuffers<'a>,
@@ -862,6 +923,7 @@ fn rasterise_strip<'a>(
     far_hit.clear();
     far_hit.resize(rows * w, NO_TRIANGLE);
     tris.clear();
+    let mesh = scene.mesh;
     for &t in bin {
         let Some(mut s) =
             corners(screen, &mesh.triangles[t as usize]).and_then(|c| TriSetup::new(c, w, strip.h))
@@ -874,7 +936,7 @@ fn rasterise_strip<'a>(
             continue;
         }
         let index = tris.len() as u32;
-        s.paint = Paint::of(mesh.shade(t as usize), &s);
+        s.paint = Paint::of(mesh.shade(t as usize), &s, scene.plane(t as usize));
         tris.push(s);
         for y in first..=last {
             let ky = (y - s.y0) as f64;
@@ -1343,6 +1405,37 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The luminance planes only cache the texture's luminance: the row gradients are the
+    /// same bit for bit without them, and a texture too large for a plane gets none.
+    #[test]
+    fn luminance_planes_change_no_gradient() {
+        let paint = |phi: f64, h: f64| [(phi * 40.0) as u8, (h * 3.0) as u8, 255 - (h * 2.0) as u8];
+        let pot = cylinder(20.0, 40.0, 96, &paint);
+        let frame = ImageFrame::new(&pot, 150);
+        let with = Scene::new(&pot, &frame);
+        assert!(
+            with.planes.iter().any(Option::is_some),
+            "the test texture gets a plane"
+        );
+        let without = Scene {
+            mesh: &pot,
+            planes: vec![None; with.planes.len()],
+        };
+        for pair in [Pair::Zero, Pair::Ninety] {
+            assert_eq!(
+                pair_gradients(&with, &frame, pair),
+                pair_gradients(&without, &frame, pair)
+            );
+        }
+        let small = ImageFrame::new(&pot, 16);
+        let texels = pot.materials[0]
+            .texture
+            .as_ref()
+            .map_or(0, |t| t.width * t.height);
+        assert!(texels as usize > PLANE_TEXELS_PER_PIXEL * 4 * small.width * small.height);
+        assert!(Scene::new(&pot, &small).planes.iter().all(Option::is_none));
     }
 
     /// The luminance the curve differentiates is that of the colour before its rounding to

@@ -206,8 +206,9 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
     let stride = samples.len().div_ceil(COARSE_SAMPLES).max(1);
     let coarse: Vec<sample::Sample> = samples.iter().step_by(stride).copied().collect();
     let coarse_slices = slices.min((coarse.len() / 64).max(4));
-    // The starts are refined in parallel (and their passes' chunks too: the pool balances the
-    // four), then compared in order (the first of equals wins).
+    // The starts are refined in parallel, each start's passes in sequence (on 4,000 samples
+    // a pass is two chunks: handing them to the pool cost more than it saved), then compared
+    // in order (the first of equals wins; the passes give the same bits either way).
     let refined: Vec<spread::Refined> = starts
         .par_iter()
         .map(|(line, _)| {
@@ -221,7 +222,7 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
                     max_iter: COARSE_ITERS,
                 },
                 true,
-                true,
+                false,
             )
         })
         .collect();

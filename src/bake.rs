@@ -22,6 +22,7 @@ use crate::rounding::{ceil, floor, floor_i64};
 use crate::unroll::Fragment;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use std::hint::select_unpredictable;
 
 /// Rows per parallel work item.
 const BAND_ROWS: usize = 16;
@@ -414,7 +415,7 @@ fn centre_range(lo: f64, hi: f64, n: usize) -> Option<(usize, usize)> {
 
 /// Triangles at most this many columns wide have their row spans found by testing every
 /// column of their width ([`RasterTri::span`]); wider ones search from the edge crossings.
-const SCAN_COLS: usize = 2;
+const SCAN_COLS: usize = 12;
 
 /// What every band needs to fill pixels.
 struct Ctx<'a> {
@@ -520,7 +521,9 @@ impl Edge {
     #[inline(always)]
     fn inside(&self, row_term: f64, x: f64) -> bool {
         let e = self.value(row_term, x);
-        if self.side > 0.0 { e >= 0.0 } else { e < 0.0 }
+        // Both tests, the side picking one (no branch; NaN is outside either way).
+        let positive = self.side > 0.0;
+        (positive & (e >= 0.0)) | (!positive & (e < 0.0))
     }
 
     /// `E(p)` signed so the triangle's inside is positive, or None when `p` is outside
@@ -615,15 +618,18 @@ impl<'a> RasterTri<'a> {
     fn span(&self, ctx: &Ctx, terms: [f64; 3]) -> Option<(usize, usize)> {
         let (c0, c1) = (self.cols.0, self.cols.1.min(ctx.width - 1));
         if c1 < c0 + SCAN_COLS {
-            // A narrow triangle: every column tested (the passing ones are an interval).
-            let mut found: Option<(usize, usize)> = None;
+            // A narrow triangle: every column tested, without branches (where a row's span
+            // starts and ends is a coin toss for a branch); the passing columns are an
+            // interval, so the first and the last are its ends.
+            let [e0, e1, e2] = self.edges;
+            let (mut lo, mut hi) = (usize::MAX, 0);
             for c in c0..=c1 {
                 let x = ctx.x(c);
-                if (0..3).all(|k| self.edges[k].inside(terms[k], x)) {
-                    found = Some((found.map_or(c, |f| f.0), c));
-                }
+                let pass = e0.inside(terms[0], x) & e1.inside(terms[1], x) & e2.inside(terms[2], x);
+                lo = select_unpredictable(pass & (lo == usize::MAX), c, lo);
+                hi = select_unpredictable(pass, c, hi);
             }
-            return found;
+            return (lo != usize::MAX).then_some((lo, hi));
         }
         let (mut lo, mut hi) = (c0 as i64, c1 as i64);
         // The clamp keeps the estimate (finite, or NaN for an edge of denormal height, which

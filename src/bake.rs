@@ -205,22 +205,34 @@ pub fn texel_size(fragments: &[Fragment]) -> Option<f64> {
             .collect();
         samples.extend(part);
     }
-    weighted_median(&mut samples)
+    weighted_median(&samples)
 }
 
 /// The value at which the cumulative weight reaches half the total (`(value, weight)` pairs).
-fn weighted_median(samples: &mut [(f64, f64)]) -> Option<f64> {
-    // Stable (like `sort_by`), so ties keep their order and the sums their rounding.
-    samples.par_sort_by(|a, b| a.0.total_cmp(&b.0));
+fn weighted_median(samples: &[(f64, f64)]) -> Option<f64> {
+    // In the order of a stable sort by value (ties keep their order, so the sums keep their
+    // rounding): an unstable sort of (value key, index), which is that order and cheaper.
+    // The key is `total_cmp`'s: the bits, with the others flipped for a negative value.
+    let key = |v: f64| {
+        let b = v.to_bits() as i64;
+        (b ^ ((((b >> 63) as u64) >> 1) as i64)) as u64 ^ (1 << 63)
+    };
+    let mut order: Vec<(u64, u32)> = samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (key(s.0), i as u32))
+        .collect();
+    order.par_sort_unstable();
     let total: f64 = samples.iter().map(|s| s.1).sum();
     let mut acc = 0.0;
-    for &(value, weight) in samples.iter() {
+    for &(_, i) in &order {
+        let (value, weight) = samples[i as usize];
         acc += weight;
         if acc >= 0.5 * total {
             return Some(value);
         }
     }
-    samples.last().map(|s| s.0)
+    order.last().map(|&(_, i)| samples[i as usize].0)
 }
 
 /// The material [`Mesh::shade`] uses for triangle `t` (None: the default grey).
@@ -1503,6 +1515,52 @@ mod tests {
         let (mesh, plane) = quad(4.0, 2.0, vec![flat([1.0; 4])]);
         assert_eq!(texel_size(&[fragment(mesh, plane, rect(4.0, 2.0))]), None);
         assert_eq!(texel_size(&[]), None);
+    }
+
+    /// The weighted median is the one a stable sort by value gives (ties in their order, the
+    /// weights summed in that order), on values with many ties, of both signs and zeros.
+    #[test]
+    fn weighted_median_is_the_stable_sorts() {
+        let reference = |samples: &[(f64, f64)]| {
+            let mut s = samples.to_vec();
+            s.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let total: f64 = s.iter().map(|s| s.1).sum();
+            let mut acc = 0.0;
+            for &(v, w) in &s {
+                acc += w;
+                if acc >= 0.5 * total {
+                    return Some(v);
+                }
+            }
+            s.last().map(|s| s.0)
+        };
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for case in 0..300 {
+            let n = (next() % 400) as usize;
+            let samples: Vec<(f64, f64)> = (0..n)
+                .map(|_| {
+                    let v = match next() % 4 {
+                        0 => (next() % 5) as f64 * 0.25,
+                        1 => -((next() % 3) as f64),
+                        2 => [0.0, -0.0][(next() % 2) as usize],
+                        _ => (next() >> 11) as f64 * 1e-12,
+                    };
+                    (v, (next() % 1000) as f64 * 1e-3 + 1e-9)
+                })
+                .collect();
+            let want = reference(&samples).map(f64::to_bits);
+            assert_eq!(
+                weighted_median(&samples).map(f64::to_bits),
+                want,
+                "case {case}"
+            );
+        }
     }
 
     /// Throughput figure, not a test: `cargo test --lib bake_throughput -- --ignored --nocapture`.

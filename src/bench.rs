@@ -9,7 +9,10 @@
 //! development, layout, bake, drawing, the four files written. Then it times re-cutting (what
 //! the TUI redoes after an ε change: [`crate::pipeline::segment`] and
 //! [`crate::pipeline::unroll_all`], no bake), the median of a few runs, with and without the
-//! distortion's corner-angle and area errors. It prints one line that the parent parses.
+//! distortion's corner-angle and area errors. Last it times the in-memory pipeline alone:
+//! the model loaded again (not timed), then prepare, segment, unroll and bake with nothing
+//! else running and nothing written (the median of [`IN_MEMORY_RUNS`] runs up to 200k
+//! triangles, one above). It prints one line that the parent parses.
 //!
 //! Wall-clock figures on a shared machine depend on its load: the table's header gives the
 //! load average when the run started.
@@ -41,6 +44,10 @@ pub const DEFAULT_SIZES: [usize; 8] = [
 /// Re-cuts timed per run (the median is reported).
 const RECUT_RUNS: usize = 5;
 
+/// Runs of the in-memory pipeline alone per size up to 200k triangles (the median is
+/// reported; one run above).
+const IN_MEMORY_RUNS: usize = 3;
+
 /// The stage columns of the table, each the sum of the report's stages listed. `export` is
 /// the export's wall time (bake, drawing, the four files made and written: the OBJ is made
 /// beside the rest, so its stages overlap); `bake` and `png` are parts of it, shown alone.
@@ -71,9 +78,10 @@ pub struct Run {
     /// CPU time of all threads over the same span, ms (0 when unknown): on a loaded machine
     /// it shows the work the wall time hides.
     pub cpu_ms: f64,
-    /// The in-memory pipeline, ms: from the loaded mesh to the laid-out fragments (axis,
-    /// views, curve, cuts, segmentation, fits, development, layout) plus the bake; no file
-    /// read or written, no drawing.
+    /// The in-memory pipeline alone, ms: from the loaded mesh to the laid-out fragments
+    /// (axis, views, curve, cuts, segmentation, fits, development, layout) and their bake,
+    /// run by itself after the timed unroll (in which the bake shares the cores with the
+    /// OBJ's formatting and the profile): no file read or written, no drawing.
     pub in_memory_ms: f64,
     /// Median re-cut (segment + unroll_all), ms.
     pub recut_ms: f64,
@@ -197,6 +205,27 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
+/// The in-memory pipeline on `model` (of `n` triangles) alone, ms: loaded (not timed), then
+/// prepared, segmented, unrolled and baked as `potroll unroll` does; the median of
+/// [`IN_MEMORY_RUNS`] runs up to 200k triangles, one run above.
+fn in_memory_alone(model: &Path, params: &Params, n: usize) -> Result<f64> {
+    let runs = if n <= 200_000 { IN_MEMORY_RUNS } else { 1 };
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let (loaded, objects) = load_model_objects(model)?;
+        let (loaded, _) = select_object(loaded, &objects, None, model)?;
+        let start = Instant::now();
+        let prep = prepare(model, loaded, params)?;
+        let seg = segment(&prep, params)?;
+        let unrolled = unroll_all(&prep, &seg, params);
+        let px = crate::pipeline::bake_px_size(&prep, &unrolled, params, &mut Vec::new());
+        let baked = crate::pipeline::bake_all(&unrolled, px);
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        drop((baked, unrolled, seg, prep));
+    }
+    Ok(median(times))
+}
+
 /// Runs one size in this process (on the current rayon pool), in `dir` (which must exist):
 /// writes the vase there, unrolls it as `potroll unroll` does at default settings, re-cuts.
 pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
@@ -212,7 +241,6 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     let mut load = Timings::default();
     let (loaded, objects) = load.time("load", || load_model_objects(&model))?;
     let (loaded, _) = select_object(loaded, &objects, None, &model)?;
-    let loaded_at = start.elapsed();
     let n = loaded.mesh.triangles.len();
     let mut prep = prepare(&model, loaded, &params)?;
     prep.timings.0.splice(0..0, load.0);
@@ -241,12 +269,6 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
         .unwrap_or_default();
     let export_ms = (total - before_export).as_secs_f64() * 1e3;
     stages.push(("export".into(), export_ms));
-    let bake_ms: f64 = stages
-        .iter()
-        .filter(|(s, _)| s == "bake")
-        .map(|(_, ms)| ms)
-        .sum();
-    let in_memory_ms = (before_export - loaded_at).as_secs_f64() * 1e3 + bake_ms;
     let recut = |angles: bool| -> Result<f64> {
         let mut times = Vec::new();
         for _ in 0..RECUT_RUNS {
@@ -260,6 +282,8 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     };
     let recut_ms = recut(true)?;
     let recut_l2_ms = recut(false)?;
+    drop((prep, seg, unrolled));
+    let in_memory_ms = in_memory_alone(&model, &params, n)?;
     Ok(Run {
         triangles: n,
         threads,

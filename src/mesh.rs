@@ -690,19 +690,23 @@ mod tests {
         assert_eq!(t.sample_bilinear(DVec2::new(f64::NAN, 0.5)), [0.0; 4]);
     }
 
+    /// A `w × h` texture whose byte `k` is `k·mul mod m`.
+    fn patterned(w: u32, h: u32, mul: u32, m: u32) -> Texture {
+        Texture {
+            width: w,
+            height: h,
+            rgba: (0..w * h * 4).map(|k| (k * mul % m) as u8).collect(),
+            source: "test".into(),
+        }
+    }
+
     /// The interior sampler is the general one bit for bit wherever its precondition holds
     /// (`0 ≤ fx < w − 1`, `0 ≤ fy < h − 1`), texel centres and the last interior
     /// coordinates included, and says `None` for pixel data shorter than its size.
     #[test]
     fn interior_sampling_is_the_general_sample_bit_for_bit() {
         let (w, h) = (7u32, 5u32);
-        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 37 % 251) as u8).collect();
-        let t = Texture {
-            width: w,
-            height: h,
-            rgba,
-            source: "test".into(),
-        };
+        let t = patterned(w, h, 37, 251);
         let below = |n: u32| f64::from(n - 1).next_down();
         let mut n = 0;
         for i in 0..=120 {
@@ -736,13 +740,7 @@ mod tests {
     #[test]
     fn luminance_plane_samples_the_texture_bit_for_bit() {
         let (w, h) = (9u32, 5u32);
-        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 97 % 256) as u8).collect();
-        let full = Texture {
-            width: w,
-            height: h,
-            rgba,
-            source: "test".into(),
-        };
+        let full = patterned(w, h, 97, 256);
         let short = Texture {
             rgba: full.rgba[..70].to_vec(),
             ..full.clone()
@@ -786,14 +784,7 @@ mod tests {
     /// instead of the bytes ÷ 255), wrapping included, to f32 rounding; bad input gives 0.
     #[test]
     fn luminance_sample_is_the_weighted_colour_sample() {
-        let (w, h) = (6u32, 4u32);
-        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 53 % 256) as u8).collect();
-        let t = Texture {
-            width: w,
-            height: h,
-            rgba,
-            source: "test".into(),
-        };
+        let t = patterned(6, 4, 53, 256);
         let k = [0.2126, 0.7152, 0.0722];
         for i in -30..=90 {
             for j in -20..=60 {

@@ -737,10 +737,7 @@ impl<'a> Paint<'a> {
                 interior,
                 ..
             } => {
-                let (tx, ty) = (
-                    (fx[0] + fx[2] * ky) + fx[1] * kx,
-                    (fy[0] + fy[2] * ky) + fy[1] * kx,
-                );
+                let (tx, ty) = (affine_at(fx, kx, ky), affine_at(fy, kx, ky));
                 let c = match interior.then(|| texture.sample_interior_rgb(tx, ty)) {
                     Some(Some(c)) => c,
                     _ => texture.sample_texel_rgb(tx, ty),
@@ -773,10 +770,7 @@ impl<'a> Paint<'a> {
                 interior,
                 ..
             } => {
-                let (tx, ty) = (
-                    (fx[0] + fx[2] * ky) + fx[1] * kx,
-                    (fy[0] + fy[2] * ky) + fy[1] * kx,
-                );
+                let (tx, ty) = (affine_at(fx, kx, ky), affine_at(fy, kx, ky));
                 match (plane, *interior) {
                     (Some(p), true) => p
                         .sample_interior(tx, ty)
@@ -791,6 +785,13 @@ impl<'a> Paint<'a> {
             other => luma_of_unit(other.rgb(s, kx, ky)),
         }
     }
+}
+
+/// `(f[0] + f[2]·ky) + f[1]·kx`: a texel coordinate of [`Paint::Texture`] at pixel offset
+/// `(kx, ky)`, as every sampler of it computes it (the same bits).
+#[inline(always)]
+fn affine_at(f: &[f64; 3], kx: f64, ky: f64) -> f64 {
+    (f[0] + f[2] * ky) + f[1] * kx
 }
 
 /// The Rec. 709 luminance weights of red, green and blue ([`crate::curve`]).

@@ -46,7 +46,7 @@ const RECUT_RUNS: usize = 5;
 
 /// Runs of the in-memory pipeline alone per size up to 200k triangles (the median is
 /// reported; one run above).
-const IN_MEMORY_RUNS: usize = 3;
+const IN_MEMORY_RUNS: usize = 5;
 
 /// The stage columns of the table, each the sum of the report's stages listed. `export` is
 /// the export's wall time (bake, drawing, the four files made and written: the OBJ is made

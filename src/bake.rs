@@ -211,28 +211,24 @@ pub fn texel_size(fragments: &[Fragment]) -> Option<f64> {
 /// The value at which the cumulative weight reaches half the total (`(value, weight)` pairs).
 fn weighted_median(samples: &[(f64, f64)]) -> Option<f64> {
     // In the order of a stable sort by value (ties keep their order, so the sums keep their
-    // rounding): an unstable sort of (value key, index), which is that order and cheaper.
-    // The key is `total_cmp`'s: the bits, with the others flipped for a negative value.
-    let key = |v: f64| {
-        let b = v.to_bits() as i64;
-        (b ^ ((((b >> 63) as u64) >> 1) as i64)) as u64 ^ (1 << 63)
-    };
-    let mut order: Vec<(u64, u32)> = samples
-        .iter()
-        .enumerate()
-        .map(|(i, s)| (key(s.0), i as u32))
-        .collect();
-    order.par_sort_unstable();
+    // rounding): the indices sorted unstably by (value, index), which is that order.
+    let mut order: Vec<u32> = (0..samples.len() as u32).collect();
+    order.par_sort_unstable_by(|&a, &b| {
+        samples[a as usize]
+            .0
+            .total_cmp(&samples[b as usize].0)
+            .then(a.cmp(&b))
+    });
     let total: f64 = samples.iter().map(|s| s.1).sum();
     let mut acc = 0.0;
-    for &(_, i) in &order {
+    for &i in &order {
         let (value, weight) = samples[i as usize];
         acc += weight;
         if acc >= 0.5 * total {
             return Some(value);
         }
     }
-    order.last().map(|&(_, i)| samples[i as usize].0)
+    order.last().map(|&i| samples[i as usize].0)
 }
 
 /// The material [`Mesh::shade`] uses for triangle `t` (None: the default grey).

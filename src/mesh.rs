@@ -119,8 +119,7 @@ impl Texture {
     /// Non-finite coordinates or an empty texture give 0.
     #[inline(always)]
     pub fn sample_texel_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> f32 {
-        let texel = |i: usize| self.rgba.get(4 * i..4 * i + 3).map(|p| texel_luma(p, k));
-        luma_sample(self.width, self.height, fx, fy, texel)
+        luma_sample(self.width, self.height, fx, fy, |i| self.texel_luma(i, k))
     }
 
     /// [`Texture::sample_texel_luma`] at texel coordinates the caller knows to be interior
@@ -128,8 +127,15 @@ impl Texture {
     /// only when the texels are missing.
     #[inline(always)]
     pub fn sample_interior_luma(&self, fx: f64, fy: f64, k: [f32; 3]) -> Option<f32> {
-        let texel = |i: usize| self.rgba.get(4 * i..4 * i + 3).map(|p| texel_luma(p, k));
-        interior_luma(self.width, fx, fy, texel)
+        interior_luma(self.width, fx, fy, |i| self.texel_luma(i, k))
+    }
+
+    /// Texel `i`'s (row-major) luminance `k₀·r + k₁·g + k₂·b` of its bytes, or None when the
+    /// pixel data stops short of it.
+    #[inline(always)]
+    fn texel_luma(&self, i: usize, k: [f32; 3]) -> Option<f32> {
+        let p = self.rgba.get(4 * i..4 * i + 3)?;
+        Some(k[0] * f32::from(p[0]) + k[1] * f32::from(p[1]) + k[2] * f32::from(p[2]))
     }
 
     /// [`Texture::bilinear`] at texel coordinates `(fx, fy)`.
@@ -270,8 +276,7 @@ impl LumaPlane {
             .for_each(|(c, out)| {
                 let start = c << 14;
                 for (i, v) in out.iter_mut().enumerate() {
-                    let j = 4 * (start + i);
-                    *v = texture.rgba.get(j..j + 3).map_or(0.0, |p| texel_luma(p, k));
+                    *v = texture.texel_luma(start + i, k).unwrap_or(0.0);
                 }
             });
         LumaPlane {
@@ -315,13 +320,6 @@ fn lerp_texels<const N: usize>(
         out[k] = top + (bottom - top) * ty;
     }
     out
-}
-
-/// `k₀·r + k₁·g + k₂·b` of the first three bytes of `p`: a texel's luminance in byte units,
-/// for `k` the luminance weights times the base colour.
-#[inline(always)]
-fn texel_luma(p: &[u8], k: [f32; 3]) -> f32 {
-    k[0] * f32::from(p[0]) + k[1] * f32::from(p[1]) + k[2] * f32::from(p[2])
 }
 
 /// The first `N` bytes of `p` as `UNIT[byte]`.

@@ -15,6 +15,19 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// What `potroll` alone prints (on stderr, exit 2): the commands most runs need, and where
+/// the rest is.
+pub const SHORT_USAGE: &str = "\
+Unroll the decorations painted on 3D pottery into a flat, publishable drawing.
+
+Usage:
+  potroll unroll MODEL [-o DIR]   unroll a model into a sheet (SVG, PNG preview, JSON report)
+  potroll tui MODEL               tune the cuts in the terminal (or just: potroll MODEL)
+  potroll sample vase             write a sample pot to try them on
+
+potroll --help for all commands and options
+";
+
 /// Unroll the decorations painted on 3D pottery into a flat, publishable drawing.
 #[derive(Parser, Debug)]
 #[command(
@@ -677,6 +690,8 @@ pub fn unroll_cmd(
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "model".into());
+    // What is wrong with the file itself is the only line printed.
+    preflight(model, max_memory)?;
     say(&format!("loading {}", model.display()));
     let mut load_timing = Timings::default();
     let (loaded, objects) =

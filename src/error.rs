@@ -7,8 +7,9 @@ use std::path::PathBuf;
 /// Every message names the file (when there is one) and what is wrong, in one line.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file could not be read or written (missing, permission, disk full, …).
-    #[error("{path}: {source}")]
+    /// A file could not be read or written (missing, permission, disk full, …); the reason
+    /// is phrased by [`io_message`].
+    #[error("{path}: {}", io_message(source))]
     Io {
         path: PathBuf,
         #[source]
@@ -41,6 +42,10 @@ pub enum Error {
         need: u64,
         limit: u64,
     },
+    /// The model is a pipe, a device or a socket, not a regular file: it could not be sized for
+    /// the memory check, read in pieces, nor have its side files (MTL, textures) beside it.
+    #[error("{path}: {what}, not a model file; save it to a .obj, .gltf, .glb or .ply file first")]
+    NotRegularFile { path: PathBuf, what: &'static str },
     /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
     #[error("{path}: {message}")]
     Output { path: PathBuf, message: String },
@@ -64,5 +69,68 @@ impl Error {
     }
 }
 
+/// The reason of an I/O error as every message of potroll words it: lower-case and without
+/// the OS's error number ("no such file", not "No such file or directory (os error 2)").
+pub fn io_message(e: &std::io::Error) -> String {
+    use std::io::ErrorKind as K;
+    let known = match e.kind() {
+        K::NotFound => "no such file",
+        K::PermissionDenied => "permission denied",
+        K::AlreadyExists => "already exists",
+        K::IsADirectory => "is a folder",
+        K::NotADirectory => "a part of the path is not a folder",
+        K::StorageFull => "no space left on the device",
+        K::ReadOnlyFilesystem => "read-only file system",
+        K::QuotaExceeded => "disk quota exceeded",
+        K::FileTooLarge => "file too large",
+        K::DirectoryNotEmpty => "folder not empty",
+        K::InvalidFilename => "file name too long or invalid",
+        K::UnexpectedEof => "ends too early",
+        _ => "",
+    };
+    if !known.is_empty() {
+        return known.into();
+    }
+    // Anything else: the OS's text, without its number, starting lower-case.
+    let text = e.to_string();
+    let text = match text.rfind(" (os error ") {
+        Some(i) if text.ends_with(')') => &text[..i],
+        _ => &text,
+    };
+    let mut chars = text.chars();
+    match chars.next() {
+        // An acronym ("IO", "EOF") keeps its case.
+        Some(c) if !chars.clone().next().is_some_and(char::is_uppercase) => {
+            c.to_lowercase().chain(chars).collect()
+        }
+        _ => text.to_string(),
+    }
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Error as IoError;
+
+    #[test]
+    fn io_errors_read_the_same_everywhere() {
+        let missing = std::fs::read("/no/such/pot.obj").unwrap_err();
+        assert_eq!(io_message(&missing), "no such file");
+        assert_eq!(
+            Error::io("/no/such/pot.obj", missing).to_string(),
+            "/no/such/pot.obj: no such file"
+        );
+        // EBADF on Linux: "Bad file descriptor (os error 9)".
+        let text = io_message(&IoError::from_raw_os_error(9));
+        assert!(!text.contains("os error"), "{text}");
+        assert!(text.starts_with(|c: char| !c.is_uppercase()), "{text}");
+        assert_eq!(
+            io_message(&IoError::other("Something odd")),
+            "something odd"
+        );
+        assert_eq!(io_message(&IoError::other("IO failed")), "IO failed");
+    }
+}

@@ -6,7 +6,7 @@
 #![deny(unsafe_code)]
 
 use clap::{CommandFactory, FromArgMatches};
-use potroll::cli::{Cli, Failure, run};
+use potroll::cli::{Cli, Failure, SHORT_USAGE, run};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -32,30 +32,43 @@ fn main() -> ExitCode {
     }
 }
 
-/// Help and version print as clap prints them; a usage error is one line on stderr (exit 2),
-/// like every other error of potroll.
+/// Help and version print as clap prints them; `potroll` alone prints the short usage
+/// ([`SHORT_USAGE`]) on stderr (exit 2); a usage error is one line on stderr (exit 2), like
+/// every other error of potroll.
 fn usage_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
-    if matches!(
-        e.kind(),
-        ErrorKind::DisplayHelp
-            | ErrorKind::DisplayVersion
-            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-    ) {
-        e.exit();
+    match e.kind() {
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            eprint!("{SHORT_USAGE}");
+            return ExitCode::from(2);
+        }
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => e.exit(),
+        _ => {}
     }
-    // clap's message, up to its usage block, joined into one line.
+    eprintln!("potroll: error: {} (see potroll --help)", one_line(&e));
+    ExitCode::from(2)
+}
+
+/// clap's message up to its usage block as one line: its own lines joined by spaces, each
+/// "tip:" a sentence of its own after "; ".
+fn one_line(e: &clap::Error) -> String {
     let text = e.render().to_string();
-    let message = text
+    let mut message = String::new();
+    for line in text
         .lines()
         .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
         .map(str::trim)
         .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(" ");
-    let message = message.strip_prefix("error: ").unwrap_or(&message);
-    eprintln!("potroll: error: {message} (see potroll --help)");
-    ExitCode::from(2)
+    {
+        if !message.is_empty() {
+            message.push_str(if line.starts_with("tip:") { "; " } else { " " });
+        }
+        message.push_str(line);
+    }
+    match message.strip_prefix("error: ") {
+        Some(rest) => rest.to_string(),
+        None => message,
+    }
 }
 
 /// glibc's malloc maps every block above its mmap threshold (128 KiB at first, raised as

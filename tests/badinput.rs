@@ -305,7 +305,7 @@ fn catalogue() -> Vec<Case> {
         "missing.obj",
         "",
         Want::Input,
-        "No such file",
+        "missing.obj: no such file",
     );
     missing.bytes = None;
     v.push(missing);
@@ -341,6 +341,8 @@ fn one_line(name: &str, stderr: &str, says: &str, file: Option<&str>) {
         "{name}: {stderr}"
     );
     assert!(lines[0].contains(says), "{name}: {stderr:?} lacks {says:?}");
+    // One wording for every I/O error (see `potroll::error::io_message`).
+    assert!(!lines[0].contains("(os error"), "{name}: {stderr:?}");
     if let Some(f) = file {
         assert!(
             lines[0].contains(f),
@@ -482,8 +484,59 @@ fn a_folder_given_as_the_model() {
     }
 }
 
+/// A named pipe as the model, as `potroll unroll <(gunzip -c pot.obj.gz)` gives (`/dev/fd/63`,
+/// no extension) or one made with `mkfifo pot.obj`: refused at once in one line, never
+/// opened (nobody writes to these pipes, so opening one would wait for ever), by every
+/// command that takes a model.
+#[test]
+fn a_named_pipe_given_as_the_model_is_refused_at_once() {
+    let dir = temp_dir("bad-fifo");
+    for name in ["pot.obj", "63"] {
+        let fifo = dir.join(name);
+        match Command::new("mkfifo").arg(&fifo).output() {
+            Ok(o) if o.status.success() => {}
+            other => {
+                potroll::test_support::skip(&format!(
+                    "cannot make a named pipe with mkfifo ({other:?}): pipe case not run"
+                ));
+                return;
+            }
+        }
+        let path = fifo.to_str().unwrap();
+        for cmd in [&["unroll"][..], &["curve"], &["tui"], &[]] {
+            let args = [cmd, &[path]].concat();
+            let mut child = Command::new(env!("CARGO_BIN_EXE_potroll"))
+                .args(&args)
+                .stdin(std::process::Stdio::null())
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .expect("run potroll");
+            let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+            while child.try_wait().unwrap().is_none() {
+                if std::time::Instant::now() > deadline {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    panic!("{args:?}: still running after 30 s (waiting on the pipe?)");
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            let r = child.wait_with_output().unwrap();
+            assert_eq!(r.status.code(), Some(1), "{args:?}");
+            one_line(
+                &format!("{args:?}"),
+                &String::from_utf8_lossy(&r.stderr),
+                ": a pipe, not a model file; save it to a .obj",
+                Some(path),
+            );
+        }
+    }
+    assert_eq!(names(&dir), vec!["63", "pot.obj"], "nothing written");
+}
+
 /// An output folder that cannot be created: as root, permissions do not stop a write, so the
-/// folder is asked for under a regular file (the system refuses with "Not a directory").
+/// folder is asked for under a regular file (the system refuses with ENOTDIR, which potroll
+/// words as every I/O error: lower-case, without "(os error 20)").
 #[test]
 fn an_unwritable_output_folder() {
     let dir = temp_dir("bad-unwritable");
@@ -501,7 +554,7 @@ fn an_unwritable_output_folder() {
     one_line(
         "unwritable",
         &String::from_utf8_lossy(&r.stderr),
-        "Not a directory",
+        "file/out: a part of the path is not a folder",
         Some(out.to_str().unwrap()),
     );
     assert_eq!(names(&dir), vec!["file", "pot.obj"]);
@@ -543,7 +596,7 @@ fn a_full_disk() {
         one_line(
             "full disk",
             &stderr,
-            "No space left on device",
+            ": no space left on the device",
             Some(mnt.to_str().unwrap()),
         );
         let mut want: Vec<String> = before

@@ -74,16 +74,56 @@ fn unroll_a_sample_writes_the_four_outputs() {
 #[test]
 fn missing_file_is_one_line_exit_1_and_no_output() {
     let dir = temp_dir("missing");
+    // Not quiet: the file is checked before any progress line.
     let out = potroll(&["unroll", "/no/such/pot.obj", "-o", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err
-        .lines()
-        .filter(|l| !l.starts_with("potroll: loading"))
-        .collect();
-    assert_eq!(lines.len(), 1, "{err}");
-    assert!(lines[0].contains("/no/such/pot.obj"), "{err}");
+    assert_eq!(
+        err, "potroll: error: /no/such/pot.obj: no such file\n",
+        "one line, worded as every I/O error"
+    );
     assert!(names(&dir).is_empty());
+    // The TUI says it in the same words.
+    let out = potroll(&["tui", "/no/such/pot.obj"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "potroll: error: /no/such/pot.obj: no such file\n"
+    );
+}
+
+#[test]
+fn potroll_alone_prints_a_short_usage() {
+    let out = potroll(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let usage = String::from_utf8_lossy(&out.stderr);
+    let lines = usage.lines().count();
+    assert!(lines <= 12, "{lines} lines: {usage}");
+    for command in [
+        "potroll unroll MODEL",
+        "potroll tui MODEL",
+        "potroll sample",
+    ] {
+        assert!(usage.contains(command), "{usage} lacks {command}");
+    }
+    assert!(usage.contains("potroll --help for all"), "{usage}");
+    // `--help` itself is the whole help, on stdout, exit 0.
+    let help = potroll(&["--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).lines().count() > 20);
+}
+
+#[test]
+fn a_clap_tip_is_a_sentence_of_its_own() {
+    let out = potroll(&["unroll", "x.obj", "--side", "outr"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("[possible values: outer, inner]; tip: a similar value exists: 'outer'"),
+        "{err}"
+    );
 }
 
 #[test]

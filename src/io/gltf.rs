@@ -226,7 +226,8 @@ fn read_uri(uri: &str, dir: &Path) -> Result<Vec<u8>, String> {
     }
     let name = percent_decode(uri.strip_prefix("file://").unwrap_or(uri)).replace('\\', "/");
     let file: PathBuf = dir.join(&name);
-    std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))
+    std::fs::read(&file)
+        .map_err(|e| format!("{}: {}", file.display(), crate::error::io_message(&e)))
 }
 
 /// Decodes `%XX` escapes (invalid escapes are kept as written).

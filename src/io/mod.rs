@@ -75,16 +75,51 @@ pub fn load_model_objects_within(path: &Path, max_memory: u64) -> Result<(Loaded
     Ok((loaded, objects))
 }
 
-/// The checks that need no parsing: `path` is a file (not a folder, not missing) of a
+/// The checks that need no parsing: `path` is a regular file ([`check_model_file`]) of a
 /// format potroll reads, within `max_memory` bytes by its estimate. Cheap enough to run
-/// before the TUI takes over the terminal.
+/// before the TUI takes over the terminal, and before any progress is printed.
 pub fn preflight(path: &Path, max_memory: u64) -> Result<()> {
-    if path.is_dir() {
+    check_model_file(path)?;
+    format_of(path)?;
+    memory::check(path, max_memory)
+}
+
+/// `path` names a regular file: not missing, not a folder, and not a pipe, device or socket,
+/// which is refused rather than read (opening a pipe nobody writes to would wait for ever;
+/// `<(gunzip -c pot.obj.gz)` has no extension to tell the format by, no size for the memory
+/// check and no folder for the MTL and textures). Only looks at the file's metadata.
+pub fn check_model_file(path: &Path) -> Result<()> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
         return Err(Error::bad_model(path, "is a folder, not a model file"));
     }
-    format_of(path)?;
-    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    memory::check(path, max_memory)
+    if meta.is_file() {
+        return Ok(());
+    }
+    Err(Error::NotRegularFile {
+        path: path.to_path_buf(),
+        what: not_regular(&meta.file_type()),
+    })
+}
+
+/// What a file that is neither a regular file nor a folder is, in a few words.
+#[cfg(unix)]
+fn not_regular(t: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_fifo() {
+        "a pipe"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else {
+        "a special file"
+    }
+}
+
+#[cfg(not(unix))]
+fn not_regular(_: &std::fs::FileType) -> &'static str {
+    "a special file"
 }
 
 /// The loader of a model format, by extension.

@@ -560,8 +560,9 @@ fn load_mtl_libs(dir: &Path, lib: &Path, warnings: &mut Vec<String>) -> Vec<MtlM
                 out.extend(parse_mtl(&String::from_utf8_lossy(&bytes), &mtl_dir));
             }
             Err(e) => warnings.push(format!(
-                "material library {} could not be read: {e}",
-                file.display()
+                "material library {} could not be read: {}",
+                file.display(),
+                crate::error::io_message(&e)
             )),
         }
     }

@@ -133,7 +133,13 @@ pub fn load_file(
     max_side: u32,
     warnings: &mut Vec<String>,
 ) -> Result<Texture, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("texture {}: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| {
+        format!(
+            "texture {}: {}",
+            path.display(),
+            crate::error::io_message(&e)
+        )
+    })?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

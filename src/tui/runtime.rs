@@ -76,16 +76,7 @@ enum Msg {
 pub fn run(options: TuiOptions) -> Result<()> {
     let theme = Theme::load(options.theme.as_deref(), no_color_env())?;
     let model = options.model.clone();
-    if !model.is_file() {
-        return Err(if model.is_dir() {
-            Error::bad_model(&model, "is a folder, not a model file")
-        } else {
-            Error::io(
-                &model,
-                std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
-            )
-        });
-    }
+    crate::io::check_model_file(&model)?;
     let session_path = options
         .session
         .clone()

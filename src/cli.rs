@@ -15,6 +15,14 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// The words of the segmentation, as the CLI, the TUI, the JSON report and the sheet use them
+/// (the end of `--help`).
+pub const WORDS: &str = "\
+Words: the crossings are the heights where the gradient curve crosses ε (Eq. 1); they divide
+the pot into strips. Merging (Eq. 6, --merge, the TUI) joins strips into the fragments drawn,
+numbered from the bottom (0) on the sheet, in the TUI and in the JSON report; the cuts are the
+crossings left between fragments. rim ø is the mouth's diameter, max ø the widest.";
+
 /// What `potroll` alone prints (on stderr, exit 2): the commands most runs need, and where
 /// the rest is.
 pub const SHORT_USAGE: &str = "\
@@ -36,7 +44,8 @@ potroll --help for all commands and options
     about,
     long_about = None,
     args_conflicts_with_subcommands = true,
-    arg_required_else_help = true
+    arg_required_else_help = true,
+    after_help = WORDS
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -79,6 +88,7 @@ pub enum Command {
     /// Unroll a textured model (OBJ+MTL, glTF/GLB, PLY) into NAME.svg, NAME.png, NAME.json and
     /// NAME.unrolled.obj. Several models or folders: each into OUT/STEM/, in parallel, with
     /// OUT/potroll-summary.csv.
+    #[command(after_help = WORDS)]
     Unroll {
         /// The model file; or several, or folders of them (a collection).
         #[arg(value_name = "MODEL", required = true, num_args = 1..)]
@@ -110,6 +120,7 @@ pub enum Command {
     },
     /// Tune the cuts interactively in the terminal, preview the layout and export (the
     /// command-line options give the starting parameters when there is no session file yet).
+    #[command(after_help = WORDS)]
     Tui {
         /// The model file.
         #[arg(value_name = "MODEL")]
@@ -174,7 +185,8 @@ pub struct PipelineOpts {
     /// ε of Eq. 1 in 0..1 of the normalised gradient curve [default: automatic].
     #[arg(long, value_name = "EPS")]
     pub threshold: Option<f64>,
-    /// Drop cuts closer together than this, in percent of the pot's height.
+    /// Drop crossings closer together (or to the foot or rim) than this, in percent of the
+    /// pot's height: the thinnest strip.
     #[arg(long, value_name = "PCT", default_value_t = 2.0)]
     pub min_band: f64,
     /// Running median over the gradient curve before thresholding, percent of the height
@@ -184,7 +196,7 @@ pub struct PipelineOpts {
     /// Which wall to unroll.
     #[arg(long, value_enum, default_value_t = SideArg::Outer)]
     pub side: SideArg,
-    /// Frustum fit: the radii at the segment's ends (the paper) or least squares.
+    /// Frustum fit: the radii at the fragment's ends (the paper) or least squares.
     #[arg(long, value_enum, default_value_t = FitArg::Lsq)]
     pub fit: FitArg,
     /// Surface model (the paper's Figure 10 baselines).
@@ -198,14 +210,16 @@ pub struct PipelineOpts {
         allow_negative_numbers = true
     )]
     pub seam_deg: f64,
-    /// Eq. 6: merge segments whose mean gradient is below this (0..1) [default: ε].
+    /// Eq. 6: merge strips whose mean gradient is below this (0..1) into a neighbour
+    /// [default: ε].
     #[arg(long, value_name = "G")]
     pub plain: Option<f64>,
-    /// Merge two neighbouring segments by index (bottom = 0), e.g. `--merge 2,3`; repeatable,
-    /// applied in order before the automatic merge.
+    /// Merge two neighbouring fragments, numbered as the sheet and the TUI's list number them
+    /// without --merge (bottom = 0), e.g. `--merge 2,3`; repeatable, all in that one
+    /// numbering (`--merge 1,2 --merge 2,3` joins three).
     #[arg(long, value_name = "A,B", value_parser = parse_pair)]
     pub merge: Vec<(usize, usize)>,
-    /// Do not merge less-textured segments automatically (Eq. 6).
+    /// Do not merge plain strips into their neighbours automatically (Eq. 6).
     #[arg(long)]
     pub no_auto_merge: bool,
     /// Gap between laid-out fragments, mm on the drawing.
@@ -717,10 +731,9 @@ pub fn unroll_cmd(
     let seg = timings.time("segment", || segment(&prep, params))?;
     let unrolled = timings.time("unroll", || unroll_all(&prep, &seg, params));
     say(&format!(
-        "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
+        "ε {:.3}: {}; baking and writing",
         seg.threshold,
-        seg.raw_cuts.len(),
-        seg.segments.len()
+        seg.summary()
     ));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let tilted = seg

@@ -21,6 +21,7 @@ use crate::pipeline::{
     timed,
 };
 use crate::profile::Profile;
+use crate::report::Diameters;
 use crate::{Error, Result, report};
 use glam::DVec2;
 use std::borrow::Cow;
@@ -212,7 +213,11 @@ pub fn export(
                     }
                     _ => None,
                 };
-                Ok((drawing, svg_staged?, png_writer, pdf_staged))
+                let diameters = Diameters {
+                    rim: 2.0 * profile.rim_radius(),
+                    max: 2.0 * profile.max_radius(),
+                };
+                Ok((drawing, diameters, svg_staged?, png_writer, pdf_staged))
             },
         );
         let (obj_writer, obj_ms) = obj_side;
@@ -220,8 +225,9 @@ pub fn export(
         // The report is written while the PNG and the OBJ may still be syncing. Every
         // writer is joined, also on an error (a staged file dropped unrenamed removes
         // itself).
-        let rest = sheet_side.and_then(|(drawing, svg, png_writer, pdf)| {
-            let json = report_json(prep, seg, unrolled, params, &warnings, &drawing, &timings)
+        let rest = sheet_side.and_then(|(drawing, diameters, svg, png_writer, pdf)| {
+            let sheet = (&drawing, diameters);
+            let json = report_json(prep, seg, unrolled, params, &warnings, sheet, &timings)
                 .map_err(|message| Error::Output {
                     path: out_ref.json.clone(),
                     message,
@@ -258,14 +264,15 @@ fn fast_decoding_pngs(baked: &[crate::bake::Baked]) -> Vec<Option<Arc<Vec<u8>>>>
         .collect()
 }
 
-/// The JSON report of the run (the mesh's and the export's warnings together).
+/// The JSON report of the run (the mesh's and the export's warnings together), with the
+/// sheet's size and the diameters it prints.
 fn report_json(
     prep: &Prepared,
     seg: &Segmentation,
     unrolled: &Unrolled,
     params: &Params,
     warnings: &[String],
-    drawing: &Drawing,
+    (drawing, diameters): (&Drawing, Diameters),
     timings: &Timings,
 ) -> std::result::Result<String, String> {
     let mut rep = report::build(
@@ -274,6 +281,7 @@ fn report_json(
         unrolled,
         params,
         DVec2::new(drawing.width_mm, drawing.height_mm),
+        diameters,
         timings,
     );
     rep.warnings = prep.warnings.iter().chain(warnings).cloned().collect();
@@ -498,7 +506,7 @@ mod tests {
         let tag = &svg[start..at + svg[at..].find('>').expect("end")];
         assert!(tag.contains("fill=\"#000000\""), "{tag}");
         assert!(tag.contains(" Z\""), "closed: {tag}");
-        assert!(svg.contains("<title>ø 80 mm</title>"));
+        assert!(svg.contains("<title>rim ø 80 mm</title>"));
         assert!(svg.contains("<title>2026-05-04</title>"));
         // A bad date is refused before anything is written.
         let bad = Params {

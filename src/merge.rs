@@ -1,9 +1,10 @@
 //! Stage 9: merging neighbouring segments, by hand or by Eq. 6 of the paper.
 //!
-//! A segmentation is a list of *groups*, each a run of consecutive raw segments (the pieces
-//! between consecutive cuts, bottom = 0). Merging two neighbouring groups removes the cut
-//! between them. The paper's Eq. 6 merges a less-textured segment into the neighbour whose
-//! fitted frustum has the nearer mean radius.
+//! A segmentation is a list of *groups*, each a run of consecutive *strips* (the raw
+//! segments between consecutive crossings, bottom = 0). Merging two neighbouring groups
+//! removes the crossing between them; the crossings left are the *cuts*, and the groups the
+//! *fragments* drawn. The paper's Eq. 6 merges a less-textured segment into the neighbour
+//! whose fitted frustum has the nearer mean radius.
 
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -34,6 +35,42 @@ pub fn merge_pair(groups: &mut Vec<Group>, a: usize, b: usize) -> Result<()> {
     groups[lo] = merged;
     groups.remove(hi);
     Ok(())
+}
+
+/// The crossings that the `--merge` pairs switch off. `fragments[k]` is the height range
+/// (bottom, top) of fragment `k` as a run without `--merge` numbers them (bottom = 0, the
+/// numbers of the sheet and of the TUI's list); each pair `(a, b)` names two neighbours of
+/// that one numbering (in either order, so `--merge 1,2 --merge 2,3` joins 1, 2 and 3), and
+/// every crossing strictly inside the two (more than `tol` from their outer ends) goes, so
+/// they become one fragment whatever the automatic merge makes of their plain strips. In
+/// order of the pairs, each height once. `Err` (`--merge`) when a pair is not two
+/// neighbours.
+pub fn merged_crossings(
+    fragments: &[(f64, f64)],
+    crossings: &[f64],
+    merges: &[(usize, usize)],
+    tol: f64,
+) -> Result<Vec<f64>> {
+    let mut off: Vec<f64> = Vec::new();
+    for &(a, b) in merges {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let (Some(bottom), Some(top), true) = (fragments.get(lo), fragments.get(hi), hi == lo + 1)
+        else {
+            return Err(Error::Param {
+                name: "--merge",
+                message: format!(
+                    "fragments {a} and {b} are not neighbours among the {} fragments (bottom = 0)",
+                    fragments.len()
+                ),
+            });
+        };
+        for &h in crossings {
+            if h > bottom.0 + tol && h < top.1 - tol && !off.contains(&h) {
+                off.push(h);
+            }
+        }
+    }
+    Ok(off)
 }
 
 /// Eq. 6: the neighbour `i` merges into — `i + 1` when its mean radius is nearer to
@@ -141,6 +178,41 @@ mod tests {
         assert!(merge_pair(&mut g, 2, 3).is_err());
         merge_pair(&mut g, 1, 2).unwrap();
         assert_eq!(g, vec![0..=0, 1..=3]);
+    }
+
+    #[test]
+    fn merge_pairs_count_fragments_and_switch_off_every_crossing_inside() {
+        // Crossings 10..60; fragment 1 holds the strips between 20, 30 and 40 (auto-merged).
+        let crossings = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0];
+        let fragments = [
+            (0.0, 10.0),
+            (10.0, 20.0),
+            (20.0, 40.0),
+            (40.0, 50.0),
+            (50.0, 70.0),
+        ];
+        let off = merged_crossings(&fragments, &crossings, &[(2, 1)], 0.1).unwrap();
+        assert_eq!(off, vec![20.0, 30.0]);
+        // One numbering for every pair: 1,2 then 2,3 join 1, 2 and 3.
+        let off = merged_crossings(&fragments, &crossings, &[(1, 2), (2, 3)], 0.1).unwrap();
+        assert_eq!(off, vec![20.0, 30.0, 40.0]);
+        // The top fragment's plain strip (crossing 60 inside it) goes with it.
+        let off = merged_crossings(&fragments, &crossings, &[(3, 4)], 0.1).unwrap();
+        assert_eq!(off, vec![50.0, 60.0]);
+        for bad in [(1, 3), (4, 5), (2, 2)] {
+            let e = merged_crossings(&fragments, &crossings, &[bad], 0.1)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("--merge") && e.contains("among the 5 fragments"),
+                "{e}"
+            );
+        }
+        assert!(
+            merged_crossings(&fragments, &crossings, &[], 0.1)
+                .unwrap()
+                .is_empty()
+        );
     }
 
     #[test]

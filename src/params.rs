@@ -126,13 +126,14 @@ pub struct Params {
     pub plain: Option<f64>,
     /// Apply Eq. 6 automatically.
     pub auto_merge: bool,
-    /// Manual merges of neighbouring segments by index (bottom = 0), applied in order after
-    /// cutting and before the automatic merge. Each pair names indices as they are when the
-    /// merge is applied.
+    /// Manual merges of neighbouring fragments (`--merge A,B`): every pair names fragments as
+    /// these same parameters without any index merge number them (bottom = 0, the numbers of
+    /// the sheet and of the TUI's list), and every crossing inside the two is switched off as
+    /// in `disabled_cuts` ([`crate::pipeline::segment`]).
     pub merges: Vec<(usize, usize)>,
-    /// Raw Eq. 1 cuts switched off by hand (heights from the foot, model units): a raw cut
-    /// within [`CUT_MATCH_FRAC`] of the height of one listed here is removed, merging the
-    /// segments on either side, before the index merges.
+    /// Crossings (raw Eq. 1 cuts) switched off by hand (heights from the foot, model units):
+    /// a crossing within [`CUT_MATCH_FRAC`] of the height of one listed here is removed,
+    /// merging the strips on either side.
     pub disabled_cuts: Vec<f64>,
     /// Raw cuts that the automatic merge must keep (heights, matched the same way): set when a
     /// merged segment is split again by hand.

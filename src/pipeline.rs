@@ -35,7 +35,7 @@ use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::overlay::{OverlayParams, add_overlays_traced, trace_all};
-use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
+use crate::params::{CUT_MATCH_FRAC, Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::seam::KnownAzimuths;
 use crate::segment::{
     Cut, CutPiece, SPLIT_PIECE, crossed_planes, cut_core, cut_core_of, default_tolerance,
@@ -404,15 +404,23 @@ pub struct SegmentInfo {
 }
 
 /// The segmentation of a prepared model for one set of parameters.
+///
+/// The words every front end uses for it: the *crossings* (`raw_cuts`) are where Eq. 1 finds
+/// the curve crossing ε; they divide the pot into *strips* (bottom = 0, the `merged_from` of
+/// a segment); merging joins strips into the *fragments* drawn (`segments`, bottom = 0), and
+/// the crossings left between fragments are the *cuts*.
 #[derive(Clone, Debug)]
 pub struct Segmentation {
     /// ε used (given or automatic).
     pub threshold: f64,
-    /// Every Eq. 1 cut, before merging (heights, model units).
+    /// The crossings: every Eq. 1 cut, before merging (heights, model units).
     pub raw_cuts: Vec<f64>,
-    /// The cuts that remain after merging.
+    /// The cuts: the crossings that remain after merging, between the fragments.
     pub cuts: Vec<f64>,
+    /// One per fragment, bottom first.
     pub segments: Vec<SegmentInfo>,
+    /// The crossings `params.merges` switched off (see [`crate::merge::merged_crossings`]).
+    pub merged_off: Vec<f64>,
     /// The wall's piece of each segment (local coordinates).
     pub pieces: Vec<Mesh>,
     /// Per piece, the vertex of [`Prepared::wall`] each of its vertices is (an index past the
@@ -423,6 +431,19 @@ pub struct Segmentation {
     /// for a piece of a triangle a cut split); empty for all when the wall was not
     /// `Prepared::wall`.
     pub origins: Vec<Vec<u32>>,
+}
+
+impl Segmentation {
+    /// "6 crossings, 2 cuts, 3 fragments": the counts in the words of the CLI and the TUI.
+    pub fn summary(&self) -> String {
+        let count = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+        format!(
+            "{}, {}, {}",
+            count(self.raw_cuts.len(), "crossing"),
+            count(self.cuts.len(), "cut"),
+            count(self.segments.len(), "fragment")
+        )
+    }
 }
 
 /// The [`TriTerms`] of every triangle of `wall` (in parallel; one per triangle, in order),
@@ -780,11 +801,44 @@ fn piece_meshes(cut: Cut, has_mat: bool) -> Vec<(Mesh, Vec<u32>, Vec<u32>)> {
 
 /// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
 ///
+/// The index merges (`params.merges`, `--merge A,B`) name fragments as the same parameters
+/// without them number them: that segmentation is made first, the pairs become the crossings
+/// they switch off ([`crate::merge::merged_crossings`]) and the segmentation is made again
+/// with those switched off as by hand.
+///
 /// The wall is cut once, by the planes that remain after merging: Eq. 6's refits of runs of
 /// raw segments need only the raw pieces' moments, summed from [`Prepared::wall_terms`]
 /// without building the raw pieces (see the module docs). The fits equal those of the
 /// pieces' meshes to rounding (the same sums in another order).
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
+    if params.merges.is_empty() {
+        return segment_unmerged(prep, params);
+    }
+    let mut unmerged = Params {
+        merges: Vec::new(),
+        ..params.clone()
+    };
+    let reference = segment_unmerged(prep, &unmerged)?;
+    let fragments: Vec<(f64, f64)> = reference
+        .segments
+        .iter()
+        .map(|s| (s.bottom, s.top))
+        .collect();
+    let off = crate::merge::merged_crossings(
+        &fragments,
+        &reference.raw_cuts,
+        &params.merges,
+        CUT_MATCH_FRAC * prep.height,
+    )?;
+    drop(reference);
+    unmerged.disabled_cuts.extend(&off);
+    let mut seg = segment_unmerged(prep, &unmerged)?;
+    seg.merged_off = off;
+    Ok(seg)
+}
+
+/// [`segment`] without index merges (`params.merges` is ignored).
+fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (recomputed, recomputed_terms);
     let own_wall = params.side == prep.side;
     let (wall, wall_terms) = if own_wall {
@@ -828,9 +882,6 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
             merge_pair(&mut groups, k, k + 1)?;
         }
-    }
-    for &(a, b) in &params.merges {
-        merge_pair(&mut groups, a, b)?;
     }
     // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
     let mut raw_pass = None;
@@ -954,7 +1005,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     if segments.is_empty() {
         return Err(Error::Degenerate {
             path: prep.path.clone(),
-            message: "no segment has any surface to unroll".into(),
+            message: "no fragment has any surface to unroll".into(),
         });
     }
     Ok(Segmentation {
@@ -962,6 +1013,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         raw_cuts,
         cuts,
         segments,
+        merged_off: Vec::new(),
         pieces,
         sources,
         origins,

@@ -25,10 +25,18 @@ pub struct Report {
     /// Did the views show any decoration (any gradient in the curve)? `false` for a plain
     /// pot: the rollout is then only the outlines.
     pub decoration_found: bool,
+    /// The pot's diameters as the sheet prints them (`rim ø`, `max ø`), model units.
+    pub rim_diameter: f64,
+    pub max_diameter: f64,
     pub threshold: f64,
     pub curve: Vec<CurveRow>,
+    /// The crossings: every height where the curve crosses ε (Eq. 1), before merging.
+    pub crossings: Vec<f64>,
+    /// The crossings under their first name, kept for the readers of earlier reports.
     pub raw_cuts: Vec<f64>,
+    /// The cuts: the crossings left after merging, between the fragments.
     pub cuts: Vec<CutReport>,
+    /// One per fragment (the key is older than the word), bottom = 0.
     pub segments: Vec<SegmentReport>,
     pub layout: LayoutReport,
     pub distortion: DistortionReport,
@@ -78,6 +86,7 @@ pub struct SegmentReport {
     /// Angle of the developed sector, radians (0 for a cylinder).
     pub sector_angle: f64,
     pub mean_gradient: f64,
+    /// The strips (between consecutive crossings, bottom = 0) the fragment is made of.
     pub merged_from: Vec<usize>,
     pub triangles: usize,
     /// Facets left out for standing across the frustum (`--max-tilt`).
@@ -108,6 +117,13 @@ pub struct DistortionReport {
     pub fragments: Vec<Distortion>,
 }
 
+/// The pot's outer diameters, model units: at the mouth (`rim ø`) and the widest (`max ø`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Diameters {
+    pub rim: f64,
+    pub max: f64,
+}
+
 /// Assembles the report.
 pub fn build(
     prep: &Prepared,
@@ -115,6 +131,7 @@ pub fn build(
     unrolled: &Unrolled,
     params: &Params,
     sheet_size_mm: DVec2,
+    diameters: Diameters,
     timings: &Timings,
 ) -> Report {
     let mm = mm_per_unit(prep, params);
@@ -150,6 +167,8 @@ pub fn build(
         symmetry_residual: prep.axis.residual,
         handles: prep.handles.handles.clone(),
         decoration_found: prep.raw_curve.raw_max > 0.0,
+        rim_diameter: diameters.rim,
+        max_diameter: diameters.max,
         threshold: seg.threshold,
         curve: prep
             .curve
@@ -159,6 +178,7 @@ pub fn build(
             .zip(&prep.raw_curve.values)
             .map(|((&height, &value), &raw)| CurveRow { height, value, raw })
             .collect(),
+        crossings: seg.raw_cuts.clone(),
         raw_cuts: seg.raw_cuts.clone(),
         cuts: seg
             .cuts

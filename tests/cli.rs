@@ -651,3 +651,74 @@ fn cone_gets_line_art_a_neutral_distortion_map_and_annotations() {
     let off = run(&["--no-linework"]);
     assert!(!has_layer(&off, "linework"));
 }
+
+/// One vocabulary: the progress line counts crossings, cuts and fragments as the report
+/// lists them, the report gives the sheet's rim ø and max ø, and `--merge A,B` counts the
+/// fragments the sheet numbers.
+#[test]
+fn the_words_agree_and_merge_counts_fragments() {
+    let model = root().join("samples/vase.obj");
+    let dir = temp_dir("words");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "unroll",
+            model.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "--view-px",
+            "512",
+        ];
+        args.extend_from_slice(extra);
+        potroll(&args)
+    };
+    let report = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("vase.json")).unwrap()).unwrap()
+    };
+    let out = run(&[]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let r = report();
+    let len = |key: &str| r[key].as_array().unwrap().len();
+    let (crossings, cuts, fragments) = (len("crossings"), len("cuts"), len("segments"));
+    assert_eq!(r["crossings"], r["raw_cuts"]);
+    assert!(crossings > cuts && fragments == cuts + 1 && fragments >= 3);
+    let line = format!("{crossings} crossings, {cuts} cuts, {fragments} fragments");
+    assert!(err.contains(&line), "{err} lacks {line:?}");
+    // The vase: rim ø 74 mm, widest 124 mm (samples/vase.obj is in mm).
+    let (rim, max) = (
+        r["rim_diameter"].as_f64().unwrap(),
+        r["max_diameter"].as_f64().unwrap(),
+    );
+    assert!(
+        (rim - 74.0).abs() < 0.5 && (max - 124.0).abs() < 1.0,
+        "{rim} {max}"
+    );
+    let svg = std::fs::read_to_string(dir.join("vase.svg")).unwrap();
+    for text in ["rim ø 74 mm", "max ø 124 mm"] {
+        assert!(svg.contains(&format!("<title>{text}</title>")), "{text}");
+    }
+    let strips = |r: &serde_json::Value, k: usize| r["segments"][k]["merged_from"].clone();
+    let before = r.clone();
+
+    // Fragments 1 and 2 as the sheet numbers them (the automatic merge made them of
+    // several strips each) become one: the strips of both.
+    let out = run(&["--merge", "2,1", "-q"]);
+    assert!(out.status.success());
+    let r = report();
+    assert_eq!(r["segments"].as_array().unwrap().len(), fragments - 1);
+    assert_eq!(strips(&r, 0), strips(&before, 0));
+    let joined: Vec<serde_json::Value> = [strips(&before, 1), strips(&before, 2)]
+        .iter()
+        .flat_map(|s| s.as_array().unwrap().clone())
+        .collect();
+    assert_eq!(strips(&r, 1), serde_json::Value::Array(joined));
+    assert_eq!(r["cuts"].as_array().unwrap().len(), cuts - 1);
+
+    // Pairs name neighbours among the fragments the sheet shows.
+    let out = run(&["--merge", "0,2", "-q"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let want =
+        format!("--merge: fragments 0 and 2 are not neighbours among the {fragments} fragments");
+    assert!(err.contains(&want) && err.lines().count() == 1, "{err}");
+}

@@ -79,8 +79,13 @@ fn the_sheet_has_its_layers_profile_and_title_block() {
         svg.contains("stroke-dasharray=\"6 1.5 0.6 1.5\""),
         "dash-dot axis"
     );
-    // The vase: rim diameter 2 × 37 mm, height 180 mm (samples/vase.obj is in mm).
-    for text in ["<title>ø 74 mm</title>", "<title>H 180 mm</title>"] {
+    // The vase: rim diameter 2 × 37 mm, widest 124 mm, height 180 mm (samples/vase.obj is
+    // in mm).
+    for text in [
+        "<title>rim ø 74 mm</title>",
+        "<title>max ø 124 mm</title>",
+        "<title>H 180 mm</title>",
+    ] {
         assert!(svg.contains(text), "{text} missing");
     }
     for text in ["vase.obj", "1:1", "2026-03-31", "ε", "0.1"] {

@@ -156,7 +156,7 @@ fn start_with(
 /// Waits until the TUI shows the curve and the table; returns the pane.
 fn wait_for_tui(tmux: &Tmux) -> String {
     tmux.wait(60, "the curve and the table", |p| {
-        p.contains("gradient curve") && p.contains("segments") && p.contains('⣿')
+        p.contains("gradient curve") && p.contains("fragments") && p.contains('⣿')
     })
 }
 

@@ -57,7 +57,7 @@ pub struct DrawnProfile {
     pub cuts: Vec<[DVec2; 2]>,
     /// Fragment numbers (text, centre of its ink box) right of the silhouette.
     pub labels: Vec<(String, DVec2)>,
-    /// Rim diameter and height (text, centre) below the foot.
+    /// The pot's dimensions ([`dimension_texts`]; text, centre) below the foot.
     pub texts: Vec<(String, DVec2)>,
 }
 
@@ -110,6 +110,24 @@ pub struct ProfileMarks {
     pub real_mm_per_unit: f64,
 }
 
+/// The pot's dimensions as the sheet prints them below the profile (and the TUI beside its
+/// pot): "rim ø 74 mm" (the mouth's outer diameter), "max ø 124 mm" (the widest) and
+/// "H 180 mm", real millimetres to 0.1 mm at `real_mm_per_unit`.
+pub fn dimension_texts(profile: &Profile, real_mm_per_unit: f64) -> [String; 3] {
+    let real = |v: f64| {
+        format!(
+            "{} mm",
+            format_number((v * real_mm_per_unit * 10.0).round() / 10.0)
+        )
+    };
+    let (h_lo, h_hi) = profile.height_range();
+    [
+        format!("rim ø {}", real(2.0 * profile.rim_radius())),
+        format!("max ø {}", real(2.0 * profile.max_radius())),
+        format!("H {}", real(h_hi - h_lo)),
+    ]
+}
+
 /// The profile drawn at `s` mm per model unit with its block's top-left corner at `origin`;
 /// returns the drawing and the block's size (mm). `None` for an empty profile.
 pub fn draw_profile(
@@ -123,16 +141,7 @@ pub fn draw_profile(
     }
     let r_max = profile.max_radius();
     let (h_lo, h_hi) = profile.height_range();
-    let real = |v: f64| {
-        format!(
-            "{} mm",
-            format_number((v * marks.real_mm_per_unit * 10.0).round() / 10.0)
-        )
-    };
-    let texts_raw = [
-        format!("ø {}", real(2.0 * profile.rim_radius())),
-        format!("H {}", real(h_hi - h_lo)),
-    ];
+    let texts_raw = dimension_texts(profile, marks.real_mm_per_unit);
     let text_w = texts_raw
         .iter()
         .map(|t| glyphs::text_width(t, PROFILE_TEXT_MM))
@@ -463,8 +472,9 @@ mod tests {
         let labels: Vec<&str> = p.labels.iter().map(|l| l.0.as_str()).collect();
         assert_eq!(labels, ["0", "1", "2"]);
         assert_eq!(p.labels[0].1.y, top + 50.0 - 10.0);
-        assert_eq!(p.texts[0].0, "ø 60 mm");
-        assert_eq!(p.texts[1].0, "H 100 mm");
+        assert_eq!(p.texts[0].0, "rim ø 60 mm");
+        assert_eq!(p.texts[1].0, "max ø 60 mm");
+        assert_eq!(p.texts[2].0, "H 100 mm");
         assert!(size.x > 30.0 && size.y > 50.0 + 2.0 * AXIS_OVERHANG_MM);
         assert!(draw_profile(&Profile::default(), &marks(), 1.0, origin).is_none());
     }

@@ -39,8 +39,10 @@
 //!   hands the result to [`App::prepared`]. Until then the other edits and export wait (a
 //!   height read from the old orientation would land on the wrong cut); undo, redo and flip
 //!   still work.
-//! - Index merges (`params.merges`, from `--merge`) are turned into the heights they switch
-//!   off at the first cut edit, so that they too survive ε changes.
+//! - Index merges (`params.merges`, from `--merge`) name fragments as the list shows them
+//!   without them ([`crate::pipeline::segment`]); they are turned into the heights they
+//!   switch off ([`Segmentation::merged_off`]) at the first edit, so that they too survive ε
+//!   changes and whatever else renumbers the fragments.
 //! - The selection follows the edited part of the pot: after a merge the merged segment,
 //!   after an ε change or a split the segment holding the old selection's middle.
 //! - **Quit** with unexported changes asks once (`confirm_quit`); any other key cancels the
@@ -50,7 +52,7 @@
 //!   session), only a new preview generation.
 
 use crate::cuts::auto_threshold;
-use crate::merge::{eq6_neighbour, merge_pair, singletons};
+use crate::merge::eq6_neighbour;
 use crate::params::{CUT_MATCH_FRAC, Params, SurfaceModel, Units, cut_listed};
 use crate::pipeline::{Prepared, SegmentInfo, Segmentation, Unrolled};
 use crate::tui::graphics::{GraphicsMode, next_mode};
@@ -174,6 +176,8 @@ pub struct App {
     /// Height (in the new orientation) whose segment is selected once the re-prepared model
     /// arrives.
     pub focus_after_prepare: Option<f64>,
+    /// The pot's rim ø, max ø and height as the sheet prints them (of `prep`).
+    pub dimensions: [String; 3],
 }
 
 impl App {
@@ -191,6 +195,7 @@ impl App {
         let prep_flip = params.flip;
         // Nothing to lose yet: the state as opened counts as exported.
         let opened = Some(params.clone());
+        let dimensions = dimensions(&prep, &params);
         Ok(App {
             model_path,
             session_path,
@@ -217,6 +222,7 @@ impl App {
             graphics_note: None,
             prep_flip,
             focus_after_prepare: None,
+            dimensions,
         })
     }
 
@@ -276,6 +282,7 @@ impl App {
         if let Some(h) = self.focus_after_prepare.take() {
             self.select_at(h);
         }
+        self.dimensions = dimensions(&self.prep, &self.params);
         self.message = format!("flipped: {}", self.summary());
         self.preview_effects()
     }
@@ -330,15 +337,9 @@ impl App {
         self.selected_segment().map(|s| 0.5 * (s.bottom + s.top))
     }
 
-    /// "4 cuts, 5 segments".
+    /// "6 crossings, 2 cuts, 3 fragments" ([`Segmentation::summary`], as the CLI says it).
     fn summary(&self) -> String {
-        let cuts = self.seg.cuts.len();
-        let segments = self.seg.segments.len();
-        format!(
-            "{cuts} cut{}, {segments} segment{}",
-            if cuts == 1 { "" } else { "s" },
-            if segments == 1 { "" } else { "s" }
-        )
+        self.seg.summary()
     }
 
     /// A new preview generation, and its effect when the preview is shown.
@@ -558,6 +559,13 @@ fn unlist(list: &mut Vec<f64>, h: f64, tol: f64) {
     list.retain(|c| (c - h).abs() > tol);
 }
 
+/// The dimensions of `prep` as the sheet prints them: from the same profile, in the same
+/// words ([`crate::drawing::sheet::dimension_texts`]).
+fn dimensions(prep: &Prepared, params: &Params) -> [String; 3] {
+    let profile = crate::pipeline::profile(prep, params);
+    crate::drawing::sheet::dimension_texts(&profile, prep.units.mm_per_unit())
+}
+
 /// Adds `h` to `list` unless a height within `tol` is there already.
 fn enlist(list: &mut Vec<f64>, h: f64, height: f64) {
     if !cut_listed(list, h, height) {
@@ -577,29 +585,15 @@ fn enable(params: &mut Params, h: f64, height: f64) {
     enlist(&mut params.kept_cuts, h, height);
 }
 
-/// Turns the index merges of `params` (as they apply to `raw_cuts`) into the cut heights
-/// they switch off, so that they survive changes of ε.
-fn absorb_index_merges(params: &mut Params, raw_cuts: &[f64], height: f64) {
+/// Turns the index merges of `params` into the crossings they switch off in `seg` (the
+/// segmentation of `params`, see [`crate::pipeline::segment`]), so that they survive
+/// changes of ε.
+fn absorb_index_merges(params: &mut Params, seg: &Segmentation, height: f64) {
     if params.merges.is_empty() {
         return;
     }
-    let mut groups = singletons(raw_cuts.len() + 1);
-    for k in (0..raw_cuts.len()).rev() {
-        if cut_listed(&params.disabled_cuts, raw_cuts[k], height) {
-            let _ = merge_pair(&mut groups, k, k + 1);
-        }
-    }
-    for &(a, b) in &params.merges {
-        if merge_pair(&mut groups, a, b).is_err() {
-            break;
-        }
-    }
-    for g in &groups {
-        for k in *g.start()..*g.end() {
-            if let Some(&h) = raw_cuts.get(k) {
-                enlist(&mut params.disabled_cuts, h, height);
-            }
-        }
+    for &h in &seg.merged_off {
+        enlist(&mut params.disabled_cuts, h, height);
     }
     params.merges.clear();
 }
@@ -613,7 +607,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
     let middle = app.selection_middle();
     let segments = &app.seg.segments;
     let i = app.selected.min(segments.len().saturating_sub(1));
-    let selection = segments.get(i).ok_or("there is no segment")?;
+    let selection = segments.get(i).ok_or("there is no fragment")?;
     let eps = |step: f64| -> Result<Plan, String> {
         let old = app.epsilon();
         let new = (old + step).clamp(0.0, 1.0);
@@ -628,7 +622,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
             ));
         }
         let mut params = app.params.clone();
-        absorb_index_merges(&mut params, &app.seg.raw_cuts, height);
+        absorb_index_merges(&mut params, &app.seg, height);
         params.threshold = Some(new);
         Ok(Plan {
             params,
@@ -676,53 +670,44 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
     let merge_below = |params: Params, what: &str| -> Result<Plan, String> {
         match i.checked_sub(1) {
             Some(lo) => merge_up(params, lo, what),
-            None => Err("the bottom segment has no segment below to merge with".into()),
+            None => Err("the bottom fragment has no fragment below to merge with".into()),
         }
     };
     let merge_above = |params: Params, what: &str| -> Result<Plan, String> {
         if i + 1 < segments.len() {
             merge_up(params, i, what)
         } else {
-            Err("the top segment has no segment above to merge with".into())
+            Err("the top fragment has no fragment above to merge with".into())
         }
     };
-    let cut_edit = matches!(
-        action,
-        Action::MergeEq6
-            | Action::MergeBelow
-            | Action::MergeAbove
-            | Action::Split
-            | Action::ToggleCut
-            | Action::Flip
-    );
-    if cut_edit {
-        absorb_index_merges(&mut params, &app.seg.raw_cuts, height);
-    }
+    // Every edit may renumber the fragments the index merges name (ε, Eq. 6 on or off, the
+    // surface model's fits), so they become heights first.
+    absorb_index_merges(&mut params, &app.seg, height);
     match action {
         Action::EpsUp => eps(EPS_STEP),
         Action::EpsDown => eps(-EPS_STEP),
         Action::EpsUpFine => eps(EPS_FINE_STEP),
         Action::EpsDownFine => eps(-EPS_FINE_STEP),
-        Action::MergeBelow => merge_below(params, "merged with the segment below"),
-        Action::MergeAbove => merge_above(params, "merged with the segment above"),
+        Action::MergeBelow => merge_below(params, "merged with the fragment below"),
+        Action::MergeAbove => merge_above(params, "merged with the fragment above"),
         Action::MergeEq6 => {
             let radii: Vec<f64> = segments
                 .iter()
                 .map(|s| 0.5 * (s.frustum.bottom.y + s.frustum.top.y))
                 .collect();
             match eq6_neighbour(&radii, i) {
-                None => Err("a single segment has no neighbour to merge with".into()),
+                None => Err("a single fragment has no neighbour to merge with".into()),
                 Some(j) if j < i => merge_below(
                     params,
                     &format!(
-                        "Eq. 6: merged with the segment below (mean radius {:.1} vs {:.1} {unit})",
+                        "Eq. 6: merged with the fragment below (mean radius {:.1} vs {:.1} {unit})",
                         radii[j], radii[i]
                     ),
                 ),
                 Some(j) => merge_above(
                     params,
                     &format!(
-                        "Eq. 6: merged with the segment above (mean radius {:.1} vs {:.1} {unit})",
+                        "Eq. 6: merged with the fragment above (mean radius {:.1} vs {:.1} {unit})",
                         radii[j], radii[i]
                     ),
                 ),
@@ -732,7 +717,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
             let cuts = inside(selection.bottom, selection.top);
             if cuts.is_empty() {
                 return Err(format!(
-                    "segment {i} is not merged: there is nothing to split"
+                    "fragment {i} is not merged: there is nothing to split"
                 ));
             }
             for &h in &cuts {
@@ -742,7 +727,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
             Ok(Plan {
                 params,
                 message: format!(
-                    "segment {i} split at {} cut{}",
+                    "fragment {i} split at {} crossing{}",
                     cuts.len(),
                     if cuts.len() == 1 { "" } else { "s" }
                 ),
@@ -756,7 +741,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
                 .iter()
                 .find(|&&h| h > selection.bottom + tol)
             else {
-                return Err(format!("there is no cut above segment {i}'s bottom"));
+                return Err(format!("there is no crossing above fragment {i}'s bottom"));
             };
             if h >= selection.top - tol {
                 // The selection's top: merge with the segment above.
@@ -1009,7 +994,11 @@ mod tests {
         assert!(app.params.disabled_cuts.is_empty());
         // The two inner cuts and the two bounding the split segment.
         assert_eq!(app.params.kept_cuts.len(), 4);
-        assert!(app.message.contains("split at 2 cuts"), "{}", app.message);
+        assert!(
+            app.message.contains("split at 2 crossings"),
+            "{}",
+            app.message
+        );
         // Nothing to split now.
         let undo = app.undo.len();
         assert!(update(&mut app, Action::Split).is_empty());
@@ -1023,10 +1012,10 @@ mod tests {
         let before = app.params.clone();
         app.selected = 0;
         assert!(update(&mut app, Action::MergeBelow).is_empty());
-        assert!(app.message.contains("bottom segment"), "{}", app.message);
+        assert!(app.message.contains("bottom fragment"), "{}", app.message);
         app.selected = app.seg.segments.len() - 1;
         assert!(update(&mut app, Action::MergeAbove).is_empty());
-        assert!(app.message.contains("top segment"), "{}", app.message);
+        assert!(app.message.contains("top fragment"), "{}", app.message);
         assert_eq!(app.params, before);
         assert!(app.undo.is_empty());
     }
@@ -1098,7 +1087,7 @@ mod tests {
                 update(&mut app, Action::ToggleCut);
                 if app.undo.is_empty() {
                     // The top segment of a pot with no cut inside it.
-                    assert!(app.message.contains("no cut above"), "{}", app.message);
+                    assert!(app.message.contains("no crossing above"), "{}", app.message);
                     continue;
                 }
                 assert_ne!(shape(&app.seg), start, "{auto_merge} {k}");
@@ -1182,7 +1171,7 @@ mod tests {
     }
 
     #[test]
-    fn index_merges_become_heights_at_the_first_cut_edit() {
+    fn index_merges_become_heights_at_the_first_edit() {
         let mut app = app_with(Params {
             auto_merge: false,
             merges: vec![(0, 1)],
@@ -1195,6 +1184,27 @@ mod tests {
         assert_eq!(app.params.disabled_cuts, vec![cut]);
         assert_eq!(app.seg.segments.len(), n);
         assert_eq!(app.seg.segments[0].merged_from, vec![0, 1]);
+        // With the automatic merge on, a pair names fragments as the list shows them without
+        // it (as `--merge` does), and the heights it becomes give the same fragments.
+        let plain = fresh();
+        let merged = |k: usize| plain.seg.segments[k].merged_from.clone();
+        let mut app = app_with(Params {
+            merges: vec![(1, 2)],
+            ..params()
+        });
+        assert_eq!(app.seg.segments.len(), plain.seg.segments.len() - 1);
+        assert_eq!(app.seg.segments[0].merged_from, merged(0));
+        assert_eq!(
+            app.seg.segments[1].merged_from,
+            [merged(1), merged(2)].concat()
+        );
+        let (shown, off) = (shape(&app.seg), app.seg.merged_off.clone());
+        assert!(!off.is_empty());
+        app.selected = 1;
+        update(&mut app, Action::SeamRight);
+        assert!(app.params.merges.is_empty());
+        assert_eq!(app.params.disabled_cuts, off);
+        assert_eq!(shape(&app.seg), shown);
     }
 
     #[test]

@@ -115,13 +115,13 @@ pub const BINDINGS: &[Binding] = &[
         keys: "↑/k",
         chords: &[Chord::key(KeyCode::Up), Chord::ch('k')],
         action: Action::SelectUp,
-        help: "select the segment above",
+        help: "select the fragment above",
     },
     Binding {
         keys: "↓/j",
         chords: &[Chord::key(KeyCode::Down), Chord::ch('j')],
         action: Action::SelectDown,
-        help: "select the segment below",
+        help: "select the fragment below",
     },
     Binding {
         keys: "+/=",
@@ -169,7 +169,7 @@ pub const BINDINGS: &[Binding] = &[
         keys: "x",
         chords: &[Chord::ch('x')],
         action: Action::Split,
-        help: "split a merged segment",
+        help: "split a merged fragment",
     },
     Binding {
         keys: "a",
@@ -181,7 +181,7 @@ pub const BINDINGS: &[Binding] = &[
         keys: "t",
         chords: &[Chord::ch('t')],
         action: Action::ToggleCut,
-        help: "toggle the cut above",
+        help: "toggle the crossing above",
     },
     Binding {
         keys: "</,",

@@ -288,7 +288,7 @@ fn header(frame: &mut Frame, area: Rect, app: &App, theme: &Theme, tick: usize) 
         (2, Span::raw(model_name(app.params.model))),
         (
             0,
-            Span::raw(format!("{n} segment{}", if n == 1 { "" } else { "s" })),
+            Span::raw(format!("{n} fragment{}", if n == 1 { "" } else { "s" })),
         ),
     ];
     if app.unexported() {
@@ -587,16 +587,20 @@ fn pot(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             }
         });
     frame.render_widget(canvas, plot);
-    let widest = Rect {
+    // The rim ø and max ø, in the sheet's words and figures.
+    let dimensions = Rect {
         y: plot.bottom(),
-        height: inner.bottom().saturating_sub(plot.bottom()).min(1),
+        height: inner.bottom().saturating_sub(plot.bottom()).min(2),
         ..inner
     };
     frame.render_widget(
-        Paragraph::new(format!("⌀ {:.0} mm", 2.0 * r_max))
-            .style(theme.dim_style())
-            .alignment(Alignment::Center),
-        widest,
+        Paragraph::new(vec![
+            Line::raw(app.dimensions[0].as_str()),
+            Line::raw(app.dimensions[1].as_str()),
+        ])
+        .style(theme.dim_style())
+        .alignment(Alignment::Center),
+        dimensions,
     );
 }
 
@@ -609,19 +613,15 @@ fn range(a: f64, b: f64, w: usize) -> String {
 fn table(frame: &mut Frame, area: Rect, app: &App, theme: &Theme, wide: bool) {
     let to_mm = mm(app);
     let block = Block::bordered()
-        .title(format!(" segments · L2 {:.3} ", app.unrolled.distortion.l2))
+        .title(format!(
+            " fragments · L2 {:.3} ",
+            app.unrolled.distortion.l2
+        ))
         .border_style(theme.dim_style());
     let inner = block.inner(area);
     let digits = format!("{:.0}", app.prep.height * to_mm).len();
     let header_cells: Vec<&str> = if wide {
-        vec![
-            "#",
-            "height mm",
-            "r bottom/top mm",
-            "grad",
-            "L2",
-            "merged from",
-        ]
+        vec!["#", "height mm", "r bottom/top mm", "grad", "L2", "strips"]
     } else {
         vec!["#", "height mm", "L2"]
     };

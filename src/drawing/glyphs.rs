@@ -1,14 +1,16 @@
-//! A tiny hand-made stroke font for the drawing's texts: digits, capitals `A`–`Z`, the
-//! lower-case letters (as small capitals, except the dedicated `c` and `m` of "cm" / "mm"),
-//! `ε`, `ø`/`Ø` (diameter), and `: . , - _ / ( ) · = + ?` and space. A character the font
-//! lacks is drawn as `?`.
+//! A tiny hand-made stroke font for the drawing's texts: digits, capitals `A`–`Z`, lower-case
+//! `a`–`z` (file names are printed as they are: they are case-sensitive), `ε`, `ø`/`Ø`
+//! (diameter), and `: . , - _ / ( ) · = + ?` and space. A character the font lacks is drawn
+//! as `?`.
 //!
 //! Why strokes and not `<text>`: resvg is built without its `text` feature (the machine has no
 //! fonts), so `<text>` would be invisible in the PNG preview, and fonts differ between Inkscape
 //! and Illustrator anyway. Polylines stroked with round caps look the same everywhere.
 //!
 //! Glyphs are designed on a grid 6 units tall (0 = cap line, 6 = baseline, y down) and scaled
-//! to the requested cap height in mm.
+//! to the requested cap height in mm. Lower-case letters stand [`X_HEIGHT`] tall on the
+//! baseline (y 2 to 6), their ascenders reach the cap line and the descenders of `g j p q y`
+//! reach [`DESCENDER`] below it.
 
 use glam::DVec2;
 
@@ -16,9 +18,10 @@ use glam::DVec2;
 const GRID: f64 = 6.0;
 /// Space between glyphs, grid units.
 const SPACING: f64 = 1.5;
-/// Height of the small capitals standing in for lower-case letters, grid units (the x-height
-/// of `c` and `m`).
-const X_HEIGHT: f64 = 4.0;
+/// The lower-case letters' height above the baseline, grid units.
+pub const X_HEIGHT: f64 = 4.0;
+/// Where the descenders of `g j p q y` end, grid units (below the baseline at 6).
+pub const DESCENDER: f64 = 8.0;
 
 type Stroke = &'static [(f64, f64)];
 
@@ -138,6 +141,162 @@ fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         &[(0.0, 2.8), (0.8, 2.0), (1.2, 2.0), (2.0, 2.8), (2.0, 6.0)],
         &[(2.0, 2.8), (2.8, 2.0), (3.2, 2.0), (4.0, 2.8), (4.0, 6.0)],
     ];
+    // Lower case: x-height bowls (octagons, as the capitals' rounds) with stems.
+    const LA: &[Stroke] = &[
+        &[(3.5, 2.0), (3.5, 6.0)],
+        &[
+            (3.5, 3.0),
+            (2.5, 2.0),
+            (1.0, 2.0),
+            (0.0, 3.0),
+            (0.0, 5.0),
+            (1.0, 6.0),
+            (2.5, 6.0),
+            (3.5, 5.0),
+        ],
+    ];
+    const LB: &[Stroke] = &[
+        &[(0.0, 0.0), (0.0, 6.0)],
+        &[
+            (0.0, 3.0),
+            (1.0, 2.0),
+            (2.5, 2.0),
+            (3.5, 3.0),
+            (3.5, 5.0),
+            (2.5, 6.0),
+            (1.0, 6.0),
+            (0.0, 5.0),
+        ],
+    ];
+    const LD: &[Stroke] = &[
+        &[(3.5, 0.0), (3.5, 6.0)],
+        &[
+            (3.5, 3.0),
+            (2.5, 2.0),
+            (1.0, 2.0),
+            (0.0, 3.0),
+            (0.0, 5.0),
+            (1.0, 6.0),
+            (2.5, 6.0),
+            (3.5, 5.0),
+        ],
+    ];
+    const LE: &[Stroke] = &[&[
+        (0.0, 4.0),
+        (3.5, 4.0),
+        (3.5, 3.0),
+        (2.5, 2.0),
+        (1.0, 2.0),
+        (0.0, 3.0),
+        (0.0, 5.0),
+        (1.0, 6.0),
+        (3.0, 6.0),
+        (3.5, 5.5),
+    ]];
+    const LF: &[Stroke] = &[
+        &[(3.0, 0.5), (2.5, 0.0), (1.8, 0.0), (1.0, 0.8), (1.0, 6.0)],
+        &[(0.0, 2.0), (2.5, 2.0)],
+    ];
+    const LG: &[Stroke] = &[
+        &[(3.5, 2.0), (3.5, 7.0), (2.5, 8.0), (1.0, 8.0), (0.3, 7.3)],
+        &[
+            (3.5, 3.0),
+            (2.5, 2.0),
+            (1.0, 2.0),
+            (0.0, 3.0),
+            (0.0, 5.0),
+            (1.0, 6.0),
+            (2.5, 6.0),
+            (3.5, 5.0),
+        ],
+    ];
+    const LH: &[Stroke] = &[
+        &[(0.0, 0.0), (0.0, 6.0)],
+        &[(0.0, 3.0), (1.0, 2.0), (2.5, 2.0), (3.5, 3.0), (3.5, 6.0)],
+    ];
+    const LI: &[Stroke] = &[&[(0.5, 2.0), (0.5, 6.0)], &[(0.5, 0.4), (0.5, 0.8)]];
+    const LJ: &[Stroke] = &[
+        &[(1.5, 2.0), (1.5, 7.2), (0.7, 8.0), (0.0, 7.6)],
+        &[(1.5, 0.4), (1.5, 0.8)],
+    ];
+    const LK: &[Stroke] = &[
+        &[(0.0, 0.0), (0.0, 6.0)],
+        &[(3.0, 2.0), (0.0, 4.5)],
+        &[(1.1, 3.6), (3.2, 6.0)],
+    ];
+    const LL: &[Stroke] = &[&[(0.3, 0.0), (0.3, 5.3), (1.0, 6.0), (1.3, 6.0)]];
+    const LN: &[Stroke] = &[
+        &[(0.0, 2.0), (0.0, 6.0)],
+        &[(0.0, 3.0), (1.0, 2.0), (2.5, 2.0), (3.5, 3.0), (3.5, 6.0)],
+    ];
+    const LO: &[Stroke] = &[&[
+        (1.0, 2.0),
+        (2.5, 2.0),
+        (3.5, 3.0),
+        (3.5, 5.0),
+        (2.5, 6.0),
+        (1.0, 6.0),
+        (0.0, 5.0),
+        (0.0, 3.0),
+        (1.0, 2.0),
+    ]];
+    const LP: &[Stroke] = &[
+        &[(0.0, 2.0), (0.0, 8.0)],
+        &[
+            (0.0, 3.0),
+            (1.0, 2.0),
+            (2.5, 2.0),
+            (3.5, 3.0),
+            (3.5, 5.0),
+            (2.5, 6.0),
+            (1.0, 6.0),
+            (0.0, 5.0),
+        ],
+    ];
+    const LQ: &[Stroke] = &[
+        &[(3.5, 2.0), (3.5, 8.0)],
+        &[
+            (3.5, 3.0),
+            (2.5, 2.0),
+            (1.0, 2.0),
+            (0.0, 3.0),
+            (0.0, 5.0),
+            (1.0, 6.0),
+            (2.5, 6.0),
+            (3.5, 5.0),
+        ],
+    ];
+    const LR: &[Stroke] = &[
+        &[(0.0, 2.0), (0.0, 6.0)],
+        &[(0.0, 3.2), (1.2, 2.0), (2.8, 2.0)],
+    ];
+    const LS: &[Stroke] = &[&[
+        (3.0, 2.6),
+        (2.4, 2.0),
+        (0.6, 2.0),
+        (0.0, 2.6),
+        (0.0, 3.4),
+        (0.6, 4.0),
+        (2.4, 4.0),
+        (3.0, 4.6),
+        (3.0, 5.4),
+        (2.4, 6.0),
+        (0.6, 6.0),
+        (0.0, 5.4),
+    ]];
+    const LT: &[Stroke] = &[
+        &[(1.0, 0.5), (1.0, 5.3), (1.7, 6.0), (2.5, 6.0)],
+        &[(0.0, 2.0), (2.5, 2.0)],
+    ];
+    const LU: &[Stroke] = &[
+        &[(0.0, 2.0), (0.0, 5.0), (1.0, 6.0), (2.5, 6.0), (3.5, 5.0)],
+        &[(3.5, 2.0), (3.5, 6.0)],
+    ];
+    const LV: &[Stroke] = &[&[(0.0, 2.0), (1.75, 6.0), (3.5, 2.0)]];
+    const LW: &[Stroke] = &[&[(0.0, 2.0), (1.0, 6.0), (2.0, 3.0), (3.0, 6.0), (4.0, 2.0)]];
+    const LX: &[Stroke] = &[&[(0.0, 2.0), (3.5, 6.0)], &[(3.5, 2.0), (0.0, 6.0)]];
+    const LY: &[Stroke] = &[&[(0.0, 2.0), (1.83, 6.0)], &[(3.5, 2.0), (1.0, 8.0)]];
+    const LZ: &[Stroke] = &[&[(0.0, 2.0), (3.5, 2.0), (0.0, 6.0), (3.5, 6.0)]];
     const COLON: &[Stroke] = &[&[(0.5, 2.2), (0.5, 2.6)], &[(0.5, 5.6), (0.5, 6.0)]];
     const DOT: &[Stroke] = &[&[(0.5, 5.6), (0.5, 6.0)]];
     const MINUS: &[Stroke] = &[&[(0.5, 3.5), (3.5, 3.5)]];
@@ -370,8 +529,32 @@ fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
         '7' => (SEVEN, 4.0),
         '8' => (EIGHT, 4.0),
         '9' => (NINE, 4.0),
+        'a' => (LA, 3.5),
+        'b' => (LB, 3.5),
         'c' => (C, 3.5),
+        'd' => (LD, 3.5),
+        'e' => (LE, 3.5),
+        'f' => (LF, 3.0),
+        'g' => (LG, 3.5),
+        'h' => (LH, 3.5),
+        'i' => (LI, 1.0),
+        'j' => (LJ, 1.5),
+        'k' => (LK, 3.2),
+        'l' => (LL, 1.3),
         'm' => (M, 4.0),
+        'n' => (LN, 3.5),
+        'o' => (LO, 3.5),
+        'p' => (LP, 3.5),
+        'q' => (LQ, 3.5),
+        'r' => (LR, 2.8),
+        's' => (LS, 3.0),
+        't' => (LT, 2.5),
+        'u' => (LU, 3.5),
+        'v' => (LV, 3.5),
+        'w' => (LW, 4.0),
+        'x' => (LX, 3.5),
+        'y' => (LY, 3.5),
+        'z' => (LZ, 3.5),
         ':' => (COLON, 1.0),
         '.' => (DOT, 1.0),
         '-' => (MINUS, 4.0),
@@ -418,36 +601,17 @@ fn base_glyph(c: char) -> Option<(&'static [Stroke], f64)> {
     })
 }
 
-/// A glyph as set: its strokes, drawn scaled by `scale` about the baseline's left end, and
-/// its advance width (grid units, scaled).
+/// A glyph: its strokes (grid units, left end of the baseline at `(0, GRID)`) and its advance
+/// width (grid units).
 #[derive(Clone, Copy)]
 struct Glyph {
     strokes: &'static [Stroke],
     width: f64,
-    scale: f64,
 }
 
-/// The glyph of `c`: its own, or for a lower-case letter without one the capital shrunk to
-/// [`X_HEIGHT`] (small capitals); `None` when the font lacks it.
+/// The glyph of `c`; `None` when the font lacks it.
 fn glyph(c: char) -> Option<Glyph> {
-    if let Some((strokes, width)) = base_glyph(c) {
-        return Some(Glyph {
-            strokes,
-            width,
-            scale: 1.0,
-        });
-    }
-    let upper = c
-        .to_uppercase()
-        .next()
-        .filter(|u| *u != c && c.is_lowercase())?;
-    let (strokes, width) = base_glyph(upper)?;
-    let scale = X_HEIGHT / GRID;
-    Some(Glyph {
-        strokes,
-        width: width * scale,
-        scale,
-    })
+    base_glyph(c).map(|(strokes, width)| Glyph { strokes, width })
 }
 
 /// The glyph of `c`, or `?` for a character the font lacks.
@@ -456,7 +620,6 @@ fn glyph_or_question(c: char) -> Glyph {
         glyph('?').unwrap_or(Glyph {
             strokes: &[],
             width: 2.5,
-            scale: 1.0,
         })
     })
 }
@@ -499,10 +662,7 @@ pub fn text_strokes(text: &str, x: f64, y: f64, height_mm: f64) -> Vec<Vec<DVec2
             out.push(
                 stroke
                     .iter()
-                    .map(|&(gx, gy)| {
-                        let (gx, gy) = (gx * g.scale, GRID - (GRID - gy) * g.scale);
-                        DVec2::new(x + (pen + gx) * unit, y + (gy - GRID) * unit)
-                    })
+                    .map(|&(gx, gy)| DVec2::new(x + (pen + gx) * unit, y + (gy - GRID) * unit))
                     .collect(),
             );
         }
@@ -528,15 +688,15 @@ mod tests {
 
     #[test]
     fn every_glyph_stays_in_its_cell() {
-        let all = "0123456789cm:.- ABCDEFGHIJKLMNOPQRSTUVWXYZabdefghijklnopqrstuvwxyzε()·=+?/∞";
+        let all = "0123456789:.- ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyzε()·=+?/∞";
         for c in all.chars() {
             let g = glyph(c).unwrap_or_else(|| panic!("missing glyph {c:?}"));
+            let bottom = if "gjpqy".contains(c) { DESCENDER } else { GRID };
             for s in g.strokes {
                 assert!(s.len() >= 2, "{c:?}: a stroke needs two points");
                 for &(x, y) in s.iter() {
-                    let (x, y) = (x * g.scale, GRID - (GRID - y) * g.scale);
                     assert!(
-                        (0.0..=g.width + 1e-12).contains(&x) && (0.0..=GRID).contains(&y),
+                        (0.0..=g.width + 1e-12).contains(&x) && (0.0..=bottom).contains(&y),
                         "{c:?}"
                     );
                 }
@@ -574,15 +734,35 @@ mod tests {
     }
 
     #[test]
-    fn lower_case_letters_are_small_capitals_on_the_baseline() {
+    fn lower_case_letters_are_their_own_on_the_baseline() {
+        // At 6 mm a grid unit is 1 mm: the baseline at y = 10, the cap line at 4.
         let pts = |t: &str| -> Vec<DVec2> { text_strokes(t, 0.0, 10.0, 6.0).concat() };
-        let (upper, lower) = (pts("E"), pts("e"));
         let top = |p: &[DVec2]| p.iter().map(|q| q.y).fold(f64::INFINITY, f64::min);
         let bottom = |p: &[DVec2]| p.iter().map(|q| q.y).fold(f64::NEG_INFINITY, f64::max);
-        assert!((top(&upper) - 4.0).abs() < 1e-12);
-        assert!((top(&lower) - 6.0).abs() < 1e-12, "x-height 4 of 6");
-        assert!((bottom(&lower) - 10.0).abs() < 1e-12, "on the baseline");
-        assert!((text_width("e", 6.0) - 4.0 * 4.0 / 6.0).abs() < 1e-12);
+        for c in 'a'..='z' {
+            let (lower, upper) = (c.to_string(), c.to_ascii_uppercase().to_string());
+            let p = pts(&lower);
+            assert_ne!(p, pts(&upper), "{c}: not the capital");
+            let ascender = "bdfhklt".contains(c);
+            let dotted = "ij".contains(c);
+            let want_top = if ascender { 4.0 } else { 10.0 - X_HEIGHT };
+            if !dotted {
+                assert!(
+                    (top(&p) - want_top).abs() <= 0.5 + 1e-12,
+                    "{c}: top {}",
+                    top(&p)
+                );
+            }
+            let want_bottom = if "gjpqy".contains(c) {
+                10.0 + DESCENDER - GRID
+            } else {
+                10.0
+            };
+            assert!((bottom(&p) - want_bottom).abs() <= 0.5 + 1e-12, "{c}");
+        }
+        // A file name keeps its case: `Vase.obj` is not `VASE.OBJ`.
+        assert_ne!(pts("Vase.obj"), pts("VASE.OBJ"));
+        assert!(covers("Vase_01.obj"));
     }
 
     #[test]

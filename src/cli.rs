@@ -274,7 +274,7 @@ pub struct PipelineOpts {
     /// Add a `distortion` layer colouring every triangle by its area ratio or L2 stretch.
     #[arg(long, value_enum, value_name = "WHAT")]
     pub distortion: Option<DistortionArg>,
-    /// Write each fragment's L2 / L∞ stretch under its number.
+    /// Write each fragment's L2 / L∞ stretch in its middle.
     #[arg(long)]
     pub annotate: bool,
     /// Refuse a model that would need more memory than this (estimated from its size and

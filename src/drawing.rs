@@ -17,6 +17,7 @@
 //! box of the path is the bounding box of its vertices in every renderer.
 
 pub mod glyphs;
+pub mod labels;
 pub mod sheet;
 
 use crate::bake::Baked;
@@ -28,8 +29,12 @@ use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::PathBuf;
 
-/// Cap height of the fragment numbers, mm.
-pub const LABEL_HEIGHT_MM: f64 = 4.0;
+/// Cap height of the fragment numbers, mm (as the profile's, [`sheet::PROFILE_LABEL_MM`]).
+pub const LABEL_HEIGHT_MM: f64 = 3.0;
+/// Free space kept between a fragment number and any outline, mm.
+pub const LABEL_CLEARANCE_MM: f64 = 1.5;
+/// How closely the outlines are sampled to keep the numbers off them, mm on the sheet.
+pub const LABEL_TOL_MM: f64 = 0.05;
 /// Vertical distance from the bottom of the content to the top of the scale bar, mm.
 pub const BAR_GAP_MM: f64 = 8.0;
 /// Thickness of the scale bar, mm.
@@ -82,12 +87,33 @@ pub struct DrawnFragment {
     pub png: Vec<u8>,
     pub image_min: DVec2,
     pub image_size: DVec2,
-    /// Where the fragment's number is written (mm).
+    /// Where the fragment's number is written: the centre of its ink box (mm), beside the
+    /// outline, off the decoration ([`labels`]).
     pub label_at: DVec2,
+    /// A point inside the band, the middle of its symmetry line (mm): where the stretch
+    /// annotation goes.
+    pub centre: DVec2,
     /// How the fragment's plane coordinates map onto the sheet.
     pub placement: Placement,
     /// Line art, distortion map and annotation (empty until [`crate::overlay::add_overlays`]).
     pub overlay: crate::overlay::FragmentOverlay,
+}
+
+impl DrawnFragment {
+    /// The fragment's number as written.
+    pub fn label(&self) -> String {
+        self.index.to_string()
+    }
+
+    /// The ink box of the fragment's number (mm).
+    pub fn label_box(&self) -> labels::LabelBox {
+        labels::LabelBox::centred(self.label_at, label_size(&self.label()))
+    }
+}
+
+/// The size of a fragment number's ink box, mm.
+fn label_size(text: &str) -> DVec2 {
+    DVec2::new(glyphs::text_width(text, LABEL_HEIGHT_MM), LABEL_HEIGHT_MM)
 }
 
 /// The map from a fragment's plane (model units, Y up, before layout) to the sheet (mm, y
@@ -254,7 +280,9 @@ pub fn build_drawing(
             png,
             image_min: to_sheet(bake.top_left + offset),
             image_size,
-            label_at: to_sheet(label_point(outline) + offset),
+            // Beside the outline: placed below, once every outline is on the sheet.
+            label_at: DVec2::ZERO,
+            centre: to_sheet(label_point(outline) + offset),
             placement: Placement {
                 origin: to_sheet(offset),
                 mm_per_unit: s,
@@ -262,6 +290,8 @@ pub fn build_drawing(
             overlay: Default::default(),
         });
     }
+
+    place_labels(&mut drawn, outlines, offsets, s, &to_sheet);
 
     let real_mm = nice_bar_length_mm(content.x, sheet.scale);
     let scale_bar = ScaleBar {
@@ -282,6 +312,36 @@ pub fn build_drawing(
         title_block: None,
         legend: None,
     })
+}
+
+/// Puts every fragment's number beside its outline ([`labels::place`]), bottom fragment
+/// first, clear of every outline and of the numbers placed before; a fragment without an
+/// outline keeps its number at its centre.
+fn place_labels(
+    drawn: &mut [DrawnFragment],
+    outlines: &[Outline],
+    offsets: &[DVec2],
+    s: f64,
+    to_sheet: &dyn Fn(DVec2) -> DVec2,
+) {
+    let tol = LABEL_TOL_MM / s;
+    let polygons: Vec<Vec<DVec2>> = outlines
+        .iter()
+        .zip(offsets)
+        .map(|(o, &d)| {
+            o.polygon(tol)
+                .into_iter()
+                .map(|q| to_sheet(q + d))
+                .collect()
+        })
+        .collect();
+    let mut taken = Vec::with_capacity(drawn.len());
+    for (k, f) in drawn.iter_mut().enumerate() {
+        let size = label_size(&f.label());
+        f.label_at =
+            labels::place(&polygons, k, size, LABEL_CLEARANCE_MM, &taken).unwrap_or(f.centre);
+        taken.push(f.label_box());
+    }
 }
 
 /// A number printed compactly and deterministically: at most 4 decimals, trailing zeros and
@@ -494,8 +554,8 @@ fn map_cmd(cmd: &PathCmd, s: f64, to_sheet: &impl Fn(DVec2) -> DVec2) -> PathCmd
     }
 }
 
-/// A point inside the band for the fragment's number (plane, before layout): the middle of
-/// the sector's symmetry line (ψ = 0, ρ halfway), or the rectangle's centre.
+/// A point inside the band (plane, before layout): the middle of the sector's symmetry line
+/// (ψ = 0, ρ halfway), or the rectangle's centre.
 fn label_point(outline: &Outline) -> DVec2 {
     0.5 * (outline.top_centre() + outline.bottom_centre())
 }
@@ -680,9 +740,24 @@ pub(crate) mod tests {
         assert_eq!(check_arcs(&f.outline, apex, &[20.0, 40.0]), 4);
         // Outer arc goes left → bottom → right: counter-clockwise on the page, sweep 0.
         assert!(matches!(f.outline[1], PathCmd::ArcTo { sweep: false, .. }));
-        // The label sits at ρ = 60 straight below the apex: sheet y = 0 + 0.5·60.
-        assert_near(f.label_at.x, apex.x, 1e-9);
-        assert_near(f.label_at.y, 30.0, 1e-9);
+        // The centre sits at ρ = 60 straight below the apex: sheet y = 0 + 0.5·60.
+        assert_near(f.centre.x, apex.x, 1e-9);
+        assert_near(f.centre.y, 30.0, 1e-9);
+        // The number stands under the left end, flush with the leftmost point (the outer
+        // arc's end, sheet y 20) and clear of the arc below it, inside the outline's box.
+        let b = f.label_box();
+        assert_near(b.min.x, 10.0, 1e-9);
+        assert!(b.min.y > 20.0 && b.max.y <= 40.0, "{b:?}");
+        let poly: Vec<DVec2> = o
+            .polygon(0.01)
+            .into_iter()
+            .map(|q| DVec2::new(10.0 + 0.5 * (q.x + half_w), 10.0 + 0.5 * (80.0 - q.y)))
+            .collect();
+        // (The placement sees the outline sampled within LABEL_TOL_MM.)
+        assert!(
+            !b.grown(LABEL_CLEARANCE_MM - LABEL_TOL_MM - 1e-9)
+                .meets_polygon(&poly)
+        );
         // The raster: 8×4 px of 25 units at (−100, 100) → 100×50 mm at the mapped corner.
         assert_near(f.image_size.x, 100.0, 1e-9);
         assert_near(f.image_size.y, 50.0, 1e-9);
@@ -714,7 +789,7 @@ pub(crate) mod tests {
         );
         // Outer arc goes left → top → right: clockwise on the page, sweep 1.
         assert!(matches!(f.outline[1], PathCmd::ArcTo { sweep: true, .. }));
-        assert_near(f.label_at.y, 70.0 - 45.0, 1e-9);
+        assert_near(f.centre.y, 70.0 - 45.0, 1e-9);
     }
 
     #[test]
@@ -799,7 +874,15 @@ pub(crate) mod tests {
                 PathCmd::Close,
             ]
         );
-        assert_eq!(top.label_at, DVec2::new(110.0, 20.0));
+        assert_eq!(top.centre, DVec2::new(110.0, 20.0));
+        // The narrow top one's number left of it, halfway up its side; the wide bottom one's
+        // over its upper-left corner (left of it would widen the sheet).
+        let b = top.label_box();
+        assert_near(b.max.x, 60.0 - LABEL_CLEARANCE_MM, 1e-9);
+        assert_near(b.centre().y, 20.0, 1e-9);
+        let b = d.fragments[0].label_box();
+        assert_near(b.min.x, 10.0, 1e-9);
+        assert_near(b.max.y, 50.0 - LABEL_CLEARANCE_MM, 1e-9);
         assert_eq!(top.image_min, DVec2::new(60.0, 10.0));
         assert_eq!(top.image_size, DVec2::new(20.0, 20.0));
         let bottom = &d.fragments[0];
@@ -816,6 +899,70 @@ pub(crate) mod tests {
         );
         assert_near(d.width_mm, 220.0, 1e-12);
         assert_eq!(d.title, "test pot 1:1");
+    }
+
+    /// Every fragment number of a laid-out pot (sectors below and above their apexes, a
+    /// rectangle, a full annulus, packed as the layout packs them) stands clear of every
+    /// outline and of every other number, and at the size of the profile's numbers.
+    #[test]
+    fn fragment_numbers_stay_off_every_outline() {
+        let below = |rho_min: f64, rho_max: f64, theta: f64| Outline::Sector {
+            apex: DVec2::new(0.0, rho_max + 20.0),
+            rho_min,
+            rho_max,
+            theta,
+            apex_above: true,
+        };
+        let above = |rho_min: f64, rho_max: f64, theta: f64| Outline::Sector {
+            apex: DVec2::new(0.0, -rho_min),
+            rho_min,
+            rho_max,
+            theta,
+            apex_above: false,
+        };
+        let outlines = [
+            below(60.0, 90.0, 2.2),
+            Outline::Rect {
+                min: DVec2::new(-150.0, 0.0),
+                max: DVec2::new(150.0, 40.0),
+            },
+            above(120.0, 150.0, 1.4),
+            above(30.0, 50.0, 3.0),
+            below(5.0, 25.0, TAU),
+        ];
+        let offsets = crate::layout::layout(&outlines, 5.0, 0.05);
+        let frags: Vec<Fragment> = (0..outlines.len())
+            .map(|k| fragment(k, outlines[k]))
+            .collect();
+        let baked: Vec<Baked> = outlines
+            .iter()
+            .map(|_| solid(1, 1, [9, 9, 9, 255], DVec2::ZERO, 1.0))
+            .collect();
+        let d = build_drawing(&frags, &outlines, &offsets, &baked, &sheet(1.0, 1.0)).expect("ok");
+        let polygons: Vec<Vec<DVec2>> = outlines
+            .iter()
+            .zip(&offsets)
+            .map(|(o, off)| {
+                let q0 = d.fragments[0].placement.origin - offsets[0] * DVec2::new(1.0, -1.0);
+                o.polygon(0.01)
+                    .into_iter()
+                    .map(|q| q0 + (q + *off) * DVec2::new(1.0, -1.0))
+                    .collect()
+            })
+            .collect();
+        for (k, f) in d.fragments.iter().enumerate() {
+            let b = f.label_box();
+            assert_near(b.max.y - b.min.y, LABEL_HEIGHT_MM, 1e-12);
+            for (j, p) in polygons.iter().enumerate() {
+                assert!(
+                    !b.grown(LABEL_CLEARANCE_MM - 0.1).meets_polygon(p),
+                    "number {k} on outline {j}: {b:?}"
+                );
+            }
+            for g in &d.fragments[..k] {
+                assert!(!b.overlaps(&g.label_box()), "numbers {k} and {}", g.index);
+            }
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use crate::bake::Baked;
 use crate::distortion_map::{MAP_CLASSES, Patch, class_colour, class_value, shade};
-use crate::drawing::{BAR_TEXT_MM, Drawing, LABEL_HEIGHT_MM, format_number, glyphs};
+use crate::drawing::{BAR_TEXT_MM, Drawing, format_number, glyphs};
 use crate::linework::{Linework, ScratchPool, TraceParams, trace_with};
 use crate::params::{DistortionMap, Params};
 use crate::unroll::Fragment;
@@ -15,8 +15,6 @@ use rayon::prelude::*;
 
 /// Cap height of the stretch annotations, mm.
 pub const ANNOTATION_MM: f64 = 2.0;
-/// Gap between a fragment's number and its annotation below it, mm.
-pub const ANNOTATION_GAP_MM: f64 = 1.5;
 /// Gap between the scale bar block and the legend on its right, mm.
 pub const LEGEND_GAP_MM: f64 = 10.0;
 /// Width of one class's swatch in the legend, mm.
@@ -237,11 +235,7 @@ pub fn add_overlays_traced(
                     .collect();
             }
             if params.annotate {
-                let below = 0.5 * LABEL_HEIGHT_MM + ANNOTATION_GAP_MM + 0.5 * ANNOTATION_MM;
-                o.annotation = Some((
-                    annotation_text(&fragment.distortion),
-                    drawn.label_at + DVec2::new(0.0, below),
-                ));
+                o.annotation = Some((annotation_text(&fragment.distortion), drawn.centre));
             }
             o
         })
@@ -350,7 +344,8 @@ mod tests {
         );
         let (text, at) = o.annotation.clone().expect("annotated");
         assert_eq!(text, "L2 1.0123 / L∞ 1.5000");
-        assert!(at.y > d.fragments[0].label_at.y && at.x == d.fragments[0].label_at.x);
+        // Inside the band, where the number used to be (the number is beside the outline).
+        assert_eq!(at, d.fragments[0].centre);
         // The legend sits right of the scale bar; the sheet grew to hold it.
         let legend = d.legend.clone().expect("legend");
         assert!(legend.origin.x > d.scale_bar.origin.x + d.scale_bar.extent().x);

@@ -178,7 +178,7 @@ pub struct Params {
     pub line_tol_mm: f64,
     /// Colour every unrolled triangle by this (the `distortion` layer); `None` = no map.
     pub distortion_map: Option<DistortionMap>,
-    /// Write each fragment's L2 / L∞ stretch under its number.
+    /// Write each fragment's L2 / L∞ stretch in its middle.
     pub annotate: bool,
 }
 

@@ -285,12 +285,16 @@ pub fn arrange(
     })
 }
 
-/// The size of a drawing's rollout (outline bounding box, mm) and its top-left corner.
+/// The size of a drawing's rollout (the bounding box of its outlines and of the fragment
+/// numbers beside them, mm) and its top-left corner.
 pub fn rollout_box(d: &Drawing) -> (DVec2, DVec2) {
-    let pts = d
-        .fragments
-        .iter()
-        .flat_map(|f| f.outline.iter().filter_map(PathCmd::end));
+    let pts = d.fragments.iter().flat_map(|f| {
+        let label = f.label_box();
+        f.outline
+            .iter()
+            .filter_map(PathCmd::end)
+            .chain([label.min, label.max])
+    });
     let (lo, hi) = pts.fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), p| {
         (a.min(p), b.max(p))
     });
@@ -324,6 +328,7 @@ pub fn translate_fragments(d: &mut Drawing, delta: DVec2) {
         }
         f.image_min += delta;
         f.label_at += delta;
+        f.centre += delta;
         // The plane-to-sheet map and everything already placed with it move too.
         f.placement.origin += delta;
         for p in f.overlay.linework.iter_mut().flatten() {
@@ -575,7 +580,9 @@ mod tests {
         assert!(fits(&d, psize, &layout));
         let c = compose(d, Some(drawn), &layout).expect("composed");
         let (lo, size) = rollout_box(&c);
-        assert_eq!(size, DVec2::new(100.0, 40.0));
+        // The outline and its number, 1.5 mm left of it (one digit: 2 mm wide at 3 mm).
+        let number = crate::drawing::LABEL_CLEARANCE_MM + glyphs::text_width("3", 3.0);
+        assert_eq!(size, DVec2::new(100.0 + number, 40.0));
         assert!((lo - DVec2::new(10.0 + psize.x + BLOCK_GAP_MM, 10.0)).length() < 1e-9);
         let p = c.profile.as_ref().expect("profile");
         assert!((p.axis[0] - DVec2::new(10.0 + 30.0, 10.0)).length() < 1e-9);

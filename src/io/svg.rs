@@ -116,7 +116,7 @@ pub fn to_svg(drawing: &Drawing) -> String {
 
     let mut labels = layer("labels");
     for (k, f) in drawing.fragments.iter().enumerate() {
-        let text = f.index.to_string();
+        let text = f.label();
         let strokes = glyphs::centred_strokes(&text, f.label_at, LABEL_HEIGHT_MM);
         labels = labels.add(text_group(
             format!("label-{k}"),

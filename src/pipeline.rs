@@ -29,8 +29,8 @@ use crate::drawing::overlay::{OverlayParams, add_overlays_traced, trace_all};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::io::Loaded;
 use crate::mesh::Mesh;
+use crate::params::{CUT_MATCH_FRAC, Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::params::{Field, ParamError};
-use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::raster::bake::{Baked, bake, texel_size};
 use crate::segment::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::segment::planes::{cut_core, default_tolerance, select_side};
@@ -406,15 +406,24 @@ pub struct SegmentInfo {
 }
 
 /// The segmentation of a prepared model for one set of parameters.
+///
+/// The words every front end uses for it: the *crossings* (`raw_cuts`) are where Eq. 1 finds
+/// the curve crossing ε; they divide the pot into *strips* (bottom = 0, the `merged_from` of
+/// a segment); merging joins strips into the *fragments* drawn (`segments`, bottom = 0), and
+/// the crossings left between fragments are the *cuts*.
 #[derive(Clone, Debug)]
 pub struct Segmentation {
     /// ε used (given or automatic).
     pub threshold: f64,
-    /// Every Eq. 1 cut, before merging (heights, model units).
+    /// The crossings: every Eq. 1 cut, before merging (heights, model units).
     pub raw_cuts: Vec<f64>,
-    /// The cuts that remain after merging.
+    /// The cuts: the crossings that remain after merging, between the fragments.
     pub cuts: Vec<f64>,
+    /// One per fragment, bottom first.
     pub segments: Vec<SegmentInfo>,
+    /// The crossings `params.merges` switched off
+    /// (see [`crate::segment::merge::merged_crossings`]).
+    pub merged_off: Vec<f64>,
     /// The wall's piece of each segment (local coordinates).
     pub pieces: Vec<Mesh>,
     /// Per piece, the vertex of [`Prepared::wall`] each of its vertices is (an index past the
@@ -427,16 +436,62 @@ pub struct Segmentation {
     pub origins: Vec<Vec<u32>>,
 }
 
+impl Segmentation {
+    /// "6 crossings, 2 cuts, 3 fragments": the counts in the words of the CLI and the TUI.
+    pub fn summary(&self) -> String {
+        let count = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+        format!(
+            "{}, {}, {}",
+            count(self.raw_cuts.len(), "crossing"),
+            count(self.cuts.len(), "cut"),
+            count(self.segments.len(), "fragment")
+        )
+    }
+}
+
 /// Wall triangles per [`crate::segment::facets::TiltRange`] of [`Prepared::wall_tilt_ranges`].
 pub const TILT_RUN: usize = 256;
 
 /// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
+///
+/// The index merges (`params.merges`, `--merge A,B`) name fragments as the same parameters
+/// without them number them: that segmentation is made first, the pairs become the crossings
+/// they switch off ([`crate::segment::merge::merged_crossings`]) and the segmentation is
+/// made again with those switched off as by hand.
 ///
 /// The wall is cut once, by the planes that remain after merging: Eq. 6's refits of runs of
 /// raw segments need only the raw pieces' moments, summed from [`Prepared::wall_terms`]
 /// without building the raw pieces (see the module docs). The fits equal those of the
 /// pieces' meshes to rounding (the same sums in another order).
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
+    if params.merges.is_empty() {
+        return segment_unmerged(prep, params);
+    }
+    let mut unmerged = Params {
+        merges: Vec::new(),
+        ..params.clone()
+    };
+    let reference = segment_unmerged(prep, &unmerged)?;
+    let fragments: Vec<(f64, f64)> = reference
+        .segments
+        .iter()
+        .map(|s| (s.bottom, s.top))
+        .collect();
+    let off = crate::segment::merge::merged_crossings(
+        &fragments,
+        &reference.raw_cuts,
+        &params.merges,
+        CUT_MATCH_FRAC * prep.height,
+    )?;
+    drop(reference);
+    unmerged.disabled_cuts.extend(&off);
+    let mut seg = segment_unmerged(prep, &unmerged)?;
+    seg.merged_off = off;
+    Ok(seg)
+}
+
+/// [`segment`] without index merges (`params.merges` is ignored).
+fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (recomputed, recomputed_terms);
     let own_wall = params.side == prep.side;
     let (wall, wall_terms) = if own_wall {
@@ -477,9 +532,6 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
             merge_pair(&mut groups, k, k + 1)?;
         }
-    }
-    for &(a, b) in &params.merges {
-        merge_pair(&mut groups, a, b)?;
     }
     // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
     let mut raw_pass = None;
@@ -607,7 +659,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     if segments.is_empty() {
         return Err(Error::Degenerate {
             path: prep.path.clone(),
-            message: "no segment has any surface to unroll".into(),
+            message: "no fragment has any surface to unroll".into(),
         });
     }
     Ok(Segmentation {
@@ -615,6 +667,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         raw_cuts,
         cuts,
         segments,
+        merged_off: Vec::new(),
         pieces,
         sources,
         origins,

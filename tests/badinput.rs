@@ -305,7 +305,7 @@ fn catalogue() -> Vec<Case> {
         "missing.obj",
         "",
         Want::Input,
-        "No such file",
+        "missing.obj: no such file",
     );
     missing.bytes = None;
     v.push(missing);
@@ -341,6 +341,8 @@ fn one_line(name: &str, stderr: &str, says: &str, file: Option<&str>) {
         "{name}: {stderr}"
     );
     assert!(lines[0].contains(says), "{name}: {stderr:?} lacks {says:?}");
+    // One wording for every I/O error (see `potroll::error::io_message`).
+    assert!(!lines[0].contains("(os error"), "{name}: {stderr:?}");
     if let Some(f) = file {
         assert!(
             lines[0].contains(f),
@@ -533,7 +535,8 @@ fn a_named_pipe_given_as_the_model_is_refused_at_once() {
 }
 
 /// An output folder that cannot be created: as root, permissions do not stop a write, so the
-/// folder is asked for under a regular file (the system refuses with "Not a directory").
+/// folder is asked for under a regular file (the system refuses with ENOTDIR, which potroll
+/// words as every I/O error: lower-case, without "(os error 20)").
 #[test]
 fn an_unwritable_output_folder() {
     let dir = temp_dir("bad-unwritable");
@@ -551,7 +554,7 @@ fn an_unwritable_output_folder() {
     one_line(
         "unwritable",
         &String::from_utf8_lossy(&r.stderr),
-        "Not a directory",
+        "file/out: a part of the path is not a folder",
         Some(out.to_str().unwrap()),
     );
     assert_eq!(names(&dir), vec!["file", "pot.obj"]);
@@ -593,7 +596,7 @@ fn a_full_disk() {
         one_line(
             "full disk",
             &stderr,
-            "No space left on device",
+            ": no space left on the device",
             Some(mnt.to_str().unwrap()),
         );
         let mut want: Vec<String> = before

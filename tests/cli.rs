@@ -80,16 +80,56 @@ fn unroll_a_sample_writes_the_four_outputs() {
 #[test]
 fn missing_file_is_one_line_exit_1_and_no_output() {
     let dir = temp_dir("missing");
+    // Not quiet: the file is checked before any progress line.
     let out = potroll(&["unroll", "/no/such/pot.obj", "-o", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err
-        .lines()
-        .filter(|l| !l.starts_with("potroll: loading"))
-        .collect();
-    assert_eq!(lines.len(), 1, "{err}");
-    assert!(lines[0].contains("/no/such/pot.obj"), "{err}");
+    assert_eq!(
+        err, "potroll: error: /no/such/pot.obj: no such file\n",
+        "one line, worded as every I/O error"
+    );
     assert!(names(&dir).is_empty());
+    // The TUI says it in the same words.
+    let out = potroll(&["tui", "/no/such/pot.obj"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "potroll: error: /no/such/pot.obj: no such file\n"
+    );
+}
+
+#[test]
+fn potroll_alone_prints_a_short_usage() {
+    let out = potroll(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let usage = String::from_utf8_lossy(&out.stderr);
+    let lines = usage.lines().count();
+    assert!(lines <= 12, "{lines} lines: {usage}");
+    for command in [
+        "potroll unroll MODEL",
+        "potroll tui MODEL",
+        "potroll sample",
+    ] {
+        assert!(usage.contains(command), "{usage} lacks {command}");
+    }
+    assert!(usage.contains("potroll --help for all"), "{usage}");
+    // `--help` itself is the whole help, on stdout, exit 0.
+    let help = potroll(&["--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).lines().count() > 20);
+}
+
+#[test]
+fn a_clap_tip_is_a_sentence_of_its_own() {
+    let out = potroll(&["unroll", "x.obj", "--side", "outr"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("[possible values: outer, inner]; tip: a similar value exists: 'outer'"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -878,4 +918,76 @@ fn a_run_stopped_by_sigterm_while_writing_leaves_no_temporary() {
         }
     }
     potroll::util::test_support::skip("no run was caught while writing its temporaries");
+}
+
+/// One vocabulary: the progress line counts crossings, cuts and fragments as the report
+/// lists them, the report gives the sheet's rim ø and max ø, and `--merge A,B` counts the
+/// fragments the sheet numbers.
+#[test]
+fn the_words_agree_and_merge_counts_fragments() {
+    let model = root().join("samples/vase.obj");
+    let dir = temp_dir("words");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "unroll",
+            model.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+            "--view-px",
+            "512",
+        ];
+        args.extend_from_slice(extra);
+        potroll(&args)
+    };
+    let report = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("vase.potroll.json")).unwrap())
+            .unwrap()
+    };
+    let out = run(&[]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let r = report();
+    let len = |key: &str| r[key].as_array().unwrap().len();
+    let (crossings, cuts, fragments) = (len("crossings"), len("cuts"), len("segments"));
+    assert_eq!(r["crossings"], r["raw_cuts"]);
+    assert!(crossings > cuts && fragments == cuts + 1 && fragments >= 3);
+    let line = format!("{crossings} crossings, {cuts} cuts, {fragments} fragments");
+    assert!(err.contains(&line), "{err} lacks {line:?}");
+    // The vase: rim ø 74 mm, widest 124 mm (samples/vase.obj is in mm).
+    let (rim, max) = (
+        r["rim_diameter"].as_f64().unwrap(),
+        r["max_diameter"].as_f64().unwrap(),
+    );
+    assert!(
+        (rim - 74.0).abs() < 0.5 && (max - 124.0).abs() < 1.0,
+        "{rim} {max}"
+    );
+    let svg = std::fs::read_to_string(dir.join("vase.potroll.svg")).unwrap();
+    for text in ["rim ø 74 mm", "max ø 124 mm"] {
+        assert!(svg.contains(&format!("<title>{text}</title>")), "{text}");
+    }
+    let strips = |r: &serde_json::Value, k: usize| r["segments"][k]["merged_from"].clone();
+    let before = r.clone();
+
+    // Fragments 1 and 2 as the sheet numbers them (the automatic merge made them of
+    // several strips each) become one: the strips of both.
+    let out = run(&["--merge", "2,1", "-q"]);
+    assert!(out.status.success());
+    let r = report();
+    assert_eq!(r["segments"].as_array().unwrap().len(), fragments - 1);
+    assert_eq!(strips(&r, 0), strips(&before, 0));
+    let joined: Vec<serde_json::Value> = [strips(&before, 1), strips(&before, 2)]
+        .iter()
+        .flat_map(|s| s.as_array().unwrap().clone())
+        .collect();
+    assert_eq!(strips(&r, 1), serde_json::Value::Array(joined));
+    assert_eq!(r["cuts"].as_array().unwrap().len(), cuts - 1);
+
+    // Pairs name neighbours among the fragments the sheet shows.
+    let out = run(&["--merge", "0,2", "-q"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let want =
+        format!("--merge: fragments 0 and 2 are not neighbours among the {fragments} fragments");
+    assert!(err.contains(&want) && err.lines().count() == 1, "{err}");
 }

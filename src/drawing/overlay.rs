@@ -6,8 +6,7 @@
 use crate::develop::unroll::Fragment;
 use crate::drawing::distortion_map::{MAP_CLASSES, Patch, class_colour, class_value, shade};
 use crate::drawing::style::{
-    ANNOTATION_GAP_MM, ANNOTATION_MM, BAR_TEXT_MM, LABEL_HEIGHT_MM, LEGEND_GAP_MM,
-    LEGEND_MARGIN_MM, RAMP_MM, SWATCH_MM, TICK_GAP_MM,
+    BAR_TEXT_MM, LEGEND_GAP_MM, LEGEND_MARGIN_MM, RAMP_MM, SWATCH_MM, TICK_GAP_MM,
 };
 use crate::drawing::{Drawing, format_number, glyphs};
 use crate::params::{DistortionMap, Params};
@@ -227,11 +226,7 @@ pub fn add_overlays_traced(
                     .collect();
             }
             if params.annotate {
-                let below = 0.5 * LABEL_HEIGHT_MM + ANNOTATION_GAP_MM + 0.5 * ANNOTATION_MM;
-                o.annotation = Some((
-                    annotation_text(&fragment.distortion),
-                    drawn.label_at + DVec2::new(0.0, below),
-                ));
+                o.annotation = Some((annotation_text(&fragment.distortion), drawn.centre));
             }
             o
         })
@@ -340,7 +335,8 @@ mod tests {
         );
         let (text, at) = o.annotation.clone().expect("annotated");
         assert_eq!(text, "L2 1.0123 / L∞ 1.5000");
-        assert!(at.y > d.fragments[0].label_at.y && at.x == d.fragments[0].label_at.x);
+        // Inside the band, where the number used to be (the number is beside the outline).
+        assert_eq!(at, d.fragments[0].centre);
         // The legend sits right of the scale bar; the sheet grew to hold it.
         let legend = d.legend.clone().expect("legend");
         assert!(legend.origin.x > d.scale_bar.origin.x + d.scale_bar.extent().x);

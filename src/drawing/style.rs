@@ -3,8 +3,12 @@
 //! so the drawing, its overlays, the sheet and the writers read the same values.
 
 // The rollout and its scale bar.
-/// Cap height of the fragment numbers, mm.
-pub const LABEL_HEIGHT_MM: f64 = 4.0;
+/// Cap height of the fragment numbers, mm (as the profile's, [`PROFILE_LABEL_MM`]).
+pub const LABEL_HEIGHT_MM: f64 = 3.0;
+/// Free space kept between a fragment number and any outline, mm.
+pub const LABEL_CLEARANCE_MM: f64 = 1.5;
+/// How closely the outlines are sampled to keep the numbers off them, mm on the sheet.
+pub const LABEL_TOL_MM: f64 = 0.05;
 /// Vertical distance from the bottom of the content to the top of the scale bar, mm.
 pub const BAR_GAP_MM: f64 = 8.0;
 /// Thickness of the scale bar, mm.
@@ -19,8 +23,6 @@ pub const BAR_SCALE_GAP_MM: f64 = 4.0;
 // The overlays: annotations and the legend.
 /// Cap height of the stretch annotations, mm.
 pub const ANNOTATION_MM: f64 = 2.0;
-/// Gap between a fragment's number and its annotation below it, mm.
-pub const ANNOTATION_GAP_MM: f64 = 1.5;
 /// Gap between the scale bar block and the legend on its right, mm.
 pub const LEGEND_GAP_MM: f64 = 10.0;
 /// Width of one class's swatch in the legend, mm.

@@ -576,8 +576,9 @@ fn load_mtl_libs(
                 out.extend(parse_mtl(&String::from_utf8_lossy(&bytes), &mtl_dir));
             }
             Err(e) => warnings.push(format!(
-                "material library {} could not be read: {e}",
-                file.display()
+                "material library {} could not be read: {}",
+                file.display(),
+                crate::error::io_message(&e)
             )),
         }
     }

@@ -15,7 +15,7 @@ use crate::io::output::atomic::{commit, stage};
 use crate::io::output::obj_out::unrolled_obj_parts;
 use crate::io::output::pdf::svg_to_pdf;
 use crate::io::output::png::{Substitute, fast_decoding_png, svg_to_png_with};
-use crate::io::output::report;
+use crate::io::output::report::{self, Diameters};
 use crate::io::output::svg::to_svg;
 use crate::params::{Field, ParamError};
 use crate::params::{Paper, Params};
@@ -226,7 +226,11 @@ pub fn export(
                     }
                     _ => None,
                 };
-                Ok((drawing, svg_staged?, png_writer, pdf_staged))
+                let diameters = Diameters {
+                    rim: 2.0 * profile.rim_radius(),
+                    max: 2.0 * profile.max_radius(),
+                };
+                Ok((drawing, diameters, svg_staged?, png_writer, pdf_staged))
             },
         );
         let (obj_writer, obj_ms) = obj_side;
@@ -234,8 +238,9 @@ pub fn export(
         // The report is written while the PNG and the OBJ may still be syncing. Every
         // writer is joined, also on an error (a staged file dropped unrenamed removes
         // itself).
-        let rest = sheet_side.and_then(|(drawing, svg, png_writer, pdf)| {
-            let json = report_json(prep, seg, unrolled, params, &warnings, &drawing, &timings)
+        let rest = sheet_side.and_then(|(drawing, diameters, svg, png_writer, pdf)| {
+            let sheet = (&drawing, diameters);
+            let json = report_json(prep, seg, unrolled, params, &warnings, sheet, &timings)
                 .map_err(|message| Error::Output {
                     path: out_ref.json.clone(),
                     message,
@@ -306,14 +311,15 @@ fn fast_decoding_pngs(baked: &[crate::raster::bake::Baked]) -> Vec<Option<Arc<Ve
         .collect()
 }
 
-/// The JSON report of the run (the mesh's and the export's warnings together).
+/// The JSON report of the run (the mesh's and the export's warnings together), with the
+/// sheet's size and the diameters it prints.
 fn report_json(
     prep: &Prepared,
     seg: &Segmentation,
     unrolled: &Unrolled,
     params: &Params,
     warnings: &[String],
-    drawing: &Drawing,
+    (drawing, diameters): (&Drawing, Diameters),
     timings: &Timings,
 ) -> std::result::Result<String, String> {
     let mut rep = report::build(
@@ -322,6 +328,7 @@ fn report_json(
         unrolled,
         params,
         DVec2::new(drawing.width_mm, drawing.height_mm),
+        diameters,
         timings,
     );
     rep.warnings = prep.warnings.iter().chain(warnings).cloned().collect();
@@ -547,7 +554,7 @@ mod tests {
         let tag = &svg[start..at + svg[at..].find('>').expect("end")];
         assert!(tag.contains("fill=\"#000000\""), "{tag}");
         assert!(tag.contains(" Z\""), "closed: {tag}");
-        assert!(svg.contains("<title>ø 80 mm</title>"));
+        assert!(svg.contains("<title>rim ø 80 mm</title>"));
         assert!(svg.contains("<title>2026-05-04</title>"));
         // A bad date is refused before anything is written.
         let bad = Params {

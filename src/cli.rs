@@ -6,7 +6,7 @@ use crate::io::atomic::write_all_atomic;
 use crate::io::obj_out::{mtl, textured_obj};
 use crate::io::{list_objects, load_model_objects_within, preflight, select_object};
 use crate::params::{
-    DistortionMap, FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units,
+    DistortionMap, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel, Units,
 };
 use crate::pipeline::{Timings, prepare, segment, unroll_all};
 use crate::synth::{SampleKind, sample};
@@ -161,6 +161,13 @@ pub struct PipelineOpts {
     /// ε of Eq. 1 in 0..1 of the normalised gradient curve [default: automatic].
     #[arg(long, value_name = "EPS")]
     pub threshold: Option<f64>,
+    /// How the cuts are chosen: for fidelity (every frieze whole and apart, the stretch
+    /// bounded, nothing folded) or by the paper's rule (Eq. 1 cuts, Eq. 6 merging).
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = SegmentArg::Fidelity)]
+    pub segment: SegmentArg,
+    /// Fidelity: the largest L2 stretch of a fragment.
+    #[arg(long, value_name = "L2", default_value_t = 1.005)]
+    pub max_stretch: f64,
     /// Drop cuts closer together than this, in percent of the pot's height.
     #[arg(long, value_name = "PCT", default_value_t = 2.0)]
     pub min_band: f64,
@@ -284,6 +291,12 @@ pub enum DistortionArg {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SegmentArg {
+    Fidelity,
+    Paper,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SideArg {
     Outer,
     Inner,
@@ -343,6 +356,12 @@ impl PipelineOpts {
                 format!("{} is outside 0..50 %", self.min_band),
             );
         }
+        if !(self.max_stretch >= 1.0 && self.max_stretch <= 10.0) {
+            return bad(
+                "--max-stretch",
+                format!("{} is outside 1..10", self.max_stretch),
+            );
+        }
         if !(0.0..=20.0).contains(&self.smooth) {
             return bad("--smooth", format!("{} is outside 0..20 %", self.smooth));
         }
@@ -381,6 +400,11 @@ impl PipelineOpts {
             view_px: self.view_px,
             threshold: self.threshold,
             min_band_pct: self.min_band,
+            segment: match self.segment {
+                SegmentArg::Fidelity => SegmentMode::Fidelity,
+                SegmentArg::Paper => SegmentMode::Paper,
+            },
+            max_stretch: self.max_stretch,
             smooth_pct: self.smooth,
             side: match self.side {
                 SideArg::Outer => Side::Outer,
@@ -642,7 +666,8 @@ pub fn overlay(session: Params, cli: Params, explicit: impl Fn(&str) -> bool) ->
         "units" => units, "scale" => scale, "dpi" => dpi, "preview_px" => preview_px,
         "object" => object, "max_tilt" => max_tilt_deg, "sheet" => sheet, "paper" => paper,
         "pdf" => pdf, "date" => date, "ink_threshold" => ink_threshold, "line_tol" => line_tol_mm,
-        "distortion" => distortion_map, "annotate" => annotate,
+        "distortion" => distortion_map, "annotate" => annotate, "segment" => segment,
+        "max_stretch" => max_stretch,
     );
     if explicit("no_linework") {
         p.linework = cli.linework;
@@ -701,12 +726,20 @@ pub fn unroll_cmd(
     let mut timings = Timings::default();
     let seg = timings.time("segment", || segment(&prep, params))?;
     let unrolled = timings.time("unroll", || unroll_all(&prep, &seg, params));
-    say(&format!(
-        "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
-        seg.threshold,
-        seg.raw_cuts.len(),
-        seg.segments.len()
-    ));
+    say(&match seg.mode {
+        SegmentMode::Paper => format!(
+            "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
+            seg.threshold,
+            seg.raw_cuts.len(),
+            seg.segments.len()
+        ),
+        SegmentMode::Fidelity => format!(
+            "ε {:.3}: {} cuts for fidelity, {} fragments; baking and writing",
+            seg.threshold,
+            seg.cuts.len(),
+            seg.segments.len()
+        ),
+    });
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let tilted = seg
         .segments

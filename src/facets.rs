@@ -119,6 +119,22 @@ impl TiltTerms {
     /// The caller tests `g2` once (`0 < g2 < ∞`); here `0 < x < ∞` is `x > 0` and finite, and
     /// the tests are combined without branches (the product of an unusable triangle may be
     /// NaN, which its flags then outweigh).
+    /// [`TiltTerms::dropped`], signed with `facing = Some(σ)` (see [`drop_tilted_facing`]):
+    /// also dropped when `σ (n · N') < 0`.
+    #[inline]
+    fn dropped_facing(&self, g: DVec2, g2: f64, cos2: f64, facing: Option<f64>) -> bool {
+        let across = self.dropped(g, g2, cos2);
+        match facing {
+            None => across,
+            Some(sigma) => {
+                let TiltTerms { ndc, nz, n2, l } = *self;
+                let inf = f64::INFINITY;
+                let usable = (n2 > 0.0) & (n2 < inf) & (l > 0.0) & (l < inf);
+                across | (usable & (sigma * (g.x * ndc - l * g.y * nz) < 0.0))
+            }
+        }
+    }
+
     #[inline]
     fn dropped(&self, g: DVec2, g2: f64, cos2: f64) -> bool {
         let TiltTerms { ndc, nz, n2, l } = *self;
@@ -182,6 +198,32 @@ impl TiltRange {
         terms.par_chunks(len.max(1)).map(TiltRange::of).collect()
     }
 
+    /// [`TiltRange::clear`], signed with `facing = Some(σ)`: every triangle of the run also
+    /// faces the frustum's way.
+    #[inline]
+    fn clear_facing(&self, g: DVec2, g2: f64, cos_max: f64, facing: Option<f64>) -> bool {
+        let Some(sigma) = facing else {
+            return self.clear(g, g2, cos_max);
+        };
+        if !self.sane {
+            return false;
+        }
+        if !(self.lo.x <= self.hi.x && self.lo.y <= self.hi.y) {
+            return true;
+        }
+        let u = g / g2.sqrt();
+        let f = |x: f64, y: f64| sigma * (u.x * x - u.y * y);
+        let min = [
+            f(self.lo.x, self.lo.y),
+            f(self.lo.x, self.hi.y),
+            f(self.hi.x, self.lo.y),
+            f(self.hi.x, self.hi.y),
+        ]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+        min > cos_max + RANGE_MARGIN
+    }
+
     /// Does a frustum of generator `g` (`g2 = |g|²`, within [`RANGE_SANE`]) keep every
     /// triangle of the run at the cosine limit `cos_max` (in `0..=1`), with a margin of
     /// [`RANGE_MARGIN`]? `false` when unsure: then its triangles are tested one by one.
@@ -232,6 +274,22 @@ pub(crate) fn drop_tilted_known(
     max_deg: f64,
     known: Option<KnownTilt>,
 ) -> (Mesh, Tilted, Option<KeptOf>) {
+    drop_tilted_facing(piece, frustum, max_deg, known, None)
+}
+
+/// [`drop_tilted_known`]; with `facing = Some(σ)` (±1, the way the wall faces: its facets'
+/// normals `n` have `σ (n · N) > 0` for the frustum's outward normal `N`), the angle is
+/// signed: a facet facing away from the frustum (`σ (n · N) < 0`, a floor seen through a foot,
+/// the underside of a rolled rim, which would fold in the development) is left out whatever
+/// its angle, and so is one within `max_deg` of standing across it (`max_deg ≥ 90` still
+/// keeps everything).
+pub(crate) fn drop_tilted_facing(
+    piece: Mesh,
+    frustum: &Frustum,
+    max_deg: f64,
+    known: Option<KnownTilt>,
+    facing: Option<f64>,
+) -> (Mesh, Tilted, Option<KeptOf>) {
     if max_deg >= 90.0 || max_deg.is_nan() {
         return (piece, Tilted::default(), None);
     }
@@ -255,7 +313,7 @@ pub(crate) fn drop_tilted_known(
         let (Some(a), Some(b), Some(c)) = (a, b, c) else {
             return false;
         };
-        TiltTerms::of(a, b, c).dropped(g, g2, cos2)
+        TiltTerms::of(a, b, c).dropped_facing(g, g2, cos2, facing)
     };
     // Per run of the known terms, whether the frustum keeps all of it (none when unsure of
     // the generator's size or of the limit).
@@ -268,7 +326,10 @@ pub(crate) fn drop_tilted_known(
                 && g2 < b
                 && (0.0..=1.0).contains(&cos_max) =>
         {
-            k.ranges.iter().map(|r| r.clear(g, g2, cos_max)).collect()
+            k.ranges
+                .iter()
+                .map(|r| r.clear_facing(g, g2, cos_max, facing))
+                .collect()
         }
         _ => Vec::new(),
     };
@@ -279,7 +340,7 @@ pub(crate) fn drop_tilted_known(
                 let w = w as usize;
                 *o = match k.terms.get(w) {
                     Some(_) if passed.get(w / k.run.max(1)) == Some(&true) => false,
-                    Some(terms) => terms.dropped(g, g2, cos2),
+                    Some(terms) => terms.dropped_facing(g, g2, cos2, facing),
                     None => computed(start + i),
                 };
             }

@@ -22,6 +22,7 @@ pub mod drawing;
 pub mod error;
 pub mod export;
 pub mod facets;
+pub mod fidelity;
 pub mod frustum;
 pub mod handles;
 pub mod hashing;

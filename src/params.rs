@@ -40,6 +40,26 @@ pub enum SurfaceModel {
     PiecewiseCylinder,
 }
 
+/// How the cuts are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SegmentMode {
+    /// Cuts for fidelity (`fidelity`): every frieze whole and apart from its neighbours, the
+    /// stretch of each fragment bounded, nothing folded. Default.
+    #[default]
+    Fidelity,
+    /// The paper's rule: Eq. 1 cuts where the curve crosses ε, Eq. 6 merging.
+    Paper,
+}
+
+impl SegmentMode {
+    /// The mode of a session file that names none: it was saved before the fidelity mode
+    /// existed, so the paper's (which it reproduces).
+    pub fn saved_before_modes() -> SegmentMode {
+        SegmentMode::Paper
+    }
+}
+
 /// What the optional distortion map of the drawing colours each triangle by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -105,8 +125,22 @@ pub struct Params {
     pub view_px: u32,
     /// ε of Eq. 1, in 0..1 of the normalised curve; `None` = automatic (see `cuts::auto_threshold`).
     pub threshold: Option<f64>,
-    /// Cuts closer together than this percentage of the pot's height are dropped.
+    /// How the cuts are chosen (a session file without it: [`SegmentMode::Paper`]).
+    #[serde(default = "SegmentMode::saved_before_modes")]
+    pub segment: SegmentMode,
+    /// Paper: cuts closer together than this percentage of the pot's height are dropped.
+    /// Fidelity: plain gaps narrower than half of it do not part two friezes, and a cut is
+    /// kept this far from a frieze when the gap allows.
     pub min_band_pct: f64,
+    /// Fidelity: the largest L2 stretch of a fragment (predicted, then checked over its
+    /// triangles; a band over it is split).
+    pub max_stretch: f64,
+    /// Fidelity: the largest L∞ stretch of a fragment, as predicted from its profile's
+    /// steepest turn away from its frustum.
+    pub max_linf: f64,
+    /// Fidelity: decorated runs of the curve at least this tall (mm on the pot; at most
+    /// `min_band_pct` of the height) are friezes, kept whole and apart from each other.
+    pub min_frieze_mm: f64,
     /// Window of the running median applied to the gradient curve before thresholding, in
     /// percent of the pot's height (0 = none). Removes the one-row spikes that wavy border
     /// lines and scan noise leave, without moving the edges of bands.
@@ -187,7 +221,11 @@ impl Default for Params {
             flip: false,
             view_px: 1024,
             threshold: None,
+            segment: SegmentMode::Fidelity,
             min_band_pct: 2.0,
+            max_stretch: 1.005,
+            max_linf: 1.5,
+            min_frieze_mm: 4.0,
             smooth_pct: 1.0,
             side: Side::Outer,
             fit: FitKind::Lsq,
@@ -268,6 +306,15 @@ pub fn resolve_units(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_session_without_a_mode_keeps_the_papers_rule() {
+        let p: Params = toml::from_str("threshold = 0.2\n").unwrap();
+        assert_eq!(p.segment, SegmentMode::Paper);
+        assert_eq!(Params::default().segment, SegmentMode::Fidelity);
+        let back: Params = toml::from_str(&toml::to_string(&Params::default()).unwrap()).unwrap();
+        assert_eq!(back, Params::default());
+    }
 
     #[test]
     fn units_are_asked_or_the_formats_or_millimetres() {

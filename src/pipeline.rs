@@ -35,7 +35,7 @@ use crate::layout::layout;
 use crate::merge::{Group, auto_merge, merge_pair, singletons};
 use crate::mesh::Mesh;
 use crate::overlay::{OverlayParams, add_overlays_traced, trace_all};
-use crate::params::{Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
+use crate::params::{Params, SegmentMode, Side, SurfaceModel, Units, cut_listed, resolve_units};
 use crate::seam::KnownAzimuths;
 use crate::segment::{
     Cut, CutPiece, SPLIT_PIECE, crossed_planes, cut_core, cut_core_of, default_tolerance,
@@ -126,6 +126,8 @@ pub struct Prepared {
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
     pub curve: GradientCurve,
+    /// What the fidelity segmentation reads of `wall` over the rows of `curve`, computed once.
+    pub fidelity: crate::fidelity::choose::Inputs,
     pub warnings: Vec<String>,
     pub timings: Timings,
 }
@@ -289,13 +291,14 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 let tilt = crate::facets::TiltTerms::of_mesh(&wall);
                 let tilt_ranges = crate::facets::TiltRange::of_runs(&tilt, TILT_RUN);
                 let chunks = chunk_terms(&terms);
+                let samples = crate::fidelity::rows::wall_samples(&wall.positions, &wall.triangles);
                 (
                     (wall, wall_tol),
                     terms,
                     chunks,
                     azimuths,
                     area3,
-                    (tilt, tilt_ranges),
+                    (tilt, tilt_ranges, samples),
                 )
             })
         },
@@ -306,7 +309,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_chunks,
         wall_azimuths,
         wall_area3,
-        (wall_tilt, wall_tilt_ranges),
+        (wall_tilt, wall_tilt_ranges, wall_samples),
     ) = walls;
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
@@ -322,6 +325,9 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
+    let fidelity = timings.time("rows", || {
+        crate::fidelity::choose::Inputs::of_samples(wall_samples, &curve, height)
+    });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -349,6 +355,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_tilt_ranges,
         raw_curve,
         curve,
+        fidelity,
         warnings,
         timings,
     })
@@ -408,7 +415,12 @@ pub struct SegmentInfo {
 pub struct Segmentation {
     /// ε used (given or automatic).
     pub threshold: f64,
-    /// Every Eq. 1 cut, before merging (heights, model units).
+    /// How the cuts were chosen (the paper's rule for the cylinder models).
+    pub mode: SegmentMode,
+    /// Fidelity: which constraints the cuts had to drop (`None` in the paper's mode).
+    pub relaxed: Option<crate::fidelity::Relaxed>,
+    /// Every Eq. 1 cut, before merging (heights, model units); with the fidelity mode, also
+    /// every cut it chose (the cuts a merge or a split by hand can switch).
     pub raw_cuts: Vec<f64>,
     /// The cuts that remain after merging.
     pub cuts: Vec<f64>,
@@ -811,6 +823,31 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             params.min_band_pct / 100.0 * prep.height,
         ),
     };
+    // The fidelity mode chooses the cuts (frustums only); the raw cuts are then its cuts and
+    // Eq. 1's together, each of its fragments a run of them.
+    let mode = match params.model {
+        SurfaceModel::Frustum => params.segment,
+        _ => SegmentMode::Paper,
+    };
+    let choice = (mode == SegmentMode::Fidelity).then(|| {
+        let recomputed_inputs;
+        let inputs = if own_wall {
+            &prep.fidelity
+        } else {
+            recomputed_inputs = crate::fidelity::choose::Inputs::of(wall, &prep.curve, prep.height);
+            &recomputed_inputs
+        };
+        let mm = prep.units.mm_per_unit();
+        crate::fidelity::choose::choose(inputs, &prep.curve, threshold, params, prep.height, mm)
+    });
+    let (raw_cuts, fidelity_groups) = match &choice {
+        Some(c) => {
+            let (raw, groups) =
+                crate::fidelity::choose::raw_groups(&c.cuts, &raw_cuts, prep.height);
+            (raw, Some(groups))
+        }
+        None => (raw_cuts, None),
+    };
     let bounds = |cuts: &[f64], k: usize| {
         let bottom = if k == 0 { 0.0 } else { cuts[k - 1] };
         let top = cuts.get(k).copied().unwrap_or(prep.height);
@@ -823,18 +860,24 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         default_tolerance(wall)
     };
     let has_mat = wall.tri_material.len() == wall.triangles.len();
-    let mut groups = singletons(raw_cuts.len() + 1);
-    for k in (0..raw_cuts.len()).rev() {
-        if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
-            merge_pair(&mut groups, k, k + 1)?;
+    let mut groups = match fidelity_groups {
+        Some(g) => g,
+        None => {
+            let mut groups = singletons(raw_cuts.len() + 1);
+            for k in (0..raw_cuts.len()).rev() {
+                if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
+                    merge_pair(&mut groups, k, k + 1)?;
+                }
+            }
+            groups
         }
-    }
+    };
     for &(a, b) in &params.merges {
         merge_pair(&mut groups, a, b)?;
     }
     // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
     let mut raw_pass = None;
-    if params.auto_merge && groups.len() > 1 {
+    if params.auto_merge && groups.len() > 1 && mode == SegmentMode::Paper {
         let chunks = own_wall.then_some(&prep.wall_chunks[..]);
         let raw = RawPass::new(wall, wall_terms, chunks, &raw_cuts, tol);
         let raw_sums = raw.sums(wall_terms);
@@ -890,6 +933,16 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             fit_sums(&sums[k], &points, bottom, top, params.fit, cylinder)
         })
         .collect();
+    // The fidelity mode's frustums of least stretch, where it has them for these cuts (the
+    // paper's own fit, `--fit ends`, stands as asked).
+    let fits: Vec<Option<Frustum>> = match &choice {
+        Some(c) if c.cuts == cuts && params.fit == crate::params::FitKind::Lsq => fits
+            .into_iter()
+            .zip(c.frusta.iter().chain(std::iter::repeat(&None)))
+            .map(|(f, best)| f.map(|lsq| best.unwrap_or(lsq)))
+            .collect(),
+        _ => fits,
+    };
     let pieces = piece_meshes(cut, has_mat);
     // Leave out the tilted facets of every fitted piece (in parallel, in order).
     type Kept = (
@@ -912,8 +965,14 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
                 ranges: &prep.wall_tilt_ranges,
                 run: TILT_RUN,
             });
-            let (piece, tilted, kept) =
-                crate::facets::drop_tilted_known(piece, &frustum, params.max_tilt_deg, known);
+            let facing = choice.as_ref().map(|c| c.facing);
+            let (piece, tilted, kept) = crate::facets::drop_tilted_facing(
+                piece,
+                &frustum,
+                params.max_tilt_deg,
+                known,
+                facing,
+            );
             let (used, origin) = match kept {
                 _ if !own_wall => (Vec::new(), Vec::new()),
                 None => (used, origin),
@@ -959,6 +1018,8 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     }
     Ok(Segmentation {
         threshold,
+        mode,
+        relaxed: choice.map(|c| c.relaxed),
         raw_cuts,
         cuts,
         segments,

@@ -26,6 +26,12 @@ pub struct Report {
     /// pot: the rollout is then only the outlines.
     pub decoration_found: bool,
     pub threshold: f64,
+    /// How the cuts were chosen: "fidelity" or "paper".
+    pub segment_mode: crate::params::SegmentMode,
+    /// Fidelity: which constraints the cuts had to drop ("none", "bound", "separation",
+    /// "folding"); absent in the paper's mode.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relaxed: Option<crate::fidelity::Relaxed>,
     pub curve: Vec<CurveRow>,
     pub raw_cuts: Vec<f64>,
     pub cuts: Vec<CutReport>,
@@ -64,6 +70,8 @@ pub struct CutReport {
     pub point: DVec3,
     /// The plane's unit normal (= axis direction), input coordinates.
     pub normal: DVec3,
+    /// The gradient curve's value at the cut (0..1): how much decoration it slices.
+    pub curve_value: f64,
 }
 
 #[derive(Serialize)]
@@ -151,6 +159,8 @@ pub fn build(
         handles: prep.handles.handles.clone(),
         decoration_found: prep.raw_curve.raw_max > 0.0,
         threshold: seg.threshold,
+        segment_mode: seg.mode,
+        relaxed: seg.relaxed,
         curve: prep
             .curve
             .heights
@@ -167,6 +177,7 @@ pub fn build(
                 height: h,
                 point: prep.frame.to_world(DVec3::new(0.0, 0.0, h)),
                 normal: prep.frame.axis,
+                curve_value: crate::fidelity::choose::curve_at(&prep.curve, h),
             })
             .collect(),
         segments: seg

@@ -856,9 +856,11 @@ mod tests {
     use crate::synth::{SampleKind, sample};
     use std::sync::OnceLock;
 
+    /// The paper's rule: these tests follow its Eq. 1 cuts and Eq. 6 merges.
     fn params() -> Params {
         Params {
             view_px: 256,
+            segment: crate::params::SegmentMode::Paper,
             ..Params::default()
         }
     }

@@ -885,11 +885,12 @@ mod tests {
     use std::sync::Arc;
 
     /// The vase sample in a fresh App (relative paths only, so snapshots hold no absolute
-    /// path).
+    /// path), cut by the paper's rule (the snapshots' segments).
     fn vase_app() -> App {
         let (mesh, _) = sample(SampleKind::Vase);
         let params = Params {
             view_px: 256,
+            segment: crate::params::SegmentMode::Paper,
             ..Params::default()
         };
         let loaded = crate::io::Loaded {

@@ -322,6 +322,8 @@ fn help_lists_every_option_with_its_default() {
         "--line-tol",
         "--distortion",
         "--annotate",
+        "--segment",
+        "--max-stretch",
     ] {
         assert!(help.contains(opt), "--help lacks {opt}");
     }
@@ -332,6 +334,7 @@ fn help_lists_every_option_with_its_default() {
         "[default: frustum]",
         "[default: 1:1]",
         "[default: auto]",
+        "[default: fidelity]",
     ] {
         assert!(help.contains(default), "--help lacks {default}");
     }

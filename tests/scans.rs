@@ -43,7 +43,7 @@ fn dragon_jar_gives_its_four_fragments_at_the_recorded_heights() {
         return;
     };
     let dir = temp_dir("scan-dragon");
-    let (r, _) = unroll(&model, &dir, &["-q"]);
+    let (r, _) = unroll(&model, &dir, &["-q", "--segment", "paper"]);
     let height = r["segments"].as_array().unwrap().last().unwrap()["top"]
         .as_f64()
         .unwrap();
@@ -54,8 +54,8 @@ fn dragon_jar_gives_its_four_fragments_at_the_recorded_heights() {
         r["raw_cuts"].as_array().unwrap().len(),
         l2(&r)
     );
-    // Recorded on potroll's own run (automatic ε 0.318, 8 raw cuts, Eq. 6 merging): the foot
-    // band, the lotus-petal band's edges and the shoulder.
+    // Recorded on potroll's own run with the paper's rule (automatic ε 0.318, 8 raw cuts,
+    // Eq. 6 merging): the foot band, the lotus-petal band's edges and the shoulder.
     assert!((height - 0.3985).abs() < 0.002, "height {height}");
     let recorded = [0.1327, 0.1749, 0.3440];
     assert_eq!(r["segments"].as_array().unwrap().len(), 4);
@@ -110,7 +110,18 @@ fn potpourri_vessel_loses_its_handles_and_tilted_facets_and_unrolls_sensibly() {
         .sum();
     assert!(tilted > 0);
     // Each switch alone is what keeps the figure sane: with both off it is the old one.
-    let (old, _) = unroll(&model, &dir, &["-q", "--keep-handles", "--max-tilt", "90"]);
+    let (old, _) = unroll(
+        &model,
+        &dir,
+        &[
+            "-q",
+            "--keep-handles",
+            "--max-tilt",
+            "90",
+            "--segment",
+            "paper",
+        ],
+    );
     eprintln!(
         "potpourri with --keep-handles --max-tilt 90: L2 {:.2}",
         l2(&old)
@@ -125,8 +136,24 @@ fn teapot_without_spout_and_handle_unrolls_with_less_stretch() {
         return;
     };
     let dir = temp_dir("scan-teapot");
-    let (kept, _) = unroll(&model, &dir, &["-q", "--keep-handles", "--max-tilt", "90"]);
-    let (handles_only, _) = unroll(&model, &dir, &["-q", "--max-tilt", "90"]);
+    let paper = ["--segment", "paper"];
+    let (kept, _) = unroll(
+        &model,
+        &dir,
+        &[
+            "-q",
+            "--keep-handles",
+            "--max-tilt",
+            "90",
+            paper[0],
+            paper[1],
+        ],
+    );
+    let (handles_only, _) = unroll(
+        &model,
+        &dir,
+        &["-q", "--max-tilt", "90", paper[0], paper[1]],
+    );
     let (r, _) = unroll(&model, &dir, &["-q"]);
     eprintln!(
         "teapot L2: kept {:.4}, handles removed {:.4}, and tilted facets {:.4}",
@@ -162,9 +189,10 @@ fn plain_bowl_says_no_decoration_and_still_writes_a_rollout() {
             .iter()
             .any(|w| w.as_str().unwrap().contains("no decoration found"))
     );
-    assert_eq!(r["segments"].as_array().unwrap().len(), 1);
+    // No decoration: every cut is free, so the fidelity mode cuts where the stretch asks.
+    assert!(!r["segments"].as_array().unwrap().is_empty());
     for ext in ["svg", "png", "unrolled.obj"] {
         assert!(dir.join(format!("evo_bowl.{ext}")).is_file(), "{ext}");
     }
-    assert!(l2(&r) < 1.1, "L2 {}", l2(&r));
+    assert!(l2(&r) < 1.01, "L2 {}", l2(&r));
 }

@@ -53,7 +53,7 @@ pub const MIN_SHARE: f64 = 1e-2;
 
 /// About this many candidate boundaries in the solve's regular grid (the coarse pass adds
 /// the plain gaps' middles, the decoration's minima and the profile's turns).
-pub const COARSE_CANDIDATES: usize = 160;
+pub const COARSE_CANDIDATES: usize = 100;
 
 /// A part of a triangle turned more than this (degrees) from its row's mean tangent is left
 /// out of the rows (see [`row_table`]).

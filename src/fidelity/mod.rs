@@ -11,13 +11,14 @@
 //!
 //! - `L2²(i, j) − 1` is the predicted stretch of the band's least-squares frustum
 //!   ([`band::RowTable::band`], O(1) from prefix sums); a band that folds is not allowed, nor
-//!   one above the stretch bounds ([`Bounds`]) unless it holds a frieze: then it pays for its
-//!   excess ([`Weights::penalty`], on its frustum of least stretch,
-//!   [`band::RowTable::band_best`]) and is trimmed to its frieze;
+//!   one above the stretch bounds ([`Bounds`]) unless it holds a frieze (then it pays for its
+//!   excess, [`Weights::penalty`], on its frustum of least stretch,
+//!   [`band::RowTable::band_best`], and is trimmed to its frieze);
 //! - `price(k)` is what a cut at boundary `k` slices ([`Decoration`]): dear inside decoration
-//!   (rising with the curve), ten times dearer inside a frieze with plain rows either side
-//!   (cut only where nothing else avoids a fold), nearly free in plain clay, a little dearer
-//!   near a frieze's edge than in the middle of a gap;
+//!   (rising with the curve), ten times dearer inside a frieze (a decorated run over less
+//!   than [`OPEN_SHARE`] of the pot: cut only where nothing else avoids a fold) than in
+//!   decoration painted all over, nearly free in plain clay, a little dearer near a frieze's
+//!   edge than in the middle of a gap;
 //! - a band holding two friezes (decorated runs at least `frieze_min` rows tall, apart by a
 //!   plain gap of at least `gap_min` rows) is not allowed: every two neighbouring friezes are
 //!   separated, and a frieze, however thin, is never dropped;
@@ -33,8 +34,9 @@
 //! [`Weights::coarse`] candidates), then each cut is moved to its best row within `B` of it.
 //! When no path satisfies every constraint, every band may pass the bound, or turn a row
 //! beyond the tilt limit (which leaves it out of the rollout), at a steep price
-//! ([`Weights::penalty_open`]); then the frieze separation and the extra cuts are dropped,
-//! then the folding test ([`Relaxed`]).
+//! ([`Weights::penalty_open`]), and all decoration costs what a frieze does (the bound cannot
+//! hold anyway: no decoration is cut for it); then the frieze separation and the extra cuts
+//! are dropped, then the folding test ([`Relaxed`]).
 
 pub mod band;
 pub mod choose;
@@ -47,8 +49,12 @@ pub use band::{BandFit, RowSums, RowTable, Sample, exact_l2, stretch};
 /// boundary of the coarse pass.
 const MIN_TURN: f64 = 1e-3;
 
-/// A cut through a frieze that has plain rows either side costs this many times the price
-/// of other decoration ([`Decoration::inside_sealed`]).
+/// A decorated run over at least this share of the pot's rows is decoration painted all
+/// over, cut where the bound needs it; a shorter one is a frieze, kept whole.
+pub const OPEN_SHARE: f64 = 0.75;
+
+/// A cut through a frieze costs this many times the price of decoration painted all over
+/// ([`Decoration::inside_sealed`]).
 const SEALED_FACTOR: f64 = 10.0;
 
 /// Weight of the L∞ excess beside the `L2² − 1` excess of a band over its bounds.
@@ -116,9 +122,8 @@ pub struct Decoration {
     pub decorated: Vec<bool>,
     /// Per row: the frieze it belongs to, `u32::MAX` for none.
     pub frieze: Vec<u32>,
-    /// Per frieze: has it plain rows above and below (not reaching the pot's ends)? Such a
-    /// frieze is never cut; decoration reaching an end (painted all over) is cut where the
-    /// bound needs it.
+    /// Per frieze: is it kept whole (it covers less than [`OPEN_SHARE`] of the rows)? A
+    /// decorated run over most of the pot (painted all over) is cut where the bound needs it.
     pub sealed: Vec<bool>,
     /// Per boundary `0..=n`: the price of a cut there (0 at the ends).
     pub price: Vec<f64>,
@@ -154,7 +159,7 @@ impl Decoration {
                 frieze[a..b]
                     .iter_mut()
                     .for_each(|x| *x = sealed.len() as u32);
-                sealed.push(a > 0 && b < n);
+                sealed.push(((b - a) as f64) < OPEN_SHARE * n as f64);
             }
         }
         let mut next_frieze = vec![n; n + 1];
@@ -225,7 +230,7 @@ impl Decoration {
         }
     }
 
-    /// Is boundary `k` inside a frieze with plain rows above and below it (one never cut)?
+    /// Is boundary `k` inside a frieze kept whole (not decoration painted all over)?
     pub fn inside_sealed(&self, k: usize) -> bool {
         let n = self.rows();
         k > 0
@@ -235,7 +240,7 @@ impl Decoration {
             && self.sealed[self.frieze[k] as usize]
     }
 
-    /// Do rows `[i, j)` hold a row of a frieze with plain rows above and below it?
+    /// Do rows `[i, j)` hold a row of a frieze kept whole?
     pub fn holds_sealed(&self, i: usize, j: usize) -> bool {
         let mut k = self.next_frieze[i.min(self.rows())];
         while k < j {
@@ -363,13 +368,17 @@ pub fn solve(
     let limit = bounds.max_l2 * bounds.max_l2 - 1.0;
     // Decoration within a frieze with plain rows either side is cut only where nothing else
     // avoids a fold, at this many times the price of other decoration.
+    // When no path keeps the bound (scan debris, a turn within a few rows), no decoration is
+    // cut for it at the price of a frieze either.
     let price = |k: usize, level: Relaxed| -> f64 {
         let p = deco.price[k];
-        if level < Relaxed::Separation && deco.inside_sealed(k) {
-            p * SEALED_FACTOR
-        } else {
-            p
-        }
+        let decorated = k > 0 && k < n && (deco.decorated[k - 1] || deco.decorated[k]);
+        let dear = match level {
+            Relaxed::None => deco.inside_sealed(k),
+            Relaxed::Bound => decorated,
+            _ => false,
+        };
+        if dear { p * SEALED_FACTOR } else { p }
     };
     let verdict = |i: usize, j: usize, level: Relaxed| -> Verdict {
         let exempt = exempt_prefix[j] > exempt_prefix[i];
@@ -497,7 +506,7 @@ pub fn solve(
 
 /// The coarse pass's boundaries: `0`, `n`, every `step`-th, the middle of every plain run,
 /// the decoration's local minima of price and the profile's sharpest turns (each over
-/// `2·step` either side) and the forced ones, without the forbidden ones; increasing.
+/// `step` either side) and the forced ones, without the forbidden ones; increasing.
 fn candidates(
     table: &RowTable,
     deco: &Decoration,
@@ -513,7 +522,7 @@ fn candidates(
             c.push((a + b) / 2);
         }
     }
-    let reach = 2 * step;
+    let reach = step;
     for k in 1..n {
         if deco.decorated[k - 1] || deco.decorated[k] {
             let lo = k.saturating_sub(reach).max(1);

@@ -159,17 +159,29 @@ fn spread(s: &TriSample, grid: &RowGrid, f: &mut impl FnMut(usize, f64, f64, f64
             1.0
         }
     };
-    let part = |k: usize| {
-        let b0 = if k == k0 { lo } else { grid.boundary_height(k) };
-        let b1 = if k == k1 {
-            hi
+    // Each row's overlap, or (over more than MAX_PARTS rows) equal parts of the height, each
+    // in the row of its middle: (row, middle height, weight).
+    let rows = k1 - k0 + 1;
+    let parts = rows.min(MAX_PARTS);
+    let part = |q: usize| -> (usize, f64, f64) {
+        let (b0, b1, k) = if rows <= MAX_PARTS {
+            let k = k0 + q;
+            let b0 = if k == k0 { lo } else { grid.boundary_height(k) };
+            let b1 = if k == k1 {
+                hi
+            } else {
+                grid.boundary_height(k + 1)
+            };
+            (b0, b1, k)
         } else {
-            grid.boundary_height(k + 1)
+            let step = (hi - lo) / parts as f64;
+            let (b0, b1) = (lo + q as f64 * step, lo + (q + 1) as f64 * step);
+            (b0, b1, grid.row_of(0.5 * (b0 + b1)))
         };
         let hc = 0.5 * (b0 + b1);
-        (hc, (b1 - b0).max(0.0) * tent(hc).max(0.0))
+        (k, hc, (b1 - b0).max(0.0) * tent(hc).max(0.0))
     };
-    let total: f64 = (k0..=k1).map(|k| part(k).1).sum();
+    let total: f64 = (0..parts).map(|q| part(q).2).sum();
     if total.is_nan() || total <= 0.0 {
         f(grid.row_of(a.h), a.w, a.h, a.r, a.tangent);
         return;
@@ -179,14 +191,18 @@ fn spread(s: &TriSample, grid: &RowGrid, f: &mut impl FnMut(usize, f64, f64, f64
     } else {
         0.0
     };
-    for k in k0..=k1 {
-        let (hc, p) = part(k);
+    for q in 0..parts {
+        let (k, hc, p) = part(q);
         if p > 0.0 {
             let r = (a.r + (hc - a.h) * slope).clamp(s.r.0, s.r.1);
             f(k, a.w * p / total, hc, r, a.tangent);
         }
     }
 }
+
+/// A triangle spanning more rows than this is spread over this many equal parts of its
+/// height.
+const MAX_PARTS: usize = 4;
 
 /// The [`RowTable`] of `tris` over the rows of `grid`, coordinates scaled by the pot's
 /// height (`scale`) about `h0`. A part of a triangle turned from its row's mean tangent by

@@ -412,6 +412,55 @@ mod tests {
         assert_eq!((raw, groups), (vec![10.0], vec![0..=1]));
     }
 
+    /// Through the pipeline on the sample vase: a cut switched off by hand is gone and the
+    /// friezes either side share a fragment; a raw cut kept by hand is a cut.
+    #[test]
+    fn manual_edits_override_the_fidelity_cuts() {
+        use crate::pipeline::{prepare, segment};
+        let (mesh, _) = crate::synth::sample(crate::synth::SampleKind::Vase);
+        let params = Params {
+            view_px: 512,
+            ..Params::default()
+        };
+        let loaded = crate::io::Loaded {
+            mesh,
+            ..Default::default()
+        };
+        let prep = prepare("vase.obj", loaded, &params).unwrap();
+        let seg = segment(&prep, &params).unwrap();
+        assert!(seg.cuts.len() >= 2, "{:?}", seg.cuts);
+        // Off: the first cut (between the zigzag and the lozenges).
+        let off = Params {
+            disabled_cuts: vec![seg.cuts[0]],
+            ..params.clone()
+        };
+        let merged = segment(&prep, &off).unwrap();
+        assert_eq!(merged.cuts.len(), seg.cuts.len() - 1, "{:?}", merged.cuts);
+        assert!(
+            !merged
+                .cuts
+                .iter()
+                .any(|&c| (c - seg.cuts[0]).abs() < 0.05 * prep.height),
+            "{:?}",
+            merged.cuts
+        );
+        // Kept: an Eq. 1 cut the fidelity mode did not choose (a band's edge).
+        let extra = *seg.raw_cuts.iter().find(|c| !seg.cuts.contains(c)).unwrap();
+        let kept = Params {
+            kept_cuts: vec![extra],
+            ..params
+        };
+        let split = segment(&prep, &kept).unwrap();
+        assert!(
+            split
+                .cuts
+                .iter()
+                .any(|&c| (c - extra).abs() <= CUT_MATCH_FRAC * prep.height),
+            "{extra} not in {:?}",
+            split.cuts
+        );
+    }
+
     #[test]
     fn the_curve_is_read_between_its_rows() {
         let c = GradientCurve {

@@ -236,7 +236,17 @@ fn a_one_texel_texture_is_a_plain_pot() {
     );
     assert!(stderr.contains("no decoration found"), "{stderr}");
     assert_eq!(r["decoration_found"], false);
-    assert_eq!(r["segments"].as_array().unwrap().len(), 1);
+    // Nothing to slice: the cuts for fidelity go only where the stretch asks for them...
+    for cut in r["cuts"].as_array().unwrap() {
+        assert_eq!(cut["curve_value"].as_f64().unwrap(), 0.0, "{cut}");
+    }
+    for f in r["distortion"]["fragments"].as_array().unwrap() {
+        assert!(f["l2"].as_f64().unwrap() <= 1.005, "{f}");
+        assert_eq!(f["flipped"], 0, "{f}");
+    }
+    // ... and the paper's rule, with no crossing, leaves the pot whole.
+    let (paper, _) = succeeds(&dir.join("vase.obj"), &["--segment", "paper"]);
+    assert_eq!(paper["segments"].as_array().unwrap().len(), 1);
 }
 
 #[test]

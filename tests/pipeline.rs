@@ -300,14 +300,17 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
         seam_deg: 123.0,
         ..params.clone()
     };
+    // The paper's cuts leave bands whose facets stand 45° off their frustum (the cuts for
+    // fidelity fit the vase too well for any to): the cached tilt terms are exercised.
     let tilted = Params {
         max_tilt_deg: 45.0,
+        segment: potroll::params::SegmentMode::Paper,
         ..params.clone()
     };
     for (name, p) in [
         ("default", &params),
         ("seam 123°", &other_seam),
-        ("tilt 45°", &tilted),
+        ("tilt 45°, the paper's cuts", &tilted),
     ] {
         let seg = segment(&prep, p).unwrap();
         assert_eq!(seg.sources.len(), seg.pieces.len(), "{name}");

@@ -8,7 +8,8 @@ use potroll::io::output::obj_out::{mtl, textured_obj};
 use potroll::io::{list_objects, load_model_objects_within, preflight, select_object};
 use potroll::mesh::synth::{SampleKind, sample};
 use potroll::params::{
-    DistortionMap, Field, FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units,
+    DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel,
+    Units,
 };
 use potroll::pipeline::{Timings, prepare, segment, unroll_all};
 use potroll::{Error, Result};
@@ -166,6 +167,13 @@ pub struct PipelineOpts {
     /// ε of Eq. 1 in 0..1 of the normalised gradient curve [default: automatic].
     #[arg(long, value_name = "EPS")]
     pub threshold: Option<f64>,
+    /// How the cuts are chosen: for fidelity (every frieze whole and apart, the stretch
+    /// bounded, nothing folded) or by the paper's rule (Eq. 1 cuts, Eq. 6 merging).
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = Params::default().segment)]
+    pub segment: SegmentMode,
+    /// Fidelity: the largest L2 stretch of a fragment.
+    #[arg(long, value_name = "L2", default_value_t = Params::default().max_stretch)]
+    pub max_stretch: f64,
     /// Drop cuts closer together than this, in percent of the pot's height.
     #[arg(long, value_name = "PCT", default_value_t = Params::default().min_band_pct)]
     pub min_band: f64,
@@ -316,6 +324,8 @@ impl PipelineOpts {
             view_px: self.view_px,
             threshold: self.threshold,
             min_band_pct: self.min_band,
+            segment: self.segment,
+            max_stretch: self.max_stretch,
             smooth_pct: self.smooth,
             side: self.side,
             fit: self.fit,
@@ -371,7 +381,9 @@ const OPTIONS: &[(Field, &str)] = &[
     (Field::Flip, "flip"),
     (Field::ViewPx, "view_px"),
     (Field::Threshold, "threshold"),
+    (Field::Segment, "segment"),
     (Field::MinBandPct, "min_band"),
+    (Field::MaxStretch, "max_stretch"),
     (Field::SmoothPct, "smooth"),
     (Field::Side, "side"),
     (Field::Fit, "fit"),
@@ -677,12 +689,20 @@ pub fn unroll_cmd(
     let mut timings = Timings::default();
     let seg = timings.time("segment", || segment(&prep, params))?;
     let unrolled = timings.time("unroll", || unroll_all(&prep, &seg, params));
-    say(&format!(
-        "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
-        seg.threshold,
-        seg.raw_cuts.len(),
-        seg.segments.len()
-    ));
+    say(&match seg.mode {
+        SegmentMode::Paper => format!(
+            "ε {:.3}: {} cuts, {} fragments after merging; baking and writing",
+            seg.threshold,
+            seg.raw_cuts.len(),
+            seg.segments.len()
+        ),
+        SegmentMode::Fidelity => format!(
+            "ε {:.3}: {} cuts for fidelity, {} fragments; baking and writing",
+            seg.threshold,
+            seg.cuts.len(),
+            seg.segments.len()
+        ),
+    });
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let tilted = seg
         .segments

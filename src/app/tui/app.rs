@@ -855,6 +855,7 @@ mod tests {
     use potroll::segment::threshold::find_cuts;
     use std::sync::OnceLock;
 
+    /// The paper's rule: these tests follow its Eq. 1 cuts and Eq. 6 merges.
     fn params() -> Params {
         crate::app::tui::testkit::vase_params()
     }

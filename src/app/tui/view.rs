@@ -880,7 +880,7 @@ mod tests {
     use ratatui::backend::TestBackend;
 
     /// The vase sample in a fresh App (relative paths only, so snapshots hold no absolute
-    /// path).
+    /// path), cut by the paper's rule (the snapshots' segments).
     fn vase_app() -> App {
         crate::app::tui::testkit::vase_app()
     }

@@ -43,6 +43,27 @@ pub enum SurfaceModel {
     PiecewiseCylinder,
 }
 
+/// How the cuts are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum SegmentMode {
+    /// Cuts for fidelity (`fidelity`): every frieze whole and apart from its neighbours, the
+    /// stretch of each fragment bounded, nothing folded. Default.
+    #[default]
+    Fidelity,
+    /// The paper's rule: Eq. 1 cuts where the curve crosses ε, Eq. 6 merging.
+    Paper,
+}
+
+impl SegmentMode {
+    /// The mode of a session file that names none: it was saved before the fidelity mode
+    /// existed, so the paper's (which it reproduces).
+    pub fn saved_before_modes() -> SegmentMode {
+        SegmentMode::Paper
+    }
+}
+
 /// What the optional distortion map of the drawing colours each triangle by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -115,8 +136,22 @@ pub struct Params {
     pub view_px: u32,
     /// ε of Eq. 1, in 0..1 of the normalised curve; `None` = automatic (see `cuts::auto_threshold`).
     pub threshold: Option<f64>,
-    /// Cuts closer together than this percentage of the pot's height are dropped.
+    /// How the cuts are chosen (a session file without it: [`SegmentMode::Paper`]).
+    #[serde(default = "SegmentMode::saved_before_modes")]
+    pub segment: SegmentMode,
+    /// Paper: cuts closer together than this percentage of the pot's height are dropped.
+    /// Fidelity: plain gaps narrower than half of it do not part two friezes, and a cut is
+    /// kept this far from a frieze when the gap allows.
     pub min_band_pct: f64,
+    /// Fidelity: the largest L2 stretch of a fragment (predicted, then checked over its
+    /// triangles; a band over it is split).
+    pub max_stretch: f64,
+    /// Fidelity: the largest L∞ stretch of a fragment, as predicted from its profile's
+    /// steepest turn away from its frustum.
+    pub max_linf: f64,
+    /// Fidelity: decorated runs of the curve at least this tall (mm on the pot; at most
+    /// `min_band_pct` of the height) are friezes, kept whole and apart from each other.
+    pub min_frieze_mm: f64,
     /// Window of the running median applied to the gradient curve before thresholding, in
     /// percent of the pot's height (0 = none). Removes the one-row spikes that wavy border
     /// lines and scan noise leave, without moving the edges of bands.
@@ -198,7 +233,11 @@ impl Default for Params {
             flip: false,
             view_px: 1024,
             threshold: None,
+            segment: SegmentMode::Fidelity,
             min_band_pct: 2.0,
+            max_stretch: 1.005,
+            max_linf: 1.5,
+            min_frieze_mm: 4.0,
             smooth_pct: 1.0,
             side: Side::Outer,
             fit: FitKind::Lsq,
@@ -241,8 +280,16 @@ pub enum Field {
     ViewPx,
     /// [`Params::threshold`].
     Threshold,
+    /// [`Params::segment`].
+    Segment,
     /// [`Params::min_band_pct`].
     MinBandPct,
+    /// [`Params::max_stretch`].
+    MaxStretch,
+    /// [`Params::max_linf`].
+    MaxLinf,
+    /// [`Params::min_frieze_mm`].
+    MinFriezeMm,
     /// [`Params::smooth_pct`].
     SmoothPct,
     /// [`Params::side`].
@@ -303,11 +350,15 @@ pub enum Field {
 
 impl Field {
     /// Every field, in the order of [`Params`].
-    pub const ALL: [Field; 32] = [
+    pub const ALL: [Field; 36] = [
         Field::Flip,
         Field::ViewPx,
         Field::Threshold,
+        Field::Segment,
         Field::MinBandPct,
+        Field::MaxStretch,
+        Field::MaxLinf,
+        Field::MinFriezeMm,
         Field::SmoothPct,
         Field::Side,
         Field::Fit,
@@ -344,7 +395,11 @@ impl Field {
             Field::Flip => "flip",
             Field::ViewPx => "view_px",
             Field::Threshold => "threshold",
+            Field::Segment => "segment",
             Field::MinBandPct => "min_band_pct",
+            Field::MaxStretch => "max_stretch",
+            Field::MaxLinf => "max_linf",
+            Field::MinFriezeMm => "min_frieze_mm",
             Field::SmoothPct => "smooth_pct",
             Field::Side => "side",
             Field::Fit => "fit",
@@ -422,6 +477,24 @@ impl Params {
                 format!("{} is outside 0..50 %", self.min_band_pct),
             );
         }
+        if !(1.0..=10.0).contains(&self.max_stretch) {
+            return bad(
+                Field::MaxStretch,
+                format!("{} is outside 1..10", self.max_stretch),
+            );
+        }
+        if !(1.0..=100.0).contains(&self.max_linf) {
+            return bad(
+                Field::MaxLinf,
+                format!("{} is outside 1..100", self.max_linf),
+            );
+        }
+        if !(0.0..=1000.0).contains(&self.min_frieze_mm) {
+            return bad(
+                Field::MinFriezeMm,
+                format!("{} mm is outside 0..1000", self.min_frieze_mm),
+            );
+        }
         if !(0.0..=20.0).contains(&self.smooth_pct) {
             return bad(
                 Field::SmoothPct,
@@ -486,7 +559,11 @@ impl Params {
             Field::Flip => self.flip = other.flip,
             Field::ViewPx => self.view_px = other.view_px,
             Field::Threshold => self.threshold = other.threshold,
+            Field::Segment => self.segment = other.segment,
             Field::MinBandPct => self.min_band_pct = other.min_band_pct,
+            Field::MaxStretch => self.max_stretch = other.max_stretch,
+            Field::MaxLinf => self.max_linf = other.max_linf,
+            Field::MinFriezeMm => self.min_frieze_mm = other.min_frieze_mm,
             Field::SmoothPct => self.smooth_pct = other.smooth_pct,
             Field::Side => self.side = other.side,
             Field::Fit => self.fit = other.fit,
@@ -654,6 +731,15 @@ mod tests {
         assert_eq!(p, other);
         let names: std::collections::HashSet<_> = Field::ALL.iter().map(|f| f.name()).collect();
         assert_eq!(names.len(), Field::ALL.len());
+    }
+
+    #[test]
+    fn a_session_without_a_mode_keeps_the_papers_rule() {
+        let p: Params = toml::from_str("threshold = 0.2\n").unwrap();
+        assert_eq!(p.segment, SegmentMode::Paper);
+        assert_eq!(Params::default().segment, SegmentMode::Fidelity);
+        let back: Params = toml::from_str(&toml::to_string(&Params::default()).unwrap()).unwrap();
+        assert_eq!(back, Params::default());
     }
 
     #[test]

@@ -29,7 +29,9 @@ use crate::drawing::overlay::{OverlayParams, add_overlays_traced, trace_all};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::io::Loaded;
 use crate::mesh::Mesh;
-use crate::params::{CUT_MATCH_FRAC, Params, Side, SurfaceModel, Units, cut_listed, resolve_units};
+use crate::params::{
+    CUT_MATCH_FRAC, Params, SegmentMode, Side, SurfaceModel, Units, cut_listed, resolve_units,
+};
 use crate::params::{Field, ParamError};
 use crate::raster::bake::{Baked, bake, texel_size};
 use crate::segment::merge::{Group, auto_merge, merge_pair, singletons};
@@ -122,6 +124,8 @@ pub struct Prepared {
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
     pub curve: GradientCurve,
+    /// What the fidelity segmentation reads of `wall` over the rows of `curve`, computed once.
+    pub fidelity: crate::segment::fidelity::choose::Inputs,
     pub warnings: Vec<String>,
     pub timings: Timings,
 }
@@ -290,13 +294,15 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 let tilt = crate::segment::facets::TiltTerms::of_mesh(&wall);
                 let tilt_ranges = crate::segment::facets::TiltRange::of_runs(&tilt, TILT_RUN);
                 let chunks = chunk_terms(&terms);
+                let samples =
+                    crate::segment::fidelity::rows::wall_samples(&wall.positions, &wall.triangles);
                 (
                     (wall, wall_tol),
                     terms,
                     chunks,
                     azimuths,
                     area3,
-                    (tilt, tilt_ranges),
+                    (tilt, tilt_ranges, samples),
                 )
             })
         },
@@ -307,7 +313,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_chunks,
         wall_azimuths,
         wall_area3,
-        (wall_tilt, wall_tilt_ranges),
+        (wall_tilt, wall_tilt_ranges, wall_samples),
     ) = walls;
     timings.0.push(("views", ms_since(views_start)));
     timings.0.push(("side", side_ms));
@@ -323,6 +329,9 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         ));
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
+    let fidelity = timings.time("rows", || {
+        crate::segment::fidelity::choose::Inputs::of_samples(wall_samples, &curve, height)
+    });
     if wall.triangles.is_empty() {
         return Err(Error::Degenerate {
             path,
@@ -351,6 +360,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_tilt_ranges,
         raw_curve,
         curve,
+        fidelity,
         warnings,
         timings,
     })
@@ -415,7 +425,12 @@ pub struct SegmentInfo {
 pub struct Segmentation {
     /// ε used (given or automatic).
     pub threshold: f64,
-    /// The crossings: every Eq. 1 cut, before merging (heights, model units).
+    /// How the cuts were chosen (the paper's rule for the cylinder models).
+    pub mode: SegmentMode,
+    /// Fidelity: which constraints the cuts had to drop (`None` in the paper's mode).
+    pub relaxed: Option<crate::segment::fidelity::Relaxed>,
+    /// The crossings: every Eq. 1 cut, before merging (heights, model units); with the
+    /// fidelity mode, also every cut it chose (the cuts a merge or a split by hand can switch).
     pub raw_cuts: Vec<f64>,
     /// The cuts: the crossings that remain after merging, between the fragments.
     pub cuts: Vec<f64>,
@@ -437,15 +452,24 @@ pub struct Segmentation {
 }
 
 impl Segmentation {
-    /// "6 crossings, 2 cuts, 3 fragments": the counts in the words of the CLI and the TUI.
+    /// The counts in the words of the CLI and the TUI: "6 crossings, 2 cuts, 3 fragments" by
+    /// the paper's rule, "2 cuts for fidelity, 3 fragments" when the fidelity mode chose the
+    /// cuts (its cuts need not be crossings, so crossings are not counted).
     pub fn summary(&self) -> String {
         let count = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
-        format!(
-            "{}, {}, {}",
-            count(self.raw_cuts.len(), "crossing"),
-            count(self.cuts.len(), "cut"),
-            count(self.segments.len(), "fragment")
-        )
+        match self.mode {
+            SegmentMode::Paper => format!(
+                "{}, {}, {}",
+                count(self.raw_cuts.len(), "crossing"),
+                count(self.cuts.len(), "cut"),
+                count(self.segments.len(), "fragment")
+            ),
+            SegmentMode::Fidelity => format!(
+                "{} for fidelity, {}",
+                count(self.cuts.len(), "cut"),
+                count(self.segments.len(), "fragment")
+            ),
+        }
     }
 }
 
@@ -455,23 +479,25 @@ pub const TILT_RUN: usize = 256;
 /// Cuts (Eq. 1), merges (by hand, then Eq. 6) and fits the frustums.
 ///
 /// The index merges (`params.merges`, `--merge A,B`) name fragments as the same parameters
-/// without them number them: that segmentation is made first, the pairs become the crossings
-/// they switch off ([`crate::segment::merge::merged_crossings`]) and the segmentation is
-/// made again with those switched off as by hand.
+/// without them number them. By the paper's rule that segmentation is made first, the pairs
+/// become the crossings they switch off ([`crate::segment::merge::merged_crossings`]) and the
+/// segmentation is made again with those switched off as by hand. The fidelity mode joins
+/// its fragments as they are ([`crate::segment::merge::merge_numbered`]): switching the cut
+/// between two off would let its path choose other cuts, not join the two.
 ///
 /// The wall is cut once, by the planes that remain after merging: Eq. 6's refits of runs of
 /// raw segments need only the raw pieces' moments, summed from [`Prepared::wall_terms`]
 /// without building the raw pieces (see the module docs). The fits equal those of the
 /// pieces' meshes to rounding (the same sums in another order).
 pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
-    if params.merges.is_empty() {
-        return segment_unmerged(prep, params);
+    if params.merges.is_empty() || mode_of(params) == SegmentMode::Fidelity {
+        return segment_once(prep, params);
     }
     let mut unmerged = Params {
         merges: Vec::new(),
         ..params.clone()
     };
-    let reference = segment_unmerged(prep, &unmerged)?;
+    let reference = segment_once(prep, &unmerged)?;
     let fragments: Vec<(f64, f64)> = reference
         .segments
         .iter()
@@ -485,13 +511,22 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     )?;
     drop(reference);
     unmerged.disabled_cuts.extend(&off);
-    let mut seg = segment_unmerged(prep, &unmerged)?;
+    let mut seg = segment_once(prep, &unmerged)?;
     seg.merged_off = off;
     Ok(seg)
 }
 
-/// [`segment`] without index merges (`params.merges` is ignored).
-fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
+/// How the cuts are chosen for `params`: the fidelity mode is for frustums only.
+fn mode_of(params: &Params) -> SegmentMode {
+    match params.model {
+        SurfaceModel::Frustum => params.segment,
+        _ => SegmentMode::Paper,
+    }
+}
+
+/// [`segment`] in one pass: the index merges (`params.merges`) apply in the fidelity mode
+/// only, to its fragments; by the paper's rule they are ignored here.
+fn segment_once(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     let (recomputed, recomputed_terms);
     let own_wall = params.side == prep.side;
     let (wall, wall_terms) = if own_wall {
@@ -515,6 +550,36 @@ fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             params.min_band_pct / 100.0 * prep.height,
         ),
     };
+    // The fidelity mode chooses the cuts (frustums only); the raw cuts are then its cuts and
+    // Eq. 1's together, each of its fragments a run of them.
+    let mode = mode_of(params);
+    let choice = (mode == SegmentMode::Fidelity).then(|| {
+        let recomputed_inputs;
+        let inputs = if own_wall {
+            &prep.fidelity
+        } else {
+            recomputed_inputs =
+                crate::segment::fidelity::choose::Inputs::of(wall, &prep.curve, prep.height);
+            &recomputed_inputs
+        };
+        let mm = prep.units.mm_per_unit();
+        crate::segment::fidelity::choose::choose(
+            inputs,
+            &prep.curve,
+            threshold,
+            params,
+            prep.height,
+            mm,
+        )
+    });
+    let (raw_cuts, fidelity_groups) = match &choice {
+        Some(c) => {
+            let (raw, groups) =
+                crate::segment::fidelity::choose::raw_groups(&c.cuts, &raw_cuts, prep.height);
+            (raw, Some(groups))
+        }
+        None => (raw_cuts, None),
+    };
     let bounds = |cuts: &[f64], k: usize| {
         let bottom = if k == 0 { 0.0 } else { cuts[k - 1] };
         let top = cuts.get(k).copied().unwrap_or(prep.height);
@@ -527,15 +592,30 @@ fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         default_tolerance(wall)
     };
     let has_mat = wall.tri_material.len() == wall.triangles.len();
-    let mut groups = singletons(raw_cuts.len() + 1);
-    for k in (0..raw_cuts.len()).rev() {
-        if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
-            merge_pair(&mut groups, k, k + 1)?;
+    let mut groups = match fidelity_groups {
+        Some(g) => g,
+        None => {
+            let mut groups = singletons(raw_cuts.len() + 1);
+            for k in (0..raw_cuts.len()).rev() {
+                if cut_listed(&params.disabled_cuts, raw_cuts[k], prep.height) {
+                    merge_pair(&mut groups, k, k + 1)?;
+                }
+            }
+            groups
         }
+    };
+    let mut merged_off = Vec::new();
+    if mode == SegmentMode::Fidelity && !params.merges.is_empty() {
+        let before = groups.clone();
+        let gone = crate::segment::merge::merge_numbered(&mut groups, &params.merges)?;
+        merged_off = gone
+            .iter()
+            .map(|&k| raw_cuts[*before[k + 1].start() - 1])
+            .collect();
     }
     // Per raw piece, computed once: the moments every Eq. 6 refit of a run of pieces combines.
     let mut raw_pass = None;
-    if params.auto_merge && groups.len() > 1 {
+    if params.auto_merge && groups.len() > 1 && mode == SegmentMode::Paper {
         let chunks = own_wall.then_some(&prep.wall_chunks[..]);
         let raw = RawPass::new(wall, wall_terms, chunks, &raw_cuts, tol);
         let raw_sums = raw.sums(wall_terms);
@@ -591,6 +671,16 @@ fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             fit_sums(&sums[k], &points, bottom, top, params.fit, cylinder)
         })
         .collect();
+    // The fidelity mode's frustums of least stretch, where it has them for these cuts (the
+    // paper's own fit, `--fit ends`, stands as asked).
+    let fits: Vec<Option<Frustum>> = match &choice {
+        Some(c) if c.cuts == cuts && params.fit == crate::params::FitKind::Lsq => fits
+            .into_iter()
+            .zip(c.frusta.iter().chain(std::iter::repeat(&None)))
+            .map(|(f, best)| f.map(|lsq| best.unwrap_or(lsq)))
+            .collect(),
+        _ => fits,
+    };
     let pieces = piece_meshes(cut, has_mat);
     // Leave out the tilted facets of every fitted piece (in parallel, in order).
     type Kept = (
@@ -613,11 +703,13 @@ fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
                 ranges: &prep.wall_tilt_ranges,
                 run: TILT_RUN,
             });
-            let (piece, tilted, kept) = crate::segment::facets::drop_tilted_known(
+            let facing = choice.as_ref().map(|c| c.facing);
+            let (piece, tilted, kept) = crate::segment::facets::drop_tilted_facing(
                 piece,
                 &frustum,
                 params.max_tilt_deg,
                 known,
+                facing,
             );
             let (used, origin) = match kept {
                 _ if !own_wall => (Vec::new(), Vec::new()),
@@ -664,10 +756,12 @@ fn segment_unmerged(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     }
     Ok(Segmentation {
         threshold,
+        mode,
+        relaxed: choice.map(|c| c.relaxed),
         raw_cuts,
         cuts,
         segments,
-        merged_off: Vec::new(),
+        merged_off,
         pieces,
         sources,
         origins,

@@ -8,7 +8,8 @@ use potroll::io::output::obj_out::{mtl, textured_obj};
 use potroll::io::{list_objects, load_model_objects_within, preflight, select_object};
 use potroll::mesh::synth::{SampleKind, sample};
 use potroll::params::{
-    DistortionMap, Field, FitKind, Orientation, Paper, Params, Side, SurfaceModel, Units,
+    DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel,
+    Units,
 };
 use potroll::pipeline::{Timings, prepare, segment, unroll_all};
 use potroll::{Error, Result};
@@ -190,6 +191,13 @@ pub struct PipelineOpts {
     /// ε of Eq. 1 in 0..1 of the normalised gradient curve [default: automatic].
     #[arg(long, value_name = "EPS")]
     pub threshold: Option<f64>,
+    /// How the cuts are chosen: for fidelity (every frieze whole and apart, the stretch
+    /// bounded, nothing folded) or by the paper's rule (Eq. 1 cuts, Eq. 6 merging).
+    #[arg(long, value_enum, value_name = "MODE", default_value_t = Params::default().segment)]
+    pub segment: SegmentMode,
+    /// Fidelity: the largest L2 stretch of a fragment.
+    #[arg(long, value_name = "L2", default_value_t = Params::default().max_stretch)]
+    pub max_stretch: f64,
     /// Drop crossings closer together (or to the foot or rim) than this, in percent of the
     /// pot's height: the thinnest strip.
     #[arg(long, value_name = "PCT", default_value_t = Params::default().min_band_pct)]
@@ -343,6 +351,8 @@ impl PipelineOpts {
             view_px: self.view_px,
             threshold: self.threshold,
             min_band_pct: self.min_band,
+            segment: self.segment,
+            max_stretch: self.max_stretch,
             smooth_pct: self.smooth,
             side: self.side,
             fit: self.fit,
@@ -398,7 +408,9 @@ const OPTIONS: &[(Field, &str)] = &[
     (Field::Flip, "flip"),
     (Field::ViewPx, "view_px"),
     (Field::Threshold, "threshold"),
+    (Field::Segment, "segment"),
     (Field::MinBandPct, "min_band"),
+    (Field::MaxStretch, "max_stretch"),
     (Field::SmoothPct, "smooth"),
     (Field::Side, "side"),
     (Field::Fit, "fit"),

@@ -5,6 +5,7 @@
 //! once [`crate::analysis::axis::Frame::to_local`] has been applied. Splitting a triangle interpolates
 //! every per-vertex attribute linearly, so a piece keeps the colours of its parent.
 
+pub mod pots;
 pub mod synth;
 
 use glam::{DVec2, DVec3};

@@ -76,6 +76,36 @@ pub fn merged_crossings(
     Ok(off)
 }
 
+/// Joins the neighbouring groups that each pair `(a, b)` of `merges` names, every pair in the
+/// one numbering `groups` has as given (in either order, so `(1, 2), (2, 3)` joins 1, 2 and
+/// 3). Returns the boundaries removed, increasing: `k` for the one between groups `k` and
+/// `k + 1` of the given numbering. `Err` ([`Field::Merges`]) when a pair is not two
+/// neighbours.
+pub fn merge_numbered(groups: &mut Vec<Group>, merges: &[(usize, usize)]) -> Result<Vec<usize>> {
+    let n = groups.len();
+    let mut gone: Vec<usize> = Vec::new();
+    for &(a, b) in merges {
+        let (lo, hi) = (a.min(b), a.max(b));
+        if hi != lo + 1 || hi >= n {
+            return Err(ParamError::new(
+                Field::Merges,
+                format!(
+                    "fragments {a} and {b} are not neighbours among the {n} fragments (bottom = 0)"
+                ),
+            )
+            .into());
+        }
+        if !gone.contains(&lo) {
+            gone.push(lo);
+        }
+    }
+    gone.sort_unstable();
+    for &k in gone.iter().rev() {
+        merge_pair(groups, k, k + 1)?;
+    }
+    Ok(gone)
+}
+
 /// Eq. 6: the neighbour `i` merges into — `i + 1` when its mean radius is nearer to
 /// `mean_radius[i]` than that of `i − 1`, else `i − 1`; the only neighbour at either end.
 /// `None` when there is a single group.
@@ -181,6 +211,24 @@ mod tests {
         assert!(merge_pair(&mut g, 2, 3).is_err());
         merge_pair(&mut g, 1, 2).unwrap();
         assert_eq!(g, vec![0..=0, 1..=3]);
+    }
+
+    #[test]
+    fn numbered_merges_join_fragments_of_one_numbering() {
+        let mut groups: Vec<Group> = vec![0..=1, 2..=2, 3..=5, 6..=6, 7..=7];
+        let gone = merge_numbered(&mut groups, &[(2, 1), (2, 3)]).unwrap();
+        assert_eq!(gone, vec![1, 2]);
+        assert_eq!(groups, vec![0..=1, 2..=6, 7..=7]);
+        let mut groups: Vec<Group> = vec![0..=0, 1..=1, 2..=2];
+        for bad in [(0, 2), (2, 3), (1, 1)] {
+            let e = merge_numbered(&mut groups, &[bad]).unwrap_err();
+            assert!(
+                matches!(&e, crate::Error::Param(p) if p.field == Field::Merges
+                    && p.message.contains("among the 3 fragments")),
+                "{e}"
+            );
+        }
+        assert_eq!(groups, vec![0..=0, 1..=1, 2..=2], "untouched on an error");
     }
 
     #[test]

@@ -11,6 +11,7 @@ use std::sync::Arc;
 pub(crate) fn vase_params() -> Params {
     Params {
         view_px: 256,
+        segment: potroll::params::SegmentMode::Paper,
         ..Params::default()
     }
 }

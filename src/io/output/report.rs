@@ -29,6 +29,12 @@ pub struct Report {
     pub rim_diameter: f64,
     pub max_diameter: f64,
     pub threshold: f64,
+    /// How the cuts were chosen: "fidelity" or "paper".
+    pub segment_mode: crate::params::SegmentMode,
+    /// Fidelity: which constraints the cuts had to drop ("none", "bound", "separation",
+    /// "folding"); absent in the paper's mode.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relaxed: Option<crate::segment::fidelity::Relaxed>,
     pub curve: Vec<CurveRow>,
     /// The crossings: every height where the curve crosses ε (Eq. 1), before merging.
     pub crossings: Vec<f64>,
@@ -72,6 +78,8 @@ pub struct CutReport {
     pub point: DVec3,
     /// The plane's unit normal (= axis direction), input coordinates.
     pub normal: DVec3,
+    /// The gradient curve's value at the cut (0..1): how much decoration it slices.
+    pub curve_value: f64,
 }
 
 #[derive(Serialize)]
@@ -170,6 +178,8 @@ pub fn build(
         rim_diameter: diameters.rim,
         max_diameter: diameters.max,
         threshold: seg.threshold,
+        segment_mode: seg.mode,
+        relaxed: seg.relaxed,
         curve: prep
             .curve
             .heights
@@ -187,6 +197,7 @@ pub fn build(
                 height: h,
                 point: prep.frame.to_world(DVec3::new(0.0, 0.0, h)),
                 normal: prep.frame.axis,
+                curve_value: crate::segment::fidelity::choose::curve_at(&prep.curve, h),
             })
             .collect(),
         segments: seg

@@ -1,7 +1,8 @@
 //! The re-cut alone (`segment` + `unroll_all_with`, what the TUI redoes after an ε change) on
 //! the sample vase scaled to about N triangles, repeated for a profiler:
-//! `cargo run --release --example recut -- [N] [RUNS] [angles]` (default 101,200 triangles,
-//! 40 runs, without the corner-angle and area errors). Prints the CPU time (all threads) and wall time
+//! `cargo run --release --example recut -- [N] [RUNS] [angles|paper]...` (default 101,200
+//! triangles, 40 runs, without the corner-angle and area errors, the default cuts for
+//! fidelity; `paper` takes the paper's rule). Prints the CPU time (all threads) and wall time
 //! per re-cut (and of its segmentation and unroll apart), and a checksum of the output (fragment count, triangles, L2) to compare builds.
 use potroll::mesh::synth;
 use potroll::params::Params;
@@ -15,8 +16,16 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(101_200.0);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(40);
-    let angles = args.next().is_some_and(|a| a == "angles");
-    let params = Params::default();
+    let rest: Vec<String> = args.collect();
+    let angles = rest.iter().any(|a| a == "angles");
+    let params = Params {
+        segment: if rest.iter().any(|a| a == "paper") {
+            potroll::params::SegmentMode::Paper
+        } else {
+            potroll::params::SegmentMode::Fidelity
+        },
+        ..Params::default()
+    };
     let loaded = synth::scaled_vase(target);
     let prep = potroll::pipeline::prepare("vase", loaded, &params).expect("prepare");
     let (c0, w0) = (cpu_ns(), Instant::now());

@@ -50,7 +50,7 @@
 //!   session), only a new preview generation.
 
 use crate::app::tui::graphics::{GraphicsMode, next_mode};
-use potroll::params::{CUT_MATCH_FRAC, Params, SurfaceModel, Units, cut_listed};
+use potroll::params::{CUT_MATCH_FRAC, Params, SegmentMode, SurfaceModel, Units, cut_listed};
 use potroll::pipeline::{Prepared, SegmentInfo, Segmentation, Unrolled};
 use potroll::segment::merge::{eq6_neighbour, merge_pair, singletons};
 use potroll::segment::threshold::auto_threshold;
@@ -86,6 +86,8 @@ pub enum Action {
     Split,
     /// Run (toggle) the automatic less-textured merging.
     AutoMerge,
+    /// Switch how the cuts are chosen: for fidelity, or by the paper's rule.
+    CycleSegment,
     /// Toggle the cut above the selection off or on.
     ToggleCut,
     /// Rotate the seam left / right.
@@ -545,6 +547,14 @@ fn step_history(app: &mut App, back: bool) -> Vec<Effect> {
 }
 
 /// The unit name of the pot's heights.
+/// How the status line and the header name a segmentation mode.
+pub(crate) fn segment_mode_name(mode: SegmentMode) -> &'static str {
+    match mode {
+        SegmentMode::Fidelity => "for fidelity",
+        SegmentMode::Paper => "the paper's rule",
+    }
+}
+
 fn unit_name(units: Units) -> &'static str {
     match units {
         Units::Mm => "mm",
@@ -784,9 +794,26 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
         Action::AutoMerge => {
             params.auto_merge = !params.auto_merge;
             let state = if params.auto_merge { "on" } else { "off" };
+            let note = match (params.segment, params.model) {
+                (SegmentMode::Fidelity, SurfaceModel::Frustum) => {
+                    " (Eq. 6 merges with the paper's cuts only: s switches)"
+                }
+                _ => "",
+            };
             Ok(Plan {
                 params,
-                message: format!("automatic merging {state}"),
+                message: format!("automatic merging {state}{note}"),
+                focus: middle,
+            })
+        }
+        Action::CycleSegment => {
+            params.segment = match params.segment {
+                SegmentMode::Fidelity => SegmentMode::Paper,
+                SegmentMode::Paper => SegmentMode::Fidelity,
+            };
+            Ok(Plan {
+                message: format!("cuts: {}", segment_mode_name(params.segment)),
+                params,
                 focus: middle,
             })
         }
@@ -1163,6 +1190,36 @@ mod tests {
         assert!(app.seg.segments.len() > merged);
         update(&mut app, Action::AutoMerge);
         assert_eq!(app.seg.segments.len(), merged);
+    }
+
+    #[test]
+    fn s_switches_the_cuts_between_the_papers_rule_and_fidelity() {
+        let mut app = fresh();
+        assert_eq!(app.params.segment, SegmentMode::Paper);
+        let paper = (app.seg.cuts.clone(), app.seg.segments.len());
+        let effects = update(&mut app, Action::CycleSegment);
+        assert_eq!(effects[0], Effect::SaveSession);
+        assert_eq!(app.params.segment, SegmentMode::Fidelity);
+        assert_eq!(app.seg.mode, SegmentMode::Fidelity);
+        assert!(app.message.contains("for fidelity"), "{}", app.message);
+        // The vase's cuts for fidelity are not the paper's (a different count of fragments),
+        // and every fragment keeps the bound.
+        assert_ne!((app.seg.cuts.clone(), app.seg.segments.len()), paper);
+        for f in &app.unrolled.fragments {
+            let d = f.distortion;
+            assert!(d.l2 <= app.params.max_stretch + 1e-9, "{}", d.l2);
+            assert_eq!(d.flipped, 0);
+        }
+        // Eq. 6 does nothing in this mode, and says so.
+        update(&mut app, Action::AutoMerge);
+        assert!(app.message.contains("paper's cuts only"), "{}", app.message);
+        update(&mut app, Action::AutoMerge);
+        update(&mut app, Action::CycleSegment);
+        assert!(app.message.contains("paper's rule"), "{}", app.message);
+        assert_eq!((app.seg.cuts.clone(), app.seg.segments.len()), paper);
+        // Undo goes back to fidelity.
+        update(&mut app, Action::Undo);
+        assert_eq!(app.params.segment, SegmentMode::Fidelity);
     }
 
     #[test]

@@ -179,6 +179,12 @@ pub const BINDINGS: &[Binding] = &[
         help: "automatic merging on/off",
     },
     Binding {
+        keys: "s",
+        chords: &[Chord::ch('s')],
+        action: Action::CycleSegment,
+        help: "cuts for fidelity / paper",
+    },
+    Binding {
         keys: "t",
         chords: &[Chord::ch('t')],
         action: Action::ToggleCut,
@@ -348,6 +354,7 @@ mod tests {
             Action::MergeAbove,
             Action::Split,
             Action::AutoMerge,
+            Action::CycleSegment,
             Action::ToggleCut,
             Action::SeamLeft,
             Action::SeamRight,

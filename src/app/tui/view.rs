@@ -10,8 +10,9 @@ use crate::app::tui::graphics::{Encoded, GraphicsMode};
 use crate::app::tui::keys;
 use crate::app::tui::preview::HalfBlocks;
 use crate::app::tui::theme::Theme;
-use potroll::params::SurfaceModel;
+use potroll::params::{SegmentMode, SurfaceModel};
 use potroll::pipeline::RESIDUAL_WARNING;
+use potroll::segment::fidelity::choose::PLAIN_FRACTION;
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
@@ -287,6 +288,13 @@ fn header(frame: &mut Frame, area: Rect, app: &App, theme: &Theme, tick: usize) 
         (0, Span::styled(eps, theme.fg(theme.threshold))),
         (2, Span::raw(model_name(app.params.model))),
         (
+            1,
+            Span::raw(match app.seg.mode {
+                SegmentMode::Fidelity => "cuts: fidelity",
+                SegmentMode::Paper => "cuts: paper",
+            }),
+        ),
+        (
             0,
             Span::raw(format!("{n} segment{}", if n == 1 { "" } else { "s" })),
         ),
@@ -388,8 +396,13 @@ fn segment_at(app: &App, z: f64) -> Option<usize> {
 /// The gradient curve, upright: height up, value to the right, ε a vertical line, each cut a
 /// horizontal line; the area under the curve shaded per segment.
 fn curve(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let title = if app.seg.mode == SegmentMode::Fidelity {
+        " gradient curve · mm · • ε/2 "
+    } else {
+        " gradient curve · mm "
+    };
     let block = Block::bordered()
-        .title(" gradient curve · mm ")
+        .title(title)
         .border_style(theme.dim_style());
     let inner = block.inner(area);
     let to_mm = mm(app);
@@ -417,6 +430,10 @@ fn curve(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let line: Vec<(f64, f64)> = dots.iter().map(|&(z, v)| (v, z * to_mm)).collect();
     let eps = app.epsilon();
     let eps_line = [(eps, 0.0), (eps, top)];
+    // With the cuts for fidelity, rows above this are decoration (a cut there slices it).
+    let fidelity = app.seg.mode == SegmentMode::Fidelity;
+    let deco = PLAIN_FRACTION * eps;
+    let deco_line = [(deco, 0.0), (deco, top)];
     let cut_lines: Vec<[(f64, f64); 2]> = app
         .seg
         .cuts
@@ -451,6 +468,15 @@ fn curve(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
                 .graph_type(GraphType::Line)
                 .style(theme.fg(theme.cuts))
                 .data(c),
+        );
+    }
+    if fidelity {
+        datasets.push(
+            Dataset::default()
+                .marker(Marker::Dot)
+                .graph_type(GraphType::Line)
+                .style(theme.dim_style())
+                .data(&deco_line),
         );
     }
     datasets.push(
@@ -765,6 +791,7 @@ fn key_bar(frame: &mut Frame, area: Rect, theme: &Theme, preview_shown: bool) {
         (&[MergeBelow, MergeAbove], "below/above"),
         (&[Split], "split"),
         (&[AutoMerge], "auto"),
+        (&[CycleSegment], "cuts"),
         (&[ToggleCut], "cut"),
         (&[SeamLeft, SeamRight], "seam"),
         (&[CycleModel], "model"),
@@ -1018,6 +1045,19 @@ mod tests {
         }
         assert_eq!(graphic_shown(screen, &app), None);
         assert!(!skipped(&app).0);
+    }
+
+    #[test]
+    fn with_the_cuts_for_fidelity_the_header_and_the_curve_say_what_epsilon_means() {
+        let mut params = crate::app::tui::testkit::vase_params();
+        params.segment = SegmentMode::Fidelity;
+        let prep = crate::app::tui::testkit::prepared_vase("vase.obj", &params);
+        let app = crate::app::tui::testkit::app_of(std::sync::Arc::new(prep), params);
+        let s = text(&render(&app, &dark(), 160, 48));
+        assert!(s.contains("cuts: fidelity"), "{s}");
+        assert!(s.contains("gradient curve · mm · • ε/2"), "{s}");
+        let paper = text(&render(&vase_app(), &dark(), 160, 48));
+        assert!(paper.contains("cuts: paper") && !paper.contains("ε/2"));
     }
 
     #[test]

@@ -196,3 +196,53 @@ fn plain_bowl_says_no_decoration_and_still_writes_a_rollout() {
     }
     assert!(l2(&r) < 1.01, "L2 {}", l2(&r));
 }
+
+#[test]
+fn the_cuts_for_fidelity_stretch_no_more_than_the_papers_and_fold_nothing_more() {
+    // The scans whose figures the paper's rule gave before the cuts for fidelity (the dragon
+    // jar aside: there the fidelity keeps its dragon frieze whole, at 1.0143 against 1.0116,
+    // see `dragon_jar_keeps_its_dragon_frieze_in_one_fragment` in tests/fidelity.rs).
+    let cases = [
+        ("polyhaven-tea-set-01/tea_set_01_1k.gltf", None),
+        (
+            "polyhaven-tea-set-01/tea_set_01_1k.gltf",
+            Some("tea_set_01_cup_small_01"),
+        ),
+        (
+            "polyhaven-tea-set-01/tea_set_01_1k.gltf",
+            Some("tea_set_01_sugar_cup_01"),
+        ),
+        ("malopolska-vessel-potpourri/vessel_for_potpourri.glb", None),
+        ("rl-evo-bowl/evo_bowl.gltf", None),
+    ];
+    for (file, object) in cases {
+        let Some(model) = shared(file) else {
+            return;
+        };
+        let dir = temp_dir("scan-no-regression");
+        let mut args = vec!["-q"];
+        if let Some(o) = object {
+            args.extend(["--object", o]);
+        }
+        let (fidelity, _) = unroll(&model, &dir, &args);
+        args.extend(["--segment", "paper"]);
+        let (paper, _) = unroll(&model, &dir, &args);
+        let flipped = |r: &Value| r["distortion"]["whole"]["flipped"].as_u64().unwrap();
+        eprintln!(
+            "{file} {object:?}: L2 fidelity {:.4} ({} fragments, {} flipped), paper {:.4} ({}, {})",
+            l2(&fidelity),
+            fidelity["segments"].as_array().unwrap().len(),
+            flipped(&fidelity),
+            l2(&paper),
+            paper["segments"].as_array().unwrap().len(),
+            flipped(&paper),
+        );
+        assert!(
+            l2(&fidelity) <= l2(&paper) + 1e-4,
+            "{file} {object:?}: {} against {}",
+            l2(&fidelity),
+            l2(&paper)
+        );
+        assert!(flipped(&fidelity) <= flipped(&paper), "{file} {object:?}");
+    }
+}

@@ -252,6 +252,13 @@ pub fn choose(
             ..Choice::default()
         };
     };
+    // The prediction missed (a fragment over the bound that the splits did not mend): the
+    // exact figures decide which of the cuts are worth keeping.
+    let (sol, checks) = if checks.iter().any(|c| c.l2 > bounds.max_l2) {
+        keep_cuts_by_measure(inputs, &grid, &deco, &cons, &bounds, cos_tilt, sol, checks)
+    } else {
+        (sol, checks)
+    };
     let ends: Vec<f64> = std::iter::once(0.0)
         .chain(sol.cuts.iter().map(|&k| grid.boundary_height(k)))
         .chain(std::iter::once(height))
@@ -271,6 +278,148 @@ pub fn choose(
         solves,
         facing: inputs.facing,
     }
+}
+
+/// The cuts of `sol` worth keeping by the exact figures of their bands (`checks`, over the
+/// triangles): a shortest path over `sol`'s boundaries where a band costs what it costs the
+/// path ([`solve`]: a fragment's constant, its share of the wall's area × its `L2² − 1` and
+/// its excess over the bound, weighted), measured instead of predicted, and the price of the
+/// cut that ends it. A band of `sol` is always allowed (so the result is never worse than `sol` by
+/// this measure); a band joining several may not fold, hold two friezes or pass over a
+/// forced cut. Only run when a band is over the bound: a turn within a few rows (a foot
+/// ring, a lip) can make the rows' second-order prediction miss, and a fragment cut off
+/// there may stretch more than the band it came from.
+#[allow(clippy::too_many_arguments)]
+fn keep_cuts_by_measure(
+    inputs: &Inputs,
+    grid: &RowGrid,
+    deco: &Decoration,
+    cons: &Constraints,
+    bounds: &Bounds,
+    cos_tilt: f64,
+    sol: Solution,
+    checks: Vec<BandCheck>,
+) -> (Solution, Vec<BandCheck>) {
+    let n = grid.rows;
+    let ends: Vec<usize> = std::iter::once(0)
+        .chain(sol.cuts.iter().copied())
+        .chain(std::iter::once(n))
+        .collect();
+    let m = ends.len();
+    if m < 3 || checks.len() != m - 1 || sol.bands.len() != m - 1 {
+        return (sol, checks);
+    }
+    let total: f64 = checks.iter().map(|c| c.area).sum();
+    if total <= 0.0 {
+        return (sol, checks);
+    }
+    let at = |k: usize| -> f64 {
+        if k == 0 {
+            f64::NEG_INFINITY
+        } else if k == m - 1 {
+            f64::INFINITY
+        } else {
+            grid.boundary_height(ends[k])
+        }
+    };
+    let mut tris = inputs.tris.clone();
+    tris.sort_by(|a, b| a.at.h.total_cmp(&b.at.h));
+    // The price of a cut at boundary k, as the path priced it at its level of relaxation.
+    let price = |k: usize| -> f64 {
+        let p = deco.price.get(k).copied().unwrap_or(0.0);
+        let decorated = k > 0 && k < n && (deco.decorated[k - 1] || deco.decorated[k]);
+        let dear = match sol.relaxed {
+            Relaxed::None => deco.inside_sealed(k),
+            Relaxed::Bound => decorated,
+            _ => false,
+        };
+        if dear { p * super::SEALED_FACTOR } else { p }
+    };
+    let limit = bounds.max_l2 * bounds.max_l2 - 1.0;
+    // As in the path: a fragment's constant, its stretch, and its excess over the bound at
+    // the path's weights (lower for a band holding a frieze kept whole, none for one merged
+    // by hand).
+    let cost_of = |a: usize, b: usize, c: &BandCheck| {
+        let (i, j) = (ends[a], ends[b]);
+        let weight = if (i..j).any(|r| cons.exempt.get(r) == Some(&true)) {
+            0.0
+        } else if deco.holds_sealed(i, j) {
+            OVER_BOUND_WEIGHT
+        } else {
+            OVER_BOUND_OPEN_WEIGHT
+        };
+        let l2m1 = (c.l2 * c.l2 - 1.0).max(0.0);
+        FRAGMENT_COST + c.area / total * (l2m1 + weight * (l2m1 - limit).max(0.0))
+    };
+    // band[a][b]: the fit and the exact figures of the band from boundary a to b, if allowed.
+    let mut band: Vec<Vec<Option<(BandFit, BandCheck)>>> = vec![vec![None; m]; m];
+    for a in 0..m - 1 {
+        band[a][a + 1] = Some((sol.bands[a], checks[a]));
+        for b in a + 2..m {
+            let (i, j) = (ends[a], ends[b]);
+            let exempt = (i..j).any(|r| cons.exempt.get(r) == Some(&true));
+            if ends[a + 1..b].iter().any(|k| cons.forced.contains(k))
+                || (!exempt && deco.two_friezes(i, j))
+            {
+                continue;
+            }
+            let fit = inputs.table.band(i, j, bounds.fold_margin);
+            if fit.area <= 0.0 || fit.past_apex {
+                continue;
+            }
+            let lo = tris.partition_point(|t| t.at.h <= at(a));
+            let hi = tris.partition_point(|t| t.at.h <= at(b));
+            let lines = [(fit.centroid, fit.direction)];
+            let Some(&c) = check_bands(&tris[lo..hi], &[], &lines, cos_tilt, true).first() else {
+                continue;
+            };
+            if c.folded_area > 0.0 {
+                continue;
+            }
+            band[a][b] = Some((fit, c));
+        }
+    }
+    let mut best = vec![(f64::INFINITY, usize::MAX); m];
+    best[0].0 = 0.0;
+    for b in 1..m {
+        let end_price = if b < m - 1 { price(ends[b]) } else { 0.0 };
+        for a in 0..b {
+            if let (Some((_, c)), true) = (&band[a][b], best[a].0.is_finite()) {
+                let v = best[a].0 + cost_of(a, b, c) + end_price;
+                if v < best[b].0 {
+                    best[b] = (v, a);
+                }
+            }
+        }
+    }
+    let mut path = vec![m - 1];
+    while let Some(&b) = path.last() {
+        if b == 0 {
+            break;
+        }
+        path.push(best[b].1);
+    }
+    path.reverse();
+    if path.len() == m {
+        return (sol, checks);
+    }
+    let mut bands = Vec::new();
+    let mut new_checks = Vec::new();
+    for w in path.windows(2) {
+        let (fit, c) = band[w[0]][w[1]].expect("on the path");
+        bands.push(fit);
+        new_checks.push(c);
+    }
+    let cuts: Vec<usize> = path[1..path.len() - 1].iter().map(|&k| ends[k]).collect();
+    (
+        Solution {
+            cuts,
+            bands,
+            relaxed: sol.relaxed,
+            cost: best[m - 1].0,
+        },
+        new_checks,
+    )
 }
 
 /// A line within this angle (degrees) of horizontal keeps the pipeline's own fit (its extent

@@ -55,7 +55,7 @@ pub const OPEN_SHARE: f64 = 0.75;
 
 /// A cut through a frieze costs this many times the price of decoration painted all over
 /// ([`Decoration::inside_sealed`]).
-const SEALED_FACTOR: f64 = 10.0;
+pub(crate) const SEALED_FACTOR: f64 = 10.0;
 
 /// Weight of the L∞ excess beside the `L2² − 1` excess of a band over its bounds.
 const LINF_WEIGHT: f64 = 0.1;

@@ -69,6 +69,19 @@ fn usage_error(e: clap::Error) -> ExitCode {
             return ExitCode::from(2);
         }
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => e.exit(),
+        // `potroll unrol pot.obj`: clap takes `unrol` for the model and finds a second one;
+        // say what it is (a mistyped command), not that two arguments conflict.
+        ErrorKind::ArgumentConflict => {
+            if let Some(word) = std::env::args().nth(1).filter(|w| {
+                !w.starts_with('-') && !std::path::Path::new(w).exists() && !w.contains('.')
+            }) {
+                eprintln!(
+                    "potroll: error: {} (see potroll --help)",
+                    app::cli::not_a_command(&word)
+                );
+                return ExitCode::from(2);
+            }
+        }
         _ => {}
     }
     eprintln!("potroll: error: {} (see potroll --help)", one_line(&e));

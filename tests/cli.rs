@@ -121,6 +121,38 @@ fn potroll_alone_prints_a_short_usage() {
 }
 
 #[test]
+fn a_mistyped_command_is_named_with_the_command_it_is_nearest_to() {
+    for (args, suggestion) in [
+        (
+            &["unrol", "pot.obj"][..],
+            Some("did you mean `potroll unroll`?"),
+        ),
+        (&["unrol"][..], Some("did you mean `potroll unroll`?")),
+        (
+            &["smaple", "vase"][..],
+            Some("did you mean `potroll sample`?"),
+        ),
+        (&["frobnicate"][..], None),
+    ] {
+        let out = potroll(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains(&format!(
+                "{:?} is neither a command nor a model file",
+                args[0]
+            )),
+            "{args:?}: {err}"
+        );
+        match suggestion {
+            Some(s) => assert!(err.contains(s), "{args:?}: {err}"),
+            None => assert!(!err.contains("did you mean"), "{args:?}: {err}"),
+        }
+    }
+}
+
+#[test]
 fn a_clap_tip_is_a_sentence_of_its_own() {
     let out = potroll(&["unroll", "x.obj", "--side", "outr"]);
     assert_eq!(out.status.code(), Some(2));

@@ -469,6 +469,50 @@ pub fn describe(e: &Error) -> String {
 }
 
 /// Runs a parsed command line; `matches` tells which options were given explicitly.
+/// What to say of `word`, given where a command or a model was expected and neither: with
+/// the command it is nearest to, when one is a typo away (at most two letters changed).
+pub fn not_a_command(word: &str) -> String {
+    let mut message =
+        format!("{word:?} is neither a command nor a model file (.obj, .gltf, .glb, .ply)");
+    if let Some(name) = nearest_command(word) {
+        message.push_str(&format!("; did you mean `potroll {name}`?"));
+    }
+    message
+}
+
+/// The command `word` is a typo of (edit distance at most 2, and less than its length).
+pub fn nearest_command(word: &str) -> Option<String> {
+    let names: Vec<String> = <Cli as clap::CommandFactory>::command()
+        .get_subcommands()
+        .filter(|c| !c.is_hide_set())
+        .map(|c| c.get_name().to_string())
+        .collect();
+    names
+        .into_iter()
+        .map(|n| (edit_distance(word, &n), n))
+        .filter(|(d, n)| *d <= 2 && *d < n.len().min(word.chars().count()))
+        .min()
+        .map(|(_, n)| n)
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (prev + usize::from(ca != cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
+            prev = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
 pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Failure> {
     let Some(command) = cli.command else {
         let Some(model) = cli.model else {
@@ -484,10 +528,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
         if !model_ext && !model.exists() {
             return Err(Failure::Usage(Error::Argument {
                 name: "MODEL",
-                message: format!(
-                    "{:?} is neither a command nor a model file (.obj, .gltf, .glb, .ply)",
-                    model.display().to_string()
-                ),
+                message: not_a_command(&model.display().to_string()),
             }));
         }
         return tui_cmd(model, cli.tui, given_fields(matches));

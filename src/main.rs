@@ -84,8 +84,37 @@ fn usage_error(e: clap::Error) -> ExitCode {
         }
         _ => {}
     }
-    eprintln!("potroll: error: {} (see potroll --help)", one_line(&e));
+    let mut message = one_line(&e);
+    if e.kind() == ErrorKind::MissingRequiredArgument {
+        message.push_str(&missing_values());
+    }
+    eprintln!("potroll: error: {message} (see potroll --help)");
     ExitCode::from(2)
+}
+
+/// For a command missing a positional argument that takes one of a few values (`potroll
+/// sample`): "; KIND is one of vase, bowl, …".
+fn missing_values() -> String {
+    let command = Cli::command();
+    let Some(sub) = std::env::args()
+        .nth(1)
+        .and_then(|name| command.find_subcommand(&name).cloned())
+    else {
+        return String::new();
+    };
+    sub.get_positionals()
+        .filter(|a| a.is_required_set())
+        .filter_map(|a| {
+            let values: Vec<String> = a
+                .get_possible_values()
+                .iter()
+                .filter(|v| !v.is_hide_set())
+                .map(|v| v.get_name().to_string())
+                .collect();
+            let name = a.get_value_names()?.first()?.to_string();
+            (!values.is_empty()).then(|| format!("; {name} is one of {}", values.join(", ")))
+        })
+        .collect()
 }
 
 /// clap's message up to its usage block as one line: its own lines joined by spaces, each

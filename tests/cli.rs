@@ -153,6 +153,18 @@ fn a_mistyped_command_is_named_with_the_command_it_is_nearest_to() {
 }
 
 #[test]
+fn a_missing_kind_of_sample_lists_the_kinds() {
+    let out = potroll(&["sample"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("KIND is one of vase, bowl, beaker, cone, all"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_clap_tip_is_a_sentence_of_its_own() {
     let out = potroll(&["unroll", "x.obj", "--side", "outr"]);
     assert_eq!(out.status.code(), Some(2));

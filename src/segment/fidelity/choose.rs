@@ -281,10 +281,8 @@ pub fn choose(
 }
 
 /// The cuts of `sol` worth keeping by the exact figures of their bands (`checks`, over the
-/// triangles): a shortest path over `sol`'s boundaries where a band costs what it costs the
-/// path ([`solve`]: a fragment's constant, its share of the wall's area × its `L2² − 1` and
-/// its excess over the bound, weighted), measured instead of predicted, and the price of the
-/// cut that ends it. A band of `sol` is always allowed (so the result is never worse than `sol` by
+/// triangles): a shortest path over `sol`'s boundaries where a band costs its share of the
+/// wall's area × its measured `L2² − 1`. A band of `sol` is always allowed (so the result is never worse than `sol` by
 /// this measure); a band joining several may not fold, hold two friezes or pass over a
 /// forced cut. Only run when a band is over the bound: a turn within a few rows (a foot
 /// ring, a lip) can make the rows' second-order prediction miss, and a fragment cut off
@@ -324,33 +322,10 @@ fn keep_cuts_by_measure(
     };
     let mut tris = inputs.tris.clone();
     tris.sort_by(|a, b| a.at.h.total_cmp(&b.at.h));
-    // The price of a cut at boundary k, as the path priced it at its level of relaxation.
-    let price = |k: usize| -> f64 {
-        let p = deco.price.get(k).copied().unwrap_or(0.0);
-        let decorated = k > 0 && k < n && (deco.decorated[k - 1] || deco.decorated[k]);
-        let dear = match sol.relaxed {
-            Relaxed::None => deco.inside_sealed(k),
-            Relaxed::Bound => decorated,
-            _ => false,
-        };
-        if dear { p * super::SEALED_FACTOR } else { p }
-    };
-    let limit = bounds.max_l2 * bounds.max_l2 - 1.0;
-    // As in the path: a fragment's constant, its stretch, and its excess over the bound at
-    // the path's weights (lower for a band holding a frieze kept whole, none for one merged
-    // by hand).
-    let cost_of = |a: usize, b: usize, c: &BandCheck| {
-        let (i, j) = (ends[a], ends[b]);
-        let weight = if (i..j).any(|r| cons.exempt.get(r) == Some(&true)) {
-            0.0
-        } else if deco.holds_sealed(i, j) {
-            OVER_BOUND_WEIGHT
-        } else {
-            OVER_BOUND_OPEN_WEIGHT
-        };
-        let l2m1 = (c.l2 * c.l2 - 1.0).max(0.0);
-        FRAGMENT_COST + c.area / total * (l2m1 + weight * (l2m1 - limit).max(0.0))
-    };
+    // Only the measured stretch counts: the path already paid for its cuts and fragments,
+    // so a band is joined only where the measure shows the join stretches less than its
+    // parts (the prediction missed there), never to save a cut's price.
+    let cost_of = |c: &BandCheck| c.area / total * (c.l2 * c.l2 - 1.0).max(0.0);
     // band[a][b]: the fit and the exact figures of the band from boundary a to b, if allowed.
     let mut band: Vec<Vec<Option<(BandFit, BandCheck)>>> = vec![vec![None; m]; m];
     for a in 0..m - 1 {
@@ -382,10 +357,9 @@ fn keep_cuts_by_measure(
     let mut best = vec![(f64::INFINITY, usize::MAX); m];
     best[0].0 = 0.0;
     for b in 1..m {
-        let end_price = if b < m - 1 { price(ends[b]) } else { 0.0 };
         for a in 0..b {
             if let (Some((_, c)), true) = (&band[a][b], best[a].0.is_finite()) {
-                let v = best[a].0 + cost_of(a, b, c) + end_price;
+                let v = best[a].0 + cost_of(c);
                 if v < best[b].0 {
                     best[b] = (v, a);
                 }

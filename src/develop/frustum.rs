@@ -744,6 +744,50 @@ impl Development {
         };
         DVec2::new(x, y)
     }
+
+    /// Where [`Development::develop`] puts a point of height `h` and radius `r` across the
+    /// band: the slant distance `ρ` of its projection from the apex (cone; `|·|` beyond the
+    /// apex), or `Y = h` (cylinder). Every point of a ring `(h, r)` develops onto the arc of
+    /// radius `ρ` about the plane apex (or the line `Y = h`), whatever its azimuth.
+    #[inline]
+    pub fn across(&self, h: f64, r: f64) -> f64 {
+        match self.cone {
+            None => h,
+            Some(cone) => (cone.rho_bottom + (DVec2::new(h, r) - self.bottom).dot(cone.away)).abs(),
+        }
+    }
+
+    /// [`Frustum::outline`] with its arcs (cone) or its bottom and top edges (cylinder) at
+    /// `lo` and `hi` of [`Development::across`] instead of at the generator's ends: the
+    /// outline of a surface developed onto the frustum whose points span `lo..hi` across
+    /// the band, so that its extreme rings lie on the arcs. Between the arcs the surface,
+    /// continuous from ring to ring over the full turn, covers the sector (to its facets'
+    /// chords). For the frustum's own surface `lo..hi` are the generator's ends and this is
+    /// [`Frustum::outline`]. `lo` is raised to 0 for a cone; `lo > hi` (no point) gives
+    /// [`Frustum::outline`] of the generator.
+    pub fn outline_across(&self, frustum: &Frustum, lo: f64, hi: f64) -> Outline {
+        if lo.partial_cmp(&hi).is_none_or(|o| o.is_gt()) {
+            return frustum.outline();
+        }
+        let Some(cone) = self.cone else {
+            return Outline::Rect {
+                min: DVec2::new(-PI * self.r_mean, lo),
+                max: DVec2::new(PI * self.r_mean, hi),
+            };
+        };
+        let apex_y = if cone.apex_above {
+            self.bottom.x + cone.rho_bottom
+        } else {
+            self.bottom.x - cone.rho_bottom
+        };
+        Outline::Sector {
+            apex: DVec2::new(0.0, apex_y),
+            rho_min: lo.max(0.0),
+            rho_max: hi,
+            theta: TAU * cone.sin_a,
+            apex_above: cone.apex_above,
+        }
+    }
 }
 
 impl Frustum {

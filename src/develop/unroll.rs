@@ -27,6 +27,9 @@ pub struct KnownTriangles<'a> {
 }
 
 /// One unrolled segment: its seam-split mesh and the plane position of every vertex.
+///
+/// Its outline is the frustum's sector (or rectangle) between the developed extreme rings of
+/// the mesh ([`crate::develop::frustum::Development::outline_across`]): the surface covers it.
 #[derive(Clone, Debug)]
 pub struct Fragment {
     /// Index of the segment (bottom = 0).
@@ -105,6 +108,25 @@ pub fn unroll_measured_known(
             if inside { DVec2::new(-q.x, q.y) } else { q }
         })
         .collect();
+    // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
+    // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
+    // would enclose a bare strip (one short of it would clip the paint).
+    let (lo, hi) = split
+        .mesh
+        .positions
+        .par_iter()
+        .with_min_len(DEVELOP_MIN)
+        .map(|p| development.across(p.z, p.truncate().length()))
+        .filter(|a| a.is_finite())
+        .fold(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |(lo, hi), a| (lo.min(a), hi.max(a)),
+        )
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
+    let outline = development.outline_across(frustum, lo, hi);
     // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
     let known_areas = tris.map(|a| KnownAreas {
         origin: &split.origin,
@@ -122,10 +144,121 @@ pub fn unroll_measured_known(
     let fragment = Fragment {
         index,
         frustum: *frustum,
-        outline: frustum.outline(),
+        outline,
         mesh: split.mesh,
         plane,
         distortion,
     };
     (fragment, measured)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::develop::frustum::fit;
+    use crate::mesh::synth::{PotSpec, revolve};
+    use crate::params::FitKind;
+
+    /// A true frustum (and a cylinder) unrolls without distortion onto an outline whose arcs
+    /// are the frustum's own, with its bottom and top rings on them; a flaring lip (a curved
+    /// profile) gets its arcs at its extreme rings, so the outline is covered.
+    #[test]
+    fn the_outline_is_at_the_surface_s_extreme_rings() {
+        let pot = |profile: &[(f64, f64)]| {
+            revolve(
+                &PotSpec {
+                    profile: profile.iter().map(|&(h, r)| DVec2::new(h, r)).collect(),
+                    around: 90,
+                    rings_per_span: 8,
+                    base: false,
+                    texture_size: (4, 4),
+                },
+                &|_, _| [200, 200, 200],
+            )
+        };
+        for profile in [
+            &[(10.0, 40.0), (60.0, 25.0)][..],
+            &[(0.0, 30.0), (50.0, 30.0)],
+        ] {
+            let mesh = pot(profile);
+            let (h0, h1) = (profile[0].0, profile[1].0);
+            let f = fit(&mesh, h0, h1, FitKind::Lsq, false).expect("area");
+            let frag = unroll(0, &mesh, &f, 0.0, false);
+            assert!(
+                (frag.distortion.l2 - 1.0).abs() < 1e-7,
+                "{:?}",
+                frag.distortion
+            );
+            assert_eq!(frag.distortion.flipped, 0);
+            let size = 60.0;
+            match (frag.outline, f.outline()) {
+                (
+                    Outline::Sector {
+                        apex,
+                        rho_min,
+                        rho_max,
+                        theta,
+                        ..
+                    },
+                    Outline::Sector {
+                        apex: a2,
+                        rho_min: lo2,
+                        rho_max: hi2,
+                        theta: t2,
+                        ..
+                    },
+                ) => {
+                    assert_eq!((apex, theta), (a2, t2));
+                    assert!((rho_min - lo2).abs() < 1e-12 * size, "{rho_min} {lo2}");
+                    assert!((rho_max - hi2).abs() < 1e-12 * size, "{rho_max} {hi2}");
+                    for (p, q) in frag.mesh.positions.iter().zip(&frag.plane) {
+                        let on = if p.z == h0 { rho_max } else { rho_min };
+                        if p.z == h0 || p.z == h1 {
+                            assert!(((*q - apex).length() - on).abs() < 1e-9 * size);
+                        }
+                    }
+                }
+                (Outline::Rect { min, max }, Outline::Rect { min: m2, max: x2 }) => {
+                    assert!(
+                        (min - m2).length() < 1e-12 * size && (max - x2).length() < 1e-12 * size
+                    );
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        // A neck flaring into a lip, on one frustum: the lip's ring lies beyond the
+        // generator's top, and the outline's arc goes with it.
+        let mesh = pot(&[(0.0, 50.0), (30.0, 36.0), (42.0, 33.0), (50.0, 37.0)]);
+        let f = fit(&mesh, 0.0, 50.0, FitKind::Lsq, false).expect("area");
+        let frag = unroll(0, &mesh, &f, 0.0, false);
+        let dev = f.development(CYLINDER_SLOPE_TOL);
+        let (lo, hi) = frag
+            .mesh
+            .positions
+            .iter()
+            .map(|p| dev.across(p.z, p.truncate().length()))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        let Outline::Sector {
+            rho_min, rho_max, ..
+        } = frag.outline
+        else {
+            panic!("{:?}", frag.outline);
+        };
+        let Outline::Sector {
+            rho_min: g_lo,
+            rho_max: g_hi,
+            ..
+        } = f.outline()
+        else {
+            panic!();
+        };
+        eprintln!("lip: the surface spans ρ {lo:.4}..{hi:.4}, the generator {g_lo:.4}..{g_hi:.4}");
+        assert!(
+            (g_lo - lo).abs().max((g_hi - hi).abs()) > 1.0,
+            "the lip does not flare"
+        );
+        assert_eq!((rho_min, rho_max), (lo, hi));
+    }
 }

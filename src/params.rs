@@ -606,38 +606,153 @@ pub fn cut_listed(list: &[f64], h: f64, height: f64) -> bool {
         .any(|c| (c - h).abs() <= CUT_MATCH_FRAC * height)
 }
 
-/// Largest pot, in metres, that the automatic units believe: a glTF model taller than this
-/// is taken to be in millimetres (exporters often ignore glTF's metres).
+/// Largest pot, in metres, that the automatic units believe of a glTF model: one taller than
+/// this is taken to be in the unit [`guess_units`] gives (exporters often ignore glTF's
+/// metres).
 pub const MAX_METRES: f64 = 5.0;
 
-/// Smallest pot, in millimetres, that the automatic units believe without a note.
-pub const MIN_MM: f64 = 5.0;
+/// Shortest and tallest pot, in millimetres, that [`guess_units`] believes (1 cm to 2 m).
+pub const POT_HEIGHT_MM: (f64, f64) = (10.0, 2000.0);
 
-/// The unit of a model: the one asked for; else the format's own (glTF: metres by its
-/// specification) unless the model is taller than [`MAX_METRES`] in it, then millimetres;
-/// else millimetres. Returns the unit and, when it was guessed, a note saying so.
-pub fn resolve_units(
-    asked: Option<Units>,
-    format: Option<Units>,
-    height: f64,
-) -> (Units, Option<String>) {
+/// The units [`guess_units`] tries, in order: the first that puts the height within
+/// [`POT_HEIGHT_MM`] is taken. Millimetres first (from 10 to 2000 model units a pot is as
+/// likely in mm as in cm, and mm is what CAD and most museum OBJ exports write), then metres
+/// (0.01 to 2 units: the photoscan tools' and Poly Haven's unit), then centimetres (what is
+/// left: 2 to 10 units, a pot 2–10 cm tall).
+pub const GUESS_ORDER: [Units; 3] = [Units::Mm, Units::M, Units::Cm];
+
+/// Where the unit of a model came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UnitsSource {
+    /// Asked for (`--units`).
+    Given,
+    /// The format's own (glTF: metres).
+    Format,
+    /// Guessed from the model's height ([`guess_units`]).
+    Guessed,
+}
+
+/// The unit a model is read in, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResolvedUnits {
+    pub units: Units,
+    pub source: UnitsSource,
+    /// When the unit was guessed (and no `warning` says so), one line saying so (for
+    /// stderr), e.g. "units: metres, guessed from the height 0.44 (use --units to set them)".
+    pub guess: Option<String>,
+    /// A warning when the guess is doubtful: the format's unit was not believed, or no unit
+    /// makes the height a pot's.
+    pub warning: Option<String>,
+}
+
+/// The unit of a model `height` units tall that carries none: the first of [`GUESS_ORDER`]
+/// that makes it [`POT_HEIGHT_MM`] tall, with `true`; when none does, the one that brings it
+/// nearest that range (by ratio), with `false`.
+pub fn guess_units(height: f64) -> (Units, bool) {
+    let (lo, hi) = POT_HEIGHT_MM;
+    let off = |u: Units| {
+        let mm = height * u.mm_per_unit();
+        if mm < lo {
+            lo / mm
+        } else if mm > hi {
+            mm / hi
+        } else {
+            1.0
+        }
+    };
+    if let Some(&u) = GUESS_ORDER.iter().find(|&&u| off(u) == 1.0) {
+        return (u, true);
+    }
+    let nearest = GUESS_ORDER
+        .iter()
+        .copied()
+        .min_by(|&a, &b| off(a).total_cmp(&off(b)))
+        .unwrap_or_default();
+    (nearest, false)
+}
+
+/// `x` to 3 significant digits, without trailing zeros (0.44, 180, 0.00123).
+fn sig3(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The name of `u` in messages ("millimetres", "centimetres", "metres").
+pub fn units_name(u: Units) -> &'static str {
+    match u {
+        Units::Mm => "millimetres",
+        Units::Cm => "centimetres",
+        Units::M => "metres",
+    }
+}
+
+/// The unit of a model `height` units tall along its axis: the one asked for; else the
+/// format's own (glTF: metres by its specification) unless the model is taller than
+/// [`MAX_METRES`] in it; else (OBJ and PLY carry no unit, or glTF's was not believed) the
+/// one [`guess_units`] gives.
+pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -> ResolvedUnits {
+    let (lo, hi) = POT_HEIGHT_MM;
+    let mut warning = None;
     match (asked, format) {
-        (Some(u), _) => (u, None),
-        (None, Some(Units::M)) if height * Units::M.mm_per_unit() > MAX_METRES * 1000.0 => (
-            Units::Mm,
-            Some(format!(
-                "glTF says metres, but the model would be {height:.0} m tall: taking millimetres (set --units)"
-            )),
-        ),
-        (None, Some(u)) => (u, None),
-        (None, None) if height < MIN_MM => (
-            Units::Mm,
-            Some(format!(
-                "taking millimetres, but the model would be only {height:.3} mm tall: if it is \
-                 in metres or centimetres, set --units m or --units cm"
-            )),
-        ),
-        (None, None) => (Units::Mm, None),
+        (Some(units), _) => {
+            return ResolvedUnits {
+                units,
+                source: UnitsSource::Given,
+                guess: None,
+                warning: None,
+            };
+        }
+        (None, Some(u)) if height * u.mm_per_unit() <= MAX_METRES * 1000.0 => {
+            return ResolvedUnits {
+                units: u,
+                source: UnitsSource::Format,
+                guess: None,
+                warning: None,
+            };
+        }
+        (None, Some(u)) => {
+            warning = Some(format!(
+                "the format says {}, but the model would be {:.0} m tall: taking {} (set --units)",
+                units_name(u),
+                height * u.mm_per_unit() / 1000.0,
+                units_name(guess_units(height).0)
+            ));
+        }
+        (None, None) => {}
+    }
+    let (units, plausible) = guess_units(height);
+    if !plausible && warning.is_none() {
+        warning = Some(format!(
+            "no unit makes the model {:.0} mm to {:.0} m tall: taking {}, which makes it {} mm \
+             (set --units mm, cm or m)",
+            lo,
+            hi / 1000.0,
+            units_name(units),
+            sig3(height * units.mm_per_unit())
+        ));
+    }
+    // A warning says which unit was taken: the line would repeat it.
+    let guess = warning.is_none().then(|| {
+        format!(
+            "units: {}, guessed from the height {} (use --units to set them)",
+            units_name(units),
+            sig3(height)
+        )
+    });
+    ResolvedUnits {
+        units,
+        source: UnitsSource::Guessed,
+        guess,
+        warning,
     }
 }
 
@@ -743,19 +858,55 @@ mod tests {
     }
 
     #[test]
-    fn units_are_asked_or_the_formats_or_millimetres() {
+    fn units_are_asked_or_the_formats_or_guessed_from_the_height() {
+        let r = resolve_units(Some(Units::Cm), Some(Units::M), 0.3);
         assert_eq!(
-            resolve_units(Some(Units::Cm), Some(Units::M), 0.3).0,
-            Units::Cm
+            (r.units, r.source, r.guess),
+            (Units::Cm, UnitsSource::Given, None)
         );
-        assert_eq!(resolve_units(None, Some(Units::M), 0.3), (Units::M, None));
-        let (u, note) = resolve_units(None, Some(Units::M), 107.0);
-        assert_eq!(u, Units::Mm);
-        assert!(note.unwrap().contains("--units"));
-        assert_eq!(resolve_units(None, None, 300.0), (Units::Mm, None));
-        let (u, note) = resolve_units(None, None, 0.18);
-        assert_eq!(u, Units::Mm);
-        assert!(note.unwrap().contains("--units m"));
-        assert_eq!(resolve_units(Some(Units::M), None, 0.18), (Units::M, None));
+        let r = resolve_units(None, Some(Units::M), 0.3);
+        assert_eq!((r.units, r.source), (Units::M, UnitsSource::Format));
+        assert_eq!((r.guess, r.warning), (None, None));
+        // glTF's metres not believed: 107 m → the guess, millimetres, with a warning.
+        let r = resolve_units(None, Some(Units::M), 107.0);
+        assert_eq!((r.units, r.source), (Units::Mm, UnitsSource::Guessed));
+        assert!(r.warning.unwrap().contains("--units"));
+        // Unitless: mm from 10 to 2000, else metres from 0.01 to 2, else cm (2 to 10).
+        let guessed = |h: f64| {
+            let r = resolve_units(None, None, h);
+            assert_eq!(r.source, UnitsSource::Guessed, "{h}");
+            // Said once: in the guess's line, or in the warning when doubtful.
+            let said = r
+                .guess
+                .as_deref()
+                .or(r.warning.as_deref())
+                .unwrap_or_default();
+            assert!(said.contains("--units"), "{h}");
+            assert!(said.contains(units_name(r.units)), "{h}: {said}");
+            assert_eq!(r.guess.is_some(), r.warning.is_none(), "{h}");
+            (r.units, r.warning.is_none())
+        };
+        for (h, u) in [
+            (10.0, Units::Mm),
+            (180.0, Units::Mm),
+            (2000.0, Units::Mm),
+            (0.01, Units::M),
+            (0.44, Units::M),
+            (1.0, Units::M),
+            (2.0, Units::M),
+            (2.01, Units::Cm),
+            (5.0, Units::Cm),
+            (9.99, Units::Cm),
+        ] {
+            assert_eq!(guessed(h), (u, true), "{h}");
+        }
+        // Out of every range: the nearest, with a warning.
+        assert_eq!(guessed(0.001), (Units::M, false));
+        assert_eq!(guessed(5000.0), (Units::Mm, false));
+        assert_eq!(
+            resolve_units(None, None, 0.44).guess.unwrap(),
+            "units: metres, guessed from the height 0.44 (use --units to set them)"
+        );
+        assert_eq!(resolve_units(Some(Units::M), None, 180.0).units, Units::M);
     }
 }

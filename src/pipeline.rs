@@ -30,7 +30,8 @@ use crate::drawing::{Drawing, SheetParams, build_drawing};
 use crate::io::Loaded;
 use crate::mesh::Mesh;
 use crate::params::{
-    CUT_MATCH_FRAC, Params, SegmentMode, Side, SurfaceModel, Units, cut_listed, resolve_units,
+    CUT_MATCH_FRAC, Params, SegmentMode, Side, SurfaceModel, Units, UnitsSource, cut_listed,
+    resolve_units,
 };
 use crate::params::{Field, ParamError};
 use crate::raster::bake::{Baked, bake, texel_size};
@@ -81,12 +82,16 @@ pub struct Prepared {
     pub sources: Vec<PathBuf>,
     /// The mesh in input coordinates.
     pub mesh: Mesh,
-    /// The axis, pointing to the mouth (after `--flip`), origin at the foot.
+    /// The axis, pointing to the mouth (after `--flip`), origin at the foot. Its `residual`
+    /// is the body's (see [`Prepared::body`]): handles left out do not count.
     pub axis: AxisEstimate,
     /// The frame of the axis with the seam at the input's +z (the paper's vertical cut).
     pub frame: Frame,
     /// The mesh in local coordinates of `frame` (z = height from the foot).
     pub aligned: Mesh,
+    /// The symmetry residual of the whole model, handles included, when handles were left
+    /// out (then `axis.residual` is the body's, measured without them); `None` otherwise.
+    pub residual_with_handles: Option<f64>,
     /// The handles found on `aligned` (none with `params.keep_handles`).
     pub handles: Handles,
     /// `aligned` without the handles, `None` when there are none (then the body is
@@ -94,8 +99,12 @@ pub struct Prepared {
     pub without_handles: Option<Mesh>,
     /// The pot's height in model units.
     pub height: f64,
-    /// The model's length unit (asked for, or resolved automatically).
+    /// The model's length unit (asked for, the format's, or guessed: see [`resolve_units`]).
     pub units: Units,
+    /// Where `units` came from.
+    pub units_source: UnitsSource,
+    /// When `units` was guessed, the line that says so (printed on stderr, not a warning).
+    pub units_guess: Option<String>,
     /// The wall selected for `side`.
     pub side: Side,
     pub wall: Mesh,
@@ -209,14 +218,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         message: "the model has no surface area, so it has no axis".into(),
     })?;
     let axis = if params.flip { flipped(axis) } else { axis };
-    let axis = foot_origin(&mesh, axis);
-    if axis.residual > RESIDUAL_WARNING {
-        warnings.push(format!(
-            "the model is not rotationally symmetric (residual {:.1} % of the mean radius): \
-             the rollout will be approximate",
-            axis.residual * 100.0
-        ));
-    }
+    let mut axis = foot_origin(&mesh, axis);
     let frame = Frame::new(axis.origin, axis.direction, 0.0);
     let aligned = timings.time("align", || {
         let mut aligned = mesh.clone();
@@ -233,8 +235,8 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             message: "the model has no height along its axis".into(),
         });
     }
-    let (units, note) = resolve_units(params.units, format_units, height);
-    warnings.extend(note);
+    let resolved = resolve_units(params.units, format_units, height);
+    warnings.extend(resolved.warning);
     // One welding by position serves the hole count and the handle detection, which run side
     // by side: "handles" is the wall time of both, "holes" the count's own.
     let handle_params = HandleParams::default();
@@ -268,6 +270,31 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         aligned.filter_triangles(|t| !handles.is_flagged(t))
     });
     let body = without_handles.as_ref().unwrap_or(&aligned);
+    // The symmetry that matters is the body's, the part that is unrolled: with the handles
+    // left out it is measured again, about the same axis (the aligned frame's z).
+    let residual_with_handles = without_handles.as_ref().map(|body| {
+        let whole = axis.residual;
+        let about = crate::analysis::axis::residual_about(
+            body,
+            glam::DVec3::ZERO,
+            glam::DVec3::Z,
+            &AxisParams::default(),
+        );
+        axis.residual = about.unwrap_or(whole);
+        whole
+    });
+    if axis.residual > RESIDUAL_WARNING {
+        warnings.push(format!(
+            "the model is not rotationally symmetric (residual {:.1} % of the mean radius{}): \
+             the rollout will be approximate",
+            axis.residual * 100.0,
+            if residual_with_handles.is_some() {
+                ", without the handles"
+            } else {
+                ""
+            }
+        ));
+    }
     // The wall is selected beside the side views (both read only the body): "views" is the
     // wall time of both, "side" the selection's own. The views are shaded straight into the
     // curve's row sums (no image is kept); "curve" is their sum over the views.
@@ -345,10 +372,13 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         axis,
         frame,
         aligned,
+        residual_with_handles,
         handles,
         without_handles,
         height,
-        units,
+        units: resolved.units,
+        units_source: resolved.source,
+        units_guess: resolved.guess,
         side: params.side,
         wall,
         wall_tolerance,

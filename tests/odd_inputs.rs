@@ -320,22 +320,29 @@ fn metres_and_millimetres_give_the_same_drawing_with_units() {
     let tex = vase_texture(&m);
     let (mm, _) = succeeds(&textured(&dir, "mm", &m, tex.clone()), &[]);
     let model = textured(&dir, "metres", &metres, tex);
-    // OBJ has no unit: millimetres are assumed, and the tiny result is pointed out.
+    // OBJ has no unit: 0.18 units tall, it is guessed to be in metres (only they make it a
+    // pot), and the guess is said.
     let (auto, stderr) = succeeds(&model, &[]);
-    assert!(stderr.contains("set --units m"), "{stderr}");
-    assert_eq!(auto["units"], "mm");
+    assert!(stderr.contains("units: metres, guessed"), "{stderr}");
+    assert_eq!(auto["units"], "m");
     let (r, stderr) = succeeds(&model, &["--units", "m"]);
     assert!(!stderr.contains("--units"), "{stderr}");
     assert_eq!(r["units"], "m");
+    // Millimetres asked for: the tiny drawing the guess avoids.
+    let (tiny, _) = succeeds(&model, &["--units", "mm"]);
+    assert_eq!(tiny["units"], "mm");
     let w = |v: &Value| v["layout"]["width_mm"].as_f64().unwrap();
     let h = |v: &Value| v["layout"]["height_mm"].as_f64().unwrap();
     eprintln!(
-        "width: mm {:.3}, metres {:.3}, auto {:.3}",
+        "width: mm {:.3}, metres {:.3}, auto {:.3}, as mm {:.3}",
         w(&mm),
         w(&r),
-        w(&auto)
+        w(&auto),
+        w(&tiny)
     );
-    assert!((w(&r) - w(&mm)).abs() < 1e-3 * w(&mm));
-    assert!((h(&r) - h(&mm)).abs() < 1e-3 * h(&mm));
-    assert!(w(&auto) < 0.2 * w(&mm));
+    for v in [&r, &auto] {
+        assert!((w(v) - w(&mm)).abs() < 1e-3 * w(&mm));
+        assert!((h(v) - h(&mm)).abs() < 1e-3 * h(&mm));
+    }
+    assert!(w(&tiny) < 0.2 * w(&mm));
 }

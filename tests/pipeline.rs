@@ -364,3 +364,74 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
         );
     }
 }
+
+/// The symmetry residual is the body's: a vase with a loop handle (and a second, larger
+/// one opposite) has the handles found and left out, and then the residual, measured on
+/// what is unrolled, is the plain vase's (near 0) with no "not rotationally symmetric"
+/// warning; the whole model's, handles included, is kept beside it and is far larger.
+#[test]
+fn the_symmetry_residual_is_measured_without_the_handles() {
+    let (vase, _) = synth::sample(SampleKind::Vase);
+    let small = synth::loop_handle(&vase, 56.0, 110.0, 1.0, 30.0, 5.0, 16, 40);
+    let large = synth::loop_handle(
+        &vase,
+        56.0,
+        100.0,
+        1.0 + std::f64::consts::PI,
+        45.0,
+        9.0,
+        16,
+        40,
+    );
+    let mesh = potroll::mesh::Mesh::join(&[&vase, &small, &large]);
+    let params = Params {
+        view_px: 256,
+        ..Params::default()
+    };
+    let plain = prepared(vase, &params);
+    let handled = prepared(mesh.clone(), &params);
+    let whole = handled.residual_with_handles.expect("handles left out");
+    eprintln!(
+        "residual: plain {:.2e}, body {:.2e}, with the handles {:.2e}",
+        plain.axis.residual, handled.axis.residual, whole
+    );
+    assert_eq!(
+        handled.handles.handles.len(),
+        2,
+        "{:?}",
+        handled.handles.handles
+    );
+    assert!(plain.residual_with_handles.is_none());
+    assert!(whole > potroll::pipeline::RESIDUAL_WARNING, "{whole}");
+    assert!(handled.axis.residual < 1e-3, "{}", handled.axis.residual);
+    assert!((handled.axis.residual - plain.axis.residual).abs() < 1e-5);
+    assert!(
+        !handled
+            .warnings
+            .iter()
+            .any(|w| w.contains("rotationally symmetric")),
+        "{:?}",
+        handled.warnings
+    );
+    // Kept (--keep-handles): the handles are the body, and the warning is given.
+    let kept = prepared(
+        mesh,
+        &Params {
+            keep_handles: true,
+            ..params
+        },
+    );
+    assert!(kept.residual_with_handles.is_none());
+    assert!(
+        (kept.axis.residual - whole).abs() < 1e-9 * whole.max(1.0),
+        "{}",
+        kept.axis.residual
+    );
+    assert!(
+        kept.warnings
+            .iter()
+            .any(|w| w.contains("not rotationally symmetric")),
+        "{:?}",
+        kept.warnings
+    );
+}

@@ -161,6 +161,26 @@ impl Line {
     }
 }
 
+/// The symmetry residual of `mesh` about the line through `origin` along the unit
+/// `direction` (input coordinates of `mesh`), measured as [`estimate_axis`] measures
+/// [`AxisEstimate::residual`] (same sampling, `params.slices` height slices): the residual of
+/// another mesh about an axis already found, e.g. of the body left once the handles are out.
+/// `None` when the mesh has no area or the direction is not finite.
+pub fn residual_about(
+    mesh: &Mesh,
+    origin: DVec3,
+    direction: DVec3,
+    params: &AxisParams,
+) -> Option<f64> {
+    let a = direction.try_normalize()?;
+    let samples = sample::sample_surface(mesh, MAX_SAMPLES);
+    if samples.is_empty() || !origin.is_finite() {
+        return None;
+    }
+    let r = spread::symmetry_residual(&samples, &Line { c: origin, a }, params.slices.max(1));
+    r.is_finite().then_some(r)
+}
+
 /// Estimates the symmetry axis of `mesh` from its geometry alone (see the module doc for the
 /// method and the mouth rule). `None` when the mesh has no area (no triangles, or all
 /// degenerate) or the fit is degenerate.

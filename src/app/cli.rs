@@ -710,6 +710,9 @@ pub fn unroll_cmd(
     let n_load_warnings = loaded.warnings.len();
     let mut prep = prepare(model, loaded, params)?;
     prep.timings.0.splice(0..0, load_timing.0);
+    if let Some(guess) = &prep.units_guess {
+        say(guess);
+    }
     for w in prep.warnings.iter().skip(n_load_warnings) {
         say(&format!("warning: {w}"));
     }

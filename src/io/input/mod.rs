@@ -147,9 +147,28 @@ pub fn load_model_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object
     Ok((with_model_source(path, loaded), objects))
 }
 
-/// `loaded` with the model file itself first among its sources.
+/// `loaded` with the model file itself first among its sources, every source by its
+/// resolved path (absolute, links and `..` resolved, when the file system says so), and a
+/// warning naming each side file read from outside the model's folder (and its subfolders):
+/// whoever publishes the drawing should know what went into it.
 fn with_model_source(path: &Path, mut loaded: Loaded) -> Loaded {
-    loaded.sources.retain(|s| s != path);
-    loaded.sources.insert(0, path.to_path_buf());
+    let resolved = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let model = resolved(path);
+    let mut sources = vec![model.clone()];
+    for s in loaded.sources.iter().map(|s| resolved(s)) {
+        if !sources.contains(&s) {
+            sources.push(s);
+        }
+    }
+    if let Some(folder) = model.parent() {
+        for s in sources.iter().skip(1).filter(|s| !s.starts_with(folder)) {
+            loaded.warnings.push(format!(
+                "{} was read from outside the model's folder {}: it is part of the drawing too",
+                s.display(),
+                folder.display()
+            ));
+        }
+    }
+    loaded.sources = sources;
     loaded
 }

@@ -14,12 +14,22 @@ use serde::Serialize;
 pub struct Report {
     pub potroll_version: &'static str,
     pub model: String,
+    /// Every file read for the model (the model first, then its MTL libraries, buffers and
+    /// textures), by its resolved path.
+    pub sources: Vec<String>,
     pub units: crate::params::Units,
+    /// Where `units` came from: "given" (`--units`), "format" (glTF's metres) or "guessed"
+    /// (from the height: see [`crate::params::guess_units`]).
+    pub units_source: crate::params::UnitsSource,
     pub scale: String,
     pub params: Params,
     pub triangles: usize,
     pub axis: AxisReport,
+    /// The symmetry residual of the body that is unrolled (handles left out).
     pub symmetry_residual: f64,
+    /// The residual of the whole model, handles included; absent when none were left out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub symmetry_residual_with_handles: Option<f64>,
     /// The parts left out of the rollout as handles (empty with `--keep-handles`).
     pub handles: Vec<crate::analysis::handles::Handle>,
     /// Did the views show any decoration (any gradient in the curve)? `false` for a plain
@@ -162,7 +172,13 @@ pub fn build(
     Report {
         potroll_version: env!("CARGO_PKG_VERSION"),
         model: prep.path.display().to_string(),
+        sources: prep
+            .sources
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect(),
         units: prep.units,
+        units_source: prep.units_source,
         scale: format!("1:{}", params.scale),
         params: params.clone(),
         triangles: prep.mesh.triangles.len(),
@@ -173,6 +189,7 @@ pub fn build(
             notes: prep.axis.notes.clone(),
         },
         symmetry_residual: prep.axis.residual,
+        symmetry_residual_with_handles: prep.residual_with_handles,
         handles: prep.handles.handles.clone(),
         decoration_found: prep.raw_curve.raw_max > 0.0,
         rim_diameter: diameters.rim,

@@ -281,6 +281,11 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             &AxisParams::default(),
         );
         axis.residual = about.unwrap_or(whole);
+        axis.notes.push(format!(
+            "symmetry residual {:.1}% without the parts left out as handles ({:.1}% with them)",
+            100.0 * axis.residual,
+            100.0 * whole
+        ));
         whole
     });
     if axis.residual > RESIDUAL_WARNING {

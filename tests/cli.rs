@@ -439,8 +439,8 @@ fn tea_set_unrolls_its_largest_object_and_object_picks_another() {
             json["distortion"]["whole"]["l2"].as_f64().unwrap(),
         )
     };
-    // No --object: the teapot, the largest by area; its spout and handle keep the residual
-    // well above a plain pot's, but it is one vessel of a sensible size (not one "pot"
+    // No --object: the teapot, the largest by area; its spout and handle are left out (the
+    // residual is its body's), and it is one vessel of a sensible size (not one "pot"
     // through the whole set).
     let (json, err) = run(&[]);
     assert!(

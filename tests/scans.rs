@@ -246,3 +246,67 @@ fn the_cuts_for_fidelity_stretch_no_more_than_the_papers_and_fold_nothing_more()
         assert!(flipped(&fidelity) <= flipped(&paper), "{file} {object:?}");
     }
 }
+
+/// The symmetry residual is the body's: the potpourri vessel and the teapot, whose handles are
+/// found and left out, are no longer "not rotationally symmetric" (before: 14.9 % and 11.5 %,
+/// the whole models' figures, still in `symmetry_residual_with_handles`).
+#[test]
+fn potpourri_and_teapot_are_symmetric_once_their_handles_are_out() {
+    for (rel, was) in [
+        (
+            "malopolska-vessel-potpourri/vessel_for_potpourri.glb",
+            0.1495,
+        ),
+        ("polyhaven-tea-set-01/tea_set_01_1k.gltf", 0.1150),
+    ] {
+        let Some(model) = shared(rel) else {
+            return;
+        };
+        let dir = temp_dir("scan-body-symmetry");
+        let (r, stderr) = unroll(&model, &dir, &[]);
+        let body = r["symmetry_residual"].as_f64().unwrap();
+        let whole = r["symmetry_residual_with_handles"].as_f64().unwrap();
+        eprintln!("{rel}: residual of the body {body:.4}, with the handles {whole:.4}");
+        assert!((whole - was).abs() < 0.002, "{rel}: {whole}");
+        assert!(body < 0.05, "{rel}: {body}");
+        assert!(
+            !stderr.contains("rotationally symmetric"),
+            "{rel}: {stderr}"
+        );
+    }
+}
+
+/// The bowl as an OBJ (collision mesh; metres, though its header says centimetres) carries no
+/// unit: 0.061 units tall, it is guessed to be in metres, and drawn at the glTF's size.
+#[test]
+fn the_bowls_obj_is_guessed_in_metres_and_drawn_as_its_gltf() {
+    let (Some(obj), Some(gltf)) = (
+        shared("rl-evo-bowl/evo_bowl_col.obj"),
+        shared("rl-evo-bowl/evo_bowl.gltf"),
+    ) else {
+        return;
+    };
+    let dir = temp_dir("scan-bowl-units");
+    let (from_obj, stderr) = unroll(&obj, &dir.join("obj"), &[]);
+    let (from_gltf, _) = unroll(&gltf, &dir.join("gltf"), &["-q"]);
+    assert_eq!(from_obj["units"], "m");
+    assert_eq!(from_obj["units_source"], "guessed");
+    assert_eq!(from_gltf["units_source"], "format");
+    assert!(
+        stderr.contains("units: metres, guessed from the height 0.0613"),
+        "{stderr}"
+    );
+    let top = |r: &Value| {
+        r["segments"].as_array().unwrap().last().unwrap()["top"]
+            .as_f64()
+            .unwrap()
+    };
+    for k in ["rim_diameter", "max_diameter"] {
+        let (a, b) = (
+            from_obj[k].as_f64().unwrap(),
+            from_gltf[k].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 0.01 * b, "{k}: {a} vs {b}");
+    }
+    assert!((top(&from_obj) - top(&from_gltf)).abs() < 0.01 * top(&from_gltf));
+}

@@ -543,22 +543,7 @@ impl Moments {
     /// direction) gives the axis `(1, 0)`.
     fn direction(&self) -> DVec2 {
         let [chh, chr, crr] = self.cov;
-        let half = 0.5 * (chh - crr);
-        let lambda = 0.5 * (chh + crr) + (half * half + chr * chr).sqrt();
-        // Two eigenvector candidates; the longer is the better conditioned.
-        let v1 = DVec2::new(chr, lambda - chh);
-        let v2 = DVec2::new(lambda - crr, chr);
-        let v = if v1.length_squared() >= v2.length_squared() {
-            v1
-        } else {
-            v2
-        };
-        let len = v.length();
-        let usable = len > 0.0 && len.is_finite();
-        if !usable {
-            return DVec2::X;
-        }
-        let d = v / len;
+        let d = principal_axis(chh, chr, crr);
         if d.x.abs() <= FLAT_DIR_TOL {
             DVec2::new(0.0, if self.facing.x > 0.0 { -1.0 } else { 1.0 })
         } else if d.x < 0.0 {
@@ -566,6 +551,27 @@ impl Moments {
         } else {
             d
         }
+    }
+}
+
+/// The unit principal direction of the covariance `[[chh, chr], [chr, crr]]`: of its two
+/// eigenvector candidates the longer (the better conditioned); `(1, 0)` when isotropic or not
+/// finite. Not oriented.
+pub(crate) fn principal_axis(chh: f64, chr: f64, crr: f64) -> DVec2 {
+    let half = 0.5 * (chh - crr);
+    let lambda = 0.5 * (chh + crr) + (half * half + chr * chr).sqrt();
+    let v1 = DVec2::new(chr, lambda - chh);
+    let v2 = DVec2::new(lambda - crr, chr);
+    let v = if v1.length_squared() >= v2.length_squared() {
+        v1
+    } else {
+        v2
+    };
+    let len = v.length();
+    if len > 0.0 && len.is_finite() {
+        v / len
+    } else {
+        DVec2::X
     }
 }
 

@@ -467,7 +467,7 @@ fn least_squares_line(s: &[f64; TERMS]) -> (DVec2, DVec2) {
     let chh = (s[3] * iw - mh * mh).max(0.0);
     let chr = s[4] * iw - mh * mr;
     let crr = (s[5] * iw - mr * mr).max(0.0);
-    let d = principal(chh, chr, crr);
+    let d = crate::develop::frustum::principal_axis(chh, chr, crr);
     let mean_t = DVec2::new(s[19], s[20]);
     let d = if d.x.abs() <= FLAT_TOL {
         if d.dot(mean_t) < 0.0 { -d } else { d }
@@ -550,27 +550,6 @@ fn area_offset(s: &[f64; TERMS], p: DVec2, d: DVec2) -> f64 {
     let mean_dm = 0.5 * quad(s[11], s[12], s[13]).max(0.0) * iw;
     let o = (mean_dc + mean_dm) / mean_q;
     if o.is_finite() { o } else { 0.0 }
-}
-
-/// The unit principal direction of the covariance `[[chh, chr], [chr, crr]]` (as the
-/// pipeline's fit takes it: the longer of the two eigenvector candidates); `(1, 0)` when
-/// isotropic.
-fn principal(chh: f64, chr: f64, crr: f64) -> DVec2 {
-    let half = 0.5 * (chh - crr);
-    let lambda = 0.5 * (chh + crr) + (half * half + chr * chr).sqrt();
-    let v1 = DVec2::new(chr, lambda - chh);
-    let v2 = DVec2::new(lambda - crr, chr);
-    let v = if v1.length_squared() >= v2.length_squared() {
-        v1
-    } else {
-        v2
-    };
-    let len = v.length();
-    if len > 0.0 && len.is_finite() {
-        v / len
-    } else {
-        DVec2::X
-    }
 }
 
 /// The exact singular values `(σc, σm)` of a sample developed on the frustum through

@@ -453,6 +453,8 @@ fn first_message(
         ));
     }
     parts.extend(graphics_warning.map(str::to_string));
+    // A unit guessed from the height (OBJ, PLY): said once, as the command line says it.
+    parts.extend(prep.units_guess.clone());
     for w in &prep.warnings {
         parts.push(format!("warning: {w}"));
     }
@@ -789,7 +791,7 @@ mod tests {
             "b.potroll.toml".into(),
             ".".into(),
             Arc::new(prep.clone()),
-            params,
+            params.clone(),
         )
         .unwrap();
         let m = first_message(&app, &prep, true, None);
@@ -799,5 +801,23 @@ mod tests {
         let refused = "sixel forced but the terminal says it has no sixel graphics: half blocks";
         let m = first_message(&app, &prep, false, Some(refused));
         assert!(m.starts_with(refused) && m.contains("warning: odd"), "{m}");
+        // OBJ carries no unit: the guess is said, as on the command line (here millimetres,
+        // the beaker being 110 units tall)...
+        assert!(
+            m.contains("units: millimetres, guessed from the height 110"),
+            "{m}"
+        );
+        // ... and in metres (0.11 units tall).
+        let (mut mesh, _) = potroll::mesh::synth::sample(potroll::mesh::synth::SampleKind::Beaker);
+        for p in &mut mesh.positions {
+            *p *= 0.001;
+        }
+        let loaded = Loaded {
+            mesh,
+            ..Default::default()
+        };
+        let prep = prepare("b.obj", loaded, &params).unwrap();
+        let m = first_message(&app, &prep, false, None);
+        assert!(m.contains("units: metres, guessed from the height"), "{m}");
     }
 }

@@ -76,6 +76,9 @@ pub struct Inputs {
     pub tris: Vec<TriSample>,
     /// The wall's facing `σ` (±1): its triangles face the way of `σ (n·ρ̂)`.
     pub facing: f64,
+    /// `tris` sorted by centroid height, made the first time a re-cut needs it (the measured
+    /// last step of [`choose`]) and kept for the next ones.
+    by_height: std::sync::OnceLock<Vec<TriSample>>,
 }
 
 impl Inputs {
@@ -125,7 +128,17 @@ impl Inputs {
             table,
             tris,
             facing,
+            by_height: std::sync::OnceLock::new(),
         }
+    }
+
+    /// [`Inputs::tris`] sorted by centroid height (a stable sort, made once).
+    fn tris_by_height(&self) -> &[TriSample] {
+        self.by_height.get_or_init(|| {
+            let mut tris = self.tris.clone();
+            tris.sort_by(|a, b| a.at.h.total_cmp(&b.at.h));
+            tris
+        })
     }
 }
 
@@ -320,8 +333,7 @@ fn keep_cuts_by_measure(
             grid.boundary_height(ends[k])
         }
     };
-    let mut tris = inputs.tris.clone();
-    tris.sort_by(|a, b| a.at.h.total_cmp(&b.at.h));
+    let tris = inputs.tris_by_height();
     // Only the measured stretch counts: the path already paid for its cuts and fragments,
     // so a band is joined only where the measure shows the join stretches less than its
     // parts (the prediction missed there), never to save a cut's price.

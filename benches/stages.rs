@@ -33,6 +33,7 @@ fn loaded(n: usize) -> Loaded {
         warnings: vec![],
         units: None,
         sources: vec![],
+        ..Loaded::default()
     }
 }
 

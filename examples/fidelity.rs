@@ -218,8 +218,13 @@ fn main() {
             continue;
         }
         let (loaded, objects) = potroll::io::load_model_objects(&path).expect("load");
-        let (loaded, _) =
-            potroll::io::select_object(loaded, &objects, object, &path).expect("object");
+        let (loaded, _) = potroll::io::select_objects(
+            loaded,
+            &objects,
+            &object.map(|o| vec![o.to_string()]).unwrap_or_default(),
+            &path,
+        )
+        .expect("object");
         let prep = prepare(&path, loaded, &Params::default()).expect("prepare");
         for (mode, label) in [
             (SegmentMode::Fidelity, "fidelity"),

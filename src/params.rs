@@ -196,9 +196,16 @@ pub struct Params {
     pub preview_px: u32,
     /// Geometric tolerance of outlines and the layout, in mm on the drawing.
     pub tolerance_mm: f64,
-    /// The object of the model file to unroll (a glTF node, an OBJ `o`/`g` name); `None` =
-    /// the largest by surface area (see `io::select_object`).
-    pub object: Option<String>,
+    /// The objects of the model file to unroll (glTF nodes, OBJ `o`/`g` names), a union;
+    /// `all` for every object; empty = the vessel found among them (see
+    /// `io::select_objects`). Written to the report as `object`: null when empty, the name
+    /// when one, the list when several.
+    #[serde(
+        rename = "object",
+        serialize_with = "objects_as_written",
+        deserialize_with = "objects_as_read"
+    )]
+    pub objects: Vec<String>,
     /// Unroll handles, spouts and lugs with the body instead of leaving them out (see
     /// `handles`).
     pub keep_handles: bool,
@@ -254,7 +261,7 @@ impl Default for Params {
             dpi: None,
             preview_px: 1200,
             tolerance_mm: 0.05,
-            object: None,
+            objects: Vec::new(),
             keep_handles: false,
             max_tilt_deg: 75.0,
             sheet: Orientation::Landscape,
@@ -580,7 +587,7 @@ impl Params {
             Field::Dpi => self.dpi = other.dpi,
             Field::PreviewPx => self.preview_px = other.preview_px,
             Field::ToleranceMm => self.tolerance_mm = other.tolerance_mm,
-            Field::Object => self.object = other.object.clone(),
+            Field::Object => self.objects = other.objects.clone(),
             Field::KeepHandles => self.keep_handles = other.keep_handles,
             Field::MaxTiltDeg => self.max_tilt_deg = other.max_tilt_deg,
             Field::Sheet => self.sheet = other.sheet,
@@ -644,6 +651,31 @@ pub struct ResolvedUnits {
     /// A warning when the guess is doubtful: the format's unit was not believed, or no unit
     /// makes the height a pot's.
     pub warning: Option<String>,
+}
+
+/// [`Params::objects`] as the report writes it: null, one name, or a list.
+fn objects_as_written<S: serde::Serializer>(v: &[String], s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    match v {
+        [] => s.serialize_none(),
+        [one] => one.serialize(s),
+        many => many.serialize(s),
+    }
+}
+
+/// [`Params::objects`] read back as [`objects_as_written`] writes it.
+fn objects_as_read<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Written {
+        One(String),
+        Many(Vec<String>),
+    }
+    Ok(match Option::<Written>::deserialize(d)? {
+        None => Vec::new(),
+        Some(Written::One(one)) => vec![one],
+        Some(Written::Many(many)) => many,
+    })
 }
 
 /// The unit of a model `height` units tall that carries none: the first of [`GUESS_ORDER`]

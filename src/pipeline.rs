@@ -80,6 +80,8 @@ pub struct Prepared {
     pub path: PathBuf,
     /// Every file the model was read from ([`Loaded::sources`]): no output may replace one.
     pub sources: Vec<PathBuf>,
+    /// Which objects of the file were used and which left out ([`Loaded::objects`]).
+    pub objects: crate::io::ObjectsUsed,
     /// The mesh in input coordinates.
     pub mesh: Mesh,
     /// The axis, pointing to the mouth (after `--flip`), origin at the foot. Its `residual`
@@ -179,6 +181,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         mut warnings,
         units: format_units,
         sources,
+        objects,
     } = loaded;
     if mesh.triangles.is_empty() {
         return Err(Error::Degenerate {
@@ -262,12 +265,18 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
              gaps in the rollout"
         ));
     }
-    let without_handles = (handles.count() > 0).then(|| {
-        warnings.push(crate::analysis::handles::summary(
-            &handles,
-            aligned.triangles.len(),
-        ));
-        aligned.filter_triangles(|t| !handles.is_flagged(t))
+    // A lid (an object of its own on the vessel's axis) is left out of the body like a
+    // handle: the views, the curve and the rollout are the vessel's; the profile draws it.
+    let lids = objects.lid_triangles.clone();
+    let in_lid = |t: usize| lids.iter().any(|r| r.contains(&t));
+    let without_handles = (handles.count() > 0 || !lids.is_empty()).then(|| {
+        if handles.count() > 0 {
+            warnings.push(crate::analysis::handles::summary(
+                &handles,
+                aligned.triangles.len(),
+            ));
+        }
+        aligned.filter_triangles(|t| !handles.is_flagged(t) && !in_lid(t))
     });
     let body = without_handles.as_ref().unwrap_or(&aligned);
     // The symmetry that matters is the body's, the part that is unrolled: with the handles
@@ -282,8 +291,13 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         );
         axis.residual = about.unwrap_or(whole);
         axis.notes.push(format!(
-            "symmetry residual {:.1}% without the parts left out as handles ({:.1}% with them)",
+            "symmetry residual {:.1}% without the parts left out as {} ({:.1}% with them)",
             100.0 * axis.residual,
+            match (handles.count() > 0, lids.is_empty()) {
+                (true, true) => "handles",
+                (true, false) => "handles and lids",
+                _ => "lids",
+            },
             100.0 * whole
         ));
         whole
@@ -373,6 +387,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     Ok(Prepared {
         path,
         sources,
+        objects,
         mesh,
         axis,
         frame,
@@ -980,7 +995,14 @@ pub fn profile(prep: &Prepared, params: &Params) -> crate::analysis::profile::Pr
         Side::Outer => Side::Inner,
         Side::Inner => Side::Outer,
     };
-    let other_wall = select_side(&prep.aligned, other, CAP_ANGLE_DEG);
+    // A lid found as an object of its own is left out of the section as it is of the
+    // rollout: the section of a lid on its vessel is not drawn right yet.
+    let other_wall = match &prep.without_handles {
+        Some(body) if !prep.objects.lid_triangles.is_empty() => {
+            select_side(body, other, CAP_ANGLE_DEG)
+        }
+        _ => select_side(&prep.aligned, other, CAP_ANGLE_DEG),
+    };
     let (outer, inner) = match prep.side {
         Side::Outer => (&prep.wall, &other_wall),
         Side::Inner => (&other_wall, &prep.wall),

@@ -445,7 +445,7 @@ fn list_objects_prints_one_line_per_object_and_unrolls_nothing() {
     assert!(rows.len() >= 5, "{text}");
     let mut total = 0.0;
     for r in &rows {
-        assert_eq!(r.len(), 3, "{r:?}");
+        assert_eq!(r.len(), 4, "{r:?}");
         assert!(r[1].ends_with(" triangles"), "{r:?}");
         total += r[2].trim_end_matches(" %").parse::<f64>().unwrap();
     }
@@ -453,11 +453,33 @@ fn list_objects_prints_one_line_per_object_and_unrolls_nothing() {
         (total - 100.0).abs() < 0.1 * rows.len() as f64,
         "shares sum to {total}"
     );
-    assert!(rows.iter().any(|r| r[0].contains("teapot")), "{text}");
+    // The grouping: the teapot and its lid are the default vessel, the sugar cup has its
+    // lid, and every other object is a vessel of its own (eight in all).
+    let role = |name: &str| {
+        rows.iter()
+            .find(|r| r[0] == name)
+            .map(|r| r[3])
+            .unwrap_or_else(|| panic!("{name} missing: {text}"))
+    };
+    assert_eq!(role("tea_set_01_teapot_01"), "vessel 1 (default): body");
+    assert_eq!(role("tea_set_01_teapot_01_lid"), "vessel 1 (default): lid");
+    let sugar = role("tea_set_01_sugar_cup_01");
+    assert!(sugar.ends_with(": body"), "{text}");
+    assert_eq!(
+        role("tea_set_01_sugar_cup_01_lid"),
+        sugar.replace("body", "lid")
+    );
+    let mut vessels: Vec<&str> = rows
+        .iter()
+        .map(|r| r[3].split(':').next().unwrap())
+        .collect();
+    vessels.sort_unstable();
+    vessels.dedup();
+    assert_eq!(vessels.len(), 8, "{text}");
 }
 
 #[test]
-fn tea_set_unrolls_its_largest_object_and_object_picks_another() {
+fn tea_set_unrolls_its_teapot_with_its_lid_and_object_picks_another() {
     let Some(model) = shared(TEA_SET) else {
         return;
     };
@@ -483,14 +505,22 @@ fn tea_set_unrolls_its_largest_object_and_object_picks_another() {
             json["distortion"]["whole"]["l2"].as_f64().unwrap(),
         )
     };
-    // No --object: the teapot, the largest by area; its spout and handle are left out (the
-    // residual is its body's), and it is one vessel of a sensible size (not one "pot"
-    // through the whole set).
+    // No --object: the teapot, the largest vessel, with its lid (found, left out of the
+    // rollout); its spout and handle are left out (the residual is its body's), and it is
+    // one vessel of a sensible size (not one "pot" through the whole set).
     let (json, err) = run(&[]);
     assert!(
-        err.contains("10 objects in the file: unrolling the largest, \"tea_set_01_teapot_01\""),
+        err.contains(
+            "10 objects in the file: unrolling the vessel \"tea_set_01_teapot_01\" without its \
+             lid \"tea_set_01_teapot_01_lid\""
+        ),
         "{err}"
     );
+    assert_eq!(
+        json["objects"]["used"],
+        serde_json::json!(["tea_set_01_teapot_01", "tea_set_01_teapot_01_lid"])
+    );
+    assert_eq!(json["objects"]["left_out"].as_array().unwrap().len(), 8);
     assert!(
         json["warnings"]
             .to_string()

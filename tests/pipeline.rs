@@ -14,6 +14,7 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
             warnings: vec![],
             units: None,
             sources: vec![],
+            ..Default::default()
         },
         params,
     )

@@ -17,6 +17,7 @@ fn prepared(mesh: Mesh, params: &Params) -> Prepared {
             warnings: vec![],
             units: None,
             sources: vec![],
+            ..Default::default()
         },
         params,
     )

@@ -137,6 +137,8 @@ fn teapot_without_spout_and_handle_unrolls_with_less_stretch() {
     };
     let dir = temp_dir("scan-teapot");
     let paper = ["--segment", "paper"];
+    // The teapot alone (the default adds its lid to the axis fit).
+    let teapot = ["--object", "tea_set_01_teapot_01"];
     let (kept, _) = unroll(
         &model,
         &dir,
@@ -147,14 +149,24 @@ fn teapot_without_spout_and_handle_unrolls_with_less_stretch() {
             "90",
             paper[0],
             paper[1],
+            teapot[0],
+            teapot[1],
         ],
     );
     let (handles_only, _) = unroll(
         &model,
         &dir,
-        &["-q", "--max-tilt", "90", paper[0], paper[1]],
+        &[
+            "-q",
+            "--max-tilt",
+            "90",
+            paper[0],
+            paper[1],
+            teapot[0],
+            teapot[1],
+        ],
     );
-    let (r, _) = unroll(&model, &dir, &["-q"]);
+    let (r, _) = unroll(&model, &dir, &["-q", teapot[0], teapot[1]]);
     eprintln!(
         "teapot L2: kept {:.4}, handles removed {:.4}, and tilted facets {:.4}",
         l2(&kept),
@@ -263,7 +275,13 @@ fn potpourri_and_teapot_are_symmetric_once_their_handles_are_out() {
             return;
         };
         let dir = temp_dir("scan-body-symmetry");
-        let (r, stderr) = unroll(&model, &dir, &[]);
+        // The teapot alone (the default adds its lid to the axis fit).
+        let extra: &[&str] = if rel.contains("tea_set") {
+            &["--object", "tea_set_01_teapot_01"]
+        } else {
+            &[]
+        };
+        let (r, stderr) = unroll(&model, &dir, extra);
         let body = r["symmetry_residual"].as_f64().unwrap();
         let whole = r["symmetry_residual_with_handles"].as_f64().unwrap();
         eprintln!("{rel}: residual of the body {body:.4}, with the handles {whole:.4}");

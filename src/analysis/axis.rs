@@ -115,7 +115,7 @@ impl Default for AxisParams {
     }
 }
 
-mod linalg;
+pub(crate) mod linalg;
 mod mouth;
 mod normals;
 mod sample;
@@ -131,6 +131,11 @@ const COARSE_ITERS: usize = 12;
 const MAX_ITERS: usize = 60;
 /// Above this symmetry residual a warning is added to the notes.
 const RESIDUAL_WARN: f64 = 0.05;
+/// An object whose spread across its thinnest direction is under this share of the spread
+/// along its widest is flat ([`estimate_axis`] keeps the axis near the thin direction).
+const FLAT_THINNESS: f64 = 0.15;
+/// Cosine of the widest angle (30°) between a flat object's axis and its thin direction.
+const FLAT_AXIS_COS: f64 = 0.866_025_403_784_438_6;
 
 /// A line `c + t·a` (`a` unit) in input coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -246,9 +251,26 @@ pub fn estimate_axis(mesh: &Mesh, params: &AxisParams) -> Option<AxisEstimate> {
             )
         })
         .collect();
+    // A flat object (a plate, a saucer) is a surface of revolution about its thin direction
+    // only: about an axis in its plane a thin slab also spreads little, and a square plate's
+    // best spread can lie there. Its starts that end far from the thin direction are not
+    // taken when one ends near it.
+    let thin = vecs[0];
+    let flat = !tall && (vals[0].max(0.0) / vals[2]).sqrt() < FLAT_THINNESS;
+    let near_thin = |r: &spread::Refined| r.line.a.dot(thin).abs() >= FLAT_AXIS_COS;
+    let flat = flat && refined.iter().any(near_thin);
+    if flat {
+        notes.push(format!(
+            "flat (thickness under {FLAT_THINNESS} of the width): the axis is sought near its \
+             thin direction"
+        ));
+    }
     let mut best: Option<(spread::Refined, &str)> = None;
     for (r, (_, name)) in refined.into_iter().zip(&starts) {
         let scale = |r: &spread::Refined| r.scale.unwrap_or(f64::INFINITY);
+        if flat && !near_thin(&r) {
+            continue;
+        }
         if best.as_ref().is_none_or(|(b, _)| scale(&r) < scale(b)) {
             best = Some((r, name));
         }

@@ -5,6 +5,7 @@
 //! four side views, [`curve`] turns them into the gradient curve (its row kernel in [`sobel`]), and [`profile`] measures the
 //! wall's radius along the height (the section drawn on the sheet).
 
+pub mod assembly;
 pub mod axis;
 pub mod curve;
 pub mod handles;

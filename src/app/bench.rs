@@ -18,7 +18,7 @@
 //! load average when the run started.
 
 use potroll::io::output::export::export;
-use potroll::io::{load_model_objects, select_object};
+use potroll::io::{load_model_objects, select_objects};
 use potroll::mesh::synth::SampleKind;
 use potroll::params::Params;
 use potroll::pipeline::{Timings, prepare, segment, unroll_all, unroll_all_with};
@@ -149,7 +149,7 @@ fn in_memory_alone(model: &Path, params: &Params, n: usize) -> Result<f64> {
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs {
         let (loaded, objects) = load_model_objects(model)?;
-        let (loaded, _) = select_object(loaded, &objects, None, model)?;
+        let (loaded, _) = select_objects(loaded, &objects, &[], model)?;
         let start = Instant::now();
         let prep = prepare(model, loaded, params)?;
         let seg = segment(&prep, params)?;
@@ -176,7 +176,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     let (start, cpu_start) = (Instant::now(), cpu_ns());
     let mut load = Timings::default();
     let (loaded, objects) = load.time("load", || load_model_objects(&model))?;
-    let (loaded, _) = select_object(loaded, &objects, None, &model)?;
+    let (loaded, _) = select_objects(loaded, &objects, &[], &model)?;
     let n = loaded.mesh.triangles.len();
     let mut prep = prepare(&model, loaded, &params)?;
     prep.timings.0.splice(0..0, load.0);

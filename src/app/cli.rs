@@ -5,7 +5,9 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use potroll::io::output::atomic::write_all_atomic;
 use potroll::io::output::export::export;
 use potroll::io::output::obj_out::{mtl, textured_obj};
-use potroll::io::{list_objects, load_model_objects_within, preflight, select_object};
+use potroll::io::{
+    list_objects, load_model_objects_within, object_roles, preflight, select_objects,
+};
 use potroll::mesh::synth::{SampleKind, sample};
 use potroll::params::{
     DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel,
@@ -111,9 +113,14 @@ pub enum Command {
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
-        /// List the objects of the file (name, triangles, share of the area) and exit.
+        /// List the objects of the file (name, triangles, share of the area, which vessel
+        /// each belongs to or why it is left out) and exit.
         #[arg(long)]
         list_objects: bool,
+        /// Unroll every vessel of a multi-object file (a tea set) into its own folder
+        /// `OUT/NAME/`, with a summary.
+        #[arg(long, conflicts_with = "object")]
+        each_vessel: bool,
     },
     /// Print the gradient curve as CSV (row, height, value), bottom row first.
     Curve {
@@ -252,10 +259,11 @@ pub struct PipelineOpts {
     /// Width of the PNG preview in pixels.
     #[arg(long, value_name = "PX", default_value_t = Params::default().preview_px, value_parser = clap::value_parser!(u32).range(16..=20000))]
     pub preview_px: u32,
-    /// The object of a multi-object file to unroll (a glTF node or OBJ `o`/`g` name, see
-    /// `unroll --list-objects`) [default: the largest by surface area].
+    /// An object of a multi-object file to unroll (a glTF node or OBJ `o`/`g` name, see
+    /// `unroll --list-objects`); repeat it for a union, or `all` for every object [default:
+    /// the vessel found among the objects, stands, boxes and label cards left out].
     #[arg(long, value_name = "NAME")]
-    pub object: Option<String>,
+    pub object: Vec<String>,
     /// Unroll handles, spouts and lugs with the body instead of leaving them out.
     #[arg(long)]
     pub keep_handles: bool,
@@ -366,7 +374,7 @@ impl PipelineOpts {
             scale: self.scale,
             dpi: self.dpi,
             preview_px: self.preview_px,
-            object: self.object.clone(),
+            objects: self.object.clone(),
             keep_handles: self.keep_handles,
             max_tilt_deg: self.max_tilt,
             sheet: self.sheet,
@@ -548,13 +556,16 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             session,
             quiet,
             list_objects: list,
+            each_vessel,
         } => {
             let collection = crate::app::collection::is_collection(&paths);
-            if collection && list {
-                return Err(Failure::Usage(Error::Argument {
-                    name: "--list-objects",
-                    message: "give one model file".into(),
-                }));
+            for (asked, name) in [(list, "--list-objects"), (each_vessel, "--each-vessel")] {
+                if collection && asked {
+                    return Err(Failure::Usage(Error::Argument {
+                        name,
+                        message: "give one model file".into(),
+                    }));
+                }
             }
             let model = paths.first().cloned().unwrap_or_default();
             if list {
@@ -582,13 +593,16 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                 return Ok(());
             }
             let dir = out.unwrap_or_else(|| beside(&model));
+            if each_vessel {
+                each_vessel_cmd(&model, &dir, &params, opts.max_memory, quiet)?;
+                return Ok(());
+            }
             unroll_cmd(&model, &dir, &params, opts.max_memory, quiet)?;
         }
         Command::Curve { path: model, opts } => {
             let params = opts.params()?;
             let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
-            let (mut loaded, note) =
-                select_object(loaded, &objects, params.object.as_deref(), &model)?;
+            let (mut loaded, note) = select_objects(loaded, &objects, &params.objects, &model)?;
             if let Some(note) = note {
                 eprintln!("potroll: {note}");
                 loaded.warnings.push(note);
@@ -737,7 +751,7 @@ pub fn unroll_cmd(
         load_timing.time("load", || load_model_objects_within(model, max_memory))?;
     // … nor over any side file it was read with (material library, buffers, textures).
     potroll::io::output::export::check_not_inputs(&planned.all(), &loaded.sources)?;
-    let (mut loaded, note) = select_object(loaded, &objects, params.object.as_deref(), model)?;
+    let (mut loaded, note) = select_objects(loaded, &objects, &params.objects, model)?;
     // The note travels with the load warnings: printed here, kept in the report.
     loaded.warnings.extend(note);
     for w in &loaded.warnings {
@@ -797,14 +811,73 @@ pub fn unroll_cmd(
     })
 }
 
-/// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %` (S the
+/// `unroll --each-vessel`: every vessel of the file (as `io::vessels` finds them) unrolled
+/// into `root/NAME/` as a collection is, with its progress and summary.
+fn each_vessel_cmd(
+    model: &Path,
+    root: &Path,
+    params: &Params,
+    max_memory: u64,
+    quiet: bool,
+) -> Result<()> {
+    preflight(model, max_memory)?;
+    let (loaded, objects) = load_model_objects_within(model, max_memory)?;
+    let found = potroll::io::vessels(&loaded.mesh, &objects);
+    if found.is_empty() {
+        return Err(Error::Degenerate {
+            path: model.to_path_buf(),
+            message: "no vessels to unroll one by one: the file has a single object, or \
+                      nothing round"
+                .into(),
+        });
+    }
+    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let jobs: Vec<crate::app::collection::Job> = found
+        .into_iter()
+        .map(|(name, parts)| {
+            let folder = crate::app::collection::folder_name(&name);
+            let k = seen.entry(folder.clone()).or_insert(0);
+            *k += 1;
+            let folder = if *k == 1 {
+                folder
+            } else {
+                format!("{folder}-{k}")
+            };
+            crate::app::collection::Job {
+                label: PathBuf::from(format!("{} ({name})", model.display())),
+                model: model.to_path_buf(),
+                dir: root.join(folder),
+                params: Params {
+                    objects: parts,
+                    ..params.clone()
+                },
+            }
+        })
+        .collect();
+    if !quiet {
+        eprintln!(
+            "potroll: {} vessels in {}: unrolling each into {}",
+            jobs.len(),
+            model.display(),
+            root.display()
+        );
+    }
+    crate::app::collection::run_jobs(&jobs, root, quiet, |m, dir, p| {
+        unroll_cmd(m, dir, p, max_memory, true)
+    })?;
+    Ok(())
+}
+
+/// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %<TAB>ROLE` (S the
 /// share of the surface area), in file order.
 pub fn objects_table(loaded: &potroll::io::Loaded, objects: &[potroll::io::Object]) -> String {
+    let roles = object_roles(&loaded.mesh, objects);
     list_objects(&loaded.mesh, objects)
         .iter()
-        .map(|o| {
+        .zip(roles)
+        .map(|(o, role)| {
             format!(
-                "{}\t{} triangles\t{:.1} %\n",
+                "{}\t{} triangles\t{:.1} %\t{role}\n",
                 o.name,
                 o.triangles,
                 o.share * 100.0

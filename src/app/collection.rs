@@ -203,6 +203,16 @@ impl Progress {
     }
 }
 
+/// One unroll of a collection: a model, the folder it writes into and its parameters.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// What the progress and the summary call it (the model file, or the file and a vessel).
+    pub label: PathBuf,
+    pub model: PathBuf,
+    pub dir: PathBuf,
+    pub params: Params,
+}
+
 /// Unrolls every model of `paths` (expanded by [`expand`]) into its folder under `out`, in
 /// parallel, and writes the summary. `unroll(model, dir)` runs one model. Returns the rows;
 /// an error (after the summary is written) when any model failed.
@@ -214,6 +224,28 @@ pub fn run(
     unroll: impl Fn(&Path, &Path, &Params) -> Result<ModelSummary> + Sync,
 ) -> Result<Vec<Row>> {
     let models = expand(paths)?;
+    let dirs = output_dirs(&models, out);
+    let jobs: Vec<Job> = models
+        .into_iter()
+        .zip(dirs)
+        .map(|(model, dir)| Job {
+            label: model.clone(),
+            model,
+            dir,
+            params: params.clone(),
+        })
+        .collect();
+    run_jobs(&jobs, out, quiet, unroll)
+}
+
+/// Runs `jobs` in parallel (each into its own folder under `out`), with progress, and
+/// writes the summary into `out`; as [`run`] does.
+pub fn run_jobs(
+    jobs: &[Job],
+    out: &Path,
+    quiet: bool,
+    unroll: impl Fn(&Path, &Path, &Params) -> Result<ModelSummary> + Sync,
+) -> Result<Vec<Row>> {
     if out.exists() && !out.is_dir() {
         return Err(Error::NotAFolder {
             path: out.to_path_buf(),
@@ -221,21 +253,20 @@ pub fn run(
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     potroll::io::output::atomic::sweep_dead_temporaries(out);
-    let dirs = output_dirs(&models, out);
-    let progress = Progress::new(models.len(), quiet);
-    let rows: Vec<Row> = models
+    let progress = Progress::new(jobs.len(), quiet);
+    let rows: Vec<Row> = jobs
         .par_iter()
-        .zip(&dirs)
-        .map(|(model, dir)| {
+        .map(|job| {
             let start = Instant::now();
+            let dir = &job.dir;
             // `unroll` makes the model's folder when it writes; a model that failed leaves
             // none behind (only an empty folder is removed).
-            let outcome = unroll(model, dir, params).map_err(|e| {
+            let outcome = unroll(&job.model, dir, &job.params).map_err(|e| {
                 let _ = std::fs::remove_dir(dir);
                 crate::app::cli::describe(&e)
             });
             let row = Row {
-                file: model.clone(),
+                file: job.label.clone(),
                 seconds: start.elapsed().as_secs_f64(),
                 outcome,
             };
@@ -263,6 +294,26 @@ pub fn run(
         });
     }
     Ok(rows)
+}
+
+/// A vessel's name as a folder name: characters other than letters, digits, `-`, `_` and
+/// `.` become `_` (and a name that is empty or only dots becomes `vessel`).
+pub fn folder_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.chars().all(|c| c == '.') {
+        "vessel".into()
+    } else {
+        s
+    }
 }
 
 #[cfg(test)]

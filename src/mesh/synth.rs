@@ -377,8 +377,7 @@ pub fn scaled_vase(triangles: f64) -> crate::io::Loaded {
     crate::io::Loaded {
         mesh: revolve(&spec, &band_painter(bands, borders)),
         warnings: vec![],
-        units: None,
-        sources: vec![],
+        ..crate::io::Loaded::default()
     }
 }
 

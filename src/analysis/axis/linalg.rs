@@ -9,7 +9,7 @@ use glam::{DMat3, DVec3};
 /// Eigenvalues (ascending) and unit eigenvectors of the symmetric matrix `m` (only its
 /// symmetric part is used). Cyclic Jacobi rotations until the off-diagonal mass is below
 /// `1e-15` of the Frobenius norm, or 64 sweeps.
-pub(super) fn sym_eigen3(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
+pub(crate) fn sym_eigen3(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
     let c = m.to_cols_array_2d();
     let mut a = [[0.0f64; 3]; 3];
     for (i, row) in a.iter_mut().enumerate() {

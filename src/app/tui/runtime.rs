@@ -21,7 +21,7 @@ use crate::app::tui::view;
 use crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 use crossterm::{cursor, execute, terminal};
 use potroll::io::output::export::{Outputs, export};
-use potroll::io::{Loaded, load_model_objects, select_object};
+use potroll::io::{Loaded, load_model_objects, select_objects};
 use potroll::pipeline::{Prepared, Timings, prepare};
 use potroll::{Error, Result};
 use ratatui::Terminal;
@@ -606,9 +606,8 @@ fn spawn_loader(model: PathBuf, params: potroll::params::Params, tx: Sender<Msg>
     spawn("potroll-load", move || {
         let r = caught(|| {
             let (loaded, objects) = load_model_objects(&model).map_err(|e| e.to_string())?;
-            let (mut loaded, note) =
-                select_object(loaded, &objects, params.object.as_deref(), &model)
-                    .map_err(|e| e.to_string())?;
+            let (mut loaded, note) = select_objects(loaded, &objects, &params.objects, &model)
+                .map_err(|e| e.to_string())?;
             // Shown on the message line with the other warnings once the model is ready.
             loaded.warnings.extend(note);
             let loaded = Arc::new(loaded);
@@ -784,6 +783,7 @@ mod tests {
             warnings: vec!["odd".into()],
             units: None,
             sources: vec![],
+            ..Default::default()
         };
         let prep = prepare("b.obj", loaded, &params).unwrap();
         let app = App::new(

@@ -150,6 +150,7 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
             warnings,
             units: Some(Units::M),
             sources,
+            ..Loaded::default()
         },
         objects,
     ))
@@ -1089,7 +1090,7 @@ mod tests {
         fs::write(d.join("n.glb"), glb(&doc, &b.bin)).unwrap();
         let (l, objects) = load_objects(&d.join("n.glb")).unwrap();
         assert_eq!(objects, vec![o("pot", 0..4), o("lid", 4..5)]);
-        let (one, note) = crate::io::select_object(l, &objects, None, &d.join("n.glb")).unwrap();
+        let (one, note) = crate::io::select_objects(l, &objects, &[], &d.join("n.glb")).unwrap();
         assert!(note.unwrap().contains("\"pot\""));
         assert_eq!(one.mesh.triangles.len(), 4);
     }

@@ -14,7 +14,9 @@ use crate::mesh::Mesh;
 use crate::{Error, Result};
 use std::path::Path;
 
-pub use objects::{ObjectInfo, list_objects, select_object};
+pub use objects::{
+    ALL, LeftOut, ObjectInfo, ObjectsUsed, list_objects, object_roles, select_objects, vessels,
+};
 
 /// A loaded model: the mesh in input coordinates plus non-fatal warnings
 /// (missing textures, ignored maps, …).
@@ -27,6 +29,9 @@ pub struct Loaded {
     /// Every file the loader read: the model, then its side files (MTL libraries, external
     /// buffers, textures) in the order met, each once. No output may be written over them.
     pub sources: Vec<std::path::PathBuf>,
+    /// Which objects of the file the mesh holds and which were left out
+    /// ([`select_objects`]); empty straight from the loader.
+    pub objects: ObjectsUsed,
 }
 
 /// One named object of a model file: the triangles `mesh.triangles[triangles]` of the
@@ -46,7 +51,7 @@ pub fn load_model(path: &Path) -> Result<Loaded> {
 }
 
 /// [`load_model`], plus the objects of the file (empty ones dropped, names made unique);
-/// [`select_object`] keeps one of them.
+/// [`select_objects`] keeps some of them.
 /// Refuses a model that would need more than [`memory::DEFAULT_MAX_MEMORY`].
 pub fn load_model_objects(path: &Path) -> Result<(Loaded, Vec<Object>)> {
     load_model_objects_within(path, memory::DEFAULT_MAX_MEMORY)

@@ -1112,7 +1112,7 @@ mod tests {
         );
         assert_eq!(l.mesh.triangles.len(), 6);
         let (s, note) =
-            crate::io::select_object(l, &objects, Some("saucer"), &d.join("m.obj")).unwrap();
+            crate::io::select_objects(l, &objects, &["saucer".into()], &d.join("m.obj")).unwrap();
         assert!(note.is_none());
         assert_eq!(s.mesh.triangles.len(), 3);
     }

@@ -1,12 +1,14 @@
-//! Several objects in one model file: listing them and keeping one.
+//! Several objects in one model file: listing them and keeping the vessel's.
 //!
-//! A file often holds a whole scene (a tea set: pot, cups, saucers, …). The axis estimate
-//! fits one surface of revolution to everything it is given, so the pipeline must see a
-//! single vessel. The loaders record each object as a contiguous run of triangles
-//! ([`Object`]); [`select_object`] keeps the one the user names, or else the largest by
-//! surface area.
+//! A file often holds a whole scene (a tea set: pot, cups, saucers, …; a scan on its
+//! pedestal, in several atlas parts, with a label card). The axis estimate fits one surface
+//! of revolution to everything it is given, so the pipeline must see a single vessel. The
+//! loaders record each object as a contiguous run of triangles ([`Object`]);
+//! [`select_objects`] keeps the ones the user names, or else the vessel
+//! [`crate::analysis::assembly::assemble`] finds (its parts and lids).
 
 use super::{Loaded, Object};
+use crate::analysis::assembly::{Role, assemble};
 use crate::mesh::Mesh;
 use crate::params::{Field, ParamError};
 use crate::{Error, Result};
@@ -96,56 +98,315 @@ pub fn list_objects(mesh: &Mesh, objects: &[Object]) -> Vec<ObjectInfo> {
         .collect()
 }
 
-/// Keeps one of the `objects` of `loaded` (as [`super::load_model_objects`] returns them):
-/// the one called `name` (an [`Error::Param`] naming `path` and listing the available names
-/// when there is none), or without a name the largest by surface area, with a note saying so
-/// when there was a choice. With a single object the model is returned unchanged (and no
-/// note). The kept mesh is compacted ([`Mesh::filter_triangles`]); warnings and units are
-/// kept.
-pub fn select_object(
+/// Which objects a run used and which it left out, and why (in the report).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ObjectsUsed {
+    /// The objects unrolled, in file order (empty when the file has a single object).
+    pub used: Vec<String>,
+    /// The objects left out, each with the reason.
+    pub left_out: Vec<LeftOut>,
+    /// The triangles of the kept mesh that are a lid or knob of the vessel (its axis is
+    /// found with them; the rollout and the profile leave them out).
+    #[serde(skip)]
+    pub lid_triangles: Vec<std::ops::Range<usize>>,
+}
+
+impl ObjectsUsed {
+    /// Whether nothing was chosen (a file of one object).
+    pub fn is_empty(&self) -> bool {
+        self.used.is_empty() && self.left_out.is_empty()
+    }
+}
+
+/// An object left out of the run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LeftOut {
+    pub name: String,
+    pub reason: String,
+}
+
+/// The word `--object` takes for every object of the file (unless an object has that name).
+pub const ALL: &str = "all";
+
+/// Keeps the objects of `loaded` (as [`super::load_model_objects`] returns them) that
+/// `names` asks for: those named (a union; an [`Error::Param`] naming `path` and listing the
+/// available names for a name the file does not have), every object for [`ALL`], or without
+/// names the default vessel [`crate::analysis::assembly::assemble`] finds, with a note saying
+/// what was used and what left out when there was a choice. With a single object the model
+/// is returned unchanged (and no note). The kept mesh is compacted
+/// ([`crate::mesh::Mesh::filter_triangles`]); warnings and units are kept, and
+/// [`Loaded::objects`] says what was used.
+pub fn select_objects(
     loaded: Loaded,
     objects: &[Object],
-    name: Option<&str>,
+    names: &[String],
     path: &Path,
 ) -> Result<(Loaded, Option<String>)> {
-    let infos = list_objects(&loaded.mesh, objects);
     let objects = objects_of(&loaded.mesh, objects);
-    let (index, note) = match name {
-        Some(want) => {
-            let found = objects
-                .iter()
-                .position(|o| o.name == want)
-                .or_else(|| objects.iter().position(|o| o.name.trim() == want.trim()));
-            match found {
-                Some(i) => (i, None),
+    if objects.len() <= 1 && names.iter().all(|n| n == ALL) {
+        return Ok((loaded, None));
+    }
+    let mut keep = vec![false; objects.len()];
+    let mut lid = vec![false; objects.len()];
+    let mut note = None;
+    let mut reasons: Vec<Option<String>> = vec![None; objects.len()];
+    let by_name = |want: &str| {
+        objects
+            .iter()
+            .position(|o| o.name == want)
+            .or_else(|| objects.iter().position(|o| o.name.trim() == want.trim()))
+    };
+    if names.is_empty() {
+        let ranges: Vec<_> = objects.iter().map(|o| o.triangles.clone()).collect();
+        let asm = assemble(&loaded.mesh, &ranges);
+        match asm.vessels.first() {
+            Some(v) => {
+                for i in v.used() {
+                    keep[i] = true;
+                }
+                for &i in &v.lids {
+                    lid[i] = true;
+                }
+                for (i, r) in reasons.iter_mut().enumerate() {
+                    let role = asm.role(0, i);
+                    if !role.is_used() {
+                        *r = Some(role.reason().to_string());
+                    }
+                }
+                note = Some(vessel_note(&objects, &keep, &lid, &reasons));
+            }
+            None => {
+                let infos = list_objects(&loaded.mesh, &objects);
+                // The first of equal largest areas wins, so the choice is deterministic.
+                let mut best = 0;
+                for (i, info) in infos.iter().enumerate() {
+                    if info.area > infos[best].area {
+                        best = i;
+                    }
+                }
+                keep[best] = true;
+                for (i, r) in reasons.iter_mut().enumerate() {
+                    if i != best {
+                        *r = Some("no vessel found: the largest object was taken".into());
+                    }
+                }
+                note = Some(format!(
+                    "{} objects in the file, none of them round: unrolling the largest, \"{}\" \
+                     ({:.0} % of the area); --object NAME picks another, --list-objects lists them",
+                    objects.len(),
+                    objects[best].name,
+                    infos[best].share * 100.0
+                ));
+            }
+        }
+    } else {
+        for want in names {
+            match by_name(want) {
+                Some(i) => keep[i] = true,
+                None if want == ALL => keep.iter_mut().for_each(|k| *k = true),
                 None => return Err(unknown(path, want, &objects)),
             }
         }
-        None if objects.len() <= 1 => return Ok((loaded, None)),
-        None => {
-            // The first of equal largest areas wins, so the choice is deterministic.
-            let mut best = 0;
-            for (i, info) in infos.iter().enumerate() {
-                if info.area > infos[best].area {
-                    best = i;
+        for (i, r) in reasons.iter_mut().enumerate() {
+            if !keep[i] {
+                *r = Some("not asked for (--object)".into());
+            }
+        }
+        // Among the objects asked for, a lid of another is still a lid.
+        let asked: Vec<usize> = (0..objects.len()).filter(|&i| keep[i]).collect();
+        if asked.len() > 1 {
+            let ranges: Vec<_> = asked
+                .iter()
+                .map(|&i| objects[i].triangles.clone())
+                .collect();
+            let asm = assemble(&loaded.mesh, &ranges);
+            for v in &asm.vessels {
+                for &k in &v.lids {
+                    lid[asked[k]] = true;
                 }
             }
-            let note = format!(
-                "{} objects in the file: unrolling the largest, \"{}\" ({:.0} % of the area); \
-                 --object NAME picks another, --list-objects lists them",
-                objects.len(),
-                objects[best].name,
-                infos[best].share * 100.0
-            );
-            (best, Some(note))
         }
-    };
-    let range = objects[index].triangles.clone();
-    if range == (0..loaded.mesh.triangles.len()) {
-        return Ok((loaded, note));
     }
-    let mesh = loaded.mesh.filter_triangles(|t| range.contains(&t));
-    Ok((Loaded { mesh, ..loaded }, note))
+    let mut used = ObjectsUsed {
+        used: (0..objects.len())
+            .filter(|&i| keep[i])
+            .map(|i| objects[i].name.clone())
+            .collect(),
+        left_out: (0..objects.len())
+            .filter_map(|i| {
+                reasons[i].clone().map(|reason| LeftOut {
+                    name: objects[i].name.clone(),
+                    reason,
+                })
+            })
+            .collect(),
+        lid_triangles: Vec::new(),
+    };
+    let ranges: Vec<_> = (0..objects.len())
+        .filter(|&i| keep[i])
+        .map(|i| objects[i].triangles.clone())
+        .collect();
+    // The kept mesh holds the kept objects' triangles in file order: a lid's range there
+    // starts at the count kept before it.
+    let mut order: Vec<usize> = (0..objects.len()).filter(|&i| keep[i]).collect();
+    order.sort_by_key(|&i| objects[i].triangles.start);
+    let mut at = 0;
+    let mut lid_triangles = Vec::new();
+    for i in order {
+        let n = objects[i].triangles.len();
+        if lid[i] {
+            lid_triangles.push(at..at + n);
+        }
+        at += n;
+    }
+    used.lid_triangles = lid_triangles;
+    let n = loaded.mesh.triangles.len();
+    let mesh = if ranges.iter().map(|r| r.len()).sum::<usize>() == n {
+        loaded.mesh
+    } else {
+        loaded
+            .mesh
+            .filter_triangles(|t| ranges.iter().any(|r| r.contains(&t)))
+    };
+    Ok((
+        Loaded {
+            mesh,
+            objects: used,
+            ..loaded
+        },
+        note,
+    ))
+}
+
+/// The note of the default choice: the vessel's objects, and what was left out and why (by
+/// name up to four, else counted by reason).
+fn vessel_note(
+    objects: &[Object],
+    keep: &[bool],
+    lid: &[bool],
+    reasons: &[Option<String>],
+) -> String {
+    let quoted = |i: usize| format!("\"{}\"", objects[i].name);
+    let body: Vec<String> = (0..objects.len())
+        .filter(|&i| keep[i] && !lid[i])
+        .map(quoted)
+        .collect();
+    let lids: Vec<String> = (0..objects.len()).filter(|&i| lid[i]).map(quoted).collect();
+    let mut used = body.join(" + ");
+    if !lids.is_empty() {
+        used.push_str(&format!(
+            " without its lid {} (left out of the rollout and the profile)",
+            lids.join(" + ")
+        ));
+    }
+    let out: Vec<usize> = (0..objects.len())
+        .filter(|&i| reasons[i].is_some())
+        .collect();
+    let left = if out.len() <= 4 {
+        out.iter()
+            .map(|&i| format!("{} ({})", quoted(i), reasons[i].as_deref().unwrap_or("")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    } else {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for &i in &out {
+            let r = reasons[i].clone().unwrap_or_default();
+            match counts.iter_mut().find(|(k, _)| *k == r) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((r, 1)),
+            }
+        }
+        format!(
+            "{} objects ({})",
+            out.len(),
+            counts
+                .iter()
+                .map(|(r, c)| format!("{c} × {r}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let mut s = format!(
+        "{} objects in the file: unrolling the vessel {used}",
+        objects.len(),
+    );
+    if !out.is_empty() {
+        s.push_str(&format!("; left out {left}"));
+    }
+    s.push_str("; --object NAME picks others, --list-objects lists them");
+    s
+}
+
+/// The vessels of a file as [`crate::analysis::assembly::assemble`] finds them, the default
+/// first: for each, a name (its largest body object's) and the names of its objects (for
+/// [`select_objects`]). Empty when the file has at most one object or no vessel.
+pub fn vessels(mesh: &Mesh, objects: &[Object]) -> Vec<(String, Vec<String>)> {
+    let objects = objects_of(mesh, objects);
+    if objects.len() <= 1 {
+        return Vec::new();
+    }
+    let ranges: Vec<_> = objects.iter().map(|o| o.triangles.clone()).collect();
+    let asm = assemble(mesh, &ranges);
+    asm.vessels
+        .iter()
+        .map(|v| {
+            let main = v
+                .body
+                .iter()
+                .copied()
+                .max_by(|&a, &b| {
+                    asm.shapes[a]
+                        .area
+                        .total_cmp(&asm.shapes[b].area)
+                        .then(b.cmp(&a))
+                })
+                .unwrap_or(0);
+            (
+                objects[main].name.clone(),
+                v.used()
+                    .into_iter()
+                    .map(|i| objects[i].name.clone())
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// For `--list-objects`: what each object is, as [`crate::analysis::assembly::assemble`]
+/// groups them ("vessel 1 (default): body", "vessel 2: lid", "left out: box-like: …"), in
+/// file order.
+pub fn object_roles(mesh: &Mesh, objects: &[Object]) -> Vec<String> {
+    let objects = objects_of(mesh, objects);
+    if objects.len() <= 1 {
+        return vec!["the whole model".into(); objects.len()];
+    }
+    let ranges: Vec<_> = objects.iter().map(|o| o.triangles.clone()).collect();
+    let asm = assemble(mesh, &ranges);
+    (0..objects.len())
+        .map(|i| match asm.vessel_of(i) {
+            Some(v) => format!(
+                "vessel {}{}: {}",
+                v + 1,
+                if v == 0 { " (default)" } else { "" },
+                if asm.role(v, i) == Role::Lid {
+                    "lid"
+                } else {
+                    "body"
+                }
+            ),
+            None => {
+                let role = if asm.vessels.is_empty() {
+                    match asm.shapes[i].shape {
+                        crate::analysis::assembly::Shape::Boxy => Role::Boxy,
+                        _ => Role::Flat,
+                    }
+                } else {
+                    asm.role(0, i)
+                };
+                format!("left out: {}", role.reason())
+            }
+        })
+        .collect()
 }
 
 /// The one-line error for an object name the file does not have.
@@ -247,7 +508,7 @@ mod tests {
     #[test]
     fn largest_is_kept_without_a_name() {
         let (s, objects) = scene();
-        let (l, note) = select_object(s, &objects, None, Path::new("s.gltf")).unwrap();
+        let (l, note) = select_objects(s, &objects, &[], Path::new("s.gltf")).unwrap();
         assert_eq!(l.mesh.triangles.len(), 2);
         assert_eq!(l.mesh.positions.len(), 4);
         assert!((l.mesh.area() - 4.0).abs() < 1e-12);
@@ -255,7 +516,8 @@ mod tests {
         let note = note.unwrap();
         assert!(
             note.starts_with(
-                "3 objects in the file: unrolling the largest, \"big\" (80 % of the area)"
+                "3 objects in the file, none of them round: unrolling the largest, \"big\" \
+                 (80 % of the area)"
             ),
             "{note}"
         );
@@ -265,12 +527,17 @@ mod tests {
     #[test]
     fn named_object_is_kept_and_repeats_are_addressable() {
         let (s, objects) = scene();
-        let (l, note) =
-            select_object(s.clone(), &objects, Some("small #2"), Path::new("s.gltf")).unwrap();
+        let (l, note) = select_objects(
+            s.clone(),
+            &objects,
+            &["small #2".into()],
+            Path::new("s.gltf"),
+        )
+        .unwrap();
         assert!(note.is_none());
         assert_eq!(l.mesh.triangles, vec![[0, 1, 2]]);
         assert_eq!(l.mesh.positions[0], DVec3::new(20.0, 0.0, 0.0));
-        let (l, _) = select_object(s, &objects, Some("small"), Path::new("s.gltf")).unwrap();
+        let (l, _) = select_objects(s, &objects, &["small".into()], Path::new("s.gltf")).unwrap();
         assert_eq!(l.mesh.triangles, vec![[0, 1, 2]]);
         assert_eq!(l.mesh.positions[1], DVec3::new(1.0, 0.0, 0.0));
     }
@@ -278,7 +545,8 @@ mod tests {
     #[test]
     fn unknown_name_is_a_one_line_error_listing_the_names() {
         let (s, objects) = scene();
-        let e = select_object(s, &objects, Some("teapot"), Path::new("dir/s.gltf")).unwrap_err();
+        let e =
+            select_objects(s, &objects, &["teapot".into()], Path::new("dir/s.gltf")).unwrap_err();
         assert!(matches!(e, Error::Param { .. }));
         let msg = e.to_string();
         assert!(!msg.contains('\n'), "{msg}");
@@ -293,7 +561,7 @@ mod tests {
     #[test]
     fn one_object_or_none_recorded_is_unchanged() {
         let (s, _) = scene();
-        let (l, note) = select_object(s.clone(), &[], None, Path::new("s.obj")).unwrap();
+        let (l, note) = select_objects(s.clone(), &[], &[], Path::new("s.obj")).unwrap();
         assert!(note.is_none());
         assert_eq!(l.mesh.triangles, s.mesh.triangles);
         let whole = list_objects(&s.mesh, &[]);
@@ -304,10 +572,10 @@ mod tests {
             name: "all".into(),
             triangles: 0..4,
         }];
-        let (l, note) = select_object(s.clone(), &all, None, Path::new("s.obj")).unwrap();
+        let (l, note) = select_objects(s.clone(), &all, &[], Path::new("s.obj")).unwrap();
         assert!(note.is_none());
         assert_eq!(l.mesh.positions, s.mesh.positions);
-        let (l, _) = select_object(s.clone(), &all, Some("all"), Path::new("s.obj")).unwrap();
+        let (l, _) = select_objects(s.clone(), &all, &["all".into()], Path::new("s.obj")).unwrap();
         assert_eq!(l.mesh.positions, s.mesh.positions);
     }
 }

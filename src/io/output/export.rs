@@ -524,6 +524,7 @@ mod tests {
             warnings: vec![],
             units: None,
             sources: vec![],
+            ..Default::default()
         };
         let prep = prepare("beaker.obj", loaded, &params).expect("prepare");
         let seg = segment(&prep, &params).expect("segment");

@@ -17,6 +17,9 @@ pub struct Report {
     /// Every file read for the model (the model first, then its MTL libraries, buffers and
     /// textures), by its resolved path.
     pub sources: Vec<String>,
+    /// The objects of the file used and left out, with why; absent for a single object.
+    #[serde(skip_serializing_if = "crate::io::ObjectsUsed::is_empty")]
+    pub objects: crate::io::ObjectsUsed,
     pub units: crate::params::Units,
     /// Where `units` came from: "given" (`--units`), "format" (glTF's metres) or "guessed"
     /// (from the height: see [`crate::params::guess_units`]).
@@ -177,6 +180,7 @@ pub fn build(
             .iter()
             .map(|p| p.display().to_string())
             .collect(),
+        objects: prep.objects.clone(),
         units: prep.units,
         units_source: prep.units_source,
         scale: format!("1:{}", params.scale),

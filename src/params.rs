@@ -329,7 +329,7 @@ pub enum Field {
     PreviewPx,
     /// [`Params::tolerance_mm`].
     ToleranceMm,
-    /// [`Params::object`].
+    /// [`Params::objects`].
     Object,
     /// [`Params::keep_handles`].
     KeepHandles,

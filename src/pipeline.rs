@@ -231,7 +231,18 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
             .for_each(|p| *p = frame.to_local(*p));
         aligned
     });
-    let height = aligned.positions.iter().map(|p| p.z).fold(0.0f64, f64::max);
+    // The height is the vessel's: a lid found as an object of its own (which is not
+    // unrolled) does not raise it.
+    let height = if objects.lid_triangles.is_empty() {
+        aligned.positions.iter().map(|p| p.z).fold(0.0f64, f64::max)
+    } else {
+        let lids = &objects.lid_triangles;
+        (0..aligned.triangles.len())
+            .filter(|t| !lids.iter().any(|r| r.contains(t)))
+            .flat_map(|t| aligned.corners(t))
+            .map(|p| p.z)
+            .fold(0.0f64, f64::max)
+    };
     if height <= 0.0 || !height.is_finite() {
         return Err(Error::Degenerate {
             path,
@@ -995,8 +1006,8 @@ pub fn profile(prep: &Prepared, params: &Params) -> crate::analysis::profile::Pr
         Side::Outer => Side::Inner,
         Side::Inner => Side::Outer,
     };
-    // A lid found as an object of its own is left out of the section as it is of the
-    // rollout: the section of a lid on its vessel is not drawn right yet.
+    // A lid found as an object of its own is left out of the vessel's walls (as it is of the
+    // rollout) and drawn as a section of its own.
     let other_wall = match &prep.without_handles {
         Some(body) if !prep.objects.lid_triangles.is_empty() => {
             select_side(body, other, CAP_ANGLE_DEG)
@@ -1008,7 +1019,25 @@ pub fn profile(prep: &Prepared, params: &Params) -> crate::analysis::profile::Pr
         Side::Inner => (&other_wall, &prep.wall),
     };
     let tol = params.tolerance_mm / mm_per_unit(prep, params);
-    crate::analysis::profile::profile(outer, inner, PROFILE_ROWS, tol, MIN_INNER_SHARE)
+    let mut drawn =
+        crate::analysis::profile::profile(outer, inner, PROFILE_ROWS, tol, MIN_INNER_SHARE);
+    let lids = &prep.objects.lid_triangles;
+    if !lids.is_empty() {
+        let lid = prep
+            .aligned
+            .filter_triangles(|t| lids.iter().any(|r| r.contains(&t)));
+        let lid_outer = select_side(&lid, Side::Outer, CAP_ANGLE_DEG);
+        let lid_inner = select_side(&lid, Side::Inner, CAP_ANGLE_DEG);
+        let p = crate::analysis::profile::profile(
+            &lid_outer,
+            &lid_inner,
+            PROFILE_ROWS,
+            tol,
+            MIN_INNER_SHARE,
+        );
+        drawn.lid = (p.outer.len() >= 2).then(|| Box::new(p));
+    }
+    drawn
 }
 
 /// The layout offsets of `unrolled`'s fragments for the gap and tolerance of `params` (which

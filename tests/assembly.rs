@@ -203,6 +203,7 @@ fn unsplit(dir: &Path) -> (Vec<f64>, usize, f64, u64) {
         parts: 1,
         plinth: false,
         card: false,
+        lid: false,
     });
     let model = write_obj(dir, "unsplit", &mesh, &objects);
     let (r, _, _) = unroll(&model, &[]);
@@ -418,6 +419,68 @@ fn object_may_be_repeated_or_all() {
     assert!(
         msg.contains("scene.obj") && msg.contains("\"lid\""),
         "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_lid_is_found_left_out_of_the_rollout_and_drawn_on_the_profile() {
+    let dir = temp_dir("assembly-lid");
+    let base = unsplit(&dir);
+    let (mesh, objects) = museum_scene(&SceneSpec {
+        parts: 1,
+        plinth: false,
+        card: false,
+        lid: true,
+    });
+    let model = write_obj(&dir, "lidded", &mesh, &objects);
+    let (r, stderr, out) = unroll(&model, &[]);
+    assert!(stderr.contains("without its lid \"lid\""), "{stderr}");
+    let used: Vec<&str> = r["objects"]["used"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(used, ["vase part 1", "lid"]);
+    // The rollout is the vase's: its cuts and fragments, its rim.
+    let (cuts, fragments, l2) = figures(&r);
+    assert_eq!(fragments, base.1);
+    for (a, b) in cuts.iter().zip(&base.0) {
+        assert!((a - b).abs() <= 0.2, "cut {a} vs {b}");
+    }
+    assert!((l2 - base.2).abs() <= 1e-3, "L2 {l2} vs {}", base.2);
+    // rim ø is the vase's mouth (2 × 37 mm), not the knob's.
+    assert!(
+        (r["rim_diameter"].as_f64().unwrap() - 74.0).abs() < 0.5,
+        "{}",
+        r["rim_diameter"]
+    );
+    // The profile draws the lid in elevation, above the rim, reaching the knob's top.
+    let svg = std::fs::read_to_string(out.join("lidded.potroll.svg")).unwrap();
+    for id in ["profile-lid-left", "profile-lid-right"] {
+        assert!(svg.contains(&format!("id=\"{id}\"")), "{id} missing");
+    }
+    let path_ys = |id: &str| -> Vec<f64> {
+        let at = svg.find(&format!("id=\"{id}\"")).unwrap();
+        let start = svg[..at].rfind("<path").unwrap();
+        let d0 = svg[start..].find(" d=\"").unwrap() + start + 4;
+        let d1 = svg[d0..].find('"').unwrap() + d0;
+        svg[d0..d1]
+            .split(['M', 'L'])
+            .filter_map(|p| p.split_whitespace().nth(1).and_then(|y| y.parse().ok()))
+            .collect()
+    };
+    let lid_top = path_ys("profile-lid-right")
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    let body_top = path_ys("profile-silhouette")
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    // y grows downward; the knob's top is 21 mm above the rim at 1:1.
+    assert!(
+        (body_top - lid_top - 21.0).abs() < 1.0,
+        "lid top {lid_top}, body top {body_top}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

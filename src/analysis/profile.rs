@@ -41,6 +41,9 @@ pub struct Profile {
     pub inner: Vec<DVec2>,
     /// The inside face of the foot ring, ground to the base's underside; empty when none.
     pub foot_ring: Vec<DVec2>,
+    /// The lid's own profile (outer and inner walls, in the same frame), when the vessel has
+    /// a lid found as an object of its own; it does not count in the dimensions.
+    pub lid: Option<Box<Profile>>,
 }
 
 /// A gap in the inner wall's heights wider than this fraction of the pot's height separates
@@ -95,6 +98,48 @@ impl Profile {
         poly
     }
 
+    /// The lid's outer wall mirrored onto the left half, bottom to top, ending on the axis:
+    /// with [`Profile::lid_silhouette`] the lid is drawn in elevation, as it is seen. Its
+    /// section is not drawn: sliced row by row, a lid's skirt inside the mouth, its rim and
+    /// its underside do not give one inner wall. Empty without a lid.
+    pub fn lid_outline(&self) -> Vec<DVec2> {
+        self.lid_silhouette()
+            .into_iter()
+            .map(|p| DVec2::new(-p.x, p.y))
+            .collect()
+    }
+
+    /// The lid's exterior (right half): its outer wall, bottom to top, ending on the axis.
+    pub fn lid_silhouette(&self) -> Vec<DVec2> {
+        let Some(lid) = &self.lid else {
+            return Vec::new();
+        };
+        let Some(last) = lid.outer.last() else {
+            return Vec::new();
+        };
+        let mut line = lid.outer.clone();
+        line.push(DVec2::new(0.0, last.y));
+        line
+    }
+
+    /// The top of the drawing: the outer wall's, or the lid's when it is higher.
+    pub fn drawn_top(&self) -> f64 {
+        let body = self.height_range().1;
+        match &self.lid {
+            Some(lid) => body.max(lid.height_range().1),
+            None => body,
+        }
+    }
+
+    /// The widest radius drawn, the lid's included.
+    pub fn drawn_max_radius(&self) -> f64 {
+        let body = self.max_radius();
+        match &self.lid {
+            Some(lid) => body.max(lid.max_radius()),
+            None => body,
+        }
+    }
+
     /// The exterior silhouette of the right half: from the axis at the foot out along the
     /// outer wall to the rim and back to the axis.
     pub fn silhouette(&self) -> Vec<DVec2> {
@@ -147,6 +192,7 @@ pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_shar
         outer: outer_line,
         inner: inner_line,
         foot_ring,
+        lid: None,
     }
 }
 

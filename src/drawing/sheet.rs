@@ -39,6 +39,10 @@ pub struct DrawnProfile {
     pub section_line: Vec<DVec2>,
     /// The exterior silhouette of the right half (open polyline, axis to axis).
     pub silhouette: Vec<DVec2>,
+    /// The lid in elevation: its outer wall on the left half and on the right half (open
+    /// polylines ending on the axis); empty without a lid.
+    pub lid_outline: Vec<DVec2>,
+    pub lid_silhouette: Vec<DVec2>,
     /// The axis, from below the foot to above the rim (dash-dot).
     pub axis: [DVec2; 2],
     /// The cut planes: horizontal lines over the right half.
@@ -127,8 +131,9 @@ pub fn draw_profile(
     if profile.outer.len() < 2 {
         return None;
     }
-    let r_max = profile.max_radius();
-    let (h_lo, h_hi) = profile.height_range();
+    let r_max = profile.drawn_max_radius();
+    let (h_lo, h_body) = profile.height_range();
+    let h_hi = profile.drawn_top();
     let texts_raw = dimension_texts(profile, marks.real_mm_per_unit);
     let text_w = texts_raw
         .iter()
@@ -159,10 +164,12 @@ pub fn draw_profile(
         Vec::new()
     };
     let silhouette = profile.silhouette().into_iter().map(map).collect();
+    let lid_outline = profile.lid_outline().into_iter().map(map).collect();
+    let lid_silhouette = profile.lid_silhouette().into_iter().map(map).collect();
     let cuts = marks
         .cuts
         .iter()
-        .filter(|&&h| h > h_lo && h < h_hi)
+        .filter(|&&h| h > h_lo && h < h_body)
         .map(|&h| {
             let y = top + s * (h_hi - h);
             let x1 = axis_x + s * profile.outer_radius_at(h) + CUT_OVERHANG_MM;
@@ -174,7 +181,7 @@ pub fn draw_profile(
         .segments
         .iter()
         .map(|&(i, b, t)| {
-            let h = 0.5 * (b.max(h_lo) + t.min(h_hi));
+            let h = 0.5 * (b.max(h_lo) + t.min(h_body));
             (i.to_string(), DVec2::new(label_x, top + s * (h_hi - h)))
         })
         .collect();
@@ -193,6 +200,8 @@ pub fn draw_profile(
         section,
         section_line,
         silhouette,
+        lid_outline,
+        lid_silhouette,
         axis: [
             DVec2::new(axis_x, top - AXIS_OVERHANG_MM),
             DVec2::new(axis_x, foot_y + AXIS_OVERHANG_MM),
@@ -343,6 +352,8 @@ fn translate_profile(p: &mut DrawnProfile, delta: DVec2) {
         .iter_mut()
         .chain(&mut p.section_line)
         .chain(&mut p.silhouette)
+        .chain(&mut p.lid_outline)
+        .chain(&mut p.lid_silhouette)
         .chain(&mut p.axis)
         .chain(p.cuts.iter_mut().flatten())
         .chain(p.labels.iter_mut().map(|l| &mut l.1))
@@ -440,6 +451,7 @@ mod tests {
             outer: vec![DVec2::new(30.0, 0.0), DVec2::new(30.0, 100.0)],
             inner: Vec::new(),
             foot_ring: Vec::new(),
+            lid: None,
         }
     }
 

@@ -30,6 +30,8 @@ pub struct SceneSpec {
     pub plinth: bool,
     /// A label card beside it.
     pub card: bool,
+    /// A domed lid with a knob on the mouth, an object of its own.
+    pub lid: bool,
 }
 
 impl Default for SceneSpec {
@@ -38,13 +40,14 @@ impl Default for SceneSpec {
             parts: 3,
             plinth: true,
             card: true,
+            lid: false,
         }
     }
 }
 
 /// The scene's mesh (model units: mm, the vase's foot at height 0 on +z) and its objects,
-/// named `vase part K` (1-based), `plinth` and `label card`, in that order, each a run of
-/// triangles with materials of its own.
+/// named `vase part K` (1-based), `plinth`, `label card` and `lid`, in that order, each a
+/// run of triangles with materials of its own.
 pub fn museum_scene(spec: &SceneSpec) -> (Mesh, Vec<(String, Range<usize>)>) {
     let (vase, _) = sample(SampleKind::Vase);
     let parts = spec.parts.max(1);
@@ -121,6 +124,41 @@ pub fn museum_scene(spec: &SceneSpec) -> (Mesh, Vec<(String, Range<usize>)>) {
         let start = out.triangles.len();
         append(&mut out, &card, (materials.len() - 1) as u32);
         objects.push(("label card".into(), start..out.triangles.len()));
+    }
+    if spec.lid {
+        // The mouth is 37 mm in radius at 180 mm: a dome resting on it, its skirt inside.
+        use super::synth::{PotSpec, revolve};
+        let lid = revolve(
+            &PotSpec {
+                profile: [
+                    (172.0, 34.0),
+                    (180.0, 35.0),
+                    (180.5, 40.0),
+                    (186.0, 33.0),
+                    (191.0, 14.0),
+                    (192.0, 6.0),
+                    (198.0, 7.0),
+                    (201.0, 0.5),
+                ]
+                .iter()
+                .map(|&(h, r)| DVec2::new(h, r))
+                .collect(),
+                around: 64,
+                rings_per_span: 2,
+                base: false,
+                texture_size: (64, 64),
+            },
+            &|_, _| [214, 172, 128],
+        );
+        let texture = lid.materials.first().and_then(|m| m.texture.clone());
+        materials.push(Material {
+            name: "lid".into(),
+            base_color: [1.0; 4],
+            texture,
+        });
+        let start = out.triangles.len();
+        append(&mut out, &lid, (materials.len() - 1) as u32);
+        objects.push(("lid".into(), start..out.triangles.len()));
     }
     out.materials = Arc::new(materials);
     (out, objects)

@@ -106,7 +106,7 @@ pub struct ObjectsUsed {
     /// The objects left out, each with the reason.
     pub left_out: Vec<LeftOut>,
     /// The triangles of the kept mesh that are a lid or knob of the vessel (its axis is
-    /// found with them; the rollout and the profile leave them out).
+    /// found with them, the profile draws them, the rollout leaves them out).
     #[serde(skip)]
     pub lid_triangles: Vec<std::ops::Range<usize>>,
 }
@@ -295,7 +295,7 @@ fn vessel_note(
     let mut used = body.join(" + ");
     if !lids.is_empty() {
         used.push_str(&format!(
-            " without its lid {} (left out of the rollout and the profile)",
+            " without its lid {} (drawn on the profile, left out of the rollout)",
             lids.join(" + ")
         ));
     }

@@ -179,6 +179,20 @@ fn profile_layer(p: &DrawnProfile) -> Group {
             .set("stroke-width", format_number(PROFILE_STROKE_MM))
             .set("d", line_data(&p.silhouette, false)),
     );
+    for (id, label, line) in [
+        ("profile-lid-left", "lid (left half)", &p.lid_outline),
+        ("profile-lid-right", "lid (right half)", &p.lid_silhouette),
+    ] {
+        if !line.is_empty() {
+            g = g.add(
+                Path::new()
+                    .set("id", id)
+                    .set("inkscape:label", label)
+                    .set("stroke-width", format_number(PROFILE_STROKE_MM))
+                    .set("d", line_data(line, false)),
+            );
+        }
+    }
     g = g.add(
         Path::new()
             .set("id", "profile-axis")

@@ -484,3 +484,72 @@ fn a_lid_is_found_left_out_of_the_rollout_and_drawn_on_the_profile() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn each_vessel_unrolls_every_vessel_into_its_own_folder() {
+    let dir = temp_dir("assembly-each");
+    let (one, _) = museum_scene(&SceneSpec {
+        parts: 1,
+        plinth: false,
+        card: false,
+        lid: true,
+    });
+    // Two lidded vases side by side: the second moved 400 mm along x.
+    let moved = one.map_positions(|p| p + DVec3::new(400.0, 0.0, 0.0));
+    let mut mesh = one.clone();
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend_from_slice(&moved.positions);
+    mesh.uvs.extend_from_slice(&moved.uvs);
+    mesh.triangles
+        .extend(moved.triangles.iter().map(|t| t.map(|v| v + base)));
+    mesh.tri_material.extend_from_slice(&moved.tri_material);
+    let n = one.triangles.len();
+    let lid_at = museum_scene(&SceneSpec {
+        parts: 1,
+        plinth: false,
+        card: false,
+        lid: false,
+    })
+    .0
+    .triangles
+    .len();
+    let objects: Objects = vec![
+        ("left vase".into(), 0..lid_at),
+        ("left lid".into(), lid_at..n),
+        ("right vase".into(), n..n + lid_at),
+        ("right lid".into(), n + lid_at..2 * n),
+    ];
+    let model = write_obj(&dir, "pair", &mesh, &objects);
+    let out = dir.join("each");
+    let run = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "--each-vessel",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("2 vessels in"), "{stderr}");
+    let summary = std::fs::read_to_string(out.join("potroll-summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 3, "{summary}");
+    assert!(
+        summary.lines().skip(1).all(|l| l.ends_with(",ok")),
+        "{summary}"
+    );
+    for (folder, lid, other) in [
+        ("left_vase", "left lid", "right vase"),
+        ("right_vase", "right lid", "left vase"),
+    ] {
+        let json = std::fs::read(out.join(folder).join("pair.potroll.json")).unwrap();
+        let r: Value = serde_json::from_slice(&json).unwrap();
+        let used = r["objects"]["used"].to_string();
+        assert!(used.contains(lid), "{folder}: {used}");
+        let left_out = r["objects"]["left_out"].to_string();
+        assert!(
+            left_out.contains(other) && left_out.contains("another vessel"),
+            "{left_out}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -207,14 +207,30 @@ pub fn select_objects(
                 None => return Err(unknown(path, want, &objects)),
             }
         }
+        let asked: Vec<usize> = (0..objects.len()).filter(|&i| keep[i]).collect();
+        // The objects asked for are exactly one vessel of the file (as `--each-vessel`
+        // asks): its lids are lids, and the others are left out for what they are.
+        let whole = (asked.len() < objects.len()).then(|| {
+            let ranges: Vec<_> = objects.iter().map(|o| o.triangles.clone()).collect();
+            assemble(&loaded.mesh, &ranges)
+        });
+        let vessel = whole
+            .as_ref()
+            .and_then(|asm| Some((asm, asm.vessels.iter().position(|v| v.used() == asked)?)));
         for (i, r) in reasons.iter_mut().enumerate() {
             if !keep[i] {
-                *r = Some("not asked for (--object)".into());
+                *r = Some(match vessel {
+                    Some((asm, v)) => asm.role(v, i).reason().to_string(),
+                    None => "not asked for (--object)".into(),
+                });
             }
         }
-        // Among the objects asked for, a lid of another is still a lid.
-        let asked: Vec<usize> = (0..objects.len()).filter(|&i| keep[i]).collect();
-        if asked.len() > 1 {
+        if let Some((asm, v)) = vessel {
+            for &i in &asm.vessels[v].lids {
+                lid[i] = true;
+            }
+        } else if asked.len() > 1 {
+            // Among the objects asked for, a lid of another is still a lid.
             let ranges: Vec<_> = asked
                 .iter()
                 .map(|&i| objects[i].triangles.clone())

@@ -24,4 +24,4 @@ pub mod raster;
 pub mod segment;
 pub mod util;
 
-pub use error::{Error, Result};
+pub use error::{Error, Result, Warning};

@@ -643,7 +643,7 @@ pub struct ResolvedUnits {
     pub guess: Option<String>,
     /// A warning when the guess is doubtful: the format's unit was not believed, or no unit
     /// makes the height a pot's.
-    pub warning: Option<String>,
+    pub warning: Option<crate::Warning>,
 }
 
 /// The unit of a model `height` units tall that carries none: the first of [`GUESS_ORDER`]
@@ -673,7 +673,7 @@ pub fn guess_units(height: f64) -> (Units, bool) {
 }
 
 /// `x` to 3 significant digits, without trailing zeros (0.44, 180, 0.00123).
-fn sig3(x: f64) -> String {
+pub(crate) fn sig3(x: f64) -> String {
     if !x.is_finite() || x == 0.0 {
         return format!("{x}");
     }
@@ -720,25 +720,22 @@ pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -
             };
         }
         (None, Some(u)) => {
-            warning = Some(format!(
-                "the format says {}, but the model would be {:.0} m tall: taking {} (set --units)",
-                units_name(u),
-                height * u.mm_per_unit() / 1000.0,
-                units_name(guess_units(height).0)
-            ));
+            warning = Some(crate::Warning::FormatUnitsImplausible {
+                format: u,
+                metres: height * u.mm_per_unit() / 1000.0,
+                taking: guess_units(height).0,
+            });
         }
         (None, None) => {}
     }
     let (units, plausible) = guess_units(height);
     if !plausible && warning.is_none() {
-        warning = Some(format!(
-            "no unit makes the model {:.0} mm to {:.0} m tall: taking {}, which makes it {} mm \
-             (set --units mm, cm or m)",
-            lo,
-            hi / 1000.0,
-            units_name(units),
-            sig3(height * units.mm_per_unit())
-        ));
+        warning = Some(crate::Warning::NoPlausibleUnits {
+            lo_mm: lo,
+            hi_m: hi / 1000.0,
+            taking: units,
+            height_mm: height * units.mm_per_unit(),
+        });
     }
     // A warning says which unit was taken: the line would repeat it.
     let guess = warning.is_none().then(|| {
@@ -870,7 +867,7 @@ mod tests {
         // glTF's metres not believed: 107 m → the guess, millimetres, with a warning.
         let r = resolve_units(None, Some(Units::M), 107.0);
         assert_eq!((r.units, r.source), (Units::Mm, UnitsSource::Guessed));
-        assert!(r.warning.unwrap().contains("--units"));
+        assert!(r.warning.unwrap().to_string().contains("--units"));
         // Unitless: mm from 10 to 2000, else metres from 0.01 to 2, else cm (2 to 10).
         let guessed = |h: f64| {
             let r = resolve_units(None, None, h);
@@ -878,8 +875,8 @@ mod tests {
             // Said once: in the guess's line, or in the warning when doubtful.
             let said = r
                 .guess
-                .as_deref()
-                .or(r.warning.as_deref())
+                .clone()
+                .or(r.warning.as_ref().map(ToString::to_string))
                 .unwrap_or_default();
             assert!(said.contains("--units"), "{h}");
             assert!(said.contains(units_name(r.units)), "{h}: {said}");

@@ -41,7 +41,7 @@ use crate::segment::recut::{
     ChunkTerms, RawPass, chunk_terms, piece_meshes, piece_sums, visit_pieces, wall_tri_terms,
 };
 use crate::segment::threshold::{auto_threshold, find_cuts, smooth_curve};
-use crate::{Error, Result};
+use crate::{Error, Result, Warning};
 use glam::DVec2;
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -135,7 +135,7 @@ pub struct Prepared {
     pub curve: GradientCurve,
     /// What the fidelity segmentation reads of `wall` over the rows of `curve`, computed once.
     pub fidelity: crate::segment::fidelity::choose::Inputs,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     pub timings: Timings,
 }
 
@@ -206,11 +206,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
                 ),
             });
         }
-        crate::analysis::shape::Shape::Isotropic => warnings.push(
-            "the model's inertia is the same about every axis (a sphere? a cube?): any axis \
-             is right by inertia alone, so the one its surface fits best was taken"
-                .into(),
-        ),
+        crate::analysis::shape::Shape::Isotropic => warnings.push(Warning::Isotropic),
         _ => {}
     }
     let axis = axis.ok_or_else(|| Error::Degenerate {
@@ -257,10 +253,7 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     timings.0.push(("handles", ms_since(handles_start)));
     timings.0.push(("holes", holes_ms));
     if holes > 0 {
-        warnings.push(format!(
-            "the mesh has holes ({holes} open edges away from its rim and foot): they stay \
-             gaps in the rollout"
-        ));
+        warnings.push(Warning::Holes { open_edges: holes });
     }
     let without_handles = (handles.count() > 0).then(|| {
         warnings.push(crate::analysis::handles::summary(
@@ -289,16 +282,10 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         whole
     });
     if axis.residual > RESIDUAL_WARNING {
-        warnings.push(format!(
-            "the model is not rotationally symmetric (residual {:.1} % of the mean radius{}): \
-             the rollout will be approximate",
-            axis.residual * 100.0,
-            if residual_with_handles.is_some() {
-                ", without the handles"
-            } else {
-                ""
-            }
-        ));
+        warnings.push(Warning::NotSymmetric {
+            residual: axis.residual,
+            without_handles: residual_with_handles.is_some(),
+        });
     }
     // The wall is selected beside the side views (both read only the body): "views" is the
     // wall time of both, "side" the selection's own. The views are shaded straight into the
@@ -351,14 +338,9 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     timings.0.push(("side", side_ms));
     let raw_curve = timings.time("curve", || gradient_curve_of_rows(&views));
     if raw_curve.raw_max <= 0.0 {
-        let why = if !mesh.has_texture() && mesh.colors.is_empty() {
-            "the model has no texture and no vertex colours"
-        } else {
-            "its colours do not change across the side views"
-        };
-        warnings.push(format!(
-            "no decoration found ({why}): the rollout is a plain one, outlines only"
-        ));
+        warnings.push(Warning::NoDecoration {
+            uncoloured: !mesh.has_texture() && mesh.colors.is_empty(),
+        });
     }
     let curve = smooth_curve(&raw_curve, params.smooth_pct.max(0.0) / 100.0 * height);
     let fidelity = timings.time("rows", || {
@@ -893,7 +875,7 @@ pub fn bake_px_size(
     prep: &Prepared,
     unrolled: &Unrolled,
     params: &Params,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> f64 {
     let mm = mm_per_unit(prep, params);
     let at_dpi = |dpi: f64| 25.4 / dpi / mm;
@@ -915,11 +897,10 @@ pub fn bake_px_size(
     let pixels = area / (px * px);
     if pixels > MAX_BAKE_PIXELS {
         px *= (pixels / MAX_BAKE_PIXELS).sqrt();
-        warnings.push(format!(
-            "baking at {:.0} dpi instead, to stay under {} megapixels",
-            25.4 / (px * mm),
-            MAX_BAKE_PIXELS / 1e6
-        ));
+        warnings.push(Warning::BakeResolutionCapped {
+            dpi: 25.4 / (px * mm),
+            megapixels: MAX_BAKE_PIXELS / 1e6,
+        });
     }
     px
 }

@@ -409,7 +409,7 @@ fn the_symmetry_residual_is_measured_without_the_handles() {
         !handled
             .warnings
             .iter()
-            .any(|w| w.contains("rotationally symmetric")),
+            .any(|w| matches!(w, potroll::Warning::NotSymmetric { .. })),
         "{:?}",
         handled.warnings
     );
@@ -430,7 +430,7 @@ fn the_symmetry_residual_is_measured_without_the_handles() {
     assert!(
         kept.warnings
             .iter()
-            .any(|w| w.contains("not rotationally symmetric")),
+            .any(|w| w.to_string().contains("not rotationally symmetric")),
         "{:?}",
         kept.warnings
     );

@@ -116,16 +116,14 @@ impl Handles {
     }
 }
 
-/// One line for the warnings: how many handles were left out and how much of the mesh they
+/// The warning saying how many handles were left out and how much of the mesh they
 /// are (`triangles` = the mesh's triangle count).
-pub fn summary(found: &Handles, triangles: usize) -> String {
-    let n = found.handles.len();
-    format!(
-        "{n} part{} standing off the surface of revolution (handles, spouts; {} of {triangles} \
-         triangles) left out of the rollout (--keep-handles keeps them)",
-        if n == 1 { "" } else { "s" },
-        found.count()
-    )
+pub fn summary(found: &Handles, triangles: usize) -> crate::Warning {
+    crate::Warning::Handles {
+        parts: found.handles.len(),
+        flagged: found.count(),
+        triangles,
+    }
 }
 
 /// Finds the handles of `aligned` (local coordinates of the axis frame, z = height); see the

@@ -66,7 +66,7 @@ enum Msg {
     /// `prepare` finished (first time, or after a flip).
     Prepared(std::result::Result<Box<Prepared>, String>),
     Preview(u64, std::result::Result<PreviewImage, String>),
-    Exported(std::result::Result<(Outputs, Vec<String>), String>),
+    Exported(std::result::Result<(Outputs, Vec<potroll::Warning>), String>),
 }
 
 /// Runs the TUI until the user quits.
@@ -781,7 +781,7 @@ mod tests {
         };
         let loaded = Loaded {
             mesh,
-            warnings: vec!["odd".into()],
+            warnings: vec![potroll::Warning::TexnumberOutOfRange],
             units: None,
             sources: vec![],
         };
@@ -796,11 +796,14 @@ mod tests {
         .unwrap();
         let m = first_message(&app, &prep, true, None);
         assert!(m.starts_with("session restored from b.potroll.toml"), "{m}");
-        assert!(m.contains("warning: odd"), "{m}");
+        assert!(m.contains("warning: texnumber out of range"), "{m}");
         // A refused forced protocol is said too, before the model's warnings.
         let refused = "sixel forced but the terminal says it has no sixel graphics: half blocks";
         let m = first_message(&app, &prep, false, Some(refused));
-        assert!(m.starts_with(refused) && m.contains("warning: odd"), "{m}");
+        assert!(
+            m.starts_with(refused) && m.contains("warning: texnumber out of range"),
+            "{m}"
+        );
         // OBJ carries no unit: the guess is said, as on the command line (here millimetres,
         // the beaker being 110 units tall)...
         assert!(

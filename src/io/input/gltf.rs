@@ -24,7 +24,7 @@ use super::validate::check_mesh;
 use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh, Texture};
 use crate::params::Units;
-use crate::{Error, Result};
+use crate::{Error, Result, Warning};
 use base64::Engine;
 use glam::{DMat4, DQuat, DVec2, DVec3};
 use gltf::json;
@@ -307,7 +307,7 @@ struct Ctx<'a> {
     /// Buffer views decoded from EXT_meshopt_compression, by view index.
     decoded_views: &'a HashMap<usize, Vec<u8>>,
     dir: PathBuf,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
     /// Decoded images by glTF image index (`None`: failed, already warned).
     images: HashMap<usize, Option<Arc<Texture>>>,
     materials: Vec<Material>,
@@ -405,14 +405,14 @@ impl Ctx<'_> {
             mode,
             Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
         ) {
-            self.warnings
-                .push(format!("skipped a primitive of {mode:?} (not triangles)"));
+            self.warnings.push(Warning::NotTriangles {
+                mode: format!("{mode:?}"),
+            });
             return Ok(());
         }
         let attr = |s: Semantic| prim.attributes.get(&Checked::Valid(s)).map(|a| a.value());
         let Some(pos_acc) = attr(Semantic::Positions) else {
-            self.warnings
-                .push("skipped a primitive without POSITION".into());
+            self.warnings.push(Warning::NoPositions);
             return Ok(());
         };
         let ext = &self.raw["meshes"][mesh_i]["primitives"][prim_i]["extensions"];
@@ -446,10 +446,9 @@ impl Ctx<'_> {
         }
         let mut triangles = assemble(&indices, mode);
         if !indices.len().is_multiple_of(3) && mode == Mode::Triangles {
-            self.warnings.push(format!(
-                "{} trailing indices do not form a triangle; ignored",
-                indices.len() % 3
-            ));
+            self.warnings.push(Warning::TrailingIndices {
+                count: indices.len() % 3,
+            });
         }
         // A mirroring transform turns the faces inside out; keep them facing outward.
         if world.determinant() < 0.0 {
@@ -468,9 +467,7 @@ impl Ctx<'_> {
                     Some(t.iter().map(|v| DVec2::new(v[0], v[1])).collect::<Vec<_>>())
                 }
                 None => {
-                    self.warnings.push(format!(
-                        "textured primitive has no TEXCOORD_{set}; its texture is not used"
-                    ));
+                    self.warnings.push(Warning::NoTexcoordSet { set });
                     None
                 }
             },
@@ -576,9 +573,11 @@ impl Ctx<'_> {
         let t = match result {
             Ok(t) => Some(Arc::new(t)),
             Err(e) => {
-                self.warnings.push(format!(
-                    "material {material}: base-colour image {i}: {e}; using the base colour"
-                ));
+                self.warnings.push(Warning::BaseColourImage {
+                    material: material.to_string(),
+                    image: i,
+                    reason: e,
+                });
                 None
             }
         };
@@ -1052,7 +1051,7 @@ mod tests {
         fs::write(d.join("d.gltf"), serde_json::to_vec(&doc).unwrap()).unwrap();
         let l = load(&d.join("d.gltf")).unwrap();
         assert_eq!(l.warnings.len(), 1, "{:?}", l.warnings);
-        assert!(l.warnings[0].contains("gone.png"));
+        assert!(l.warnings[0].to_string().contains("gone.png"));
         assert_eq!(l.mesh.triangles.len(), 3);
         assert!(!l.mesh.has_texture());
 
@@ -1090,7 +1089,7 @@ mod tests {
         let (l, objects) = load_objects(&d.join("n.glb")).unwrap();
         assert_eq!(objects, vec![o("pot", 0..4), o("lid", 4..5)]);
         let (one, note) = crate::io::select_object(l, &objects, None, &d.join("n.glb")).unwrap();
-        assert!(note.unwrap().contains("\"pot\""));
+        assert!(note.unwrap().to_string().contains("\"pot\""));
         assert_eq!(one.mesh.triangles.len(), 4);
     }
 

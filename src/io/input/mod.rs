@@ -21,7 +21,7 @@ pub use objects::{ObjectInfo, list_objects, select_object};
 #[derive(Clone, Debug, Default)]
 pub struct Loaded {
     pub mesh: Mesh,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<crate::Warning>,
     /// The length unit the format itself defines, if any (glTF: metres).
     pub units: Option<crate::params::Units>,
     /// Every file the loader read: the model, then its side files (MTL libraries, external
@@ -162,11 +162,10 @@ fn with_model_source(path: &Path, mut loaded: Loaded) -> Loaded {
     }
     if let Some(folder) = model.parent() {
         for s in sources.iter().skip(1).filter(|s| !s.starts_with(folder)) {
-            loaded.warnings.push(format!(
-                "{} was read from outside the model's folder {}: it is part of the drawing too",
-                s.display(),
-                folder.display()
-            ));
+            loaded.warnings.push(crate::Warning::OutsideFolder {
+                file: s.clone(),
+                folder: folder.to_path_buf(),
+            });
         }
     }
     loaded.sources = sources;

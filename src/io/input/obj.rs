@@ -29,7 +29,7 @@ use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
 use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh, Texture};
-use crate::{Error, Result};
+use crate::{Error, Result, Warning};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use std::borrow::Cow;
@@ -78,7 +78,7 @@ fn from_source(path: &Path, source: Source) -> Result<(Loaded, Vec<Object>)> {
     // tobj asks for each `mtllib`; we parse the MTL ourselves and hand tobj only the names, so
     // its material ids index `libs` one to one.
     let libs: RefCell<Vec<MtlMaterial>> = RefCell::new(Vec::new());
-    let mtl_warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    let mtl_warnings: RefCell<Vec<Warning>> = RefCell::new(Vec::new());
     let mtl_files: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
     let loader = |lib: &Path| {
         let found = load_mtl_libs(
@@ -155,8 +155,8 @@ fn parse_models<ML>(
     source: Source,
     loader: ML,
     libs: &RefCell<Vec<MtlMaterial>>,
-    mtl_warnings: &RefCell<Vec<String>>,
-    warnings: &mut Vec<String>,
+    mtl_warnings: &RefCell<Vec<Warning>>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Vec<tobj::Model>>
 where
     ML: Fn(&Path) -> tobj::MTLLoadResult + Copy,
@@ -199,7 +199,7 @@ const PREFETCH_HEAD: usize = 64 << 10;
 /// Textures decoded ahead, by resolved file: the decoding's result and the warnings it gave.
 /// Only a cache: a material takes its texture from here when its file is here (as if decoded
 /// at that moment, warnings included), and decodes it itself otherwise.
-type Prefetched = HashMap<PathBuf, (Result<Texture, String>, Vec<String>)>;
+type Prefetched = HashMap<PathBuf, (Result<Texture, String>, Vec<Warning>)>;
 
 /// The `map_Kd` textures of the material libraries named by `mtllib` lines in the first
 /// [`PREFETCH_HEAD`] bytes of the OBJ text `bytes` (libraries looked up in `dir`, as the
@@ -248,7 +248,7 @@ struct MtlMaterial {
 /// Checks face indices before tobj sees them (so an absurd index is an error with a line
 /// number, not an arithmetic overflow inside tobj) and rewrites the few legal forms tobj
 /// rejects: `vt u` (one value) and files where only some `v` lines carry colours.
-fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>, String> {
+fn prescan<'a>(text: &'a str, warnings: &mut Vec<Warning>) -> Result<Cow<'a, str>, String> {
     // Both passes run over line-aligned chunks in parallel; the second needs, per chunk, the
     // counts of the chunks before it (for relative indices and line numbers).
     let chunks = line_chunks(text, PRESCAN_CHUNK);
@@ -278,9 +278,10 @@ fn prescan<'a>(text: &'a str, warnings: &mut Vec<String>) -> Result<Cow<'a, str>
     }
     let mixed_colours = coloured > 0 && plain > 0;
     if mixed_colours {
-        warnings.push(format!(
-            "only {coloured} of {nv} vertices have colours; vertex colours ignored"
-        ));
+        warnings.push(Warning::PartialVertexColours {
+            coloured,
+            vertices: nv,
+        });
     }
     if !mixed_colours && !short_vt {
         return Ok(Cow::Borrowed(text));
@@ -550,7 +551,7 @@ fn check_faces(text: &str, before: &LineCounts, totals: &[u64; 3]) -> Option<Str
 fn load_mtl_libs(
     dir: &Path,
     lib: &Path,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
     read: &mut Vec<PathBuf>,
 ) -> Vec<MtlMaterial> {
     let whole = clean_file_name(&lib.to_string_lossy());
@@ -562,9 +563,7 @@ fn load_mtl_libs(
     let mut out = Vec::new();
     for name in names {
         let Some(file) = resolve(dir, &name) else {
-            warnings.push(format!(
-                "material library {name} not found next to the OBJ; using vertex colours or grey"
-            ));
+            warnings.push(Warning::MaterialLibraryNotFound { name });
             continue;
         };
         match std::fs::read(&file) {
@@ -575,11 +574,10 @@ fn load_mtl_libs(
                 let mtl_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
                 out.extend(parse_mtl(&String::from_utf8_lossy(&bytes), &mtl_dir));
             }
-            Err(e) => warnings.push(format!(
-                "material library {} could not be read: {}",
-                file.display(),
-                crate::error::io_message(&e)
-            )),
+            Err(e) => warnings.push(Warning::MaterialLibraryUnreadable {
+                reason: crate::error::io_message(&e),
+                file,
+            }),
         }
     }
     out
@@ -704,17 +702,17 @@ fn build_material(
     m: &MtlMaterial,
     cache: &mut HashMap<PathBuf, Option<Arc<Texture>>>,
     prefetched: &mut Prefetched,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
     sources: &mut Vec<PathBuf>,
 ) -> Material {
     let mut texture = None;
     if let Some(name) = &m.map_kd {
         match resolve(&m.dir, name) {
-            None => warnings.push(format!(
-                "material {}: texture {name} not found in {}; using its colour instead",
-                m.name,
-                m.dir.display()
-            )),
+            None => warnings.push(Warning::TextureNotFound {
+                material: m.name.clone(),
+                name: name.clone(),
+                dir: m.dir.clone(),
+            }),
             Some(file) => {
                 if !cache.contains_key(&file) {
                     sources.push(file.clone());
@@ -732,10 +730,10 @@ fn build_material(
                         match decoded {
                             Ok(t) => Some(Arc::new(t)),
                             Err(e) => {
-                                warnings.push(format!(
-                                    "material {}: {e}; using its colour instead",
-                                    m.name
-                                ));
+                                warnings.push(Warning::TextureUnreadable {
+                                    material: m.name.clone(),
+                                    reason: e,
+                                });
                                 None
                             }
                         }
@@ -746,10 +744,11 @@ fn build_material(
     }
     for (key, name) in &m.other_maps {
         if resolve(&m.dir, name).is_none() {
-            warnings.push(format!(
-                "material {}: {key} file {name} is missing (not used anyway)",
-                m.name
-            ));
+            warnings.push(Warning::UnusedMapMissing {
+                material: m.name.clone(),
+                key: key.clone(),
+                name: name.clone(),
+            });
         }
     }
     let rgb = if texture.is_some() {
@@ -775,7 +774,7 @@ fn merge_models(
     models: &[tobj::Model],
     libs: &[MtlMaterial],
     mut prefetched: Prefetched,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
     sources: &mut Vec<PathBuf>,
 ) -> (Mesh, Vec<Object>) {
     let any_uv = models.iter().any(|m| has_uvs(&m.mesh));
@@ -893,7 +892,7 @@ fn merge_models(
         uvless_textured = true;
     }
     if uvless_textured {
-        warnings.push("a textured material's faces have no texture coordinates".into());
+        warnings.push(Warning::NoFaceTexcoords);
     }
     if materials.len() > 1 {
         mesh.tri_material.reserve_exact(n_triangles);
@@ -991,7 +990,7 @@ mod tests {
         assert_eq!(early.warnings, late.warnings);
         assert_eq!(early.warnings.len(), 1, "{:?}", early.warnings);
         assert!(
-            early.warnings[0].contains("broken.png"),
+            early.warnings[0].to_string().contains("broken.png"),
             "{:?}",
             early.warnings
         );
@@ -1025,8 +1024,8 @@ mod tests {
         .unwrap();
         let l = load(&d.join("m.obj")).unwrap();
         assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
-        assert!(l.warnings[0].contains("gone.png"));
-        assert!(l.warnings[1].contains("nobump.png"));
+        assert!(l.warnings[0].to_string().contains("gone.png"));
+        assert!(l.warnings[1].to_string().contains("nobump.png"));
         assert_eq!(l.mesh.materials[0].base_color, [0.5, 0.25, 0.125, 0.5]);
         assert!(l.mesh.materials[0].texture.is_none());
     }
@@ -1042,7 +1041,7 @@ mod tests {
         let l = load(&d.join("m.obj")).unwrap();
         assert_eq!(l.mesh.triangles.len(), 1);
         assert_eq!(l.warnings.len(), 1);
-        assert!(l.warnings[0].contains("nothere.mtl"));
+        assert!(l.warnings[0].to_string().contains("nothere.mtl"));
         assert_eq!(
             l.mesh.material(0).base_color,
             Material::default().base_color

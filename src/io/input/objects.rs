@@ -107,7 +107,7 @@ pub fn select_object(
     objects: &[Object],
     name: Option<&str>,
     path: &Path,
-) -> Result<(Loaded, Option<String>)> {
+) -> Result<(Loaded, Option<crate::Warning>)> {
     let infos = list_objects(&loaded.mesh, objects);
     let objects = objects_of(&loaded.mesh, objects);
     let (index, note) = match name {
@@ -130,13 +130,11 @@ pub fn select_object(
                     best = i;
                 }
             }
-            let note = format!(
-                "{} objects in the file: unrolling the largest, \"{}\" ({:.0} % of the area); \
-                 --object NAME picks another, --list-objects lists them",
-                objects.len(),
-                objects[best].name,
-                infos[best].share * 100.0
-            );
+            let note = crate::Warning::LargestObject {
+                objects: objects.len(),
+                name: objects[best].name.clone(),
+                share: infos[best].share,
+            };
             (best, Some(note))
         }
     };
@@ -252,7 +250,7 @@ mod tests {
         assert_eq!(l.mesh.positions.len(), 4);
         assert!((l.mesh.area() - 4.0).abs() < 1e-12);
         assert!(l.mesh.positions.iter().all(|p| p.x >= 10.0 && p.x <= 12.0));
-        let note = note.unwrap();
+        let note = note.unwrap().to_string();
         assert!(
             note.starts_with(
                 "3 objects in the file: unrolling the largest, \"big\" (80 % of the area)"

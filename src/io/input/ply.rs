@@ -16,7 +16,7 @@ use super::texture::{self, MAX_TEXTURE_SIDE};
 use super::validate::check_mesh;
 use super::{Loaded, Object};
 use crate::mesh::{Material, Mesh};
-use crate::{Error, Result};
+use crate::{Error, Result, Warning};
 use glam::{DVec2, DVec3};
 use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::Path;
@@ -110,7 +110,7 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
         let tex = match texture::load_file(&file, MAX_TEXTURE_SIDE, &mut warnings) {
             Ok(t) => Some(Arc::new(t)),
             Err(e) => {
-                warnings.push(format!("{e}; using vertex colours or grey"));
+                warnings.push(Warning::PlyTextureUnreadable { reason: e });
                 None
             }
         };
@@ -188,9 +188,7 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
         }
     }
     if skipped > 0 {
-        warnings.push(format!(
-            "{skipped} faces with fewer than 3 vertices ignored"
-        ));
+        warnings.push(Warning::ShortFaces { count: skipped });
     }
     if materials.len() <= 1
         || mesh
@@ -199,13 +197,13 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<(Loaded, Vec<Object>)> {
             .any(|&m| m as usize >= materials.len())
     {
         if materials.len() > 1 {
-            warnings.push("texnumber out of range; every face uses the first texture".into());
+            warnings.push(Warning::TexnumberOutOfRange);
         }
         mesh.tri_material.clear();
     }
     if !materials.is_empty() && mesh.uvs.is_empty() && materials.iter().any(|m| m.texture.is_some())
     {
-        warnings.push("a texture is named but the vertices have no texture coordinates".into());
+        warnings.push(Warning::NoVertexTexcoords);
     }
     mesh.materials = Arc::new(materials);
     check_mesh(path, &mesh)?;
@@ -325,7 +323,7 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n\
         fs::write(d.join("q.ply"), ASCII).unwrap();
         let l = load(&d.join("q.ply")).unwrap();
         assert_eq!(l.warnings.len(), 1);
-        assert!(l.warnings[0].contains("tex.png"));
+        assert!(l.warnings[0].to_string().contains("tex.png"));
         assert_eq!(l.mesh.triangles.len(), 2);
     }
 

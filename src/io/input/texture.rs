@@ -2,6 +2,7 @@
 //! row first), downscaled when a side exceeds a limit so a huge scan texture does not hold
 //! gigabytes.
 
+use crate::Warning;
 use crate::mesh::Texture;
 use image::imageops::FilterType;
 use image::{ColorType, ImageDecoder};
@@ -24,7 +25,7 @@ pub fn decode(
     bytes: &[u8],
     source: &str,
     max_side: u32,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Texture, String> {
     let mut reader = image::ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
@@ -69,11 +70,12 @@ pub fn decode(
     }
     if w > max_side || h > max_side {
         img = img.resize(max_side, max_side, FilterType::Triangle);
-        warnings.push(format!(
-            "texture {source} is {w}×{h} px; downscaled to {}×{}",
-            img.width(),
-            img.height()
-        ));
+        warnings.push(Warning::TextureDownscaled {
+            source: source.to_string(),
+            width: w,
+            height: h,
+            to: (img.width(), img.height()),
+        });
     }
     let rgba = img.into_rgba8();
     Ok(Texture {
@@ -131,7 +133,7 @@ fn decode_rgba(decoder: impl ImageDecoder, w: u32, h: u32) -> image::ImageResult
 pub fn load_file(
     path: &Path,
     max_side: u32,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Texture, String> {
     let bytes = std::fs::read(path).map_err(|e| {
         format!(
@@ -208,7 +210,10 @@ mod tests {
         let t = decode(&png, "big.png", 16, &mut w).unwrap();
         assert_eq!((t.width, t.height), (16, 4));
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("big.png"), "{w:?}");
+        assert_eq!(
+            w[0].to_string(),
+            "texture big.png is 40×10 px; downscaled to 16×4"
+        );
         assert_eq!(&t.rgba[0..4], &[9, 9, 9, 255]);
     }
 

@@ -23,7 +23,7 @@ use crate::pipeline::{
     Prepared, Segmentation, Timings, Unrolled, bake_all, bake_px_size, draw, mm_per_unit, relayout,
     timed,
 };
-use crate::{Error, Result};
+use crate::{Error, Result, Warning};
 use glam::DVec2;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -90,7 +90,7 @@ pub fn export(
     dir: &Path,
     name: &str,
     mut timings: Timings,
-) -> Result<(Outputs, Vec<String>)> {
+) -> Result<(Outputs, Vec<Warning>)> {
     if !dir.is_dir() {
         return Err(Error::Output {
             path: dir.to_path_buf(),
@@ -318,7 +318,7 @@ fn report_json(
     seg: &Segmentation,
     unrolled: &Unrolled,
     params: &Params,
-    warnings: &[String],
+    warnings: &[Warning],
     (drawing, diameters): (&Drawing, Diameters),
     timings: &Timings,
 ) -> std::result::Result<String, String> {

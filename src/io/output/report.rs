@@ -56,7 +56,8 @@ pub struct Report {
     pub segments: Vec<SegmentReport>,
     pub layout: LayoutReport,
     pub distortion: DistortionReport,
-    pub warnings: Vec<String>,
+    /// The load's and the run's warnings, each as its message.
+    pub warnings: Vec<crate::Warning>,
     pub timings_ms: serde_json::Map<String, serde_json::Value>,
 }
 

@@ -4,18 +4,17 @@
 
 use super::TriSetup;
 use crate::mesh::{LumaPlane, Shade, Texture};
+use crate::raster::paint::TexelMap;
 use glam::DVec3;
 
 /// How a triangle's pixels get their colour, resolved once per triangle and strip.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Paint<'a> {
-    /// Texture × base colour, the texel coordinates (`u·width − ½`, `v·height − ½`) affine in
-    /// the pixel offset like the barycentrics: `fx(kx, ky) = (fx[0] + fx[2]·ky) + fx[1]·kx`,
-    /// `fy` likewise.
+    /// Texture × base colour, the texel coordinates affine in the pixel offset like the
+    /// barycentrics.
     Texture {
         texture: &'a Texture,
-        fx: [f64; 3],
-        fy: [f64; 3],
+        map: TexelMap,
         base: [f32; 3],
         /// The luminance weights times the base colour clamped to `0..=1`, for
         /// [`Texture::sample_texel_luma`] ([`luma_of_unit`] of texture × base, the texture's
@@ -43,26 +42,22 @@ impl<'a> Paint<'a> {
     pub(super) fn of(shade: Option<Shade<'a>>, s: &TriSetup, plane: Option<&'a LumaPlane>) -> Self {
         match shade {
             Some(Shade::Texture { texture, uv, base }) => {
-                let (du_a, du_b) = (uv[0] - uv[2], uv[1] - uv[2]);
-                let affine = |c: f64, da: f64, db: f64, scale: f64| {
-                    [
-                        (c + s.ca * da + s.cb * db) * scale - 0.5,
-                        (s.xa * da + s.xb * db) * scale,
-                        (s.ya * da + s.yb * db) * scale,
-                    ]
-                };
-                let fx = affine(uv[2].x, du_a.x, du_b.x, texture.width as f64);
-                let fy = affine(uv[2].y, du_a.y, du_b.y, texture.height as f64);
+                let map = TexelMap::of_barycentrics(
+                    uv[2],
+                    (uv[0] - uv[2], uv[1] - uv[2]),
+                    ([s.ca, s.xa, s.ya], [s.cb, s.xb, s.yb]),
+                    [1.0, 1.0],
+                    (texture.width, texture.height),
+                );
                 let (kx, ky) = (s.kx_last as f64, (s.y1 - s.y0) as f64);
                 Paint::Texture {
                     texture,
-                    fx,
-                    fy,
+                    map,
                     base: [base[0], base[1], base[2]],
                     luma_k: luma_weights(base),
                     plane,
-                    interior: texel_interior(fx, kx, ky, texture.width)
-                        && texel_interior(fy, kx, ky, texture.height),
+                    interior: texel_interior(map.x, kx, ky, texture.width)
+                        && texel_interior(map.y, kx, ky, texture.height),
                 }
             }
             Some(other) => Paint::Bary(other),
@@ -76,13 +71,12 @@ impl<'a> Paint<'a> {
         match self {
             Paint::Texture {
                 texture,
-                fx,
-                fy,
+                map,
                 base,
                 interior,
                 ..
             } => {
-                let (tx, ty) = (affine_at(fx, kx, ky), affine_at(fy, kx, ky));
+                let (tx, ty) = map.at(kx, ky);
                 let c = match interior.then(|| texture.sample_interior_rgb(tx, ty)) {
                     Some(Some(c)) => c,
                     _ => texture.sample_texel_rgb(tx, ty),
@@ -108,14 +102,13 @@ impl<'a> Paint<'a> {
         match self {
             Paint::Texture {
                 texture,
-                fx,
-                fy,
+                map,
                 luma_k,
                 plane,
                 interior,
                 ..
             } => {
-                let (tx, ty) = (affine_at(fx, kx, ky), affine_at(fy, kx, ky));
+                let (tx, ty) = map.at(kx, ky);
                 match (plane, *interior) {
                     (Some(p), true) => p
                         .sample_interior(tx, ty)
@@ -130,13 +123,6 @@ impl<'a> Paint<'a> {
             other => luma_of_unit(other.rgb(s, kx, ky)),
         }
     }
-}
-
-/// `(f[0] + f[2]·ky) + f[1]·kx`: a texel coordinate of [`Paint::Texture`] at pixel offset
-/// `(kx, ky)`, as every sampler of it computes it (the same bits).
-#[inline(always)]
-pub(super) fn affine_at(f: &[f64; 3], kx: f64, ky: f64) -> f64 {
-    (f[0] + f[2] * ky) + f[1] * kx
 }
 
 /// The Rec. 709 luminance weights of red, green and blue ([`crate::analysis::curve`]).
@@ -164,8 +150,8 @@ pub(crate) fn luma_of_unit(c: [f32; 3]) -> f32 {
     (LUMA[0] * 255.0) * unit(c[0]) + (LUMA[1] * 255.0) * unit(c[1]) + (LUMA[2] * 255.0) * unit(c[2])
 }
 
-/// Whether the texel coordinate `f(kx, ky) = (f[0] + f[2]·ky) + f[1]·kx`, as [`Paint::rgb`]
-/// computes it, lies in `[0, n − 1)` at every pixel offset of the box `[0, kx] × [0, ky]`
+/// Whether the texel coordinate `f(kx, ky) = (f[0] + f[2]·ky) + f[1]·kx` (one of a
+/// [`TexelMap`]'s), as [`Paint::rgb`] computes it, lies in `[0, n − 1)` at every pixel offset of the box `[0, kx] × [0, ky]`
 /// (then the bilinear sample needs no range or wrap test; `n` is at most 2³¹, so the texel
 /// indices fit an `i32`). The real affine function has its
 /// extremes at the box's corners, and every computed value (corners included) is within a

@@ -4,6 +4,7 @@
 
 use super::{Ctx, Edge};
 use crate::mesh::{Shade, Texture};
+use crate::raster::paint::TexelMap;
 use crate::util::rounding::unit_to_bytes as to_bytes;
 use glam::DVec2;
 use glam::DVec3;
@@ -14,8 +15,8 @@ pub(super) trait Colour {
     fn at(&self, col: usize, kx: f64) -> Option<[u8; 4]>;
 }
 
-/// Texture × base colour at texel coordinates `fx.0 + fx.1·kx`, `fy` likewise (the row's
-/// part of [`Paint::Texture`] worked out).
+/// Texture × base colour at texel coordinates `fx.0 + fx.1·kx`, `fy` likewise (a row of
+/// [`Paint::Texture`]'s map, [`TexelMap::row`]).
 pub(super) struct Texels<'t> {
     pub(super) texture: &'t Texture,
     pub(super) fx: (f64, f64),
@@ -85,13 +86,11 @@ pub(super) struct Resolved<'a> {
 
 /// How a triangle's covered pixels get their colour.
 pub(super) enum Paint<'a> {
-    /// Texture × base colour, the texel coordinates `(u·width − ½, v·height − ½)` affine in
-    /// the pixel offset `(kx, ky)` from [`Resolved::origin`]:
-    /// `fx(kx, ky) = (fx[0] + fx[2]·ky) + fx[1]·kx`, `fy` likewise ([`texture_paint`]).
+    /// Texture × base colour, the texel coordinates affine in the pixel offset `(kx, ky)`
+    /// from [`Resolved::origin`] ([`texture_paint`]).
     Texture {
         texture: &'a Texture,
-        fx: [f64; 3],
-        fy: [f64; 3],
+        map: TexelMap,
         base: [f32; 4],
     },
     /// One colour, as bytes.
@@ -107,8 +106,8 @@ pub(super) enum Paint<'a> {
 /// barycentrics `λ_b = (p − a)×(c − a) / D`, `λ_c = (b − a)×(p − a) / D`,
 /// `D = (b − a)×(c − a)`: affine in `p`, with gradients `∇λ_b = ((c − a).y, −(c − a).x)/D`
 /// and `∇λ_c = (−(b − a).y, (b − a).x)/D`. A column step moves `p` by `(px, 0)`, a row step
-/// by `(0, −px)`. The texel coordinate `u·width − ½` is then `fx[0]` at `p0`, plus `fx[1]`
-/// per column and `fx[2]` per row (likewise `fy` with `v·height`). Stepping these replaces
+/// by `(0, −px)`. The texel coordinate `u·width − ½` is then `x[0]` at `p0`, plus `x[1]`
+/// per column and `x[2]` per row of the [`TexelMap`] (likewise `y` with `v·height`). Stepping these replaces
 /// the per-pixel barycentric division and uv interpolation; the values agree with them to
 /// rounding (about 10⁻¹³ texel).
 pub(super) fn texture_paint<'a>(
@@ -128,18 +127,15 @@ pub(super) fn texture_paint<'a>(
         DVec2::new(-ab.y, ab.x) * inv_d,
     );
     let px = ctx.px_size;
-    let affine = |at: f64, db: f64, dc: f64, scale: f64| {
-        [
-            (at + lb * db + lc * dc) * scale - 0.5,
-            (gb.x * db + gc.x * dc) * scale * px,
-            -(gb.y * db + gc.y * dc) * scale * px,
-        ]
-    };
-    let (db, dc) = (uv[1] - uv[0], uv[2] - uv[0]);
     Paint::Texture {
         texture,
-        fx: affine(uv[0].x, db.x, dc.x, texture.width as f64),
-        fy: affine(uv[0].y, db.y, dc.y, texture.height as f64),
+        map: TexelMap::of_barycentrics(
+            uv[0],
+            (uv[1] - uv[0], uv[2] - uv[0]),
+            ([lb, gb.x, gb.y], [lc, gc.x, gc.y]),
+            [px, -px],
+            (texture.width, texture.height),
+        ),
         base,
     }
 }

@@ -716,20 +716,13 @@ impl<'a> RasterTri<'a> {
                 clip: !r.within,
             };
             match &r.paint {
-                Paint::Texture {
-                    texture,
-                    fx,
-                    fy,
-                    base,
-                } => {
-                    let ky = row as f64 - r.origin.1;
-                    let (fx_row, fy_row) = (fx[0] + fx[2] * ky, fy[0] + fy[2] * ky);
-                    let (fx_col, fy_col) = (fx[1], fy[1]);
+                Paint::Texture { texture, map, base } => {
+                    let (fx, fy) = map.row(row as f64 - r.origin.1);
                     let kx0 = lo as f64 - r.origin.0;
                     let texels = Texels {
                         texture,
-                        fx: (fx_row, fx_col),
-                        fy: (fy_row, fy_col),
+                        fx,
+                        fy,
                         base: *base,
                     };
                     span.paint(line, kx0, &texels);

@@ -12,22 +12,42 @@ pub enum Error {
     /// is phrased by [`io_message`].
     #[error("{path}: {}", io_message(source))]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
     /// A model file exists but its content is not a valid model of the format its extension says.
     #[error("{path}: {message}")]
-    BadModel { path: PathBuf, message: String },
+    BadModel {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The model's extension is not one potroll reads.
     #[error("{path}: unsupported model format (expected .obj, .gltf, .glb or .ply)")]
-    UnsupportedFormat { path: PathBuf },
+    UnsupportedFormat {
+        /// The model file.
+        path: PathBuf,
+    },
     /// The mesh holds nothing potroll can unroll (no triangles, no area, no height, …).
     #[error("{path}: {message}")]
-    Degenerate { path: PathBuf, message: String },
+    Degenerate {
+        /// The model file.
+        path: PathBuf,
+        /// What the mesh lacks.
+        message: String,
+    },
     /// An image (texture) could not be decoded or encoded.
     #[error("{path}: {message}")]
-    Image { path: PathBuf, message: String },
+    Image {
+        /// The image, or the model holding it.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A parameter of the run ([`crate::params::Params`]) is outside the range where it makes
     /// sense.
     #[error(transparent)]
@@ -35,7 +55,12 @@ pub enum Error {
     /// An argument of a call is not one that makes sense (slices of different lengths, a
     /// scale of 0, …): `name` says which.
     #[error("invalid parameter {name}: {message}")]
-    Argument { name: &'static str, message: String },
+    Argument {
+        /// The argument's name.
+        name: &'static str,
+        /// Why its value makes no sense.
+        message: String,
+    },
     /// The input would need more memory than the limit allows (estimated from its size and
     /// header before loading; see `io::memory`).
     #[error(
@@ -44,8 +69,11 @@ pub enum Error {
         crate::io::input::memory::human(*limit)
     )]
     TooLarge {
+        /// The input.
         path: PathBuf,
+        /// The memory it would need, bytes.
         need: u64,
+        /// The limit, bytes.
         limit: u64,
     },
     /// An output would be written over a file the run read (the model, its material library,
@@ -54,25 +82,46 @@ pub enum Error {
         "{path}: is {}; potroll never writes over its input (choose another output folder)",
         if path == input { "a file this run reads".to_string() } else { format!("the same file as {}, which this run reads", input.display()) }
     )]
-    OverwritesInput { path: PathBuf, input: PathBuf },
+    OverwritesInput {
+        /// The output that would be written.
+        path: PathBuf,
+        /// The input it is.
+        input: PathBuf,
+    },
     /// The model is a pipe, a device or a socket, not a regular file: it could not be sized for
     /// the memory check, read in pieces, nor have its side files (MTL, textures) beside it.
     #[error("{path}: {what}, not a model file; save it to a .obj, .gltf, .glb or .ply file first")]
-    NotRegularFile { path: PathBuf, what: &'static str },
+    NotRegularFile {
+        /// The model's path.
+        path: PathBuf,
+        /// What it is ("a pipe", "a device", …).
+        what: &'static str,
+    },
     /// The output folder is not a folder (a regular file, say).
     #[error("{path}: is not a folder; give an output folder")]
-    NotAFolder { path: PathBuf },
+    NotAFolder {
+        /// The path given as the output folder.
+        path: PathBuf,
+    },
     /// Some models of a collection failed (each was reported as it failed; the summary lists
     /// them).
     #[error("{failed} of {total} models failed (see {})", summary.display())]
     CollectionFailed {
+        /// Models that failed.
         failed: usize,
+        /// Models in the collection.
         total: usize,
+        /// The summary file that lists them.
         summary: PathBuf,
     },
     /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
     #[error("{path}: {message}")]
-    Output { path: PathBuf, message: String },
+    Output {
+        /// The output.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl Error {
@@ -136,112 +185,181 @@ pub fn io_message(e: &std::io::Error) -> String {
 /// "warning: ", the TUI shows on its message line and the report keeps in `warnings`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Warning {
-    /// A texture larger than the loader's limit was scaled down to `to` (width, height) px;
-    /// `source` names it.
+    /// A texture larger than the loader's limit was scaled down.
     TextureDownscaled {
+        /// The texture's name (its file, or where in the model it is).
         source: String,
+        /// Its width as stored, px.
         width: u32,
+        /// Its height as stored, px.
         height: u32,
+        /// Its size after scaling, (width, height) px.
         to: (u32, u32),
     },
-    /// glTF: a primitive of points or lines was skipped; `mode` is glTF's name of its mode.
-    NotTriangles { mode: String },
+    /// glTF: a primitive of points or lines was skipped.
+    NotTriangles {
+        /// glTF's name of the primitive's mode.
+        mode: String,
+    },
     /// glTF: a primitive without a POSITION attribute was skipped.
     NoPositions,
-    /// glTF: the triangle list's index count is not a multiple of 3; the `count` indices left
-    /// over are ignored.
-    TrailingIndices { count: usize },
+    /// glTF: the triangle list's index count is not a multiple of 3; the indices left over
+    /// are ignored.
+    TrailingIndices {
+        /// How many are left over (1 or 2).
+        count: usize,
+    },
     /// glTF: a textured primitive lacks the texture-coordinate set its material names.
-    NoTexcoordSet { set: u32 },
-    /// glTF: a material's base-colour image (`image`, its index) could not be decoded
-    /// (`reason`); the material's base colour is used.
+    NoTexcoordSet {
+        /// The set's number (`TEXCOORD_n`).
+        set: u32,
+    },
+    /// glTF: a material's base-colour image could not be decoded; the material's base colour
+    /// is used.
     BaseColourImage {
+        /// The material's name.
         material: String,
+        /// The image's index in the file.
         image: usize,
+        /// Why it could not be decoded.
         reason: String,
     },
     /// A side file (material library, buffer, texture) was read from outside the model's
     /// folder: it is part of the drawing too.
-    OutsideFolder { file: PathBuf, folder: PathBuf },
-    /// OBJ: only `coloured` of the `vertices` carry a colour, so none is used.
-    PartialVertexColours { coloured: u64, vertices: u64 },
+    OutsideFolder {
+        /// The side file, resolved.
+        file: PathBuf,
+        /// The model's folder, resolved.
+        folder: PathBuf,
+    },
+    /// OBJ: only some vertices carry a colour, so none is used.
+    PartialVertexColours {
+        /// Vertices with a colour.
+        coloured: u64,
+        /// All vertices.
+        vertices: u64,
+    },
     /// OBJ: a `mtllib` names a file that is not next to the model.
-    MaterialLibraryNotFound { name: String },
-    /// OBJ: a material library was found but could not be read (`reason`, as
-    /// [`io_message`] words it).
-    MaterialLibraryUnreadable { file: PathBuf, reason: String },
-    /// OBJ: a material's texture `name` is not in its folder `dir`; the material's colour is
-    /// used.
-    TextureNotFound {
-        material: String,
+    MaterialLibraryNotFound {
+        /// The file name as the OBJ gives it.
         name: String,
+    },
+    /// OBJ: a material library was found but could not be read.
+    MaterialLibraryUnreadable {
+        /// The library's file.
+        file: PathBuf,
+        /// Why, as [`io_message`] words it.
+        reason: String,
+    },
+    /// OBJ: a material's texture is not in its folder; the material's colour is used.
+    TextureNotFound {
+        /// The material's name.
+        material: String,
+        /// The texture's file name as the MTL gives it.
+        name: String,
+        /// The folder it was looked for in.
         dir: PathBuf,
     },
-    /// OBJ: a material's texture could not be read or decoded (`reason`); the material's
-    /// colour is used.
-    TextureUnreadable { material: String, reason: String },
-    /// OBJ: a map potroll does not use (`key`: bump, normal, …) names a missing file.
-    UnusedMapMissing {
+    /// OBJ: a material's texture could not be read or decoded; the material's colour is used.
+    TextureUnreadable {
+        /// The material's name.
         material: String,
+        /// Why, naming the texture.
+        reason: String,
+    },
+    /// OBJ: a map potroll does not use names a missing file.
+    UnusedMapMissing {
+        /// The material's name.
+        material: String,
+        /// The map's MTL key (`map_Bump`, `bump`, `map_Ks`, …).
         key: String,
+        /// The file name as the MTL gives it.
         name: String,
     },
     /// OBJ: the faces of a textured material have no texture coordinates.
     NoFaceTexcoords,
-    /// PLY: a texture named in the header could not be read or decoded (`reason`); vertex
-    /// colours or grey are used.
-    PlyTextureUnreadable { reason: String },
-    /// PLY: `count` faces with fewer than 3 vertices were ignored.
-    ShortFaces { count: usize },
+    /// PLY: a texture named in the header could not be read or decoded; vertex colours or
+    /// grey are used.
+    PlyTextureUnreadable {
+        /// Why, naming the texture.
+        reason: String,
+    },
+    /// PLY: faces with fewer than 3 vertices were ignored.
+    ShortFaces {
+        /// How many.
+        count: usize,
+    },
     /// PLY: a face's `texnumber` names no texture, so every face uses the first.
     TexnumberOutOfRange,
     /// PLY: a texture is named but the vertices have no texture coordinates.
     NoVertexTexcoords,
-    /// The file holds `objects` objects and none was asked for: the largest by area, `name`
-    /// (`share` of the whole area, 0–1), is unrolled.
+    /// The file holds several objects and none was asked for: the largest by area is
+    /// unrolled.
     LargestObject {
+        /// How many objects the file holds.
         objects: usize,
+        /// The name of the one unrolled.
         name: String,
+        /// Its share of the whole area, 0–1.
         share: f64,
     },
-    /// The format's unit (`format`) would make the model `metres` tall: `taking` is used
-    /// instead.
+    /// The format's unit would make the model taller than a pot can be: another is taken.
     FormatUnitsImplausible {
+        /// The unit the format defines.
         format: Units,
+        /// The model's height in it, m.
         metres: f64,
+        /// The unit taken instead.
         taking: Units,
     },
-    /// No unit makes the model a pot's height (`lo_mm` mm to `hi_m` m); `taking` is the
-    /// nearest, which makes it `height_mm` tall.
+    /// No unit makes the model a pot's height: the nearest is taken.
     NoPlausibleUnits {
+        /// The lowest height of a pot, mm.
         lo_mm: f64,
+        /// The greatest height of a pot, m.
         hi_m: f64,
+        /// The unit taken.
         taking: Units,
+        /// The model's height in it, mm.
         height_mm: f64,
     },
     /// The model's inertia is the same about every axis: the axis was chosen by the fit of
     /// the surface alone.
     Isotropic,
-    /// The mesh has `open_edges` open edges away from its rim and foot.
-    Holes { open_edges: usize },
-    /// `parts` handles or spouts (`flagged` of the `triangles`) are left out of the rollout.
+    /// The mesh has open edges away from its rim and foot: they stay gaps in the rollout.
+    Holes {
+        /// How many open edges.
+        open_edges: usize,
+    },
+    /// Handles or spouts are left out of the rollout.
     Handles {
+        /// How many parts were left out.
         parts: usize,
+        /// Their triangles.
         flagged: usize,
+        /// The mesh's triangles.
         triangles: usize,
     },
-    /// The model is not rotationally symmetric: `residual` is the symmetry residual as a
-    /// fraction of the mean radius, measured `without_handles` when handles were left out.
+    /// The model is not rotationally symmetric: the rollout is approximate.
     NotSymmetric {
+        /// The symmetry residual, a fraction of the mean radius.
         residual: f64,
+        /// Measured with the handles left out.
         without_handles: bool,
     },
-    /// The side views show no decoration: `uncoloured` when the model has neither a texture
-    /// nor vertex colours (otherwise its colours do not change).
-    NoDecoration { uncoloured: bool },
-    /// The rasters would exceed the pixel budget: they are baked at `dpi` instead, under
-    /// `megapixels`.
-    BakeResolutionCapped { dpi: f64, megapixels: f64 },
+    /// The side views show no decoration: the rollout is a plain one.
+    NoDecoration {
+        /// The model has neither a texture nor vertex colours (otherwise its colours do not
+        /// change across the views).
+        uncoloured: bool,
+    },
+    /// The rasters would exceed the pixel budget: they are baked coarser.
+    BakeResolutionCapped {
+        /// The resolution baked at, dots per inch of the drawing.
+        dpi: f64,
+        /// The budget, megapixels.
+        megapixels: f64,
+    },
 }
 
 impl std::fmt::Display for Warning {

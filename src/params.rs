@@ -636,7 +636,9 @@ pub enum UnitsSource {
 /// The unit a model is read in, and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResolvedUnits {
+    /// The unit taken.
     pub units: Units,
+    /// Where it came from: asked for, the format's own, or guessed from the height.
     pub source: UnitsSource,
     /// When the unit was guessed (and no `warning` says so), one line saying so (for
     /// stderr), e.g. "units: metres, guessed from the height 0.44 (use --units to set them)".

@@ -82,6 +82,8 @@ pub fn mm_per_unit(prep: &Prepared, params: &Params) -> f64 {
 /// The unrolled, laid-out fragments.
 #[derive(Clone, Debug)]
 pub struct Unrolled {
+    /// One per segment of the segmentation, bottom first: its piece split at the seam,
+    /// developed and measured.
     pub fragments: Vec<Fragment>,
     /// Offset of each fragment's plane coordinates (model units).
     pub offsets: Vec<DVec2>,

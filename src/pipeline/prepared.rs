@@ -52,8 +52,9 @@ pub struct Prepared {
     pub units_source: UnitsSource,
     /// When `units` was guessed, the line that says so (printed on stderr, not a warning).
     pub units_guess: Option<String>,
-    /// The wall selected for `side`.
+    /// The side whose wall is `wall` (`params.side` when prepared).
     pub side: Side,
+    /// The wall selected for `side` (local coordinates, caps left out).
     pub wall: Mesh,
     /// [`default_tolerance`] of `wall`, computed once.
     pub wall_tolerance: f64,
@@ -82,7 +83,9 @@ pub struct Prepared {
     pub curve: GradientCurve,
     /// What the fidelity segmentation reads of `wall` over the rows of `curve`, computed once.
     pub fidelity: crate::segment::fidelity::choose::Inputs,
+    /// The load's warnings, then those of preparing.
     pub warnings: Vec<Warning>,
+    /// The time of each stage run so far.
     pub timings: Timings,
 }
 

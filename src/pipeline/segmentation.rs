@@ -21,7 +21,10 @@ pub struct SegmentInfo {
     pub index: usize,
     /// Height range, model units from the foot.
     pub bottom: f64,
+    /// The top of the height range.
     pub top: f64,
+    /// The frustum the segment's piece of the wall is developed on (`params.fit`'s fit, or
+    /// the fidelity mode's frustum of least stretch for its cuts).
     pub frustum: Frustum,
     /// Mean of the gradient curve over the segment's heights (0..1).
     pub mean_gradient: f64,

@@ -11,8 +11,8 @@
 //! [`pipeline`] strings the stages together; the command line and the terminal UI (the
 //! `potroll` binary) both drive it.
 #![forbid(unsafe_code)]
-// The façade (this root, `pipeline`, `params` and `error`) documents every public item; the
-// stage modules document their items where a reader needs it, not yet each field.
+// The façade (this root, `pipeline`, `params`, `error` and `io`) documents every public item;
+// the stage modules document their items where a reader needs it, not yet each field.
 #![warn(missing_docs)]
 
 #[allow(missing_docs)]
@@ -22,7 +22,6 @@ pub mod develop;
 #[allow(missing_docs)]
 pub mod drawing;
 pub mod error;
-#[allow(missing_docs)]
 pub mod io;
 #[allow(missing_docs)]
 pub mod mesh;

@@ -20,7 +20,9 @@ pub use objects::{ObjectInfo, list_objects, select_object};
 /// (missing textures, ignored maps, …).
 #[derive(Clone, Debug, Default)]
 pub struct Loaded {
+    /// Every object of the file merged into one mesh, in input coordinates.
     pub mesh: Mesh,
+    /// What the loader passed over or worked around, in the order met.
     pub warnings: Vec<crate::Warning>,
     /// The length unit the format itself defines, if any (glTF: metres).
     pub units: Option<crate::params::Units>,
@@ -35,7 +37,9 @@ pub struct Loaded {
 /// `o`/`g` models, a PLY file as a whole). An empty list means one object: the whole mesh.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Object {
+    /// The object's name, unique in the file.
     pub name: String,
+    /// Its triangles: indices into the mesh's `triangles`.
     pub triangles: std::ops::Range<usize>,
 }
 

@@ -16,6 +16,7 @@ use std::path::Path;
 /// One object as `--list-objects` shows it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectInfo {
+    /// The object's name, unique in the file.
     pub name: String,
     /// Number of triangles.
     pub triangles: usize,

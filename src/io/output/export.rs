@@ -40,9 +40,13 @@ pub const OUTPUT_TAG: &str = "potroll";
 /// The files one export writes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outputs {
+    /// The drawing sheet, SVG.
     pub svg: PathBuf,
+    /// The sheet rendered, PNG.
     pub png: PathBuf,
+    /// The report, JSON.
     pub json: PathBuf,
+    /// The unrolled fragments as a flat mesh, OBJ.
     pub obj: PathBuf,
     /// The sheet as PDF (`--pdf`).
     pub pdf: Option<PathBuf>,

@@ -13,7 +13,9 @@ use std::sync::Arc;
 /// same pixels decodes to the same pixmap, so the preview is the same bit for bit.
 #[derive(Clone, Debug)]
 pub struct Substitute<'a> {
+    /// The PNG as the SVG embeds it.
     pub embedded: &'a [u8],
+    /// The same pixels, stored to decode fast.
     pub fast: Arc<Vec<u8>>,
 }
 

@@ -10,20 +10,28 @@ use crate::pipeline::{Prepared, Segmentation, Timings, Unrolled, mm_per_unit};
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 
+/// The report's top level; the README documents each key.
 #[derive(Serialize)]
 pub struct Report {
+    /// The version of potroll that wrote it.
     pub potroll_version: &'static str,
+    /// The model file, as given.
     pub model: String,
     /// Every file read for the model (the model first, then its MTL libraries, buffers and
     /// textures), by its resolved path.
     pub sources: Vec<String>,
+    /// The model's length unit.
     pub units: crate::params::Units,
     /// Where `units` came from: "given" (`--units`), "format" (glTF's metres) or "guessed"
     /// (from the height: see [`crate::params::guess_units`]).
     pub units_source: crate::params::UnitsSource,
+    /// The drawing's scale, as printed ("1:2").
     pub scale: String,
+    /// Every parameter of the run.
     pub params: Params,
+    /// The model's triangles.
     pub triangles: usize,
+    /// The symmetry axis and the seam.
     pub axis: AxisReport,
     /// The symmetry residual of the body that is unrolled (handles left out).
     pub symmetry_residual: f64,
@@ -37,7 +45,9 @@ pub struct Report {
     pub decoration_found: bool,
     /// The pot's diameters as the sheet prints them (`rim ø`, `max ø`), model units.
     pub rim_diameter: f64,
+    /// The pot's widest diameter (`max ø`), model units.
     pub max_diameter: f64,
+    /// The ε used, given or automatic.
     pub threshold: f64,
     /// How the cuts were chosen: "fidelity" or "paper".
     pub segment_mode: crate::params::SegmentMode,
@@ -45,6 +55,7 @@ pub struct Report {
     /// "folding"); absent in the paper's mode.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relaxed: Option<crate::segment::fidelity::Relaxed>,
+    /// The gradient curve, one per view row, bottom first.
     pub curve: Vec<CurveRow>,
     /// The crossings: every height where the curve crosses ε (Eq. 1), before merging.
     pub crossings: Vec<f64>,
@@ -54,13 +65,17 @@ pub struct Report {
     pub cuts: Vec<CutReport>,
     /// One per fragment (the key is older than the word), bottom = 0.
     pub segments: Vec<SegmentReport>,
+    /// Where the fragments lie on the drawing.
     pub layout: LayoutReport,
+    /// How far the rollout stretches the surface.
     pub distortion: DistortionReport,
     /// The load's and the run's warnings, each as its message.
     pub warnings: Vec<crate::Warning>,
+    /// Milliseconds per stage, in the order they ran.
     pub timings_ms: serde_json::Map<String, serde_json::Value>,
 }
 
+/// The report's `axis`.
 #[derive(Serialize)]
 pub struct AxisReport {
     /// A point on the axis at the foot (height 0), input coordinates.
@@ -69,11 +84,14 @@ pub struct AxisReport {
     pub direction: DVec3,
     /// Seam direction (azimuth 0 before `--seam-deg`), input coordinates.
     pub seam_direction: DVec3,
+    /// How the axis and its mouth were chosen.
     pub notes: Vec<String>,
 }
 
+/// One row of the report's `curve`.
 #[derive(Serialize)]
 pub struct CurveRow {
+    /// The row's height along the axis.
     pub height: f64,
     /// The curve ε is applied to (after the running median).
     pub value: f64,
@@ -81,6 +99,7 @@ pub struct CurveRow {
     pub raw: f64,
 }
 
+/// One of the report's `cuts`.
 #[derive(Serialize)]
 pub struct CutReport {
     /// Height along the axis from `axis.origin`.
@@ -93,53 +112,73 @@ pub struct CutReport {
     pub curve_value: f64,
 }
 
+/// One of the report's `segments`: a fragment.
 #[derive(Serialize)]
 pub struct SegmentReport {
+    /// Bottom = 0.
     pub index: usize,
+    /// The height of its bottom along the axis.
     pub bottom: f64,
+    /// The height of its top.
     pub top: f64,
+    /// Its frustum's radius at the bottom.
     pub r_bottom: f64,
+    /// Its frustum's radius at the top.
     pub r_top: f64,
     /// "lsq", "ends", or "cylinder" (the cylinder and piecewise-cylinder models).
     pub fit: String,
     /// Angle of the developed sector, radians (0 for a cylinder).
     pub sector_angle: f64,
+    /// Mean of the gradient curve over its heights (0..1).
     pub mean_gradient: f64,
     /// The strips (between consecutive crossings, bottom = 0) the fragment is made of.
     pub merged_from: Vec<usize>,
+    /// The triangles of its piece of the wall (tilted facets left out).
     pub triangles: usize,
     /// Facets left out for standing across the frustum (`--max-tilt`).
     pub tilted: crate::segment::facets::Tilted,
 }
 
+/// The report's `layout`.
 #[derive(Serialize)]
 pub struct LayoutReport {
+    /// The laid-out fragments' width, mm on the drawing.
     pub width_mm: f64,
+    /// Their height, mm on the drawing.
     pub height_mm: f64,
+    /// Where each fragment was placed.
     pub fragments: Vec<PlacementReport>,
 }
 
+/// One fragment of the report's `layout`.
 #[derive(Serialize)]
 pub struct PlacementReport {
+    /// The fragment's index (bottom = 0).
     pub index: usize,
     /// Offset applied to the fragment's developed coordinates, mm on the drawing (y up).
     pub offset_mm: DVec2,
     /// Bounding box of the placed outline, mm on the drawing (y up, origin at the bottom
     /// fragment's bottom-centre before layout).
     pub min_mm: DVec2,
+    /// The other corner of that box.
     pub max_mm: DVec2,
 }
 
+/// The report's `distortion`.
 #[derive(Serialize)]
 pub struct DistortionReport {
+    /// Of the whole rollout.
     pub whole: Distortion,
+    /// Of each fragment, bottom first.
     pub fragments: Vec<Distortion>,
 }
 
 /// The pot's outer diameters, model units: at the mouth (`rim ø`) and the widest (`max ø`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Diameters {
+    /// At the mouth.
     pub rim: f64,
+    /// The widest.
     pub max: f64,
 }
 

@@ -1,5 +1,6 @@
-//! The one error type of the library.
+//! The one error type of the library, and its one warning type.
 
+use crate::params::Units;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in potroll's core and I/O.
@@ -11,22 +12,42 @@ pub enum Error {
     /// is phrased by [`io_message`].
     #[error("{path}: {}", io_message(source))]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
     /// A model file exists but its content is not a valid model of the format its extension says.
     #[error("{path}: {message}")]
-    BadModel { path: PathBuf, message: String },
+    BadModel {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The model's extension is not one potroll reads.
     #[error("{path}: unsupported model format (expected .obj, .gltf, .glb or .ply)")]
-    UnsupportedFormat { path: PathBuf },
+    UnsupportedFormat {
+        /// The model file.
+        path: PathBuf,
+    },
     /// The mesh holds nothing potroll can unroll (no triangles, no area, no height, …).
     #[error("{path}: {message}")]
-    Degenerate { path: PathBuf, message: String },
+    Degenerate {
+        /// The model file.
+        path: PathBuf,
+        /// What the mesh lacks.
+        message: String,
+    },
     /// An image (texture) could not be decoded or encoded.
     #[error("{path}: {message}")]
-    Image { path: PathBuf, message: String },
+    Image {
+        /// The image, or the model holding it.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A parameter of the run ([`crate::params::Params`]) is outside the range where it makes
     /// sense.
     #[error(transparent)]
@@ -34,7 +55,12 @@ pub enum Error {
     /// An argument of a call is not one that makes sense (slices of different lengths, a
     /// scale of 0, …): `name` says which.
     #[error("invalid parameter {name}: {message}")]
-    Argument { name: &'static str, message: String },
+    Argument {
+        /// The argument's name.
+        name: &'static str,
+        /// Why its value makes no sense.
+        message: String,
+    },
     /// The input would need more memory than the limit allows (estimated from its size and
     /// header before loading; see `io::memory`).
     #[error(
@@ -43,8 +69,11 @@ pub enum Error {
         crate::io::input::memory::human(*limit)
     )]
     TooLarge {
+        /// The input.
         path: PathBuf,
+        /// The memory it would need, bytes.
         need: u64,
+        /// The limit, bytes.
         limit: u64,
     },
     /// An output would be written over a file the run read (the model, its material library,
@@ -53,25 +82,46 @@ pub enum Error {
         "{path}: is {}; potroll never writes over its input (choose another output folder)",
         if path == input { "a file this run reads".to_string() } else { format!("the same file as {}, which this run reads", input.display()) }
     )]
-    OverwritesInput { path: PathBuf, input: PathBuf },
+    OverwritesInput {
+        /// The output that would be written.
+        path: PathBuf,
+        /// The input it is.
+        input: PathBuf,
+    },
     /// The model is a pipe, a device or a socket, not a regular file: it could not be sized for
     /// the memory check, read in pieces, nor have its side files (MTL, textures) beside it.
     #[error("{path}: {what}, not a model file; save it to a .obj, .gltf, .glb or .ply file first")]
-    NotRegularFile { path: PathBuf, what: &'static str },
+    NotRegularFile {
+        /// The model's path.
+        path: PathBuf,
+        /// What it is ("a pipe", "a device", …).
+        what: &'static str,
+    },
     /// The output folder is not a folder (a regular file, say).
     #[error("{path}: is not a folder; give an output folder")]
-    NotAFolder { path: PathBuf },
+    NotAFolder {
+        /// The path given as the output folder.
+        path: PathBuf,
+    },
     /// Some models of a collection failed (each was reported as it failed; the summary lists
     /// them).
     #[error("{failed} of {total} models failed (see {})", summary.display())]
     CollectionFailed {
+        /// Models that failed.
         failed: usize,
+        /// Models in the collection.
         total: usize,
+        /// The summary file that lists them.
         summary: PathBuf,
     },
     /// Writing an output (SVG, PNG, JSON, OBJ) failed for a reason other than I/O.
     #[error("{path}: {message}")]
-    Output { path: PathBuf, message: String },
+    Output {
+        /// The output.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl Error {
@@ -130,6 +180,427 @@ pub fn io_message(e: &std::io::Error) -> String {
     }
 }
 
+/// A non-fatal finding of a load or a run: the model is used anyway, in the way the message
+/// says. [`Display`](std::fmt::Display) gives the one line the command line prints after
+/// "warning: ", the TUI shows on its message line and the report keeps in `warnings`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// A texture larger than the loader's limit was scaled down.
+    TextureDownscaled {
+        /// The texture's name (its file, or where in the model it is).
+        source: String,
+        /// Its width as stored, px.
+        width: u32,
+        /// Its height as stored, px.
+        height: u32,
+        /// Its size after scaling, (width, height) px.
+        to: (u32, u32),
+    },
+    /// glTF: a primitive of points or lines was skipped.
+    NotTriangles {
+        /// glTF's name of the primitive's mode.
+        mode: String,
+    },
+    /// glTF: a primitive without a POSITION attribute was skipped.
+    NoPositions,
+    /// glTF: the triangle list's index count is not a multiple of 3; the indices left over
+    /// are ignored.
+    TrailingIndices {
+        /// How many are left over (1 or 2).
+        count: usize,
+    },
+    /// glTF: a textured primitive lacks the texture-coordinate set its material names.
+    NoTexcoordSet {
+        /// The set's number (`TEXCOORD_n`).
+        set: u32,
+    },
+    /// glTF: a material's base-colour image could not be decoded; the material's base colour
+    /// is used.
+    BaseColourImage {
+        /// The material's name.
+        material: String,
+        /// The image's index in the file.
+        image: usize,
+        /// Why it could not be decoded.
+        reason: String,
+    },
+    /// A side file (material library, buffer, texture) was read from outside the model's
+    /// folder: it is part of the drawing too.
+    OutsideFolder {
+        /// The side file, resolved.
+        file: PathBuf,
+        /// The model's folder, resolved.
+        folder: PathBuf,
+    },
+    /// OBJ: only some vertices carry a colour, so none is used.
+    PartialVertexColours {
+        /// Vertices with a colour.
+        coloured: u64,
+        /// All vertices.
+        vertices: u64,
+    },
+    /// OBJ: a `mtllib` names a file that is not next to the model.
+    MaterialLibraryNotFound {
+        /// The file name as the OBJ gives it.
+        name: String,
+    },
+    /// OBJ: a material library was found but could not be read.
+    MaterialLibraryUnreadable {
+        /// The library's file.
+        file: PathBuf,
+        /// Why, as [`io_message`] words it.
+        reason: String,
+    },
+    /// OBJ: a material's texture is not in its folder; the material's colour is used.
+    TextureNotFound {
+        /// The material's name.
+        material: String,
+        /// The texture's file name as the MTL gives it.
+        name: String,
+        /// The folder it was looked for in.
+        dir: PathBuf,
+    },
+    /// OBJ: a material's texture could not be read or decoded; the material's colour is used.
+    TextureUnreadable {
+        /// The material's name.
+        material: String,
+        /// Why, naming the texture.
+        reason: String,
+    },
+    /// OBJ: a map potroll does not use names a missing file.
+    UnusedMapMissing {
+        /// The material's name.
+        material: String,
+        /// The map's MTL key (`map_Bump`, `bump`, `map_Ks`, …).
+        key: String,
+        /// The file name as the MTL gives it.
+        name: String,
+    },
+    /// OBJ: the faces of a textured material have no texture coordinates.
+    NoFaceTexcoords,
+    /// PLY: a texture named in the header could not be read or decoded; vertex colours or
+    /// grey are used.
+    PlyTextureUnreadable {
+        /// Why, naming the texture.
+        reason: String,
+    },
+    /// PLY: faces with fewer than 3 vertices were ignored.
+    ShortFaces {
+        /// How many.
+        count: usize,
+    },
+    /// PLY: a face's `texnumber` names no texture, so every face uses the first.
+    TexnumberOutOfRange,
+    /// PLY: a texture is named but the vertices have no texture coordinates.
+    NoVertexTexcoords,
+    /// The file holds several objects and none was asked for: the largest by area is
+    /// unrolled.
+    LargestObject {
+        /// How many objects the file holds.
+        objects: usize,
+        /// The name of the one unrolled.
+        name: String,
+        /// Its share of the whole area, 0–1.
+        share: f64,
+    },
+    /// The file holds several objects and none was asked for: the vessel found among them
+    /// is unrolled (see `analysis::assembly`).
+    VesselChosen {
+        /// How many objects the file holds.
+        objects: usize,
+        /// The objects of the vessel's body.
+        body: Vec<String>,
+        /// Its lids (drawn on the profile, not unrolled).
+        lids: Vec<String>,
+        /// The objects left out, each with the reason.
+        left_out: Vec<(String, String)>,
+    },
+    /// The format's unit would make the model taller than a pot can be: another is taken.
+    FormatUnitsImplausible {
+        /// The unit the format defines.
+        format: Units,
+        /// The model's height in it, m.
+        metres: f64,
+        /// The unit taken instead.
+        taking: Units,
+    },
+    /// No unit makes the model a pot's height: the nearest is taken.
+    NoPlausibleUnits {
+        /// The lowest height of a pot, mm.
+        lo_mm: f64,
+        /// The greatest height of a pot, m.
+        hi_m: f64,
+        /// The unit taken.
+        taking: Units,
+        /// The model's height in it, mm.
+        height_mm: f64,
+    },
+    /// The model's inertia is the same about every axis: the axis was chosen by the fit of
+    /// the surface alone.
+    Isotropic,
+    /// The mesh has open edges away from its rim and foot: they stay gaps in the rollout.
+    Holes {
+        /// How many open edges.
+        open_edges: usize,
+    },
+    /// Handles or spouts are left out of the rollout.
+    Handles {
+        /// How many parts were left out.
+        parts: usize,
+        /// Their triangles.
+        flagged: usize,
+        /// The mesh's triangles.
+        triangles: usize,
+    },
+    /// The model is not rotationally symmetric: the rollout is approximate.
+    NotSymmetric {
+        /// The symmetry residual, a fraction of the mean radius.
+        residual: f64,
+        /// Measured with the handles left out.
+        without_handles: bool,
+    },
+    /// The side views show no decoration: the rollout is a plain one.
+    NoDecoration {
+        /// The model has neither a texture nor vertex colours (otherwise its colours do not
+        /// change across the views).
+        uncoloured: bool,
+    },
+    /// The rasters would exceed the pixel budget: they are baked coarser.
+    BakeResolutionCapped {
+        /// The resolution baked at, dots per inch of the drawing.
+        dpi: f64,
+        /// The budget, megapixels.
+        megapixels: f64,
+    },
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::params::units_name;
+        match self {
+            Warning::TextureDownscaled {
+                source,
+                width,
+                height,
+                to,
+            } => write!(
+                f,
+                "texture {source} is {width}×{height} px; downscaled to {}×{}",
+                to.0, to.1
+            ),
+            Warning::NotTriangles { mode } => {
+                write!(f, "skipped a primitive of {mode} (not triangles)")
+            }
+            Warning::NoPositions => f.write_str("skipped a primitive without POSITION"),
+            Warning::TrailingIndices { count } => {
+                write!(
+                    f,
+                    "{count} trailing indices do not form a triangle; ignored"
+                )
+            }
+            Warning::NoTexcoordSet { set } => write!(
+                f,
+                "textured primitive has no TEXCOORD_{set}; its texture is not used"
+            ),
+            Warning::BaseColourImage {
+                material,
+                image,
+                reason,
+            } => write!(
+                f,
+                "material {material}: base-colour image {image}: {reason}; using the base colour"
+            ),
+            Warning::OutsideFolder { file, folder } => write!(
+                f,
+                "{} was read from outside the model's folder {}: it is part of the drawing too",
+                file.display(),
+                folder.display()
+            ),
+            Warning::PartialVertexColours { coloured, vertices } => write!(
+                f,
+                "only {coloured} of {vertices} vertices have colours; vertex colours ignored"
+            ),
+            Warning::MaterialLibraryNotFound { name } => write!(
+                f,
+                "material library {name} not found next to the OBJ; using vertex colours or grey"
+            ),
+            Warning::MaterialLibraryUnreadable { file, reason } => write!(
+                f,
+                "material library {} could not be read: {reason}",
+                file.display()
+            ),
+            Warning::TextureNotFound {
+                material,
+                name,
+                dir,
+            } => write!(
+                f,
+                "material {material}: texture {name} not found in {}; using its colour instead",
+                dir.display()
+            ),
+            Warning::TextureUnreadable { material, reason } => {
+                write!(f, "material {material}: {reason}; using its colour instead")
+            }
+            Warning::UnusedMapMissing {
+                material,
+                key,
+                name,
+            } => write!(
+                f,
+                "material {material}: {key} file {name} is missing (not used anyway)"
+            ),
+            Warning::NoFaceTexcoords => {
+                f.write_str("a textured material's faces have no texture coordinates")
+            }
+            Warning::PlyTextureUnreadable { reason } => {
+                write!(f, "{reason}; using vertex colours or grey")
+            }
+            Warning::ShortFaces { count } => {
+                write!(f, "{count} faces with fewer than 3 vertices ignored")
+            }
+            Warning::TexnumberOutOfRange => {
+                f.write_str("texnumber out of range; every face uses the first texture")
+            }
+            Warning::NoVertexTexcoords => {
+                f.write_str("a texture is named but the vertices have no texture coordinates")
+            }
+            Warning::LargestObject {
+                objects,
+                name,
+                share,
+            } => write!(
+                f,
+                "{objects} objects in the file: unrolling the largest, \"{name}\" ({:.0} % of the \
+                 area); --object NAME picks another, --list-objects lists them",
+                share * 100.0
+            ),
+            Warning::VesselChosen {
+                objects,
+                body,
+                lids,
+                left_out,
+            } => {
+                let quoted =
+                    |names: &[String]| names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>();
+                write!(
+                    f,
+                    "{objects} objects in the file: unrolling the vessel {}",
+                    quoted(body).join(" + ")
+                )?;
+                if !lids.is_empty() {
+                    write!(
+                        f,
+                        " without its lid {} (drawn on the profile, left out of the rollout)",
+                        quoted(lids).join(" + ")
+                    )?;
+                }
+                if left_out.len() > 4 {
+                    // Counted by reason, in the order met.
+                    let mut counts: Vec<(&str, usize)> = Vec::new();
+                    for (_, r) in left_out {
+                        match counts.iter_mut().find(|(k, _)| k == r) {
+                            Some((_, c)) => *c += 1,
+                            None => counts.push((r, 1)),
+                        }
+                    }
+                    let counts: Vec<String> =
+                        counts.iter().map(|(r, c)| format!("{c} × {r}")).collect();
+                    write!(
+                        f,
+                        "; left out {} objects ({})",
+                        left_out.len(),
+                        counts.join(", ")
+                    )?;
+                } else if !left_out.is_empty() {
+                    let named: Vec<String> = left_out
+                        .iter()
+                        .map(|(n, r)| format!("\"{n}\" ({r})"))
+                        .collect();
+                    write!(f, "; left out {}", named.join(", "))?;
+                }
+                f.write_str("; --object NAME picks others, --list-objects lists them")
+            }
+            Warning::FormatUnitsImplausible {
+                format,
+                metres,
+                taking,
+            } => write!(
+                f,
+                "the format says {}, but the model would be {metres:.0} m tall: taking {} (set \
+                 --units)",
+                units_name(*format),
+                units_name(*taking)
+            ),
+            Warning::NoPlausibleUnits {
+                lo_mm,
+                hi_m,
+                taking,
+                height_mm,
+            } => write!(
+                f,
+                "no unit makes the model {lo_mm:.0} mm to {hi_m:.0} m tall: taking {}, which \
+                 makes it {} mm (set --units mm, cm or m)",
+                units_name(*taking),
+                crate::params::sig3(*height_mm)
+            ),
+            Warning::Isotropic => f.write_str(
+                "the model's inertia is the same about every axis (a sphere? a cube?): any axis \
+                 is right by inertia alone, so the one its surface fits best was taken",
+            ),
+            Warning::Holes { open_edges } => write!(
+                f,
+                "the mesh has holes ({open_edges} open edges away from its rim and foot): they \
+                 stay gaps in the rollout"
+            ),
+            Warning::Handles {
+                parts,
+                flagged,
+                triangles,
+            } => write!(
+                f,
+                "{parts} part{} standing off the surface of revolution (handles, spouts; \
+                 {flagged} of {triangles} triangles) left out of the rollout (--keep-handles \
+                 keeps them)",
+                if *parts == 1 { "" } else { "s" }
+            ),
+            Warning::NotSymmetric {
+                residual,
+                without_handles,
+            } => write!(
+                f,
+                "the model is not rotationally symmetric (residual {:.1} % of the mean \
+                 radius{}): the rollout will be approximate",
+                residual * 100.0,
+                if *without_handles {
+                    ", without the handles"
+                } else {
+                    ""
+                }
+            ),
+            Warning::NoDecoration { uncoloured } => write!(
+                f,
+                "no decoration found ({}): the rollout is a plain one, outlines only",
+                if *uncoloured {
+                    "the model has no texture and no vertex colours"
+                } else {
+                    "its colours do not change across the side views"
+                }
+            ),
+            Warning::BakeResolutionCapped { dpi, megapixels } => write!(
+                f,
+                "baking at {dpi:.0} dpi instead, to stay under {megapixels} megapixels"
+            ),
+        }
+    }
+}
+
+/// In the JSON report a warning is its message.
+impl serde::Serialize for Warning {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -155,5 +626,75 @@ mod tests {
             "something odd"
         );
         assert_eq!(io_message(&IoError::other("IO failed")), "IO failed");
+    }
+
+    #[test]
+    fn warnings_read_as_one_line_each() {
+        let said = |w: Warning| w.to_string();
+        assert_eq!(
+            said(Warning::Handles {
+                parts: 1,
+                flagged: 20,
+                triangles: 300
+            }),
+            "1 part standing off the surface of revolution (handles, spouts; 20 of 300 \
+             triangles) left out of the rollout (--keep-handles keeps them)"
+        );
+        assert!(
+            said(Warning::Handles {
+                parts: 2,
+                flagged: 20,
+                triangles: 300
+            })
+            .starts_with("2 parts standing off")
+        );
+        assert_eq!(
+            said(Warning::NotSymmetric {
+                residual: 0.0834,
+                without_handles: true
+            }),
+            "the model is not rotationally symmetric (residual 8.3 % of the mean radius, \
+             without the handles): the rollout will be approximate"
+        );
+        assert_eq!(
+            said(Warning::FormatUnitsImplausible {
+                format: Units::M,
+                metres: 273.4,
+                taking: Units::Mm
+            }),
+            "the format says metres, but the model would be 273 m tall: taking millimetres \
+             (set --units)"
+        );
+        assert_eq!(
+            said(Warning::NoPlausibleUnits {
+                lo_mm: 10.0,
+                hi_m: 2.0,
+                taking: Units::Cm,
+                height_mm: 4.4e5
+            }),
+            "no unit makes the model 10 mm to 2 m tall: taking centimetres, which makes it \
+             440000 mm (set --units mm, cm or m)"
+        );
+        assert_eq!(
+            said(Warning::LargestObject {
+                objects: 3,
+                name: "big".into(),
+                share: 0.8
+            }),
+            "3 objects in the file: unrolling the largest, \"big\" (80 % of the area); \
+             --object NAME picks another, --list-objects lists them"
+        );
+        assert_eq!(
+            said(Warning::BakeResolutionCapped {
+                dpi: 212.4,
+                megapixels: 64.0
+            }),
+            "baking at 212 dpi instead, to stay under 64 megapixels"
+        );
+        // The report keeps each as its message.
+        assert_eq!(
+            serde_json::to_string(&[Warning::NoPositions]).unwrap(),
+            "[\"skipped a primitive without POSITION\"]"
+        );
     }
 }

@@ -22,8 +22,10 @@ pub use objects::{
 /// (missing textures, ignored maps, …).
 #[derive(Clone, Debug, Default)]
 pub struct Loaded {
+    /// Every object of the file merged into one mesh, in input coordinates.
     pub mesh: Mesh,
-    pub warnings: Vec<String>,
+    /// What the loader passed over or worked around, in the order met.
+    pub warnings: Vec<crate::Warning>,
     /// The length unit the format itself defines, if any (glTF: metres).
     pub units: Option<crate::params::Units>,
     /// Every file the loader read: the model, then its side files (MTL libraries, external
@@ -40,7 +42,9 @@ pub struct Loaded {
 /// `o`/`g` models, a PLY file as a whole). An empty list means one object: the whole mesh.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Object {
+    /// The object's name, unique in the file.
     pub name: String,
+    /// Its triangles: indices into the mesh's `triangles`.
     pub triangles: std::ops::Range<usize>,
 }
 
@@ -167,11 +171,10 @@ fn with_model_source(path: &Path, mut loaded: Loaded) -> Loaded {
     }
     if let Some(folder) = model.parent() {
         for s in sources.iter().skip(1).filter(|s| !s.starts_with(folder)) {
-            loaded.warnings.push(format!(
-                "{} was read from outside the model's folder {}: it is part of the drawing too",
-                s.display(),
-                folder.display()
-            ));
+            loaded.warnings.push(crate::Warning::OutsideFolder {
+                file: s.clone(),
+                folder: folder.to_path_buf(),
+            });
         }
     }
     loaded.sources = sources;

@@ -18,6 +18,7 @@ use std::path::Path;
 /// One object as `--list-objects` shows it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectInfo {
+    /// The object's name, unique in the file.
     pub name: String,
     /// Number of triangles.
     pub triangles: usize,
@@ -121,7 +122,9 @@ impl ObjectsUsed {
 /// An object left out of the run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LeftOut {
+    /// The object's name (unique in the file, see [`tidy`]).
     pub name: String,
+    /// Why it was left out, in a few words ("box-like: a plinth, pedestal or box", …).
     pub reason: String,
 }
 
@@ -141,7 +144,7 @@ pub fn select_objects(
     objects: &[Object],
     names: &[String],
     path: &Path,
-) -> Result<(Loaded, Option<String>)> {
+) -> Result<(Loaded, Option<crate::Warning>)> {
     let objects = objects_of(&loaded.mesh, objects);
     if objects.len() <= 1 && names.iter().all(|n| n == ALL) {
         return Ok((loaded, None));
@@ -190,13 +193,11 @@ pub fn select_objects(
                         *r = Some("no vessel found: the largest object was taken".into());
                     }
                 }
-                note = Some(format!(
-                    "{} objects in the file, none of them round: unrolling the largest, \"{}\" \
-                     ({:.0} % of the area); --object NAME picks another, --list-objects lists them",
-                    objects.len(),
-                    objects[best].name,
-                    infos[best].share * 100.0
-                ));
+                note = Some(crate::Warning::LargestObject {
+                    objects: objects.len(),
+                    name: objects[best].name.clone(),
+                    share: infos[best].share,
+                });
             }
         }
     } else {
@@ -301,56 +302,21 @@ fn vessel_note(
     keep: &[bool],
     lid: &[bool],
     reasons: &[Option<String>],
-) -> String {
-    let quoted = |i: usize| format!("\"{}\"", objects[i].name);
-    let body: Vec<String> = (0..objects.len())
-        .filter(|&i| keep[i] && !lid[i])
-        .map(quoted)
-        .collect();
-    let lids: Vec<String> = (0..objects.len()).filter(|&i| lid[i]).map(quoted).collect();
-    let mut used = body.join(" + ");
-    if !lids.is_empty() {
-        used.push_str(&format!(
-            " without its lid {} (drawn on the profile, left out of the rollout)",
-            lids.join(" + ")
-        ));
-    }
-    let out: Vec<usize> = (0..objects.len())
-        .filter(|&i| reasons[i].is_some())
-        .collect();
-    let left = if out.len() <= 4 {
-        out.iter()
-            .map(|&i| format!("{} ({})", quoted(i), reasons[i].as_deref().unwrap_or("")))
-            .collect::<Vec<_>>()
-            .join(", ")
-    } else {
-        let mut counts: Vec<(String, usize)> = Vec::new();
-        for &i in &out {
-            let r = reasons[i].clone().unwrap_or_default();
-            match counts.iter_mut().find(|(k, _)| *k == r) {
-                Some((_, c)) => *c += 1,
-                None => counts.push((r, 1)),
-            }
-        }
-        format!(
-            "{} objects ({})",
-            out.len(),
-            counts
-                .iter()
-                .map(|(r, c)| format!("{c} × {r}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
+) -> crate::Warning {
+    let names = |f: &dyn Fn(usize) -> bool| -> Vec<String> {
+        (0..objects.len())
+            .filter(|&i| f(i))
+            .map(|i| objects[i].name.clone())
+            .collect()
     };
-    let mut s = format!(
-        "{} objects in the file: unrolling the vessel {used}",
-        objects.len(),
-    );
-    if !out.is_empty() {
-        s.push_str(&format!("; left out {left}"));
+    crate::Warning::VesselChosen {
+        objects: objects.len(),
+        body: names(&|i| keep[i] && !lid[i]),
+        lids: names(&|i| lid[i]),
+        left_out: (0..objects.len())
+            .filter_map(|i| Some((objects[i].name.clone(), reasons[i].clone()?)))
+            .collect(),
     }
-    s.push_str("; --object NAME picks others, --list-objects lists them");
-    s
 }
 
 /// The vessels of a file as [`crate::analysis::assembly::assemble`] finds them, the default
@@ -529,11 +495,10 @@ mod tests {
         assert_eq!(l.mesh.positions.len(), 4);
         assert!((l.mesh.area() - 4.0).abs() < 1e-12);
         assert!(l.mesh.positions.iter().all(|p| p.x >= 10.0 && p.x <= 12.0));
-        let note = note.unwrap();
+        let note = note.unwrap().to_string();
         assert!(
             note.starts_with(
-                "3 objects in the file, none of them round: unrolling the largest, \"big\" \
-                 (80 % of the area)"
+                "3 objects in the file: unrolling the largest, \"big\" (80 % of the area)"
             ),
             "{note}"
         );

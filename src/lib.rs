@@ -9,7 +9,35 @@
 //! ```
 //!
 //! [`pipeline`] strings the stages together; the command line and the terminal UI (the
-//! `potroll` binary) both drive it.
+//! `potroll` binary) both drive it. The whole run, as `potroll unroll` makes it:
+//!
+//! ```
+//! use potroll::params::Params;
+//! use potroll::{io, pipeline};
+//! # fn main() -> potroll::Result<()> {
+//! let model = std::path::Path::new("samples/vase.obj");
+//! let params = Params::default();
+//! // Load; of a file with several objects, keep the vessel's (here there is one).
+//! let (loaded, objects) = io::load_model_objects(model)?;
+//! let (loaded, _note) = io::select_objects(loaded, &objects, &params.objects, model)?;
+//! // The axis, the side views and the gradient curve: once per model.
+//! let prep = pipeline::prepare(model, loaded, &params)?;
+//! // The cuts, then the fragments developed and laid out.
+//! let seg = pipeline::segment(&prep, &params)?;
+//! let unrolled = pipeline::unroll_all(&prep, &seg, &params);
+//! assert_eq!(unrolled.fragments.len(), seg.segments.len());
+//! assert!(unrolled.distortion.l2 < 1.01);
+//! // The drawing and the files: SVG, PNG preview, JSON report, flattened OBJ.
+//! let dir = std::env::temp_dir().join(format!("potroll-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).map_err(|e| potroll::Error::io(&dir, e))?;
+//! let timings = pipeline::Timings::default();
+//! let (outputs, _warnings) =
+//!     io::output::export::export(&prep, &seg, &unrolled, &params, &dir, "vase", timings)?;
+//! assert!(outputs.all().iter().all(|p| p.exists()));
+//! # std::fs::remove_dir_all(&dir).ok();
+//! # Ok(())
+//! # }
+//! ```
 #![forbid(unsafe_code)]
 // The façade (this root, `pipeline`, `params`, `error` and `io`) documents every public item;
 // the stage modules document their items where a reader needs it, not yet each field.

@@ -211,15 +211,20 @@ fn unsplit(dir: &Path) -> (Vec<f64>, usize, f64, u64) {
     (c, f, l2, r["triangles"].as_u64().unwrap())
 }
 
+/// The report's `objects.used`: the names of the objects unrolled.
+fn used(r: &Value) -> Vec<&str> {
+    r["objects"]["used"]
+        .as_array()
+        .expect("objects.used in the report")
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect()
+}
+
 /// Checks a scene's run against the unsplit vase's: the vase's three parts used, the plinth
 /// and the card left out with their reasons, and the same cuts, fragments and L2.
 fn check_scene(name: &str, r: &Value, stderr: &str, base: &(Vec<f64>, usize, f64, u64)) {
-    let used: Vec<&str> = r["objects"]["used"]
-        .as_array()
-        .unwrap_or_else(|| panic!("{name}: no objects in the report"))
-        .iter()
-        .map(|v| v.as_str().unwrap())
-        .collect();
+    let used = used(r);
     assert_eq!(
         used,
         ["vase part 1", "vase part 2", "vase part 3"],
@@ -395,12 +400,7 @@ fn object_may_be_repeated_or_all() {
         &["--object", "vase part 1", "--object", "vase part 3"],
     );
     assert!(!stderr.contains("objects in the file"), "{stderr}");
-    let used: Vec<&str> = r["objects"]["used"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap())
-        .collect();
+    let used = used(&r);
     assert_eq!(used, ["vase part 1", "vase part 3"]);
     let tris: u64 = [0usize, 2].iter().map(|&k| objects[k].1.len() as u64).sum();
     assert_eq!(r["triangles"].as_u64().unwrap(), tris);
@@ -436,12 +436,7 @@ fn a_lid_is_found_left_out_of_the_rollout_and_drawn_on_the_profile() {
     let model = write_obj(&dir, "lidded", &mesh, &objects);
     let (r, stderr, out) = unroll(&model, &[]);
     assert!(stderr.contains("without its lid \"lid\""), "{stderr}");
-    let used: Vec<&str> = r["objects"]["used"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap())
-        .collect();
+    let used = used(&r);
     assert_eq!(used, ["vase part 1", "lid"]);
     // The rollout is the vase's: its cuts and fragments, its rim.
     let (cuts, fragments, l2) = figures(&r);

@@ -605,34 +605,8 @@ fn stacked(u: &Body, l: &Body) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::scene::box_mesh;
     use crate::mesh::synth::{SampleKind, sample};
-
-    /// A box of half-sizes `half` centred at `c`, as 12 triangles.
-    fn box_mesh(c: DVec3, half: DVec3) -> Mesh {
-        let mut positions = Vec::new();
-        for i in 0..8 {
-            let s = |b: usize| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
-            positions.push(c + half * DVec3::new(s(0), s(1), s(2)));
-        }
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut triangles = Vec::new();
-        for q in quads {
-            triangles.push([q[0], q[1], q[2]]);
-            triangles.push([q[0], q[2], q[3]]);
-        }
-        Mesh {
-            positions,
-            triangles,
-            ..Mesh::default()
-        }
-    }
 
     #[test]
     fn a_unit_squares_second_moment_is_a_twelfth() {

@@ -5,6 +5,7 @@
 //! [`outline`] is the developed fragment's exact outline, [`distortion`] measures how true the
 //! rollout is, and [`layout`] places the fragments without overlaps.
 
+pub mod arc;
 pub mod distortion;
 pub mod frustum;
 pub mod layout;

@@ -1,16 +1,107 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
+use crate::develop::arc::ArcLength;
 use crate::develop::distortion::{Distortion, KnownAreas, Measured, measure_all_known, summarize};
-use crate::develop::frustum::{CYLINDER_SLOPE_TOL, Frustum};
+use crate::develop::frustum::{CYLINDER_SLOPE_TOL, Development, Frustum};
 use crate::develop::outline::Outline;
-use crate::develop::seam::{KnownAzimuths, KnownClear, split_at_seam_known};
+use crate::develop::seam::{KnownAzimuths, KnownClear, SeamSplit, split_at_seam_known};
 use crate::mesh::Mesh;
 use crate::segment::planes::default_tolerance;
 use glam::DVec2;
 use rayon::prelude::*;
+use serde::Serialize;
 
 /// Vertices per job of the development (in parallel for large fragments).
 const DEVELOP_MIN: usize = 8192;
+
+/// The map of a band onto the plane: the frustum's development, or the arc-length one.
+enum Map {
+    Frustum(Development),
+    Arc(ArcLength),
+}
+
+impl Map {
+    #[inline]
+    fn develop(&self, phi: f64, h: f64, r: f64) -> DVec2 {
+        match self {
+            Map::Frustum(d) => d.develop(phi, h, r),
+            Map::Arc(a) => a.develop(phi, h, r),
+        }
+    }
+
+    #[inline]
+    fn across(&self, h: f64, r: f64) -> f64 {
+        match self {
+            Map::Frustum(d) => d.across(h, r),
+            Map::Arc(a) => a.across(h, r),
+        }
+    }
+}
+
+/// Which development a fragment's plane positions come from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum Developed {
+    /// The frustum's (Eqs. 2–5).
+    #[default]
+    Frustum,
+    /// By arc length along the meridian about the frustum's generator
+    /// ([`crate::develop::arc`]), the radius fitted as `a + b·s`.
+    ArcLength { a: f64, b: f64 },
+}
+
+/// The plane positions, outline, measurements and distortion of a seam-split band on `map`.
+fn develop_on(
+    split: &SeamSplit,
+    map: &Map,
+    frustum: &Frustum,
+    inside: bool,
+    angles: bool,
+    known_areas: Option<KnownAreas>,
+) -> (Vec<DVec2>, Outline, Measured, Distortion) {
+    let plane: Vec<DVec2> = split
+        .mesh
+        .positions
+        .par_iter()
+        .with_min_len(DEVELOP_MIN)
+        .zip(&split.phi)
+        .map(|(p, &phi)| {
+            let q = map.develop(phi, p.z, p.truncate().length());
+            if inside { DVec2::new(-q.x, q.y) } else { q }
+        })
+        .collect();
+    // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
+    // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
+    // would enclose a bare strip (one short of it would clip the paint).
+    let (lo, hi) = split
+        .mesh
+        .positions
+        .par_iter()
+        .with_min_len(DEVELOP_MIN)
+        .map(|p| map.across(p.z, p.truncate().length()))
+        .filter(|a| a.is_finite())
+        .fold(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |(lo, hi), a| (lo.min(a), hi.max(a)),
+        )
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
+    let outline = match map {
+        Map::Frustum(d) => d.outline_across(frustum, lo, hi),
+        Map::Arc(a) => a.outline_across(lo, hi),
+    };
+    let measured = measure_all_known(
+        &split.mesh.positions,
+        &plane,
+        &split.mesh.triangles,
+        angles,
+        known_areas,
+    );
+    let distortion = summarize(&measured);
+    (plane, outline, measured, distortion)
+}
 
 /// What is known of a segment's triangles before unrolling it: triangle `t` is triangle
 /// `origin[t]` of a mesh (the wall it was cut from; same corners, same order; `u32::MAX` for
@@ -35,6 +126,8 @@ pub struct Fragment {
     /// Index of the segment (bottom = 0).
     pub index: usize,
     pub frustum: Frustum,
+    /// How the band was developed: on the frustum, or by arc length about it.
+    pub map: Developed,
     /// Local coordinates; vertices on the seam are duplicated.
     pub mesh: Mesh,
     /// Plane position (model units, before layout) of each vertex of `mesh`.
@@ -67,7 +160,9 @@ pub fn unroll_measured(
     seam_rad: f64,
     inside: bool,
 ) -> (Fragment, Measured) {
-    unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None, None)
+    unroll_measured_known(
+        index, segment, frustum, seam_rad, inside, false, true, None, None,
+    )
 }
 
 /// [`unroll_measured`], measuring the corner-angle and the area error only when `angles` (see
@@ -84,6 +179,7 @@ pub fn unroll_measured_known(
     frustum: &Frustum,
     seam_rad: f64,
     inside: bool,
+    arc: bool,
     angles: bool,
     known: Option<KnownAzimuths>,
     tris: Option<KnownTriangles>,
@@ -96,54 +192,30 @@ pub fn unroll_measured_known(
     });
     let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known, clear);
     // The cone's terms once, not per vertex (the same points bit for bit).
-    let development = frustum.development(CYLINDER_SLOPE_TOL);
-    let plane: Vec<DVec2> = split
-        .mesh
-        .positions
-        .par_iter()
-        .with_min_len(DEVELOP_MIN)
-        .zip(&split.phi)
-        .map(|(p, &phi)| {
-            let q = development.develop(phi, p.z, p.truncate().length());
-            if inside { DVec2::new(-q.x, q.y) } else { q }
-        })
-        .collect();
-    // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
-    // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
-    // would enclose a bare strip (one short of it would clip the paint).
-    let (lo, hi) = split
-        .mesh
-        .positions
-        .par_iter()
-        .with_min_len(DEVELOP_MIN)
-        .map(|p| development.across(p.z, p.truncate().length()))
-        .filter(|a| a.is_finite())
-        .fold(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |(lo, hi), a| (lo.min(a), hi.max(a)),
-        )
-        .reduce(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |a, b| (a.0.min(b.0), a.1.max(b.1)),
-        );
-    let outline = development.outline_across(frustum, lo, hi);
     // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
     let known_areas = tris.map(|a| KnownAreas {
         origin: &split.origin,
         through: a.origin,
         area3: a.area3,
     });
-    let measured = measure_all_known(
-        &split.mesh.positions,
-        &plane,
-        &split.mesh.triangles,
-        angles,
-        known_areas,
-    );
-    let distortion = summarize(&measured);
+    let frustum_map = Map::Frustum(frustum.development(CYLINDER_SLOPE_TOL));
+    let mut best = develop_on(&split, &frustum_map, frustum, inside, angles, known_areas);
+    let mut map = Developed::Frustum;
+    // The arc-length development where it is truer: fewer folds, then a lower L2.
+    if let Some(arc) = arc.then(|| ArcLength::fit(&split.mesh, frustum)).flatten() {
+        let (a, b) = (arc.a, arc.b);
+        let other = develop_on(&split, &Map::Arc(arc), frustum, inside, angles, known_areas);
+        let key = |d: &Distortion| (d.flipped, d.l2);
+        if key(&other.3) < key(&best.3) {
+            best = other;
+            map = Developed::ArcLength { a, b };
+        }
+    }
+    let (plane, outline, measured, distortion) = best;
     let fragment = Fragment {
         index,
         frustum: *frustum,
+        map,
         outline,
         mesh: split.mesh,
         plane,

@@ -190,6 +190,7 @@ mod tests {
         let f = Fragment {
             index: 0,
             frustum,
+            map: Default::default(),
             mesh,
             plane,
             outline: frustum.outline(),

@@ -611,6 +611,7 @@ pub(crate) mod tests {
                 bottom: DVec2::new(0.0, 50.0),
                 top: DVec2::new(40.0, 30.0),
             },
+            map: Default::default(),
             mesh,
             plane: vec![DVec2::ZERO, DVec2::X, DVec2::Y],
             outline,

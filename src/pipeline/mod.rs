@@ -22,7 +22,7 @@ use crate::develop::seam::KnownAzimuths;
 use crate::develop::unroll::{Fragment, KnownTriangles, unroll_measured_known};
 use crate::drawing::overlay::{OverlayParams, add_overlays_traced, trace_all};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
-use crate::params::{Params, Side};
+use crate::params::{Params, SegmentMode, Side, SurfaceModel};
 use crate::raster::bake::{Baked, bake, texel_size};
 use crate::segment::planes::select_side;
 use crate::{Result, Warning};
@@ -109,6 +109,7 @@ pub fn unroll_all_with(
     angles: bool,
 ) -> Unrolled {
     let inside = params.side == Side::Inner;
+    let arc = params.segment == SegmentMode::Fidelity && params.model == SurfaceModel::Frustum;
     let seam = seam_rad(params);
     // The wall's azimuths serve when they are about this seam.
     let azimuths = &prep.wall_azimuths;
@@ -135,7 +136,7 @@ pub fn unroll_all_with(
                 clear_tol: azimuths.clear_tol,
             });
             unroll_measured_known(
-                s.index, piece, &s.frustum, seam, inside, angles, known, tris,
+                s.index, piece, &s.frustum, seam, inside, arc, angles, known, tris,
             )
         })
         .unzip();

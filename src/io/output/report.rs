@@ -5,6 +5,7 @@
 //! `README.md`.
 
 use crate::develop::distortion::Distortion;
+use crate::develop::outline::Outline;
 use crate::params::Params;
 use crate::pipeline::{Prepared, Segmentation, Timings, Unrolled, mm_per_unit};
 use glam::{DVec2, DVec3};
@@ -130,8 +131,12 @@ pub struct SegmentReport {
     pub r_top: f64,
     /// "lsq", "ends", or "cylinder" (the cylinder and piecewise-cylinder models).
     pub fit: String,
-    /// Angle of the developed sector, radians (0 for a cylinder).
+    /// Angle of the developed sector, radians (0 for a rectangle).
     pub sector_angle: f64,
+    /// How it was developed: `{"kind": "frustum"}` (Eqs. 2–5), or
+    /// `{"kind": "arc-length", "a": …, "b": …}` (by arc length along its meridian, the radius
+    /// fitted as `a + b·s`; the cuts for fidelity take it where it is truer).
+    pub development: crate::develop::unroll::Developed,
     /// Mean of the gradient curve over its heights (0..1).
     pub mean_gradient: f64,
     /// The strips (between consecutive crossings, bottom = 0) the fragment is made of.
@@ -265,14 +270,19 @@ pub fn build(
             .segments
             .iter()
             .zip(&seg.pieces)
-            .map(|(s, piece)| SegmentReport {
+            .zip(&unrolled.fragments)
+            .map(|((s, piece), fragment)| SegmentReport {
                 index: s.index,
                 bottom: s.bottom,
                 top: s.top,
                 r_bottom: s.frustum.bottom.y,
                 r_top: s.frustum.top.y,
                 fit: fit_name.into(),
-                sector_angle: s.frustum.sector_angle(),
+                sector_angle: match fragment.outline {
+                    Outline::Sector { theta, .. } => theta,
+                    Outline::Rect { .. } => 0.0,
+                },
+                development: fragment.map,
                 mean_gradient: s.mean_gradient,
                 merged_from: s.merged_from.clone(),
                 triangles: piece.triangles.len(),

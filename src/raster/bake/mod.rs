@@ -838,6 +838,7 @@ mod tests {
                 bottom: DVec2::new(0.0, 1.0),
                 top: DVec2::new(1.0, 1.0),
             },
+            map: Default::default(),
             mesh,
             plane,
             outline,

@@ -129,14 +129,16 @@ fn the_same_inputs_and_date_give_the_same_bytes() {
 #[test]
 fn a4_and_a3_pick_the_largest_standard_scale_that_fits() {
     // The vase (180 mm tall; its four fragments for fidelity lay out ≈ 550 × 390 mm at 1:1)
-    // fits A4 landscape neither at 1:1 nor at 1:2.
+    // fits A4 landscape neither at 1:1 nor at 1:2, nor at 1:2.5: at these 512 rows its top
+    // fragment (neck and lip) is developed by arc length on a 2.8 rad sector (0.75 rad at
+    // the default 1024 rows).
     let a4 = unroll_vase("sheet-a4", &["--paper", "A4", "--date", "2026-01-01"]);
     let svg = svg_of(&a4);
     assert_eq!(attr(&svg, "width"), "297mm");
     assert_eq!(attr(&svg, "height"), "210mm");
     assert!(
-        svg.contains("<title>vase.obj · 1:2.5 · "),
-        "A4 landscape at 1:2.5"
+        svg.contains("<title>vase.obj · 1:3 · "),
+        "A4 landscape at 1:3"
     );
     let portrait = unroll_vase(
         "sheet-a4-portrait",

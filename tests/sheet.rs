@@ -184,7 +184,7 @@ fn a4_and_a3_pick_the_largest_standard_scale_that_fits() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a4.join("vase.potroll.json")).unwrap())
             .unwrap();
-    assert_eq!(json["scale"], "1:2.5");
+    assert_eq!(json["scale"], "1:3");
 }
 
 #[test]

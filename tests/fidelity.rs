@@ -317,5 +317,6 @@ fn dragon_jar_keeps_its_dragon_frieze_in_one_fragment() {
     // The dragons and their clouds span about 0.145–0.345 m.
     assert!(!cuts.iter().any(|&c| c > 0.15 && c < 0.34), "{cuts:?}");
     assert_eq!(r["distortion"]["whole"]["flipped"], 0);
-    assert!(l2 < 1.02, "L2 {l2}");
+    // The frieze's band turns 48°: developed by arc length (1.006; 1.014 on its best frustum).
+    assert!(l2 <= 1.01, "L2 {l2}");
 }

@@ -51,6 +51,11 @@ pub struct ArcLength {
     /// Knots of `S`: parameters `t` (increasing) and arc lengths `s` there.
     knots_t: Vec<f64>,
     knots_s: Vec<f64>,
+    /// The bins' start `t_lo` and width, and per bin the first knot at or past its start: a
+    /// start for the search of [`ArcLength::s_at`] a step or two from its answer.
+    t_lo: f64,
+    step: f64,
+    first_knot: Vec<u32>,
     /// `r ≈ a + b·s`.
     pub a: f64,
     pub b: f64,
@@ -77,22 +82,26 @@ impl ArcLength {
             .iter()
             .map(|p| DVec2::new(p.z, p.truncate().length()))
             .collect();
-        let mut centroids: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(mesh.triangles.len());
-        for tri in &mesh.triangles {
-            let [p, q, w] = tri.map(|i| mesh.positions.get(i as usize).copied());
-            let (Some(p), Some(q), Some(w)) = (p, q, w) else {
-                continue;
-            };
-            let area = 0.5 * (q - p).cross(w - p).length();
-            if !(area > 0.0 && area.is_finite()) {
-                continue;
-            }
-            // The centroid stands for the triangle: a corner on the axis (a base's fan) would
-            // weigh its third of a large area at r ≈ 0.
-            let c = tri.iter().map(|&i| hr[i as usize]).sum::<DVec2>() / 3.0 - origin;
-            let r = tri.iter().map(|&i| hr[i as usize].y).sum::<f64>() / 3.0;
-            centroids.push((c.dot(dir), c.dot(normal), r, area));
-        }
+        // Each triangle at its centroid: `(t, n, r, area)`. The centroid stands for the
+        // triangle: a corner on the axis (a base's fan) would weigh its third of a large area
+        // at r ≈ 0.
+        let centroids: Vec<(f64, f64, f64, f64)> = mesh
+            .triangles
+            .iter()
+            .filter_map(|tri| {
+                let [p, q, w] = tri.map(|i| mesh.positions.get(i as usize).copied());
+                let area = 0.5 * (q? - p?).cross(w? - p?).length();
+                let c = tri.iter().map(|&i| hr[i as usize]).sum::<DVec2>() / 3.0;
+                let v = c - origin;
+                let t = v.dot(dir);
+                (area > 0.0 && area.is_finite() && t.is_finite()).then_some((
+                    t,
+                    v.dot(normal),
+                    c.y,
+                    area,
+                ))
+            })
+            .collect();
         let (t_lo, t_hi) = centroids
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
@@ -101,42 +110,44 @@ impl ArcLength {
         if t_hi.is_nan() || t_hi <= t_lo {
             return None;
         }
-        let vertices = mesh.positions.len();
-        let bins = ((vertices as f64).sqrt() / 2.0).round() as usize;
+        let bins = ((hr.len() as f64).sqrt() / 2.0).round() as usize;
         let bins = bins.clamp(BINS_MIN, BINS_MAX);
         let step = (t_hi - t_lo) / bins as f64;
-        let mut sum_w = vec![0.0; bins];
-        let mut sum_n = vec![0.0; bins];
-        let mut sum_t = vec![0.0; bins];
-        for &(t, n, _, w) in &centroids {
-            let k = (((t - t_lo) / step) as usize).min(bins - 1);
-            sum_w[k] += w;
-            sum_n[k] += w * n;
-            sum_t[k] += w * t;
+        let floor = R_FLOOR_REL * frustum.bottom.y.max(frustum.top.y);
+        let mut sums = vec![BinSums::default(); bins];
+        for &(t, n, r, area) in &centroids {
+            let k = (((t - t_lo) / step).max(0.0) as usize).min(bins - 1);
+            let x = &mut sums[k];
+            x.area += area;
+            x.area_t += area * t;
+            x.area_n += area * n;
+            x.per_r += area / r.max(floor);
+            x.r2 += area * r * r;
         }
-        let mut knots_t = Vec::with_capacity(bins);
-        let mut knots_n = Vec::with_capacity(bins);
-        for k in 0..bins {
-            if sum_w[k] > 0.0 {
-                knots_t.push(sum_t[k] / sum_w[k]);
-                knots_n.push(sum_n[k] / sum_w[k]);
-            }
-        }
-        if knots_t.len() < 2 {
+        let filled: Vec<&BinSums> = sums.iter().filter(|x| x.area > 0.0).collect();
+        if filled.len() < 2 {
             return None;
         }
-        let mut knots_s = Vec::with_capacity(knots_t.len());
+        let knots_t: Vec<f64> = filled.iter().map(|x| x.area_t / x.area).collect();
+        let mut knots_s = Vec::with_capacity(filled.len());
         let mut s = 0.0;
         knots_s.push(0.0);
-        for k in 1..knots_t.len() {
-            s += DVec2::new(knots_t[k] - knots_t[k - 1], knots_n[k] - knots_n[k - 1]).length();
+        for k in 1..filled.len() {
+            let n = |x: &BinSums| x.area_n / x.area;
+            s += DVec2::new(knots_t[k] - knots_t[k - 1], n(filled[k]) - n(filled[k - 1])).length();
             knots_s.push(s);
         }
+        let first_knot = (0..bins)
+            .map(|k| knots_t.partition_point(|&x| x < t_lo + k as f64 * step) as u32)
+            .collect();
         let mut arc = ArcLength {
             origin,
             dir,
             knots_t,
             knots_s,
+            t_lo,
+            step,
+            first_knot,
             a: 0.0,
             b: 0.0,
             y0: frustum.bottom.x,
@@ -145,32 +156,21 @@ impl ArcLength {
         for s in &mut arc.knots_s {
             *s -= s0;
         }
-        // Per bin: area, Σ A/r, Σ A r², at the bin's arc length.
-        let (mut s_lo, mut s_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut bins_fit = vec![BinSums::default(); bins];
-        let r_max = centroids.iter().fold(0.0_f64, |m, c| m.max(c.2));
-        let floor = R_FLOOR_REL * r_max;
-        for &(t, _, r, w) in &centroids {
-            let s = arc.s_at(t);
-            s_lo = s_lo.min(s);
-            s_hi = s_hi.max(s);
-            let k = (((t - t_lo) / step) as usize).min(bins - 1);
-            let b = &mut bins_fit[k];
-            b.area += w;
-            b.area_s += w * s;
-            b.per_r += w / r.max(floor);
-            b.r2 += w * r * r;
-        }
-        let samples: Vec<Sample> = bins_fit
+        // Each bin at its knot's arc length (its area's mean parameter).
+        let samples: Vec<Sample> = filled
             .iter()
-            .filter(|b| b.area > 0.0)
-            .map(|b| Sample {
-                s: b.area_s / b.area,
-                area: b.area,
-                per_r: b.per_r,
-                r2: b.r2,
+            .zip(&arc.knots_s)
+            .map(|(x, &s)| Sample {
+                s,
+                area: x.area,
+                per_r: x.per_r,
+                r2: x.r2,
             })
             .collect();
+        // The radius must stay positive over the triangles' centroids (a disc's centre vertex
+        // may sit where the fitted radius reaches 0: its fan's triangles then close on the
+        // apex, as a disc's do on a frustum).
+        let (s_lo, s_hi) = (arc.s_at(t_lo), arc.s_at(t_hi));
         let (a, b) = minimise_stretch(&samples, (s_lo, s_hi), initial(&samples)?)?;
         let ok = |s: f64| a + b * s > 0.0;
         if !(b.abs() <= 1.0 && ok(s_lo) && ok(s_hi) && a.is_finite()) {
@@ -185,7 +185,19 @@ impl ArcLength {
     fn s_at(&self, t: f64) -> f64 {
         let (ts, ss) = (&self.knots_t, &self.knots_s);
         let n = ts.len();
-        let k = ts.partition_point(|&x| x <= t).clamp(1, n - 1);
+        // `ts.partition_point(|&x| x <= t)`, from the bin's first knot.
+        let bin = ((t - self.t_lo) / self.step).max(0.0) as usize;
+        let mut k = self
+            .first_knot
+            .get(bin.min(self.first_knot.len().saturating_sub(1)))
+            .map_or(0, |&k| k as usize);
+        while k > 0 && ts[k - 1] > t {
+            k -= 1;
+        }
+        while k < n && ts[k] <= t {
+            k += 1;
+        }
+        let k = k.clamp(1, n - 1);
         let (t0, t1, s0, s1) = (ts[k - 1], ts[k], ss[k - 1], ss[k]);
         s0 + (s1 - s0) * (t - t0) / (t1 - t0)
     }
@@ -193,7 +205,7 @@ impl ArcLength {
     /// Arc length of the point of height `h` and radius `r` (its projection on the generator).
     #[inline]
     pub fn s(&self, h: f64, r: f64) -> f64 {
-        self.s_at((DVec2::new(h, r) - self.origin).dot(self.dir))
+        self.s_at(self.along(h, r))
     }
 
     fn is_cylinder(&self) -> bool {
@@ -221,10 +233,23 @@ impl ArcLength {
         DVec2::new(rho * psi.sin(), y)
     }
 
+    /// The parameter `t` along the generator of the point of height `h` and radius `r`: its
+    /// arc length is `S(t)`, increasing with `t`.
+    #[inline]
+    pub fn along(&self, h: f64, r: f64) -> f64 {
+        (DVec2::new(h, r) - self.origin).dot(self.dir)
+    }
+
     /// Where [`ArcLength::develop`] puts a point across the band: its polar radius `ρ`
     /// (sector) or its `Y` (rectangle). Every point of a ring lies on that arc or line.
     pub fn across(&self, h: f64, r: f64) -> f64 {
-        let s = self.s(h, r);
+        self.across_at(self.along(h, r))
+    }
+
+    /// [`ArcLength::across`] of the points at `t` along the generator ([`ArcLength::along`]):
+    /// monotone in `t`.
+    pub fn across_at(&self, t: f64) -> f64 {
+        let s = self.s_at(t);
         if self.is_cylinder() {
             self.y0 + s
         } else {
@@ -262,7 +287,9 @@ impl ArcLength {
 #[derive(Clone, Copy, Debug, Default)]
 struct BinSums {
     area: f64,
-    area_s: f64,
+    /// Σ A t and Σ A n: the centroids' parameter along the generator and offset from it.
+    area_t: f64,
+    area_n: f64,
     /// Σ A / r.
     per_r: f64,
     /// Σ A r².

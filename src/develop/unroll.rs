@@ -7,7 +7,7 @@ use crate::develop::outline::Outline;
 use crate::develop::seam::{KnownAzimuths, KnownClear, SeamSplit, split_at_seam_known};
 use crate::mesh::Mesh;
 use crate::segment::planes::default_tolerance;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -26,14 +26,6 @@ impl Map {
         match self {
             Map::Frustum(d) => d.develop(phi, h, r),
             Map::Arc(a) => a.develop(phi, h, r),
-        }
-    }
-
-    #[inline]
-    fn across(&self, h: f64, r: f64) -> f64 {
-        match self {
-            Map::Frustum(d) => d.across(h, r),
-            Map::Arc(a) => a.across(h, r),
         }
     }
 }
@@ -73,21 +65,33 @@ fn develop_on(
     // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
     // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
     // would enclose a bare strip (one short of it would clip the paint).
-    let (lo, hi) = split
-        .mesh
-        .positions
-        .par_iter()
-        .with_min_len(DEVELOP_MIN)
-        .map(|p| map.across(p.z, p.truncate().length()))
-        .filter(|a| a.is_finite())
-        .fold(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |(lo, hi), a| (lo.min(a), hi.max(a)),
-        )
-        .reduce(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |a, b| (a.0.min(b.0), a.1.max(b.1)),
-        );
+    let extremes = |f: &(dyn Fn(DVec3) -> f64 + Sync)| {
+        split
+            .mesh
+            .positions
+            .par_iter()
+            .with_min_len(DEVELOP_MIN)
+            .map(|&p| f(p))
+            .filter(|a| a.is_finite())
+            .fold(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), a| (lo.min(a), hi.max(a)),
+            )
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            )
+    };
+    let (lo, hi) = match map {
+        Map::Frustum(d) => extremes(&|p| d.across(p.z, p.truncate().length())),
+        // Across is monotone in the parameter along the generator: its extremes are those of
+        // the extreme parameters.
+        Map::Arc(a) => {
+            let (t0, t1) = extremes(&|p| a.along(p.z, p.truncate().length()));
+            let (x, y) = (a.across_at(t0), a.across_at(t1));
+            (x.min(y), x.max(y))
+        }
+    };
     let outline = match map {
         Map::Frustum(d) => d.outline_across(frustum, lo, hi),
         Map::Arc(a) => a.outline_across(lo, hi),

@@ -1,6 +1,6 @@
 //! The one error type of the library, and its one warning type.
 
-use crate::params::Units;
+use crate::params::{Field, Units};
 use std::path::PathBuf;
 
 /// Everything that can go wrong in potroll's core and I/O.
@@ -181,8 +181,10 @@ pub fn io_message(e: &std::io::Error) -> String {
 }
 
 /// A non-fatal finding of a load or a run: the model is used anyway, in the way the message
-/// says. [`Display`](std::fmt::Display) gives the one line the command line prints after
-/// "warning: ", the TUI shows on its message line and the report keeps in `warnings`.
+/// says. [`Display`](std::fmt::Display) gives it as one line, with its [`Hint`] (if any) in the
+/// library's words; [`Warning::worded`] gives the same line with the hint in a front end's
+/// words (the command line prints that after "warning: ", the TUI shows it on its message line
+/// and the report it writes keeps it in `warnings`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Warning {
     /// A texture larger than the loader's limit was scaled down.
@@ -374,10 +376,126 @@ pub enum Warning {
     },
 }
 
+/// What the user can set to act on a warning (or on the guessed unit): a front end words it
+/// with its own name for the parameter, [`Hint::field`] (the command line: its option);
+/// [`Display`](std::fmt::Display) words it with the parameter's name in
+/// [`crate::params::Params`]. Each wording starts with its separator ("; " or " (").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Hint {
+    /// Another object than the one taken can be asked for by name.
+    OtherObject,
+    /// Other objects than the vessel's can be asked for by name.
+    OtherObjects,
+    /// The unit can be set.
+    SetUnits,
+    /// The unit can be set, to millimetres, centimetres or metres.
+    SetUnitsTo,
+    /// The unit was guessed: it can be set.
+    UnitsGuessed,
+    /// The handles can be kept in the rollout.
+    KeepHandles,
+}
+
+impl Hint {
+    /// The parameter the hint is about.
+    pub fn field(self) -> Field {
+        match self {
+            Hint::OtherObject | Hint::OtherObjects => Field::Object,
+            Hint::SetUnits | Hint::SetUnitsTo | Hint::UnitsGuessed => Field::Units,
+            Hint::KeepHandles => Field::KeepHandles,
+        }
+    }
+}
+
+impl std::fmt::Display for Hint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = self.field().name();
+        match self {
+            Hint::OtherObject => write!(f, "; parameter {name} picks another"),
+            Hint::OtherObjects => write!(f, "; parameter {name} picks others"),
+            Hint::SetUnits => write!(f, " (set parameter {name})"),
+            Hint::SetUnitsTo => write!(f, " (set parameter {name} to mm, cm or m)"),
+            Hint::UnitsGuessed => write!(f, " (parameter {name} sets them)"),
+            Hint::KeepHandles => write!(f, " (parameter {name} keeps them)"),
+        }
+    }
+}
+
+/// A message followed by its [`Hint`] in the words of `words` (see [`Warning::worded`]).
+fn with_hint(
+    f: &mut std::fmt::Formatter<'_>,
+    message: impl std::fmt::Display,
+    hint: Option<Hint>,
+    words: HintWords,
+) -> std::fmt::Result {
+    write!(f, "{message}")?;
+    match hint {
+        Some(h) => f.write_str(&words(h)),
+        None => Ok(()),
+    }
+}
+
+/// How a front end words a [`Hint`] (the library's own words: `Hint::to_string`).
+pub type HintWords = fn(Hint) -> String;
+
+/// A warning or a guessed unit with its hint in a front end's words ([`Warning::worded`]).
+pub struct Worded<'a, T> {
+    what: &'a T,
+    words: HintWords,
+}
+
+impl std::fmt::Display for Worded<'_, Warning> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        with_hint(f, Finding(self.what), self.what.hint(), self.words)
+    }
+}
+
+impl std::fmt::Display for Worded<'_, crate::params::UnitsGuess> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        with_hint(f, self.what.finding(), Some(Hint::UnitsGuessed), self.words)
+    }
+}
+
+impl Warning {
+    /// What the user can set to act on this warning, if anything.
+    pub fn hint(&self) -> Option<Hint> {
+        match self {
+            Warning::LargestObject { .. } => Some(Hint::OtherObject),
+            Warning::VesselChosen { .. } => Some(Hint::OtherObjects),
+            Warning::FormatUnitsImplausible { .. } => Some(Hint::SetUnits),
+            Warning::NoPlausibleUnits { .. } => Some(Hint::SetUnitsTo),
+            Warning::Handles { .. } => Some(Hint::KeepHandles),
+            _ => None,
+        }
+    }
+
+    /// The warning's line with its hint in the words of `words` (a front end naming the
+    /// parameter its own way); `Display` is `worded(|h| h.to_string())`.
+    pub fn worded(&self, words: HintWords) -> Worded<'_, Warning> {
+        Worded { what: self, words }
+    }
+}
+
+impl crate::params::UnitsGuess {
+    /// The line with its hint ([`Hint::UnitsGuessed`]) in the words of `words`.
+    pub fn worded(&self, words: HintWords) -> Worded<'_, Self> {
+        Worded { what: self, words }
+    }
+}
+
 impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.worded(|h| h.to_string()))
+    }
+}
+
+/// A warning's line without its hint.
+struct Finding<'a>(&'a Warning);
+
+impl std::fmt::Display for Finding<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         use crate::params::units_name;
-        match self {
+        match self.0 {
             Warning::TextureDownscaled {
                 source,
                 width,
@@ -471,7 +589,7 @@ impl std::fmt::Display for Warning {
             } => write!(
                 f,
                 "{objects} objects in the file: unrolling the largest, \"{name}\" ({:.0} % of the \
-                 area); --object NAME picks another, --list-objects lists them",
+                 area)",
                 share * 100.0
             ),
             Warning::VesselChosen {
@@ -518,7 +636,7 @@ impl std::fmt::Display for Warning {
                         .collect();
                     write!(f, "; left out {}", named.join(", "))?;
                 }
-                f.write_str("; --object NAME picks others, --list-objects lists them")
+                Ok(())
             }
             Warning::FormatUnitsImplausible {
                 format,
@@ -526,8 +644,7 @@ impl std::fmt::Display for Warning {
                 taking,
             } => write!(
                 f,
-                "the format says {}, but the model would be {metres:.0} m tall: taking {} (set \
-                 --units)",
+                "the format says {}, but the model would be {metres:.0} m tall: taking {}",
                 units_name(*format),
                 units_name(*taking)
             ),
@@ -539,7 +656,7 @@ impl std::fmt::Display for Warning {
             } => write!(
                 f,
                 "no unit makes the model {lo_mm:.0} mm to {hi_m:.0} m tall: taking {}, which \
-                 makes it {} mm (set --units mm, cm or m)",
+                 makes it {} mm",
                 units_name(*taking),
                 crate::params::sig3(*height_mm)
             ),
@@ -559,8 +676,7 @@ impl std::fmt::Display for Warning {
             } => write!(
                 f,
                 "{parts} part{} standing off the surface of revolution (handles, spouts; \
-                 {flagged} of {triangles} triangles) left out of the rollout (--keep-handles \
-                 keeps them)",
+                 {flagged} of {triangles} triangles) left out of the rollout",
                 if *parts == 1 { "" } else { "s" }
             ),
             Warning::NotSymmetric {
@@ -638,7 +754,7 @@ mod tests {
                 triangles: 300
             }),
             "1 part standing off the surface of revolution (handles, spouts; 20 of 300 \
-             triangles) left out of the rollout (--keep-handles keeps them)"
+             triangles) left out of the rollout (parameter keep_handles keeps them)"
         );
         assert!(
             said(Warning::Handles {
@@ -663,7 +779,7 @@ mod tests {
                 taking: Units::Mm
             }),
             "the format says metres, but the model would be 273 m tall: taking millimetres \
-             (set --units)"
+             (set parameter units)"
         );
         assert_eq!(
             said(Warning::NoPlausibleUnits {
@@ -673,7 +789,7 @@ mod tests {
                 height_mm: 4.4e5
             }),
             "no unit makes the model 10 mm to 2 m tall: taking centimetres, which makes it \
-             440000 mm (set --units mm, cm or m)"
+             440000 mm (set parameter units to mm, cm or m)"
         );
         assert_eq!(
             said(Warning::LargestObject {
@@ -682,8 +798,21 @@ mod tests {
                 share: 0.8
             }),
             "3 objects in the file: unrolling the largest, \"big\" (80 % of the area); \
-             --object NAME picks another, --list-objects lists them"
+             parameter object picks another"
         );
+        // A front end words the hint its own way, after the same finding.
+        let handles = Warning::Handles {
+            parts: 1,
+            flagged: 20,
+            triangles: 300,
+        };
+        assert_eq!(handles.hint(), Some(Hint::KeepHandles));
+        assert_eq!(
+            handles.worded(|h| format!(" [{}]", h.field())).to_string(),
+            "1 part standing off the surface of revolution (handles, spouts; 20 of 300 \
+             triangles) left out of the rollout [keep_handles]"
+        );
+        assert_eq!(Warning::Isotropic.hint(), None);
         assert_eq!(
             said(Warning::BakeResolutionCapped {
                 dpi: 212.4,
@@ -691,6 +820,20 @@ mod tests {
             }),
             "baking at 212 dpi instead, to stay under 64 megapixels"
         );
+        // The library's words name no option of the command line.
+        let every_hint = [
+            Hint::OtherObject,
+            Hint::OtherObjects,
+            Hint::SetUnits,
+            Hint::SetUnitsTo,
+            Hint::UnitsGuessed,
+            Hint::KeepHandles,
+        ];
+        for h in every_hint {
+            let said = h.to_string();
+            assert!(!said.contains("--"), "{said}");
+            assert!(said.contains(h.field().name()), "{said}");
+        }
         // The report keeps each as its message.
         assert_eq!(
             serde_json::to_string(&[Warning::NoPositions]).unwrap(),

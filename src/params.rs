@@ -647,12 +647,39 @@ pub struct ResolvedUnits {
     pub units: Units,
     /// Where it came from: asked for, the format's own, or guessed from the height.
     pub source: UnitsSource,
-    /// When the unit was guessed (and no `warning` says so), one line saying so (for
-    /// stderr), e.g. "units: metres, guessed from the height 0.44 (use --units to set them)".
-    pub guess: Option<String>,
+    /// When the unit was guessed (and no `warning` says so), the line saying so (for stderr).
+    pub guess: Option<UnitsGuess>,
     /// A warning when the guess is doubtful: the format's unit was not believed, or no unit
     /// makes the height a pot's.
     pub warning: Option<crate::Warning>,
+}
+
+/// A unit guessed from the model's height, as one line: "units: metres, guessed from the
+/// height 0.44", then its hint ([`crate::error::Hint::UnitsGuessed`]), in the library's words
+/// by [`Display`](std::fmt::Display) or a front end's by [`UnitsGuess::worded`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitsGuess {
+    /// The unit guessed.
+    pub units: Units,
+    /// The model's height, model units.
+    pub height: f64,
+}
+
+impl UnitsGuess {
+    /// The line without its hint.
+    pub(crate) fn finding(&self) -> String {
+        format!(
+            "units: {}, guessed from the height {}",
+            units_name(self.units),
+            sig3(self.height)
+        )
+    }
+}
+
+impl std::fmt::Display for UnitsGuess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.worded(|h| h.to_string()))
+    }
 }
 
 /// [`Params::objects`] as the report writes it: null, one name, or a list.
@@ -772,13 +799,7 @@ pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -
         });
     }
     // A warning says which unit was taken: the line would repeat it.
-    let guess = warning.is_none().then(|| {
-        format!(
-            "units: {}, guessed from the height {} (use --units to set them)",
-            units_name(units),
-            sig3(height)
-        )
-    });
+    let guess = warning.is_none().then_some(UnitsGuess { units, height });
     ResolvedUnits {
         units,
         source: UnitsSource::Guessed,
@@ -901,7 +922,7 @@ mod tests {
         // glTF's metres not believed: 107 m → the guess, millimetres, with a warning.
         let r = resolve_units(None, Some(Units::M), 107.0);
         assert_eq!((r.units, r.source), (Units::Mm, UnitsSource::Guessed));
-        assert!(r.warning.unwrap().to_string().contains("--units"));
+        assert!(r.warning.unwrap().to_string().contains("parameter units"));
         // Unitless: mm from 10 to 2000, else metres from 0.01 to 2, else cm (2 to 10).
         let guessed = |h: f64| {
             let r = resolve_units(None, None, h);
@@ -909,10 +930,11 @@ mod tests {
             // Said once: in the guess's line, or in the warning when doubtful.
             let said = r
                 .guess
-                .clone()
+                .as_ref()
+                .map(ToString::to_string)
                 .or(r.warning.as_ref().map(ToString::to_string))
                 .unwrap_or_default();
-            assert!(said.contains("--units"), "{h}");
+            assert!(said.contains("parameter units"), "{h}");
             assert!(said.contains(units_name(r.units)), "{h}: {said}");
             assert_eq!(r.guess.is_some(), r.warning.is_none(), "{h}");
             (r.units, r.warning.is_none())
@@ -935,8 +957,8 @@ mod tests {
         assert_eq!(guessed(0.001), (Units::M, false));
         assert_eq!(guessed(5000.0), (Units::Mm, false));
         assert_eq!(
-            resolve_units(None, None, 0.44).guess.unwrap(),
-            "units: metres, guessed from the height 0.44 (use --units to set them)"
+            resolve_units(None, None, 0.44).guess.unwrap().to_string(),
+            "units: metres, guessed from the height 0.44 (parameter units sets them)"
         );
         assert_eq!(resolve_units(Some(Units::M), None, 180.0).units, Units::M);
     }

@@ -404,6 +404,13 @@ fn object_may_be_repeated_or_all() {
     assert_eq!(used, ["vase part 1", "vase part 3"]);
     let tris: u64 = [0usize, 2].iter().map(|&k| objects[k].1.len() as u64).sum();
     assert_eq!(r["triangles"].as_u64().unwrap(), tris);
+    // The report says why the others are left out, naming the parameter, not the option
+    // (it said "not asked for (--object)" while the library named the command line's options).
+    let left = r["objects"]["left_out"].as_array().unwrap();
+    assert!(!left.is_empty());
+    for l in left {
+        assert_eq!(l["reason"], "not asked for (parameter object)", "{l}");
+    }
     // `all`: every object.
     let (r, _, _) = unroll(&model, &["--object", "all"]);
     assert_eq!(

@@ -21,6 +21,27 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
     .expect("prepare")
 }
 
+#[test]
+fn a_flip_turns_the_axis_and_the_report_notes_it() {
+    let (mesh, _) = synth::sample(SampleKind::Vase);
+    let plain = prepared(mesh.clone(), &Params::default());
+    let flip = Params {
+        flip: true,
+        ..Params::default()
+    };
+    let turned = prepared(mesh, &flip);
+    let (a, b) = (plain.axis.direction, turned.axis.direction);
+    assert!(a.dot(b) < -0.999, "{a} {b}");
+    // The axis's notes (the report's `axis.notes`) name the parameter, not the option: the
+    // note read "flipped on request (--flip)" while the library named the command line's
+    // options.
+    assert!(!plain.axis.notes.iter().any(|n| n.contains("flip")));
+    assert_eq!(
+        turned.axis.notes.last().map(String::as_str),
+        Some("flipped on request (parameter flip)")
+    );
+}
+
 /// An "F" 0.6 rad wide and 40 mm tall, in dark ink on light clay: `x` runs left to right
 /// across it as the viewer sees it (stem at x ≈ −0.24, arms reaching right), `h` up.
 fn f_glyph(x: f64, h: f64) -> [u8; 3] {

@@ -1,9 +1,10 @@
 //! The command line: `potroll unroll`, `potroll curve`, `potroll sample`, `potroll tui`
 //! (and `potroll MODEL`, short for `potroll tui MODEL`).
 
+use crate::app::flags::{OPTIONS, flag, hint_words};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use potroll::io::output::atomic::write_all_atomic;
-use potroll::io::output::export::export;
+use potroll::io::output::export::export_worded;
 use potroll::io::output::obj_out::{mtl, textured_obj};
 use potroll::io::{
     list_objects, load_model_objects_within, object_roles, preflight, select_objects,
@@ -409,51 +410,6 @@ impl From<Error> for Failure {
     }
 }
 
-/// The option of each parameter that has one, by its clap id (the field of
-/// [`PipelineOpts`]); the flag is the id with dashes. `disabled_cuts`, `kept_cuts` (set in the
-/// TUI) and `tolerance_mm` have none.
-const OPTIONS: &[(Field, &str)] = &[
-    (Field::Flip, "flip"),
-    (Field::ViewPx, "view_px"),
-    (Field::Threshold, "threshold"),
-    (Field::Segment, "segment"),
-    (Field::MinBandPct, "min_band"),
-    (Field::MaxStretch, "max_stretch"),
-    (Field::SmoothPct, "smooth"),
-    (Field::Side, "side"),
-    (Field::Fit, "fit"),
-    (Field::Model, "model"),
-    (Field::SeamDeg, "seam_deg"),
-    (Field::Plain, "plain"),
-    (Field::AutoMerge, "no_auto_merge"),
-    (Field::Merges, "merge"),
-    (Field::GapMm, "gap"),
-    (Field::Units, "units"),
-    (Field::Scale, "scale"),
-    (Field::Dpi, "dpi"),
-    (Field::PreviewPx, "preview_px"),
-    (Field::Object, "object"),
-    (Field::KeepHandles, "keep_handles"),
-    (Field::MaxTiltDeg, "max_tilt"),
-    (Field::Sheet, "sheet"),
-    (Field::Paper, "paper"),
-    (Field::Pdf, "pdf"),
-    (Field::Date, "date"),
-    (Field::Linework, "no_linework"),
-    (Field::InkThreshold, "ink_threshold"),
-    (Field::LineTolMm, "line_tol"),
-    (Field::DistortionMap, "distortion"),
-    (Field::Annotate, "annotate"),
-];
-
-/// The command-line name of `field`: its flag (`--min-band`), else the field's own name.
-pub fn flag(field: Field) -> String {
-    OPTIONS.iter().find(|(f, _)| *f == field).map_or_else(
-        || field.name().to_string(),
-        |(_, id)| format!("--{}", id.replace('_', "-")),
-    )
-}
-
 /// The one-line message of `e` on the command line: the library's, with the option a
 /// parameter error or a limit comes from named by its flag.
 pub fn describe(e: &Error) -> String {
@@ -755,7 +711,7 @@ pub fn unroll_cmd(
     // The note travels with the load warnings: printed here, kept in the report.
     loaded.warnings.extend(note);
     for w in &loaded.warnings {
-        say(&format!("warning: {w}"));
+        say(&format!("warning: {}", w.worded(hint_words)));
     }
     say(&format!(
         "{} triangles; estimating the axis, rendering 4 side views at {} px",
@@ -766,10 +722,10 @@ pub fn unroll_cmd(
     let mut prep = prepare(model, loaded, params)?;
     prep.timings.0.splice(0..0, load_timing.0);
     if let Some(guess) = &prep.units_guess {
-        say(guess);
+        say(&guess.worded(hint_words).to_string());
     }
     for w in prep.warnings.iter().skip(n_load_warnings) {
-        say(&format!("warning: {w}"));
+        say(&format!("warning: {}", w.worded(hint_words)));
     }
     let mut timings = Timings::default();
     let seg = timings.time("segment", || segment(&prep, params))?;
@@ -791,9 +747,11 @@ pub fn unroll_cmd(
             params.max_tilt_deg
         ));
     }
-    let (outputs, warnings) = export(&prep, &seg, &unrolled, params, dir, &name, timings)?;
+    let (outputs, warnings) = export_worded(
+        &prep, &seg, &unrolled, params, dir, &name, timings, hint_words,
+    )?;
     for w in &warnings {
-        say(&format!("warning: {w}"));
+        say(&format!("warning: {}", w.worded(hint_words)));
     }
     for p in outputs.all() {
         say(&format!("wrote {}", p.display()));

@@ -5,5 +5,6 @@
 pub mod bench;
 pub mod cli;
 pub mod collection;
+pub mod flags;
 pub mod session;
 pub mod tui;

@@ -31,8 +31,8 @@ pub struct Prepared {
     pub objects: crate::io::ObjectsUsed,
     /// The mesh in input coordinates.
     pub mesh: Mesh,
-    /// The axis, pointing to the mouth (after `--flip`), origin at the foot. Its `residual`
-    /// is the body's (see [`Prepared::body`]): handles left out do not count.
+    /// The axis, pointing to the mouth (turned by `params.flip`), origin at the foot. Its
+    /// `residual` is the body's (see [`Prepared::body`]): handles left out do not count.
     pub axis: AxisEstimate,
     /// The frame of the axis with the seam at the input's +z (the paper's vertical cut).
     pub frame: Frame,
@@ -53,7 +53,7 @@ pub struct Prepared {
     /// Where `units` came from.
     pub units_source: UnitsSource,
     /// When `units` was guessed, the line that says so (printed on stderr, not a warning).
-    pub units_guess: Option<String>,
+    pub units_guess: Option<crate::params::UnitsGuess>,
     /// The side whose wall is `wall` (`params.side` when prepared).
     pub side: Side,
     /// The wall selected for `side` (local coordinates, caps left out).
@@ -359,12 +359,15 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     })
 }
 
-/// The axis turned upside down (`--flip`).
+/// The axis turned upside down ([`Params::flip`]).
 fn flipped(mut axis: AxisEstimate) -> AxisEstimate {
     axis.direction = -axis.direction;
-    axis.notes.push("flipped on request (--flip)".into());
+    axis.notes.push(FLIPPED_NOTE.into());
     axis
 }
+
+/// The axis's note when [`Params::flip`] turned it.
+pub const FLIPPED_NOTE: &str = "flipped on request (parameter flip)";
 
 /// The same axis with its origin moved along it to the mesh's lowest point.
 fn foot_origin(mesh: &Mesh, mut axis: AxisEstimate) -> AxisEstimate {

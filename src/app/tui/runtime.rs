@@ -7,6 +7,7 @@
 //! panic on another thread is caught there and shown on the message line; only a panic on
 //! the UI thread ends the TUI (after restoring the terminal).
 
+use crate::app::flags::hint_words;
 use crate::app::session::{self, Session};
 use crate::app::tui::app::{Action, App, Effect, update};
 use crate::app::tui::graphics::{
@@ -20,7 +21,7 @@ use crate::app::tui::theme::{Theme, no_color_env};
 use crate::app::tui::view;
 use crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 use crossterm::{cursor, execute, terminal};
-use potroll::io::output::export::{Outputs, export};
+use potroll::io::output::export::{Outputs, export_worded};
 use potroll::io::{Loaded, load_model_objects, select_objects};
 use potroll::pipeline::{Prepared, Timings, prepare};
 use potroll::{Error, Result};
@@ -422,7 +423,8 @@ fn event_loop(
                         Ok((outputs, warnings)) => {
                             a.exported_to(&outputs);
                             for w in warnings {
-                                a.message.push_str(&format!(" · warning: {w}"));
+                                a.message
+                                    .push_str(&format!(" · warning: {}", w.worded(hint_words)));
                             }
                         }
                         Err(e) => a.message = format!("error: export failed: {e}"),
@@ -454,9 +456,13 @@ fn first_message(
     }
     parts.extend(graphics_warning.map(str::to_string));
     // A unit guessed from the height (OBJ, PLY): said once, as the command line says it.
-    parts.extend(prep.units_guess.clone());
+    parts.extend(
+        prep.units_guess
+            .as_ref()
+            .map(|g| g.worded(hint_words).to_string()),
+    );
     for w in &prep.warnings {
-        parts.push(format!("warning: {w}"));
+        parts.push(format!("warning: {}", w.worded(hint_words)));
     }
     if parts.is_empty() {
         parts.push("ready: ↑↓ select, +/- move ε, e export, ? help".into());
@@ -537,7 +543,7 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
                     std::fs::create_dir_all(&dir)
                         .map_err(|e| Error::io(&dir, e))
                         .and_then(|()| {
-                            export(
+                            export_worded(
                                 &prep,
                                 &seg,
                                 &unrolled,
@@ -545,6 +551,7 @@ fn run_effect(effect: Effect, app: &mut App, ctx: Ctx) -> bool {
                                 &dir,
                                 &name,
                                 Timings::default(),
+                                hint_words,
                             )
                         })
                         .and_then(|done| {

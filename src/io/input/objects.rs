@@ -128,6 +128,10 @@ pub struct LeftOut {
     pub reason: String,
 }
 
+/// Why an object was left out when the objects asked for ([`crate::params::Params::objects`])
+/// are not one vessel of the file.
+pub const NOT_ASKED_FOR: &str = "not asked for (parameter object)";
+
 /// The word `--object` takes for every object of the file (unless an object has that name).
 pub const ALL: &str = "all";
 
@@ -222,7 +226,7 @@ pub fn select_objects(
             if !keep[i] {
                 *r = Some(match vessel {
                     Some((asm, v)) => asm.role(v, i).reason().to_string(),
-                    None => "not asked for (--object)".into(),
+                    None => NOT_ASKED_FOR.into(),
                 });
             }
         }
@@ -502,7 +506,7 @@ mod tests {
             ),
             "{note}"
         );
-        assert!(note.contains("--object NAME") && note.contains("--list-objects"));
+        assert!(note.ends_with("; parameter object picks another"), "{note}");
     }
 
     #[test]

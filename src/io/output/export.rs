@@ -11,6 +11,7 @@ use crate::drawing::sheet::{
     paper_size,
 };
 use crate::drawing::{Drawing, format_number};
+use crate::error::HintWords;
 use crate::io::output::atomic::{commit, stage};
 use crate::io::output::obj_out::unrolled_obj_parts;
 use crate::io::output::pdf::svg_to_pdf;
@@ -85,7 +86,8 @@ impl Outputs {
 
 /// Bakes, draws and writes the four outputs for `name` into `dir`; `timings` holds the
 /// segmentation and unroll timings of this run (added to the report). Returns the paths and
-/// any warnings raised on the way.
+/// any warnings raised on the way. The report words the warnings' hints in the library's
+/// words ([`export_worded`] takes a front end's).
 pub fn export(
     prep: &Prepared,
     seg: &Segmentation,
@@ -93,7 +95,24 @@ pub fn export(
     params: &Params,
     dir: &Path,
     name: &str,
+    timings: Timings,
+) -> Result<(Outputs, Vec<Warning>)> {
+    let words: HintWords = |h| h.to_string();
+    export_worded(prep, seg, unrolled, params, dir, name, timings, words)
+}
+
+/// [`export`], with the report's warnings worded by `words` (the front end's names for the
+/// parameters their hints name, as it prints the warnings).
+#[allow(clippy::too_many_arguments)]
+pub fn export_worded(
+    prep: &Prepared,
+    seg: &Segmentation,
+    unrolled: &Unrolled,
+    params: &Params,
+    dir: &Path,
+    name: &str,
     mut timings: Timings,
+    words: HintWords,
 ) -> Result<(Outputs, Vec<Warning>)> {
     if !dir.is_dir() {
         return Err(Error::Output {
@@ -244,11 +263,19 @@ pub fn export(
         // itself).
         let rest = sheet_side.and_then(|(drawing, diameters, svg, png_writer, pdf)| {
             let sheet = (&drawing, diameters);
-            let json = report_json(prep, seg, unrolled, params, &warnings, sheet, &timings)
-                .map_err(|message| Error::Output {
-                    path: out_ref.json.clone(),
-                    message,
-                });
+            let json = report_json(
+                prep,
+                seg,
+                unrolled,
+                params,
+                (&warnings, words),
+                sheet,
+                &timings,
+            )
+            .map_err(|message| Error::Output {
+                path: out_ref.json.clone(),
+                message,
+            });
             let json_staged = json.and_then(|json| stage(&out_ref.json, &[json.as_bytes()]));
             let png_staged = joined(png_writer);
             Ok((svg, png_staged?, json_staged?, pdf))
@@ -322,7 +349,7 @@ fn report_json(
     seg: &Segmentation,
     unrolled: &Unrolled,
     params: &Params,
-    warnings: &[Warning],
+    (warnings, words): (&[Warning], HintWords),
     (drawing, diameters): (&Drawing, Diameters),
     timings: &Timings,
 ) -> std::result::Result<String, String> {
@@ -335,7 +362,12 @@ fn report_json(
         diameters,
         timings,
     );
-    rep.warnings = prep.warnings.iter().chain(warnings).cloned().collect();
+    rep.warnings = prep
+        .warnings
+        .iter()
+        .chain(warnings)
+        .map(|w| w.worded(words).to_string())
+        .collect();
     serde_json::to_string_pretty(&rep).map_err(|e| e.to_string())
 }
 

@@ -72,8 +72,9 @@ pub struct Report {
     pub layout: LayoutReport,
     /// How far the rollout stretches the surface.
     pub distortion: DistortionReport,
-    /// The load's and the run's warnings, each as its message.
-    pub warnings: Vec<crate::Warning>,
+    /// The load's and the run's warnings, each as its message (in the words of the front end
+    /// that exported, see [`crate::Warning::worded`]).
+    pub warnings: Vec<String>,
     /// Milliseconds per stage, in the order they ran.
     pub timings_ms: serde_json::Map<String, serde_json::Value>,
 }
@@ -301,7 +302,7 @@ pub fn build(
             whole: unrolled.distortion,
             fragments: unrolled.fragments.iter().map(|f| f.distortion).collect(),
         },
-        warnings: prep.warnings.clone(),
+        warnings: prep.warnings.iter().map(ToString::to_string).collect(),
         timings_ms,
     }
 }

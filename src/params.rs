@@ -603,6 +603,93 @@ impl Params {
     }
 }
 
+/// The stage of the pipeline a parameter feeds first: changing it re-runs that stage and every
+/// one after it, and none before. The front ends decide what to recompute by it (the TUI
+/// re-prepares the model off its UI thread for [`Stage::Prepare`], re-cuts at once for
+/// [`Stage::Cut`], and only redraws its preview for [`Stage::Sheet`]).
+///
+/// [`Params`] stays one flat struct (its fields are the session file's and the report's keys,
+/// in their order); the stage of each field is [`Field::stage`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// Loading and preparing the model ([`crate::io::select_objects`],
+    /// [`crate::pipeline::prepare`]): the objects, the unit, the axis, the side views, the
+    /// gradient curve and the walls.
+    Prepare,
+    /// Cutting and developing ([`crate::pipeline::segment`],
+    /// [`crate::pipeline::unroll_all`]): the cuts, the frustums, the rollout and its layout.
+    Cut,
+    /// Drawing the sheet and writing the outputs ([`crate::io::output::export::export`]):
+    /// the bake, the line art, the paper and the files.
+    Sheet,
+}
+
+impl Field {
+    /// The stage this parameter feeds first ([`Stage`]).
+    pub fn stage(self) -> Stage {
+        use Field as F;
+        match self {
+            F::Object | F::Units | F::Flip | F::ViewPx | F::Side | F::KeepHandles | F::SmoothPct => {
+                Stage::Prepare
+            }
+            F::Threshold
+            | F::Segment
+            | F::MinBandPct
+            | F::MaxStretch
+            | F::MaxLinf
+            | F::MinFriezeMm
+            | F::Plain
+            | F::AutoMerge
+            | F::Merges
+            | F::DisabledCuts
+            | F::KeptCuts
+            | F::Fit
+            | F::Model
+            | F::MaxTiltDeg
+            | F::SeamDeg
+            // The rollout's layout, in mm on the drawing.
+            | F::GapMm
+            | F::ToleranceMm
+            | F::Scale => Stage::Cut,
+            F::Dpi
+            | F::PreviewPx
+            | F::Sheet
+            | F::Paper
+            | F::Pdf
+            | F::Date
+            | F::Linework
+            | F::InkThreshold
+            | F::LineTolMm
+            | F::DistortionMap
+            | F::Annotate => Stage::Sheet,
+        }
+    }
+}
+
+impl Params {
+    /// The fields of `stage` ([`Field::stage`]), in the order of [`Params`].
+    pub fn fields_of(stage: Stage) -> impl Iterator<Item = Field> {
+        Field::ALL.into_iter().filter(move |f| f.stage() == stage)
+    }
+
+    /// Does `field` differ between `self` and `other`?
+    pub fn differs(&self, other: &Params, field: Field) -> bool {
+        let mut changed = self.clone();
+        changed.set_from(other, field);
+        changed != *self
+    }
+
+    /// The earliest stage that going from `before` to `self` re-runs: `None` when no
+    /// parameter differs.
+    pub fn reruns_from(&self, before: &Params) -> Option<Stage> {
+        Field::ALL
+            .into_iter()
+            .filter(|&f| self.differs(before, f))
+            .map(Field::stage)
+            .min()
+    }
+}
+
 /// A cut listed in [`Params::disabled_cuts`] or [`Params::kept_cuts`] matches a raw cut this
 /// close to it, as a fraction of the pot's height (cuts move a little as ε changes).
 pub const CUT_MATCH_FRAC: f64 = 0.005;

@@ -3,7 +3,10 @@
 use glam::{DVec2, DVec3};
 use potroll::io::Loaded;
 use potroll::mesh::synth::{self, Band, PotSpec, SampleKind, revolve};
-use potroll::params::{Params, SurfaceModel};
+use potroll::params::{
+    DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, Stage,
+    SurfaceModel, Units,
+};
 use potroll::pipeline::{Prepared, bake_all, prepare, segment, unroll_all};
 
 fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
@@ -19,6 +22,97 @@ fn prepared(mesh: potroll::mesh::Mesh, params: &Params) -> Prepared {
         params,
     )
     .expect("prepare")
+}
+
+/// Every parameter set to a valid value other than its default.
+fn all_changed() -> Params {
+    Params {
+        flip: true,
+        view_px: 512,
+        threshold: Some(0.3),
+        segment: SegmentMode::Paper,
+        min_band_pct: 4.0,
+        max_stretch: 1.02,
+        max_linf: 2.0,
+        min_frieze_mm: 8.0,
+        smooth_pct: 3.0,
+        side: Side::Inner,
+        fit: FitKind::Ends,
+        model: SurfaceModel::Cylinder,
+        seam_deg: 90.0,
+        plain: Some(0.05),
+        auto_merge: false,
+        merges: vec![(0, 1)],
+        disabled_cuts: vec![90.0],
+        kept_cuts: vec![60.0],
+        gap_mm: 12.0,
+        units: Some(Units::Cm),
+        scale: 2.0,
+        dpi: Some(100.0),
+        preview_px: 600,
+        tolerance_mm: 0.2,
+        objects: vec!["all".into()],
+        keep_handles: true,
+        max_tilt_deg: 60.0,
+        sheet: Orientation::Portrait,
+        paper: Paper::A4,
+        pdf: true,
+        date: Some("2026-01-01".into()),
+        linework: false,
+        ink_threshold: Some(0.4),
+        line_tol_mm: 0.3,
+        distortion_map: Some(DistortionMap::L2),
+        annotate: true,
+    }
+}
+
+/// The stage of each parameter ([`Field::stage`]) is the first that reads it: a parameter of a
+/// later stage changes nothing that `prepare` makes, and one of the sheet nothing that
+/// `segment` and `unroll_all` make (the TUI re-prepares, re-cuts or only redraws by it).
+#[test]
+fn each_parameter_reruns_its_stage_and_nothing_before() {
+    let (mesh, _) = synth::sample(SampleKind::Vase);
+    let base = Params::default();
+    let other = all_changed();
+    assert!(other.validate().is_ok());
+    for f in Field::ALL {
+        assert!(base.differs(&other, f), "{f} is not changed by all_changed");
+    }
+    let prep = prepared(mesh.clone(), &base);
+    let seg = segment(&prep, &base).unwrap();
+    let unrolled = unroll_all(&prep, &seg, &base);
+    let one = |f: Field| {
+        let mut p = base.clone();
+        p.set_from(&other, f);
+        assert_eq!(p.reruns_from(&base), Some(f.stage()), "{f}");
+        p
+    };
+    for f in Field::ALL
+        .into_iter()
+        .filter(|f| f.stage() > Stage::Prepare)
+    {
+        let p = one(f);
+        let again = prepared(mesh.clone(), &p);
+        assert_eq!(again.curve.values, prep.curve.values, "{f}");
+        assert_eq!(again.axis.direction, prep.axis.direction, "{f}");
+        assert_eq!(again.wall.triangles, prep.wall.triangles, "{f}");
+    }
+    let cut = |p: &Params| {
+        let seg = segment(&prep, p).unwrap();
+        let u = unroll_all(&prep, &seg, p);
+        (seg.cuts, u.offsets, u.distortion.l2)
+    };
+    let whole = (
+        seg.cuts.clone(),
+        unrolled.offsets.clone(),
+        unrolled.distortion.l2,
+    );
+    for f in Params::fields_of(Stage::Sheet) {
+        assert_eq!(cut(&one(f)), whole, "{f}");
+    }
+    // The comparison sees a parameter of the cut: the gap moves the fragments.
+    assert_ne!(cut(&one(Field::GapMm)).1, whole.1);
+    assert_eq!(base.reruns_from(&base), None);
 }
 
 #[test]
@@ -274,7 +368,7 @@ fn the_inner_wall_unrolls_on_its_own_and_reads_as_seen_from_inside() {
     let inner_area = inner.area();
     let pot = potroll::mesh::Mesh::join(&[&outer, &inner]);
     let params = Params {
-        side: potroll::params::Side::Inner,
+        side: Side::Inner,
         model: SurfaceModel::Cylinder,
         ..Params::default()
     };
@@ -326,7 +420,7 @@ fn the_wall_data_cached_by_prepare_change_no_bit_of_the_rollout() {
     // fidelity fit the vase too well for any to): the cached tilt terms are exercised.
     let tilted = Params {
         max_tilt_deg: 45.0,
-        segment: potroll::params::SegmentMode::Paper,
+        segment: SegmentMode::Paper,
         ..params.clone()
     };
     for (name, p) in [

@@ -52,7 +52,9 @@
 //!   session), only a new preview generation.
 
 use crate::app::tui::graphics::{GraphicsMode, next_mode};
-use potroll::params::{CUT_MATCH_FRAC, Params, SegmentMode, SurfaceModel, Units, cut_listed};
+use potroll::params::{
+    CUT_MATCH_FRAC, Params, SegmentMode, Stage, SurfaceModel, Units, cut_listed,
+};
 use potroll::pipeline::{Prepared, SegmentInfo, Segmentation, Unrolled};
 use potroll::segment::merge::eq6_neighbour;
 use potroll::segment::threshold::auto_threshold;
@@ -172,9 +174,10 @@ pub struct App {
     /// Why only half blocks are offered, when detection says (shown when `g` has nothing to
     /// cycle to).
     pub graphics_note: Option<String>,
-    /// The `flip` that `prep` was prepared with. While it differs from `params.flip` a
-    /// re-prepare is pending ([`App::reprepare_pending`]) and `seg` shows the old orientation.
-    pub prep_flip: bool,
+    /// The parameters `prep` was prepared with. While one of their [`Stage::Prepare`] fields
+    /// differs from `params` (in the TUI only `flip` can) a re-prepare is pending
+    /// ([`App::reprepare_pending`]) and `seg` shows the old orientation.
+    pub prep_params: Params,
     /// Height (in the new orientation) whose segment is selected once the re-prepared model
     /// arrives.
     pub focus_after_prepare: Option<f64>,
@@ -184,7 +187,7 @@ pub struct App {
 
 impl App {
     /// A fresh state for `prep` with `params` (e.g. restored from the session file); `prep`
-    /// must have been prepared with `params.flip`.
+    /// must have been prepared with `params`.
     pub fn new(
         model_path: PathBuf,
         session_path: PathBuf,
@@ -194,7 +197,7 @@ impl App {
     ) -> potroll::Result<App> {
         let seg = potroll::pipeline::segment(&prep, &params)?;
         let unrolled = potroll::pipeline::unroll_all_with(&prep, &seg, &params, false);
-        let prep_flip = params.flip;
+        let prep_params = params.clone();
         // Nothing to lose yet: the state as opened counts as exported.
         let opened = Some(params.clone());
         let dimensions = dimensions(&prep, &params);
@@ -222,7 +225,7 @@ impl App {
             graphics_modes: vec![GraphicsMode::Blocks],
             cell_px: crate::app::tui::graphics::FALLBACK_CELL_PX,
             graphics_note: None,
-            prep_flip,
+            prep_params,
             focus_after_prepare: None,
             dimensions,
         })
@@ -258,7 +261,7 @@ impl App {
     /// Is a re-prepare (after a flip) still awaited? Then `seg` and `unrolled` show the old
     /// orientation, and edits other than undo, redo and flip wait.
     pub fn reprepare_pending(&self) -> bool {
-        self.prep_flip != self.params.flip
+        Params::fields_of(Stage::Prepare).any(|f| self.params.differs(&self.prep_params, f))
     }
 
     /// Installs a re-prepared model (after [`Effect::Reprepare`]) and recomputes. A model of
@@ -266,18 +269,22 @@ impl App {
     /// the effects to run next (the preview of the new state, when shown).
     pub fn prepared(&mut self, prep: Arc<Prepared>) -> Vec<Effect> {
         let reversed = prep.axis.direction.dot(self.prep.axis.direction) < 0.0;
-        let its_flip = self.prep_flip != reversed;
+        let its_flip = self.prep_params.flip != reversed;
         if its_flip != self.params.flip {
             return Vec::new();
         }
         let old = std::mem::replace(&mut self.prep, prep);
-        let old_flip = std::mem::replace(&mut self.prep_flip, its_flip);
+        let its_params = Params {
+            flip: its_flip,
+            ..self.prep_params.clone()
+        };
+        let old_params = std::mem::replace(&mut self.prep_params, its_params);
         if self.busy.as_deref() == Some(REPREPARE_BUSY) {
             self.busy = None;
         }
         if let Err(e) = self.recompute() {
             self.prep = old;
-            self.prep_flip = old_flip;
+            self.prep_params = old_params;
             self.message = format!("the flipped model cannot be segmented: {e}");
             return Vec::new();
         }

@@ -39,27 +39,19 @@
 //! # }
 //! ```
 #![forbid(unsafe_code)]
-// The façade (this root, `pipeline`, `params`, `error` and `io`) documents every public item;
-// the stage modules document their items where a reader needs it, not yet each field.
+// Every public item is documented, the stage modules' too.
 #![warn(missing_docs)]
 
-#[allow(missing_docs)]
 pub mod analysis;
-#[allow(missing_docs)]
 pub mod develop;
-#[allow(missing_docs)]
 pub mod drawing;
 pub mod error;
 pub mod io;
-#[allow(missing_docs)]
 pub mod mesh;
 pub mod params;
 pub mod pipeline;
-#[allow(missing_docs)]
 pub mod raster;
-#[allow(missing_docs)]
 pub mod segment;
-#[allow(missing_docs)]
 pub mod util;
 
 pub use error::{Error, Result, Warning};

@@ -84,6 +84,7 @@ pub struct PartShape {
     pub area: f64,
     /// Bounding box, model coordinates.
     pub lo: DVec3,
+    /// Bounding box, far corner (`lo` is the near one).
     pub hi: DVec3,
     /// Spread across the thinnest principal direction over the spread along the widest.
     pub thinness: f64,
@@ -92,6 +93,7 @@ pub struct PartShape {
     pub aligned: f64,
     /// The smallest share of the area facing one of them (both senses).
     pub least_face: f64,
+    /// What the object is, from these measures.
     pub shape: Shape,
 }
 
@@ -134,7 +136,9 @@ impl Role {
 /// One vessel: the objects of its body and its lids (indices into the object list).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Vessel {
+    /// The objects of its body, the part unrolled.
     pub body: Vec<usize>,
+    /// Its lids: drawn on the profile, left out of the rollout.
     pub lids: Vec<usize>,
     /// The objects it stands on (left out of it).
     pub stands: Vec<usize>,

@@ -43,9 +43,13 @@ use glam::DVec3;
 /// (P−c)·a)`: z is the height `h`, and the azimuth is `φ = atan2(y, x)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
+    /// A point of the axis (the frame's origin `c`), input coordinates.
     pub origin: DVec3,
+    /// The axis `a`, a unit vector pointing to the mouth.
     pub axis: DVec3,
+    /// The seam direction `u`, a unit vector perpendicular to `a` (azimuth 0).
     pub u: DVec3,
+    /// `w = a × u`, completing the right-handed frame (azimuth 90°).
     pub w: DVec3,
 }
 

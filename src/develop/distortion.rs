@@ -169,8 +169,11 @@ pub fn space_areas(space: &[DVec3], triangles: &[[u32; 3]]) -> Vec<f64> {
 /// one entry per triangle.
 #[derive(Clone, Copy, Debug)]
 pub struct KnownAreas<'a> {
+    /// Per triangle, the triangle of the known mesh (or of `through`) it is.
     pub origin: &'a [u32],
+    /// Empty, or a second map: `through[origin[t]]` is the known mesh's triangle.
     pub through: &'a [u32],
+    /// The 3D area of every triangle of the known mesh ([`space_areas`]).
     pub area3: &'a [f64],
 }
 

@@ -85,7 +85,9 @@ pub const FLAT_DIR_TOL: f64 = 1e-12;
 /// (equal r), cones narrowing either way, and flat rings/discs (equal h).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Frustum {
+    /// The generator's bottom end `(h, r)`, model units.
     pub bottom: DVec2,
+    /// The generator's top end `(h, r)`, model units.
     pub top: DVec2,
 }
 

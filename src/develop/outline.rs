@@ -12,14 +12,24 @@ pub enum Outline {
     /// symmetric about the vertical through the apex; the band lies below the apex when
     /// `apex_above` (narrowing upward), above it otherwise.
     Sector {
+        /// The apex of the developed cone, plane coordinates.
         apex: DVec2,
+        /// The inner radius of the sector (model units).
         rho_min: f64,
+        /// The outer radius of the sector (model units).
         rho_max: f64,
+        /// The sector's angle, radians.
         theta: f64,
+        /// The band lies below the apex (the frustum narrows upward).
         apex_above: bool,
     },
     /// Axis-aligned rectangle (a cylinder's development).
-    Rect { min: DVec2, max: DVec2 },
+    Rect {
+        /// The corner of least x and y, plane coordinates.
+        min: DVec2,
+        /// The corner of greatest x and y, plane coordinates.
+        max: DVec2,
+    },
 }
 
 /// Angles within this of 2π count as a full turn (a disc or an annulus).

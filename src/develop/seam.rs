@@ -83,7 +83,9 @@ pub fn split_at_seam_tol(segment: &Mesh, seam_rad: f64, tol: f64) -> SeamSplit {
 /// vertex of the segment.
 #[derive(Clone, Copy, Debug)]
 pub struct KnownAzimuths<'a> {
+    /// Per vertex of the segment, its vertex of the wall (`≥ phi.len()`: none).
     pub sources: &'a [u32],
+    /// The natural azimuth of every wall vertex about the seam, radians.
     pub phi: &'a [f64],
 }
 
@@ -106,8 +108,11 @@ pub fn natural_azimuths(positions: &[DVec3], seam_rad: f64) -> Vec<f64> {
 /// and the split's tolerance is at most `tol`.
 #[derive(Clone, Copy, Debug)]
 pub struct KnownClear<'a> {
+    /// Per triangle of the segment, its triangle of the known mesh (`≥ clear.len()`: none).
     pub origin: &'a [u32],
+    /// Per triangle of the known mesh, left alone by the seam split ([`clear_triangles`]).
     pub clear: &'a [bool],
+    /// The largest split tolerance `clear` holds for, model units.
     pub tol: f64,
 }
 

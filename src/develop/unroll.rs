@@ -20,9 +20,13 @@ const DEVELOP_MIN: usize = 8192;
 /// when not known for that seam).
 #[derive(Clone, Copy, Debug)]
 pub struct KnownTriangles<'a> {
+    /// Per triangle, its triangle of the wall (`u32::MAX`: none).
     pub origin: &'a [u32],
+    /// The 3D area of every wall triangle.
     pub area3: &'a [f64],
+    /// Per wall triangle, left alone by the seam split (empty: not known).
     pub clear: &'a [bool],
+    /// The largest seam-split tolerance `clear` holds for, model units.
     pub clear_tol: f64,
 }
 
@@ -34,12 +38,15 @@ pub struct KnownTriangles<'a> {
 pub struct Fragment {
     /// Index of the segment (bottom = 0).
     pub index: usize,
+    /// The frustum the segment is developed on.
     pub frustum: Frustum,
     /// Local coordinates; vertices on the seam are duplicated.
     pub mesh: Mesh,
     /// Plane position (model units, before layout) of each vertex of `mesh`.
     pub plane: Vec<DVec2>,
+    /// The developed frustum's outline, plane coordinates (before layout).
     pub outline: Outline,
+    /// How far the development stretches the segment's triangles.
     pub distortion: Distortion,
 }
 

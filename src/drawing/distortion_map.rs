@@ -35,7 +35,9 @@ const ANCHORS: [[u8; 3]; 5] = [
 pub struct Patch {
     /// `−MAP_CLASSES..=MAP_CLASSES`, 0 = neutral.
     pub class: i32,
+    /// The class's colour, sRGB.
     pub colour: [u8; 3],
+    /// The triangles, as three corners each.
     pub triangles: Vec<[DVec2; 3]>,
 }
 

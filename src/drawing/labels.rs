@@ -24,7 +24,9 @@ use glam::DVec2;
 /// An axis-aligned box, mm on the sheet.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LabelBox {
+    /// The corner of least x and y.
     pub min: DVec2,
+    /// The corner of greatest x and y.
     pub max: DVec2,
 }
 
@@ -37,6 +39,7 @@ impl LabelBox {
         }
     }
 
+    /// The box's centre.
     pub fn centre(&self) -> DVec2 {
         0.5 * (self.min + self.max)
     }

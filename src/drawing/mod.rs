@@ -40,15 +40,22 @@ use style::{
 /// One command of an outline path, in mm on the sheet (y down).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PathCmd {
+    /// Starts a subpath at a point.
     MoveTo(DVec2),
+    /// A straight line to a point.
     LineTo(DVec2),
     /// SVG elliptical-arc command with equal radii.
     ArcTo {
+        /// The arc's radius, mm.
         radius: f64,
+        /// SVG's large-arc flag: the arc spans more than 180°.
         large_arc: bool,
+        /// SVG's sweep flag: the arc turns clockwise on the sheet (y down).
         sweep: bool,
+        /// The arc's end point.
         to: DVec2,
     },
+    /// Closes the subpath.
     Close,
 }
 
@@ -73,7 +80,9 @@ pub struct DrawnFragment {
     /// The baked decoration as PNG bytes, placed at `image_min` with size `image_size` (mm).
     /// Empty when the baked raster has no pixels.
     pub png: Vec<u8>,
+    /// Top-left corner of the placed image, mm on the sheet.
     pub image_min: DVec2,
+    /// Size of the placed image, mm.
     pub image_size: DVec2,
     /// Where the fragment's number is written: the centre of its ink box (mm), beside the
     /// outline, off the decoration ([`labels`]).
@@ -108,7 +117,9 @@ fn label_size(text: &str) -> DVec2 {
 /// down): `x = origin.x + s·q.x`, `y = origin.y − s·q.y` with `s = mm_per_unit`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Placement {
+    /// Where the plane's origin lands on the sheet, mm.
     pub origin: DVec2,
+    /// mm on the sheet per model unit (`s`).
     pub mm_per_unit: f64,
 }
 
@@ -127,9 +138,11 @@ impl Placement {
 pub struct ScaleBar {
     /// Top-left corner of the bar, mm.
     pub origin: DVec2,
+    /// Length of the bar on the sheet, mm.
     pub length_mm: f64,
     /// Number of alternating black/white divisions.
     pub divisions: u32,
+    /// What the bar's length stands for on the pot, e.g. "5 cm".
     pub label: String,
     /// The drawing's scale, e.g. "1:5", written to the right of the bar.
     pub scale_label: String,
@@ -172,9 +185,13 @@ impl ScaleBar {
 /// The whole sheet.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Drawing {
+    /// Sheet width, mm.
     pub width_mm: f64,
+    /// Sheet height, mm.
     pub height_mm: f64,
+    /// The fragments as drawn, placed on the sheet.
     pub fragments: Vec<DrawnFragment>,
+    /// The scale bar.
     pub scale_bar: ScaleBar,
     /// Free text for the title (file name, scale).
     pub title: String,
@@ -195,6 +212,7 @@ pub struct SheetParams {
     pub scale: f64,
     /// Margin around the content, mm.
     pub margin_mm: f64,
+    /// Free text for the title (file name, scale).
     pub title: String,
 }
 

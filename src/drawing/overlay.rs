@@ -40,6 +40,7 @@ pub struct FragmentOverlay {
 /// and a caption naming the quantity to its right.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Legend {
+    /// The quantity the map shows (area ratio or L2 stretch), named in the caption.
     pub quantity: DistortionMap,
     /// The scale saturates at `range^±1`.
     pub range: f64,

@@ -42,6 +42,7 @@ pub struct DrawnProfile {
     /// The lid in elevation: its outer wall on the left half and on the right half (open
     /// polylines ending on the axis); empty without a lid.
     pub lid_outline: Vec<DVec2>,
+    /// The lid's outer wall on the right half (see `lid_outline`).
     pub lid_silhouette: Vec<DVec2>,
     /// The axis, from below the foot to above the rim (dash-dot).
     pub axis: [DVec2; 2],
@@ -60,7 +61,9 @@ pub struct TitleBlock {
     pub origin: DVec2,
     /// Width of the label column.
     pub label_width: f64,
+    /// Width and height of the block, mm.
     pub size: DVec2,
+    /// The rows, top first: (label, value).
     pub rows: Vec<(String, String)>,
 }
 
@@ -220,8 +223,11 @@ pub struct Arrangement {
     pub size: DVec2,
     /// Top-left corners of the profile, the rollout, the scale bar and the title block.
     pub profile: DVec2,
+    /// Top-left corner of the rollout.
     pub rollout: DVec2,
+    /// Top-left corner of the scale bar.
     pub bar: DVec2,
+    /// Top-left corner of the title block.
     pub title: DVec2,
 }
 
@@ -366,8 +372,11 @@ fn translate_profile(p: &mut DrawnProfile, delta: DVec2) {
 /// What [`compose`] adds to a rollout drawing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SheetLayout {
+    /// Profile beside (landscape) or above (portrait) the rollout.
     pub orientation: Orientation,
+    /// The paper the sheet is drawn for.
     pub paper: Paper,
+    /// Margin around the content, mm.
     pub margin_mm: f64,
     /// Title block rows (label, value).
     pub title_rows: Vec<(String, String)>,

@@ -17,7 +17,9 @@ use std::sync::Arc;
 /// flips `v`). Coordinates outside 0..1 wrap (repeat).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
+    /// Width, px.
     pub width: u32,
+    /// Height, px.
     pub height: u32,
     /// `width * height * 4` bytes, row-major, top row first.
     pub rgba: Vec<u8>,
@@ -350,8 +352,11 @@ static UNIT: [f32; 256] = {
 pub enum Shade<'a> {
     /// Texture × base colour at the interpolated texture coordinates.
     Texture {
+        /// The material's texture.
         texture: &'a Texture,
+        /// The triangle's texture coordinates, one per corner.
         uv: [DVec2; 3],
+        /// The material's base colour, RGBA 0..1 (multiplies the texture).
         base: [f32; 4],
     },
     /// Interpolated vertex colours.
@@ -404,9 +409,11 @@ impl Shade<'_> {
 /// A surface material: a base colour, optionally multiplied by a texture.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
+    /// The material's name in the model file.
     pub name: String,
     /// RGBA in 0..1 (display values, not linearised).
     pub base_color: [f32; 4],
+    /// The texture the base colour multiplies, if any.
     pub texture: Option<Arc<Texture>>,
 }
 
@@ -426,11 +433,13 @@ impl Default for Material {
 /// An indexed triangle mesh with optional texture coordinates, vertex colours and materials.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
+    /// Vertex positions, model units.
     pub positions: Vec<DVec3>,
     /// Empty, or one per vertex (see [`Texture`] for the convention).
     pub uvs: Vec<DVec2>,
     /// Empty, or one RGBA (0..1) per vertex.
     pub colors: Vec<[f32; 4]>,
+    /// Triangles, three indices into `positions` each.
     pub triangles: Vec<[u32; 3]>,
     /// Empty (every triangle uses material 0), or one material index per triangle.
     pub tri_material: Vec<u32>,

@@ -21,6 +21,7 @@ pub struct Pot {
     pub name: &'static str,
     /// Radius at height `h` (mm).
     pub radius: fn(f64) -> f64,
+    /// Height of the pot, mm (the foot at 0).
     pub height: f64,
     /// The painter: colour at `(φ, h)`.
     pub paint: fn(f64, f64) -> [u8; 3],
@@ -32,7 +33,9 @@ pub struct Pot {
 /// How to build a pot's mesh.
 #[derive(Clone, Copy, Debug)]
 pub struct Build {
+    /// Rings of vertices along the height (at least 2).
     pub rings: usize,
+    /// Vertices around each ring (at least 3).
     pub around: usize,
     /// Fraction of the grid spacing by which vertices are moved (0: a regular grid).
     pub jitter: f64,
@@ -40,8 +43,11 @@ pub struct Build {
     pub noise: f64,
     /// Tilt of the axis (radians, about the x axis) and offset of the pot (mm).
     pub tilt: f64,
+    /// Offset of the pot from the origin, mm.
     pub offset: DVec3,
+    /// Seed of the jitter and the noise: the same seed builds the same mesh.
     pub seed: u64,
+    /// Size of the painted texture (width, height), px.
     pub texture: (u32, u32),
 }
 

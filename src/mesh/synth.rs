@@ -206,8 +206,11 @@ impl SampleKind {
 /// gradient — begins and ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Band {
+    /// Height where the band's ink begins, mm.
     pub bottom: f64,
+    /// Height where the band's ink ends, mm.
     pub top: f64,
+    /// What is painted in the band.
     pub motif: Motif,
 }
 

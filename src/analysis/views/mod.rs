@@ -38,9 +38,9 @@ use paint::{Paint, luma_weights};
 use rayon::prelude::*;
 use std::hint::select_unpredictable;
 
-/// Empty pixels kept above and below the pot (and left and right of it), in pixels.
 mod paint;
 
+/// Empty pixels kept above and below the pot (and left and right of it), in pixels.
 pub const MARGIN: u32 = 3;
 
 /// The camera azimuths of the four views, in degrees.
@@ -65,7 +65,9 @@ const NO_TRIANGLE: u32 = u32::MAX;
 pub struct View {
     /// Azimuth of the viewing direction's camera position (0, 90, 180, 270 degrees).
     pub azimuth_deg: f64,
+    /// Image width, px.
     pub width: u32,
+    /// Image height, px (one row per row of the gradient curve).
     pub height: u32,
     /// RGBA8, row 0 at the TOP of the image (highest h). Covered pixels are opaque (alpha 255,
     /// whatever the texture's alpha); uncovered ones are transparent black.
@@ -81,6 +83,7 @@ pub struct View {
 /// The four views plus the mapping from image rows to heights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SideViews {
+    /// The four views, in [`AZIMUTHS_DEG`] order.
     pub views: Vec<View>,
     /// Height `h` (local z) of the centre of image row `height-1` (the bottom row).
     pub h_bottom: f64,
@@ -101,6 +104,7 @@ impl SideViews {
 /// [`crate::analysis::curve`] over the row's interior pixels, and the mapping from rows to heights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SideGradients {
+    /// Per view, one Sobel sum per image row.
     pub views: [Vec<RowGradient>; 4],
     /// Image rows (of every view).
     pub height: usize,

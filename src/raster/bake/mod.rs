@@ -34,8 +34,11 @@ const BAND_ROWS: usize = 16;
 /// A baked fragment raster: RGBA8, row 0 at the top (highest Y), transparent outside.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Baked {
+    /// Width, px.
     pub width: u32,
+    /// Height, px.
     pub height: u32,
+    /// RGBA8 pixels, row by row from the top, `4 · width · height` bytes.
     pub rgba: Vec<u8>,
     /// Plane position (model units, before layout) of the image's top-left corner.
     pub top_left: DVec2,

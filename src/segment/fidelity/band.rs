@@ -56,7 +56,9 @@ use glam::DVec2;
 pub struct Sample {
     /// Wall area the sample stands for (squared model units, ≥ 0).
     pub w: f64,
+    /// Height, model units.
     pub h: f64,
+    /// Radius, model units.
     pub r: f64,
     /// Unit tangent `(dh, dr)` of the profile, up the wall (see the module docs).
     pub tangent: DVec2,
@@ -141,7 +143,9 @@ impl RowSums {
 /// samples (scaled), `None` for a row without area.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RowMean {
+    /// The mean tangent angle of the profile in the row, radians.
     pub psi: f64,
+    /// The mean `(h, r)` of the row's samples, scaled (see [`RowTable::scale`]).
     pub hr: DVec2,
 }
 
@@ -152,6 +156,7 @@ pub struct RowMean {
 pub struct RowTable {
     /// Scaling of the coordinates: `h' = (h − h0)/scale`, `r' = r/scale`.
     pub h0: f64,
+    /// The scale `scale` of the coordinates (model units per scaled unit).
     pub scale: f64,
     /// `prefix[k]` = the sums of rows `0..k` (`rows + 1` entries).
     prefix: Vec<RowSums>,
@@ -173,6 +178,7 @@ pub struct BandFit {
     /// A point `(h, r)` of the generator line (model units; the centroid for the
     /// least-squares line) and its unit direction `(cos β, sin β)`, `cos β ≥ 0`.
     pub centroid: DVec2,
+    /// The generator line's unit direction `(cos β, sin β)`.
     pub direction: DVec2,
     /// Predicted `L2² − 1` of the fragment (second order, see the module docs; ≥ 0).
     pub l2_sq_minus_1: f64,

@@ -33,6 +33,7 @@ pub const FRAGMENT_COST: f64 = 2e-3;
 /// Price of a cut through decoration: `DECORATION_PRICE · (DECORATION_FLOOR + G)`, far above
 /// any fragment's misfit: decoration is cut only where the bound needs it.
 pub const DECORATION_PRICE: f64 = 1.0;
+/// The floor in [`DECORATION_PRICE`]'s price: a cut where the curve is near 0 inside decoration still costs.
 pub const DECORATION_FLOOR: f64 = 0.05;
 
 /// Price of a plain cut at a frieze's edge (falling to 0 at [`Params::min_band_pct`] from it,
@@ -151,6 +152,7 @@ pub struct Choice {
     pub relaxed: Relaxed,
     /// Per band, the solve's prediction and the exact check.
     pub bands: Vec<BandFit>,
+    /// Per band, the exact figures over its triangles ([`BandCheck`]).
     pub checks: Vec<BandCheck>,
     /// Solves run (1 + the check's rounds).
     pub solves: usize,

@@ -110,6 +110,7 @@ pub struct DecorationParams {
     pub edge_margin: f64,
     /// Price of a cut through decoration: `in_decoration · (floor + G)`.
     pub in_decoration: f64,
+    /// The floor of that price, so that a cut where `G` is near 0 still costs.
     pub floor: f64,
     /// Price of a plain cut at a frieze's edge.
     pub near_edge: f64,
@@ -320,6 +321,7 @@ pub struct Solution {
     pub cuts: Vec<usize>,
     /// Each band's fit (`cuts.len() + 1` of them).
     pub bands: Vec<BandFit>,
+    /// The constraints the solution had to drop.
     pub relaxed: Relaxed,
     /// The path's total cost.
     pub cost: f64,

@@ -31,8 +31,11 @@ pub struct TriSample {
 /// end, so that every height has a row.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RowGrid {
+    /// Height of the centre of row 0, model units.
     pub first: f64,
+    /// Height of a row, model units.
     pub step: f64,
+    /// Number of rows.
     pub rows: usize,
 }
 
@@ -274,6 +277,7 @@ pub fn row_table(
 pub struct BandCheck {
     /// L2 and L∞ after the equal-area scaling, over the triangles kept (1 when none).
     pub l2: f64,
+    /// L∞ after the equal-area scaling, over the triangles kept (1 when none).
     pub linf: f64,
     /// Triangles that fold (turned back from the generator, or past the apex) and are not
     /// left out as tilted.

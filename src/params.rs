@@ -603,6 +603,93 @@ impl Params {
     }
 }
 
+/// The stage of the pipeline a parameter feeds first: changing it re-runs that stage and every
+/// one after it, and none before. The front ends decide what to recompute by it (the TUI
+/// re-prepares the model off its UI thread for [`Stage::Prepare`], re-cuts at once for
+/// [`Stage::Cut`], and only redraws its preview for [`Stage::Sheet`]).
+///
+/// [`Params`] stays one flat struct (its fields are the session file's and the report's keys,
+/// in their order); the stage of each field is [`Field::stage`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// Loading and preparing the model ([`crate::io::select_objects`],
+    /// [`crate::pipeline::prepare`]): the objects, the unit, the axis, the side views, the
+    /// gradient curve and the walls.
+    Prepare,
+    /// Cutting and developing ([`crate::pipeline::segment`],
+    /// [`crate::pipeline::unroll_all`]): the cuts, the frustums, the rollout and its layout.
+    Cut,
+    /// Drawing the sheet and writing the outputs ([`crate::io::output::export::export`]):
+    /// the bake, the line art, the paper and the files.
+    Sheet,
+}
+
+impl Field {
+    /// The stage this parameter feeds first ([`Stage`]).
+    pub fn stage(self) -> Stage {
+        use Field as F;
+        match self {
+            F::Object | F::Units | F::Flip | F::ViewPx | F::Side | F::KeepHandles | F::SmoothPct => {
+                Stage::Prepare
+            }
+            F::Threshold
+            | F::Segment
+            | F::MinBandPct
+            | F::MaxStretch
+            | F::MaxLinf
+            | F::MinFriezeMm
+            | F::Plain
+            | F::AutoMerge
+            | F::Merges
+            | F::DisabledCuts
+            | F::KeptCuts
+            | F::Fit
+            | F::Model
+            | F::MaxTiltDeg
+            | F::SeamDeg
+            // The rollout's layout, in mm on the drawing.
+            | F::GapMm
+            | F::ToleranceMm
+            | F::Scale => Stage::Cut,
+            F::Dpi
+            | F::PreviewPx
+            | F::Sheet
+            | F::Paper
+            | F::Pdf
+            | F::Date
+            | F::Linework
+            | F::InkThreshold
+            | F::LineTolMm
+            | F::DistortionMap
+            | F::Annotate => Stage::Sheet,
+        }
+    }
+}
+
+impl Params {
+    /// The fields of `stage` ([`Field::stage`]), in the order of [`Params`].
+    pub fn fields_of(stage: Stage) -> impl Iterator<Item = Field> {
+        Field::ALL.into_iter().filter(move |f| f.stage() == stage)
+    }
+
+    /// Does `field` differ between `self` and `other`?
+    pub fn differs(&self, other: &Params, field: Field) -> bool {
+        let mut changed = self.clone();
+        changed.set_from(other, field);
+        changed != *self
+    }
+
+    /// The earliest stage that going from `before` to `self` re-runs: `None` when no
+    /// parameter differs.
+    pub fn reruns_from(&self, before: &Params) -> Option<Stage> {
+        Field::ALL
+            .into_iter()
+            .filter(|&f| self.differs(before, f))
+            .map(Field::stage)
+            .min()
+    }
+}
+
 /// A cut listed in [`Params::disabled_cuts`] or [`Params::kept_cuts`] matches a raw cut this
 /// close to it, as a fraction of the pot's height (cuts move a little as ε changes).
 pub const CUT_MATCH_FRAC: f64 = 0.005;
@@ -647,12 +734,39 @@ pub struct ResolvedUnits {
     pub units: Units,
     /// Where it came from: asked for, the format's own, or guessed from the height.
     pub source: UnitsSource,
-    /// When the unit was guessed (and no `warning` says so), one line saying so (for
-    /// stderr), e.g. "units: metres, guessed from the height 0.44 (use --units to set them)".
-    pub guess: Option<String>,
+    /// When the unit was guessed (and no `warning` says so), the line saying so (for stderr).
+    pub guess: Option<UnitsGuess>,
     /// A warning when the guess is doubtful: the format's unit was not believed, or no unit
     /// makes the height a pot's.
     pub warning: Option<crate::Warning>,
+}
+
+/// A unit guessed from the model's height, as one line: "units: metres, guessed from the
+/// height 0.44", then its hint ([`crate::error::Hint::UnitsGuessed`]), in the library's words
+/// by [`Display`](std::fmt::Display) or a front end's by [`UnitsGuess::worded`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitsGuess {
+    /// The unit guessed.
+    pub units: Units,
+    /// The model's height, model units.
+    pub height: f64,
+}
+
+impl UnitsGuess {
+    /// The line without its hint.
+    pub(crate) fn finding(&self) -> String {
+        format!(
+            "units: {}, guessed from the height {}",
+            units_name(self.units),
+            sig3(self.height)
+        )
+    }
+}
+
+impl std::fmt::Display for UnitsGuess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.worded(|h| h.to_string()))
+    }
 }
 
 /// [`Params::objects`] as the report writes it: null, one name, or a list.
@@ -772,13 +886,7 @@ pub fn resolve_units(asked: Option<Units>, format: Option<Units>, height: f64) -
         });
     }
     // A warning says which unit was taken: the line would repeat it.
-    let guess = warning.is_none().then(|| {
-        format!(
-            "units: {}, guessed from the height {} (use --units to set them)",
-            units_name(units),
-            sig3(height)
-        )
-    });
+    let guess = warning.is_none().then_some(UnitsGuess { units, height });
     ResolvedUnits {
         units,
         source: UnitsSource::Guessed,
@@ -901,7 +1009,7 @@ mod tests {
         // glTF's metres not believed: 107 m → the guess, millimetres, with a warning.
         let r = resolve_units(None, Some(Units::M), 107.0);
         assert_eq!((r.units, r.source), (Units::Mm, UnitsSource::Guessed));
-        assert!(r.warning.unwrap().to_string().contains("--units"));
+        assert!(r.warning.unwrap().to_string().contains("parameter units"));
         // Unitless: mm from 10 to 2000, else metres from 0.01 to 2, else cm (2 to 10).
         let guessed = |h: f64| {
             let r = resolve_units(None, None, h);
@@ -909,10 +1017,11 @@ mod tests {
             // Said once: in the guess's line, or in the warning when doubtful.
             let said = r
                 .guess
-                .clone()
+                .as_ref()
+                .map(ToString::to_string)
                 .or(r.warning.as_ref().map(ToString::to_string))
                 .unwrap_or_default();
-            assert!(said.contains("--units"), "{h}");
+            assert!(said.contains("parameter units"), "{h}");
             assert!(said.contains(units_name(r.units)), "{h}: {said}");
             assert_eq!(r.guess.is_some(), r.warning.is_none(), "{h}");
             (r.units, r.warning.is_none())
@@ -935,8 +1044,8 @@ mod tests {
         assert_eq!(guessed(0.001), (Units::M, false));
         assert_eq!(guessed(5000.0), (Units::Mm, false));
         assert_eq!(
-            resolve_units(None, None, 0.44).guess.unwrap(),
-            "units: metres, guessed from the height 0.44 (use --units to set them)"
+            resolve_units(None, None, 0.44).guess.unwrap().to_string(),
+            "units: metres, guessed from the height 0.44 (parameter units sets them)"
         );
         assert_eq!(resolve_units(Some(Units::M), None, 180.0).units, Units::M);
     }

@@ -115,9 +115,13 @@ fn develop_on(
 /// when not known for that seam).
 #[derive(Clone, Copy, Debug)]
 pub struct KnownTriangles<'a> {
+    /// Per triangle, its triangle of the wall (`u32::MAX`: none).
     pub origin: &'a [u32],
+    /// The 3D area of every wall triangle.
     pub area3: &'a [f64],
+    /// Per wall triangle, left alone by the seam split (empty: not known).
     pub clear: &'a [bool],
+    /// The largest seam-split tolerance `clear` holds for, model units.
     pub clear_tol: f64,
 }
 
@@ -129,6 +133,7 @@ pub struct KnownTriangles<'a> {
 pub struct Fragment {
     /// Index of the segment (bottom = 0).
     pub index: usize,
+    /// The frustum the segment is developed on.
     pub frustum: Frustum,
     /// How the band was developed: on the frustum, or by arc length about it.
     pub map: Developed,
@@ -136,7 +141,9 @@ pub struct Fragment {
     pub mesh: Mesh,
     /// Plane position (model units, before layout) of each vertex of `mesh`.
     pub plane: Vec<DVec2>,
+    /// The developed frustum's outline, plane coordinates (before layout).
     pub outline: Outline,
+    /// How far the development stretches the segment's triangles.
     pub distortion: Distortion,
 }
 

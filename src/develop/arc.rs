@@ -56,8 +56,9 @@ pub struct ArcLength {
     t_lo: f64,
     step: f64,
     first_knot: Vec<u32>,
-    /// `r ≈ a + b·s`.
+    /// The fitted radius at `s = 0` (`r ≈ a + b·s`), model units.
     pub a: f64,
+    /// The fitted `dr/ds`: the sector's angle is `2π|b|`; 0 is a rectangle.
     pub b: f64,
     /// Plane `Y` of `s = 0` at `φ = π` (the generator's bottom height, as for the frustum).
     y0: f64,

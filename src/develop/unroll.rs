@@ -39,7 +39,12 @@ pub enum Developed {
     Frustum,
     /// By arc length along the meridian about the frustum's generator
     /// ([`crate::develop::arc`]), the radius fitted as `a + b·s`.
-    ArcLength { a: f64, b: f64 },
+    ArcLength {
+        /// The fitted radius where the arc length is 0 (the generator's bottom), model units.
+        a: f64,
+        /// The fitted `dr/ds` (the sector's angle is `2π|b|`).
+        b: f64,
+    },
 }
 
 /// The plane positions, outline, measurements and distortion of a seam-split band on `map`.

@@ -28,7 +28,12 @@ use crate::develop::frustum::Frustum;
 use crate::develop::outline::Outline;
 use crate::mesh::Mesh;
 use glam::DVec2;
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
+
+/// From this many vertices (triangles) on, the fit's per-vertex (per-triangle) terms are
+/// computed in parallel; the sums over them stay sequential.
+const PAR_MIN: usize = 8192;
 
 /// Below this `|b|` (`dr/ds`) the development is a rectangle.
 pub const CYLINDER_TOL: f64 = 1e-9;
@@ -80,7 +85,8 @@ impl ArcLength {
         let origin = frustum.bottom;
         let hr: Vec<DVec2> = mesh
             .positions
-            .iter()
+            .par_iter()
+            .with_min_len(PAR_MIN)
             .map(|p| DVec2::new(p.z, p.truncate().length()))
             .collect();
         // Each triangle at its centroid: `(t, n, r, area)`. The centroid stands for the
@@ -88,7 +94,8 @@ impl ArcLength {
         // at r ≈ 0.
         let centroids: Vec<(f64, f64, f64, f64)> = mesh
             .triangles
-            .iter()
+            .par_iter()
+            .with_min_len(PAR_MIN)
             .filter_map(|tri| {
                 let [p, q, w] = tri.map(|i| mesh.positions.get(i as usize).copied());
                 let area = 0.5 * (q? - p?).cross(w? - p?).length();

@@ -207,27 +207,14 @@ pub fn unroll_measured_known(
         tol: k.clear_tol,
     });
     let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known, clear);
-    // The cone's terms once, not per vertex (the same points bit for bit).
     // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
     let known_areas = tris.map(|a| KnownAreas {
         origin: &split.origin,
         through: a.origin,
         area3: a.area3,
     });
-    let frustum_map = Map::Frustum(frustum.development(CYLINDER_SLOPE_TOL));
-    let mut best = develop_on(&split, &frustum_map, frustum, inside, angles, known_areas);
-    let mut map = Developed::Frustum;
-    // The arc-length development where it is truer: fewer folds, then a lower L2.
-    if let Some(arc) = arc.then(|| ArcLength::fit(&split.mesh, frustum)).flatten() {
-        let (a, b) = (arc.a, arc.b);
-        let other = develop_on(&split, &Map::Arc(arc), frustum, inside, angles, known_areas);
-        let key = |d: &Distortion| (d.flipped, d.l2);
-        if key(&other.3) < key(&best.3) {
-            best = other;
-            map = Developed::ArcLength { a, b };
-        }
-    }
-    let (plane, outline, measured, distortion) = best;
+    let ((plane, outline, measured, distortion), map) =
+        develop_truer(&split, frustum, inside, arc, angles, known_areas);
     let fragment = Fragment {
         index,
         frustum: *frustum,
@@ -240,9 +227,135 @@ pub fn unroll_measured_known(
     (fragment, measured)
 }
 
+/// The development of `split` on `frustum`, or by arc length about it (when `arc`) where that
+/// is truer, and which.
+fn develop_truer(
+    split: &SeamSplit,
+    frustum: &Frustum,
+    inside: bool,
+    arc: bool,
+    angles: bool,
+    known_areas: Option<KnownAreas>,
+) -> (Finished, Developed) {
+    let frustum_map = Map::Frustum(frustum.development(CYLINDER_SLOPE_TOL));
+    let develop = |map: &Map| develop_on(split, map, frustum, inside, angles, known_areas);
+    let Some(arc) = arc.then(|| ArcLength::fit(&split.mesh, frustum)).flatten() else {
+        return (develop(&frustum_map), Developed::Frustum);
+    };
+    let on_arc = Developed::ArcLength { a: arc.a, b: arc.b };
+    let arc_map = Map::Arc(arc);
+    // The arc-length development where it is truer (fewer folds, or an L2 lower by a
+    // margin: `arc_is_truer`). A band of up to 4 × `CHOICE_SAMPLE` triangles is developed
+    // and measured both ways; a larger one both ways on a sample of its triangles (their
+    // corners about 3 × `CHOICE_SAMPLE` vertices, each developed twice), and in full the way
+    // the sample says is truer (and the other way too if that one folds).
+    let sample = CHOICE_SAMPLE;
+    let (first, second) = if split.mesh.triangles.len() <= 4 * sample {
+        let (f, a) = (develop(&frustum_map), develop(&arc_map));
+        return if arc_is_truer(&a.3, &f.3) {
+            (a, on_arc)
+        } else {
+            (f, Developed::Frustum)
+        };
+    } else if arc_is_truer(
+        &sampled(split, &arc_map, inside, sample),
+        &sampled(split, &frustum_map, inside, sample),
+    ) {
+        ((&arc_map, on_arc), (&frustum_map, Developed::Frustum))
+    } else {
+        ((&frustum_map, Developed::Frustum), (&arc_map, on_arc))
+    };
+    let chosen = develop(first.0);
+    if chosen.3.flipped == 0 {
+        return (chosen, first.1);
+    }
+    let other = develop(second.0);
+    let other_truer = match second.1 {
+        Developed::Frustum => !arc_is_truer(&chosen.3, &other.3),
+        Developed::ArcLength { .. } => arc_is_truer(&other.3, &chosen.3),
+    };
+    if other_truer {
+        (other, second.1)
+    } else {
+        (chosen, first.1)
+    }
+}
+
+/// Triangles of a large band measured both ways to choose its development.
+const CHOICE_SAMPLE: usize = 1024;
+
+/// The distortion of `map` on about `n` of the band's triangles, evenly strided (only their
+/// corners developed).
+fn sampled(split: &SeamSplit, map: &Map, inside: bool, n: usize) -> Distortion {
+    let (positions, tris) = (&split.mesh.positions, &split.mesh.triangles);
+    let stride = tris.len().div_ceil(n.max(1)).max(1);
+    // Each corner once: its index among the sample's vertices.
+    let mut slot = vec![u32::MAX; positions.len()];
+    let (mut space, mut plane) = (Vec::new(), Vec::new());
+    let corners: Vec<[u32; 3]> = tris
+        .iter()
+        .step_by(stride)
+        .map(|t| {
+            t.map(|i| {
+                let k = &mut slot[i as usize];
+                if *k == u32::MAX {
+                    let p = positions[i as usize];
+                    let q = map.develop(split.phi[i as usize], p.z, p.truncate().length());
+                    *k = space.len() as u32;
+                    space.push(p);
+                    plane.push(if inside { DVec2::new(-q.x, q.y) } else { q });
+                }
+                *k
+            })
+        })
+        .collect();
+    summarize(&crate::develop::distortion::measure_all_with(
+        &space, &plane, &corners, false,
+    ))
+}
+
+/// The fragment of the band from its development.
+type Finished = (Vec<DVec2>, Outline, Measured, Distortion);
+
+/// The least L2 gain for which the arc-length development replaces the frustum's.
+const ARC_MIN_GAIN: f64 = 1e-6;
+
+/// Whether the arc-length development `arc` is to replace the frustum's `frustum`: fewer
+/// folds; or as many, and an L2 lower by [`ARC_MIN_GAIN`] and by 1 % of the frustum's excess
+/// stretch `L2 − 1`.
+fn arc_is_truer(arc: &Distortion, frustum: &Distortion) -> bool {
+    if arc.flipped != frustum.flipped {
+        return arc.flipped < frustum.flipped;
+    }
+    if frustum.l2.is_nan() {
+        return arc.l2.is_finite();
+    }
+    let excess = frustum.l2 - 1.0;
+    arc.l2 < frustum.l2 - ARC_MIN_GAIN.max(0.01 * excess)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The arc length replaces the frustum on fewer folds, or on a lower L2 by the margin.
+    #[test]
+    fn the_arc_length_must_be_truer_by_a_margin() {
+        let d = |l2: f64, flipped: usize| Distortion {
+            l2,
+            flipped,
+            ..Distortion::default()
+        };
+        assert!(arc_is_truer(&d(1.5, 0), &d(1.01, 3)), "fewer folds first");
+        assert!(!arc_is_truer(&d(1.0, 1), &d(1.2, 0)));
+        assert!(arc_is_truer(&d(1.0050, 0), &d(1.0100, 0)));
+        // 1 % of the excess 0.01 is 1e-4: 0.99e-4 lower is not enough.
+        assert!(!arc_is_truer(&d(1.010 - 0.99e-4, 0), &d(1.010, 0)));
+        assert!(arc_is_truer(&d(1.010 - 1.01e-4, 0), &d(1.010, 0)));
+        // A true frustum stays: its L2 is 1 to rounding.
+        assert!(!arc_is_truer(&d(1.0, 0), &d(1.0 + 1e-12, 0)));
+        assert!(arc_is_truer(&d(1.01, 0), &d(f64::NAN, 0)));
+    }
     use crate::develop::frustum::fit;
     use crate::mesh::synth::{PotSpec, revolve};
     use crate::params::FitKind;

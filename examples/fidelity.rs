@@ -64,7 +64,7 @@ fn run(prep: &Prepared, mode: SegmentMode, ink: Option<(&[(f64, f64)], bool)>) -
             .map(|(&c, &h)| {
                 (
                     c,
-                    potroll::segment::fidelity::choose::curve_at(&prep.curve, h),
+                    potroll::segment::fidelity::choose::curve_at(prep.curves(seg.mode).1, h),
                 )
             })
             .collect(),

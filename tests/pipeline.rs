@@ -93,7 +93,15 @@ fn each_parameter_reruns_its_stage_and_nothing_before() {
     {
         let p = one(f);
         let again = prepared(mesh.clone(), &p);
-        assert_eq!(again.curve.values, prep.curve.values, "{f}");
+        // The mode prepared for may differ (`segment`, `model`): the curve each mode reads
+        // does not.
+        for mode in [SegmentMode::Fidelity, SegmentMode::Paper] {
+            assert_eq!(
+                again.curves(mode).1.values,
+                prep.curves(mode).1.values,
+                "{f} {mode:?}"
+            );
+        }
         assert_eq!(again.axis.direction, prep.axis.direction, "{f}");
         assert_eq!(again.wall.triangles, prep.wall.triangles, "{f}");
     }

@@ -565,13 +565,8 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             }
             let prep = prepare(&model, loaded, &params)?;
             let mut csv = String::from("row,height,value\n");
-            for (i, (h, v)) in prep
-                .curve
-                .heights
-                .iter()
-                .zip(&prep.curve.values)
-                .enumerate()
-            {
+            let curve = prep.curves(prep.curve_mode).1;
+            for (i, (h, v)) in curve.heights.iter().zip(&curve.values).enumerate() {
                 csv.push_str(&format!("{i},{h:.4},{v:.6}\n"));
             }
             print!("{csv}");

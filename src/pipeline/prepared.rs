@@ -7,17 +7,18 @@ use super::{
 use crate::analysis::axis::{AxisEstimate, AxisParams, Frame, estimate_axis};
 use crate::analysis::curve::{GradientCurve, gradient_curve_of_rows};
 use crate::analysis::handles::{HandleParams, Handles, detect_handles_welded};
-use crate::analysis::views::render_side_gradients;
+use crate::analysis::views::{SEE_THROUGH_PX, render_side_gradients, render_wall_gradients};
 use crate::develop::frustum::TriTerms;
 use crate::io::Loaded;
 use crate::mesh::Mesh;
-use crate::params::{Params, Side, Units, UnitsSource, resolve_units};
-use crate::segment::planes::{default_tolerance, select_side};
+use crate::params::{Params, SegmentMode, Side, Units, UnitsSource, resolve_units};
+use crate::segment::planes::{default_tolerance, select_side, view_faces};
 use crate::segment::recut::{ChunkTerms, chunk_terms, wall_tri_terms};
 use crate::segment::threshold::smooth_curve;
 use crate::{Error, Result, Warning};
 use rayon::prelude::*;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 /// A model made ready for segmentation: aligned on its axis, with its gradient curve.
@@ -79,10 +80,22 @@ pub struct Prepared {
     /// The [`crate::segment::facets::TiltRange`] of every run of [`TILT_RUN`] triangles of
     /// `wall_tilt`: a re-cut's tilt test passes a run at once when its frustum keeps it all.
     pub wall_tilt_ranges: Vec<crate::segment::facets::TiltRange>,
-    /// The gradient curve as the paper sums it.
+    /// The gradient curve as the paper sums it, of the side views the segmentation
+    /// `curve_mode` reads ([`Prepared::curves`]).
     pub raw_curve: GradientCurve,
     /// `raw_curve` after the running median of `params.smooth_pct`: the curve ε is applied to.
     pub curve: GradientCurve,
+    /// The segmentation `raw_curve` and `curve` are for (`params.segment` when prepared, the
+    /// paper's with a surface model other than the frustum): the cuts for fidelity read the
+    /// side views of the near wall alone, the paper's rule those of every face.
+    pub curve_mode: SegmentMode,
+    /// The other segmentation's curves, rendered when first asked for ([`Prepared::curves`]).
+    pub other_curves: OnceLock<(GradientCurve, GradientCurve)>,
+    /// The side views' size and the curve's smoothing the curves were made with
+    /// (`params.view_px`, `params.smooth_pct`).
+    pub view_px: u32,
+    /// See `view_px`.
+    pub smooth_pct: f64,
     /// What the fidelity segmentation reads of `wall` over the rows of `curve`, computed once.
     pub fidelity: crate::segment::fidelity::choose::Inputs,
     /// The load's warnings, then those of preparing.
@@ -92,6 +105,28 @@ pub struct Prepared {
 }
 
 impl Prepared {
+    /// The gradient curve (as summed, then smoothed) that the segmentation `mode` reads: for
+    /// the cuts for fidelity, of the side views of the near wall alone (each triangle seen
+    /// from outside only, nothing of the far half: a hole in the scan shows nothing, not the
+    /// far wall's inside; [`render_wall_gradients`]); for the paper's rule, of every face, as
+    /// the paper renders them. The mode prepared for is at hand; the other is rendered the
+    /// first time it is asked for and kept.
+    pub fn curves(&self, mode: SegmentMode) -> (&GradientCurve, &GradientCurve) {
+        if mode == self.curve_mode {
+            return (&self.raw_curve, &self.curve);
+        }
+        let (raw, smoothed) = self.other_curves.get_or_init(|| {
+            curves_of(
+                self.body(),
+                mode,
+                self.view_px,
+                self.smooth_pct,
+                self.height,
+            )
+        });
+        (raw, smoothed)
+    }
+
     /// `aligned` without the handles: what the views, the curve and the walls are made of.
     pub fn body(&self) -> &Mesh {
         self.without_handles.as_ref().unwrap_or(&self.aligned)
@@ -266,8 +301,9 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
     // wall time of both, "side" the selection's own. The views are shaded straight into the
     // curve's row sums (no image is kept); "curve" is their sum over the views.
     let views_start = Instant::now();
+    let curve_mode = super::segmentation::mode_of(params);
     let (views, (walls, side_ms)) = rayon::join(
-        || render_side_gradients(body, params.view_px.max(16)),
+        || side_gradients(body, curve_mode, params.view_px),
         || {
             timed(|| {
                 let wall = select_side(body, params.side, CAP_ANGLE_DEG);
@@ -353,10 +389,43 @@ pub fn prepare(path: impl Into<PathBuf>, loaded: Loaded, params: &Params) -> Res
         wall_tilt_ranges,
         raw_curve,
         curve,
+        curve_mode,
+        other_curves: OnceLock::new(),
+        view_px: params.view_px,
+        smooth_pct: params.smooth_pct,
         fidelity,
         warnings,
         timings,
     })
+}
+
+/// The side views' gradients the segmentation `mode` reads ([`Prepared::curves`]).
+fn side_gradients(
+    body: &Mesh,
+    mode: SegmentMode,
+    view_px: u32,
+) -> crate::analysis::views::SideGradients {
+    let px = view_px.max(16);
+    match mode {
+        SegmentMode::Paper => render_side_gradients(body, px),
+        SegmentMode::Fidelity => {
+            render_wall_gradients(body, &view_faces(body, CAP_ANGLE_DEG), SEE_THROUGH_PX, px)
+        }
+    }
+}
+
+/// The curves of [`Prepared::curves`] for `mode`: summed, and smoothed by `smooth_pct` of
+/// `height`.
+fn curves_of(
+    body: &Mesh,
+    mode: SegmentMode,
+    view_px: u32,
+    smooth_pct: f64,
+    height: f64,
+) -> (GradientCurve, GradientCurve) {
+    let raw = gradient_curve_of_rows(&side_gradients(body, mode, view_px));
+    let smoothed = smooth_curve(&raw, smooth_pct.max(0.0) / 100.0 * height);
+    (raw, smoothed)
 }
 
 /// The axis turned upside down ([`Params::flip`]).

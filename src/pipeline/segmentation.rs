@@ -136,7 +136,7 @@ pub fn segment(prep: &Prepared, params: &Params) -> Result<Segmentation> {
 }
 
 /// How the cuts are chosen for `params`: the fidelity mode is for frustums only.
-fn mode_of(params: &Params) -> SegmentMode {
+pub(crate) fn mode_of(params: &Params) -> SegmentMode {
     match params.model {
         SurfaceModel::Frustum => params.segment,
         _ => SegmentMode::Paper,
@@ -158,38 +158,27 @@ fn segment_once(prep: &Prepared, params: &Params) -> Result<Segmentation> {
     if let Some(t) = params.threshold.filter(|t| !(0.0..=1.0).contains(t)) {
         return Err(ParamError::new(Field::Threshold, format!("{t} is outside 0..1")).into());
     }
-    let threshold = params
-        .threshold
-        .unwrap_or_else(|| auto_threshold(&prep.curve));
+    // The curve of the views this mode reads (of the near wall alone for fidelity).
+    let mode = mode_of(params);
+    let curve = prep.curves(mode).1;
+    let threshold = params.threshold.unwrap_or_else(|| auto_threshold(curve));
     let raw_cuts = match params.model {
         SurfaceModel::Cylinder => Vec::new(),
-        _ => find_cuts(
-            &prep.curve,
-            threshold,
-            params.min_band_pct / 100.0 * prep.height,
-        ),
+        _ => find_cuts(curve, threshold, params.min_band_pct / 100.0 * prep.height),
     };
     // The fidelity mode chooses the cuts (frustums only); the raw cuts are then its cuts and
     // Eq. 1's together, each of its fragments a run of them.
-    let mode = mode_of(params);
     let choice = (mode == SegmentMode::Fidelity).then(|| {
         let recomputed_inputs;
         let inputs = if own_wall {
             &prep.fidelity
         } else {
             recomputed_inputs =
-                crate::segment::fidelity::choose::Inputs::of(wall, &prep.curve, prep.height);
+                crate::segment::fidelity::choose::Inputs::of(wall, curve, prep.height);
             &recomputed_inputs
         };
         let mm = prep.units.mm_per_unit();
-        crate::segment::fidelity::choose::choose(
-            inputs,
-            &prep.curve,
-            threshold,
-            params,
-            prep.height,
-            mm,
-        )
+        crate::segment::fidelity::choose::choose(inputs, curve, threshold, params, prep.height, mm)
     });
     let (raw_cuts, fidelity_groups) = match &choice {
         Some(c) => {
@@ -241,7 +230,7 @@ fn segment_once(prep: &Prepared, params: &Params) -> Result<Segmentation> {
         let raw_gradient: Vec<f64> = (0..raw_sums.len())
             .map(|k| {
                 let (bottom, top) = bounds(&raw_cuts, k);
-                prep.curve.mean_over(bottom, top)
+                curve.mean_over(bottom, top)
             })
             .collect();
         let plain = params.plain.unwrap_or(threshold);
@@ -359,7 +348,7 @@ fn segment_once(prep: &Prepared, params: &Params) -> Result<Segmentation> {
             bottom,
             top,
             frustum,
-            mean_gradient: prep.curve.mean_over(bottom, top),
+            mean_gradient: curve.mean_over(bottom, top),
             merged_from: groups[k].clone().collect(),
             tilted,
         });

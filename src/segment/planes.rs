@@ -1,5 +1,6 @@
 //! Stage 6: cut the aligned mesh by horizontal planes (the paper's Figure 6) and pick a wall.
 
+use crate::analysis::views::WallFaces;
 use crate::mesh::Mesh;
 use crate::params::Side;
 use glam::DVec3;
@@ -62,8 +63,34 @@ fn diagonal(p: &[DVec3]) -> Option<f64> {
 /// `cap_angle_deg` is clamped to `0..=90` (0: only exactly horizontal facets are caps).
 /// Triangles keep their winding; attributes and materials are carried.
 pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
+    select_faces(aligned, &wall_faces(aligned, side, cap_angle_deg))
+}
+
+/// The triangles of `aligned` that `faces` shows (`faces.0[t] ≠ 0`): [`select_side`] of the
+/// side `faces` was made for, from [`wall_faces`].
+pub fn select_faces(aligned: &Mesh, faces: &WallFaces) -> Mesh {
+    filter_triangles_par(aligned, |t| faces.0.get(t).is_some_and(|&f| f != 0))
+}
+
+/// The wall of [`select_side`] as the side views show it ([`WallFaces`]): per triangle of
+/// `aligned`, `σ` (the winding's orientation) when the triangle is of the wall `side`, else 0.
+/// The wall's visible face is the one its normal `σ·n` points out of: away from the axis on
+/// the outer wall, toward it on the inner wall.
+pub fn wall_faces(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> WallFaces {
+    faces(aligned, side, cap_angle_deg, false)
+}
+
+/// What the side views show ([`WallFaces`]): every triangle with area, from the side of its
+/// normal `σ·n` (the winding's orientation of [`select_side`]): the pot's surface as seen
+/// from outside, whichever wall or cap it is, never a face seen from behind (the far wall's
+/// inside through a hole, the inner wall's back through a hole in the outer one).
+pub fn view_faces(aligned: &Mesh, cap_angle_deg: f64) -> WallFaces {
+    faces(aligned, Side::Outer, cap_angle_deg, true)
+}
+
+fn faces(aligned: &Mesh, side: Side, cap_angle_deg: f64, all: bool) -> WallFaces {
     let cap_cos = cap_angle_deg.clamp(0.0, 90.0).to_radians().cos();
-    let radial: Vec<Option<f64>> = (0..aligned.triangles.len())
+    let radial: Vec<Result<f64, bool>> = (0..aligned.triangles.len())
         .into_par_iter()
         .with_min_len(8192)
         .map(|t| {
@@ -74,21 +101,29 @@ pub fn select_side(aligned: &Mesh, side: Side, cap_angle_deg: f64) -> Mesh {
             let r = g.length();
             let degenerate = len.is_nan() || len <= 0.0 || r.is_nan() || r <= 0.0;
             if degenerate || n.z.abs() >= len * cap_cos {
-                return None;
+                // A cap (or a triangle centred on the axis) that has area.
+                return Err(len > 0.0);
             }
-            Some(n.truncate().dot(g / r))
+            Ok(n.truncate().dot(g / r))
         })
         .collect();
-    let sum: f64 = radial.iter().flatten().sum();
-    let sigma = if sum < 0.0 { -1.0 } else { 1.0 };
-    let keep = |t: usize| match radial[t] {
-        None => false,
-        Some(s) => match side {
-            Side::Outer => sigma * s >= 0.0,
-            Side::Inner => sigma * s < 0.0,
+    let sum: f64 = radial.iter().filter_map(|s| s.ok()).sum();
+    let sigma: i8 = if sum < 0.0 { -1 } else { 1 };
+    let keep = |s: Result<f64, bool>| match s {
+        Err(area) => all && area,
+        Ok(_) if all => true,
+        Ok(s) => match side {
+            Side::Outer => f64::from(sigma) * s >= 0.0,
+            Side::Inner => f64::from(sigma) * s < 0.0,
         },
     };
-    filter_triangles_par(aligned, keep)
+    WallFaces(
+        radial
+            .par_iter()
+            .with_min_len(8192)
+            .map(|&s| if keep(s) { sigma } else { 0 })
+            .collect(),
+    )
 }
 
 /// [`Mesh::filter_triangles`] (the same mesh), with only the vertex numbering in order:

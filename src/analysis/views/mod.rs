@@ -26,6 +26,10 @@
 //! into strips, triangles are binned into the strips their bounding box touches, and strips
 //! are rendered in parallel (rayon), so no work is shared between threads and nothing is
 //! allocated per pixel.
+//!
+//! What the pipeline renders ([`render_wall_gradients`]) is the near wall alone: each triangle
+//! seen only from its outer face ([`WallFaces`]), and nothing of the pot's far half, so that a
+//! hole in a scan shows nothing rather than the far wall's inside.
 
 use crate::analysis::sobel::{RowGradient, sobel_row};
 use crate::mesh::{LumaPlane, Mesh};
@@ -131,8 +135,35 @@ impl SideGradients {
 /// in the same order, so [`crate::analysis::curve::gradient_curve_of_rows`] of the result equals
 /// [`crate::analysis::curve::gradient_curve`] of the rendered views bit for bit.
 pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
+    side_gradients(aligned, None, view_px)
+}
+
+/// [`render_side_gradients`] of the near wall alone, as the pot is seen from outside: each
+/// view shows only the faces `faces` gives (see [`WallFaces`]), and nothing whose nearest
+/// surface lies more than `see_through_px` pixels behind the plane through the axis facing
+/// the camera (the far half of the pot, seen through a hole in the near wall). Where the wall
+/// has a hole the view sees nothing, rather than the far wall's inside, and those pixels,
+/// being uncovered, add no gradient (the Sobel sum keeps only pixels whose whole
+/// neighbourhood is covered). On a closed pot wound consistently nothing changes: the nearest
+/// surface is a front face of the near half. The image frame (rows, heights, pixel size) is
+/// that of the whole of `aligned`, as without `faces`.
+pub fn render_wall_gradients(
+    aligned: &Mesh,
+    faces: &WallFaces,
+    see_through_px: f64,
+    view_px: u32,
+) -> SideGradients {
+    side_gradients(aligned, Some((faces, see_through_px)), view_px)
+}
+
+/// The default `see_through_px` of [`render_wall_gradients`]: a few pixels, so that the
+/// near wall at the silhouette (depth about 0, give or take its facets and a scan's noise)
+/// is kept.
+pub const SEE_THROUGH_PX: f64 = 3.0;
+
+fn side_gradients(aligned: &Mesh, faces: Option<(&WallFaces, f64)>, view_px: u32) -> SideGradients {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
-    let scene = Scene::new(aligned, &frame);
+    let scene = Scene::new(aligned, &frame, faces);
     let ([v0, v180], [v90, v270]) = rayon::join(
         || pair_gradients(&scene, &frame, Pair::Zero),
         || pair_gradients(&scene, &frame, Pair::Ninety),
@@ -153,8 +184,23 @@ pub fn render_side_gradients(aligned: &Mesh, view_px: u32) -> SideGradients {
 /// Opposite views come in pairs from one pass (see `Pair`): 0° with 180°, 90° with 270°,
 /// and the two passes run in parallel.
 pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
+    side_views(aligned, None, view_px)
+}
+
+/// [`render_side_views`] of the near wall alone, as [`render_wall_gradients`] shades it: the
+/// same pixels, so that the curve of these views is that of those rows.
+pub fn render_wall_views(
+    aligned: &Mesh,
+    faces: &WallFaces,
+    see_through_px: f64,
+    view_px: u32,
+) -> SideViews {
+    side_views(aligned, Some((faces, see_through_px)), view_px)
+}
+
+fn side_views(aligned: &Mesh, faces: Option<(&WallFaces, f64)>, view_px: u32) -> SideViews {
     let frame = ImageFrame::new(aligned, view_px.max(2 * MARGIN + 2));
-    let scene = Scene::new(aligned, &frame);
+    let scene = Scene::new(aligned, &frame, faces);
     let ((v0, v180), (v90, v270)) = rayon::join(
         || render_pair(&scene, &frame, Pair::Zero),
         || render_pair(&scene, &frame, Pair::Ninety),
@@ -165,6 +211,16 @@ pub fn render_side_views(aligned: &Mesh, view_px: u32) -> SideViews {
         px_size: frame.px,
     }
 }
+
+/// Which face of which triangle the side views may show: per triangle of the mesh rendered,
+/// `σ ∈ {−1, +1}` when the triangle is of the wall being unrolled and its face on the side of
+/// the normal `σ·(b − a) × (c − a)` is the wall's visible surface (the outer wall's face
+/// away from the axis, the inner wall's face toward it), or 0 for a triangle no view shows.
+/// A view shows a triangle only from the side of that face: from a camera in direction `d`
+/// when `σ·n·d > 0` (the far wall seen from behind, through a hole, is not shown). Made by
+/// [`crate::segment::planes::wall_faces`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct WallFaces(pub Vec<i8>);
 
 /// Image size and the pixel ↔ model mapping shared by the four views.
 #[derive(Clone, Copy, Debug)]
@@ -687,6 +743,12 @@ impl<'a> TriSetup<'a> {
 struct Scene<'a> {
     mesh: &'a Mesh,
     planes: Vec<Option<LumaPlane>>,
+    /// The faces shown ([`WallFaces`]), or None for every triangle from both sides.
+    faces: Option<&'a [i8]>,
+    /// How far behind the axis (model units of depth) a front view's nearest surface may lie
+    /// (and in front of it a back view's) before it counts as seen through the near wall;
+    /// None: no limit.
+    far_tol: Option<f64>,
 }
 
 /// A texture gets a [`LumaPlane`] when it has at most this many texels per pixel of the
@@ -700,7 +762,7 @@ impl<'a> Scene<'a> {
     /// The scene of `mesh` rendered in `frame`: planes for the textured materials (when the
     /// mesh has texture coordinates) whose texture is small enough
     /// ([`PLANE_TEXELS_PER_PIXEL`]).
-    fn new(mesh: &'a Mesh, frame: &ImageFrame) -> Scene<'a> {
+    fn new(mesh: &'a Mesh, frame: &ImageFrame, faces: Option<(&'a WallFaces, f64)>) -> Scene<'a> {
         let pixels = 4 * frame.width * frame.height;
         let planes = mesh
             .materials
@@ -712,7 +774,27 @@ impl<'a> Scene<'a> {
                     .then(|| LumaPlane::of(texture, luma_weights(m.base_color)))
             })
             .collect();
-        Scene { mesh, planes }
+        Scene {
+            mesh,
+            planes,
+            faces: faces.map(|f| &f.0.0[..]),
+            far_tol: faces.map(|f| f.1.max(0.0) * frame.px),
+        }
+    }
+
+    /// Whether the front and the back view of a pair may show triangle `t`, whose signed
+    /// area in the front view's screen coordinates is `area`. The screen area is `−n·d/px²`
+    /// (`n = (b − a) × (c − a)`, `d` the front camera's direction, for both pairs), so the
+    /// front camera sees the face `σ` when `σ·area < 0` and the back camera when `σ·area > 0`.
+    #[inline]
+    fn shown(&self, t: usize, area: f64) -> (bool, bool) {
+        match self.faces {
+            None => (true, true),
+            Some(faces) => {
+                let s = f64::from(faces.get(t).copied().unwrap_or(0)) * area;
+                (s < 0.0, s > 0.0)
+            }
+        }
     }
 
     /// The plane of triangle `t`'s material ([`Mesh::shade`]'s material), if it has one.
@@ -772,9 +854,18 @@ fn rasterise_strip<'a>(
     tris.clear();
     let mesh = scene.mesh;
     for &t in bin {
-        let Some(mut s) =
-            corners(screen, &mesh.triangles[t as usize]).and_then(|c| TriSetup::new(c, w, strip.h))
-        else {
+        let Some(c) = corners(screen, &mesh.triangles[t as usize]) else {
+            continue;
+        };
+        let [a, b, cc] = c;
+        let (front, back) = scene.shown(
+            t as usize,
+            (b.x - a.x) * (cc.y - a.y) - (b.y - a.y) * (cc.x - a.x),
+        );
+        if !(front || back) {
+            continue;
+        }
+        let Some(mut s) = TriSetup::new(c, w, strip.h) else {
             continue;
         };
         // The triangle's rows inside this strip (the binning says there is at least one).
@@ -809,8 +900,8 @@ fn rasterise_strip<'a>(
                 // back into branches by the compiler, and so is `select_unpredictable` of
                 // two floats on this target (no conditional move between float registers):
                 // the depths are selected as bits, with integer conditional moves.
-                let nearer = inside & (z > *n);
-                let farther = inside & (z < *f);
+                let nearer = inside & front & (z > *n);
+                let farther = inside & back & (z < *f);
                 let pick = |c: bool, a: f64, b: f64| {
                     f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
                 };
@@ -819,6 +910,19 @@ fn rasterise_strip<'a>(
                 *f = pick(farther, z, *f);
                 *fh = select_unpredictable(farther, index, *fh);
                 kf += 1.0;
+            }
+        }
+    }
+    // The far half seen through a hole in the near wall: not shown.
+    if let Some(tol) = scene.far_tol {
+        for (n, h) in near.iter().zip(near_hit.iter_mut()) {
+            if *n < -tol {
+                *h = NO_TRIANGLE;
+            }
+        }
+        for (f, h) in far.iter().zip(far_hit.iter_mut()) {
+            if *f > tol {
+                *h = NO_TRIANGLE;
             }
         }
     }
@@ -1232,7 +1336,7 @@ mod tests {
         let paint = |phi: f64, h: f64| [(phi * 40.0) as u8, (h * 3.0) as u8, 255 - (h * 2.0) as u8];
         let pot = cylinder(20.0, 40.0, 96, &paint);
         let frame = ImageFrame::new(&pot, 150);
-        let with = Scene::new(&pot, &frame);
+        let with = Scene::new(&pot, &frame, None);
         assert!(
             with.planes.iter().any(Option::is_some),
             "the test texture gets a plane"
@@ -1240,6 +1344,8 @@ mod tests {
         let without = Scene {
             mesh: &pot,
             planes: vec![None; with.planes.len()],
+            faces: None,
+            far_tol: None,
         };
         for pair in [Pair::Zero, Pair::Ninety] {
             assert_eq!(
@@ -1253,7 +1359,12 @@ mod tests {
             .as_ref()
             .map_or(0, |t| t.width * t.height);
         assert!(texels as usize > PLANE_TEXELS_PER_PIXEL * 4 * small.width * small.height);
-        assert!(Scene::new(&pot, &small).planes.iter().all(Option::is_none));
+        assert!(
+            Scene::new(&pot, &small, None)
+                .planes
+                .iter()
+                .all(Option::is_none)
+        );
     }
 
     /// The luminance the curve differentiates is that of the colour before its rounding to
@@ -1325,5 +1436,64 @@ mod tests {
         let t0 = std::time::Instant::now();
         let _ = render_side_views(&untextured, 1024);
         eprintln!("same, untextured: {:?}", t0.elapsed());
+    }
+
+    /// The wall's views show only its visible faces: through a hole in a cylinder's wall the
+    /// view facing it sees nothing (not the far wall from behind, which the views of every
+    /// face show), the views elsewhere are those of every face, and the rows shaded straight
+    /// into sums are the curve of the images bit for bit.
+    #[test]
+    fn the_wall_s_views_see_through_a_hole_to_nothing() {
+        let pot = revolve(
+            &PotSpec {
+                profile: vec![DVec2::new(0.0, 30.0), DVec2::new(60.0, 30.0)],
+                around: 96,
+                rings_per_span: 12,
+                base: false,
+                texture_size: (64, 64),
+            },
+            &|phi, _| {
+                if phi < PI {
+                    [200, 150, 100]
+                } else {
+                    [40, 40, 40]
+                }
+            },
+        );
+        // A hole facing the 0° view (φ near 0), from h 20 to 40.
+        let holed = pot.filter_triangles(|t| {
+            let c = pot.corners(t).iter().sum::<DVec3>() / 3.0;
+            let phi = c.y.atan2(c.x);
+            !((20.0..40.0).contains(&c.z) && phi.abs() < 0.4)
+        });
+        let faces = crate::segment::planes::view_faces(&holed, 10.0);
+        assert!(faces.0.iter().all(|&f| f == 1));
+        let all = render_side_views(&holed, 128);
+        let wall = render_wall_views(&holed, &faces, SEE_THROUGH_PX, 128);
+        let (w, h) = (all.views[0].width as usize, all.views[0].height as usize);
+        let row = (0..h)
+            .find(|&i| (all.row_height(i) - 30.0).abs() < all.px_size)
+            .unwrap();
+        let mid = w / 2;
+        assert!(
+            all.views[0].mask[row * w + mid],
+            "every face: the far wall shows"
+        );
+        assert!(
+            !wall.views[0].mask[row * w + mid],
+            "the wall: nothing shows"
+        );
+        for v in 1..4 {
+            assert_eq!(all.views[v], wall.views[v], "view {v}");
+        }
+        // A whole wall: its views are those of every face.
+        let whole = crate::segment::planes::view_faces(&pot, 10.0);
+        let whole_views = render_wall_views(&pot, &whole, SEE_THROUGH_PX, 128);
+        assert_eq!(whole_views, render_side_views(&pot, 128));
+        let rows = render_wall_gradients(&holed, &faces, SEE_THROUGH_PX, 128);
+        assert_eq!(
+            crate::analysis::curve::gradient_curve_of_rows(&rows),
+            crate::analysis::curve::gradient_curve(&wall)
+        );
     }
 }

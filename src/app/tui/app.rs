@@ -645,7 +645,7 @@ fn plan(app: &App, action: Action) -> Result<Plan, String> {
             params,
             message: format!(
                 "ε {new:.3} (automatic {:.3})",
-                auto_threshold(&app.prep.curve)
+                auto_threshold(app.prep.curves(app.seg.mode).1)
             ),
             focus: middle,
         })
@@ -949,7 +949,10 @@ mod tests {
                 let before = app.seg.raw_cuts.len();
                 update(&mut app, action);
                 let eps = app.epsilon();
-                assert_eq!(app.seg.raw_cuts, find_cuts(&app.prep.curve, eps, mb));
+                assert_eq!(
+                    app.seg.raw_cuts,
+                    find_cuts(app.prep.curves(app.seg.mode).1, eps, mb)
+                );
                 let after = app.seg.raw_cuts.len();
                 if rising {
                     assert!(after <= before, "ε {eps}: {before} → {after}");

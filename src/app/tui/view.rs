@@ -351,7 +351,7 @@ fn plot_rows(inner: Rect) -> u16 {
 /// each dot's height range (so that a thin peak is never lost), with the dot's mid height.
 fn curve_dots(app: &App, rows: usize) -> Vec<(f64, f64)> {
     let h = app.prep.height;
-    let c = &app.prep.curve;
+    let c = app.prep.curves(app.seg.mode).1;
     let mut max = vec![f64::NAN; rows.max(1)];
     for (&z, &v) in c.heights.iter().zip(&c.values) {
         let k = ((z / h * rows as f64) as usize).min(rows.max(1) - 1);

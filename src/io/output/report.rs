@@ -202,6 +202,8 @@ pub fn build(
     timings: &Timings,
 ) -> Report {
     let mm = mm_per_unit(prep, params);
+    // The curve the segmentation read (of the near wall alone for the cuts for fidelity).
+    let (raw, smoothed) = prep.curves(seg.mode);
     let fit_name = match params.model {
         crate::params::SurfaceModel::Frustum => match params.fit {
             crate::params::FitKind::Lsq => "lsq",
@@ -241,18 +243,17 @@ pub fn build(
         symmetry_residual: prep.axis.residual,
         symmetry_residual_with_handles: prep.residual_with_handles,
         handles: prep.handles.handles.clone(),
-        decoration_found: prep.raw_curve.raw_max > 0.0,
+        decoration_found: raw.raw_max > 0.0,
         rim_diameter: diameters.rim,
         max_diameter: diameters.max,
         threshold: seg.threshold,
         segment_mode: seg.mode,
         relaxed: seg.relaxed,
-        curve: prep
-            .curve
+        curve: smoothed
             .heights
             .iter()
-            .zip(&prep.curve.values)
-            .zip(&prep.raw_curve.values)
+            .zip(&smoothed.values)
+            .zip(&raw.values)
             .map(|((&height, &value), &raw)| CurveRow { height, value, raw })
             .collect(),
         crossings: seg.raw_cuts.clone(),
@@ -264,7 +265,7 @@ pub fn build(
                 height: h,
                 point: prep.frame.to_world(DVec3::new(0.0, 0.0, h)),
                 normal: prep.frame.axis,
-                curve_value: crate::segment::fidelity::choose::curve_at(&prep.curve, h),
+                curve_value: crate::segment::fidelity::choose::curve_at(smoothed, h),
             })
             .collect(),
         segments: seg

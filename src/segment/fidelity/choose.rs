@@ -65,6 +65,13 @@ pub const OFF_WALL_DEG: f64 = 75.0;
 /// that a cut still slices.
 pub const PLAIN_FRACTION: f64 = 0.5;
 
+/// A plain run's width, for the narrowest gap that parts two friezes, is measured out to
+/// where the curve reaches this fraction of ε (between [`PLAIN_FRACTION`] and 1): a dip
+/// whose plain floor is just under the narrowest gap at one ε is not closed at a slightly
+/// lower one (the dragon jar's dip between its frieze and its neck band: 3.5 mm of rows at
+/// most half of ε = 0.304, 4.7 mm at ε = 0.317, 7 mm out to three quarters of either).
+pub const GAP_FRACTION: f64 = 0.75;
+
 /// What the fidelity segmentation needs of a wall, computed once per model.
 #[derive(Clone, Debug, Default)]
 pub struct Inputs {
@@ -187,6 +194,7 @@ pub fn choose(
     let dp = DecorationParams {
         eps: PLAIN_FRACTION * eps,
         gap_min: (rows_of(0.5 * min_band).round() as usize).max(2),
+        gap_eps: GAP_FRACTION * eps,
         frieze_min: (rows_of(frieze).round() as usize).max(2),
         edge_margin: rows_of(min_band).max(1.0),
         in_decoration: DECORATION_PRICE,

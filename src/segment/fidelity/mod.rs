@@ -103,6 +103,9 @@ pub struct DecorationParams {
     /// Plain runs shorter than this (rows) inside decoration are part of it (the gaps between
     /// rows of dots, a central stripe).
     pub gap_min: usize,
+    /// A plain run's width, for `gap_min`, is taken out to where the curve rises above this
+    /// (`≥ eps`) either side: a gap's measure moves little when ε does.
+    pub gap_eps: f64,
     /// Decorated runs at least this tall (rows) are friezes, kept whole and apart.
     pub frieze_min: usize,
     /// A plain boundary nearer than this (rows) to decoration costs up to `near_edge`,
@@ -147,7 +150,13 @@ impl Decoration {
         let runs = runs_of(&decorated);
         if runs.len() > 1 {
             for &(a, b, d) in &runs {
-                if !d && b - a < p.gap_min {
+                // The run's width out to `gap_eps` either side.
+                let wide = |a: usize, b: usize| {
+                    let lo = (0..a).rev().take_while(|&k| g[k] <= p.gap_eps).count();
+                    let hi = (b..n).take_while(|&k| g[k] <= p.gap_eps).count();
+                    b - a + lo + hi
+                };
+                if !d && wide(a, b) < p.gap_min {
                     decorated[a..b].iter_mut().for_each(|x| *x = true);
                 }
             }
@@ -712,6 +721,7 @@ mod tests {
         DecorationParams {
             eps,
             gap_min: 4,
+            gap_eps: eps,
             frieze_min: 4,
             edge_margin: 6.0,
             in_decoration: 1.0,
@@ -744,6 +754,30 @@ mod tests {
         let rows = g.len();
         let t = table(&profile_samples(r, 0.0, height, rows), rows, 0.0, height);
         (t, Decoration::of(g, &deco_params(0.25)))
+    }
+
+    /// A dip between two friezes whose rows under ε span 3 (fewer than `gap_min` = 4) is closed
+    /// when the gap is measured at ε itself, and parts the friezes when it is measured out to
+    /// a higher level (6 rows under 0.4 here).
+    #[test]
+    fn a_gap_is_measured_out_to_gap_eps() {
+        let mut g = vec![0.0; 4];
+        g.extend([1.0; 10]);
+        g.extend([0.35, 0.1, 0.1, 0.1, 0.35]);
+        g.extend([1.0; 10]);
+        g.extend([0.0; 4]);
+        let narrow = Decoration::of(&g, &deco_params(0.2));
+        let friezes = |d: &Decoration| d.sealed.len();
+        assert_eq!(friezes(&narrow), 1, "{:?}", narrow.decorated);
+        let wide = Decoration::of(
+            &g,
+            &DecorationParams {
+                gap_eps: 0.4,
+                ..deco_params(0.2)
+            },
+        );
+        assert_eq!(friezes(&wide), 2, "{:?}", wide.decorated);
+        assert!(!wide.decorated[16]);
     }
 
     #[test]

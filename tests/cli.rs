@@ -302,6 +302,50 @@ fn sample_command_writes_obj_mtl_png() {
 }
 
 #[test]
+fn sample_command_paints_the_texture_at_the_asked_size_with_grain() {
+    let dir = temp_dir("sample-sized");
+    let sized = |sub: &str, extra: &[&str]| {
+        let d = dir.join(sub);
+        let mut args = vec!["sample", "beaker", "-o", d.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = potroll(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        image::open(d.join("beaker.png")).unwrap().to_rgb8()
+    };
+    let clean = sized("clean", &["--texture", "300x200"]);
+    assert_eq!(clean.dimensions(), (300, 200));
+    let grainy = sized("grainy", &["--texture", "300x200", "--grain", "10"]);
+    let again = sized("again", &["--texture", "300x200", "--grain", "10"]);
+    assert_eq!(grainy, again, "the same grain on every run");
+    let diff: Vec<i16> = grainy
+        .pixels()
+        .zip(clean.pixels())
+        .map(|(a, b)| i16::from(a[0]) - i16::from(b[0]))
+        .collect();
+    assert!(diff.iter().all(|d| d.abs() <= 10));
+    assert!(diff.iter().filter(|d| **d != 0).count() > diff.len() * 9 / 10);
+    // The mesh is the sample's own unless --triangles is given.
+    assert_eq!(
+        std::fs::read(dir.join("clean/beaker.obj")).unwrap(),
+        std::fs::read(root().join("samples/beaker.obj")).unwrap()
+    );
+    let bad = potroll(&[
+        "sample",
+        "beaker",
+        "-o",
+        dir.to_str().unwrap(),
+        "--texture",
+        "300",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("4096x2048"));
+}
+
+#[test]
 fn dragon_jar_unrolls_into_at_least_three_fragments() {
     let Some(model) = shared("cma-jar-dragon-1986-85/dragon.glb") else {
         return;

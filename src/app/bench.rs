@@ -19,7 +19,7 @@
 
 use potroll::io::output::export::export;
 use potroll::io::{load_model_objects, select_objects};
-use potroll::mesh::synth::SampleKind;
+use potroll::mesh::synth::{SampleKind, SampleSize};
 use potroll::params::Params;
 use potroll::pipeline::{Timings, prepare, segment, unroll_all, unroll_all_with};
 use potroll::util::measure::{cpu_ns, median, peak_rss_mib};
@@ -27,10 +27,81 @@ use potroll::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The sizes `potroll bench` runs by default: the paper's six, then 500k and 2 M triangles.
-pub const DEFAULT_SIZES: [usize; 8] = [
-    1_248, 1_140, 1_984, 3_072, 1_824, 87_599, 500_000, 2_000_000,
+/// The cases `potroll bench` runs by default: the paper's six sizes, 87.6k triangles with a
+/// 2048 × 1024 texture, 300k with a grainy 4096 × 2048 one (a museum photoscan's size), then
+/// 500k and 2 M triangles.
+pub const DEFAULT_SIZES: [&str; 10] = [
+    "1248",
+    "1140",
+    "1984",
+    "3072",
+    "1824",
+    "87599",
+    "87599@2048x1024",
+    "300000@4096x2048~16",
+    "500000",
+    "2000000",
 ];
+
+/// One bench case: the vase's triangle count, texture size and grain, written `N`,
+/// `N@WxH` or `N@WxH~G` (`potroll sample vase --triangles N --texture WxH --grain G`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Case {
+    pub triangles: usize,
+    /// `None`: the sample's own texture (1024²).
+    pub texture: Option<(u32, u32)>,
+    pub grain: u8,
+}
+
+impl std::str::FromStr for Case {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Case, String> {
+        let bad = || format!("expected N, N@WxH or N@WxH~G (e.g. 300000@4096x2048~16), got {s:?}");
+        let (n, rest) = s.split_once('@').map_or((s, None), |(n, r)| (n, Some(r)));
+        let triangles = n.trim().parse().map_err(|_| bad())?;
+        let (texture, grain) = match rest {
+            None => (None, 0),
+            Some(r) => {
+                let (size, grain) = r.split_once('~').map_or((r, None), |(t, g)| (t, Some(g)));
+                let grain = grain.map_or(Ok(0), |g| g.trim().parse().map_err(|_| bad()))?;
+                (
+                    Some(crate::app::cli::parse_texture_size(size).map_err(|_| bad())?),
+                    grain,
+                )
+            }
+        };
+        Ok(Case {
+            triangles,
+            texture,
+            grain,
+        })
+    }
+}
+
+impl std::fmt::Display for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}", self.triangles)?;
+        if let Some((w, h)) = self.texture {
+            write!(f, "@{w}x{h}")?;
+            if self.grain > 0 {
+                write!(f, "~{}", self.grain)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Case {
+    /// The texture as the table shows it: `2048×1024`, `4096×2048 grain 16`, or `1024²`.
+    fn texture_label(&self) -> String {
+        match self.texture {
+            None => "1024²".into(),
+            Some((w, h)) if self.grain > 0 => format!("{w}×{h} g{}", self.grain),
+            Some((w, h)) => format!("{w}×{h}"),
+        }
+    }
+}
 
 /// Re-cuts timed per run (the median is reported).
 const RECUT_RUNS: usize = 5;
@@ -60,6 +131,8 @@ const COLUMNS: [(&str, &[&str]); 9] = [
 #[derive(Clone, Debug, PartialEq)]
 pub struct Run {
     pub triangles: usize,
+    /// The texture of the case ([`Case::texture_label`]).
+    pub texture: String,
     pub threads: usize,
     /// Milliseconds per stage, in the order they ran (the report's `timings_ms` plus
     /// `export`: the export's wall time, bake to the four files written).
@@ -100,8 +173,9 @@ impl Run {
             .map(|(s, ms)| format!("{s}={ms:.3}"))
             .collect();
         format!(
-            "potroll-bench\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
+            "potroll-bench\t{}\t{}\t{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.3}\t{:.1}\t{}",
             self.triangles,
+            self.texture,
             self.threads,
             self.total_ms,
             self.in_memory_ms,
@@ -116,10 +190,10 @@ impl Run {
     /// Parses [`Run::to_line`].
     pub fn from_line(line: &str) -> Option<Run> {
         let f: Vec<&str> = line.trim_end().split('\t').collect();
-        if f.len() != 10 || f[0] != "potroll-bench" {
+        if f.len() != 11 || f[0] != "potroll-bench" {
             return None;
         }
-        let stages = f[9]
+        let stages = f[10]
             .split(',')
             .filter(|s| !s.is_empty())
             .map(|kv| {
@@ -129,13 +203,14 @@ impl Run {
             .collect::<Option<Vec<_>>>()?;
         Some(Run {
             triangles: f[1].parse().ok()?,
-            threads: f[2].parse().ok()?,
-            total_ms: f[3].parse().ok()?,
-            in_memory_ms: f[4].parse().ok()?,
-            cpu_ms: f[5].parse().ok()?,
-            recut_ms: f[6].parse().ok()?,
-            recut_l2_ms: f[7].parse().ok()?,
-            peak_rss_mib: f[8].parse().ok()?,
+            texture: f[2].to_string(),
+            threads: f[3].parse().ok()?,
+            total_ms: f[4].parse().ok()?,
+            in_memory_ms: f[5].parse().ok()?,
+            cpu_ms: f[6].parse().ok()?,
+            recut_ms: f[7].parse().ok()?,
+            recut_l2_ms: f[8].parse().ok()?,
+            peak_rss_mib: f[9].parse().ok()?,
             stages,
         })
     }
@@ -162,10 +237,15 @@ fn in_memory_alone(model: &Path, params: &Params, n: usize) -> Result<f64> {
     Ok(median(times))
 }
 
-/// Runs one size in this process (on the current rayon pool), in `dir` (which must exist):
+/// Runs one case in this process (on the current rayon pool), in `dir` (which must exist):
 /// writes the vase there, unrolls it as `potroll unroll` does at default settings, re-cuts.
-pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
-    let model = crate::app::cli::write_sample_sized(SampleKind::Vase, dir, Some(triangles))?
+pub fn run_one(case: Case, threads: usize, dir: &Path) -> Result<Run> {
+    let size = SampleSize {
+        triangles: Some(case.triangles),
+        texture: case.texture,
+        grain: case.grain,
+    };
+    let model = crate::app::cli::write_sample_sized(SampleKind::Vase, dir, size)?
         .into_iter()
         .find(|p| p.extension().is_some_and(|e| e == "obj"))
         .ok_or_else(|| Error::Output {
@@ -222,6 +302,7 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     let in_memory_ms = in_memory_alone(&model, &params, n)?;
     Ok(Run {
         triangles: n,
+        texture: case.texture_label(),
         threads,
         stages,
         total_ms: total.as_secs_f64() * 1e3,
@@ -233,12 +314,13 @@ pub fn run_one(triangles: usize, threads: usize, dir: &Path) -> Result<Run> {
     })
 }
 
-/// The child's side of `potroll bench`: runs `triangles` on a pool of `threads` threads in a
+/// The child's side of `potroll bench`: runs `case` on a pool of `threads` threads in a
 /// fresh temporary folder (removed afterwards) and returns the line to print.
-pub fn child(triangles: usize, threads: usize) -> Result<String> {
+pub fn child(case: Case, threads: usize) -> Result<String> {
     let dir = std::env::temp_dir().join(format!(
-        "potroll-bench-{}-{triangles}-{threads}",
-        std::process::id()
+        "potroll-bench-{}-{}-{threads}",
+        std::process::id(),
+        case.triangles
     ));
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -248,18 +330,18 @@ pub fn child(triangles: usize, threads: usize) -> Result<String> {
             path: dir.clone(),
             message: format!("cannot start {threads} threads: {e}"),
         })?;
-    let run = pool.install(|| run_one(triangles, threads, &dir));
+    let run = pool.install(|| run_one(case, threads, &dir));
     let _ = std::fs::remove_dir_all(&dir);
     Ok(run?.to_line())
 }
 
-/// Runs `exe bench --child N --threads T` and parses its line.
-fn spawn(exe: &Path, triangles: usize, threads: usize) -> Result<Run> {
+/// Runs `exe bench --child CASE --threads T` and parses its line.
+fn spawn(exe: &Path, case: Case, threads: usize) -> Result<Run> {
     let out = std::process::Command::new(exe)
         .args([
             "bench",
             "--child",
-            &triangles.to_string(),
+            &case.to_string(),
             "--threads",
             &threads.to_string(),
         ])
@@ -272,7 +354,7 @@ fn spawn(exe: &Path, triangles: usize, threads: usize) -> Result<Run> {
         .ok_or_else(|| Error::Output {
             path: exe.to_path_buf(),
             message: format!(
-                "benchmark child for {triangles} triangles failed: {}",
+                "benchmark child for {case} failed: {}",
                 String::from_utf8_lossy(&out.stderr).trim()
             ),
         })
@@ -286,7 +368,7 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
         "potroll bench: synthetic banded vase, default settings; ms (wall, CPU = all threads); \
          load average at start {load_average}\n"
     ));
-    let mut head = format!("{:>10}", "triangles");
+    let mut head = format!("{:>10} {:>15}", "triangles", "texture");
     for (name, _) in COLUMNS {
         head.push_str(&format!(" {name:>8}"));
     }
@@ -296,7 +378,7 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
     ));
     s.push_str(&head);
     for (two, one) in runs {
-        let mut row = format!("{:>10}", two.triangles);
+        let mut row = format!("{:>10} {:>15}", two.triangles, two.texture);
         for (_, stages) in COLUMNS {
             row.push_str(&format!(" {:>8.1}", two.stage_sum(stages)));
         }
@@ -319,23 +401,23 @@ pub fn table(runs: &[(Run, Option<Run>)], load_average: &str) -> String {
     s
 }
 
-/// `potroll bench`: every size in `sizes`, with `threads` threads (and 1, for the speed-up,
+/// `potroll bench`: every case in `sizes`, with `threads` threads (and 1, for the speed-up,
 /// unless `threads` is 1 or `speedup` is off), each in a child process of `exe`.
-pub fn bench(exe: &Path, sizes: &[usize], threads: usize, speedup: bool) -> Result<String> {
+pub fn bench(exe: &Path, sizes: &[Case], threads: usize, speedup: bool) -> Result<String> {
     let load_average = std::fs::read_to_string("/proc/loadavg")
         .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
         .unwrap_or_else(|_| "unknown".into());
     let mut runs = Vec::new();
-    for &n in sizes {
-        let two = spawn(exe, n, threads)?;
+    for &case in sizes {
+        let two = spawn(exe, case, threads)?;
         let one = if speedup && threads > 1 {
-            Some(spawn(exe, n, 1)?)
+            Some(spawn(exe, case, 1)?)
         } else {
             None
         };
         eprintln!(
-            "potroll: {} triangles: {:.0} ms, re-cut {:.1} ms, {:.0} MiB",
-            two.triangles, two.total_ms, two.recut_ms, two.peak_rss_mib
+            "potroll: {} triangles, texture {}: {:.0} ms, re-cut {:.1} ms, {:.0} MiB",
+            two.triangles, two.texture, two.total_ms, two.recut_ms, two.peak_rss_mib
         );
         runs.push((two, one));
     }
@@ -352,9 +434,31 @@ mod tests {
     use super::*;
 
     #[test]
+    fn cases_parse_and_print_back() {
+        for text in DEFAULT_SIZES {
+            let case: Case = text.parse().unwrap();
+            assert_eq!(case.to_string(), text);
+        }
+        let case: Case = "300000@4096x2048~16".parse().unwrap();
+        assert_eq!(
+            case,
+            Case {
+                triangles: 300_000,
+                texture: Some((4096, 2048)),
+                grain: 16
+            }
+        );
+        assert_eq!(case.texture_label(), "4096×2048 g16");
+        for bad in ["", "x", "100@", "100@4096", "100@0x10", "100@64x64~300"] {
+            assert!(bad.parse::<Case>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
     fn a_run_line_round_trips_and_the_table_sums_columns() {
         let run = Run {
             triangles: 1248,
+            texture: "4096×2048 g16".into(),
             threads: 2,
             stages: vec![
                 ("load".into(), 1.5),
@@ -380,6 +484,7 @@ mod tests {
         let t = table(&[(run, Some(one))], "0.00 0.00 0.00");
         let row = t.lines().nth(2).unwrap();
         assert!(row.trim_start().starts_with("1248"), "{row}");
+        assert!(row.contains(" 4096×2048 g16 "), "{row}");
         assert!(row.contains("1.50×"), "{row}");
         assert!(row.contains("      4.0 "), "in-memory column: {row}");
         assert!(

@@ -8,7 +8,7 @@ use potroll::io::output::obj_out::{mtl, textured_obj};
 use potroll::io::{
     list_objects, load_model_objects_within, object_roles, preflight, select_objects,
 };
-use potroll::mesh::synth::{SampleKind, sample};
+use potroll::mesh::synth::{SampleKind, SampleSize, sample_sized};
 use potroll::params::{
     DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel,
     Units,
@@ -151,14 +151,24 @@ pub enum Command {
         /// bands) instead of the sample's own mesh.
         #[arg(long, value_name = "N")]
         triangles: Option<usize>,
+        /// Paint the texture at W × H texels instead of the sample's own size (1024 wide),
+        /// e.g. 4096x2048 for a photoscan's.
+        #[arg(long, value_name = "WxH", value_parser = parse_texture_size)]
+        texture: Option<(u32, u32)>,
+        /// Add grain to the texture, like a photo's sensor noise: each texel's grey level
+        /// moves by up to ±LEVELS (of 255), the same on every run.
+        #[arg(long, value_name = "LEVELS", default_value_t = 0)]
+        grain: u8,
     },
     /// Time `potroll unroll` stage by stage on synthetic vases of given sizes (the paper's
     /// six, 500k and 2 M triangles by default), with peak memory and the 1- to 2-thread
     /// speed-up; prints a table.
     Bench {
-        /// Triangle counts, comma separated [default: 1248,1140,1984,3072,1824,87599,500000,2000000].
-        #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
-        sizes: Vec<usize>,
+        /// Cases, comma separated: a triangle count N, with a texture size N@WxH and a grain
+        /// N@WxH~G as `potroll sample` makes them
+        /// [default: 1248,1140,1984,3072,1824,87599,87599@2048x1024,300000@4096x2048~16,500000,2000000].
+        #[arg(long, value_name = "N[@WxH[~G]],...", value_delimiter = ',')]
+        sizes: Vec<crate::app::bench::Case>,
         /// Threads of the timed runs.
         #[arg(long, value_name = "T", default_value_t = 2)]
         threads: usize,
@@ -166,8 +176,8 @@ pub enum Command {
         #[arg(long)]
         no_speedup: bool,
         /// Internal: run one size in this process and print its line.
-        #[arg(long, value_name = "N", hide = true)]
-        child: Option<usize>,
+        #[arg(long, value_name = "CASE", hide = true)]
+        child: Option<crate::app::bench::Case>,
     },
 }
 
@@ -630,7 +640,14 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
                 println!("{}", crate::app::bench::child(n, threads)?);
             } else {
                 let sizes = if sizes.is_empty() {
-                    crate::app::bench::DEFAULT_SIZES.to_vec()
+                    crate::app::bench::DEFAULT_SIZES
+                        .iter()
+                        .map(|c| c.parse())
+                        .collect::<std::result::Result<Vec<_>, String>>()
+                        .map_err(|message| Error::Output {
+                            path: PathBuf::from("potroll bench"),
+                            message,
+                        })?
                 } else {
                     sizes
                 };
@@ -645,7 +662,14 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             kind,
             out,
             triangles,
+            texture,
+            grain,
         } => {
+            let size = SampleSize {
+                triangles,
+                texture,
+                grain,
+            };
             let kinds: Vec<SampleKind> = match kind {
                 SampleArg::Vase => vec![SampleKind::Vase],
                 SampleArg::Bowl => vec![SampleKind::Bowl],
@@ -655,7 +679,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             };
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             for k in kinds {
-                for p in write_sample_sized(k, &out, triangles)? {
+                for p in write_sample_sized(k, &out, size)? {
                     println!("{}", p.display());
                 }
             }
@@ -886,18 +910,24 @@ pub fn objects_table(loaded: &potroll::io::Loaded, objects: &[potroll::io::Objec
         .collect()
 }
 
-/// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`, with about
-/// `triangles` triangles when given
-/// ([`potroll::mesh::synth::sample_with_triangles`]).
-pub fn write_sample_sized(
-    kind: SampleKind,
-    dir: &Path,
-    triangles: Option<usize>,
-) -> Result<Vec<PathBuf>> {
-    let (mesh, _) = match triangles {
-        Some(n) => potroll::mesh::synth::sample_with_triangles(kind, n),
-        None => sample(kind),
+/// A texture size `WxH` (or `W×H`), each 1..=16384 texels.
+pub fn parse_texture_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("expected a texture size like 4096x2048, got {s:?}");
+    let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(bad)?;
+    let side = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (1..=16_384).contains(n))
+            .ok_or_else(bad)
     };
+    Ok((side(w)?, side(h)?))
+}
+
+/// Writes sample `kind` as NAME.obj, NAME.mtl and NAME.png into `dir`, varied by `size`
+/// ([`potroll::mesh::synth::sample_sized`]).
+pub fn write_sample_sized(kind: SampleKind, dir: &Path, size: SampleSize) -> Result<Vec<PathBuf>> {
+    let (mesh, _) = sample_sized(kind, size);
     let name = kind.name();
     let tex = mesh
         .materials

@@ -410,6 +410,67 @@ pub fn sample_with_triangles(kind: SampleKind, triangles: usize) -> (Mesh, Vec<B
     (revolve(&spec, &paint), bands)
 }
 
+/// How `potroll sample` varies a sample: its triangle count, texture size and grain. The
+/// default is the sample as it is ([`sample`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SampleSize {
+    /// About this many triangles ([`with_triangles`]); `None`: the sample's own mesh.
+    pub triangles: Option<usize>,
+    /// The texture's width and height in texels; `None`: the sample's own (1024 wide).
+    pub texture: Option<(u32, u32)>,
+    /// The amplitude of the texture's grain in 8-bit levels ([`add_grain`]); 0: none.
+    pub grain: u8,
+}
+
+/// Sample `kind` varied by `size` ([`SampleSize`]): the same geometry and bands as
+/// [`sample`], with the mesh refined, the texture painted at another size and grained.
+pub fn sample_sized(kind: SampleKind, size: SampleSize) -> (Mesh, Vec<Band>) {
+    let (mut spec, bands, borders) = sample_spec(kind);
+    if let Some(n) = size.triangles {
+        spec = with_triangles(&spec, n);
+    }
+    if let Some(texture) = size.texture {
+        spec.texture_size = texture;
+    }
+    let paint = band_painter(bands.clone(), borders);
+    let mut mesh = revolve(&spec, &paint);
+    if size.grain > 0 {
+        let materials: Vec<Material> = mesh
+            .materials
+            .iter()
+            .map(|m| {
+                let mut m = m.clone();
+                if let Some(t) = &m.texture {
+                    let mut t = (**t).clone();
+                    add_grain(&mut t, size.grain, GRAIN_SEED);
+                    m.texture = Some(Arc::new(t));
+                }
+                m
+            })
+            .collect();
+        mesh.materials = Arc::new(materials);
+    }
+    (mesh, bands)
+}
+
+/// The seed of the samples' grain (any fixed value: the same grain on every run).
+pub const GRAIN_SEED: u64 = 0x9017_2026;
+
+/// Adds grain to `texture`, like the sensor noise of a photographed scan: every texel's
+/// red, green and blue move by one uniform integer offset in `−amount..=amount` (clamped
+/// to 0..=255), drawn from [`SplitMix`] seeded with `seed`, texel by texel in row order,
+/// so the same call gives the same bytes. Alpha is kept.
+pub fn add_grain(texture: &mut Texture, amount: u8, seed: u64) {
+    let mut rng = SplitMix(seed);
+    let span = 2 * u64::from(amount) + 1;
+    for texel in texture.rgba.chunks_exact_mut(4) {
+        let offset = (rng.next_u64() % span) as i16 - i16::from(amount);
+        for c in &mut texel[..3] {
+            *c = (i16::from(*c) + offset).clamp(0, 255) as u8;
+        }
+    }
+}
+
 /// Builds sample `kind`: its mesh (mm, axis +z, foot at 0) and its bands.
 pub fn sample(kind: SampleKind) -> (Mesh, Vec<Band>) {
     let (spec, bands, borders) = sample_spec(kind);
@@ -498,6 +559,57 @@ mod tests {
         let (mesh, _) = sample_with_triangles(SampleKind::Vase, 20_000);
         let spec = with_triangles(&sample_spec(SampleKind::Vase).0, 20_000);
         assert_eq!(mesh.triangles.len(), triangle_count(&spec));
+    }
+
+    #[test]
+    fn sized_samples_change_only_what_they_are_asked_to() {
+        let texture_of = |m: &Mesh| {
+            m.materials[0]
+                .texture
+                .as_ref()
+                .map(|t| (**t).clone())
+                .unwrap()
+        };
+        let (plain, bands) = sample(SampleKind::Vase);
+        let (same, same_bands) = sample_sized(SampleKind::Vase, SampleSize::default());
+        assert_eq!(same.positions, plain.positions);
+        assert_eq!(same.triangles, plain.triangles);
+        assert_eq!(texture_of(&same).rgba, texture_of(&plain).rgba);
+        assert_eq!(same_bands, bands);
+        let (sized, _) = sample_sized(
+            SampleKind::Vase,
+            SampleSize {
+                triangles: Some(20_000),
+                texture: Some((256, 128)),
+                grain: 0,
+            },
+        );
+        let (refined, _) = sample_with_triangles(SampleKind::Vase, 20_000);
+        assert_eq!(sized.positions, refined.positions);
+        let t = texture_of(&sized);
+        assert_eq!((t.width, t.height, t.rgba.len()), (256, 128, 256 * 128 * 4));
+        // Grain: every texel within `amount` of the clean one, grey (the same offset on
+        // each channel, unless clamped), the same on every call, and not all zero.
+        let size = SampleSize {
+            triangles: None,
+            texture: Some((256, 128)),
+            grain: 12,
+        };
+        let (grainy, _) = sample_sized(SampleKind::Vase, size);
+        let g = texture_of(&grainy);
+        assert_eq!(
+            g.rgba,
+            texture_of(&sample_sized(SampleKind::Vase, size).0).rgba
+        );
+        let mut moved = 0;
+        for (a, b) in g.rgba.chunks_exact(4).zip(t.rgba.chunks_exact(4)) {
+            let d: Vec<i16> = (0..3).map(|k| i16::from(a[k]) - i16::from(b[k])).collect();
+            assert!(d.iter().all(|d| d.abs() <= 12), "{d:?}");
+            assert!(d.iter().all(|&x| x == d[0]), "{d:?}");
+            assert_eq!(a[3], b[3]);
+            moved += usize::from(d[0] != 0);
+        }
+        assert!(moved > g.rgba.len() / 4 * 9 / 10, "{moved}");
     }
     use super::*;
 

@@ -58,6 +58,62 @@ pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> 
     render_png(svg, width_px, substitutes, true)
 }
 
+/// What a data URL stands in for a substituted raster's own: these bytes and the
+/// substitute's number in decimal (never the start of a PNG, which is `\x89PNG`).
+const MARKER: &[u8] = b"potroll-substitute-";
+
+/// `svg` with the base64 text of every embedded PNG that is some `substitutes[i].embedded`
+/// replaced by the short [`MARKER`] `i` (the SVG unchanged when there is none). The SVG is
+/// parsed once per strip, and each parse decodes every data URL it holds: at scan sizes the
+/// base64 text is most of the document, so without it a parse costs a fraction. The marker
+/// resolves to `substitutes[i].fast` (the same pixels), so the tree is the one the full text
+/// gives, image for image.
+fn with_markers<'a>(svg: &'a str, substitutes: &[Substitute]) -> std::borrow::Cow<'a, str> {
+    use base64::Engine;
+    const URL: &str = "xlink:href=\"data:image/png;base64,";
+    if substitutes.is_empty() {
+        return std::borrow::Cow::Borrowed(svg);
+    }
+    let engine = &base64::engine::general_purpose::STANDARD;
+    // Each substitute's base64 text, made when first compared (most are, once).
+    let mut texts: Vec<Option<String>> = vec![None; substitutes.len()];
+    let mut out = String::new();
+    let mut from = 0;
+    for (at, _) in svg.match_indices(URL) {
+        let start = at + URL.len();
+        let Some(len) = svg[start..].find('"') else {
+            break;
+        };
+        let b64 = &svg[start..start + len];
+        let found = substitutes.iter().enumerate().position(|(i, s)| {
+            base64::encoded_len(s.embedded.len(), true) == Some(b64.len())
+                && texts[i].get_or_insert_with(|| engine.encode(s.embedded)) == b64
+        });
+        if let Some(i) = found {
+            if out.is_empty() {
+                out.reserve(svg.len() / 8);
+            }
+            out.push_str(&svg[from..start]);
+            let mut marker = MARKER.to_vec();
+            marker.extend_from_slice(i.to_string().as_bytes());
+            out.push_str(&engine.encode(marker));
+            from = start + len;
+        }
+    }
+    if from == 0 {
+        return std::borrow::Cow::Borrowed(svg);
+    }
+    out.push_str(&svg[from..]);
+    std::borrow::Cow::Owned(out)
+}
+
+/// The substitute a [`MARKER`] names, if `data` is one.
+fn marked<'s, 'a>(data: &[u8], substitutes: &'s [Substitute<'a>]) -> Option<&'s Substitute<'a>> {
+    let digits = data.strip_prefix(MARKER)?;
+    let i: usize = std::str::from_utf8(digits).ok()?.parse().ok()?;
+    substitutes.get(i)
+}
+
 /// [`svg_to_png_with`]; `cull`: each strip leaves out the clipped elements wholly outside
 /// it ([`clipped_rows`], [`culled_text`]; the same pixels, less work), else every strip
 /// draws the whole tree.
@@ -69,14 +125,18 @@ fn render_png(svg: &str, width_px: u32, substitutes: &[Substitute], cull: bool) 
     if width_px == 0 {
         return Err(err("the preview width must be at least 1 pixel".into()));
     }
+    let svg = with_markers(svg, substitutes);
+    let svg = svg.as_ref();
     // Parsed for bilinear resampling of the embedded rasters first; parsed again for
     // resvg's bicubic default when some raster would be enlarged (see `downscaled_only`).
     let parse = |text: &str, mode| {
         let default = usvg::ImageHrefResolver::default_data_resolver();
         let resolve_data: usvg::ImageHrefDataResolverFn = Box::new(
-            move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match substitutes
-                .iter()
-                .find(|s| s.embedded == data.as_slice())
+            move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match marked(
+                &data,
+                substitutes,
+            )
+            .or_else(|| substitutes.iter().find(|s| s.embedded == data.as_slice()))
             {
                 Some(s) => Some(usvg::ImageKind::PNG(Arc::clone(&s.fast))),
                 None => default(mime, data, opts),
@@ -430,6 +490,43 @@ mod tests {
             svg_to_png_with(&svg, 400, &[unrelated]).expect("png"),
             plain
         );
+    }
+
+    /// The marked text holds no base64 of a substituted raster, only of one matching no
+    /// substitute, and renders as the full text does.
+    #[test]
+    fn marked_text_drops_the_substituted_rasters() {
+        use base64::Engine;
+        let (d, _) = red_band();
+        let svg = to_svg(&d);
+        let f = &d.fragments[0];
+        let img = image::load_from_memory(&f.png).expect("decode").to_rgba8();
+        let (w, h) = img.dimensions();
+        let fast = Arc::new(fast_decoding_png(img.as_raw(), w, h).expect("fast png"));
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&f.png);
+        assert!(svg.contains(&b64));
+        let unrelated = Substitute {
+            embedded: b"not the embedded png",
+            fast: Arc::new(Vec::new()),
+        };
+        let sub = Substitute {
+            embedded: &f.png,
+            fast,
+        };
+        let subs = [unrelated, sub];
+        let marked_svg = with_markers(&svg, &subs);
+        assert!(!marked_svg.contains(&b64));
+        assert!(marked_svg.len() + b64.len() / 2 < svg.len());
+        let marker = base64::engine::general_purpose::STANDARD.encode(b"potroll-substitute-1");
+        assert_eq!(marked_svg.matches(&marker).count(), 1);
+        assert!(matches!(
+            with_markers(&svg, &subs[..1]),
+            std::borrow::Cow::Borrowed(_)
+        ));
+        let plain = svg_to_png(&svg, 400).expect("png");
+        assert_eq!(svg_to_png_with(&svg, 400, &subs).expect("png"), plain);
+        assert!(marked(b"potroll-substitute-7", &subs).is_none());
+        assert!(marked(b"potroll-substitute-1", &subs).is_some());
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! ([`crate::app::tui::graphics`]), so the UI thread only writes bytes.
 
 use crate::app::tui::graphics::{self, Encoded, GraphicsMode};
+use potroll::io::output::png;
 use potroll::params::Params;
 use potroll::pipeline::{Prepared, Unrolled, bake_all, bake_px_size, draw};
 use potroll::{Error, Result};
@@ -85,10 +86,15 @@ fn layout_tree(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Result<
     };
     let px = bake_px_size(prep, unrolled, &low, &mut Vec::new());
     let baked = bake_all(unrolled, px);
-    let drawing = draw(prep, unrolled, &baked, &low, "")?;
+    // As the export's preview: the rasters reach resvg as PNGs that decode fast, the SVG's
+    // own left out of the text it parses (the same pixels).
+    let (drawing, fast) = rayon::join(
+        || draw(prep, unrolled, &baked, &low, ""),
+        || png::fast_decoding_pngs(&baked),
+    );
+    let drawing = drawing?;
     let svg = potroll::io::output::svg::to_svg(&drawing);
-    usvg::Tree::from_str(&svg, &usvg::Options::default())
-        .map_err(|e| preview_error(format!("the SVG could not be parsed: {e}")))
+    png::parse_svg_with(&svg, &png::substitutes(&drawing, fast)).map_err(preview_error)
 }
 
 /// `tree` fitted and centred on white paper in a `width × height` RGBA8 image (at least
@@ -372,6 +378,29 @@ pub(crate) mod tests {
         let unrolled = potroll::pipeline::unroll_all(&prep, &seg, &params);
         let img = render(&prep, &unrolled, &params, 7, 60, 40).unwrap();
         assert_eq!((img.generation, img.width, img.height), (7, 60, 40));
+        // The tree parsed with the fast stand-ins draws what the plain parse of the SVG
+        // does, pixel for pixel, at the terminal's size and larger.
+        let low = Params {
+            dpi: Some(PREVIEW_DPI),
+            ..params.clone()
+        };
+        let baked = bake_all(
+            &unrolled,
+            bake_px_size(&prep, &unrolled, &low, &mut Vec::new()),
+        );
+        let drawing = draw(&prep, &unrolled, &baked, &low, "").unwrap();
+        let plain = usvg::Tree::from_str(
+            &potroll::io::output::svg::to_svg(&drawing),
+            &usvg::Options::default(),
+        )
+        .unwrap();
+        let fast = layout_tree(&prep, &unrolled, &params).unwrap();
+        for (w, h) in [(60, 40), (600, 400)] {
+            assert_eq!(
+                rasterise(&fast, w, h).unwrap(),
+                rasterise(&plain, w, h).unwrap()
+            );
+        }
         let (mut paper, mut ink, mut clear) = (0, 0, 0);
         for y in 0..40 {
             for x in 0..60 {

@@ -14,7 +14,7 @@ use crate::drawing::{Drawing, format_number};
 use crate::io::output::atomic::{commit, stage};
 use crate::io::output::obj_out::unrolled_obj_parts;
 use crate::io::output::pdf::svg_to_pdf;
-use crate::io::output::png::{Substitute, fast_decoding_png, svg_to_png_with};
+use crate::io::output::png::{fast_decoding_pngs, substitutes, svg_to_png_with};
 use crate::io::output::report::{self, Diameters};
 use crate::io::output::svg::to_svg;
 use crate::params::{Field, ParamError};
@@ -27,7 +27,6 @@ use crate::{Error, Result, Warning};
 use glam::DVec2;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// Margin around the sheet's content, mm.
 pub const SHEET_MARGIN_MM: f64 = 10.0;
@@ -199,17 +198,7 @@ pub fn export(
                 let drawing = drawing?;
                 drop(baked);
                 // The drawing's fragments are the baked ones, in order (`build_drawing`).
-                let substitutes: Vec<Substitute> = drawing
-                    .fragments
-                    .iter()
-                    .zip(fast)
-                    .filter_map(|(f, fast)| {
-                        Some(Substitute {
-                            embedded: &f.png,
-                            fast: fast?,
-                        })
-                    })
-                    .collect();
+                let substitutes = substitutes(&drawing, fast);
                 let svg = timings.time("svg", || to_svg(&drawing));
                 // The SVG's writer is joined within this scope (it borrows the text).
                 let (svg_staged, ((png, png_ms), (pdf, pdf_ms))) = std::thread::scope(|w| {
@@ -295,24 +284,6 @@ fn same_file(a_meta: &std::fs::Metadata, a: &Path, b: &Path) -> bool {
         let _ = a_meta;
         matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
     }
-}
-
-/// Every raster of `baked` as [`fast_decoding_png`] (in parallel), None for an empty one or
-/// when encoding fails (the preview then decodes the SVG's own PNG).
-fn fast_decoding_pngs(baked: &[crate::raster::bake::Baked]) -> Vec<Option<Arc<Vec<u8>>>> {
-    use rayon::prelude::*;
-    baked
-        .par_iter()
-        .map(|b| {
-            (!b.rgba.is_empty())
-                .then(|| {
-                    fast_decoding_png(&b.rgba, b.width, b.height)
-                        .ok()
-                        .map(Arc::new)
-                })
-                .flatten()
-        })
-        .collect()
 }
 
 /// The JSON report of the run (the mesh's and the export's warnings together), with the

@@ -114,6 +114,88 @@ fn marked<'s, 'a>(data: &[u8], substitutes: &'s [Substitute<'a>]) -> Option<&'s 
     substitutes.get(i)
 }
 
+/// `svg` parsed by usvg (its default options, `image-rendering` of the rasters
+/// `optimizeQuality`), an embedded PNG equal to some `substitutes[i].embedded` decoded from
+/// `substitutes[i].fast` and left out of the text parsed (a short marker in its place): the tree the
+/// plain parse gives, sooner. The TUI's preview is parsed this way.
+///
+/// Errors: the parser's message when the SVG does not parse.
+pub fn parse_svg_with(
+    svg: &str,
+    substitutes: &[Substitute],
+) -> std::result::Result<usvg::Tree, String> {
+    parse_marked(
+        &with_markers(svg, substitutes),
+        substitutes,
+        usvg::Options::default().image_rendering,
+    )
+}
+
+/// `text` (marked by [`with_markers`] with `substitutes`, or not) parsed with rasters
+/// rendered by `mode`: every marker, and every PNG equal to a substitute's, decodes from the
+/// substitute's fast PNG.
+fn parse_marked(
+    text: &str,
+    substitutes: &[Substitute],
+    mode: usvg::ImageRendering,
+) -> std::result::Result<usvg::Tree, String> {
+    let default = usvg::ImageHrefResolver::default_data_resolver();
+    let resolve_data: usvg::ImageHrefDataResolverFn = Box::new(
+        move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match marked(&data, substitutes)
+            .or_else(|| substitutes.iter().find(|s| s.embedded == data.as_slice()))
+        {
+            Some(s) => Some(usvg::ImageKind::PNG(Arc::clone(&s.fast))),
+            None => default(mime, data, opts),
+        },
+    );
+    let opts = usvg::Options {
+        image_rendering: mode,
+        image_href_resolver: usvg::ImageHrefResolver {
+            resolve_data,
+            ..usvg::ImageHrefResolver::default()
+        },
+        ..usvg::Options::default()
+    };
+    usvg::Tree::from_str(text, &opts).map_err(|e| format!("the SVG could not be parsed: {e}"))
+}
+
+/// Every raster of `baked` as [`fast_decoding_png`] (in parallel), None for an empty one or
+/// when encoding fails (the preview then decodes the SVG's own PNG).
+pub fn fast_decoding_pngs(baked: &[crate::raster::bake::Baked]) -> Vec<Option<Arc<Vec<u8>>>> {
+    use rayon::prelude::*;
+    baked
+        .par_iter()
+        .map(|b| {
+            (!b.rgba.is_empty())
+                .then(|| {
+                    fast_decoding_png(&b.rgba, b.width, b.height)
+                        .ok()
+                        .map(Arc::new)
+                })
+                .flatten()
+        })
+        .collect()
+}
+
+/// The stand-ins of `drawing`'s embedded rasters: its fragments are those `fast` was made
+/// for ([`fast_decoding_pngs`] of the rasters it was drawn from), in order.
+pub fn substitutes<'a>(
+    drawing: &'a crate::drawing::Drawing,
+    fast: Vec<Option<Arc<Vec<u8>>>>,
+) -> Vec<Substitute<'a>> {
+    drawing
+        .fragments
+        .iter()
+        .zip(fast)
+        .filter_map(|(f, fast)| {
+            Some(Substitute {
+                embedded: &f.png,
+                fast: fast?,
+            })
+        })
+        .collect()
+}
+
 /// [`svg_to_png_with`]; `cull`: each strip leaves out the clipped elements wholly outside
 /// it ([`clipped_rows`], [`culled_text`]; the same pixels, less work), else every strip
 /// draws the whole tree.
@@ -129,30 +211,7 @@ fn render_png(svg: &str, width_px: u32, substitutes: &[Substitute], cull: bool) 
     let svg = svg.as_ref();
     // Parsed for bilinear resampling of the embedded rasters first; parsed again for
     // resvg's bicubic default when some raster would be enlarged (see `downscaled_only`).
-    let parse = |text: &str, mode| {
-        let default = usvg::ImageHrefResolver::default_data_resolver();
-        let resolve_data: usvg::ImageHrefDataResolverFn = Box::new(
-            move |mime: &str, data: Arc<Vec<u8>>, opts: &usvg::Options| match marked(
-                &data,
-                substitutes,
-            )
-            .or_else(|| substitutes.iter().find(|s| s.embedded == data.as_slice()))
-            {
-                Some(s) => Some(usvg::ImageKind::PNG(Arc::clone(&s.fast))),
-                None => default(mime, data, opts),
-            },
-        );
-        let opts = usvg::Options {
-            image_rendering: mode,
-            image_href_resolver: usvg::ImageHrefResolver {
-                resolve_data,
-                ..usvg::ImageHrefResolver::default()
-            },
-            ..usvg::Options::default()
-        };
-        usvg::Tree::from_str(text, &opts)
-            .map_err(|e| err(format!("the SVG could not be parsed: {e}")))
-    };
+    let parse = |text: &str, mode| parse_marked(text, substitutes, mode).map_err(err);
     let mut mode = usvg::ImageRendering::Smooth;
     let mut tree = parse(svg, mode)?;
     let size = tree.size();

@@ -52,7 +52,58 @@ const THIN_STROKE_MM: f64 = 0.18;
 const AXIS_DASH: &str = "6 1.5 0.6 1.5";
 
 /// The SVG document for `drawing`, as a string.
+///
+/// The rasters' base64 text goes in last: the document is written with a short stand-in in
+/// each image's `xlink:href` and the base64 written in its place, so
+/// the megabytes of it are not copied through the writer's attribute escaping (base64 has
+/// nothing to escape: the same bytes). When a stand-in is not found exactly once (a title
+/// could hold the same text), the document is written with the data in place instead.
 pub fn to_svg(drawing: &Drawing) -> String {
+    let text = document(drawing, true);
+    splice_rasters(&text, drawing).unwrap_or_else(|| document(drawing, false))
+}
+
+/// The href of fragment `k`'s image while the document is written
+/// ([`to_svg`]); no base64 text holds `-`.
+fn href_stand_in(k: usize) -> String {
+    format!("data:image/png;base64,potroll-raster-{k}-")
+}
+
+/// `text` (the document with stand-ins) with each stand-in replaced by its raster's
+/// base64 text, or None when one does not occur exactly once.
+fn splice_rasters(text: &str, drawing: &Drawing) -> Option<String> {
+    let engine = &base64::engine::general_purpose::STANDARD;
+    let mut at = Vec::new();
+    let mut extra = 0;
+    for (k, f) in drawing.fragments.iter().enumerate() {
+        if f.png.is_empty() {
+            continue;
+        }
+        let key = format!("\"{}\"", href_stand_in(k));
+        let mut found = text.match_indices(&key);
+        let (i, _) = found.next()?;
+        if found.next().is_some() {
+            return None;
+        }
+        at.push((i + 1, key.len() - 2, &f.png));
+        extra += base64::encoded_len(f.png.len(), true)?;
+    }
+    at.sort_by_key(|&(i, ..)| i);
+    let mut out = String::with_capacity(text.len() + extra);
+    let mut from = 0;
+    for (i, len, png) in at {
+        out.push_str(&text[from..i]);
+        out.push_str("data:image/png;base64,");
+        engine.encode_string(png, &mut out);
+        from = i + len;
+    }
+    out.push_str(&text[from..]);
+    Some(out)
+}
+
+/// The document of [`to_svg`]; `stand_ins`: each image's href is [`href_stand_in`] instead
+/// of its data.
+fn document(drawing: &Drawing, stand_ins: bool) -> String {
     let (w, h) = (
         format_number(drawing.width_mm),
         format_number(drawing.height_mm),
@@ -87,7 +138,7 @@ pub fn to_svg(drawing: &Drawing) -> String {
                         .set("clip-rule", "evenodd"),
                 ),
         );
-        decoration = decoration.add(image(k, f));
+        decoration = decoration.add(image(k, f, stand_ins));
     }
     doc = doc.add(defs).add(decoration);
     if let Some(g) = overlay::distortion_layer(drawing) {
@@ -283,9 +334,15 @@ fn layer(name: &str) -> Group {
         .set("inkscape:label", name)
 }
 
-/// The decoration image of fragment `k`, clipped by `clip-k`.
-fn image(k: usize, f: &DrawnFragment) -> Image {
-    let b64 = base64::engine::general_purpose::STANDARD.encode(&f.png);
+/// The decoration image of fragment `k`, clipped by `clip-k`; its href [`href_stand_in`]
+/// when `stand_in`, else the PNG's data.
+fn image(k: usize, f: &DrawnFragment, stand_in: bool) -> Image {
+    let href = if stand_in {
+        href_stand_in(k)
+    } else {
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&f.png);
+        format!("data:image/png;base64,{b64}")
+    };
     Image::new()
         .set("id", format!("decoration-{k}"))
         .set("inkscape:label", format!("fragment {}", f.index))
@@ -295,7 +352,7 @@ fn image(k: usize, f: &DrawnFragment) -> Image {
         .set("height", format_number(f.image_size.y))
         .set("preserveAspectRatio", "none")
         .set("clip-path", format!("url(#clip-{k})"))
-        .set("xlink:href", format!("data:image/png;base64,{b64}"))
+        .set("xlink:href", href)
 }
 
 /// A text drawn as strokes with a white halo underneath (legible over the decoration); the
@@ -629,6 +686,25 @@ mod tests {
             DVec2::splat(-big),
             DVec2::splat(big),
         );
+    }
+
+    /// The rasters spliced in after writing give the document written with them in place,
+    /// also when a title holds a stand-in's text (then they are written in place).
+    #[test]
+    fn spliced_rasters_are_the_document_written_with_them() {
+        let mut d = two_fragments(&sheet(0.2, 5.0));
+        assert!(d.fragments.iter().filter(|f| !f.png.is_empty()).count() >= 2);
+        assert_eq!(to_svg(&d), document(&d, false));
+        assert!(!to_svg(&d).contains("potroll-raster-"));
+        d.title = format!("a \"{}\" title", href_stand_in(1));
+        assert!(splice_rasters(&document(&d, true), &d).is_none());
+        assert_eq!(to_svg(&d), document(&d, false));
+        // An empty raster is not embedded.
+        d.title.clear();
+        d.fragments[0].png.clear();
+        let svg = to_svg(&d);
+        assert_eq!(svg, document(&d, false));
+        assert_eq!(svg.matches("data:image/png;base64,").count(), 1);
     }
 
     #[test]

@@ -1,16 +1,116 @@
 //! Stage 8: unroll one segment onto its frustum's development.
 
+use crate::develop::arc::ArcLength;
 use crate::develop::distortion::{Distortion, KnownAreas, Measured, measure_all_known, summarize};
-use crate::develop::frustum::{CYLINDER_SLOPE_TOL, Frustum};
+use crate::develop::frustum::{CYLINDER_SLOPE_TOL, Development, Frustum};
 use crate::develop::outline::Outline;
-use crate::develop::seam::{KnownAzimuths, KnownClear, split_at_seam_known};
+use crate::develop::seam::{KnownAzimuths, KnownClear, SeamSplit, split_at_seam_known};
 use crate::mesh::Mesh;
 use crate::segment::planes::default_tolerance;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use serde::Serialize;
 
 /// Vertices per job of the development (in parallel for large fragments).
 const DEVELOP_MIN: usize = 8192;
+
+/// The map of a band onto the plane: the frustum's development, or the arc-length one.
+enum Map {
+    Frustum(Development),
+    Arc(ArcLength),
+}
+
+impl Map {
+    #[inline]
+    fn develop(&self, phi: f64, h: f64, r: f64) -> DVec2 {
+        match self {
+            Map::Frustum(d) => d.develop(phi, h, r),
+            Map::Arc(a) => a.develop(phi, h, r),
+        }
+    }
+}
+
+/// Which development a fragment's plane positions come from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum Developed {
+    /// The frustum's (Eqs. 2–5).
+    #[default]
+    Frustum,
+    /// By arc length along the meridian about the frustum's generator
+    /// ([`crate::develop::arc`]), the radius fitted as `a + b·s`.
+    ArcLength {
+        /// The fitted radius where the arc length is 0 (the generator's bottom), model units.
+        a: f64,
+        /// The fitted `dr/ds` (the sector's angle is `2π|b|`).
+        b: f64,
+    },
+}
+
+/// The plane positions, outline, measurements and distortion of a seam-split band on `map`.
+fn develop_on(
+    split: &SeamSplit,
+    map: &Map,
+    frustum: &Frustum,
+    inside: bool,
+    angles: bool,
+    known_areas: Option<KnownAreas>,
+) -> (Vec<DVec2>, Outline, Measured, Distortion) {
+    let plane: Vec<DVec2> = split
+        .mesh
+        .positions
+        .par_iter()
+        .with_min_len(DEVELOP_MIN)
+        .zip(&split.phi)
+        .map(|(p, &phi)| {
+            let q = map.develop(phi, p.z, p.truncate().length());
+            if inside { DVec2::new(-q.x, q.y) } else { q }
+        })
+        .collect();
+    // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
+    // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
+    // would enclose a bare strip (one short of it would clip the paint).
+    let extremes = |f: &(dyn Fn(DVec3) -> f64 + Sync)| {
+        split
+            .mesh
+            .positions
+            .par_iter()
+            .with_min_len(DEVELOP_MIN)
+            .map(|&p| f(p))
+            .filter(|a| a.is_finite())
+            .fold(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), a| (lo.min(a), hi.max(a)),
+            )
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            )
+    };
+    let (lo, hi) = match map {
+        Map::Frustum(d) => extremes(&|p| d.across(p.z, p.truncate().length())),
+        // Across is monotone in the parameter along the generator: its extremes are those of
+        // the extreme parameters.
+        Map::Arc(a) => {
+            let (t0, t1) = extremes(&|p| a.along(p.z, p.truncate().length()));
+            let (x, y) = (a.across_at(t0), a.across_at(t1));
+            (x.min(y), x.max(y))
+        }
+    };
+    let outline = match map {
+        Map::Frustum(d) => d.outline_across(frustum, lo, hi),
+        Map::Arc(a) => a.outline_across(lo, hi),
+    };
+    let measured = measure_all_known(
+        &split.mesh.positions,
+        &plane,
+        &split.mesh.triangles,
+        angles,
+        known_areas,
+    );
+    let distortion = summarize(&measured);
+    (plane, outline, measured, distortion)
+}
 
 /// What is known of a segment's triangles before unrolling it: triangle `t` is triangle
 /// `origin[t]` of a mesh (the wall it was cut from; same corners, same order; `u32::MAX` for
@@ -40,6 +140,8 @@ pub struct Fragment {
     pub index: usize,
     /// The frustum the segment is developed on.
     pub frustum: Frustum,
+    /// How the band was developed: on the frustum, or by arc length about it.
+    pub map: Developed,
     /// Local coordinates; vertices on the seam are duplicated.
     pub mesh: Mesh,
     /// Plane position (model units, before layout) of each vertex of `mesh`.
@@ -74,7 +176,9 @@ pub fn unroll_measured(
     seam_rad: f64,
     inside: bool,
 ) -> (Fragment, Measured) {
-    unroll_measured_known(index, segment, frustum, seam_rad, inside, true, None, None)
+    unroll_measured_known(
+        index, segment, frustum, seam_rad, inside, false, true, None, None,
+    )
 }
 
 /// [`unroll_measured`], measuring the corner-angle and the area error only when `angles` (see
@@ -91,6 +195,7 @@ pub fn unroll_measured_known(
     frustum: &Frustum,
     seam_rad: f64,
     inside: bool,
+    arc: bool,
     angles: bool,
     known: Option<KnownAzimuths>,
     tris: Option<KnownTriangles>,
@@ -102,55 +207,18 @@ pub fn unroll_measured_known(
         tol: k.clear_tol,
     });
     let split = split_at_seam_known(segment, seam_rad, default_tolerance(segment), known, clear);
-    // The cone's terms once, not per vertex (the same points bit for bit).
-    let development = frustum.development(CYLINDER_SLOPE_TOL);
-    let plane: Vec<DVec2> = split
-        .mesh
-        .positions
-        .par_iter()
-        .with_min_len(DEVELOP_MIN)
-        .zip(&split.phi)
-        .map(|(p, &phi)| {
-            let q = development.develop(phi, p.z, p.truncate().length());
-            if inside { DVec2::new(-q.x, q.y) } else { q }
-        })
-        .collect();
-    // The outline's arcs at the surface's own extreme rings, not at the generator's ends: on
-    // a curved profile (a flaring lip) the two differ, and an outline beyond the surface
-    // would enclose a bare strip (one short of it would clip the paint).
-    let (lo, hi) = split
-        .mesh
-        .positions
-        .par_iter()
-        .with_min_len(DEVELOP_MIN)
-        .map(|p| development.across(p.z, p.truncate().length()))
-        .filter(|a| a.is_finite())
-        .fold(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |(lo, hi), a| (lo.min(a), hi.max(a)),
-        )
-        .reduce(
-            || (f64::INFINITY, f64::NEG_INFINITY),
-            |a, b| (a.0.min(b.0), a.1.max(b.1)),
-        );
-    let outline = development.outline_across(frustum, lo, hi);
     // The seam split's triangles that are the segment's, traced back to `tris`' mesh.
     let known_areas = tris.map(|a| KnownAreas {
         origin: &split.origin,
         through: a.origin,
         area3: a.area3,
     });
-    let measured = measure_all_known(
-        &split.mesh.positions,
-        &plane,
-        &split.mesh.triangles,
-        angles,
-        known_areas,
-    );
-    let distortion = summarize(&measured);
+    let ((plane, outline, measured, distortion), map) =
+        develop_truer(&split, frustum, inside, arc, angles, known_areas);
     let fragment = Fragment {
         index,
         frustum: *frustum,
+        map,
         outline,
         mesh: split.mesh,
         plane,
@@ -159,9 +227,135 @@ pub fn unroll_measured_known(
     (fragment, measured)
 }
 
+/// The development of `split` on `frustum`, or by arc length about it (when `arc`) where that
+/// is truer, and which.
+fn develop_truer(
+    split: &SeamSplit,
+    frustum: &Frustum,
+    inside: bool,
+    arc: bool,
+    angles: bool,
+    known_areas: Option<KnownAreas>,
+) -> (Finished, Developed) {
+    let frustum_map = Map::Frustum(frustum.development(CYLINDER_SLOPE_TOL));
+    let develop = |map: &Map| develop_on(split, map, frustum, inside, angles, known_areas);
+    let Some(arc) = arc.then(|| ArcLength::fit(&split.mesh, frustum)).flatten() else {
+        return (develop(&frustum_map), Developed::Frustum);
+    };
+    let on_arc = Developed::ArcLength { a: arc.a, b: arc.b };
+    let arc_map = Map::Arc(arc);
+    // The arc-length development where it is truer (fewer folds, or an L2 lower by a
+    // margin: `arc_is_truer`). A band of up to 4 × `CHOICE_SAMPLE` triangles is developed
+    // and measured both ways; a larger one both ways on a sample of its triangles (their
+    // corners about 3 × `CHOICE_SAMPLE` vertices, each developed twice), and in full the way
+    // the sample says is truer (and the other way too if that one folds).
+    let sample = CHOICE_SAMPLE;
+    let (first, second) = if split.mesh.triangles.len() <= 4 * sample {
+        let (f, a) = (develop(&frustum_map), develop(&arc_map));
+        return if arc_is_truer(&a.3, &f.3) {
+            (a, on_arc)
+        } else {
+            (f, Developed::Frustum)
+        };
+    } else if arc_is_truer(
+        &sampled(split, &arc_map, inside, sample),
+        &sampled(split, &frustum_map, inside, sample),
+    ) {
+        ((&arc_map, on_arc), (&frustum_map, Developed::Frustum))
+    } else {
+        ((&frustum_map, Developed::Frustum), (&arc_map, on_arc))
+    };
+    let chosen = develop(first.0);
+    if chosen.3.flipped == 0 {
+        return (chosen, first.1);
+    }
+    let other = develop(second.0);
+    let other_truer = match second.1 {
+        Developed::Frustum => !arc_is_truer(&chosen.3, &other.3),
+        Developed::ArcLength { .. } => arc_is_truer(&other.3, &chosen.3),
+    };
+    if other_truer {
+        (other, second.1)
+    } else {
+        (chosen, first.1)
+    }
+}
+
+/// Triangles of a large band measured both ways to choose its development.
+const CHOICE_SAMPLE: usize = 1024;
+
+/// The distortion of `map` on about `n` of the band's triangles, evenly strided (only their
+/// corners developed).
+fn sampled(split: &SeamSplit, map: &Map, inside: bool, n: usize) -> Distortion {
+    let (positions, tris) = (&split.mesh.positions, &split.mesh.triangles);
+    let stride = tris.len().div_ceil(n.max(1)).max(1);
+    // Each corner once: its index among the sample's vertices.
+    let mut slot = vec![u32::MAX; positions.len()];
+    let (mut space, mut plane) = (Vec::new(), Vec::new());
+    let corners: Vec<[u32; 3]> = tris
+        .iter()
+        .step_by(stride)
+        .map(|t| {
+            t.map(|i| {
+                let k = &mut slot[i as usize];
+                if *k == u32::MAX {
+                    let p = positions[i as usize];
+                    let q = map.develop(split.phi[i as usize], p.z, p.truncate().length());
+                    *k = space.len() as u32;
+                    space.push(p);
+                    plane.push(if inside { DVec2::new(-q.x, q.y) } else { q });
+                }
+                *k
+            })
+        })
+        .collect();
+    summarize(&crate::develop::distortion::measure_all_with(
+        &space, &plane, &corners, false,
+    ))
+}
+
+/// The fragment of the band from its development.
+type Finished = (Vec<DVec2>, Outline, Measured, Distortion);
+
+/// The least L2 gain for which the arc-length development replaces the frustum's.
+const ARC_MIN_GAIN: f64 = 1e-6;
+
+/// Whether the arc-length development `arc` is to replace the frustum's `frustum`: fewer
+/// folds; or as many, and an L2 lower by [`ARC_MIN_GAIN`] and by 1 % of the frustum's excess
+/// stretch `L2 − 1`.
+fn arc_is_truer(arc: &Distortion, frustum: &Distortion) -> bool {
+    if arc.flipped != frustum.flipped {
+        return arc.flipped < frustum.flipped;
+    }
+    if frustum.l2.is_nan() {
+        return arc.l2.is_finite();
+    }
+    let excess = frustum.l2 - 1.0;
+    arc.l2 < frustum.l2 - ARC_MIN_GAIN.max(0.01 * excess)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The arc length replaces the frustum on fewer folds, or on a lower L2 by the margin.
+    #[test]
+    fn the_arc_length_must_be_truer_by_a_margin() {
+        let d = |l2: f64, flipped: usize| Distortion {
+            l2,
+            flipped,
+            ..Distortion::default()
+        };
+        assert!(arc_is_truer(&d(1.5, 0), &d(1.01, 3)), "fewer folds first");
+        assert!(!arc_is_truer(&d(1.0, 1), &d(1.2, 0)));
+        assert!(arc_is_truer(&d(1.0050, 0), &d(1.0100, 0)));
+        // 1 % of the excess 0.01 is 1e-4: 0.99e-4 lower is not enough.
+        assert!(!arc_is_truer(&d(1.010 - 0.99e-4, 0), &d(1.010, 0)));
+        assert!(arc_is_truer(&d(1.010 - 1.01e-4, 0), &d(1.010, 0)));
+        // A true frustum stays: its L2 is 1 to rounding.
+        assert!(!arc_is_truer(&d(1.0, 0), &d(1.0 + 1e-12, 0)));
+        assert!(arc_is_truer(&d(1.01, 0), &d(f64::NAN, 0)));
+    }
     use crate::develop::frustum::fit;
     use crate::mesh::synth::{PotSpec, revolve};
     use crate::params::FitKind;

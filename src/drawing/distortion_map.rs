@@ -192,6 +192,7 @@ mod tests {
         let f = Fragment {
             index: 0,
             frustum,
+            map: Default::default(),
             mesh,
             plane,
             outline: frustum.outline(),

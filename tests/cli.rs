@@ -308,12 +308,7 @@ fn sample_command_paints_the_texture_at_the_asked_size_with_grain() {
         let d = dir.join(sub);
         let mut args = vec!["sample", "beaker", "-o", d.to_str().unwrap()];
         args.extend_from_slice(extra);
-        let out = potroll(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        potroll_ok(&args, sub);
         image::open(d.join("beaker.png")).unwrap().to_rgb8()
     };
     let clean = sized("clean", &["--texture", "300x200"]);

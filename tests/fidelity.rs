@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{potroll, root, shared, temp_dir};
+use common::{potroll_ok, root, shared, temp_dir};
 use glam::DVec3;
 use potroll::mesh::pots::{
     Build, Pot, all_over_vase, banded_vase, depth_in_ink, friezes_whole_and_apart, stemmed_krater,
@@ -30,12 +30,7 @@ fn report_text(model: &Path, dir: &Path, extra: &[&str]) -> String {
         "--no-linework",
     ];
     args.extend_from_slice(extra);
-    let out = potroll(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    potroll_ok(&args, &model.display().to_string());
     let json = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())

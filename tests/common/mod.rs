@@ -39,6 +39,18 @@ pub fn potroll(args: &[&str]) -> Output {
         .expect("run potroll")
 }
 
+/// Runs the potroll binary with `args` and asserts it succeeded (its stderr, with `context`,
+/// in the failure).
+pub fn potroll_ok(args: &[&str], context: &str) -> Output {
+    let out = potroll(args);
+    assert!(
+        out.status.success(),
+        "{context}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Runs `potroll unroll MODEL -o DIR --view-px VIEW_PX -q EXTRA…` and asserts it succeeded.
 pub fn unroll_ok(model: &Path, dir: &Path, view_px: &str, extra: &[&str]) {
     let mut args = vec![
@@ -51,12 +63,7 @@ pub fn unroll_ok(model: &Path, dir: &Path, view_px: &str, extra: &[&str]) {
         "-q",
     ];
     args.extend_from_slice(extra);
-    let out = potroll(&args);
-    assert!(
-        out.status.success(),
-        "{extra:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    potroll_ok(&args, &format!("{extra:?}"));
 }
 
 /// The file names in `dir`, sorted.

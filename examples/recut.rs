@@ -1,8 +1,9 @@
 //! The re-cut alone (`segment` + `unroll_all_with`, what the TUI redoes after an ε change) on
 //! the sample vase scaled to about N triangles, repeated for a profiler:
-//! `cargo run --release --example recut -- [N] [RUNS] [angles|paper]...` (default 101,200
+//! `cargo run --release --example recut -- [N] [RUNS] [angles|paper|keys]...` (default 101,200
 //! triangles, 40 runs, without the corner-angle and area errors, the default cuts for
-//! fidelity; `paper` takes the paper's rule). Prints the CPU time (all threads) and wall time
+//! fidelity; `paper` takes the paper's rule; `keys` also times a sequence of the TUI's keys
+//! re-cut as the TUI does, reusing the fragments a key leaves as they were). Prints the CPU time (all threads) and wall time
 //! per re-cut (and of its segmentation and unroll apart), and a checksum of the output (fragment count, triangles, L2) to compare builds.
 use potroll::mesh::synth;
 use potroll::params::Params;
@@ -61,6 +62,49 @@ fn main() {
         per((wall.as_secs_f64() - seg_wall) * 1e9),
         best * 1e3
     );
+    // Keys as the TUI takes them: ε up and down by its step (0.02), then a cut switched off
+    // and on again, each re-cut reusing the last rollout's fragments where its segments stay.
+    if rest.iter().any(|a| a == "keys") {
+        let base_seg = potroll::pipeline::segment(&prep, &params).expect("segment");
+        let eps = base_seg.threshold;
+        let mut keys = Vec::new();
+        for k in 0..runs {
+            let mut p = params.clone();
+            match k % 4 {
+                0 => p.threshold = Some(eps + 0.02),
+                1 | 3 => p.threshold = Some(eps),
+                _ => p.disabled_cuts = base_seg.cuts.last().copied().into_iter().collect(),
+            }
+            keys.push(p);
+        }
+        let mut reuse = potroll::pipeline::Reuse::default();
+        let mut seg = base_seg.clone();
+        let mut un =
+            potroll::pipeline::unroll_all_reusing(&prep, &seg, &params, angles, None, &mut reuse);
+        let (c0, w0) = (cpu_ns(), Instant::now());
+        let mut best = f64::INFINITY;
+        for p in &keys {
+            let w1 = Instant::now();
+            let next = potroll::pipeline::segment(&prep, p).expect("segment");
+            un = potroll::pipeline::unroll_all_reusing(
+                &prep,
+                &next,
+                p,
+                angles,
+                Some((&seg, un)),
+                &mut reuse,
+            );
+            seg = next;
+            best = best.min(w1.elapsed().as_secs_f64());
+        }
+        println!(
+            "keys (ε ± 0.02, a cut off and on), reusing fragments: {:.2} ms CPU, {:.2} ms wall \
+             a key (mean of {runs}), fastest {:.2} ms",
+            per((cpu_ns() - c0) as f64),
+            w0.elapsed().as_secs_f64() * 1e3 / runs as f64,
+            best * 1e3
+        );
+    }
     if let Some((seg, un)) = last {
         let tris: usize = un.fragments.iter().map(|f| f.mesh.triangles.len()).sum();
         let verts: usize = un.fragments.iter().map(|f| f.mesh.positions.len()).sum();

@@ -22,6 +22,7 @@ use crate::develop::seam::KnownAzimuths;
 use crate::develop::unroll::{Fragment, KnownTriangles, unroll_measured_known};
 use crate::drawing::overlay::{OverlayParams, add_overlays_traced, trace_all};
 use crate::drawing::{Drawing, SheetParams, build_drawing};
+use crate::mesh::Mesh;
 use crate::params::{Params, SegmentMode, Side, SurfaceModel};
 use crate::raster::bake::{Baked, bake, texel_size};
 use crate::segment::planes::select_side;
@@ -80,7 +81,7 @@ pub fn mm_per_unit(prep: &Prepared, params: &Params) -> f64 {
 }
 
 /// The unrolled, laid-out fragments.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Unrolled {
     /// One per segment of the segmentation, bottom first: its piece split at the seam,
     /// developed and measured.
@@ -108,19 +109,80 @@ pub fn unroll_all_with(
     params: &Params,
     angles: bool,
 ) -> Unrolled {
+    unroll_all_reusing(prep, seg, params, angles, None, &mut Reuse::default())
+}
+
+/// What a rollout leaves for the next re-cut to reuse ([`unroll_all_reusing`]): each
+/// fragment's measurements, and what the rollout was made with.
+#[derive(Clone, Debug, Default)]
+pub struct Reuse {
+    measured: Vec<Measured>,
+    /// The seam's bits, the inner wall, the arc-length development, the angles measured.
+    made_with: Option<(u64, bool, bool, bool)>,
+}
+
+/// [`unroll_all_with`], reusing the fragments of `previous` (the last rollout, moved in, and
+/// the segmentation it was made from; `reuse` is what that rollout left, and is replaced by
+/// what this one leaves) for every segment whose piece is the same mesh (the same vertices,
+/// attributes, triangles and materials) on the same frustum, made with the same seam, wall,
+/// development and measurements: a fragment is a function of those alone, so the rollout is
+/// the same bit for bit as without `previous` (tested), and a re-cut that moves one cut
+/// develops only the two fragments beside it.
+pub fn unroll_all_reusing(
+    prep: &Prepared,
+    seg: &Segmentation,
+    params: &Params,
+    angles: bool,
+    previous: Option<(&Segmentation, Unrolled)>,
+    reuse: &mut Reuse,
+) -> Unrolled {
     let inside = params.side == Side::Inner;
     let arc = params.segment == SegmentMode::Fidelity && params.model == SurfaceModel::Frustum;
     let seam = seam_rad(params);
+    let made_with = Some((seam.to_bits(), inside, arc, angles));
+    // The previous fragments that may serve, each with its measurements and its piece.
+    let mut pool: Vec<Option<(Fragment, Measured, &Mesh)>> = match previous {
+        Some((old, unrolled))
+            if reuse.made_with == made_with
+                && reuse.measured.len() == unrolled.fragments.len()
+                && old.pieces.len() == unrolled.fragments.len() =>
+        {
+            unrolled
+                .fragments
+                .into_iter()
+                .zip(std::mem::take(&mut reuse.measured))
+                .zip(&old.pieces)
+                .map(|((f, m), piece)| Some((f, m, piece)))
+                .collect()
+        }
+        _ => Vec::new(),
+    };
+    let mut kept: Vec<Option<(Fragment, Measured)>> = seg
+        .segments
+        .iter()
+        .zip(&seg.pieces)
+        .map(|(s, piece)| {
+            let j = pool.iter().position(|e| {
+                e.as_ref()
+                    .is_some_and(|(f, _, p)| f.frustum == s.frustum && same_mesh(p, piece))
+            })?;
+            let (mut fragment, measured, _) = pool[j].take()?;
+            fragment.index = s.index;
+            Some((fragment, measured))
+        })
+        .collect();
+    drop(pool);
     // The wall's azimuths serve when they are about this seam.
     let azimuths = &prep.wall_azimuths;
     let cached = azimuths.seam_rad.to_bits() == seam.to_bits()
         && azimuths.phi.len() == prep.wall.positions.len();
-    let (fragments, measured): (Vec<Fragment>, Vec<Measured>) = seg
-        .segments
+    let fresh: Vec<usize> = (0..seg.segments.len())
+        .filter(|&k| kept[k].is_none())
+        .collect();
+    let developed: Vec<(usize, (Fragment, Measured))> = fresh
         .par_iter()
-        .zip(&seg.pieces)
-        .enumerate()
-        .map(|(k, (s, piece))| {
+        .map(|&k| {
+            let (s, piece) = (&seg.segments[k], &seg.pieces[k]);
             let known = seg
                 .sources
                 .get(k)
@@ -135,11 +197,16 @@ pub fn unroll_all_with(
                 clear: if cached { &azimuths.clear } else { &[] },
                 clear_tol: azimuths.clear_tol,
             });
-            unroll_measured_known(
+            let made = unroll_measured_known(
                 s.index, piece, &s.frustum, seam, inside, arc, angles, known, tris,
-            )
+            );
+            (k, made)
         })
-        .unzip();
+        .collect();
+    for (k, made) in developed {
+        kept[k] = Some(made);
+    }
+    let (fragments, measured): (Vec<Fragment>, Vec<Measured>) = kept.into_iter().flatten().unzip();
     let outlines: Vec<_> = fragments.iter().map(|f| f.outline).collect();
     let per_mm = 1.0 / mm_per_unit(prep, params);
     let offsets = layout(
@@ -150,11 +217,36 @@ pub fn unroll_all_with(
     // All fragments taken together: their measurements, concatenated in order.
     let parts: Vec<&Measured> = measured.iter().collect();
     let distortion = summarize_parts(&parts);
+    *reuse = Reuse {
+        measured,
+        made_with,
+    };
     Unrolled {
         fragments,
         offsets,
         distortion,
     }
+}
+
+/// Whether two pieces are the same mesh: vertices and attributes bit for bit (`0.0` is not
+/// `-0.0`), the same triangles and the very same materials.
+fn same_mesh(a: &Mesh, b: &Mesh) -> bool {
+    fn bits<const N: usize, T: Copy, B: PartialEq>(
+        a: &[T],
+        b: &[T],
+        of: impl Fn(T) -> [B; N],
+    ) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(&x, &y)| of(x) == of(y))
+    }
+    a.triangles.len() == b.triangles.len()
+        && std::sync::Arc::ptr_eq(&a.materials, &b.materials)
+        && a.triangles == b.triangles
+        && a.tri_material == b.tri_material
+        && bits(&a.positions, &b.positions, |p| {
+            p.to_array().map(f64::to_bits)
+        })
+        && bits(&a.uvs, &b.uvs, |p| p.to_array().map(f64::to_bits))
+        && bits(&a.colors, &b.colors, |c| c.map(f32::to_bits))
 }
 
 /// Largest total baked raster, in pixels, before the resolution is lowered.

@@ -144,6 +144,8 @@ pub struct App {
     /// they are cheap; the expensive stages live in `prep`).
     pub seg: Segmentation,
     pub unrolled: Unrolled,
+    /// What `unrolled` leaves for the next re-cut to reuse.
+    pub reuse: potroll::pipeline::Reuse,
     /// Selected segment index (bottom = 0).
     pub selected: usize,
     pub undo: Vec<Params>,
@@ -196,7 +198,9 @@ impl App {
         params: Params,
     ) -> potroll::Result<App> {
         let seg = potroll::pipeline::segment(&prep, &params)?;
-        let unrolled = potroll::pipeline::unroll_all_with(&prep, &seg, &params, false);
+        let mut reuse = potroll::pipeline::Reuse::default();
+        let unrolled =
+            potroll::pipeline::unroll_all_reusing(&prep, &seg, &params, false, None, &mut reuse);
         let prep_params = params.clone();
         // Nothing to lose yet: the state as opened counts as exported.
         let opened = Some(params.clone());
@@ -209,6 +213,7 @@ impl App {
             params,
             seg,
             unrolled,
+            reuse,
             selected: 0,
             undo: Vec::new(),
             redo: Vec::new(),
@@ -237,7 +242,17 @@ impl App {
     /// screen shows the L2 stretch; the export measures them too).
     pub fn recompute(&mut self) -> potroll::Result<()> {
         let seg = potroll::pipeline::segment(&self.prep, &self.params)?;
-        self.unrolled = potroll::pipeline::unroll_all_with(&self.prep, &seg, &self.params, false);
+        // The fragments of the segments the re-cut left as they were are reused, not developed
+        // again (the same rollout bit for bit).
+        let last = std::mem::take(&mut self.unrolled);
+        self.unrolled = potroll::pipeline::unroll_all_reusing(
+            &self.prep,
+            &seg,
+            &self.params,
+            false,
+            Some((&self.seg, last)),
+            &mut self.reuse,
+        );
         self.seg = seg;
         self.selected = self.selected.min(self.seg.segments.len().saturating_sub(1));
         Ok(())

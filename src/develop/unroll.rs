@@ -249,35 +249,32 @@ fn develop_truer(
     // and measured both ways; a larger one both ways on a sample of its triangles (their
     // corners about 3 × `CHOICE_SAMPLE` vertices, each developed twice), and in full the way
     // the sample says is truer (and the other way too if that one folds).
-    let sample = CHOICE_SAMPLE;
-    let (first, second) = if split.mesh.triangles.len() <= 4 * sample {
-        let (f, a) = (develop(&frustum_map), develop(&arc_map));
-        return if arc_is_truer(&a.3, &f.3) {
+    let pick = |a: Finished, f: Finished| {
+        if arc_is_truer(&a.3, &f.3) {
             (a, on_arc)
         } else {
             (f, Developed::Frustum)
-        };
-    } else if arc_is_truer(
+        }
+    };
+    let sample = CHOICE_SAMPLE;
+    if split.mesh.triangles.len() <= 4 * sample {
+        return pick(develop(&arc_map), develop(&frustum_map));
+    }
+    if arc_is_truer(
         &sampled(split, &arc_map, inside, sample),
         &sampled(split, &frustum_map, inside, sample),
     ) {
-        ((&arc_map, on_arc), (&frustum_map, Developed::Frustum))
+        let a = develop(&arc_map);
+        if a.3.flipped == 0 {
+            return (a, on_arc);
+        }
+        pick(a, develop(&frustum_map))
     } else {
-        ((&frustum_map, Developed::Frustum), (&arc_map, on_arc))
-    };
-    let chosen = develop(first.0);
-    if chosen.3.flipped == 0 {
-        return (chosen, first.1);
-    }
-    let other = develop(second.0);
-    let other_truer = match second.1 {
-        Developed::Frustum => !arc_is_truer(&chosen.3, &other.3),
-        Developed::ArcLength { .. } => arc_is_truer(&other.3, &chosen.3),
-    };
-    if other_truer {
-        (other, second.1)
-    } else {
-        (chosen, first.1)
+        let f = develop(&frustum_map);
+        if f.3.flipped == 0 {
+            return (f, Developed::Frustum);
+        }
+        pick(develop(&arc_map), f)
     }
 }
 

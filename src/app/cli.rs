@@ -766,6 +766,18 @@ pub fn unroll_cmd(
             params.max_tilt_deg
         ));
     }
+    let at_axis = unrolled
+        .fragments
+        .iter()
+        .map(|f| f.at_axis.triangles)
+        .sum::<usize>();
+    if at_axis > 0 {
+        say(&format!(
+            "{at_axis} {} on the axis that would fold in {} fragment's development left out",
+            if at_axis == 1 { "facet" } else { "facets" },
+            if at_axis == 1 { "its" } else { "their" },
+        ));
+    }
     let (outputs, warnings) = export_worded(
         &prep, &seg, &unrolled, params, dir, &name, timings, hint_words,
     )?;

@@ -6,6 +6,7 @@ use crate::develop::frustum::{CYLINDER_SLOPE_TOL, Development, Frustum};
 use crate::develop::outline::Outline;
 use crate::develop::seam::{KnownAzimuths, KnownClear, SeamSplit, split_at_seam_known};
 use crate::mesh::Mesh;
+use crate::segment::facets::Tilted;
 use crate::segment::planes::default_tolerance;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -150,6 +151,10 @@ pub struct Fragment {
     pub outline: Outline,
     /// How far the development stretches the segment's triangles.
     pub distortion: Distortion,
+    /// Facets on the axis that the development would fold, left out of `mesh` (the cuts for
+    /// fidelity only): a point on the axis develops onto the whole arc of its ring unless the
+    /// apex is there, and a facet touching it can turn over.
+    pub at_axis: Tilted,
 }
 
 /// Splits `segment` at the seam and develops it onto `frustum`. The development reads
@@ -213,18 +218,71 @@ pub fn unroll_measured_known(
         through: a.origin,
         area3: a.area3,
     });
-    let ((plane, outline, measured, distortion), map) =
+    let ((plane, outline, mut measured, mut distortion), map) =
         develop_truer(&split, frustum, inside, arc, angles, known_areas);
+    let mut mesh = split.mesh;
+    // For the cuts for fidelity, nothing folds: a facet on the axis that still folds is
+    // left out (a point on the axis develops onto the sector's whole arc, unless the apex
+    // is there).
+    let mut at_axis = Tilted::default();
+    if arc && distortion.flipped > 0 {
+        let tol = default_tolerance(segment);
+        let folded = folded_at_axis(&mesh, &plane, tol);
+        if folded.iter().any(|&f| f) {
+            for (t, _) in folded.iter().enumerate().filter(|(_, f)| **f) {
+                at_axis.triangles += 1;
+                at_axis.area += mesh.triangle_area(t);
+            }
+            let mut keep = folded.iter().map(|f| !f);
+            mesh.triangles.retain(|_| keep.next().unwrap_or(true));
+            if mesh.tri_material.len() == folded.len() {
+                let mut keep = folded.iter().map(|f| !f);
+                mesh.tri_material.retain(|_| keep.next().unwrap_or(true));
+            }
+            measured = measure_all_known(&mesh.positions, &plane, &mesh.triangles, angles, None);
+            distortion = summarize(&measured);
+        }
+    }
     let fragment = Fragment {
         index,
         frustum: *frustum,
         map,
         outline,
-        mesh: split.mesh,
+        mesh,
         plane,
         distortion,
+        at_axis,
     };
     (fragment, measured)
+}
+
+/// Per triangle of `mesh`, whether it is folded in `plane` (its orientation against that of
+/// the majority by 3D area, as [`crate::develop::distortion`] counts `flipped`) with a corner
+/// within `tol` of the axis.
+fn folded_at_axis(mesh: &Mesh, plane: &[DVec2], tol: f64) -> Vec<bool> {
+    let sign = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|i| plane[i as usize]);
+        (b - a).perp_dot(c - a)
+    };
+    let (mut pos, mut neg) = (0.0, 0.0);
+    for (k, t) in mesh.triangles.iter().enumerate() {
+        let s = sign(t);
+        let a = mesh.triangle_area(k);
+        if s > 0.0 {
+            pos += a;
+        } else if s < 0.0 {
+            neg += a;
+        }
+    }
+    let majority = if pos >= neg { 1.0 } else { -1.0 };
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            sign(t) * majority < 0.0
+                && t.iter()
+                    .any(|&i| mesh.positions[i as usize].truncate().length() <= tol)
+        })
+        .collect()
 }
 
 /// The development of `split` on `frustum`, or by arc length about it (when `arc`) where that
@@ -458,5 +516,58 @@ mod tests {
             "the lip does not flare"
         );
         assert_eq!((rho_min, rho_max), (lo, hi));
+    }
+
+    /// A band that also crosses the axis away from its frustum's apex (the floor under a
+    /// hollow knob, scan debris at a lid's centre): a facet there can turn over, since its
+    /// corner on the axis develops onto the ring's whole arc. For the cuts for fidelity it is
+    /// left out and counted; the paper's development keeps it as it is.
+    #[test]
+    fn a_facet_folding_at_the_axis_is_left_out_for_fidelity() {
+        let mut mesh = revolve(
+            &PotSpec {
+                profile: vec![DVec2::new(0.0, 12.0), DVec2::new(22.0, 4.0)],
+                around: 64,
+                rings_per_span: 8,
+                base: false,
+                texture_size: (4, 4),
+            },
+            &|_, _| [200, 200, 200],
+        );
+        mesh.uvs.clear();
+        // A spiky fan about the axis at h = 3: six corners 0.5 out, up and down in turn.
+        let centre = mesh.positions.len() as u32;
+        mesh.positions.push(DVec3::new(0.0, 0.0, 3.0));
+        for k in 0..6 {
+            let phi = std::f64::consts::TAU * (k as f64 + 0.3) / 6.0;
+            let h = if k % 2 == 0 { 2.4 } else { 3.6 };
+            mesh.positions
+                .push(DVec3::new(0.5 * phi.cos(), 0.5 * phi.sin(), h));
+        }
+        for k in 0..6u32 {
+            mesh.triangles
+                .push([centre, centre + 1 + k, centre + 1 + (k + 1) % 6]);
+        }
+        let frustum = fit(&mesh, 0.0, 22.0, FitKind::Lsq, false).expect("area");
+        let count = mesh.triangles.len();
+        let (paper, _) =
+            unroll_measured_known(0, &mesh, &frustum, 0.0, false, false, true, None, None);
+        let (ours, _) =
+            unroll_measured_known(0, &mesh, &frustum, 0.0, false, true, true, None, None);
+        assert!(paper.distortion.flipped > 0, "{:?}", paper.distortion);
+        assert_eq!(paper.at_axis, Tilted::default());
+        assert_eq!(ours.distortion.flipped, 0, "{:?}", ours.distortion);
+        // Only facets of the fan, and no more than it has (split at the seam and the axis).
+        assert!(ours.at_axis.triangles > 0 && ours.at_axis.area > 0.0);
+        let fan_area: f64 = (0..6).map(|k| mesh.triangle_area(count - 6 + k)).sum();
+        assert!(
+            ours.at_axis.area <= fan_area * (1.0 + 1e-9),
+            "{:?}",
+            ours.at_axis
+        );
+        assert_eq!(
+            ours.mesh.triangles.len() + ours.at_axis.triangles,
+            paper.mesh.triangles.len()
+        );
     }
 }

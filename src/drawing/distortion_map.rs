@@ -197,6 +197,7 @@ mod tests {
             plane,
             outline: frustum.outline(),
             distortion: Default::default(),
+            at_axis: Default::default(),
         };
         let patches = shade(&f, DistortionMap::Area, 1.1);
         // ln 1.05 / ln 1.1 · 10 = 5.12 → class 5: the light-red anchor exactly.

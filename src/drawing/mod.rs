@@ -634,6 +634,7 @@ pub(crate) mod tests {
             plane: vec![DVec2::ZERO, DVec2::X, DVec2::Y],
             outline,
             distortion: Distortion::default(),
+            at_axis: Default::default(),
         }
     }
 

@@ -146,6 +146,8 @@ pub struct SegmentReport {
     pub triangles: usize,
     /// Facets left out for standing across the frustum (`--max-tilt`).
     pub tilted: crate::segment::facets::Tilted,
+    /// Facets on the axis left out for folding in the development (the cuts for fidelity).
+    pub at_axis: crate::segment::facets::Tilted,
 }
 
 /// The report's `layout`.
@@ -289,6 +291,7 @@ pub fn build(
                 merged_from: s.merged_from.clone(),
                 triangles: piece.triangles.len(),
                 tilted: s.tilted,
+                at_axis: fragment.at_axis,
             })
             .collect(),
         layout: LayoutReport {

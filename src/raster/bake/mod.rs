@@ -846,6 +846,7 @@ mod tests {
             plane,
             outline,
             distortion: Default::default(),
+            at_axis: Default::default(),
         }
     }
 

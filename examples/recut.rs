@@ -73,7 +73,11 @@ fn main() {
             match k % 4 {
                 0 => p.threshold = Some(eps + 0.02),
                 1 | 3 => p.threshold = Some(eps),
-                _ => p.disabled_cuts = base_seg.cuts.last().copied().into_iter().collect(),
+                _ => {
+                    // As the TUI holds it after the ε keys: the threshold set, and a cut off.
+                    p.threshold = Some(eps);
+                    p.disabled_cuts = base_seg.cuts.last().copied().into_iter().collect();
+                }
             }
             keys.push(p);
         }

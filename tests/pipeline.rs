@@ -568,51 +568,55 @@ fn the_symmetry_residual_is_measured_without_the_handles() {
 fn a_re_cut_reuses_the_fragments_it_leaves_as_they_were() {
     use potroll::pipeline::{Reuse, Unrolled, unroll_all_reusing, unroll_all_with};
     let (mesh, _) = synth::sample(SampleKind::Vase);
-    // The paper's cuts: switching one off merges its two neighbours and leaves the rest.
-    let base = Params {
-        segment: SegmentMode::Paper,
-        ..Params::default()
-    };
-    let prep = prepared(mesh, &base);
-    let bits = |u: &Unrolled| {
-        let mut v = vec![u.distortion.l2.to_bits(), u.distortion.linf.to_bits()];
-        for (f, o) in u.fragments.iter().zip(&u.offsets) {
-            v.push(f.index as u64);
-            v.push(f.mesh.triangles.len() as u64);
-            v.extend(f.plane.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]));
-            v.extend([o.x.to_bits(), o.y.to_bits(), f.distortion.l2.to_bits()]);
-            v.push(f.distortion.flipped as u64);
+    // Either rule: switching one cut off merges its two neighbours and leaves the rest.
+    for mode in [SegmentMode::Paper, SegmentMode::Fidelity] {
+        let base = Params {
+            segment: mode,
+            ..Params::default()
+        };
+        let prep = prepared(mesh.clone(), &base);
+        let bits = |u: &Unrolled| {
+            let mut v = vec![u.distortion.l2.to_bits(), u.distortion.linf.to_bits()];
+            for (f, o) in u.fragments.iter().zip(&u.offsets) {
+                v.push(f.index as u64);
+                v.push(f.mesh.triangles.len() as u64);
+                v.extend(f.plane.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]));
+                v.extend([o.x.to_bits(), o.y.to_bits(), f.distortion.l2.to_bits()]);
+                v.push(f.distortion.flipped as u64);
+            }
+            v
+        };
+        let mut reuse = Reuse::default();
+        let mut seg = segment(&prep, &base).unwrap();
+        let mut last = unroll_all_reusing(&prep, &seg, &base, false, None, &mut reuse);
+        assert!(last.fragments.len() >= 3, "{}", last.fragments.len());
+        let off = Params {
+            disabled_cuts: vec![seg.cuts[seg.cuts.len() - 1]],
+            ..base.clone()
+        };
+        let seam = Params {
+            seam_deg: 40.0,
+            ..off.clone()
+        };
+        for (params, reused) in [(&off, true), (&base, true), (&seam, false)] {
+            let next = segment(&prep, params).unwrap();
+            let planes: Vec<*const DVec2> =
+                last.fragments.iter().map(|f| f.plane.as_ptr()).collect();
+            let again =
+                unroll_all_reusing(&prep, &next, params, false, Some((&seg, last)), &mut reuse);
+            let fresh = unroll_all_with(&prep, &next, params, false);
+            assert_eq!(bits(&again), bits(&fresh));
+            let same = again
+                .fragments
+                .iter()
+                .filter(|f| planes.contains(&f.plane.as_ptr()))
+                .count();
+            if reused {
+                assert!(same >= 1 && same < again.fragments.len(), "{same} reused");
+            } else {
+                assert_eq!(same, 0);
+            }
+            (seg, last) = (next, again);
         }
-        v
-    };
-    let mut reuse = Reuse::default();
-    let mut seg = segment(&prep, &base).unwrap();
-    let mut last = unroll_all_reusing(&prep, &seg, &base, false, None, &mut reuse);
-    assert!(last.fragments.len() >= 3, "{}", last.fragments.len());
-    let off = Params {
-        disabled_cuts: vec![seg.cuts[seg.cuts.len() - 1]],
-        ..base.clone()
-    };
-    let seam = Params {
-        seam_deg: 40.0,
-        ..off.clone()
-    };
-    for (params, reused) in [(&off, true), (&base, true), (&seam, false)] {
-        let next = segment(&prep, params).unwrap();
-        let planes: Vec<*const DVec2> = last.fragments.iter().map(|f| f.plane.as_ptr()).collect();
-        let again = unroll_all_reusing(&prep, &next, params, false, Some((&seg, last)), &mut reuse);
-        let fresh = unroll_all_with(&prep, &next, params, false);
-        assert_eq!(bits(&again), bits(&fresh));
-        let same = again
-            .fragments
-            .iter()
-            .filter(|f| planes.contains(&f.plane.as_ptr()))
-            .count();
-        if reused {
-            assert!(same >= 1 && same < again.fragments.len(), "{same} reused");
-        } else {
-            assert_eq!(same, 0);
-        }
-        (seg, last) = (next, again);
     }
 }

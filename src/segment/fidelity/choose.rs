@@ -87,6 +87,21 @@ pub struct Inputs {
     /// `tris` sorted by centroid height, made the first time a re-cut needs it (the measured
     /// last step of [`choose`]) and kept for the next ones.
     by_height: std::sync::OnceLock<Vec<TriSample>>,
+    /// The last cuts chosen with no cut switched off, and what they were chosen for: a re-cut
+    /// that switches cuts off keeps the others ([`choose`]) and reads them from here.
+    base: BaseCuts,
+}
+
+/// The cuts of the last [`choose`] with no cut switched off, with its parameters and `ε`.
+#[derive(Debug, Default)]
+struct BaseCuts(std::sync::Mutex<Option<(Params, u64, Vec<f64>)>>);
+
+impl Clone for BaseCuts {
+    fn clone(&self) -> BaseCuts {
+        BaseCuts(std::sync::Mutex::new(
+            self.0.lock().map_or(None, |g| g.clone()),
+        ))
+    }
 }
 
 impl Inputs {
@@ -137,6 +152,7 @@ impl Inputs {
             tris,
             facing,
             by_height: std::sync::OnceLock::new(),
+            base: BaseCuts::default(),
         }
     }
 
@@ -204,6 +220,40 @@ pub fn choose(
     let values: Vec<f64> = curve.values.iter().take(n).copied().collect();
     let deco = Decoration::of(&values, &dp);
     let mut cons = constraints(&grid, &deco, params, height);
+    // A cut switched off merges the two bands either side of it, and the others stay: the
+    // cuts chosen without the switched-off ones are kept where those do not forbid them
+    // (else the path, solved again, may move every cut).
+    if !params.disabled_cuts.is_empty() {
+        let without = Params {
+            disabled_cuts: Vec::new(),
+            ..params.clone()
+        };
+        let key = |p: &Params| p == &without;
+        let known = inputs.base.0.lock().ok().and_then(|g| {
+            g.as_ref()
+                .filter(|(p, e, _)| key(p) && *e == eps.to_bits())
+                .map(|(_, _, c)| c.clone())
+        });
+        let base =
+            known.unwrap_or_else(|| choose(inputs, curve, eps, &without, height, mm_per_unit).cuts);
+        let (kept, off): (Vec<usize>, Vec<usize>) = base
+            .iter()
+            .map(|&h| grid.boundary_of(h))
+            .filter(|&k| k > 0 && k < n)
+            .partition(|&k| !cons.forbidden[k]);
+        // Nor a new cut in the band a switched-off cut merged.
+        // (The user's kept cuts still stand.)
+        for k in off {
+            let lo = kept.iter().rev().find(|&&c| c < k).map_or(0, |&c| c);
+            let hi = kept.iter().find(|&&c| c > k).map_or(n, |&c| c);
+            for j in lo + 1..hi {
+                cons.forbidden[j] |= !cons.forced.contains(&j);
+            }
+        }
+        cons.forced.extend(kept);
+        cons.forced.sort_unstable();
+        cons.forced.dedup();
+    }
     let tilt = params.max_tilt_deg.clamp(0.0, 90.0);
     let bounds = Bounds {
         max_l2: params.max_stretch,
@@ -292,9 +342,15 @@ pub fn choose(
         .zip(ends.windows(2))
         .map(|(b, e)| generator(&inputs.table, &grid, b, e[0], e[1]))
         .collect();
+    let cuts: Vec<f64> = sol.cuts.iter().map(|&k| grid.boundary_height(k)).collect();
+    if params.disabled_cuts.is_empty()
+        && let Ok(mut g) = inputs.base.0.lock()
+    {
+        *g = Some((params.clone(), eps.to_bits(), cuts.clone()));
+    }
     Choice {
         frusta,
-        cuts: sol.cuts.iter().map(|&k| grid.boundary_height(k)).collect(),
+        cuts,
         relaxed: sol.relaxed,
         bands: sol.bands,
         checks,
@@ -589,6 +645,23 @@ mod tests {
             "{:?}",
             merged.cuts
         );
+        // The others stay where they were, whichever cut is switched off (solved again from
+        // scratch, switching off the top cut moved the other two: [43.9, 105.6, 163.9] became
+        // [58.3]).
+        for k in 0..seg.cuts.len() {
+            let off = Params {
+                disabled_cuts: vec![seg.cuts[k]],
+                ..params.clone()
+            };
+            let mut rest = seg.cuts.clone();
+            rest.remove(k);
+            assert_eq!(
+                segment(&prep, &off).unwrap().cuts,
+                rest,
+                "cut {k} of {:?}",
+                seg.cuts
+            );
+        }
         // Kept: an Eq. 1 cut the fidelity mode did not choose (a band's edge).
         let extra = *seg.raw_cuts.iter().find(|c| !seg.cuts.contains(c)).unwrap();
         let kept = Params {

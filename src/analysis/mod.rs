@@ -9,6 +9,7 @@ pub mod assembly;
 pub mod axis;
 pub mod curve;
 pub mod handles;
+pub mod lid;
 pub mod profile;
 pub mod shape;
 pub mod sobel;

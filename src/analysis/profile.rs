@@ -24,7 +24,12 @@
 //! gap wider than [`FOOT_GAP_FRAC`] of the pot's height, the part below the widest gap is the
 //! foot ring and the polygon goes `(0, h_floor) · (0, h_base) · ring (top → bottom)` instead,
 //! `h_base` the top of the ring's inside face (the underside of the base). Without an inner
-//! wall (a scan of the outside only) the left half shows the outer profile as a line.
+//! wall (a scan of the outside only) the left half shows the outer profile as a line. An inner
+//! wall known only from the rim down to a gap wider than [`INTERIOR_GAP_FRAC`] of the height
+//! (the inside seen through the mouth; below the gap, relief undercuts and debris) gives an
+//! *open* section: the wall between the rim and that run's lowest point, closed across, and
+//! below it the outer profile as a line. A run of inner wall counts as a foot ring only when it
+//! stands on the ground (it starts within [`FOOT_GAP_FRAC`] of the foot).
 
 use crate::mesh::Mesh;
 use crate::util::rounding::{ceil_i64, floor_i64};
@@ -44,6 +49,10 @@ pub struct Profile {
     /// The lid's own profile (outer and inner walls, in the same frame), when the vessel has
     /// a lid found as an object of its own; it does not count in the dimensions.
     pub lid: Option<Box<Profile>>,
+    /// The inner wall is known only from the rim down to `inner`'s first point, not to the
+    /// floor (the scan saw the inside through the mouth only): the section is the wall between
+    /// those heights, and below them the left half is the outer wall as a line.
+    pub open: bool,
 }
 
 /// A gap in the inner wall's heights wider than this fraction of the pot's height separates
@@ -84,6 +93,14 @@ impl Profile {
             return Vec::new();
         }
         let left = |p: &DVec2| DVec2::new(-p.x, p.y);
+        if self.open {
+            // The wall between the inner wall's lowest point and the rim, closed across.
+            let from = self.inner[0].y;
+            let mut poly = vec![DVec2::new(-self.outer_radius_at(from), from)];
+            poly.extend(self.outer.iter().filter(|p| p.y > from).map(left));
+            poly.extend(self.inner.iter().rev().map(left));
+            return poly;
+        }
         let mut poly: Vec<DVec2> = self.outer.iter().map(left).collect();
         poly.extend(self.inner.iter().rev().map(left));
         let floor = self.inner[0].y;
@@ -96,6 +113,26 @@ impl Profile {
             None => poly.push(DVec2::new(0.0, self.outer[0].y)),
         }
         poly
+    }
+
+    /// The outer wall of the left half under an open section ([`Profile::open`]), from the
+    /// axis at the foot up to the section's lowest height; empty otherwise.
+    pub fn below_section(&self) -> Vec<DVec2> {
+        let (Some(first), Some(from)) = (self.outer.first(), self.inner.first()) else {
+            return Vec::new();
+        };
+        if !self.open {
+            return Vec::new();
+        }
+        let mut line = vec![DVec2::new(0.0, first.y)];
+        line.extend(
+            self.outer
+                .iter()
+                .filter(|p| p.y < from.y)
+                .map(|p| DVec2::new(-p.x, p.y)),
+        );
+        line.push(DVec2::new(-self.outer_radius_at(from.y), from.y));
+        line
     }
 
     /// The lid's outer wall mirrored onto the left half, bottom to top, ending on the axis:
@@ -176,6 +213,7 @@ fn radius_at(line: &[DVec2], h: f64) -> f64 {
 /// simplified to `tol` model units.
 pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_share: f64) -> Profile {
     let outer_line = simplify(&wall_profile(outer, rows), tol);
+    let mut open = false;
     let has_inner = !inner.triangles.is_empty() && inner.area() >= min_inner_share * outer.area();
     let (foot_ring, inner_line) = if has_inner {
         let line = wall_profile(inner, rows);
@@ -183,7 +221,19 @@ pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_shar
             outer_line.first().map_or(0.0, |p| p.y),
             outer_line.last().map_or(0.0, |p| p.y),
         );
-        let (ring, interior) = split_at_widest_gap(&line, FOOT_GAP_FRAC * (h_hi - h_lo));
+        let gap = FOOT_GAP_FRAC * (h_hi - h_lo);
+        let (ring, interior) = split_at_widest_gap(&line, gap);
+        // A foot ring's inside face stands on the ground; a run of inner wall above the
+        // widest gap elsewhere is interior.
+        let (ring, interior) = match ring.first() {
+            Some(p) if p.y > h_lo + gap => (&[][..], &line[..]),
+            _ => (ring, interior),
+        };
+        let (mut interior, cut) = top_run(interior, INTERIOR_GAP_FRAC * (h_hi - h_lo));
+        open = cut;
+        if open {
+            interior = within_thickness(interior, &outer_line);
+        }
         (simplify(ring, tol), simplify(interior, tol))
     } else {
         (Vec::new(), Vec::new())
@@ -193,6 +243,46 @@ pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_shar
         inner: inner_line,
         foot_ring,
         lid: None,
+        open: open && has_inner,
+    }
+}
+
+/// A gap in the inner wall's heights wider than this fraction of the pot's height ends the
+/// interior known from the rim: what lies below it (relief undercuts, scan debris) is no wall.
+pub const INTERIOR_GAP_FRAC: f64 = 0.05;
+
+/// An open section's wall is drawn down to where it thickens past this many times its
+/// thickness at the rim (or past this share of the rim's radius, if more): below it the
+/// inside seen through the mouth is no longer the same wall's (a shoulder turns out, hollow).
+pub const OPEN_THICKENING: f64 = 3.0;
+/// See [`OPEN_THICKENING`].
+pub const OPEN_THICKNESS_OF_RIM: f64 = 0.05;
+
+/// The top run of the inner wall `inner` down to where the wall (the outer wall `outer`'s
+/// radius less `inner`'s, at the same height) thickens past [`OPEN_THICKENING`] times its
+/// thickness at the top, or [`OPEN_THICKNESS_OF_RIM`] of the rim's radius if more.
+fn within_thickness<'a>(inner: &'a [DVec2], outer: &[DVec2]) -> &'a [DVec2] {
+    let Some(top) = inner.last() else {
+        return inner;
+    };
+    let thick = |p: &DVec2| radius_at(outer, p.y) - p.x;
+    let rim = outer.last().map_or(0.0, |p| p.x);
+    let limit = (OPEN_THICKENING * thick(top)).max(OPEN_THICKNESS_OF_RIM * rim);
+    match (0..inner.len()).rev().find(|&k| thick(&inner[k]) > limit) {
+        Some(k) => &inner[k + 1..],
+        None => inner,
+    }
+}
+
+/// The run of `line` (height increasing) from its top down to its first gap in height wider
+/// than `min_gap`, and whether such a gap cut it.
+fn top_run(line: &[DVec2], min_gap: f64) -> (&[DVec2], bool) {
+    match (1..line.len())
+        .rev()
+        .find(|&k| line[k].y - line[k - 1].y > min_gap)
+    {
+        Some(k) => (&line[k..], true),
+        None => (line, false),
     }
 }
 
@@ -542,6 +632,88 @@ mod tests {
         let sil = p.silhouette();
         assert_eq!(sil[0].x, 0.0);
         assert_eq!(sil[sil.len() - 1].x, 0.0);
+    }
+
+    /// A closed jar scanned from outside: its inside seen only through the mouth (a neck
+    /// r = 28 from 170 to 200 under a lip 1.5 mm thick) and a patch of inward faces far below
+    /// (a relief's undercut at 100–110 mm). The section is open: the lip's wall alone, down to
+    /// where it thickens, and the outer wall below it as a line from the foot.
+    #[test]
+    fn a_jar_seen_inside_through_its_mouth_has_an_open_section() {
+        let ring = |profile: Vec<DVec2>, base: bool, facing_in: bool| {
+            let mut m = revolve(
+                &PotSpec {
+                    profile,
+                    around: 64,
+                    rings_per_span: 10,
+                    base,
+                    texture_size: (4, 4),
+                },
+                &|_, _| [0, 0, 0],
+            );
+            if facing_in {
+                for t in &mut m.triangles {
+                    t.swap(1, 2);
+                }
+            }
+            m
+        };
+        // Outer: a body r = 60 up to 150, a shoulder in to r = 29.5 at 190, a neck to 200.
+        let outer = ring(
+            vec![
+                DVec2::new(0.0, 40.0),
+                DVec2::new(60.0, 60.0),
+                DVec2::new(150.0, 60.0),
+                DVec2::new(190.0, 29.5),
+                DVec2::new(200.0, 29.5),
+            ],
+            true,
+            false,
+        );
+        let neck = ring(
+            vec![DVec2::new(170.0, 28.0), DVec2::new(200.0, 28.0)],
+            false,
+            true,
+        );
+        let undercut = ring(
+            vec![DVec2::new(100.0, 58.0), DVec2::new(110.0, 58.0)],
+            false,
+            true,
+        );
+        let pot = Mesh::join(&[&outer, &neck, &undercut]);
+        let (o, i) = walls(&pot);
+        let p = profile(&o, &i, 400, 0.01, 0.05);
+        assert!(p.open, "{:?}", p.inner);
+        assert!(p.foot_ring.is_empty(), "the undercut stands on nothing");
+        // The lip's wall: thickness 1.5 at the rim, 4.5 at most, so down to about 186 mm.
+        let lowest = p.inner[0].y;
+        assert!(lowest > 180.0 && lowest < 192.0, "{lowest}");
+        let sec = p.section();
+        assert!(
+            sec.iter().all(|q| q.y >= lowest - 1e-9 && q.x <= 0.0),
+            "{sec:?}"
+        );
+        assert!((sec[0].y - lowest).abs() < 1e-9);
+        // Below it, the outer wall from the axis at the foot up to the section.
+        let below = p.below_section();
+        assert_eq!(below[0], DVec2::new(0.0, p.outer[0].y));
+        let last = below[below.len() - 1];
+        assert!((last.y - lowest).abs() < 1e-9 && (last.x - sec[0].x).abs() < 1e-9);
+        // A pot with its whole inside has a closed section and nothing below it.
+        let full = ring(
+            vec![
+                DVec2::new(5.0, 38.0),
+                DVec2::new(60.0, 58.0),
+                DVec2::new(150.0, 58.0),
+                DVec2::new(190.0, 28.0),
+                DVec2::new(200.0, 28.0),
+            ],
+            false,
+            true,
+        );
+        let (o, i) = walls(&Mesh::join(&[&outer, &full]));
+        let p = profile(&o, &i, 400, 0.01, 0.05);
+        assert!(!p.open && p.below_section().is_empty());
     }
 
     #[test]

@@ -35,7 +35,8 @@ pub const STANDARD_SCALES: [f64; 7] = [1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 10.0];
 pub struct DrawnProfile {
     /// The closed section of the left half (filled black); empty without an inner wall.
     pub section: Vec<DVec2>,
-    /// The outer wall of the left half as a line, when there is no section to fill.
+    /// The outer wall of the left half as a line, when there is no section to fill (or under
+    /// an open section, [`crate::analysis::profile::Profile::open`]).
     pub section_line: Vec<DVec2>,
     /// The exterior silhouette of the right half (open polyline, axis to axis).
     pub silhouette: Vec<DVec2>,
@@ -164,7 +165,7 @@ pub fn draw_profile(
         line.push(DVec2::new(axis_x, top));
         line
     } else {
-        Vec::new()
+        profile.below_section().into_iter().map(map).collect()
     };
     let silhouette = profile.silhouette().into_iter().map(map).collect();
     let lid_outline = profile.lid_outline().into_iter().map(map).collect();
@@ -461,6 +462,7 @@ mod tests {
             inner: Vec::new(),
             foot_ring: Vec::new(),
             lid: None,
+            open: false,
         }
     }
 

@@ -345,36 +345,51 @@ pub fn profile(prep: &Prepared, params: &Params) -> crate::analysis::profile::Pr
         Side::Outer => Side::Inner,
         Side::Inner => Side::Outer,
     };
+    let tol = params.tolerance_mm / mm_per_unit(prep, params);
+    let lid_profile = |lid: &Mesh| {
+        let p = crate::analysis::profile::profile(
+            &select_side(lid, Side::Outer, CAP_ANGLE_DEG),
+            &select_side(lid, Side::Inner, CAP_ANGLE_DEG),
+            PROFILE_ROWS,
+            tol,
+            MIN_INNER_SHARE,
+        );
+        (p.outer.len() >= 2).then(|| Box::new(p))
+    };
+    let lids = &prep.objects.lid_triangles;
+    // A lid modelled in the vessel's own mesh (a piece of its own resting on the mouth,
+    // [`crate::analysis::lid`]): the vessel's walls without it, and it in elevation.
+    if lids.is_empty()
+        && let Some(flags) = crate::analysis::lid::lid_triangles(prep.body())
+    {
+        let vessel = prep.body().filter_triangles(|t| !flags[t]);
+        let lid = prep.body().filter_triangles(|t| flags[t]);
+        let (outer, inner) = (
+            select_side(&vessel, Side::Outer, CAP_ANGLE_DEG),
+            select_side(&vessel, Side::Inner, CAP_ANGLE_DEG),
+        );
+        let mut drawn =
+            crate::analysis::profile::profile(&outer, &inner, PROFILE_ROWS, tol, MIN_INNER_SHARE);
+        drawn.lid = lid_profile(&lid);
+        return drawn;
+    }
     // A lid found as an object of its own is left out of the vessel's walls (as it is of the
     // rollout) and drawn as a profile of its own.
     let other_wall = match &prep.without_handles {
-        Some(body) if !prep.objects.lid_triangles.is_empty() => {
-            select_side(body, other, CAP_ANGLE_DEG)
-        }
+        Some(body) if !lids.is_empty() => select_side(body, other, CAP_ANGLE_DEG),
         _ => select_side(&prep.aligned, other, CAP_ANGLE_DEG),
     };
     let (outer, inner) = match prep.side {
         Side::Outer => (&prep.wall, &other_wall),
         Side::Inner => (&other_wall, &prep.wall),
     };
-    let tol = params.tolerance_mm / mm_per_unit(prep, params);
     let mut drawn =
         crate::analysis::profile::profile(outer, inner, PROFILE_ROWS, tol, MIN_INNER_SHARE);
-    let lids = &prep.objects.lid_triangles;
     if !lids.is_empty() {
         let lid = prep
             .aligned
             .filter_triangles(|t| lids.iter().any(|r| r.contains(&t)));
-        let lid_outer = select_side(&lid, Side::Outer, CAP_ANGLE_DEG);
-        let lid_inner = select_side(&lid, Side::Inner, CAP_ANGLE_DEG);
-        let p = crate::analysis::profile::profile(
-            &lid_outer,
-            &lid_inner,
-            PROFILE_ROWS,
-            tol,
-            MIN_INNER_SHARE,
-        );
-        drawn.lid = (p.outer.len() >= 2).then(|| Box::new(p));
+        drawn.lid = lid_profile(&lid);
     }
     drawn
 }

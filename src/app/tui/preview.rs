@@ -93,7 +93,7 @@ fn layout_tree(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Result<
         || png::fast_decoding_pngs(&baked),
     );
     let drawing = drawing?;
-    let svg = potroll::io::output::svg::to_svg(&drawing);
+    let svg = potroll::io::output::svg::to_svg_outlined(&drawing);
     png::parse_svg_with(&svg, &png::substitutes(&drawing, fast)).map_err(preview_error)
 }
 
@@ -390,7 +390,7 @@ pub(crate) mod tests {
         );
         let drawing = draw(&prep, &unrolled, &baked, &low, "").unwrap();
         let plain = usvg::Tree::from_str(
-            &potroll::io::output::svg::to_svg(&drawing),
+            &potroll::io::output::svg::to_svg_outlined(&drawing),
             &usvg::Options::default(),
         )
         .unwrap();

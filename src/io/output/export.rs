@@ -17,7 +17,7 @@ use crate::io::output::obj_out::unrolled_obj_parts;
 use crate::io::output::pdf::svg_to_pdf;
 use crate::io::output::png::{fast_decoding_pngs, substitutes, svg_to_png_with};
 use crate::io::output::report::{self, Diameters};
-use crate::io::output::svg::to_svg;
+use crate::io::output::svg::{to_svg, to_svg_outlined};
 use crate::params::{Field, ParamError};
 use crate::params::{Paper, Params};
 use crate::pipeline::{
@@ -218,13 +218,21 @@ pub fn export_worded(
                 drop(baked);
                 // The drawing's fragments are the baked ones, in order (`build_drawing`).
                 let substitutes = substitutes(&drawing, fast);
-                let svg = timings.time("svg", || to_svg(&drawing));
+                // The file's texts are words; the PNG and the PDF are rendered from the same
+                // document with them as stroked glyphs.
+                let (svg, outlined) = timings.time("svg", || {
+                    rayon::join(|| to_svg(&drawing), || to_svg_outlined(&drawing))
+                });
                 // The SVG's writer is joined within this scope (it borrows the text).
                 let (svg_staged, ((png, png_ms), (pdf, pdf_ms))) = std::thread::scope(|w| {
                     let svg_writer = w.spawn(|| stage(&out_ref.svg, &[svg.as_bytes()]));
                     let rendered = rayon::join(
-                        || timed(|| svg_to_png_with(&svg, params.preview_px.max(16), &substitutes)),
-                        || params.pdf.then(|| timed(|| svg_to_pdf(&svg))).unzip(),
+                        || {
+                            timed(|| {
+                                svg_to_png_with(&outlined, params.preview_px.max(16), &substitutes)
+                            })
+                        },
+                        || params.pdf.then(|| timed(|| svg_to_pdf(&outlined))).unzip(),
                     );
                     (joined(svg_writer), rendered)
                 });

@@ -435,7 +435,7 @@ mod tests {
     use crate::develop::outline::Outline;
     use crate::drawing::tests::{covering, fragment, sheet};
     use crate::drawing::{Drawing, build_drawing};
-    use crate::io::output::svg::to_svg;
+    use crate::io::output::svg::to_svg_outlined as to_svg;
     use glam::DVec2;
 
     /// A 100°-wide band below its apex, decorated in opaque pure red (bounding box covered),

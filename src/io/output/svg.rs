@@ -16,10 +16,14 @@
 //! Layers other stages add per fragment (vector line work, the distortion map) go between
 //! `decoration` and `outlines`; sheet furniture stays on top.
 //!
-//! Texts are drawn as stroked paths from the stroke font of [`crate::drawing::glyphs`], not as
-//! `<text>`: resvg is built without text support, and outlines render identically in resvg,
-//! Inkscape and Illustrator. For editability each text group carries the string as its
-//! `<title>` and `inkscape:label`.
+//! Texts are written as `<text>` in [`TEXT_FONT`] (each over a white-stroked copy, its halo),
+//! so that Illustrator and Inkscape see words an illustrator can edit; each text group also
+//! carries the string as its `<title>` and `inkscape:label`. The PNG preview, the PDF and the
+//! terminal's preview are rendered from [`to_svg_outlined`], the same document with the texts
+//! as stroked paths of the stroke font of [`crate::drawing::glyphs`]: resvg is built without
+//! text support (a font database and shaping would add to the build and make pixels depend on
+//! the machine's fonts), and the stroke font is sized to the same cap height and placement, so
+//! the words in an editor fall where the preview shows them.
 //!
 //! Only presentation attributes are used (no `<style>`, no `style=`), colours are 6-digit hex,
 //! numbers go through [`format_number`] (≤ 4 decimals, deterministic). Attributes are printed
@@ -34,7 +38,9 @@ use crate::drawing::{Drawing, DrawnFragment, PathCmd, ScaleBar, format_number, g
 use base64::Engine;
 use glam::DVec2;
 use svg::Document;
-use svg::node::element::{ClipPath, Definitions, Group, Image, Path, Rectangle, Title};
+use svg::node::element::{
+    ClipPath, Definitions, Group, Image, Path, Rectangle, Text as SvgText, Title,
+};
 
 mod overlay;
 
@@ -59,8 +65,42 @@ const AXIS_DASH: &str = "6 1.5 0.6 1.5";
 /// nothing to escape: the same bytes). When a stand-in is not found exactly once (a title
 /// could hold the same text), the document is written with the data in place instead.
 pub fn to_svg(drawing: &Drawing) -> String {
-    let text = document(drawing, true);
-    splice_rasters(&text, drawing).unwrap_or_else(|| document(drawing, false))
+    svg_with(drawing, Texts::Editable)
+}
+
+/// [`to_svg`] with every text drawn as stroked glyphs instead of `<text>`: the document the
+/// PNG preview, the PDF and the terminal's preview are rendered from (resvg is built without
+/// text support, and the strokes look the same everywhere).
+pub fn to_svg_outlined(drawing: &Drawing) -> String {
+    svg_with(drawing, Texts::Outlined)
+}
+
+fn svg_with(drawing: &Drawing, texts: Texts) -> String {
+    let text = document(drawing, true, texts);
+    splice_rasters(&text, drawing).unwrap_or_else(|| document(drawing, false, texts))
+}
+
+/// How the document writes its texts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Texts {
+    /// As `<text>` in [`TEXT_FONT`] over a white halo: words an illustrator edits.
+    Editable,
+    /// As the stroked glyphs of [`crate::drawing::glyphs`].
+    Outlined,
+}
+
+/// The font family of the editable texts: common sans-serif faces, the generic last.
+pub const TEXT_FONT: &str = "DejaVu Sans, Arial, Helvetica, sans-serif";
+
+/// A sans-serif face's cap height as a share of its font size (DejaVu Sans 0.73, Arial
+/// 0.716): the font size that gives the stroke font's cap height.
+const CAP_HEIGHT_EM: f64 = 0.72;
+
+/// Where a text goes: its ink box centred on a point, or its left end on a baseline.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Anchor {
+    Centre(DVec2),
+    Left(DVec2),
 }
 
 /// The href of fragment `k`'s image while the document is written
@@ -103,7 +143,7 @@ fn splice_rasters(text: &str, drawing: &Drawing) -> Option<String> {
 
 /// The document of [`to_svg`]; `stand_ins`: each image's href is [`href_stand_in`] instead
 /// of its data.
-fn document(drawing: &Drawing, stand_ins: bool) -> String {
+fn document(drawing: &Drawing, stand_ins: bool, texts: Texts) -> String {
     let (w, h) = (
         format_number(drawing.width_mm),
         format_number(drawing.height_mm),
@@ -141,7 +181,7 @@ fn document(drawing: &Drawing, stand_ins: bool) -> String {
         decoration = decoration.add(image(k, f, stand_ins));
     }
     doc = doc.add(defs).add(decoration);
-    if let Some(g) = overlay::distortion_layer(drawing) {
+    if let Some(g) = overlay::distortion_layer(drawing, texts) {
         doc = doc.add(g);
     }
     if let Some(g) = overlay::linework_layer(drawing) {
@@ -168,22 +208,22 @@ fn document(drawing: &Drawing, stand_ins: bool) -> String {
     let mut labels = layer("labels");
     for (k, f) in drawing.fragments.iter().enumerate() {
         let text = f.label();
-        let strokes = glyphs::centred_strokes(&text, f.label_at, LABEL_HEIGHT_MM);
         labels = labels.add(text_group(
             format!("label-{k}"),
             &text,
-            &strokes,
+            Anchor::Centre(f.label_at),
             LABEL_HEIGHT_MM,
+            texts,
         ));
     }
-    let labels = overlay::annotations(labels, drawing);
+    let labels = overlay::annotations(labels, drawing, texts);
     doc = doc.add(labels);
     if let Some(p) = &drawing.profile {
-        doc = doc.add(profile_layer(p));
+        doc = doc.add(profile_layer(p, texts));
     }
-    doc = doc.add(scale_bar(&drawing.scale_bar));
+    doc = doc.add(scale_bar(&drawing.scale_bar, texts));
     if let Some(t) = &drawing.title_block {
-        doc = doc.add(title_block(t));
+        doc = doc.add(title_block(t, texts));
     }
     doc.to_string()
 }
@@ -198,7 +238,7 @@ fn line_data(points: &[DVec2], close: bool) -> String {
 }
 
 /// The `profile` layer (see the module doc).
-fn profile_layer(p: &DrawnProfile) -> Group {
+fn profile_layer(p: &DrawnProfile, texts: Texts) -> Group {
     let mut g = layer("profile")
         .set("fill", "none")
         .set("stroke", BLACK)
@@ -264,28 +304,28 @@ fn profile_layer(p: &DrawnProfile) -> Group {
         );
     }
     for (k, (text, at)) in p.labels.iter().enumerate() {
-        let strokes = glyphs::centred_strokes(text, *at, PROFILE_LABEL_MM);
         g = g.add(text_group(
             format!("profile-label-{k}"),
             text,
-            &strokes,
+            Anchor::Centre(*at),
             PROFILE_LABEL_MM,
+            texts,
         ));
     }
     for (k, (text, at)) in p.texts.iter().enumerate() {
-        let strokes = glyphs::centred_strokes(text, *at, PROFILE_TEXT_MM);
         g = g.add(text_group(
             format!("profile-text-{k}"),
             text,
-            &strokes,
+            Anchor::Centre(*at),
             PROFILE_TEXT_MM,
+            texts,
         ));
     }
     g
 }
 
 /// The `title-block` layer: a frame with a rule under every row and between the columns.
-fn title_block(t: &TitleBlock) -> Group {
+fn title_block(t: &TitleBlock, texts: Texts) -> Group {
     let mut g = layer("title-block");
     let (o, s) = (t.origin, t.size);
     let mut rules = vec![vec![
@@ -314,12 +354,12 @@ fn title_block(t: &TitleBlock) -> Group {
     for (k, (label, value)) in t.rows.iter().enumerate() {
         for (column, text) in [(false, label), (true, value)] {
             let at = t.text_at(k, column);
-            let strokes = glyphs::text_strokes(text, at.x, at.y, TITLE_TEXT_MM);
             g = g.add(text_group(
                 format!("title-{k}-{}", if column { "value" } else { "label" }),
                 text,
-                &strokes,
+                Anchor::Left(at),
                 TITLE_TEXT_MM,
+                texts,
             ));
         }
     }
@@ -355,31 +395,70 @@ fn image(k: usize, f: &DrawnFragment, stand_in: bool) -> Image {
         .set("xlink:href", href)
 }
 
-/// A text drawn as strokes with a white halo underneath (legible over the decoration); the
-/// string itself is kept as `<title>` and `inkscape:label`.
-fn text_group(id: String, text: &str, strokes: &[Vec<DVec2>], height_mm: f64) -> Group {
-    let d = polyline_data(strokes);
+/// A text with a white halo underneath (legible over the decoration), at `anchor`, cap
+/// height `height_mm`: as `<text>` (the halo a copy stroked white under it) or as stroked
+/// glyphs ([`Texts`]). The string itself is kept as `<title>` and `inkscape:label` either way.
+pub(crate) fn text_group(
+    id: String,
+    text: &str,
+    anchor: Anchor,
+    height_mm: f64,
+    texts: Texts,
+) -> Group {
     let width = glyphs::stroke_width(height_mm);
-    let stroke = |colour: &str, w: f64| {
-        Path::new()
-            .set("d", d.as_str())
-            .set("fill", "none")
-            .set("stroke", colour)
-            .set("stroke-width", format_number(w))
-            .set("stroke-linecap", "round")
-            .set("stroke-linejoin", "round")
-    };
-    Group::new()
+    let g = Group::new()
         .set("id", id)
         .set("inkscape:label", text)
-        .add(Title::new(text))
-        .add(stroke(WHITE, 3.0 * width))
-        .add(stroke(BLACK, width))
+        .add(Title::new(text));
+    match texts {
+        Texts::Outlined => {
+            let strokes = match anchor {
+                Anchor::Centre(c) => glyphs::centred_strokes(text, c, height_mm),
+                Anchor::Left(p) => glyphs::text_strokes(text, p.x, p.y, height_mm),
+            };
+            let d = polyline_data(&strokes);
+            let stroke = |colour: &str, w: f64| {
+                Path::new()
+                    .set("d", d.as_str())
+                    .set("fill", "none")
+                    .set("stroke", colour)
+                    .set("stroke-width", format_number(w))
+                    .set("stroke-linecap", "round")
+                    .set("stroke-linejoin", "round")
+            };
+            g.add(stroke(WHITE, 3.0 * width)).add(stroke(BLACK, width))
+        }
+        Texts::Editable => {
+            // The stroke font's baseline: a centred text's ink box is its cap height tall.
+            let (at, align) = match anchor {
+                Anchor::Centre(c) => (DVec2::new(c.x, c.y + 0.5 * height_mm), "middle"),
+                Anchor::Left(p) => (p, "start"),
+            };
+            let word = |halo: bool| {
+                let t = SvgText::new(text)
+                    .set("x", format_number(at.x))
+                    .set("y", format_number(at.y))
+                    .set("font-family", TEXT_FONT)
+                    .set("font-size", format_number(height_mm / CAP_HEIGHT_EM))
+                    .set("text-anchor", align);
+                if halo {
+                    t.set("fill", WHITE)
+                        .set("stroke", WHITE)
+                        .set("stroke-width", format_number(3.0 * width))
+                        .set("stroke-linejoin", "round")
+                        .set("inkscape:label", "halo")
+                } else {
+                    t.set("fill", BLACK)
+                }
+            };
+            g.add(word(true)).add(word(false))
+        }
+    }
 }
 
 /// The scale bar layer: alternating black/white divisions framed in black, the length below,
 /// the scale to the right.
-fn scale_bar(bar: &ScaleBar) -> Group {
+fn scale_bar(bar: &ScaleBar, texts: Texts) -> Group {
     let mut g = layer("scale-bar");
     let n = bar.divisions.max(1);
     let step = bar.length_mm / n as f64;
@@ -398,19 +477,19 @@ fn scale_bar(bar: &ScaleBar) -> Group {
         );
     }
     g = g.add(divisions);
-    let length = glyphs::centred_strokes(&bar.label, bar.label_centre(), BAR_TEXT_MM);
     g = g.add(text_group(
         "scale-bar-length".into(),
         &bar.label,
-        &length,
+        Anchor::Centre(bar.label_centre()),
         BAR_TEXT_MM,
+        texts,
     ));
-    let scale = glyphs::centred_strokes(&bar.scale_label, bar.scale_label_centre(), BAR_TEXT_MM);
     g.add(text_group(
         "scale-bar-scale".into(),
         &bar.scale_label,
-        &scale,
+        Anchor::Centre(bar.scale_label_centre()),
         BAR_TEXT_MM,
+        texts,
     ))
 }
 
@@ -542,8 +621,30 @@ mod tests {
         assert!(svg.contains("xmlns:xlink=\"http://www.w3.org/1999/xlink\""));
         assert!(svg.contains("xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\""));
         assert!(!svg.contains("<style") && !svg.contains("style="));
-        assert!(!svg.contains("<text"), "texts are stroke-font paths");
         assert!(!svg.contains(" href="), "only xlink:href");
+        // Texts are words an illustrator edits, in a named font, each over a white halo; the
+        // outlined document (the PNG's and the PDF's) draws them as stroke-font paths.
+        assert_eq!(
+            svg.matches(&format!(
+                "<text fill=\"#000000\" font-family=\"{TEXT_FONT}\""
+            ))
+            .count(),
+            svg.matches("inkscape:label=\"halo\"").count()
+        );
+        for f in &d.fragments {
+            assert!(
+                svg.contains(&format!(">\n{}\n</text>", f.label())),
+                "{}",
+                f.label()
+            );
+        }
+        assert!(svg.contains(&format!(">\n{}\n</text>", d.scale_bar.label)));
+        let outlined = to_svg_outlined(&d);
+        assert!(!outlined.contains("<text"), "texts are stroke-font paths");
+        assert_eq!(
+            outlined.matches("<title>").count(),
+            svg.matches("<title>").count()
+        );
 
         // Every image: xlink:href base64 PNG decoding to the baked size, clipped, not scaled
         // uniformly.
@@ -694,16 +795,16 @@ mod tests {
     fn spliced_rasters_are_the_document_written_with_them() {
         let mut d = two_fragments(&sheet(0.2, 5.0));
         assert!(d.fragments.iter().filter(|f| !f.png.is_empty()).count() >= 2);
-        assert_eq!(to_svg(&d), document(&d, false));
+        assert_eq!(to_svg(&d), document(&d, false, Texts::Editable));
         assert!(!to_svg(&d).contains("potroll-raster-"));
         d.title = format!("a \"{}\" title", href_stand_in(1));
-        assert!(splice_rasters(&document(&d, true), &d).is_none());
-        assert_eq!(to_svg(&d), document(&d, false));
+        assert!(splice_rasters(&document(&d, true, Texts::Editable), &d).is_none());
+        assert_eq!(to_svg(&d), document(&d, false, Texts::Editable));
         // An empty raster is not embedded.
         d.title.clear();
         d.fragments[0].png.clear();
         let svg = to_svg(&d);
-        assert_eq!(svg, document(&d, false));
+        assert_eq!(svg, document(&d, false, Texts::Editable));
         assert_eq!(svg.matches("data:image/png;base64,").count(), 1);
     }
 

@@ -1,11 +1,11 @@
 //! The overlay layers of the SVG: `distortion` (shaded triangles and the legend) and
 //! `linework` (the traced ink), and the stretch annotations of the `labels` layer.
 
-use super::{BLACK, layer, path_data, point, text_group};
+use super::{Anchor, BLACK, Texts, layer, path_data, point, text_group};
 use crate::drawing::distortion_map::Patch;
 use crate::drawing::overlay::{Legend, caption_text};
 use crate::drawing::style::{ANNOTATION_MM, BAR_TEXT_MM, RAMP_MM, SWATCH_MM};
-use crate::drawing::{Drawing, PathCmd, format_number, glyphs};
+use crate::drawing::{Drawing, PathCmd, format_number};
 
 use svg::node::element::{Group, Path, Rectangle, Title};
 
@@ -69,7 +69,7 @@ pub(super) fn linework_layer(drawing: &Drawing) -> Option<Group> {
 
 /// The `distortion` layer: per fragment one path per class, and the legend. `None` when the
 /// drawing has no map.
-pub(super) fn distortion_layer(drawing: &Drawing) -> Option<Group> {
+pub(super) fn distortion_layer(drawing: &Drawing, texts: Texts) -> Option<Group> {
     let legend = drawing.legend.as_ref()?;
     let mut g = layer("distortion");
     for (k, f) in drawing.fragments.iter().enumerate() {
@@ -81,7 +81,7 @@ pub(super) fn distortion_layer(drawing: &Drawing) -> Option<Group> {
         }
         g = g.add(frag);
     }
-    Some(g.add(legend_group(legend)))
+    Some(g.add(legend_group(legend, texts)))
 }
 
 fn patch_path(p: &Patch) -> Path {
@@ -100,7 +100,7 @@ fn patch_path(p: &Patch) -> Path {
         .set("d", d.join(" "))
 }
 
-fn legend_group(legend: &Legend) -> Group {
+fn legend_group(legend: &Legend, texts: Texts) -> Group {
     let name = match legend.quantity {
         crate::params::DistortionMap::Area => "area ratio (plane / 3D)",
         crate::params::DistortionMap::L2 => "L2 stretch (Sander)",
@@ -133,37 +133,37 @@ fn legend_group(legend: &Legend) -> Group {
             .set("stroke-width", "0.15"),
     );
     for (k, (text, centre)) in legend.ticks().into_iter().enumerate() {
-        let strokes = glyphs::centred_strokes(&text, centre, BAR_TEXT_MM);
         g = g.add(text_group(
             format!("distortion-legend-tick-{k}"),
             &text,
-            &strokes,
+            Anchor::Centre(centre),
             BAR_TEXT_MM,
+            texts,
         ));
     }
     let (text, centre) = legend.caption();
     debug_assert_eq!(text, caption_text(legend.quantity));
-    let strokes = glyphs::centred_strokes(&text, centre, BAR_TEXT_MM);
     g.add(text_group(
         "distortion-legend-caption".into(),
         &text,
-        &strokes,
+        Anchor::Centre(centre),
         BAR_TEXT_MM,
+        texts,
     ))
 }
 
 /// The stretch annotations, added to the `labels` layer.
-pub(super) fn annotations(mut labels: Group, drawing: &Drawing) -> Group {
+pub(super) fn annotations(mut labels: Group, drawing: &Drawing, texts: Texts) -> Group {
     for (k, f) in drawing.fragments.iter().enumerate() {
         let Some((text, centre)) = &f.overlay.annotation else {
             continue;
         };
-        let strokes = glyphs::centred_strokes(text, *centre, ANNOTATION_MM);
         labels = labels.add(text_group(
             format!("annotation-{k}"),
             text,
-            &strokes,
+            Anchor::Centre(*centre),
             ANNOTATION_MM,
+            texts,
         ));
     }
     labels

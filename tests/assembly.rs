@@ -204,6 +204,7 @@ fn unsplit(dir: &Path) -> (Vec<f64>, usize, f64, u64) {
         plinth: false,
         card: false,
         lid: false,
+        jar: false,
     });
     let model = write_obj(dir, "unsplit", &mesh, &objects);
     let (r, _, _) = unroll(&model, &[]);
@@ -366,6 +367,64 @@ fn a_vase_in_three_atlas_parts_on_a_plinth_unrolls_as_the_unsplit_vase() {
 }
 
 #[test]
+fn a_larger_plain_jar_beside_the_scene_is_left_out_for_the_decorated_vase() {
+    let dir = temp_dir("assembly-jar");
+    let base = unsplit(&dir);
+    let (mesh, objects) = museum_scene(&SceneSpec {
+        jar: true,
+        ..SceneSpec::default()
+    });
+    let area = |name: &str| -> f64 {
+        let r = &objects.iter().find(|(n, _)| n == name).unwrap().1;
+        r.clone().map(|t| mesh.triangle_area(t)).sum()
+    };
+    let vase: f64 = (1..=3).map(|k| area(&format!("vase part {k}"))).sum();
+    // The jar is the largest round object: the old rule (largest area) took it.
+    assert!(
+        area("plain jar") > 1.5 * vase,
+        "jar {} vase {vase}",
+        area("plain jar")
+    );
+    let model = write_obj(&dir, "jar-scene", &mesh, &objects);
+    let (r, stderr, _) = unroll(&model, &[]);
+    assert_eq!(
+        used(&r),
+        ["vase part 1", "vase part 2", "vase part 3"],
+        "{stderr}"
+    );
+    let left = r["objects"]["left_out"].to_string();
+    assert!(
+        left.contains("plain jar") && left.contains("another vessel"),
+        "{left}"
+    );
+    let (cuts, fragments, l2) = figures(&r);
+    assert_eq!(fragments, base.1);
+    assert_eq!(cuts.len(), base.0.len(), "{cuts:?} vs {:?}", base.0);
+    for (a, b) in cuts.iter().zip(&base.0) {
+        assert!((a - b).abs() <= 0.2, "cut {a} vs {b}");
+    }
+    assert!((l2 - base.2).abs() <= 1e-3, "L2 {l2} vs {}", base.2);
+    assert_eq!(r["triangles"].as_u64().unwrap(), base.3);
+    // --list-objects says why: the vase is decorated, the jar plain.
+    let list = potroll(&["unroll", model.to_str().unwrap(), "--list-objects"]);
+    let out = String::from_utf8_lossy(&list.stdout).into_owned();
+    let why = String::from_utf8_lossy(&list.stderr).into_owned();
+    assert!(
+        out.lines()
+            .find(|l| l.starts_with("plain jar\t"))
+            .is_some_and(|l| l.ends_with("vessel 2: body")),
+        "{out}"
+    );
+    let line = |v: &str| why.lines().find(|l| l.contains(v)).unwrap_or_default();
+    assert!(
+        line("vessel 1 (default): vase part").contains(" decorated")
+            && line("vessel 2: plain jar").contains(" plain"),
+        "{why}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn the_same_scene_tilted_and_as_gltf_nodes_unrolls_the_same() {
     let dir = temp_dir("assembly-tilt");
     let base = unsplit(&dir);
@@ -439,6 +498,7 @@ fn a_lid_is_found_left_out_of_the_rollout_and_drawn_on_the_profile() {
         plinth: false,
         card: false,
         lid: true,
+        jar: false,
     });
     let model = write_obj(&dir, "lidded", &mesh, &objects);
     let (r, stderr, out) = unroll(&model, &[]);
@@ -495,6 +555,7 @@ fn each_vessel_unrolls_every_vessel_into_its_own_folder() {
         plinth: false,
         card: false,
         lid: true,
+        jar: false,
     });
     // Two lidded vases side by side: the second moved 400 mm along x.
     let moved = one.map_positions(|p| p + DVec3::new(400.0, 0.0, 0.0));
@@ -511,6 +572,7 @@ fn each_vessel_unrolls_every_vessel_into_its_own_folder() {
         plinth: false,
         card: false,
         lid: false,
+        jar: false,
     })
     .0
     .triangles

@@ -26,15 +26,20 @@
 //!    the lower body is a *stand* of the upper one: a pedestal, a ring stand, or a saucer
 //!    under its cup.
 //! 4. **Vessels, ranked.** Every body that is not a lid is a vessel, with its lids. The
-//!    default vessel is the first of them: vessels that stand on nothing of the file come
-//!    before the ones something stands on, then the larger by area first.
+//!    default vessel is the first of them, the most vessel-like, by these keys in turn:
+//!    vessels that stand on nothing of the file before the ones something stands on; then
+//!    *symmetric* ones (the body's robust residual about its own axis at most
+//!    [`SYMMETRIC`]: handles and spouts do not count, a lopsided or square body does); then
+//!    *decorated* ones (the luminance of the body's surface colour varies, its [`contrast`]
+//!    at least [`DECORATED_MIN`] and [`DECORATED_SHARE`] of the most decorated vessel's);
+//!    then the larger by area; then file order.
 //!
 //! What the rollout does with a lid: a lid is part of the vessel's mesh, so it is cut and
 //! unrolled with it (its outside, above the mouth, is the top fragment or fragments), and the
 //! profile draws it. `--object` overrides everything here.
 
 use crate::analysis::axis::linalg::sym_eigen3;
-use crate::analysis::axis::{AxisParams, estimate_axis};
+use crate::analysis::axis::{AxisParams, estimate_axis, robust_residual_about};
 use crate::mesh::Mesh;
 use glam::{DMat3, DVec3};
 use std::ops::Range;
@@ -61,6 +66,17 @@ pub const COAXIAL: f64 = 0.25;
 pub const LID_RADIUS: (f64, f64) = (0.5, 1.5);
 /// A lid is at most this share of its vessel's height (no taller than it).
 pub const LID_HEIGHT: f64 = 1.0;
+/// A vessel is symmetric when its body's robust residual about its own axis
+/// ([`crate::analysis::axis::robust_residual_about`]) is at most this: scans of turned pots
+/// measure 1.1–1.3 %, a modelled one 0–0.8 % (a teapot with its handle and spout), a square
+/// plate 3.7 %.
+pub const SYMMETRIC: f64 = 0.025;
+/// A vessel is decorated when its [`contrast`] is at least this share of the most decorated
+/// vessel's in the file …
+pub const DECORATED_SHARE: f64 = 0.5;
+/// … and at least this (the luminance's standard deviation, 0..0.5): below it the surface is
+/// plain, whatever the others.
+pub const DECORATED_MIN: f64 = 0.01;
 /// Cosine of 25°: a facet whose normal is this near the axis is horizontal (a closed top).
 const FLAT_TOP_COS: f64 = 0.906_307_787_036_649_9;
 /// Cosine of 5°: a facet this aligned with a principal direction faces it.
@@ -146,6 +162,18 @@ pub struct Vessel {
     pub area: f64,
     /// Whether another vessel of the file stands on it.
     pub carries: bool,
+    /// How far its body is from a surface of revolution about its own axis: the robust
+    /// residual ([`crate::analysis::axis::robust_residual_about`]), 0 when exact, infinite
+    /// when it cannot be measured.
+    pub residual: f64,
+    /// How decorated its body is: the area-weighted standard deviation of the luminance of
+    /// its surface colour ([`contrast`]), 0..0.5; 0 on a plain one.
+    pub contrast: f64,
+    /// Whether `residual` is at most [`SYMMETRIC`].
+    pub symmetric: bool,
+    /// Whether `contrast` is at least [`DECORATED_MIN`] and [`DECORATED_SHARE`] of the most
+    /// decorated vessel's of the file.
+    pub decorated: bool,
 }
 
 impl Vessel {
@@ -319,6 +347,10 @@ struct Body {
     /// Its triangles, as a mesh of their own.
     sub: Mesh,
     m: Measures,
+    /// See [`Vessel::residual`].
+    residual: f64,
+    /// See [`Vessel::contrast`].
+    contrast: f64,
 }
 
 /// What [`measure`] finds of a body about its axis.
@@ -456,12 +488,23 @@ pub fn assemble(mesh: &Mesh, objects: &[Range<usize>]) -> Assembly {
                 stands: st,
                 area,
                 carries: carries[b],
+                residual: bodies[b].residual,
+                contrast: bodies[b].contrast,
+                symmetric: false,
+                decorated: false,
             },
         ));
+    }
+    let most = vessels.iter().map(|(_, v)| v.contrast).fold(0.0, f64::max);
+    for (_, v) in &mut vessels {
+        v.symmetric = v.residual <= SYMMETRIC;
+        v.decorated = v.contrast >= DECORATED_MIN && v.contrast >= DECORATED_SHARE * most;
     }
     vessels.sort_by(|(ia, a), (ib, b)| {
         a.carries
             .cmp(&b.carries)
+            .then(b.symmetric.cmp(&a.symmetric))
+            .then(b.decorated.cmp(&a.decorated))
             .then(b.area.total_cmp(&a.area))
             .then(ia.cmp(ib))
     });
@@ -483,6 +526,9 @@ fn body_of(
     let est = estimate_axis(&sub, &AxisParams::default())?;
     let (origin, axis) = (est.origin, est.direction);
     let m = measure(&sub, origin, axis);
+    let residual =
+        robust_residual_about(&sub, origin, axis, &AxisParams::default()).unwrap_or(f64::INFINITY);
+    let contrast = contrast(&sub);
     let area: f64 = parts.iter().map(|&i| shapes[i].area).sum();
     let centre = parts
         .iter()
@@ -505,7 +551,53 @@ fn body_of(
         centre,
         sub,
         m,
+        residual,
+        contrast,
     })
+}
+
+/// Rec. 601 luminance weights.
+const LUMA: [f32; 3] = [0.299, 0.587, 0.114];
+/// Most triangles [`contrast`] samples (every k-th beyond this).
+const CONTRAST_TRIANGLES: usize = 100_000;
+
+/// The area-weighted standard deviation of the luminance (0..1, Rec. 601) of `mesh`'s
+/// surface colour ([`Mesh::shade`]: texture, vertex colours or the material's colour), sampled
+/// at four points of every triangle (its centroid and the midpoints between it and each
+/// corner), or of every k-th triangle when there are more than [`CONTRAST_TRIANGLES`]: how
+/// decorated it is (painted bands and figures against a plain glaze). 0 for a plain object
+/// or one without area.
+pub fn contrast(mesh: &Mesh) -> f64 {
+    const AT: [[f64; 3]; 4] = [
+        [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
+        [2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0],
+        [1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0],
+        [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
+    ];
+    let n = mesh.triangles.len();
+    let stride = n.div_ceil(CONTRAST_TRIANGLES).max(1);
+    let (mut sw, mut s1, mut s2) = (0.0f64, 0.0f64, 0.0f64);
+    for t in (0..n).step_by(stride) {
+        let area = mesh.triangle_area(t);
+        let Some(shade) = mesh.shade(t).filter(|_| area > 0.0 && area.is_finite()) else {
+            continue;
+        };
+        for b in AT {
+            let [r, g, bl] = shade.rgb_at(DVec3::from_array(b));
+            let y = f64::from(LUMA[0] * r + LUMA[1] * g + LUMA[2] * bl);
+            if y.is_finite() {
+                sw += area;
+                s1 += area * y;
+                s2 += area * y * y;
+            }
+        }
+    }
+    if sw > 0.0 {
+        let mean = s1 / sw;
+        (s2 / sw - mean * mean).max(0.0).sqrt()
+    } else {
+        0.0
+    }
 }
 
 /// The measures of a body's mesh `sub` about the axis through `origin` along `axis`.
@@ -655,19 +747,15 @@ mod tests {
         revolve(&spec, &|_, _| [200, 160, 120]).map_positions(|p| p + at)
     }
 
-    /// The meshes one after another, and the triangle range of each.
+    /// The meshes one after another (with their materials), and the triangle range of each.
     fn scene(parts: &[Mesh]) -> (Mesh, Vec<Range<usize>>) {
-        let mut all = Mesh::default();
         let mut ranges = Vec::new();
+        let mut start = 0;
         for m in parts {
-            let base = all.positions.len() as u32;
-            let start = all.triangles.len();
-            all.positions.extend_from_slice(&m.positions);
-            all.triangles
-                .extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
-            ranges.push(start..all.triangles.len());
+            ranges.push(start..start + m.triangles.len());
+            start += m.triangles.len();
         }
-        (all, ranges)
+        (Mesh::join(&parts.iter().collect::<Vec<_>>()), ranges)
     }
 
     #[test]
@@ -718,6 +806,63 @@ mod tests {
         assert_eq!(asm.vessels[1].body, [4]);
         assert_eq!(asm.vessels[2].body, [0]);
         assert!(asm.vessels[2].carries);
+    }
+
+    #[test]
+    fn a_decorated_vase_comes_before_a_larger_plain_jar() {
+        let (vase, _) = sample(SampleKind::Vase);
+        // A plain jar beside it, wider and taller: more area, one colour all over.
+        let jar = turned(
+            &[(0.0, 60.0), (120.0, 95.0), (230.0, 70.0), (260.0, 50.0)],
+            true,
+            DVec3::new(400.0, 0.0, 0.0),
+        );
+        let (mesh, ranges) = scene(&[jar, vase]);
+        let asm = assemble(&mesh, &ranges);
+        assert!(
+            asm.shapes[0].area > 1.5 * asm.shapes[1].area,
+            "{:?}",
+            asm.shapes
+        );
+        let (first, second) = (&asm.vessels[0], &asm.vessels[1]);
+        eprintln!("{first:?}\n{second:?}");
+        assert_eq!(first.body, [1], "{:?}", asm.vessels);
+        assert!(first.symmetric && first.decorated && first.contrast > 0.05);
+        assert!(second.symmetric && !second.decorated && second.contrast < 1e-6);
+    }
+
+    #[test]
+    fn a_symmetric_vessel_comes_before_a_larger_lopsided_one() {
+        let jar = |at: DVec3| {
+            turned(
+                &[(0.0, 60.0), (120.0, 95.0), (230.0, 70.0), (260.0, 50.0)],
+                true,
+                at,
+            )
+        };
+        // A blob: the jar, larger, its radius swelling and shrinking around (by ±15 % thrice,
+        // ±10 % twice, the lobes turning with the height).
+        let blob = jar(DVec3::ZERO).map_positions(|p| {
+            let phi = p.y.atan2(p.x);
+            let k = 1.0 + 0.15 * (3.0 * phi + p.z / 80.0).cos() + 0.1 * (2.0 * phi).sin();
+            DVec3::new(1.3 * k * p.x, 1.3 * k * p.y, 1.2 * p.z)
+        });
+        let vessel = jar(DVec3::new(500.0, 0.0, 0.0));
+        let (mesh, ranges) = scene(&[blob, vessel]);
+        let asm = assemble(&mesh, &ranges);
+        assert_eq!(asm.shapes[0].shape, Shape::Round);
+        assert!(
+            asm.shapes[0].area > 1.5 * asm.shapes[1].area,
+            "{:?}",
+            asm.shapes
+        );
+        let (first, second) = (&asm.vessels[0], &asm.vessels[1]);
+        eprintln!("{first:?}\n{second:?}");
+        assert_eq!(first.body, [1], "{:?}", asm.vessels);
+        assert!(first.symmetric && first.residual < 1e-3);
+        assert!(!second.symmetric && second.residual > SYMMETRIC);
+        // Both plain: neither is decorated.
+        assert!(!first.decorated && !second.decorated);
     }
 
     #[test]

@@ -190,6 +190,27 @@ pub fn residual_about(
     r.is_finite().then_some(r)
 }
 
+/// A robust symmetry residual of `mesh` about the line through `origin` along `direction`
+/// (sampled as [`residual_about`]): the median-based scale of the radius's deviation from
+/// each height slice's profile line, over the mean radius, after one Tukey reweighting of
+/// the lines; handles, spouts and relief covering less than half of each slice do not raise
+/// it, a lopsided or square body does. 0 on an exact surface of revolution. `None` as for
+/// [`residual_about`].
+pub fn robust_residual_about(
+    mesh: &Mesh,
+    origin: DVec3,
+    direction: DVec3,
+    params: &AxisParams,
+) -> Option<f64> {
+    let a = direction.try_normalize()?;
+    let samples = sample::sample_surface(mesh, MAX_SAMPLES);
+    if samples.is_empty() || !origin.is_finite() {
+        return None;
+    }
+    let r = spread::robust_residual(&samples, &Line { c: origin, a }, params.slices.max(1));
+    r.is_finite().then_some(r)
+}
+
 /// Estimates the symmetry axis of `mesh` from its geometry alone (see the module doc for the
 /// method and the mouth rule). `None` when the mesh has no area (no triangles, or all
 /// degenerate) or the fit is degenerate.
@@ -577,6 +598,33 @@ mod tests {
         eprintln!("residual lumpy {:.2e}", lumpy.residual);
         assert!(lumpy.residual > RESIDUAL_WARN);
         assert!(lumpy.notes.iter().any(|n| n.starts_with("warning")));
+    }
+
+    #[test]
+    fn the_robust_residual_ignores_a_handle_but_not_a_lumpy_body() {
+        let local = revolve(&spec(VASE, true), &|_, _| [0, 0, 0]);
+        let handled = with_handle(local.clone(), 55.0, 66.0, 18.0, 4.0);
+        let lumpy = local.map_positions(|p| {
+            let phi = p.y.atan2(p.x);
+            DVec3::new(p.x, p.y, 0.0) * (1.0 + 0.1 * (3.0 * phi).cos()) + DVec3::Z * p.z
+        });
+        let about = |m: &Mesh| {
+            let e = estimate_axis(m, &AxisParams::default()).expect("an axis");
+            let robust = robust_residual_about(m, e.origin, e.direction, &AxisParams::default());
+            (e.residual, robust.expect("a residual"))
+        };
+        let (exact, exact_robust) = about(&local);
+        let (handle, handle_robust) = about(&handled);
+        let (lump, lump_robust) = about(&lumpy);
+        eprintln!(
+            "residual / robust: exact {exact:.2e} / {exact_robust:.2e}, handle {handle:.2e} / \
+             {handle_robust:.2e}, lumpy {lump:.2e} / {lump_robust:.2e}"
+        );
+        assert!(exact_robust < 1e-3);
+        // The handle raises the plain residual tenfold, the robust one stays near the exact.
+        assert!(handle > 1e-3 && handle_robust < 1e-3 && handle_robust < 0.2 * handle);
+        // Lopsided all round: both see it.
+        assert!(lump_robust > 0.03 && lump > 0.03);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use potroll::io::output::atomic::write_all_atomic;
 use potroll::io::output::export::export_worded;
 use potroll::io::output::obj_out::{mtl, textured_obj};
 use potroll::io::{
-    list_objects, load_model_objects_within, object_roles, preflight, select_objects,
+    list_objects, load_model_objects_within, preflight, roles_and_ranking, select_objects,
 };
 use potroll::mesh::synth::{SampleKind, SampleSize, sample_sized};
 use potroll::params::{
@@ -536,7 +536,13 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> std::result::Result<(), Fail
             let model = paths.first().cloned().unwrap_or_default();
             if list {
                 let (loaded, objects) = load_model_objects_within(&model, opts.max_memory)?;
-                print!("{}", objects_table(&loaded, &objects));
+                let (table, ranking) = objects_table(&loaded, &objects);
+                print!("{table}");
+                if !quiet {
+                    for line in ranking {
+                        eprintln!("potroll: {line}");
+                    }
+                }
                 return Ok(());
             }
             let cli_params = opts.params()?;
@@ -858,10 +864,14 @@ fn each_vessel_cmd(
 }
 
 /// `unroll --list-objects`: one line per object, `NAME<TAB>N triangles<TAB>S %<TAB>ROLE` (S the
-/// share of the surface area), in file order.
-pub fn objects_table(loaded: &potroll::io::Loaded, objects: &[potroll::io::Object]) -> String {
-    let roles = object_roles(&loaded.mesh, objects);
-    list_objects(&loaded.mesh, objects)
+/// share of the surface area), in file order; and the lines saying why the vessels are in
+/// their order (for stderr, see [`roles_and_ranking`]).
+pub fn objects_table(
+    loaded: &potroll::io::Loaded,
+    objects: &[potroll::io::Object],
+) -> (String, Vec<String>) {
+    let (roles, ranking) = roles_and_ranking(&loaded.mesh, objects);
+    let table = list_objects(&loaded.mesh, objects)
         .iter()
         .zip(roles)
         .map(|(o, role)| {
@@ -872,7 +882,8 @@ pub fn objects_table(loaded: &potroll::io::Loaded, objects: &[potroll::io::Objec
                 o.share * 100.0
             )
         })
-        .collect()
+        .collect();
+    (table, ranking)
 }
 
 /// A texture size `WxH` (or `W×H`), each 1..=16384 texels.

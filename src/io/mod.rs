@@ -9,7 +9,7 @@ pub mod output;
 pub use input::{
     ALL, LeftOut, Loaded, Object, ObjectInfo, ObjectsUsed, list_objects, load_model,
     load_model_bytes, load_model_objects, load_model_objects_within, object_roles, preflight,
-    select_objects, vessels,
+    roles_and_ranking, select_objects, vessels,
 };
 
 /// The name a model's outputs and objects take: its file stem, or `model` when the path has

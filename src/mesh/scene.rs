@@ -8,7 +8,9 @@
 //! vase's texture as it is, part 1 mirrored left to right, part 2 upside down, and so on
 //! (the texture coordinates transformed to match). A triangle sampled from another part's
 //! page would take a colour from elsewhere on the pot. The vase stands on a box plinth of
-//! larger area, and a thin card with painted "lines of text" stands beside it.
+//! larger area, and a thin card with painted "lines of text" stands beside it. A plain jar,
+//! larger than the vase, may stand on the floor beside them (the default vessel is the
+//! decorated vase, not the largest).
 
 use super::synth::{SampleKind, sample};
 use super::{Material, Mesh, Texture};
@@ -32,6 +34,8 @@ pub struct SceneSpec {
     pub card: bool,
     /// A domed lid with a knob on the mouth, an object of its own.
     pub lid: bool,
+    /// A plain jar (one colour, no texture) beside the plinth, with more area than the vase.
+    pub jar: bool,
 }
 
 impl Default for SceneSpec {
@@ -41,13 +45,14 @@ impl Default for SceneSpec {
             plinth: true,
             card: true,
             lid: false,
+            jar: false,
         }
     }
 }
 
 /// The scene's mesh (model units: mm, the vase's foot at height 0 on +z) and its objects,
-/// named `vase part K` (1-based), `plinth`, `label card` and `lid`, in that order, each a
-/// run of triangles with materials of its own.
+/// named `vase part K` (1-based), `plinth`, `label card`, `lid` and `plain jar`, in that
+/// order, each a run of triangles with materials of its own.
 pub fn museum_scene(spec: &SceneSpec) -> (Mesh, Vec<(String, Range<usize>)>) {
     let (vase, _) = sample(SampleKind::Vase);
     let parts = spec.parts.max(1);
@@ -159,6 +164,33 @@ pub fn museum_scene(spec: &SceneSpec) -> (Mesh, Vec<(String, Range<usize>)>) {
         let start = out.triangles.len();
         append(&mut out, &lid, (materials.len() - 1) as u32);
         objects.push(("lid".into(), start..out.triangles.len()));
+    }
+    if spec.jar {
+        // Wider than the vase and taller, standing on the floor 5 radii away (clear of the
+        // plinth, which reaches 1.6 radii).
+        use super::synth::{PotSpec, revolve};
+        let jar = revolve(
+            &PotSpec {
+                profile: [(0.0, 1.0), (0.45, 1.4), (0.9, 1.0), (1.0, 0.75)]
+                    .iter()
+                    .map(|&(h, r)| DVec2::new(h * 1.1 * height, r * radius))
+                    .collect(),
+                around: 64,
+                rings_per_span: 4,
+                base: true,
+                texture_size: (8, 8),
+            },
+            &|_, _| [180, 150, 120],
+        )
+        .map_positions(|p| p + DVec3::new(5.0 * radius, 0.0, -0.7 * height));
+        materials.push(Material {
+            name: "plain jar".into(),
+            base_color: [0.7, 0.6, 0.5, 1.0],
+            texture: None,
+        });
+        let start = out.triangles.len();
+        append(&mut out, &jar, (materials.len() - 1) as u32);
+        objects.push(("plain jar".into(), start..out.triangles.len()));
     }
     out.materials = Arc::new(materials);
     (out, objects)

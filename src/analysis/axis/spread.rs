@@ -739,6 +739,29 @@ pub(super) fn symmetry_residual(samples: &[Sample], line: &Line, slices: usize) 
     }
 }
 
+/// A robust symmetry residual of `line`: the scale `σ = 1.4826 · median|e|` (weights
+/// `area · n_r²`) of the residuals from each group's line fit, over the weighted mean radius,
+/// after one Tukey reweighting of the fits (`c = 4.685 σ`), so a handle or a spout, a minority
+/// of each slice's area, neither pulls the fits nor counts. 0 on an exact surface of
+/// revolution; infinite without weight.
+pub(super) fn robust_residual(samples: &[Sample], line: &Line, slices: usize) -> f64 {
+    let mut g = Geometry {
+        parallel: true,
+        ..Geometry::default()
+    };
+    geometry_into(&mut g, samples, line, slices, false);
+    if !(g.geo_sum > 0.0 && g.rbar > 0.0) {
+        return f64::INFINITY;
+    }
+    let geo: Vec<f64> = g.at.iter().map(|a| a.geo).collect();
+    let mut e = Vec::new();
+    let (mut w, mut scratch) = (Vec::new(), Vec::new());
+    residuals_into(&g, &fit_groups(&g, &geo), &mut e);
+    robust_weights(&g, &e, true, &mut w, &mut scratch);
+    residuals_into(&g, &fit_groups(&g, &w), &mut e);
+    1.4826 * weighted_median_abs(&e, g.at.iter().map(|a| a.geo), &mut scratch) / g.rbar
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

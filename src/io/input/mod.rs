@@ -15,7 +15,8 @@ use crate::{Error, Result};
 use std::path::Path;
 
 pub use objects::{
-    ALL, LeftOut, ObjectInfo, ObjectsUsed, list_objects, object_roles, select_objects, vessels,
+    ALL, LeftOut, ObjectInfo, ObjectsUsed, list_objects, object_roles, roles_and_ranking,
+    select_objects, vessels,
 };
 
 /// A loaded model: the mesh in input coordinates plus non-fatal warnings

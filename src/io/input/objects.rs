@@ -362,13 +362,69 @@ pub fn vessels(mesh: &Mesh, objects: &[Object]) -> Vec<(String, Vec<String>)> {
 /// groups them ("vessel 1 (default): body", "vessel 2: lid", "left out: box-like: …"), in
 /// file order.
 pub fn object_roles(mesh: &Mesh, objects: &[Object]) -> Vec<String> {
+    roles_and_ranking(mesh, objects).0
+}
+
+/// The rule the vessels are ranked by ([`crate::analysis::assembly::assemble`]), in one
+/// line, with its thresholds.
+pub fn ranking_rule() -> String {
+    use crate::analysis::assembly::{DECORATED_MIN, DECORATED_SHARE, SYMMETRIC};
+    format!(
+        "vessels ranked: standing on nothing first, then symmetric (robust residual about its \
+         own axis at most {} %), then decorated (luminance contrast at least {DECORATED_MIN} \
+         and {} % of the most decorated vessel's), then the larger area",
+        100.0 * SYMMETRIC,
+        100.0 * DECORATED_SHARE
+    )
+}
+
+/// [`object_roles`], and for `--list-objects`'s stderr why the vessels come in their order:
+/// [`ranking_rule`], then one line per vessel, the default first (`vessel 1 (default):
+/// NAME: symmetric (residual 0.74 %), decorated (contrast 0.066), area 1.7576e-1`, the area in
+/// model units²; `carries another vessel` first when one stands on it, `not symmetric`,
+/// `plain`). No ranking when the file has at most one object.
+pub fn roles_and_ranking(mesh: &Mesh, objects: &[Object]) -> (Vec<String>, Vec<String>) {
     let objects = objects_of(mesh, objects);
     if objects.len() <= 1 {
-        return vec!["the whole model".into(); objects.len()];
+        return (vec!["the whole model".into(); objects.len()], Vec::new());
     }
     let ranges: Vec<_> = objects.iter().map(|o| o.triangles.clone()).collect();
     let asm = assemble(mesh, &ranges);
-    (0..objects.len())
+    let mut ranking = vec![ranking_rule()];
+    for (k, v) in asm.vessels.iter().enumerate() {
+        let main = v
+            .body
+            .iter()
+            .copied()
+            .max_by(|&a, &b| {
+                asm.shapes[a]
+                    .area
+                    .total_cmp(&asm.shapes[b].area)
+                    .then(b.cmp(&a))
+            })
+            .unwrap_or(0);
+        ranking.push(format!(
+            "vessel {}{}: {}: {}{} (residual {:.2} %), {} (contrast {:.3}), area {:.4e}",
+            k + 1,
+            if k == 0 { " (default)" } else { "" },
+            objects[main].name,
+            if v.carries {
+                "carries another vessel, "
+            } else {
+                ""
+            },
+            if v.symmetric {
+                "symmetric"
+            } else {
+                "not symmetric"
+            },
+            100.0 * v.residual,
+            if v.decorated { "decorated" } else { "plain" },
+            v.contrast,
+            v.area
+        ));
+    }
+    let roles = (0..objects.len())
         .map(|i| match asm.vessel_of(i) {
             Some(v) => format!(
                 "vessel {}{}: {}",
@@ -392,7 +448,8 @@ pub fn object_roles(mesh: &Mesh, objects: &[Object]) -> Vec<String> {
                 format!("left out: {}", role.reason())
             }
         })
-        .collect()
+        .collect();
+    (roles, ranking)
 }
 
 /// The one-line error for an object name the file does not have.

@@ -616,3 +616,101 @@ fn a_re_cut_reuses_the_fragments_it_leaves_as_they_were() {
         (seg, last) = (next, again);
     }
 }
+
+#[test]
+fn a_plate_is_laid_out_at_about_its_own_size() {
+    // A plate 200 mm across, 18 mm high: a flat base disc of radius 60, its underside rising
+    // 15° to radius 80, then the rim rising 32° to radius 100, a painted frieze on each.
+    let rise = |dr: f64, deg: f64| dr * f64::to_radians(deg).tan();
+    let (h1, h2) = (rise(20.0, 15.0), rise(20.0, 15.0) + rise(20.0, 32.0));
+    let spec = PotSpec {
+        profile: [(0.0, 60.0), (h1, 80.0), (h2, 100.0)]
+            .iter()
+            .map(|&(h, r)| DVec2::new(h, r))
+            .collect(),
+        around: 128,
+        rings_per_span: 8,
+        base: true,
+        texture_size: (1024, 256),
+    };
+    let bands = vec![
+        Band {
+            bottom: 0.2 * h1,
+            top: 0.7 * h1,
+            motif: synth::Motif::Zigzag(24),
+        },
+        Band {
+            bottom: h1 + 0.3 * (h2 - h1),
+            top: h1 + 0.8 * (h2 - h1),
+            motif: synth::Motif::Zigzag(32),
+        },
+    ];
+    let mesh = revolve(&spec, &synth::band_painter(bands, vec![]));
+    let params = Params::default();
+    let prep = prepared(mesh, &params);
+    let seg = segment(&prep, &params).unwrap();
+    let unrolled = unroll_all(&prep, &seg, &params);
+    let placed: Vec<_> = unrolled
+        .fragments
+        .iter()
+        .zip(&unrolled.offsets)
+        .map(|(f, d)| f.outline.translated(*d))
+        .collect();
+    let tol = params.tolerance_mm;
+    for i in 0..placed.len() {
+        for j in 0..i {
+            assert!(
+                !potroll::develop::layout::overlaps(&placed[i], &placed[j], tol),
+                "fragments {i} and {j} overlap"
+            );
+        }
+    }
+    let extent = |placed: &[potroll::develop::outline::Outline]| {
+        let (lo, hi) = placed.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), o| {
+                let (a, b) = o.bounds();
+                (lo.min(a), hi.max(b))
+            },
+        );
+        hi - lo
+    };
+    let size = extent(&placed);
+    let outlines: Vec<_> = unrolled.fragments.iter().map(|f| f.outline).collect();
+    let column = potroll::develop::layout::column_layout(&outlines, params.gap_mm, tol);
+    let stacked: Vec<_> = outlines
+        .iter()
+        .zip(&column)
+        .map(|(o, d)| o.translated(*d))
+        .collect();
+    eprintln!(
+        "plate 200 mm across, {} fragments: laid out {size:.1} mm, stacked {:.1} mm",
+        placed.len(),
+        extent(&stacked)
+    );
+    assert!(placed.len() >= 2);
+    // The rim's development reaches 100 / cos 32° = 117.9 mm from its apex: 1.18 × the plate.
+    assert!(
+        size.max_element() <= 1.2 * 200.0 && size.min_element() >= 200.0,
+        "{size}"
+    );
+    // Nested about one centre (the column leaves each ring lifted by about the gap).
+    let apexes: Vec<DVec2> = placed
+        .iter()
+        .map(|o| match *o {
+            potroll::develop::outline::Outline::Sector { apex, .. } => apex,
+            potroll::develop::outline::Outline::Rect { .. } => panic!("a rectangle: {o:?}"),
+        })
+        .collect();
+    assert!(
+        apexes.iter().all(|a| a.distance(apexes[0]) < 1e-9),
+        "{apexes:?}"
+    );
+    assert!(
+        stacked.iter().any(
+            |o| matches!(o, potroll::develop::outline::Outline::Sector { apex, .. }
+                if apex.distance(apexes[0]) > 1.0)
+        ),
+        "the column nests it already"
+    );
+}

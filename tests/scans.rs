@@ -328,3 +328,49 @@ fn the_bowls_obj_is_guessed_in_metres_and_drawn_as_its_gltf() {
     }
     assert!((top(&from_obj) - top(&from_gltf)).abs() < 0.01 * top(&from_gltf));
 }
+
+#[test]
+fn the_tea_sets_plates_and_saucers_nest_their_rings() {
+    let Some(model) = shared("polyhaven-tea-set-01/tea_set_01_1k.gltf") else {
+        return;
+    };
+    let dir = temp_dir("scan-tea-plates");
+    let out = dir.join("each");
+    let run = potroll(&[
+        "unroll",
+        model.to_str().unwrap(),
+        "--each-vessel",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // Stacked in one column the rollouts were 2.2 (round plate and saucers) and 5.1 (square
+    // plate) times the widest diameter tall; nested, a ring's hole holds the one inside.
+    for (vessel, most) in [
+        ("tea_set_01_plate_large_circular_03", 1.5),
+        ("tea_set_01_saucer_circular_03", 1.8),
+        ("tea_set_01_saucer_circular_04", 1.8),
+        ("tea_set_01_plate_large_square_01", 4.5),
+    ] {
+        let json = std::fs::read(out.join(vessel).join("tea_set_01_1k.potroll.json")).unwrap();
+        let r: Value = serde_json::from_slice(&json).unwrap();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for f in r["layout"]["fragments"].as_array().unwrap() {
+            lo = lo.min(f["min_mm"][1].as_f64().unwrap());
+            hi = hi.max(f["max_mm"][1].as_f64().unwrap());
+        }
+        let diameter_mm = 1000.0 * r["max_diameter"].as_f64().unwrap();
+        eprintln!(
+            "{vessel}: rollout {:.0} mm tall, {:.2} × max ø {diameter_mm:.0} mm",
+            hi - lo,
+            (hi - lo) / diameter_mm
+        );
+        assert!(hi - lo <= most * diameter_mm, "{vessel}: {} mm", hi - lo);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,13 +1,20 @@
-//! Stage 10: place the fragments bottom-up without overlaps, centred on one vertical axis.
+//! Stage 10: place the fragments bottom-up without overlaps, centred on one vertical axis; a
+//! plate's or saucer's rings nested about one centre.
 //!
 //! Each outline is sampled once as a polygon (within `tol`, [`Outline::polygon`]); moving a
 //! fragment vertically only shifts its polygon, so the intersection tests during the search
 //! reuse it. Placed edges live in a uniform hash grid, cut into pieces no longer than a cell,
 //! so one test costs about the moving polygon's edge count.
+//!
+//! A plate's fragments are near-flat cone bands, developed into (nearly) whole annuli of about
+//! the plate's own radii: stacked in a column they make a sheet several plates tall. When the
+//! rings carry most of the outlines' area ([`nested_layout`]), those that fit inside one
+//! another are laid concentrically, as they sit on the plate.
 
 use crate::develop::outline::Outline;
 use glam::DVec2;
 use std::collections::HashMap;
+use std::f64::consts::TAU;
 
 /// Coarse steps between the touching start and the first surely free offset; the first
 /// free step is then refined by bisection (so a thin free pocket below a real collision is
@@ -17,7 +24,45 @@ const COARSE_STEPS: u32 = 32;
 /// Upper bound on bisection halvings (ample for f64).
 const MAX_HALVINGS: u32 = 200;
 
-/// Offsets (model units) to add to each fragment's plane coordinates, bottom fragment first.
+/// A *ring* is a sector spanning at least this share of a turn: the development of a cone
+/// within 41° of flat (sector angle 2π·sin α, α the cone's half-angle), as a plate's base,
+/// wall and rim are.
+pub const RING_TURN: f64 = 0.75;
+
+/// The fragments are a plate's (or a saucer's) when rings carry at least this share of the
+/// outlines' area. A bowl's or a cup's walls are steeper: the sample bowl's rings carry 41 %,
+/// the tea set's cups 3 %, its plates and saucers 90–100 %.
+pub const PLATE_SHARE: f64 = 0.75;
+
+/// Sectors spanning at least this share of a turn may nest with the rings (a saucer's rim,
+/// turned up more steeply); narrower ones, whose apex lies far off, stay in the column.
+pub const NEST_TURN: f64 = 0.5;
+
+/// Offsets (model units) to add to each fragment's plane coordinates, bottom fragment first:
+/// [`nested_layout`] when it applies and its bounding box is no larger in area than the
+/// column's, else [`column_layout`]. `gap` is the least distance between placed outlines
+/// (negative or NaN gaps count as 0), `tol` bounds the sampling of outlines.
+pub fn layout(outlines: &[Outline], gap: f64, tol: f64) -> Vec<DVec2> {
+    let column = column_layout(outlines, gap, tol);
+    match nested_layout(outlines, gap, tol) {
+        Some(nested) if extent_area(outlines, &nested) <= extent_area(outlines, &column) => nested,
+        _ => column,
+    }
+}
+
+/// The area of the bounding box of `outlines` moved by `offsets` (0 without outlines).
+fn extent_area(outlines: &[Outline], offsets: &[DVec2]) -> f64 {
+    let (lo, hi) = outlines.iter().zip(offsets).fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), (o, d)| {
+            let (a, b) = o.translated(*d).bounds();
+            (lo.min(a), hi.max(b))
+        },
+    );
+    let size = (hi - lo).max(DVec2::ZERO);
+    size.x * size.y
+}
+
 /// The bottom fragment stays where it is horizontally centred at X = 0; each one above starts
 /// touching the one below at the midpoint of their shared arc and moves up until its outline
 /// intersects no placed outline, then `gap` further. `tol` bounds the sampling of outlines.
@@ -29,7 +74,7 @@ const MAX_HALVINGS: u32 = 200;
 /// then by `gap` (negative or NaN gaps count as 0). Fragments never go below the start.
 /// Since sampled polygons are within `tol` of the exact outlines, exact outlines keep at least
 /// `gap − tol` apart.
-pub fn layout(outlines: &[Outline], gap: f64, tol: f64) -> Vec<DVec2> {
+pub fn column_layout(outlines: &[Outline], gap: f64, tol: f64) -> Vec<DVec2> {
     let gap = if gap > 0.0 { gap } else { 0.0 };
     let polys: Vec<Vec<DVec2>> = outlines.iter().map(|o| o.polygon(tol)).collect();
     let tol = search_tol(tol, outlines);
@@ -52,6 +97,112 @@ pub fn layout(outlines: &[Outline], gap: f64, tol: f64) -> Vec<DVec2> {
         offsets.push(offset);
     }
     offsets
+}
+
+/// A plate's layout: its rings nested about one centre, the rest in a column above them.
+/// `None` (lay out by [`column_layout`]) unless both of these hold:
+///
+/// * the fragments are a plate's: sectors spanning at least [`RING_TURN`] of a turn carry at
+///   least [`PLATE_SHARE`] of the outlines' area;
+/// * at least two sectors spanning [`NEST_TURN`] of a turn or more fit inside one another with
+///   their apexes at one point: radius ranges `ρmin..ρmax` apart by at least `gap + tol`
+///   (so the sampled polygons keep `gap` apart). Of those that overlap, the set of the
+///   largest total area is nested (an exact choice among intervals, by dynamic programming).
+///
+/// [`layout`] takes it only when its bounding box is no larger than the column's. The nested sectors' common apex is at X = 0, at the height of the lowest-numbered one's
+/// apex. The others go above them, in order, as [`column_layout`] stacks them: the first starts
+/// with its bounding box on the nest's top, each next one on the previous one's top centre,
+/// each rising until clear of everything placed, then by `gap`.
+pub fn nested_layout(outlines: &[Outline], gap: f64, tol: f64) -> Option<Vec<DVec2>> {
+    let gap = if gap > 0.0 { gap } else { 0.0 };
+    let turn = |o: &Outline| match *o {
+        Outline::Sector {
+            theta,
+            rho_min,
+            rho_max,
+            ..
+        } if rho_min.is_finite() && rho_max.is_finite() => (theta / TAU).min(1.0),
+        _ => 0.0,
+    };
+    let total: f64 = outlines.iter().map(Outline::area).sum();
+    let rings: f64 = outlines
+        .iter()
+        .filter(|o| turn(o) >= RING_TURN)
+        .map(Outline::area)
+        .sum();
+    if !(total > 0.0 && rings >= PLATE_SHARE * total) {
+        return None;
+    }
+    let search = search_tol(tol, outlines);
+    let candidates: Vec<usize> = (0..outlines.len())
+        .filter(|&i| turn(&outlines[i]) >= NEST_TURN)
+        .collect();
+    let nest = widest_nest(outlines, &candidates, gap + search);
+    if nest.len() < 2 {
+        return None;
+    }
+    let apex = |i: usize| match outlines[i] {
+        Outline::Sector { apex, .. } => apex,
+        Outline::Rect { .. } => DVec2::ZERO,
+    };
+    let centre = DVec2::new(0.0, apex(nest[0]).y);
+    let polys: Vec<Vec<DVec2>> = outlines.iter().map(|o| o.polygon(tol)).collect();
+    let mut placed = PlacedSet::new(cell_size(&polys));
+    let mut offsets = vec![DVec2::ZERO; outlines.len()];
+    for &i in &nest {
+        offsets[i] = centre - apex(i);
+        placed.add(&polys[i], offsets[i]);
+    }
+    let mut below: Option<usize> = None;
+    for i in (0..outlines.len()).filter(|i| !nest.contains(i)) {
+        let (lo, hi) = outlines[i].bounds();
+        let x = -0.5 * (lo.x + hi.x);
+        let start_y = match below {
+            Some(b) => (outlines[b].top_centre() + offsets[b]).y - outlines[i].bottom_centre().y,
+            None => placed.top - lo.y,
+        };
+        let moving = Moving::new(&polys[i], DVec2::new(x, start_y), placed.cell);
+        let rise = placed.clearance(&moving, search);
+        offsets[i] = DVec2::new(x, start_y + rise + gap);
+        placed.add(&polys[i], offsets[i]);
+        below = Some(i);
+    }
+    Some(offsets)
+}
+
+/// Of the sectors `candidates` (indices into `outlines`), the set of the largest total area
+/// whose radius ranges, taken in order, are each at least `apart` beyond the previous one's
+/// (weighted interval scheduling); in increasing index order. Ties keep the earlier choice.
+fn widest_nest(outlines: &[Outline], candidates: &[usize], apart: f64) -> Vec<usize> {
+    let range = |i: usize| match outlines[i] {
+        Outline::Sector {
+            rho_min, rho_max, ..
+        } => (rho_min, rho_max),
+        Outline::Rect { .. } => (0.0, 0.0),
+    };
+    let mut order = candidates.to_vec();
+    order.sort_by(|&a, &b| range(a).1.total_cmp(&range(b).1).then(a.cmp(&b)));
+    // best[k]: the largest area among the first k of `order`, and the choice it takes.
+    let mut best: Vec<(f64, Vec<usize>)> = vec![(0.0, Vec::new())];
+    for (k, &i) in order.iter().enumerate() {
+        let (inner, _) = range(i);
+        let fits = order[..k]
+            .iter()
+            .rposition(|&j| range(j).1 + apart <= inner)
+            .map_or(0, |p| p + 1);
+        let with = best[fits].0 + outlines[i].area();
+        let next = if with > best[k].0 {
+            let mut choice = best[fits].1.clone();
+            choice.push(i);
+            (with, choice)
+        } else {
+            best[k].clone()
+        };
+        best.push(next);
+    }
+    let mut nest = best.pop().map(|(_, c)| c).unwrap_or_default();
+    nest.sort_unstable();
+    nest
 }
 
 /// Do the outlines `a` and `b` overlap (edges of their polygons sampled within `tol` cross or
@@ -480,6 +631,145 @@ mod tests {
             .map(|(o, d)| o.translated(*d))
             .collect();
         assert!(!overlaps(&placed[0], &placed[1], 0.01 * 1e-7 * 80.0));
+    }
+
+    /// The outlines moved by their offsets.
+    fn placed(outlines: &[Outline], offsets: &[DVec2]) -> Vec<Outline> {
+        outlines
+            .iter()
+            .zip(offsets)
+            .map(|(o, d)| o.translated(*d))
+            .collect()
+    }
+
+    /// No two of `placed` overlap (sampled within `tol`).
+    fn assert_apart(placed: &[Outline], tol: f64) {
+        for i in 0..placed.len() {
+            for j in 0..i {
+                assert!(!overlaps(&placed[i], &placed[j], tol), "{i} overlaps {j}");
+            }
+        }
+    }
+
+    /// The bounding box of `placed`.
+    fn extent(placed: &[Outline]) -> DVec2 {
+        let (lo, hi) = placed.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), o| {
+                let (a, b) = o.bounds();
+                (lo.min(a), hi.max(b))
+            },
+        );
+        hi - lo
+    }
+
+    /// A plate 200 across: a flat base ring (radius 20 to 80), a rim rising 25° to radius 100.
+    fn plate() -> Vec<Outline> {
+        let rise = 20.0 * 25f64.to_radians().tan();
+        vec![band(0.0, 20.0, 0.0, 80.0), band(0.0, 80.0, rise, 100.0)]
+    }
+
+    #[test]
+    fn a_plates_rings_nest_about_one_centre_at_its_own_size() {
+        let (gap, tol) = (5.0, 0.01);
+        let outlines = plate();
+        let offsets = layout(&outlines, gap, tol);
+        let nested = placed(&outlines, &offsets);
+        assert_apart(&nested, tol);
+        let size = extent(&nested);
+        let column = extent(&placed(&outlines, &column_layout(&outlines, gap, tol)));
+        eprintln!("plate 200 across: nested {size:.1}, column {column:.1}");
+        // The rim's development has radii 100/sin 65° = 110.3: the plate at 1.10 × its size.
+        assert!(size.max_element() <= 1.2 * 200.0 && size.min_element() >= 200.0);
+        assert!(size.x * size.y <= column.x * column.y);
+        // One centre (the column lifts the rim off it by about the gap), and the rim's inner
+        // arc the gap clear of the base's outer one.
+        let apex = |o: &Outline| match *o {
+            Outline::Sector { apex, .. } => apex,
+            Outline::Rect { .. } => panic!("a rectangle"),
+        };
+        assert!(apex(&nested[0]).distance(apex(&nested[1])) < 1e-9);
+        assert!(matches!(
+            (nested[0], nested[1]),
+            (Outline::Sector { rho_max: a, .. }, Outline::Sector { rho_min: b, .. }) if b - a >= gap
+        ));
+    }
+
+    #[test]
+    fn a_plate_with_a_band_that_cannot_nest_stacks_it_above() {
+        let (gap, tol) = (5.0, 0.01);
+        // As the tea set's round plate: its base and wall as one ring (radius 24 to 94, nearly
+        // flat), an upright lip 1 high (a rectangle 590 long), and the rim's top turning in
+        // and up at 41° (radius 94 to 92: developed at 125 to 122).
+        let rise = 2.0 * 41f64.to_radians().tan();
+        let outlines = [
+            band(0.0, 24.0, 15.0, 94.0),
+            band(15.0, 94.0, 16.0, 94.0),
+            band(16.0, 94.0, 16.0 + rise, 92.0),
+        ];
+        let offsets = layout(&outlines, gap, tol);
+        let nested = placed(&outlines, &offsets);
+        assert_apart(&nested, tol);
+        let size = extent(&nested);
+        let column = extent(&placed(&outlines, &column_layout(&outlines, gap, tol)));
+        eprintln!("round plate: nested {size:.1}, column {column:.1}");
+        // The rings nest (the rim around the base), the lip goes above them.
+        assert!(size.y < column.y - 150.0, "{size} vs {column}");
+        let (_, ring_top) = nested[2].bounds();
+        let (lip_bottom, _) = nested[1].bounds();
+        assert!(
+            lip_bottom.y >= ring_top.y + gap - tol,
+            "{lip_bottom} {ring_top}"
+        );
+    }
+
+    #[test]
+    fn overlapping_rings_nest_the_largest_set_that_fits() {
+        let (gap, tol) = (5.0, 0.01);
+        // A square plate's bands: at every height the radius spans the side to the corner, so
+        // the rings' ranges overlap: 20–80, 70–105, 94–103 (flat).
+        let outlines = [
+            band(0.0, 20.0, 0.0, 80.0),
+            band(0.0, 70.0, 0.0, 105.0),
+            band(0.0, 94.0, 0.0, 103.0),
+        ];
+        assert_eq!(widest_nest(&outlines, &[0, 1, 2], gap + tol), [0, 2]);
+        let offsets = layout(&outlines, gap, tol);
+        let nested = placed(&outlines, &offsets);
+        assert_apart(&nested, tol);
+        // Two rings tall, not three.
+        let size = extent(&nested);
+        assert!(
+            size.y < 2.0 * 210.0 + 2.0 * gap && size.y > 2.0 * 200.0,
+            "{size}"
+        );
+    }
+
+    #[test]
+    fn a_pot_that_is_not_a_plate_keeps_the_column() {
+        for outlines in [
+            // A flat base, a wall, a flat shoulder and a neck: the rings carry 43 %.
+            vec![
+                band(0.0, 0.0, 0.0, 50.0),
+                band(0.0, 50.0, 60.0, 60.0),
+                band(60.0, 60.0, 60.0, 20.0),
+                band(60.0, 20.0, 80.0, 20.0),
+            ],
+            // A plate's rings, but too close to nest with the gap: its rim rises 10°.
+            vec![
+                band(0.0, 20.0, 0.0, 80.0),
+                band(0.0, 80.0, 20.0 * 10f64.to_radians().tan(), 100.0),
+            ],
+        ] {
+            assert!(
+                nested_layout(&outlines, 5.0, 0.01).is_none(),
+                "{outlines:?}"
+            );
+            assert_eq!(
+                layout(&outlines, 5.0, 0.01),
+                column_layout(&outlines, 5.0, 0.01)
+            );
+        }
     }
 
     #[test]

@@ -559,7 +559,7 @@ fn body_of(
 /// Rec. 601 luminance weights.
 const LUMA: [f32; 3] = [0.299, 0.587, 0.114];
 /// Most triangles [`contrast`] samples (every k-th beyond this).
-const CONTRAST_TRIANGLES: usize = 100_000;
+pub const CONTRAST_TRIANGLES: usize = 100_000;
 
 /// The area-weighted standard deviation of the luminance (0..1, Rec. 601) of `mesh`'s
 /// surface colour ([`Mesh::shade`]: texture, vertex colours or the material's colour), sampled

@@ -199,6 +199,7 @@ mod tests {
             plinth: false,
             card: false,
             lid: true,
+            ..SceneSpec::default()
         });
         let lid = objects
             .iter()
@@ -221,6 +222,7 @@ mod tests {
             plinth: false,
             card: false,
             lid: true,
+            ..SceneSpec::default()
         });
         let lid = objects
             .iter()
@@ -251,6 +253,7 @@ mod tests {
             plinth: false,
             card: false,
             lid: true,
+            ..SceneSpec::default()
         });
         let triangles = mesh.triangles.len();
         let loaded = crate::io::Loaded {

@@ -107,7 +107,11 @@ fn the_sheet_has_its_layers_profile_and_title_block() {
         .parse::<f64>()
         .unwrap();
     assert!((json["layout"]["width_mm"].as_f64().unwrap() - w).abs() < 1e-3);
-    assert!(!svg.contains("<text"), "texts are stroke-font paths");
+    // The texts are words in a named font (over a white halo each), not paths.
+    for text in ["rim ø 74 mm", "max ø 124 mm", "H 180 mm"] {
+        assert!(svg.contains(&format!(">\n{text}\n</text>")), "{text}");
+    }
+    assert!(svg.contains("font-family=\"DejaVu Sans, Arial, Helvetica, sans-serif\""));
 }
 
 #[test]

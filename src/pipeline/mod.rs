@@ -171,7 +171,6 @@ pub fn unroll_all_reusing(
             Some((fragment, measured))
         })
         .collect();
-    drop(pool);
     // The wall's azimuths serve when they are about this seam.
     let azimuths = &prep.wall_azimuths;
     let cached = azimuths.seam_rad.to_bits() == seam.to_bits()
@@ -203,6 +202,9 @@ pub fn unroll_all_reusing(
             (k, made)
         })
         .collect();
+    // The fragments not reused are freed only now, so that no new one is allocated where
+    // an old one was (a caller may tell the reused ones by their buffers' addresses).
+    drop(pool);
     for (k, made) in developed {
         kept[k] = Some(made);
     }

@@ -181,12 +181,24 @@ pub fn residual_about(
     direction: DVec3,
     params: &AxisParams,
 ) -> Option<f64> {
+    residual_by(mesh, origin, direction, params, spread::symmetry_residual)
+}
+
+/// `measure` of `mesh`'s surface samples about the line through `origin` along `direction`
+/// in `params.slices` slices, when finite.
+fn residual_by(
+    mesh: &Mesh,
+    origin: DVec3,
+    direction: DVec3,
+    params: &AxisParams,
+    measure: fn(&[sample::Sample], &Line, usize) -> f64,
+) -> Option<f64> {
     let a = direction.try_normalize()?;
     let samples = sample::sample_surface(mesh, MAX_SAMPLES);
     if samples.is_empty() || !origin.is_finite() {
         return None;
     }
-    let r = spread::symmetry_residual(&samples, &Line { c: origin, a }, params.slices.max(1));
+    let r = measure(&samples, &Line { c: origin, a }, params.slices.max(1));
     r.is_finite().then_some(r)
 }
 
@@ -202,13 +214,7 @@ pub fn robust_residual_about(
     direction: DVec3,
     params: &AxisParams,
 ) -> Option<f64> {
-    let a = direction.try_normalize()?;
-    let samples = sample::sample_surface(mesh, MAX_SAMPLES);
-    if samples.is_empty() || !origin.is_finite() {
-        return None;
-    }
-    let r = spread::robust_residual(&samples, &Line { c: origin, a }, params.slices.max(1));
-    r.is_finite().then_some(r)
+    residual_by(mesh, origin, direction, params, spread::robust_residual)
 }
 
 /// Estimates the symmetry axis of `mesh` from its geometry alone (see the module doc for the

@@ -190,10 +190,8 @@ mod tests {
     use super::*;
     use crate::mesh::scene::{SceneSpec, museum_scene};
 
-    /// The scene's vase and its lid in one mesh: the lid's triangles, and no others, are
-    /// found; the vase alone has none.
-    #[test]
-    fn a_lid_in_the_vessel_s_own_mesh_is_found() {
+    /// The scene's vase with its lid (one mesh), and the lid's triangles.
+    fn lidded() -> (Mesh, std::ops::Range<usize>) {
         let (mesh, objects) = museum_scene(&SceneSpec {
             parts: 1,
             plinth: false,
@@ -206,6 +204,14 @@ mod tests {
             .find(|(name, _)| name == "lid")
             .map(|(_, r)| r.clone())
             .expect("a lid");
+        (mesh, lid)
+    }
+
+    /// The scene's vase and its lid in one mesh: the lid's triangles, and no others, are
+    /// found; the vase alone has none.
+    #[test]
+    fn a_lid_in_the_vessel_s_own_mesh_is_found() {
+        let (mesh, lid) = lidded();
         let flags = lid_triangles(&mesh).expect("found");
         for (t, &f) in flags.iter().enumerate() {
             assert_eq!(f, lid.contains(&t), "triangle {t}");
@@ -217,18 +223,7 @@ mod tests {
     /// A piece on top three times as wide as the mouth is no lid.
     #[test]
     fn a_wide_piece_on_top_is_no_lid() {
-        let (mesh, objects) = museum_scene(&SceneSpec {
-            parts: 1,
-            plinth: false,
-            card: false,
-            lid: true,
-            ..SceneSpec::default()
-        });
-        let lid = objects
-            .iter()
-            .find(|(name, _)| name == "lid")
-            .map(|(_, r)| r.clone())
-            .expect("a lid");
+        let (mesh, lid) = lidded();
         let mut wide = mesh.clone();
         let mut corners: Vec<u32> = wide.triangles[lid].iter().flatten().copied().collect();
         corners.sort_unstable();
@@ -248,13 +243,7 @@ mod tests {
     fn the_profile_of_a_vessel_with_its_lid_in_one_mesh_is_the_vessel_s() {
         use crate::params::Params;
         use crate::pipeline::{prepare, profile};
-        let (mesh, _) = museum_scene(&SceneSpec {
-            parts: 1,
-            plinth: false,
-            card: false,
-            lid: true,
-            ..SceneSpec::default()
-        });
+        let (mesh, _) = lidded();
         let triangles = mesh.triangles.len();
         let loaded = crate::io::Loaded {
             mesh,

@@ -336,17 +336,7 @@ pub fn vessels(mesh: &Mesh, objects: &[Object]) -> Vec<(String, Vec<String>)> {
     asm.vessels
         .iter()
         .map(|v| {
-            let main = v
-                .body
-                .iter()
-                .copied()
-                .max_by(|&a, &b| {
-                    asm.shapes[a]
-                        .area
-                        .total_cmp(&asm.shapes[b].area)
-                        .then(b.cmp(&a))
-                })
-                .unwrap_or(0);
+            let main = main_part(&asm, v);
             (
                 objects[main].name.clone(),
                 v.used()
@@ -392,17 +382,7 @@ pub fn roles_and_ranking(mesh: &Mesh, objects: &[Object]) -> (Vec<String>, Vec<S
     let asm = assemble(mesh, &ranges);
     let mut ranking = vec![ranking_rule()];
     for (k, v) in asm.vessels.iter().enumerate() {
-        let main = v
-            .body
-            .iter()
-            .copied()
-            .max_by(|&a, &b| {
-                asm.shapes[a]
-                    .area
-                    .total_cmp(&asm.shapes[b].area)
-                    .then(b.cmp(&a))
-            })
-            .unwrap_or(0);
+        let main = main_part(&asm, v);
         ranking.push(format!(
             "vessel {}{}: {}: {}{} (residual {:.2} %), {} (contrast {:.3}), area {:.4e}",
             k + 1,
@@ -472,6 +452,23 @@ fn unknown(path: &Path, want: &str, objects: &[Object]) -> Error {
         )
         .replace(['\n', '\r'], " "),
     ))
+}
+
+/// The largest object (by area) of vessel `v`'s body, the first of equals.
+fn main_part(
+    asm: &crate::analysis::assembly::Assembly,
+    v: &crate::analysis::assembly::Vessel,
+) -> usize {
+    v.body
+        .iter()
+        .copied()
+        .max_by(|&a, &b| {
+            asm.shapes[a]
+                .area
+                .total_cmp(&asm.shapes[b].area)
+                .then(b.cmp(&a))
+        })
+        .unwrap_or(0)
 }
 
 #[cfg(test)]

@@ -137,6 +137,8 @@ pub fn draw_profile(
     }
     let r_max = profile.drawn_max_radius();
     let (h_lo, h_body) = profile.height_range();
+    // The rollout's fragments reach the lid's top when the lid is unrolled with the vessel
+    // (a lid left out of the rollout has none above the body).
     let h_hi = profile.drawn_top();
     let texts_raw = dimension_texts(profile, marks.real_mm_per_unit);
     let text_w = texts_raw
@@ -173,10 +175,16 @@ pub fn draw_profile(
     let cuts = marks
         .cuts
         .iter()
-        .filter(|&&h| h > h_lo && h < h_body)
+        .filter(|&&h| h > h_lo && h < h_hi)
         .map(|&h| {
             let y = top + s * (h_hi - h);
-            let x1 = axis_x + s * profile.outer_radius_at(h) + CUT_OVERHANG_MM;
+            // Above the body, a cut of the rollout is through the lid (one modelled in the
+            // vessel's mesh is unrolled with it).
+            let r = match &profile.lid {
+                Some(lid) if h > h_body => lid.outer_radius_at(h),
+                _ => profile.outer_radius_at(h),
+            };
+            let x1 = axis_x + s * r + CUT_OVERHANG_MM;
             [DVec2::new(axis_x, y), DVec2::new(x1, y)]
         })
         .collect();
@@ -185,7 +193,7 @@ pub fn draw_profile(
         .segments
         .iter()
         .map(|&(i, b, t)| {
-            let h = 0.5 * (b.max(h_lo) + t.min(h_body));
+            let h = 0.5 * (b.max(h_lo) + t.min(h_hi));
             (i.to_string(), DVec2::new(label_x, top + s * (h_hi - h)))
         })
         .collect();
@@ -493,6 +501,30 @@ mod tests {
         assert_eq!(p.texts[2].0, "H 100 mm");
         assert!(size.x > 30.0 && size.y > 50.0 + 2.0 * AXIS_OVERHANG_MM);
         assert!(draw_profile(&Profile::default(), &marks(), 1.0, origin).is_none());
+    }
+
+    /// A lid unrolled with its vessel (modelled in the vessel's mesh): the fragments above the
+    /// rim are numbered at their own heights and their cuts reach the lid's outline.
+    #[test]
+    fn a_lid_s_fragments_are_marked_on_the_lid() {
+        let mut pot = cylinder();
+        pot.lid = Some(Box::new(Profile {
+            outer: vec![DVec2::new(30.0, 100.0), DVec2::new(10.0, 140.0)],
+            ..Profile::default()
+        }));
+        let marks = ProfileMarks {
+            cuts: vec![40.0, 120.0],
+            segments: vec![(0, 0.0, 40.0), (1, 40.0, 120.0), (2, 120.0, 140.0)],
+            real_mm_per_unit: 1.0,
+        };
+        let (p, _) = draw_profile(&pot, &marks, 1.0, DVec2::ZERO).expect("drawn");
+        let top = AXIS_OVERHANG_MM;
+        // The top fragment's number at 130 (10 below the knob's top), the lid's cut at 120
+        // out to the lid's radius there (20).
+        assert_eq!(p.labels[2].1.y, top + 10.0);
+        assert_eq!(p.cuts.len(), 2);
+        assert_eq!(p.cuts[1][0].y, top + 20.0);
+        assert_eq!(p.cuts[1][1].x - p.axis[0].x, 20.0 + CUT_OVERHANG_MM);
     }
 
     #[test]

@@ -191,19 +191,7 @@ pub(super) fn flatten_into(
                 (0..h)
                     .into_par_iter()
                     .step_by(step)
-                    .map(|j| {
-                        let rows = clay.rows(j);
-                        let yrow = &y[j * w..][..w];
-                        let (mut b_min, mut b_max) = (f64::INFINITY, f64::NEG_INFINITY);
-                        for (i, &yk) in yrow.iter().enumerate() {
-                            if yk.is_finite() {
-                                let b = clay.brightness(i, j, &rows);
-                                b_min = b_min.min(b);
-                                b_max = b_max.max(b);
-                            }
-                        }
-                        (b_min, b_max)
-                    })
+                    .map(|j| clay.row_range(j, &y[j * w..][..w]))
                     .reduce(
                         || (f64::INFINITY, f64::NEG_INFINITY),
                         |a, b| (a.0.min(b.0), a.1.max(b.1)),
@@ -325,6 +313,75 @@ impl<'a> ClayWindows<'a> {
         }
     }
 
+    /// The smallest and largest `B` over the pixels of row `j` where `yrow` is finite
+    /// (`(∞, −∞)` when there are none): [`ClayWindows::brightness`]'s values, the columns
+    /// whose window lies inside the row taken in blocks without a branch per pixel (the
+    /// window's columns `i ∓ r`, no clipping), each block's `B` first (a loop the compiler
+    /// vectorises), then their range. Only the range is kept, and `min`/`max` pick the same
+    /// value in any order (up to the sign of a zero, which [`flatten_into`]'s spread does
+    /// not see). A row with an empty window goes pixel by pixel.
+    fn row_range(&self, j: usize, yrow: &[f64]) -> (f64, f64) {
+        // Pixels per block.
+        const BLOCK: usize = 64;
+        let rows = self.rows(j);
+        let (w, r) = (self.w, self.r1);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let scalar = |i: usize, lo: &mut f64, hi: &mut f64| {
+            if yrow[i].is_finite() {
+                let b = self.brightness(i, j, &rows);
+                *lo = lo.min(b);
+                *hi = hi.max(b);
+            }
+        };
+        // Interior columns `a..e`: `i − r ≥ 0` and `i + r + 1 ≤ w`.
+        let (a, e) = if w > 2 * r { (r, w - r) } else { (0, 0) };
+        let WindowRows { s0, s1, c0, c1 } = &rows;
+        let mut empty = false;
+        let mut q = [0.0f64; BLOCK];
+        let mut k0 = a;
+        while k0 < e {
+            let n = BLOCK.min(e - k0);
+            let (l, h) = (k0 - r, k0 + r + 1);
+            let ys = &yrow[k0..][..n];
+            let (s0l, s0h, s1l, s1h) = (&s0[l..][..n], &s0[h..][..n], &s1[l..][..n], &s1[h..][..n]);
+            let (c0l, c0h, c1l, c1h) = (&c0[l..][..n], &c0[h..][..n], &c1[l..][..n], &c1[h..][..n]);
+            for k in 0..n {
+                // The terms of `brightness`, in its order.
+                let bs = s1h[k] - s0h[k] - s1l[k] + s0l[k];
+                let bc = c1h[k] + c0l[k] - c0h[k] - c1l[k];
+                let opaque = ys[k].is_finite();
+                empty |= opaque & (bc == 0);
+                q[k] = if opaque & (bc > 0) {
+                    bs / bc as f64
+                } else {
+                    f64::NAN
+                };
+            }
+            // NaN (transparent, or an empty window) is never below nor above.
+            for &v in &q[..n] {
+                if v < lo {
+                    lo = v;
+                }
+                if v > hi {
+                    hi = v;
+                }
+            }
+            k0 += n;
+        }
+        if empty {
+            // Some window holds no clay: the whole row pixel by pixel.
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..w {
+                scalar(i, &mut lo, &mut hi);
+            }
+            return (lo, hi);
+        }
+        for i in (0..a).chain(e.max(a)..w) {
+            scalar(i, &mut lo, &mut hi);
+        }
+        (lo, hi)
+    }
+
     /// `B` where the window holds no clay: the window grows (doubling) until it holds some
     /// (paint wider than the window takes the brightness of the nearest clay, not its own),
     /// `c` when even the whole image's does not.
@@ -349,9 +406,13 @@ impl<'a> ClayWindows<'a> {
 /// rows `≤ j`, columns `≤ i` (row and column 0 stay zero). Returns `(Σ y, count)` over all
 /// the clay, summed in row-major order.
 ///
-/// Built in two passes: the rows' running sums in parallel, then each table row plus the
-/// one above it (`above + running`, the same additions as a single row-by-row sweep, so the
-/// same bits), a streaming pass; the total, a sequential sum, is taken beside them.
+/// One sweep in row-major order: each table row is the row above plus the row's running
+/// sum (`running + above`, the additions of a row-by-row sweep, so the same bits), and the
+/// total runs beside the running sums (two chains of additions in one loop, each hiding the
+/// other's latency; a pixel that is not clay adds `+0.0`, which changes no sum: a sum that
+/// starts at `+0.0` is never `−0.0`). Rows depend on the rows above, so this is sequential;
+/// it reads the image once and writes the tables once, where separate passes for the rows,
+/// the columns and the total read the tables twice and the image twice.
 fn clay_tables(
     y: &[f64],
     cur: &[f64],
@@ -361,51 +422,32 @@ fn clay_tables(
     cnt: &mut [u32],
 ) -> (f64, u64) {
     let stride = w + 1;
-    let clay = |v: f64| v.is_finite() && v >= t;
-    let (totals, ()) = rayon::join(
-        || {
-            let (mut total, mut n) = (0.0, 0u64);
-            for (&v, &m) in y.iter().zip(cur) {
-                if clay(m) {
-                    total += v;
-                    n += 1;
-                }
-            }
-            (total, n)
-        },
-        || {
-            sum[stride..]
-                .par_chunks_mut(stride)
-                .zip(cnt[stride..].par_chunks_mut(stride))
-                .zip(y.par_chunks(w).zip(cur.par_chunks(w)))
-                .for_each(|((srow, crow), (yrow, mrow))| {
-                    let (mut row_s, mut row_c) = (0.0, 0u32);
-                    for (i, (&v, &m)) in yrow.iter().zip(mrow).enumerate() {
-                        if clay(m) {
-                            row_s += v;
-                            row_c += 1;
-                        }
-                        srow[i + 1] = row_s;
-                        crow[i + 1] = row_c;
-                    }
-                });
-            for j in 2..sum.len() / stride {
-                let (above, rest) = sum.split_at_mut(j * stride);
-                let prev = &above[(j - 1) * stride..];
-                for (b, &a) in rest[..stride].iter_mut().zip(prev) {
-                    // `running + above`: IEEE addition is commutative, so these are the
-                    // bits of the sweep's `above + running`.
-                    *b += a;
-                }
-                let (above, rest) = cnt.split_at_mut(j * stride);
-                let prev = &above[(j - 1) * stride..];
-                for (b, &a) in rest[..stride].iter_mut().zip(prev) {
-                    *b += a;
-                }
-            }
-        },
-    );
-    totals
+    let (mut total, mut n) = (0.0, 0u64);
+    for (j, (yrow, mrow)) in y.chunks_exact(w).zip(cur.chunks_exact(w)).enumerate() {
+        let (above_s, rest_s) = sum.split_at_mut((j + 1) * stride);
+        let (above_c, rest_c) = cnt.split_at_mut((j + 1) * stride);
+        // Row `j` of the table (row 0 is zero) and row `j + 1`, both from column 1.
+        let (above_s, above_c) = (&above_s[j * stride + 1..], &above_c[j * stride + 1..]);
+        let (srow, crow) = (&mut rest_s[1..stride], &mut rest_c[1..stride]);
+        let (mut row_s, mut row_c) = (0.0, 0u32);
+        for ((((&v, &m), (s, &sa)), c), &ca) in yrow
+            .iter()
+            .zip(mrow)
+            .zip(srow.iter_mut().zip(above_s))
+            .zip(crow.iter_mut())
+            .zip(above_c)
+        {
+            let clay = m.is_finite() & (m >= t);
+            let add = if clay { v } else { 0.0 };
+            row_s += add;
+            total += add;
+            row_c += u32::from(clay);
+            n += u64::from(clay);
+            *s = row_s + sa;
+            *c = row_c + ca;
+        }
+    }
+    (total, n)
 }
 
 /// The flattening window's half width in pixels for a `w × h` raster: a sixteenth of the

@@ -213,9 +213,8 @@ fn radius_at(line: &[DVec2], h: f64) -> f64 {
 /// simplified to `tol` model units.
 pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_share: f64) -> Profile {
     let outer_line = simplify(&wall_profile(outer, rows), tol);
-    let mut open = false;
     let has_inner = !inner.triangles.is_empty() && inner.area() >= min_inner_share * outer.area();
-    let (foot_ring, inner_line) = if has_inner {
+    let (foot_ring, inner_line, open) = if has_inner {
         let line = wall_profile(inner, rows);
         let (h_lo, h_hi) = (
             outer_line.first().map_or(0.0, |p| p.y),
@@ -229,21 +228,20 @@ pub fn profile(outer: &Mesh, inner: &Mesh, rows: usize, tol: f64, min_inner_shar
             Some(p) if p.y > h_lo + gap => (&[][..], &line[..]),
             _ => (ring, interior),
         };
-        let (mut interior, cut) = top_run(interior, INTERIOR_GAP_FRAC * (h_hi - h_lo));
-        open = cut;
+        let (mut interior, open) = top_run(interior, INTERIOR_GAP_FRAC * (h_hi - h_lo));
         if open {
             interior = within_thickness(interior, &outer_line);
         }
-        (simplify(ring, tol), simplify(interior, tol))
+        (simplify(ring, tol), simplify(interior, tol), open)
     } else {
-        (Vec::new(), Vec::new())
+        (Vec::new(), Vec::new(), false)
     };
     Profile {
         outer: outer_line,
         inner: inner_line,
         foot_ring,
         lid: None,
-        open: open && has_inner,
+        open,
     }
 }
 

@@ -102,6 +102,14 @@ pub struct Measured {
     sums: Sums,
 }
 
+impl Measured {
+    /// The majority's orientation in the plane (`1.0` counter-clockwise, `-1.0` clockwise),
+    /// weighted by 3D area: a triangle of the other one is `flipped`.
+    pub fn orientation(&self) -> f64 {
+        if self.sums.majority >= 0.0 { 1.0 } else { -1.0 }
+    }
+}
+
 /// Triangles per job of the measurements: fixed, so that the sums (combined in order) do
 /// not depend on the thread count.
 const CHUNK: usize = 4096;

@@ -227,17 +227,19 @@ pub fn unroll_measured_known(
     let mut at_axis = Tilted::default();
     if arc && distortion.flipped > 0 {
         let tol = default_tolerance(segment);
-        let folded = folded_at_axis(&mesh, &plane, tol);
+        let folded = folded_at_axis(&mesh, &plane, measured.orientation(), tol);
         if folded.iter().any(|&f| f) {
             for (t, _) in folded.iter().enumerate().filter(|(_, f)| **f) {
                 at_axis.triangles += 1;
                 at_axis.area += mesh.triangle_area(t);
             }
-            let mut keep = folded.iter().map(|f| !f);
-            mesh.triangles.retain(|_| keep.next().unwrap_or(true));
+            fn unfolded<T>(v: &mut Vec<T>, folded: &[bool]) {
+                let mut flag = folded.iter();
+                v.retain(|_| flag.next() != Some(&true));
+            }
+            unfolded(&mut mesh.triangles, &folded);
             if mesh.tri_material.len() == folded.len() {
-                let mut keep = folded.iter().map(|f| !f);
-                mesh.tri_material.retain(|_| keep.next().unwrap_or(true));
+                unfolded(&mut mesh.tri_material, &folded);
             }
             measured = measure_all_known(&mesh.positions, &plane, &mesh.triangles, angles, None);
             distortion = summarize(&measured);
@@ -256,29 +258,15 @@ pub fn unroll_measured_known(
     (fragment, measured)
 }
 
-/// Per triangle of `mesh`, whether it is folded in `plane` (its orientation against that of
-/// the majority by 3D area, as [`crate::develop::distortion`] counts `flipped`) with a corner
-/// within `tol` of the axis.
-fn folded_at_axis(mesh: &Mesh, plane: &[DVec2], tol: f64) -> Vec<bool> {
-    let sign = |t: &[u32; 3]| {
-        let [a, b, c] = t.map(|i| plane[i as usize]);
-        (b - a).perp_dot(c - a)
-    };
-    let (mut pos, mut neg) = (0.0, 0.0);
-    for (k, t) in mesh.triangles.iter().enumerate() {
-        let s = sign(t);
-        let a = mesh.triangle_area(k);
-        if s > 0.0 {
-            pos += a;
-        } else if s < 0.0 {
-            neg += a;
-        }
-    }
-    let majority = if pos >= neg { 1.0 } else { -1.0 };
+/// Per triangle of `mesh`, whether it is folded in `plane` (its orientation against the
+/// majority's, `orientation`: [`Measured::orientation`]) with a corner within `tol` of the
+/// axis.
+fn folded_at_axis(mesh: &Mesh, plane: &[DVec2], orientation: f64, tol: f64) -> Vec<bool> {
     mesh.triangles
         .iter()
         .map(|t| {
-            sign(t) * majority < 0.0
+            let [a, b, c] = t.map(|i| plane[i as usize]);
+            (b - a).perp_dot(c - a) * orientation < 0.0
                 && t.iter()
                     .any(|&i| mesh.positions[i as usize].truncate().length() <= tol)
         })

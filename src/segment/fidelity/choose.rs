@@ -228,10 +228,9 @@ pub fn choose(
             disabled_cuts: Vec::new(),
             ..params.clone()
         };
-        let key = |p: &Params| p == &without;
         let known = inputs.base.0.lock().ok().and_then(|g| {
             g.as_ref()
-                .filter(|(p, e, _)| key(p) && *e == eps.to_bits())
+                .filter(|(p, e, _)| *p == without && *e == eps.to_bits())
                 .map(|(_, _, c)| c.clone())
         });
         let base =
@@ -241,8 +240,7 @@ pub fn choose(
             .map(|&h| grid.boundary_of(h))
             .filter(|&k| k > 0 && k < n)
             .partition(|&k| !cons.forbidden[k]);
-        // Nor a new cut in the band a switched-off cut merged.
-        // (The user's kept cuts still stand.)
+        // Nor a new cut in the band a switched-off cut merged (the user's kept cuts stand).
         for k in off {
             let lo = kept.iter().rev().find(|&&c| c < k).map_or(0, |&c| c);
             let hi = kept.iter().find(|&&c| c > k).map_or(n, |&c| c);

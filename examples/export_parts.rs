@@ -27,6 +27,7 @@ fn main() -> anyhow::Result<()> {
         min_contrast: MIN_INK_CONTRAST,
         tol: 0.1,
         min_area: 0.0,
+        light: false,
     };
     for _ in 0..runs {
         let mut baked = Vec::new();

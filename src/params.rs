@@ -17,6 +17,20 @@ pub enum Side {
     Inner,
 }
 
+/// Which of the line art's two luminance classes is the ink.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Ink {
+    /// The darker class: dark paint on lighter clay, and black gloss round figures
+    /// reserved in the clay (red-figure: the figures come out as holes in the black).
+    /// Default.
+    #[default]
+    Dark,
+    /// The lighter class: white slip or light paint on dark clay.
+    Light,
+}
+
 /// How each segment's frustum is fitted to its profile.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -226,6 +240,8 @@ pub struct Params {
     pub linework: bool,
     /// Ink is luminance below this (0..1); `None` = Otsu's threshold, per fragment.
     pub ink_threshold: Option<f64>,
+    /// Which luminance class is the ink.
+    pub ink: Ink,
     /// Smoothing/simplification tolerance of the line art, mm on the drawing.
     pub line_tol_mm: f64,
     /// Colour every unrolled triangle by this (the `distortion` layer); `None` = no map.
@@ -270,6 +286,7 @@ impl Default for Params {
             date: None,
             linework: true,
             ink_threshold: None,
+            ink: Ink::Dark,
             line_tol_mm: 0.1,
             distortion_map: None,
             annotate: false,
@@ -347,6 +364,8 @@ pub enum Field {
     Linework,
     /// [`Params::ink_threshold`].
     InkThreshold,
+    /// [`Params::ink`].
+    Ink,
     /// [`Params::line_tol_mm`].
     LineTolMm,
     /// [`Params::distortion_map`].
@@ -357,7 +376,7 @@ pub enum Field {
 
 impl Field {
     /// Every field, in the order of [`Params`].
-    pub const ALL: [Field; 36] = [
+    pub const ALL: [Field; 37] = [
         Field::Flip,
         Field::ViewPx,
         Field::Threshold,
@@ -391,6 +410,7 @@ impl Field {
         Field::Date,
         Field::Linework,
         Field::InkThreshold,
+        Field::Ink,
         Field::LineTolMm,
         Field::DistortionMap,
         Field::Annotate,
@@ -432,6 +452,7 @@ impl Field {
             Field::Date => "date",
             Field::Linework => "linework",
             Field::InkThreshold => "ink_threshold",
+            Field::Ink => "ink",
             Field::LineTolMm => "line_tol_mm",
             Field::DistortionMap => "distortion_map",
             Field::Annotate => "annotate",
@@ -596,6 +617,7 @@ impl Params {
             Field::Date => self.date = other.date.clone(),
             Field::Linework => self.linework = other.linework,
             Field::InkThreshold => self.ink_threshold = other.ink_threshold,
+            Field::Ink => self.ink = other.ink,
             Field::LineTolMm => self.line_tol_mm = other.line_tol_mm,
             Field::DistortionMap => self.distortion_map = other.distortion_map,
             Field::Annotate => self.annotate = other.annotate,
@@ -659,6 +681,7 @@ impl Field {
             | F::Date
             | F::Linework
             | F::InkThreshold
+            | F::Ink
             | F::LineTolMm
             | F::DistortionMap
             | F::Annotate => Stage::Sheet,

@@ -4,7 +4,7 @@ use glam::{DVec2, DVec3};
 use potroll::io::Loaded;
 use potroll::mesh::synth::{self, Band, PotSpec, SampleKind, revolve};
 use potroll::params::{
-    DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, Stage,
+    DistortionMap, Field, FitKind, Ink, Orientation, Paper, Params, SegmentMode, Side, Stage,
     SurfaceModel, Units,
 };
 use potroll::pipeline::{Prepared, bake_all, prepare, segment, unroll_all};
@@ -60,6 +60,7 @@ fn all_changed() -> Params {
         date: Some("2026-01-01".into()),
         linework: false,
         ink_threshold: Some(0.4),
+        ink: Ink::Light,
         line_tol_mm: 0.3,
         distortion_map: Some(DistortionMap::L2),
         annotate: true,

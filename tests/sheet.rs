@@ -60,6 +60,10 @@ fn the_sheet_has_its_layers_profile_and_title_block() {
         [
             "decoration",
             "linework",
+            // Its sublayers, one per ink: the black paint filled, the red border lines
+            // outlined.
+            "black",
+            "colour red",
             "outlines",
             "labels",
             "profile",

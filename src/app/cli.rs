@@ -11,8 +11,8 @@ use potroll::io::{
 };
 use potroll::mesh::synth::{SampleKind, SampleSize, sample_sized};
 use potroll::params::{
-    DistortionMap, Field, FitKind, Orientation, Paper, Params, SegmentMode, Side, SurfaceModel,
-    Units,
+    DistortionMap, Field, FitKind, Ink, Orientation, Paper, Params, SegmentMode, Side,
+    SurfaceModel, Units,
 };
 use potroll::pipeline::{Timings, prepare, segment, unroll_all};
 use potroll::{Error, Result};
@@ -301,6 +301,10 @@ pub struct PipelineOpts {
     /// Line art: ink is luminance below this, 0..1 [default: Otsu's threshold per fragment].
     #[arg(long, value_name = "Y")]
     pub ink_threshold: Option<f64>,
+    /// Line art: which luminance class is the ink: `dark` (dark paint on clay; black gloss
+    /// round reserved figures) or `light` (white slip or light paint on dark clay).
+    #[arg(long, value_enum, value_name = "CLASS", default_value_t = Ink::Dark)]
+    pub ink: Ink,
     /// Line art: smoothing and simplification tolerance, mm on the drawing.
     #[arg(long, value_name = "MM", default_value_t = Params::default().line_tol_mm)]
     pub line_tol: f64,
@@ -394,6 +398,7 @@ impl PipelineOpts {
             date: self.date.clone(),
             linework: !self.no_linework,
             ink_threshold: self.ink_threshold,
+            ink: self.ink,
             line_tol_mm: self.line_tol,
             distortion_map: self.distortion,
             annotate: self.annotate,

@@ -37,6 +37,7 @@ pub const OPTIONS: &[(Field, &str)] = &[
     (Field::Date, "date"),
     (Field::Linework, "no_linework"),
     (Field::InkThreshold, "ink_threshold"),
+    (Field::Ink, "ink"),
     (Field::LineTolMm, "line_tol"),
     (Field::DistortionMap, "distortion"),
     (Field::Annotate, "annotate"),

@@ -18,6 +18,10 @@ use rayon::prelude::*;
 
 /// Loops of the line art enclosing less than this many pixels are speckle.
 pub const SPECKLE_PX2: f64 = 4.0;
+/// The smallest feature of the line art, mm² on the drawing: loops enclosing less (specks of
+/// temper, pores, grain, worn spots in the glaze) are dropped. A dot of paint 0.8 mm across
+/// on the drawing is kept.
+pub const MIN_FEATURE_MM2: f64 = 0.5;
 /// Default minimum contrast between ink and clay (mean luminance, 0..1) for Otsu's split.
 pub const MIN_INK_CONTRAST: f64 = 0.15;
 
@@ -28,8 +32,13 @@ pub struct FragmentOverlay {
     pub traced: bool,
     /// The ink threshold used (luminance 0..1); `None` = a plain fragment.
     pub ink_threshold: Option<f64>,
-    /// Closed loops of the ink, mm on the sheet; fill even-odd.
+    /// Closed loops of the principal ink, mm on the sheet; fill even-odd.
     pub linework: Vec<Vec<DVec2>>,
+    /// The principal ink's colour name and mean colour, when known.
+    pub ink: Option<(String, [u8; 3])>,
+    /// Inks of other colours: name, mean colour and loops (mm on the sheet), drawn as
+    /// outlines.
+    pub colours: Vec<(String, [u8; 3], Vec<Vec<DVec2>>)>,
     /// The fragment's triangles by distortion class, mm on the sheet.
     pub distortion: Vec<Patch>,
     /// The stretch annotation and the centre of its ink box (mm).
@@ -113,8 +122,9 @@ pub fn annotation_text(d: &crate::develop::distortion::Distortion) -> String {
 /// What [`add_overlays`] adds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OverlayParams {
-    /// Trace line art with these parameters (`tol` in model units; `min_area` is raised to
-    /// [`SPECKLE_PX2`] pixels of each fragment's raster); `None` = no line art.
+    /// Trace line art with these parameters (`tol` and `min_area` in model units, the area
+    /// [`MIN_FEATURE_MM2`] on the drawing and raised to [`SPECKLE_PX2`] pixels of each
+    /// fragment's raster); `None` = no line art.
     pub trace: Option<TraceParams>,
     /// The distortion map's quantity and range; `None` = no map.
     pub map: Option<(DistortionMap, f64)>,
@@ -128,9 +138,10 @@ impl OverlayParams {
         OverlayParams {
             trace: params.linework.then(|| TraceParams {
                 threshold: params.ink_threshold,
+                light: params.ink == crate::params::Ink::Light,
                 min_contrast: MIN_INK_CONTRAST,
                 tol: params.line_tol_mm / mm_per_unit,
-                min_area: 0.0,
+                min_area: MIN_FEATURE_MM2 / (mm_per_unit * mm_per_unit),
             }),
             map: params
                 .distortion_map
@@ -211,10 +222,18 @@ pub fn add_overlays_traced(
             if let Some(lw) = lw {
                 o.traced = true;
                 o.ink_threshold = lw.threshold;
-                o.linework = lw
-                    .loops
+                let placed = |loops: &[Vec<DVec2>]| -> Vec<Vec<DVec2>> {
+                    loops
+                        .iter()
+                        .map(|l| l.iter().copied().map(place).collect())
+                        .collect()
+                };
+                o.linework = placed(&lw.loops);
+                o.ink = lw.ink.clone();
+                o.colours = lw
+                    .colours
                     .iter()
-                    .map(|l| l.iter().copied().map(place).collect())
+                    .map(|c| (c.name.clone(), c.rgb, placed(&c.loops)))
                     .collect();
             }
             if let Some((q, range)) = params.map {
@@ -294,6 +313,7 @@ mod tests {
                 min_contrast: MIN_INK_CONTRAST,
                 tol: 0.05,
                 min_area: 0.0,
+                light: false,
             }),
             map: Some((DistortionMap::L2, 1.1)),
             annotate: true,

@@ -348,6 +348,14 @@ pub fn translate_fragments(d: &mut Drawing, delta: DVec2) {
         }
         for p in f
             .overlay
+            .colours
+            .iter_mut()
+            .flat_map(|c| c.2.iter_mut().flatten())
+        {
+            *p += delta;
+        }
+        for p in f
+            .overlay
             .distortion
             .iter_mut()
             .flat_map(|patch| patch.triangles.iter_mut().flatten())

@@ -6,6 +6,7 @@
 //! every per-vertex attribute linearly, so a piece keeps the colours of its parent.
 
 pub mod pots;
+pub mod scanlook;
 pub mod scene;
 pub mod synth;
 

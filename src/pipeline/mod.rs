@@ -57,6 +57,7 @@ impl Timings {
     }
 }
 
+pub mod inkcheck;
 mod prepared;
 mod segmentation;
 

@@ -29,7 +29,10 @@
 //! crates potroll already has in newer versions; marching squares on the anti-aliased
 //! luminance gives sub-pixel edges in about 300 lines with no dependency.
 
+pub mod colour;
 mod contours;
+pub mod score;
+mod sharpness;
 mod simplify;
 mod threshold;
 
@@ -61,6 +64,8 @@ pub struct TraceParams {
     pub tol: f64,
     /// Loops enclosing less than this area (model units²) are dropped.
     pub min_area: f64,
+    /// Ink is the lighter class (white slip or paint on dark clay), not the darker.
+    pub light: bool,
 }
 
 /// The line art of one fragment.
@@ -70,6 +75,23 @@ pub struct Linework {
     pub threshold: Option<f64>,
     /// Closed loops (last point not repeated), plane coordinates (model units, before layout),
     /// ink on the left: outer boundaries counter-clockwise, holes clockwise. Fill even-odd.
+    /// The principal ink: filled solid.
+    pub loops: Vec<Vec<DVec2>>,
+    /// The principal ink's colour name and mean sRGB colour ([`colour::colour_name`]);
+    /// `None` with a given threshold or when nothing is ink.
+    pub ink: Option<(String, [u8; 3])>,
+    /// Inks of other colours ([`colour`]), drawn as outlines.
+    pub colours: Vec<ColourInk>,
+}
+
+/// Ink of one colour besides the principal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColourInk {
+    /// Its colour's name ([`colour::colour_name`]).
+    pub name: String,
+    /// Its mean sRGB colour.
+    pub rgb: [u8; 3],
+    /// Its loops, as [`Linework::loops`].
     pub loops: Vec<Vec<DVec2>>,
 }
 
@@ -215,10 +237,27 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     }
     // An automatic threshold works on the shading-flattened luminance (its histogram
     // counted as the luminance is made); a given one on the luminance as baked.
-    let (n, flattened, threshold) = match params.threshold {
-        Some(t) => (luminance_into(baked, lum), false, Some(t)),
+    let (n, flattened, split) = match params.threshold {
+        Some(t) => {
+            let n = luminance_into(baked, lum);
+            if params.light {
+                // Ink is luminance above `t`.
+                for v in &mut lum[..n] {
+                    *v = 1.0 - *v;
+                }
+                (n, false, Some((1.0 - t, None)))
+            } else {
+                (n, false, Some((t, None)))
+            }
+        }
         None => {
-            let (n, y_hist) = luminance_counted(baked, lum);
+            let (n, y_hist) = if params.light {
+                let n = luminance_into(baked, lum);
+                reciprocal(&mut lum[..n]);
+                (n, field_histogram(&lum[..n]))
+            } else {
+                luminance_counted(baked, lum)
+            };
             let (flattened, hist) = if n == w * h {
                 flatten_into(&lum[..n], y_hist, w, h, flatten_radius(w, h), flatten)
             } else {
@@ -227,13 +266,13 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
             (n, flattened, threshold_of_histogram(&hist, params))
         }
     };
-    let Some(threshold) = threshold else {
+    let Some((threshold, contrast)) = split else {
         return Linework::default();
     };
     if w == 0 || h == 0 || baked.rgba.len() != w * h * 4 {
         return Linework {
             threshold: Some(threshold),
-            loops: Vec::new(),
+            ..Linework::default()
         };
     }
     let y = if flattened {
@@ -243,7 +282,6 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     };
     let field = ink_field_into(y, w, h, threshold, &mut flatten.sum);
     let m = EXTEND_PX as f64;
-    let grid_loops = contours(field, w + 2 * EXTEND_PX, h + 2 * EXTEND_PX);
     let px = baked.px_size;
     let to_plane = |g: DVec2| {
         DVec2::new(
@@ -251,18 +289,85 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
             baked.top_left.y - (g.y - m + 0.5) * px,
         )
     };
-    let loops = grid_loops
-        .into_iter()
-        .map(|l| {
-            // The grid's y runs down: reversed, ink is on the left in the plane.
-            let plane: Vec<DVec2> = l.into_iter().rev().map(to_plane).collect();
-            simplify_closed(&smooth_closed(&plane), params.tol)
+    let opaque = |i: i64, j: i64| {
+        i >= 0
+            && j >= 0
+            && (i as usize) < w
+            && (j as usize) < h
+            && baked.rgba[(j as usize * w + i as usize) * 4 + 3] >= OPAQUE_ALPHA
+    };
+    let dims = (w + 2 * EXTEND_PX, h + 2 * EXTEND_PX, EXTEND_PX);
+    // The loops of a field (contours, the sharpness test when the ink's contrast in the
+    // field's units is known, smoothing, simplification, the speckle floor).
+    let loops_of = |field: &[f64], contrast: Option<f64>| -> Vec<Vec<DVec2>> {
+        contours(field, dims.0, dims.1)
+            .into_iter()
+            .filter(|l| {
+                contrast.is_none_or(|c| {
+                    sharpness::sharp_share(l, field, dims, c, &opaque)
+                        .is_none_or(|s| s >= sharpness::MIN_SHARP_LENGTH)
+                })
+            })
+            .map(|l| {
+                // The grid's y runs down: reversed, ink is on the left in the plane.
+                let plane: Vec<DVec2> = l.into_iter().rev().map(to_plane).collect();
+                simplify_closed(&smooth_closed(&plane), params.tol)
+            })
+            .filter(|l| l.len() >= 3 && signed_area(l).abs() >= params.min_area)
+            .collect()
+    };
+    let Some(contrast) = contrast else {
+        return Linework {
+            threshold: Some(threshold),
+            loops: loops_of(field, None),
+            ..Linework::default()
+        };
+    };
+    let split = colour::split(baked, field, contrast);
+    let (loops, ink) = match (&split.principal, split.principal_colour) {
+        (Some(principal), colour) => (loops_of(principal, Some(1.0)), colour),
+        (None, _) => (
+            loops_of(field, Some(contrast)),
+            colour::ink_colour(baked, field),
+        ),
+    };
+    let colours = split
+        .colours
+        .iter()
+        .map(|c| ColourInk {
+            name: c.name.clone(),
+            rgb: c.rgb,
+            loops: loops_of(&c.field, Some(1.0)),
         })
-        .filter(|l| l.len() >= 3 && signed_area(l).abs() >= params.min_area)
+        .filter(|c| !c.loops.is_empty())
         .collect();
     Linework {
         threshold: Some(threshold),
         loops,
+        ink,
+        colours,
+    }
+}
+
+/// For light ink: `q / max(Y, q)` for every luminance `Y` (NaN stays NaN), `q` the 1 %
+/// quantile of the luminance (at least 1/255). A scan's luminance is the paint's times the
+/// light; so is its reciprocal, with the light clay dark and the dark clay light, so that
+/// the flattening and the darker-class rule apply to it unchanged (`1 − Y` would not be a
+/// product of the two). `q` spreads the values over 0..1.
+fn reciprocal(y: &mut [f64]) {
+    let hist = field_histogram(y);
+    let total: u64 = hist.iter().sum();
+    let mut seen = 0;
+    let mut q = 1.0 / 255.0;
+    for (bin, &count) in hist.iter().enumerate() {
+        seen += count;
+        if seen * 100 >= total {
+            q = (bin as f64 / 255.0).max(q);
+            break;
+        }
+    }
+    for v in y.iter_mut().filter(|v| v.is_finite()) {
+        *v = q / v.max(q);
     }
 }
 
@@ -303,6 +408,7 @@ mod tests {
             min_contrast: 0.15,
             tol: 0.01,
             min_area: 0.0,
+            light: false,
         }
     }
 
@@ -475,6 +581,84 @@ mod tests {
         assert!(near_cut);
     }
 
+    /// Black, red and pale green paint on clay: the black filled, the red (darker than the
+    /// threshold) and the green (lighter) found as colours of their own, each where it is
+    /// painted; one colour with grain gives no second; light ink on dark clay with `light`.
+    #[test]
+    fn colours_are_told_apart_and_light_ink_is_traced() {
+        const RED: [u8; 3] = [170, 50, 36];
+        const GREEN: [u8; 3] = [150, 205, 150];
+        // Grain of ±10 levels from a hash of the position.
+        let noisy = |c: [u8; 3], p: DVec2| {
+            let g = (((p.x * 12.9898 + p.y * 78.233).sin() * 43758.5453).fract() * 10.0) as i32;
+            c.map(|v| (i32::from(v) + g).clamp(0, 255) as u8)
+        };
+        // 80 × 40 units at 0.2: a black stripe 10 wide, a red disc r = 5, a green square 10.
+        let b = raster(400, 200, 0.2, |p| {
+            let c = if (5.0..15.0).contains(&p.x) {
+                INK
+            } else if p.distance(DVec2::new(35.0, 20.0)) < 5.0 {
+                RED
+            } else if (55.0..65.0).contains(&p.x) && (15.0..25.0).contains(&p.y) {
+                GREEN
+            } else {
+                CLAY
+            };
+            Some(noisy(c, p))
+        });
+        let lw = trace(&b, &params());
+        assert_eq!(lw.ink.as_ref().map(|i| i.0.as_str()), Some("black"));
+        let area = |loops: &[Vec<DVec2>]| loops.iter().map(|l| signed_area(l)).sum::<f64>();
+        // The stripe runs past the raster's top and bottom (by the extension rings).
+        assert!(
+            (area(&lw.loops) - 400.0).abs() < 16.0,
+            "{}",
+            area(&lw.loops)
+        );
+        let names: Vec<&str> = lw.colours.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["red", "green"], "{:?}", lw.colours);
+        let pi = std::f64::consts::PI;
+        assert!((area(&lw.colours[0].loops) - 25.0 * pi).abs() < 4.0);
+        assert!((area(&lw.colours[1].loops) - 100.0).abs() < 4.0);
+        // Black paint only, with the same grain: no colour split.
+        let mono = raster(400, 200, 0.2, |p| {
+            Some(noisy(
+                if (5.0..15.0).contains(&p.x) {
+                    INK
+                } else {
+                    CLAY
+                },
+                p,
+            ))
+        });
+        let lw = trace(&mono, &params());
+        assert!(lw.colours.is_empty(), "{:?}", lw.colours);
+        assert!((area(&lw.loops) - 400.0).abs() < 16.0);
+        // White slip dots on dark clay, lit from one side: with `light` the dots are the
+        // ink; without, the clay round them is.
+        let slip = raster(400, 200, 0.2, |p| {
+            let light = 1.0 - 0.5 * p.x / 80.0;
+            let dot = (0..4).any(|k| p.distance(DVec2::new(10.0 + 20.0 * k as f64, 20.0)) < 4.0);
+            let c: [u8; 3] = if dot { [236, 226, 204] } else { [96, 60, 44] };
+            Some(c.map(|v| (f64::from(v) * light).round() as u8))
+        });
+        let light = trace(
+            &slip,
+            &TraceParams {
+                light: true,
+                ..params()
+            },
+        );
+        assert_eq!(light.loops.len(), 4, "{:?}", light.loops.len());
+        assert!(
+            (area(&light.loops) - 4.0 * 16.0 * pi).abs() < 8.0,
+            "{}",
+            area(&light.loops)
+        );
+        let dark = trace(&slip, &params());
+        assert!(area(&dark.loops) > 2000.0, "{}", area(&dark.loops));
+    }
+
     /// Points in a uniform hash grid, for "is there one within r of p" queries.
     struct PointSet {
         cell: f64,
@@ -539,6 +723,7 @@ mod tests {
                 min_contrast: 0.15,
                 tol: 0.1,
                 min_area: 4.0 * px * px,
+                light: false,
             },
         );
         assert!(lw.threshold.is_some() && !lw.loops.is_empty(), "{kind:?}");

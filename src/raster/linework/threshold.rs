@@ -450,10 +450,13 @@ fn clay_tables(
     (total, n)
 }
 
-/// The flattening window's half width in pixels for a `w × h` raster: a sixteenth of the
-/// longer side, at least 16 px (slow lighting, not paint, varies on that scale).
+/// The flattening window's half width in pixels for a `w × h` raster: a thirty-second of
+/// the longer side, at least 16 px (slow lighting, not paint, varies on that scale). On the
+/// generated scans (`examples/ink_iou`) a sixteenth left the occlusion at the foot and the
+/// lip on the shadow side as ink (IoU 0.985 and 0.977 in deep shadow, against 0.996 and
+/// 0.995); a sixty-fourth began to lift the clay inside wide solid glaze.
 pub fn flatten_radius(w: usize, h: usize) -> usize {
-    (w.max(h) / 16).max(16)
+    (w.max(h) / 32).max(16)
 }
 
 /// Otsu's split of `hist`: `(t, μ₀, μ₁)`, or `None` when the histogram holds fewer than two
@@ -519,13 +522,17 @@ fn ink_threshold_of(y: &[f64], params: &TraceParams) -> Option<f64> {
     if let Some(t) = params.threshold {
         return Some(t);
     }
-    threshold_of_histogram(&field_histogram(y), params)
+    threshold_of_histogram(&field_histogram(y), params).map(|(t, _)| t)
 }
 
-/// Otsu's threshold of `hist` when its classes differ by at least `params.min_contrast`.
-pub(super) fn threshold_of_histogram(hist: &[u64; 256], params: &TraceParams) -> Option<f64> {
+/// Otsu's threshold of `hist` when its classes differ by at least `params.min_contrast`,
+/// with that difference (the ink's contrast).
+pub(super) fn threshold_of_histogram(
+    hist: &[u64; 256],
+    params: &TraceParams,
+) -> Option<(f64, Option<f64>)> {
     let (t, mu0, mu1) = otsu(hist)?;
-    (mu1 - mu0 >= params.min_contrast).then_some(t)
+    (mu1 - mu0 >= params.min_contrast).then_some((t, Some(mu1 - mu0)))
 }
 
 #[cfg(test)]

@@ -18,51 +18,113 @@ fn hex(c: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 
-/// The `linework` layer: per traced fragment one even-odd filled black path, clipped by the
-/// fragment's exact outline. `None` when no fragment was traced.
+/// Width of the outlines of coloured inks, mm on the drawing (never a hairline).
+pub const COLOUR_STROKE_MM: f64 = 0.25;
+
+/// The path data of closed loops.
+fn loops_data(loops: &[Vec<glam::DVec2>]) -> String {
+    let cmds: Vec<PathCmd> = loops
+        .iter()
+        .flat_map(|l| {
+            let mut c = Vec::with_capacity(l.len() + 1);
+            for (i, &p) in l.iter().enumerate() {
+                c.push(if i == 0 {
+                    PathCmd::MoveTo(p)
+                } else {
+                    PathCmd::LineTo(p)
+                });
+            }
+            c.push(PathCmd::Close);
+            c
+        })
+        .collect();
+    path_data(&cmds)
+}
+
+/// The `linework` layer: one sublayer per ink, named by its colour. The principal ink of
+/// each fragment (the darkest paint) is one even-odd filled black path in the sublayer of
+/// its colour's name (`black`, `blue`, …; `ink` when the threshold was given); inks of
+/// other colours are outlined in their own mean colour, [`COLOUR_STROKE_MM`] wide, in
+/// sublayers `colour NAME`. Every path is clipped by its fragment's exact outline. `None`
+/// when no fragment was traced.
 pub(super) fn linework_layer(drawing: &Drawing) -> Option<Group> {
     if !drawing.fragments.iter().any(|f| f.overlay.traced) {
         return None;
     }
-    let mut g = layer("linework").set("fill", BLACK).set("stroke", "none");
-    for (k, f) in drawing.fragments.iter().enumerate() {
-        if f.overlay.linework.is_empty() {
-            continue;
+    let name_of = |f: &crate::drawing::DrawnFragment| {
+        f.overlay
+            .ink
+            .as_ref()
+            .map_or_else(|| "ink".to_string(), |(n, _)| n.clone())
+    };
+    // The sublayers in order of first appearance: filled inks, then outlined colours.
+    let mut filled: Vec<String> = Vec::new();
+    let mut outlined: Vec<String> = Vec::new();
+    for f in &drawing.fragments {
+        if !f.overlay.linework.is_empty() && !filled.contains(&name_of(f)) {
+            filled.push(name_of(f));
         }
-        let cmds: Vec<PathCmd> = f
-            .overlay
-            .linework
-            .iter()
-            .flat_map(|l| {
-                let mut c = Vec::with_capacity(l.len() + 1);
-                for (i, &p) in l.iter().enumerate() {
-                    c.push(if i == 0 {
-                        PathCmd::MoveTo(p)
-                    } else {
-                        PathCmd::LineTo(p)
-                    });
-                }
-                c.push(PathCmd::Close);
-                c
-            })
-            .collect();
-        let label = match f.overlay.ink_threshold {
-            Some(t) => format!(
-                "fragment {} (ink below luminance {})",
-                f.index,
-                format_number(t)
-            ),
-            None => format!("fragment {}", f.index),
-        };
-        let mut path = Path::new()
-            .set("id", format!("linework-{k}"))
-            .set("inkscape:label", label)
-            .set("fill-rule", "evenodd")
-            .set("d", path_data(&cmds));
+        for (name, _, loops) in &f.overlay.colours {
+            if !loops.is_empty() && !outlined.contains(name) {
+                outlined.push(name.clone());
+            }
+        }
+    }
+    let clip = |mut path: Path, k: usize, f: &crate::drawing::DrawnFragment| {
         if !f.png.is_empty() {
             path = path.set("clip-path", format!("url(#clip-{k})"));
         }
-        g = g.add(path);
+        path
+    };
+    let mut g = layer("linework").set("fill", BLACK).set("stroke", "none");
+    for name in &filled {
+        let mut sub = layer(&format!("linework-{name}")).set("inkscape:label", name.as_str());
+        for (k, f) in drawing.fragments.iter().enumerate() {
+            if f.overlay.linework.is_empty() || &name_of(f) != name {
+                continue;
+            }
+            let colour = f
+                .overlay
+                .ink
+                .as_ref()
+                .map_or(String::new(), |(_, rgb)| format!("mean {}, ", hex(*rgb)));
+            let label = match f.overlay.ink_threshold {
+                Some(t) => format!(
+                    "fragment {} ({colour}ink below luminance {})",
+                    f.index,
+                    format_number(t)
+                ),
+                None => format!("fragment {}", f.index),
+            };
+            let path = Path::new()
+                .set("id", format!("linework-{k}"))
+                .set("inkscape:label", label)
+                .set("fill-rule", "evenodd")
+                .set("d", loops_data(&f.overlay.linework));
+            sub = sub.add(clip(path, k, f));
+        }
+        g = g.add(sub);
+    }
+    for name in &outlined {
+        let mut sub = layer(&format!("linework-colour-{name}"))
+            .set("inkscape:label", format!("colour {name}"))
+            .set("fill", "none")
+            .set("stroke-width", format_number(COLOUR_STROKE_MM))
+            .set("stroke-linejoin", "round");
+        for (k, f) in drawing.fragments.iter().enumerate() {
+            for (cname, rgb, loops) in &f.overlay.colours {
+                if cname != name || loops.is_empty() {
+                    continue;
+                }
+                let path = Path::new()
+                    .set("id", format!("linework-{name}-{k}"))
+                    .set("inkscape:label", format!("fragment {}", f.index))
+                    .set("stroke", hex(*rgb))
+                    .set("d", loops_data(loops));
+                sub = sub.add(clip(path, k, f));
+            }
+        }
+        g = g.add(sub);
     }
     Some(g)
 }

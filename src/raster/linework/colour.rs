@@ -28,6 +28,7 @@
 
 use super::{EXTEND_PX, OPAQUE_ALPHA};
 use crate::raster::bake::Baked;
+use rayon::prelude::*;
 
 /// Pixels clustered at most: evenly spaced over the class.
 pub const MAX_SAMPLES: usize = 100_000;
@@ -70,27 +71,95 @@ pub struct Split {
 
 /// sRGB (0..255) to CIELAB, D65.
 pub fn lab(rgb: [u8; 3]) -> [f64; 3] {
-    let lin = |c: u8| {
-        let c = f64::from(c) / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
-    let (r, g, b) = (lin(rgb[0]), lin(rgb[1]), lin(rgb[2]));
-    let x = (0.412_456_4 * r + 0.357_576_1 * g + 0.180_437_5 * b) / 0.950_47;
-    let y = 0.212_672_9 * r + 0.715_152_2 * g + 0.072_175 * b;
-    let z = (0.019_333_9 * r + 0.119_192 * g + 0.950_304_1 * b) / 1.088_83;
+    static LINEAR: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    let table = LINEAR.get_or_init(|| {
+        std::array::from_fn(|k| {
+            let c = k as f64 / 255.0;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        })
+    });
+    let lin = |c: u8| table[usize::from(c)];
+    let (x, y, z) = xyz(lin(rgb[0]), lin(rgb[1]), lin(rgb[2]));
+    let (fx, fy, fz) = (lab_f(x), lab_f(y), lab_f(z));
+    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// [`lab`] with CIELAB's `f(t)` read from a table of 4096 steps over `0..1`, linearly
+/// interpolated (within 0.005 of the exact `L*`, `a*`, `b*`: the clustering's colours, at about a
+/// third of the time of three cube roots).
+pub fn lab_fast(rgb: [u8; 3]) -> [f64; 3] {
+    const STEPS: usize = 4096;
+    static LINEAR: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    static F: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    let lin = LINEAR.get_or_init(|| {
+        std::array::from_fn(|k| {
+            let c = k as f64 / 255.0;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        })
+    });
+    let table = F.get_or_init(|| {
+        (0..=STEPS)
+            .map(|k| lab_f(k as f64 / STEPS as f64))
+            .collect()
+    });
     let f = |t: f64| {
-        if t > 216.0 / 24389.0 {
-            t.cbrt()
-        } else {
-            (24389.0 / 27.0 * t + 16.0) / 116.0
-        }
+        let x = t.clamp(0.0, 1.0) * STEPS as f64;
+        let k = (x as usize).min(STEPS - 1);
+        table[k] + (x - k as f64) * (table[k + 1] - table[k])
     };
+    let (r, g, b) = (
+        lin[usize::from(rgb[0])],
+        lin[usize::from(rgb[1])],
+        lin[usize::from(rgb[2])],
+    );
+    let (x, y, z) = xyz(r, g, b);
     let (fx, fy, fz) = (f(x), f(y), f(z));
     [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// Linear sRGB to CIE XYZ relative to D65's white (`X/Xn`, `Y/Yn`, `Z/Zn`).
+fn xyz(r: f64, g: f64, b: f64) -> (f64, f64, f64) {
+    (
+        (0.412_456_4 * r + 0.357_576_1 * g + 0.180_437_5 * b) / 0.950_47,
+        0.212_672_9 * r + 0.715_152_2 * g + 0.072_175 * b,
+        (0.019_333_9 * r + 0.119_192 * g + 0.950_304_1 * b) / 1.088_83,
+    )
+}
+
+/// CIELAB's `f(t)`: the cube root, linear below `(6/29)³`.
+fn lab_f(t: f64) -> f64 {
+    if t > 216.0 / 24389.0 {
+        t.cbrt()
+    } else {
+        (24389.0 / 27.0 * t + 16.0) / 116.0
+    }
+}
+
+/// [`chromaticity`] of an sRGB colour, from a table over its six high bits per channel
+/// (made once, 2 MiB; each colour read as the middle of its cell, at most two levels off).
+/// The fields of the colours read every pixel's, where the clustering's samples take
+/// [`lab_fast`].
+pub fn chromaticity_of(r: u8, g: u8, b: u8) -> [f32; 2] {
+    static TABLE: std::sync::OnceLock<Vec<[f32; 2]>> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        (0..1usize << 18)
+            .into_par_iter()
+            .map(|k| {
+                let mid = |q: usize| ((q << 2) | 2) as u8;
+                let x = chromaticity(lab_fast([mid(k >> 12), mid((k >> 6) & 63), mid(k & 63)]));
+                [x[0] as f32, x[1] as f32]
+            })
+            .collect()
+    });
+    table[(usize::from(r >> 2) << 12) | (usize::from(g >> 2) << 6) | usize::from(b >> 2)]
 }
 
 /// The chromaticity the colours are clustered by: `100 (a*, b*) / (L* + 16)`. Light falling
@@ -212,7 +281,7 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
     let (mut ink, mut clay) = (Vec::new(), Vec::new());
     let (mut ink_lab, mut clay_lab) = (Vec::new(), Vec::new());
     for k in (0..w * h).step_by(step).filter(|&k| opaque(k)) {
-        let l = lab(rgb(k));
+        let l = lab_fast(rgb(k));
         if field[at(k)] > 0.0 {
             ink.push(chromaticity(l));
             ink_lab.push(l);
@@ -250,43 +319,74 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
     // The field of centre `c` against `o` within class `ink` (the smaller of the colour
     // field and the class's normalised luminance field), `extended` the value past the
     // outline; and the mean colour of its pixels.
+    // Every opaque pixel's chromaticity (NaN where transparent), made once a split is kept.
+    let chroma_all = std::sync::OnceLock::new();
+    let chroma_of = || {
+        chroma_all.get_or_init(|| {
+            baked
+                .rgba
+                .par_chunks_exact(4)
+                .map(|p| {
+                    if p[3] >= OPAQUE_ALPHA {
+                        chromaticity_of(p[0], p[1], p[2])
+                    } else {
+                        [f32::NAN; 2]
+                    }
+                })
+                .collect::<Vec<[f32; 2]>>()
+        })
+    };
     let class_field = |c: [f64; 2], o: [f64; 2], ink: bool, extended: bool| {
+        let chroma = chroma_of();
         let norm = (c[0] - o[0]).powi(2) + (c[1] - o[1]).powi(2);
         let sign = if ink { 1.0 } else { -1.0 };
         let mut f: Vec<f64> = if extended {
-            field.iter().map(|v| sign * v / contrast).collect()
+            field.par_iter().map(|v| sign * v / contrast).collect()
         } else {
             vec![-1.0; field.len()]
         };
-        let (mut sum, mut sum_lab, mut n) = ([0.0f64; 3], [0.0f64; 3], 0usize);
-        for k in 0..w * h {
-            let a = at(k);
-            if !opaque(k) {
-                if !extended {
-                    f[a] = -1.0;
+        // Image row `j` is padded row `j + e`, its pixels from column `e`.
+        let (sum, n) = f
+            .par_chunks_mut(pw)
+            .skip(e)
+            .take(h)
+            .enumerate()
+            .map(|(j, row)| {
+                let (mut sum, mut n) = ([0.0f64; 3], 0usize);
+                for i in 0..w {
+                    let k = j * w + i;
+                    let a = i + e;
+                    if !opaque(k) {
+                        if !extended {
+                            row[a] = -1.0;
+                        }
+                        continue;
+                    }
+                    let x = chroma[k].map(f64::from);
+                    let d = |q: [f64; 2]| (x[0] - q[0]).powi(2) + (x[1] - q[1]).powi(2);
+                    let v = ((d(o) - d(c)) / norm).min(sign * field[(j + e) * pw + a] / contrast);
+                    row[a] = v;
+                    if v > 0.0 {
+                        let p = rgb(k);
+                        for ch in 0..3 {
+                            sum[ch] += f64::from(p[ch]);
+                        }
+                        n += 1;
+                    }
                 }
-                continue;
-            }
-            let p = rgb(k);
-            let l = lab(p);
-            let x = chromaticity(l);
-            let d = |q: [f64; 2]| (x[0] - q[0]).powi(2) + (x[1] - q[1]).powi(2);
-            let v = ((d(o) - d(c)) / norm).min(sign * field[a] / contrast);
-            f[a] = v;
-            if v > 0.0 {
-                for ch in 0..3 {
-                    sum[ch] += f64::from(p[ch]);
-                    sum_lab[ch] += l[ch];
-                }
-                n += 1;
-            }
-        }
+                (sum, n)
+            })
+            .reduce(
+                || ([0.0; 3], 0),
+                |a, b| {
+                    (
+                        [a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]],
+                        a.1 + b.1,
+                    )
+                },
+            );
         let n = n.max(1) as f64;
-        (
-            f,
-            sum.map(|s| (s / n).round() as u8),
-            sum_lab.map(|s| s / n),
-        )
+        (f, sum.map(|s| (s / n).round() as u8))
     };
     let mut out = Split::default();
     if let Some((c0, c1, _, n0, n1)) = split_of(&ink, &ink_lab) {
@@ -298,7 +398,7 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
                 .step_by(step)
                 .filter(|&k| opaque(k) && field[at(k)] > 0.0)
             {
-                let l = lab(rgb(k));
+                let l = lab_fast(rgb(k));
                 let x = chromaticity(l);
                 if d2(&x, &c1) < d2(&x, &c0) {
                     l1 += l[0];
@@ -315,8 +415,8 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
         } else {
             ((c1, n1), (c0, n0))
         };
-        let (fp, rgbp, _) = class_field(cp, cs, true, true);
-        let (fs, rgbs, _) = class_field(cs, cp, true, false);
+        let (fp, rgbp) = class_field(cp, cs, true, true);
+        let (fs, rgbs) = class_field(cs, cp, true, false);
         out.principal = Some(fp);
         out.principal_colour = Some((np, rgbp));
         out.colours.push(ColourField {
@@ -326,7 +426,7 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
         });
     }
     if let Some((c0, c1, _, _, n1)) = split_of(&clay, &clay_lab) {
-        let (f1, rgb1, _) = class_field(c1, c0, false, false);
+        let (f1, rgb1) = class_field(c1, c0, false, false);
         out.colours.push(ColourField {
             name: n1,
             rgb: rgb1,
@@ -382,6 +482,17 @@ mod tests {
         assert_eq!(colour_name(lab([20, 20, 22])), "black");
         assert_eq!(colour_name(lab([240, 240, 236])), "white");
         assert_eq!(colour_name(lab([150, 48, 34])), "red");
+        // The table's Lab is the exact one to 0.005 over a grid of colours.
+        for r in (0..=255u8).step_by(15) {
+            for g in (0..=255u8).step_by(17) {
+                for b in (0..=255u8).step_by(51) {
+                    let (e, f) = (lab([r, g, b]), lab_fast([r, g, b]));
+                    for k in 0..3 {
+                        assert!((e[k] - f[k]).abs() < 5e-3, "{r} {g} {b}: {e:?} {f:?}");
+                    }
+                }
+            }
+        }
         assert_eq!(colour_name(lab([58, 32, 22])), "black");
         assert_eq!(colour_name(lab([110, 70, 40])), "brown");
     }

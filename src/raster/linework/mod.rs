@@ -299,9 +299,13 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     let dims = (w + 2 * EXTEND_PX, h + 2 * EXTEND_PX, EXTEND_PX);
     // The loops of a field (contours, the sharpness test when the ink's contrast in the
     // field's units is known, smoothing, simplification, the speckle floor).
-    let loops_of = |field: &[f64], contrast: Option<f64>| -> Vec<Vec<DVec2>> {
-        contours(field, dims.0, dims.1)
-            .into_iter()
+    let loops_of = |field: &[f64], contrast: Option<f64>, crop: bool| -> Vec<Vec<DVec2>> {
+        let grid = if crop {
+            cropped_contours(field, dims.0, dims.1)
+        } else {
+            contours(field, dims.0, dims.1)
+        };
+        grid.into_iter()
             .filter(|l| {
                 contrast.is_none_or(|c| {
                     sharpness::sharp_share(l, field, dims, c, &opaque)
@@ -319,15 +323,15 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
     let Some(contrast) = contrast else {
         return Linework {
             threshold: Some(threshold),
-            loops: loops_of(field, None),
+            loops: loops_of(field, None, false),
             ..Linework::default()
         };
     };
     let split = colour::split(baked, field, contrast);
     let (loops, ink) = match (&split.principal, split.principal_colour) {
-        (Some(principal), colour) => (loops_of(principal, Some(1.0)), colour),
+        (Some(principal), colour) => (loops_of(principal, Some(1.0), false), colour),
         (None, _) => (
-            loops_of(field, Some(contrast)),
+            loops_of(field, Some(contrast), false),
             colour::ink_colour(baked, field),
         ),
     };
@@ -337,7 +341,7 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
         .map(|c| ColourInk {
             name: c.name.clone(),
             rgb: c.rgb,
-            loops: loops_of(&c.field, Some(1.0)),
+            loops: loops_of(&c.field, Some(1.0), true),
         })
         .filter(|c| !c.loops.is_empty())
         .collect();
@@ -347,6 +351,35 @@ pub fn trace_with(baked: &Baked, params: &TraceParams, scratch: &mut Scratch) ->
         ink,
         colours,
     }
+}
+
+/// [`contours`] of the `w × h` `field` run on the smallest box of it holding every positive
+/// value and a ring round them (a colour covers a small part of its fragment), the loops in
+/// the whole field's coordinates.
+fn cropped_contours(field: &[f64], w: usize, h: usize) -> Vec<Vec<DVec2>> {
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for (j, row) in field.chunks_exact(w).enumerate() {
+        if let (Some(a), Some(b)) = (
+            row.iter().position(|&v| v > 0.0),
+            row.iter().rposition(|&v| v > 0.0),
+        ) {
+            (x0, x1, y0, y1) = (x0.min(a), x1.max(b), y0.min(j), y1.max(j));
+        }
+    }
+    if x0 > x1 {
+        return Vec::new();
+    }
+    let (x0, y0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+    let (x1, y1) = ((x1 + 1).min(w - 1), (y1 + 1).min(h - 1));
+    let cw = x1 - x0 + 1;
+    let sub: Vec<f64> = (y0..=y1)
+        .flat_map(|j| field[j * w + x0..=j * w + x1].iter().copied())
+        .collect();
+    let shift = DVec2::new(x0 as f64, y0 as f64);
+    contours(&sub, cw, y1 - y0 + 1)
+        .into_iter()
+        .map(|l| l.into_iter().map(|p| p + shift).collect())
+        .collect()
 }
 
 /// For light ink: `q / max(Y, q)` for every luminance `Y` (NaN stays NaN), `q` the 1 %

@@ -1,19 +1,21 @@
-//! The layout preview: the SVG rasterised by resvg (off the UI thread) and drawn with
+//! The layout preview: the drawing painted by tiny-skia as the PNG preview is, the pixels
+//! resvg gives for its outlined SVG (off the UI thread), and drawn with
 //! half-block cells (works in any terminal over ssh), or, as an option, also rasterised at
 //! the cells' pixel size and encoded as a Kitty or Sixel image on the same worker
 //! ([`crate::app::tui::graphics`]), so the UI thread only writes bytes.
 
 use crate::app::tui::graphics::{self, Encoded, GraphicsMode};
-use potroll::io::output::png;
+use potroll::drawing::Drawing;
+use potroll::io::output::preview::{Resampling, SheetPainter};
 use potroll::params::Params;
 use potroll::pipeline::{Prepared, Unrolled, bake_all, bake_px_size, draw};
+use potroll::raster::bake::Baked;
 use potroll::{Error, Result};
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
 use ratatui::style::Color;
 use ratatui::widgets::Widget;
-use resvg::tiny_skia::{Pixmap, Transform};
-use resvg::usvg;
+use resvg::tiny_skia::{Pixmap, PixmapMut, Transform};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender};
@@ -46,8 +48,8 @@ impl PreviewImage {
 pub const PREVIEW_DPI: f64 = 40.0;
 
 /// Renders the layout of `unrolled` into a `width × height` pixel image (the drawing fitted
-/// and centred, transparent around it): bake at [`PREVIEW_DPI`], draw, write the SVG,
-/// rasterise it with resvg. `height` is twice the preview's rows (two pixels per cell).
+/// and centred, transparent around it): bake at [`PREVIEW_DPI`], draw, paint. `height` is
+/// twice the preview's rows (two pixels per cell).
 ///
 /// Errors: [`Error::Output`] when the drawing cannot be made or the SVG does not parse.
 #[cfg(test)]
@@ -59,8 +61,9 @@ pub fn render(
     width: u32,
     height: u32,
 ) -> Result<PreviewImage> {
-    let tree = layout_tree(prep, unrolled, params)?;
-    let rgba = rasterise(&tree, width, height)?;
+    let (drawing, baked) = layout(prep, unrolled, params)?;
+    let painter = painter(&drawing, &baked)?;
+    let rgba = rasterise(&painter, width, height)?;
     Ok(PreviewImage {
         generation,
         width: width.max(1),
@@ -78,30 +81,46 @@ fn preview_error(message: String) -> Error {
     }
 }
 
-/// The layout SVG of `unrolled` at [`PREVIEW_DPI`], parsed.
-fn layout_tree(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Result<usvg::Tree> {
+/// The layout of `unrolled` at [`PREVIEW_DPI`]: the drawing and the rasters it was drawn
+/// from.
+fn layout(prep: &Prepared, unrolled: &Unrolled, params: &Params) -> Result<(Drawing, Vec<Baked>)> {
     let low = Params {
         dpi: Some(PREVIEW_DPI),
         ..params.clone()
     };
     let px = bake_px_size(prep, unrolled, &low, &mut Vec::new());
     let baked = bake_all(unrolled, px);
-    // As the export's preview: the rasters reach resvg as PNGs that decode fast, the SVG's
-    // own left out of the text it parses (the same pixels).
-    let (drawing, fast) = rayon::join(
-        || draw(prep, unrolled, &baked, &low, ""),
-        || png::fast_decoding_pngs(&baked),
-    );
-    let drawing = drawing?;
-    let svg = potroll::io::output::svg::to_svg_outlined(&drawing);
-    png::parse_svg_with(&svg, &png::substitutes(&drawing, fast)).map_err(preview_error)
+    let drawing = draw(prep, unrolled, &baked, &low, "")?;
+    Ok((drawing, baked))
 }
 
-/// `tree` fitted and centred on white paper in a `width × height` RGBA8 image (at least
+/// The painter of a layout (the export's preview's: the same pixels as resvg's rendering
+/// of its outlined SVG).
+fn painter<'a>(drawing: &Drawing, baked: &'a [Baked]) -> Result<SheetPainter<'a>> {
+    SheetPainter::new(drawing, baked).ok_or_else(|| preview_error("the layout has no area".into()))
+}
+
+/// The sheet fitted and centred on white paper in a `width × height` RGBA8 image (at least
 /// 1 × 1), transparent around the sheet. tiny-skia's premultiplied colours are divided by
-/// alpha, so the antialiased edge of the sheet keeps its colour.
-fn rasterise(tree: &usvg::Tree, width: u32, height: u32) -> Result<Vec<u8>> {
-    let (w, h) = (tree.size().width(), tree.size().height());
+/// alpha, so the antialiased edge of the sheet keeps its colour. Rasters are resampled
+/// bicubically (usvg's default).
+fn rasterise(painter: &SheetPainter, width: u32, height: u32) -> Result<Vec<u8>> {
+    let size = painter.size();
+    rasterise_with(
+        (size.width(), size.height()),
+        |ts, pixmap| painter.paint(ts, Resampling::Bicubic, pixmap),
+        width,
+        height,
+    )
+}
+
+/// [`rasterise`] of a sheet `w × h` CSS pixels that `paint` paints at a transform.
+fn rasterise_with(
+    (w, h): (f32, f32),
+    paint: impl Fn(Transform, &mut PixmapMut),
+    width: u32,
+    height: u32,
+) -> Result<Vec<u8>> {
     let mut pixmap = Pixmap::new(width.max(1), height.max(1))
         .ok_or_else(|| preview_error(format!("cannot allocate a {width}×{height} preview")))?;
     if w > 0.0 && h > 0.0 {
@@ -114,7 +133,7 @@ fn rasterise(tree: &usvg::Tree, width: u32, height: u32) -> Result<Vec<u8>> {
         )
         .ok_or_else(|| preview_error("cannot allocate the preview sheet".into()))?;
         paper.fill(tiny_skia::Color::WHITE);
-        resvg::render(tree, Transform::from_scale(s, s), &mut paper.as_mut());
+        paint(Transform::from_scale(s, s), &mut paper.as_mut());
         pixmap.draw_pixmap(
             dx.round() as i32,
             dy.round() as i32,
@@ -159,8 +178,9 @@ pub fn graphics_px(cols: u16, rows: u16, cell_px: (u16, u16)) -> (u32, u32) {
 /// Renders a job: the half-block image, and the terminal image when one is asked for (its
 /// encoding error goes to the caller like any other).
 pub fn render_job(job: &PreviewJob) -> Result<PreviewImage> {
-    let tree = layout_tree(&job.prep, &job.unrolled, &job.params)?;
-    let rgba = rasterise(&tree, job.width, job.height)?;
+    let (drawing, baked) = layout(&job.prep, &job.unrolled, &job.params)?;
+    let painter = painter(&drawing, &baked)?;
+    let rgba = rasterise(&painter, job.width, job.height)?;
     let mut img = PreviewImage {
         generation: job.generation,
         width: job.width.max(1),
@@ -173,7 +193,7 @@ pub fn render_job(job: &PreviewJob) -> Result<PreviewImage> {
         let big = graphics::Pixels {
             width: w,
             height: h,
-            rgba: rasterise(&tree, w, h)?,
+            rgba: rasterise(&painter, w, h)?,
         };
         img.graphics = Some(match g.mode {
             GraphicsMode::Sixel => graphics::sixel_encode(&big, g.cols, g.rows),
@@ -378,28 +398,20 @@ pub(crate) mod tests {
         let unrolled = potroll::pipeline::unroll_all(&prep, &seg, &params);
         let img = render(&prep, &unrolled, &params, 7, 60, 40).unwrap();
         assert_eq!((img.generation, img.width, img.height), (7, 60, 40));
-        // The tree parsed with the fast stand-ins draws what the plain parse of the SVG
-        // does, pixel for pixel, at the terminal's size and larger.
-        let low = Params {
-            dpi: Some(PREVIEW_DPI),
-            ..params.clone()
-        };
-        let baked = bake_all(
-            &unrolled,
-            bake_px_size(&prep, &unrolled, &low, &mut Vec::new()),
-        );
-        let drawing = draw(&prep, &unrolled, &baked, &low, "").unwrap();
-        let plain = usvg::Tree::from_str(
+        // The painted layout is resvg's rendering of its outlined SVG, pixel for pixel, at
+        // the terminal's size and larger.
+        let (drawing, baked) = layout(&prep, &unrolled, &params).unwrap();
+        let tree = resvg::usvg::Tree::from_str(
             &potroll::io::output::svg::to_svg_outlined(&drawing),
-            &usvg::Options::default(),
+            &resvg::usvg::Options::default(),
         )
         .unwrap();
-        let fast = layout_tree(&prep, &unrolled, &params).unwrap();
+        let painter = painter(&drawing, &baked).unwrap();
+        let size = (tree.size().width(), tree.size().height());
+        assert_eq!(size, (painter.size().width(), painter.size().height()));
         for (w, h) in [(60, 40), (600, 400)] {
-            assert_eq!(
-                rasterise(&fast, w, h).unwrap(),
-                rasterise(&plain, w, h).unwrap()
-            );
+            let rendered = rasterise_with(size, |ts, p| resvg::render(&tree, ts, p), w, h).unwrap();
+            assert_eq!(rasterise(&painter, w, h).unwrap(), rendered);
         }
         let (mut paper, mut ink, mut clear) = (0, 0, 0);
         for y in 0..40 {

@@ -15,7 +15,7 @@ use crate::error::HintWords;
 use crate::io::output::atomic::{commit, stage};
 use crate::io::output::obj_out::unrolled_obj_parts;
 use crate::io::output::pdf::svg_to_pdf;
-use crate::io::output::png::{fast_decoding_pngs, substitutes, svg_to_png_with};
+use crate::io::output::png::drawing_to_png;
 use crate::io::output::report::{self, Diameters};
 use crate::io::output::svg::{to_svg, to_svg_outlined};
 use crate::params::{Field, ParamError};
@@ -172,8 +172,8 @@ pub fn export_worded(
         seg.threshold
     );
     // The OBJ (formatted in parallel chunks, then written to its temporary file, the biggest
-    // write) is made beside everything else: bake → drawing → SVG → PNG (resvg, two strips)
-    // beside the PDF. Every file is staged (written and synced under its temporary name) as
+    // write) is made beside everything else: bake → drawing → the SVG beside the PNG preview
+    // (painted from the drawing, two strips) and the PDF. Every file is staged (written and synced under its temporary name) as
     // soon as it is ready, on a plain thread of its own: waiting on the disk, it holds
     // neither a core nor a rayon worker, so the sheet's stages keep both. All are renamed
     // together at the end.
@@ -201,41 +201,42 @@ pub fn export_worded(
                         (profile, baked)
                     }
                 };
-                // Beside the drawing: the rasters again as PNGs that decode fast, for the
-                // preview (see `Substitute`).
-                let ((drawing, drawing_ms), fast) = rayon::join(
-                    || {
-                        timed(|| -> Result<Drawing> {
-                            let rollout = draw(prep, unrolled, &baked, params, &title)?;
-                            let drawn = profile_block(&profile, &marks, prep, params);
-                            compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
-                        })
-                    },
-                    || fast_decoding_pngs(&baked),
-                );
+                let (drawing, drawing_ms) = timed(|| -> Result<Drawing> {
+                    let rollout = draw(prep, unrolled, &baked, params, &title)?;
+                    let drawn = profile_block(&profile, &marks, prep, params);
+                    compose(rollout, drawn, &sheet_of(params)).ok_or_else(|| no_fit(params))
+                });
                 timings.0.push(("drawing", drawing_ms));
                 let drawing = drawing?;
-                drop(baked);
-                // The drawing's fragments are the baked ones, in order (`build_drawing`).
-                let substitutes = substitutes(&drawing, fast);
-                // The file's texts are words; the PNG and the PDF are rendered from the same
-                // document with them as stroked glyphs.
-                let (svg, outlined) = timings.time("svg", || {
-                    rayon::join(|| to_svg(&drawing), || to_svg_outlined(&drawing))
-                });
-                // The SVG's writer is joined within this scope (it borrows the text).
+                // The preview is painted straight from the drawing and the baked rasters
+                // (the pixels resvg gives for the outlined SVG), beside the SVG's text and
+                // its writing, and the PDF (rendered from the outlined SVG: the file's
+                // texts are words, the PDF's stroked glyphs).
                 let (svg_staged, ((png, png_ms), (pdf, pdf_ms))) = std::thread::scope(|w| {
-                    let svg_writer = w.spawn(|| stage(&out_ref.svg, &[svg.as_bytes()]));
-                    let rendered = rayon::join(
+                    let (svg_writer, rendered) = rayon::join(
                         || {
-                            timed(|| {
-                                svg_to_png_with(&outlined, params.preview_px.max(16), &substitutes)
-                            })
+                            let svg = timings.time("svg", || to_svg(&drawing));
+                            w.spawn(move || stage(&out_ref.svg, &[svg.as_bytes()]))
                         },
-                        || params.pdf.then(|| timed(|| svg_to_pdf(&outlined))).unzip(),
+                        || {
+                            rayon::join(
+                                || {
+                                    timed(|| {
+                                        drawing_to_png(&drawing, &baked, params.preview_px.max(16))
+                                    })
+                                },
+                                || {
+                                    params
+                                        .pdf
+                                        .then(|| timed(|| svg_to_pdf(&to_svg_outlined(&drawing))))
+                                        .unzip()
+                                },
+                            )
+                        },
                     );
                     (joined(svg_writer), rendered)
                 });
+                drop(baked);
                 timings.0.push(("png", png_ms));
                 let png = png?;
                 let png_writer = io.spawn(move || stage(&out_ref.png, &[&png]));
@@ -597,6 +598,84 @@ mod tests {
         ));
         assert_eq!(std::fs::read_dir(&dir2).expect("dir").count(), 0);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The PNG preview painted straight from the sheet (profile, title block, line art,
+    /// and the distortion map and annotations when asked for) is resvg's rendering of the
+    /// outlined SVG, byte for byte, at widths that shrink and that enlarge the rasters.
+    #[test]
+    fn the_painted_preview_is_the_rendered_svg() {
+        use crate::io::output::png::{drawing_to_png, svg_to_png};
+        for (paper, map, annotate) in [
+            (Paper::Fit, None, false),
+            (Paper::Fit, Some(crate::params::DistortionMap::L2), true),
+        ] {
+            let params = Params {
+                view_px: 256,
+                model: SurfaceModel::Cylinder,
+                paper,
+                distortion_map: map,
+                annotate,
+                date: Some("2026-05-04".into()),
+                ..Params::default()
+            };
+            let loaded = Loaded {
+                mesh: thick_beaker(),
+                ..Default::default()
+            };
+            let prep = prepare("beaker.obj", loaded, &params).expect("prepare");
+            let seg = segment(&prep, &params).expect("segment");
+            let unrolled = unroll_all(&prep, &seg, &params);
+            let baked = bake_all(
+                &unrolled,
+                bake_px_size(&prep, &unrolled, &params, &mut Vec::new()),
+            );
+            let rollout = draw(&prep, &unrolled, &baked, &params, "beaker").expect("draw");
+            assert!(rollout.fragments.iter().any(|f| f.overlay.traced));
+            let marks = ProfileMarks {
+                cuts: seg.cuts.clone(),
+                segments: seg
+                    .segments
+                    .iter()
+                    .map(|s| (s.index, s.bottom, s.top))
+                    .collect(),
+                real_mm_per_unit: prep.units.mm_per_unit(),
+            };
+            let profile = crate::pipeline::profile(&prep, &params);
+            let sheet = SheetLayout {
+                orientation: params.sheet,
+                paper: params.paper,
+                margin_mm: SHEET_MARGIN_MM,
+                title_rows: vec![("file".into(), "beaker.obj".into())],
+            };
+            let drawing = compose(
+                rollout,
+                profile_block(&profile, &marks, &prep, &params),
+                &sheet,
+            )
+            .expect("fits");
+            assert!(drawing.profile.is_some() && drawing.title_block.is_some());
+            let svg = to_svg_outlined(&drawing);
+            for width in [64, 300, 1200, 3000] {
+                let painted = drawing_to_png(&drawing, &baked, width).expect("painted");
+                let rendered = svg_to_png(&svg, width).expect("rendered");
+                if painted != rendered {
+                    let decode = |png: &[u8]| {
+                        image::load_from_memory(png)
+                            .expect("decodes")
+                            .to_rgba8()
+                            .into_raw()
+                    };
+                    let (a, b) = (decode(&painted), decode(&rendered));
+                    let differing = a.chunks(4).zip(b.chunks(4)).filter(|(p, q)| p != q).count();
+                    let worst = a.iter().zip(&b).map(|(p, q)| p.abs_diff(*q)).max();
+                    panic!(
+                        "{paper:?} {map:?} at {width} px: {differing} of {} pixels differ, by up to {worst:?}",
+                        a.len() / 4
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -6,5 +6,6 @@ pub mod export;
 pub mod obj_out;
 pub mod pdf;
 pub mod png;
+pub mod preview;
 pub mod report;
 pub mod svg;

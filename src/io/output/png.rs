@@ -1,5 +1,8 @@
 //! The PNG preview: the SVG rasterised by resvg.
 
+use crate::drawing::Drawing;
+use crate::io::output::preview::{Resampling, SheetPainter};
+use crate::raster::bake::Baked;
 use crate::{Error, Result};
 use resvg::tiny_skia::{Color, Pixmap, Transform};
 use resvg::usvg;
@@ -56,6 +59,91 @@ pub fn svg_to_png(svg: &str, width_px: u32) -> Result<Vec<u8>> {
 /// from `substitutes[i].fast` instead (the same pixels: the same preview, sooner).
 pub fn svg_to_png_with(svg: &str, width_px: u32, substitutes: &[Substitute]) -> Result<Vec<u8>> {
     render_png(svg, width_px, substitutes, true)
+}
+
+/// The PNG preview of `drawing` (decorated with `baked`, the rasters it was drawn from, in
+/// order) `width_px` wide: painted straight from the drawing with tiny-skia
+/// ([`SheetPainter`]), the pixels [`svg_to_png`] gives for its outlined SVG, without
+/// writing, parsing or decoding it. Sized, resampled and cut into strips as [`svg_to_png`].
+///
+/// Errors: [`Error::Output`] when the sheet has no area, the requested size is zero or too
+/// large for a pixmap, or PNG encoding fails.
+pub fn drawing_to_png(drawing: &Drawing, baked: &[Baked], width_px: u32) -> Result<Vec<u8>> {
+    let painter = SheetPainter::new(drawing, baked).ok_or_else(|| {
+        preview_err(format!(
+            "the sheet has no area ({}×{} mm)",
+            drawing.width_mm, drawing.height_mm
+        ))
+    })?;
+    painted_png(&painter, width_px)
+}
+
+/// The preview's error.
+fn preview_err(message: String) -> Error {
+    Error::Output {
+        path: PathBuf::from("PNG preview"),
+        message,
+    }
+}
+
+/// [`drawing_to_png`] of a sheet made ready to paint.
+pub fn painted_png(painter: &SheetPainter, width_px: u32) -> Result<Vec<u8>> {
+    let err = preview_err;
+    if width_px == 0 {
+        return Err(err("the preview width must be at least 1 pixel".into()));
+    }
+    let size = painter.size();
+    let (w, h) = (size.width() as f64, size.height() as f64);
+    let scale = width_px as f64 / w;
+    let resampling = if painter.downscaled_only(scale as f32) {
+        Resampling::Bilinear
+    } else {
+        Resampling::Bicubic
+    };
+    let height_f = (h * scale).round().max(1.0);
+    if height_f > u32::MAX as f64 {
+        return Err(err(format!(
+            "a {width_px} px wide preview would be too tall"
+        )));
+    }
+    let height_px = height_f as u32;
+    let no_pixmap = || {
+        err(format!(
+            "cannot allocate a {width_px}×{height_px} pixel preview"
+        ))
+    };
+    let transform =
+        Transform::from_scale((width_px as f64 / w) as f32, (height_px as f64 / h) as f32);
+    // The strips of `render_png`, at the same rows: the same pixels.
+    const OVERLAP: u32 = 8;
+    let split = if height_px > 4 * OVERLAP {
+        height_px / 2
+    } else {
+        0
+    };
+    let strip = |y0: u32, rows: u32| -> Option<Pixmap> {
+        let mut part = Pixmap::new(width_px, rows)?;
+        part.fill(Color::WHITE);
+        let moved = transform.post_translate(0.0, -(y0 as f32));
+        painter.paint(moved, resampling, &mut part.as_mut());
+        Some(part)
+    };
+    let pixmap = if split == 0 {
+        strip(0, height_px).ok_or_else(no_pixmap)?
+    } else {
+        let mut pixmap = Pixmap::new(width_px, height_px).ok_or_else(no_pixmap)?;
+        let (top, bottom) = rayon::join(
+            || strip(0, split + OVERLAP),
+            || strip(split - OVERLAP, height_px - split + OVERLAP),
+        );
+        let (top, bottom) = (top.ok_or_else(no_pixmap)?, bottom.ok_or_else(no_pixmap)?);
+        let cut = split as usize * width_px as usize * 4;
+        let skip = OVERLAP as usize * width_px as usize * 4;
+        pixmap.data_mut()[..cut].copy_from_slice(&top.data()[..cut]);
+        pixmap.data_mut()[cut..].copy_from_slice(&bottom.data()[skip..]);
+        pixmap
+    };
+    encode_opaque(&pixmap).map_err(|e| err(format!("PNG encoding failed: {e}")))
 }
 
 /// What a data URL stands in for a substituted raster's own: these bytes and the
@@ -161,7 +249,7 @@ fn parse_marked(
 
 /// Every raster of `baked` as [`fast_decoding_png`] (in parallel), None for an empty one or
 /// when encoding fails (the preview then decodes the SVG's own PNG).
-pub fn fast_decoding_pngs(baked: &[crate::raster::bake::Baked]) -> Vec<Option<Arc<Vec<u8>>>> {
+pub fn fast_decoding_pngs(baked: &[Baked]) -> Vec<Option<Arc<Vec<u8>>>> {
     use rayon::prelude::*;
     baked
         .par_iter()
@@ -180,7 +268,7 @@ pub fn fast_decoding_pngs(baked: &[crate::raster::bake::Baked]) -> Vec<Option<Ar
 /// The stand-ins of `drawing`'s embedded rasters: its fragments are those `fast` was made
 /// for ([`fast_decoding_pngs`] of the rasters it was drawn from), in order.
 pub fn substitutes<'a>(
-    drawing: &'a crate::drawing::Drawing,
+    drawing: &'a Drawing,
     fast: Vec<Option<Arc<Vec<u8>>>>,
 ) -> Vec<Substitute<'a>> {
     drawing
@@ -642,7 +730,7 @@ mod tests {
                     [(i * 3 % 256) as u8, (j * 5 % 256) as u8, 120, 255]
                 })
                 .collect();
-            crate::raster::bake::Baked {
+            Baked {
                 width: w,
                 height: rows,
                 rgba,

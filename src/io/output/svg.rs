@@ -42,20 +42,20 @@ use svg::node::element::{
     ClipPath, Definitions, Group, Image, Path, Rectangle, Text as SvgText, Title,
 };
 
-mod overlay;
+pub(crate) mod overlay;
 
-const BLACK: &str = "#000000";
-const WHITE: &str = "#ffffff";
+pub(crate) const BLACK: &str = "#000000";
+pub(crate) const WHITE: &str = "#ffffff";
 /// Stroke width of the outlines, mm.
-const OUTLINE_STROKE_MM: f64 = 0.25;
+pub(crate) const OUTLINE_STROKE_MM: f64 = 0.25;
 /// Stroke width of the scale bar's frame and divisions, mm.
-const BAR_STROKE_MM: f64 = 0.15;
+pub(crate) const BAR_STROKE_MM: f64 = 0.15;
 /// Stroke width of the profile's section line and silhouette, mm.
-const PROFILE_STROKE_MM: f64 = 0.35;
+pub(crate) const PROFILE_STROKE_MM: f64 = 0.35;
 /// Stroke width of the axis, the cut planes and the title block's frame, mm.
-const THIN_STROKE_MM: f64 = 0.18;
+pub(crate) const THIN_STROKE_MM: f64 = 0.18;
 /// Dash-dot pattern of the axis, mm: long dash, gap, dot, gap.
-const AXIS_DASH: &str = "6 1.5 0.6 1.5";
+pub(crate) const AXIS_DASH: &str = "6 1.5 0.6 1.5";
 
 /// The SVG document for `drawing`, as a string.
 ///

@@ -11,7 +11,7 @@ use svg::node::element::{Group, Path, Rectangle, Title};
 
 /// Stroke drawn round each distortion patch in its own colour, mm: hides the hairline seams
 /// anti-aliasing leaves between neighbouring triangles.
-const PATCH_STROKE_MM: f64 = 0.05;
+pub(crate) const PATCH_STROKE_MM: f64 = 0.05;
 
 /// `#rrggbb`.
 fn hex(c: [u8; 3]) -> String {

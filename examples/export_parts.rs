@@ -93,6 +93,52 @@ fn main() -> anyhow::Result<()> {
                 &subs,
             ));
         });
+        time("painted preview", &mut || {
+            let _ = std::hint::black_box(potroll::io::output::png::drawing_to_png(
+                &drawing,
+                &baked,
+                params.preview_px,
+            ));
+        });
+        let mut painter = None;
+        time("painter (setup)", &mut || {
+            painter = potroll::io::output::preview::SheetPainter::new(&drawing, &baked);
+        });
+        if let Some(painter) = &painter {
+            let size = painter.size();
+            let s = params.preview_px as f32 / size.width();
+            let h = (size.height() * s).round() as u32;
+            let mut pixmap = None;
+            time("painter (paint)", &mut || {
+                let mut p = tiny_skia::Pixmap::new(params.preview_px, h.max(1)).expect("pixmap");
+                p.fill(tiny_skia::Color::WHITE);
+                painter.paint(
+                    tiny_skia::Transform::from_scale(s, s),
+                    potroll::io::output::preview::Resampling::Bilinear,
+                    &mut p.as_mut(),
+                );
+                pixmap = Some(p);
+            });
+            if let Some(p) = pixmap {
+                time("preview encode", &mut || {
+                    let mut png = Vec::new();
+                    use image::ImageEncoder;
+                    image::codecs::png::PngEncoder::new_with_quality(
+                        &mut png,
+                        image::codecs::png::CompressionType::Fast,
+                        image::codecs::png::FilterType::Adaptive,
+                    )
+                    .write_image(
+                        p.data(),
+                        p.width(),
+                        p.height(),
+                        image::ExtendedColorType::Rgba8,
+                    )
+                    .expect("png");
+                    std::hint::black_box(png);
+                });
+            }
+        }
         time("obj text", &mut || {
             std::hint::black_box(potroll::io::output::obj_out::unrolled_obj_parts(
                 &prep, &unrolled,

@@ -879,10 +879,22 @@ fn rasterise_strip<'a>(
         for y in first..=last {
             let ky = (y - s.y0) as f64;
             let (ra, rb, rz) = (s.ca + s.ya * ky, s.cb + s.yb * ky, s.cz + s.yz * ky);
+            // On a wide box only the columns that may pass the inside test are visited (the
+            // others would leave the buffers as they are); solving for them costs more than
+            // it saves on a narrow one.
+            let (k0, k1) = if s.kx_last >= SPAN_MIN_WIDTH_PX {
+                match row_span(ra, s.xa, rb, s.xb, s.kx_last) {
+                    Some(span) => span,
+                    None => continue,
+                }
+            } else {
+                (0, s.kx_last)
+            };
             let start = (y - row0) * w + s.x0;
-            let span = start..start + s.kx_last + 1;
-            // `kf` steps through the integers exactly, so it is `kx as f64` without the cast.
-            let mut kf = 0.0f64;
+            let span = start + k0..start + k1 + 1;
+            // `kf` steps through the integers exactly, so it is `kx as f64` without the cast
+            // (the same values as stepping from the row's first pixel).
+            let mut kf = k0 as f64;
             for (((n, f), nh), fh) in near[span.clone()]
                 .iter_mut()
                 .zip(&mut far[span.clone()])
@@ -926,6 +938,41 @@ fn rasterise_strip<'a>(
             }
         }
     }
+}
+
+/// The bounding-box width (last column offset, px) from which a row's columns are narrowed
+/// by [`row_span`].
+const SPAN_MIN_WIDTH_PX: usize = 24;
+
+/// Pixels of margin [`row_span`] keeps either side of the columns it solves for.
+const SPAN_MARGIN_PX: f64 = 2.0;
+
+/// A slope below which [`row_span`] does not bound the columns by that barycentric (its
+/// value barely changes along the row, and the rounding of the solved column would matter).
+const SPAN_MIN_SLOPE: f64 = 1e-9;
+
+/// The column offsets `k0..=k1` (within `0..=kx_last`) of a bounding-box row whose
+/// barycentrics are `wa = ra + xa·k`, `wb = rb + xb·k` and `wc = 1 − wa − wb` outside which
+/// no pixel can pass the rasteriser's test `w ≥ −INSIDE_SLACK`: each is solved for `k` and
+/// the range widened by [`SPAN_MARGIN_PX`], far more than the rounding of the affine
+/// values, so the test itself decides every pixel that could pass. `None` when no column
+/// can.
+fn row_span(ra: f64, xa: f64, rb: f64, xb: f64, kx_last: usize) -> Option<(usize, usize)> {
+    let last = kx_last as f64;
+    let (mut lo, mut hi) = (0.0f64, last);
+    for (r, x) in [(ra, xa), (rb, xb), (1.0 - ra - rb, -(xa + xb))] {
+        if x.abs() < SPAN_MIN_SLOPE {
+            continue;
+        }
+        let k = (-INSIDE_SLACK - r) / x;
+        if x > 0.0 {
+            lo = lo.max((k - SPAN_MARGIN_PX).floor());
+        } else {
+            hi = hi.min((k + SPAN_MARGIN_PX).ceil());
+        }
+    }
+    // NaN-free: the corners are finite and the slopes bounded away from zero.
+    (lo <= hi).then(|| (lo.max(0.0) as usize, hi.min(last) as usize))
 }
 
 /// One view's pixels of a strip, being shaded.
@@ -1006,6 +1053,52 @@ mod tests {
     use glam::DVec2;
     use std::f64::consts::{FRAC_PI_2, PI, TAU};
     use std::sync::Arc;
+
+    /// Every pixel of a bounding-box row outside [`row_span`] fails the rasteriser's inside
+    /// test (so narrowing the rows changes no buffer), on random triangles large and small,
+    /// slivers and near-axis edges among them.
+    #[test]
+    fn row_spans_leave_out_only_pixels_outside() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut kept, mut all) = (0usize, 0usize);
+        for n in 0..3000 {
+            let scale = [3.0, 40.0, 400.0][n % 3];
+            let mut corner = || DVec3::new(next() * scale, next() * scale, 0.0);
+            let (a, mut b, c) = (corner(), corner(), corner());
+            if n % 7 == 0 {
+                b.y = a.y + 1e-6 * next(); // a near-horizontal edge
+            }
+            let Some(s) = TriSetup::new([a, b, c], 1024, 1024) else {
+                continue;
+            };
+            for y in s.y0..=s.y1 {
+                let ky = (y - s.y0) as f64;
+                let (ra, rb) = (s.ca + s.ya * ky, s.cb + s.yb * ky);
+                let span = row_span(ra, s.xa, rb, s.xb, s.kx_last);
+                let mut kf = 0.0f64;
+                for k in 0..=s.kx_last {
+                    let wa = ra + s.xa * kf;
+                    let wb = rb + s.xb * kf;
+                    let wc = 1.0 - wa - wb;
+                    let inside =
+                        (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
+                    let within = span.is_some_and(|(k0, k1)| (k0..=k1).contains(&k));
+                    assert!(within || !inside, "triangle {n}, row {y}, column {k}");
+                    kept += usize::from(within);
+                    all += 1;
+                    kf += 1.0;
+                }
+            }
+        }
+        // And it does narrow: about half a triangle's box is outside it.
+        assert!(kept * 10 < all * 8, "{kept} of {all}");
+    }
 
     fn cylinder(
         radius: f64,

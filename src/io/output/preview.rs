@@ -582,27 +582,57 @@ fn draw_clipped(
     let mut mask = sk::Mask::from_pixmap(mask_pixmap.as_ref(), sk::MaskType::Alpha);
     mask.invert();
     sub.apply_mask(&mask);
-    let paint = sk::Paint {
-        shader: sk::Pattern::new(
-            sub.as_ref(),
-            sk::SpreadMode::Pad,
-            sk::FilterQuality::Bilinear,
-            1.0,
-            sk::Transform::from_translate(layer.x() as f32, layer.y() as f32),
-        ),
-        blend_mode: sk::BlendMode::SourceOver,
-        anti_alias: true,
-        ..sk::Paint::default()
-    };
-    let path = sk::PathBuilder::from_rect(layer.to_rect());
-    pixmap.fill_path(
-        &path,
-        &paint,
-        sk::FillRule::Winding,
-        sk::Transform::identity(),
-        None,
-    );
+    composite(&sub, layer.x(), layer.y(), pixmap);
     Some(())
+}
+
+/// One channel of tiny-skia's high-precision source-over: `d·(1 − sa) + s` on `v/255`
+/// values in `f32`, clamped to `0..=1`, scaled by 255 and rounded to the nearest (ties to
+/// even, as its SIMD conversion does).
+#[inline(always)]
+fn over(s: u8, sa: u8, d: u8) -> u8 {
+    const F: f32 = 1.0 / 255.0;
+    let (s, sa, d) = (s as f32 * F, sa as f32 * F, d as f32 * F);
+    let v = d * (1.0 - sa) + s;
+    (v.clamp(0.0, 1.0) * 255.0).round_ties_even() as u8
+}
+
+/// `layer` (premultiplied) composited source-over onto `pixmap` with its top-left corner at
+/// pixel `(x, y)`, as resvg composites a layer: a pattern of it at that integer offset
+/// (sampled nearest, tiny-skia's reduction of bilinear at an integer translation) filling
+/// the pixel-aligned rectangle it covers, through tiny-skia's high-precision pipeline
+/// ([`over`] on every channel). A transparent layer pixel leaves the pixel as it is and an
+/// opaque one replaces it: what [`over`] gives there (tested on every value).
+fn composite(layer: &sk::Pixmap, x: i32, y: i32, pixmap: &mut sk::PixmapMut) {
+    let (pw, ph) = (pixmap.width() as i64, pixmap.height() as i64);
+    let (lw, lh) = (layer.width() as i64, layer.height() as i64);
+    let (x, y) = (x as i64, y as i64);
+    let (x0, x1) = (x.max(0), (x + lw).min(pw));
+    let (y0, y1) = (y.max(0), (y + lh).min(ph));
+    if x0 >= x1 || y0 >= y1 {
+        return;
+    }
+    let n = (x1 - x0) as usize * 4;
+    let src = layer.data();
+    let dst = pixmap.data_mut();
+    for row in y0..y1 {
+        let from = (((row - y) * lw + (x0 - x)) * 4) as usize;
+        let to = ((row * pw + x0) * 4) as usize;
+        for (s, d) in src[from..from + n]
+            .chunks_exact(4)
+            .zip(dst[to..to + n].chunks_exact_mut(4))
+        {
+            match s[3] {
+                0 if s == [0, 0, 0, 0] => {}
+                255 => d.copy_from_slice(s),
+                sa => {
+                    for c in 0..4 {
+                        d[c] = over(s[c], sa, d[c]);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// `r` cut to `bounds` (resvg's `fit_to_rect`).
@@ -839,6 +869,18 @@ fn premultiplied(baked: &Baked) -> Option<Raster<'_>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shortcuts of [`composite`] are [`over`]'s values: a transparent black pixel
+    /// leaves every value as it is, an opaque one replaces it.
+    #[test]
+    fn over_keeps_and_replaces_exactly() {
+        for d in 0..=255u8 {
+            assert_eq!(over(0, 0, d), d);
+            for s in 0..=255u8 {
+                assert_eq!(over(s, 255, d), s, "s {s}, d {d}");
+            }
+        }
+    }
 
     /// The value read back is the printed number's, on values near and at the ties of the
     /// fourth decimal, of every magnitude and sign, and on the non-finite ones.

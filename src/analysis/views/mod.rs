@@ -879,49 +879,30 @@ fn rasterise_strip<'a>(
         for y in first..=last {
             let ky = (y - s.y0) as f64;
             let (ra, rb, rz) = (s.ca + s.ya * ky, s.cb + s.yb * ky, s.cz + s.yz * ky);
+            let start = (y - row0) * w + s.x0;
+            let row = RowBuffers {
+                near: &mut near[..],
+                far: &mut far[..],
+                near_hit: &mut near_hit[..],
+                far_hit: &mut far_hit[..],
+            };
             // On a wide box only the columns that may pass the inside test are visited (the
             // others would leave the buffers as they are); solving for them costs more than
-            // it saves on a narrow one.
-            let (k0, k1) = if s.kx_last >= SPAN_MIN_WIDTH_PX {
-                match row_span(ra, s.xa, rb, s.xb, s.kx_last) {
-                    Some(span) => span,
-                    None => continue,
+            // it saves on a narrow one, which keeps the plain loop from its first column.
+            if s.kx_last >= SPAN_MIN_WIDTH_PX {
+                if let Some((k0, k1)) = row_span(ra, s.xa, rb, s.xb, s.kx_last) {
+                    scan_row(row, &s, (ra, rb, rz), start, k0, k1, (front, back, index));
                 }
             } else {
-                (0, s.kx_last)
-            };
-            let start = (y - row0) * w + s.x0;
-            let span = start + k0..start + k1 + 1;
-            // `kf` steps through the integers exactly, so it is `kx as f64` without the cast
-            // (the same values as stepping from the row's first pixel).
-            let mut kf = k0 as f64;
-            for (((n, f), nh), fh) in near[span.clone()]
-                .iter_mut()
-                .zip(&mut far[span.clone()])
-                .zip(&mut near_hit[span.clone()])
-                .zip(&mut far_hit[span])
-            {
-                let wa = ra + s.xa * kf;
-                let wb = rb + s.xb * kf;
-                let wc = 1.0 - wa - wb;
-                let z = rz + s.xz * kf;
-                let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
-                // Selects rather than branches: whether a bounding-box pixel is inside, and
-                // which of two walls is nearer, are coin tosses pixel by pixel, and a
-                // mispredicted branch costs more than the stores. A plain `if` is turned
-                // back into branches by the compiler, and so is `select_unpredictable` of
-                // two floats on this target (no conditional move between float registers):
-                // the depths are selected as bits, with integer conditional moves.
-                let nearer = inside & front & (z > *n);
-                let farther = inside & back & (z < *f);
-                let pick = |c: bool, a: f64, b: f64| {
-                    f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
-                };
-                *n = pick(nearer, z, *n);
-                *nh = select_unpredictable(nearer, index, *nh);
-                *f = pick(farther, z, *f);
-                *fh = select_unpredictable(farther, index, *fh);
-                kf += 1.0;
+                scan_row(
+                    row,
+                    &s,
+                    (ra, rb, rz),
+                    start,
+                    0,
+                    s.kx_last,
+                    (front, back, index),
+                );
             }
         }
     }
@@ -937,6 +918,62 @@ fn rasterise_strip<'a>(
                 *h = NO_TRIANGLE;
             }
         }
+    }
+}
+
+/// A strip's z-buffers, as [`scan_row`] writes them.
+struct RowBuffers<'b> {
+    near: &'b mut [f64],
+    far: &'b mut [f64],
+    near_hit: &'b mut [u32],
+    far_hit: &'b mut [u32],
+}
+
+/// Z-buffers columns `k0..=k1` of one bounding-box row of triangle `s` (the row's affine
+/// starts `(ra, rb, rz)`, its first pixel at `start` in the strip's buffers): a pixel
+/// centre whose three barycentrics are `≥ −INSIDE_SLACK` is a fragment, kept by the front
+/// view when nearer (`front`), by the back view when farther (`back`), as triangle `index`.
+#[inline(always)]
+fn scan_row(
+    row: RowBuffers,
+    s: &TriSetup,
+    (ra, rb, rz): (f64, f64, f64),
+    start: usize,
+    k0: usize,
+    k1: usize,
+    (front, back, index): (bool, bool, u32),
+) {
+    let span = start + k0..start + k1 + 1;
+    // `kf` steps through the integers exactly, so it is `kx as f64` without the cast (the
+    // same values as stepping from the row's first pixel).
+    let mut kf = k0 as f64;
+    for (((n, f), nh), fh) in row.near[span.clone()]
+        .iter_mut()
+        .zip(&mut row.far[span.clone()])
+        .zip(&mut row.near_hit[span.clone()])
+        .zip(&mut row.far_hit[span])
+    {
+        let wa = ra + s.xa * kf;
+        let wb = rb + s.xb * kf;
+        let wc = 1.0 - wa - wb;
+        let z = rz + s.xz * kf;
+        let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
+        // Selects rather than branches: whether a bounding-box pixel is inside, and which
+        // of two walls is nearer, are coin tosses pixel by pixel, and a mispredicted branch
+        // costs more than the stores. A plain `if` is turned back into branches by the
+        // compiler, and so is `select_unpredictable` of two floats on this target (no
+        // conditional move between float registers): the depths are selected as bits,
+        // with integer conditional moves.
+        let nearer = inside & front & (z > *n);
+        let farther = inside & back & (z < *f);
+        let pick = |c: bool, a: f64, b: f64| {
+            f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
+        };
+        *n = pick(nearer, z, *n);
+        *nh = select_unpredictable(nearer, index, *nh);
+        *f = pick(farther, z, *f);
+        *fh = select_unpredictable(farther, index, *fh);
+        kf += 1.0;
     }
 }
 

@@ -1,4 +1,6 @@
-//! The PNG preview: the SVG rasterised by resvg.
+//! The PNG preview: the sheet painted straight from the drawing ([`drawing_to_png`], with
+//! [`SheetPainter`]), or an SVG rasterised by resvg ([`svg_to_png`]): the same pixels for the
+//! drawing's outlined SVG, in the same strips and PNG encoding.
 
 use crate::drawing::Drawing;
 use crate::io::output::preview::{Resampling, SheetPainter};

@@ -6,7 +6,7 @@
 //! for bit (tested against it): the sheet is painted element by element in the document's
 //! order, with the tiny-skia calls resvg makes for each and on the values usvg reads back:
 //!
-//! - every number is the one the SVG prints ([`printed`]: four decimals, then `f32`), the
+//! - every number is the one the SVG prints (`printed`: four decimals, then `f32`), the
 //!   sheet's size the document's millimetres at 96 dpi and the root transform usvg's
 //!   `viewBox` mapping (`xMidYMid meet`);
 //! - outlines (arcs) go through svgtypes' path parser, which turns arcs into cubics as usvg

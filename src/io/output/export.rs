@@ -655,6 +655,24 @@ mod tests {
             )
             .expect("fits");
             assert!(drawing.profile.is_some() && drawing.title_block.is_some());
+            let mut drawing = drawing;
+            if map.is_some() {
+                // Inks of several names, and outlined colours, in the line art's layer.
+                for (k, f) in drawing.fragments.iter_mut().enumerate() {
+                    let loops: Vec<Vec<DVec2>> =
+                        f.overlay.linework.iter().take(20).cloned().collect();
+                    if k % 2 == 0 {
+                        f.overlay.ink = Some(("blue".into(), [20, 40, 200]));
+                    }
+                    f.overlay.colours.push(("red".into(), [200, 30, 30], loops));
+                }
+                assert!(
+                    drawing
+                        .fragments
+                        .iter()
+                        .any(|f| !f.overlay.colours[0].2.is_empty())
+                );
+            }
             let svg = to_svg_outlined(&drawing);
             for width in [64, 300, 1200, 3000] {
                 let painted = drawing_to_png(&drawing, &baked, width).expect("painted");

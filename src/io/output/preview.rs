@@ -23,7 +23,7 @@ use crate::drawing::style::{
     PROFILE_TEXT_MM, RAMP_MM, SWATCH_MM, TITLE_TEXT_MM,
 };
 use crate::drawing::{Drawing, PathCmd, format_number, glyphs};
-use crate::io::output::svg::overlay::PATCH_STROKE_MM;
+use crate::io::output::svg::overlay::{COLOUR_STROKE_MM, PATCH_STROKE_MM};
 use crate::io::output::svg::{
     AXIS_DASH, BAR_STROKE_MM, OUTLINE_STROKE_MM, PROFILE_STROKE_MM, THIN_STROKE_MM, path_data,
 };
@@ -254,31 +254,85 @@ impl<'a> SheetPainter<'a> {
             push_text(&mut elements, &text, Anchor::Centre(centre), BAR_TEXT_MM);
         }
         if drawing.fragments.iter().any(|f| f.overlay.traced) {
-            for (k, f) in drawing.fragments.iter().enumerate() {
-                if f.overlay.linework.is_empty() {
-                    continue;
+            // As the SVG's `linework` layer: the principal inks filled black, by ink name in
+            // order of first appearance, then the other colours outlined, by name likewise.
+            let name_of = |f: &crate::drawing::DrawnFragment| {
+                f.overlay
+                    .ink
+                    .as_ref()
+                    .map_or_else(|| "ink".to_string(), |(n, _)| n.clone())
+            };
+            let mut filled: Vec<String> = Vec::new();
+            let mut outlined: Vec<String> = Vec::new();
+            for f in &drawing.fragments {
+                if !f.overlay.linework.is_empty() && !filled.contains(&name_of(f)) {
+                    filled.push(name_of(f));
                 }
+                for (name, _, loops) in &f.overlay.colours {
+                    if !loops.is_empty() && !outlined.contains(name) {
+                        outlined.push(name.clone());
+                    }
+                }
+            }
+            let loops_path = |loops: &[Vec<DVec2>]| {
                 let mut b = Builder::default();
-                for l in &f.overlay.linework {
+                for l in loops {
                     b.polyline(l, true);
                 }
-                let Some(path) = b.finish() else {
-                    continue;
-                };
-                let shape = Shape {
-                    path,
-                    fill: Some((BLACK, sk::FillRule::EvenOdd)),
-                    stroke: None,
-                };
+                b.finish().filter(|p| p.len() >= 2)
+            };
+            let push_ink = |elements: &mut Vec<Element<'a>>, k: usize, shape: Shape| {
                 if pixmaps.get(k).is_none_or(Option::is_none) {
                     elements.push(Element::Shape(shape));
-                } else if let Some(own) = shape.path.compute_tight_bounds() {
-                    push_clipped(
-                        &mut elements,
-                        outlines[k].as_ref(),
-                        own,
-                        Content::Shape(shape),
-                    );
+                    return;
+                }
+                // usvg's stroke bounding box: the stroked outline's (dashes left out).
+                let own = match &shape.stroke {
+                    Some((_, stroke)) => shape
+                        .path
+                        .stroke(stroke, 1.0)
+                        .and_then(|p| p.compute_tight_bounds()),
+                    None => None,
+                }
+                .or_else(|| shape.path.compute_tight_bounds());
+                if let Some(own) = own {
+                    push_clipped(elements, outlines[k].as_ref(), own, Content::Shape(shape));
+                }
+            };
+            for name in &filled {
+                for (k, f) in drawing.fragments.iter().enumerate() {
+                    if f.overlay.linework.is_empty() || name_of(f) != *name {
+                        continue;
+                    }
+                    let Some(path) = loops_path(&f.overlay.linework) else {
+                        continue;
+                    };
+                    let shape = Shape {
+                        path,
+                        fill: Some((BLACK, sk::FillRule::EvenOdd)),
+                        stroke: None,
+                    };
+                    push_ink(&mut elements, k, shape);
+                }
+            }
+            for name in &outlined {
+                for (k, f) in drawing.fragments.iter().enumerate() {
+                    for (cname, rgb, loops) in &f.overlay.colours {
+                        if cname != name || loops.is_empty() {
+                            continue;
+                        }
+                        let Some(path) = loops_path(loops) else {
+                            continue;
+                        };
+                        let mut outline = stroke(COLOUR_STROKE_MM, sk::LineCap::Butt);
+                        outline.line_join = sk::LineJoin::Round;
+                        let shape = Shape {
+                            path,
+                            fill: None,
+                            stroke: Some((*rgb, outline)),
+                        };
+                        push_ink(&mut elements, k, shape);
+                    }
                 }
             }
         }

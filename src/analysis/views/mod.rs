@@ -880,36 +880,29 @@ fn rasterise_strip<'a>(
             let ky = (y - s.y0) as f64;
             let (ra, rb, rz) = (s.ca + s.ya * ky, s.cb + s.yb * ky, s.cz + s.yz * ky);
             let start = (y - row0) * w + s.x0;
-            let span = start..start + s.kx_last + 1;
-            // `kf` steps through the integers exactly, so it is `kx as f64` without the cast.
-            let mut kf = 0.0f64;
-            for (((n, f), nh), fh) in near[span.clone()]
-                .iter_mut()
-                .zip(&mut far[span.clone()])
-                .zip(&mut near_hit[span.clone()])
-                .zip(&mut far_hit[span])
-            {
-                let wa = ra + s.xa * kf;
-                let wb = rb + s.xb * kf;
-                let wc = 1.0 - wa - wb;
-                let z = rz + s.xz * kf;
-                let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
-                // Selects rather than branches: whether a bounding-box pixel is inside, and
-                // which of two walls is nearer, are coin tosses pixel by pixel, and a
-                // mispredicted branch costs more than the stores. A plain `if` is turned
-                // back into branches by the compiler, and so is `select_unpredictable` of
-                // two floats on this target (no conditional move between float registers):
-                // the depths are selected as bits, with integer conditional moves.
-                let nearer = inside & front & (z > *n);
-                let farther = inside & back & (z < *f);
-                let pick = |c: bool, a: f64, b: f64| {
-                    f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
-                };
-                *n = pick(nearer, z, *n);
-                *nh = select_unpredictable(nearer, index, *nh);
-                *f = pick(farther, z, *f);
-                *fh = select_unpredictable(farther, index, *fh);
-                kf += 1.0;
+            let row = RowBuffers {
+                near: &mut near[..],
+                far: &mut far[..],
+                near_hit: &mut near_hit[..],
+                far_hit: &mut far_hit[..],
+            };
+            // On a wide box only the columns that may pass the inside test are visited (the
+            // others would leave the buffers as they are); solving for them costs more than
+            // it saves on a narrow one, which keeps the plain loop from its first column.
+            if s.kx_last >= SPAN_MIN_WIDTH_PX {
+                if let Some((k0, k1)) = row_span(ra, s.xa, rb, s.xb, s.kx_last) {
+                    scan_row(row, &s, (ra, rb, rz), start, k0, k1, (front, back, index));
+                }
+            } else {
+                scan_row(
+                    row,
+                    &s,
+                    (ra, rb, rz),
+                    start,
+                    0,
+                    s.kx_last,
+                    (front, back, index),
+                );
             }
         }
     }
@@ -926,6 +919,97 @@ fn rasterise_strip<'a>(
             }
         }
     }
+}
+
+/// A strip's z-buffers, as [`scan_row`] writes them.
+struct RowBuffers<'b> {
+    near: &'b mut [f64],
+    far: &'b mut [f64],
+    near_hit: &'b mut [u32],
+    far_hit: &'b mut [u32],
+}
+
+/// Z-buffers columns `k0..=k1` of one bounding-box row of triangle `s` (the row's affine
+/// starts `(ra, rb, rz)`, its first pixel at `start` in the strip's buffers): a pixel
+/// centre whose three barycentrics are `≥ −INSIDE_SLACK` is a fragment, kept by the front
+/// view when nearer (`front`), by the back view when farther (`back`), as triangle `index`.
+#[inline(always)]
+fn scan_row(
+    row: RowBuffers,
+    s: &TriSetup,
+    (ra, rb, rz): (f64, f64, f64),
+    start: usize,
+    k0: usize,
+    k1: usize,
+    (front, back, index): (bool, bool, u32),
+) {
+    let span = start + k0..start + k1 + 1;
+    // `kf` steps through the integers exactly, so it is `kx as f64` without the cast (the
+    // same values as stepping from the row's first pixel).
+    let mut kf = k0 as f64;
+    for (((n, f), nh), fh) in row.near[span.clone()]
+        .iter_mut()
+        .zip(&mut row.far[span.clone()])
+        .zip(&mut row.near_hit[span.clone()])
+        .zip(&mut row.far_hit[span])
+    {
+        let wa = ra + s.xa * kf;
+        let wb = rb + s.xb * kf;
+        let wc = 1.0 - wa - wb;
+        let z = rz + s.xz * kf;
+        let inside = (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
+        // Selects rather than branches: whether a bounding-box pixel is inside, and which
+        // of two walls is nearer, are coin tosses pixel by pixel, and a mispredicted branch
+        // costs more than the stores. A plain `if` is turned back into branches by the
+        // compiler, and so is `select_unpredictable` of two floats on this target (no
+        // conditional move between float registers): the depths are selected as bits,
+        // with integer conditional moves.
+        let nearer = inside & front & (z > *n);
+        let farther = inside & back & (z < *f);
+        let pick = |c: bool, a: f64, b: f64| {
+            f64::from_bits(select_unpredictable(c, a.to_bits(), b.to_bits()))
+        };
+        *n = pick(nearer, z, *n);
+        *nh = select_unpredictable(nearer, index, *nh);
+        *f = pick(farther, z, *f);
+        *fh = select_unpredictable(farther, index, *fh);
+        kf += 1.0;
+    }
+}
+
+/// The bounding-box width (last column offset, px) from which a row's columns are narrowed
+/// by [`row_span`].
+const SPAN_MIN_WIDTH_PX: usize = 24;
+
+/// Pixels of margin [`row_span`] keeps either side of the columns it solves for.
+const SPAN_MARGIN_PX: f64 = 2.0;
+
+/// A slope below which [`row_span`] does not bound the columns by that barycentric (its
+/// value barely changes along the row, and the rounding of the solved column would matter).
+const SPAN_MIN_SLOPE: f64 = 1e-9;
+
+/// The column offsets `k0..=k1` (within `0..=kx_last`) of a bounding-box row whose
+/// barycentrics are `wa = ra + xa·k`, `wb = rb + xb·k` and `wc = 1 − wa − wb` outside which
+/// no pixel can pass the rasteriser's test `w ≥ −INSIDE_SLACK`: each is solved for `k` and
+/// the range widened by [`SPAN_MARGIN_PX`], far more than the rounding of the affine
+/// values, so the test itself decides every pixel that could pass. `None` when no column
+/// can.
+fn row_span(ra: f64, xa: f64, rb: f64, xb: f64, kx_last: usize) -> Option<(usize, usize)> {
+    let last = kx_last as f64;
+    let (mut lo, mut hi) = (0.0f64, last);
+    for (r, x) in [(ra, xa), (rb, xb), (1.0 - ra - rb, -(xa + xb))] {
+        if x.abs() < SPAN_MIN_SLOPE {
+            continue;
+        }
+        let k = (-INSIDE_SLACK - r) / x;
+        if x > 0.0 {
+            lo = lo.max((k - SPAN_MARGIN_PX).floor());
+        } else {
+            hi = hi.min((k + SPAN_MARGIN_PX).ceil());
+        }
+    }
+    // NaN-free: the corners are finite and the slopes bounded away from zero.
+    (lo <= hi).then(|| (lo.max(0.0) as usize, hi.min(last) as usize))
 }
 
 /// One view's pixels of a strip, being shaded.
@@ -1006,6 +1090,52 @@ mod tests {
     use glam::DVec2;
     use std::f64::consts::{FRAC_PI_2, PI, TAU};
     use std::sync::Arc;
+
+    /// Every pixel of a bounding-box row outside [`row_span`] fails the rasteriser's inside
+    /// test (so narrowing the rows changes no buffer), on random triangles large and small,
+    /// slivers and near-axis edges among them.
+    #[test]
+    fn row_spans_leave_out_only_pixels_outside() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut kept, mut all) = (0usize, 0usize);
+        for n in 0..3000 {
+            let scale = [3.0, 40.0, 400.0][n % 3];
+            let mut corner = || DVec3::new(next() * scale, next() * scale, 0.0);
+            let (a, mut b, c) = (corner(), corner(), corner());
+            if n % 7 == 0 {
+                b.y = a.y + 1e-6 * next(); // a near-horizontal edge
+            }
+            let Some(s) = TriSetup::new([a, b, c], 1024, 1024) else {
+                continue;
+            };
+            for y in s.y0..=s.y1 {
+                let ky = (y - s.y0) as f64;
+                let (ra, rb) = (s.ca + s.ya * ky, s.cb + s.yb * ky);
+                let span = row_span(ra, s.xa, rb, s.xb, s.kx_last);
+                let mut kf = 0.0f64;
+                for k in 0..=s.kx_last {
+                    let wa = ra + s.xa * kf;
+                    let wb = rb + s.xb * kf;
+                    let wc = 1.0 - wa - wb;
+                    let inside =
+                        (wa >= -INSIDE_SLACK) & (wb >= -INSIDE_SLACK) & (wc >= -INSIDE_SLACK);
+                    let within = span.is_some_and(|(k0, k1)| (k0..=k1).contains(&k));
+                    assert!(within || !inside, "triangle {n}, row {y}, column {k}");
+                    kept += usize::from(within);
+                    all += 1;
+                    kf += 1.0;
+                }
+            }
+        }
+        // And it does narrow: about half a triangle's box is outside it.
+        assert!(kept * 10 < all * 8, "{kept} of {all}");
+    }
 
     fn cylinder(
         radius: f64,

@@ -53,7 +53,7 @@ pub struct ColourField {
     pub name: String,
     /// The mean sRGB colour of its pixels.
     pub rgb: [u8; 3],
-    /// The field on the padded grid (positive inside), as [`super::contours`] reads it.
+    /// The field on the padded grid (positive inside), as the contours read it.
     pub field: Vec<f64>,
 }
 

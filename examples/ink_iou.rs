@@ -6,7 +6,6 @@
 //! (both black, traced only red, true only blue, left out grey).
 
 use potroll::mesh::scanlook::{ScanLook, ScanPot, scan_pot};
-use potroll::params::{Ink, Params};
 use potroll::pipeline::inkcheck::ink_check;
 
 fn main() {
@@ -29,14 +28,7 @@ fn main() {
                 };
                 let (mesh, mask) = scan_pot(pot, &look);
                 let pictures = std::env::var_os("INK_PICTURES").is_some();
-                let params = Params {
-                    ink: if pot.light_ink() {
-                        Ink::Light
-                    } else {
-                        Ink::Dark
-                    },
-                    ..Params::default()
-                };
+                let params = pot.params();
                 match ink_check(mesh, &mask, &params, pictures) {
                     Ok(c) => {
                         for (k, (w, h, rgba)) in c.pictures.iter().enumerate() {

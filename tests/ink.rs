@@ -4,7 +4,7 @@
 //! dark clay. `examples/ink_iou` prints the table.
 
 use potroll::mesh::scanlook::{ScanLook, ScanPot, scan_pot};
-use potroll::params::{Ink, Params};
+use potroll::params::Params;
 use potroll::pipeline::inkcheck::ink_check;
 
 #[test]
@@ -17,14 +17,7 @@ fn the_ink_of_generated_scans_matches_the_truth() {
         ];
         for (name, look, least) in looks {
             let (mesh, mask) = scan_pot(pot, &look);
-            let params = Params {
-                ink: if pot.light_ink() {
-                    Ink::Light
-                } else {
-                    Ink::Dark
-                },
-                ..Params::default()
-            };
+            let params = pot.params();
             let c = ink_check(mesh, &mask, &params, false).expect("pipeline");
             let iou = c.score.iou();
             eprintln!(

@@ -22,6 +22,7 @@ use crate::mesh::synth::{
     CLAY, INK, PotSpec, SampleKind, SplitMix, band_painter, revolve, sample_spec,
 };
 use crate::mesh::{Mesh, Texture};
+use crate::params::{Ink, Params};
 use glam::DVec2;
 use std::f64::consts::TAU;
 use std::sync::Arc;
@@ -453,9 +454,16 @@ impl ScanPot {
         }
     }
 
-    /// Its ink is the lighter class (`--ink light`).
-    pub fn light_ink(self) -> bool {
-        self == ScanPot::Slip
+    /// The parameters it is traced with: the defaults, and `--ink light` for the slip.
+    pub fn params(self) -> Params {
+        Params {
+            ink: if self == ScanPot::Slip {
+                Ink::Light
+            } else {
+                Ink::Dark
+            },
+            ..Params::default()
+        }
     }
 }
 

@@ -69,10 +69,10 @@ pub struct Split {
     pub colours: Vec<ColourField>,
 }
 
-/// sRGB (0..255) to CIELAB, D65.
-pub fn lab(rgb: [u8; 3]) -> [f64; 3] {
-    static LINEAR: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
-    let table = LINEAR.get_or_init(|| {
+/// An sRGB channel (0..255) as linear light (0..1), from a table made once.
+fn linear(c: u8) -> f64 {
+    static TABLE: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
         std::array::from_fn(|k| {
             let c = k as f64 / 255.0;
             if c <= 0.04045 {
@@ -81,9 +81,12 @@ pub fn lab(rgb: [u8; 3]) -> [f64; 3] {
                 ((c + 0.055) / 1.055).powf(2.4)
             }
         })
-    });
-    let lin = |c: u8| table[usize::from(c)];
-    let (x, y, z) = xyz(lin(rgb[0]), lin(rgb[1]), lin(rgb[2]));
+    })[usize::from(c)]
+}
+
+/// sRGB (0..255) to CIELAB, D65.
+pub fn lab(rgb: [u8; 3]) -> [f64; 3] {
+    let (x, y, z) = xyz(linear(rgb[0]), linear(rgb[1]), linear(rgb[2]));
     let (fx, fy, fz) = (lab_f(x), lab_f(y), lab_f(z));
     [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
 }
@@ -93,18 +96,7 @@ pub fn lab(rgb: [u8; 3]) -> [f64; 3] {
 /// third of the time of three cube roots).
 pub fn lab_fast(rgb: [u8; 3]) -> [f64; 3] {
     const STEPS: usize = 4096;
-    static LINEAR: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
     static F: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
-    let lin = LINEAR.get_or_init(|| {
-        std::array::from_fn(|k| {
-            let c = k as f64 / 255.0;
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
-        })
-    });
     let table = F.get_or_init(|| {
         (0..=STEPS)
             .map(|k| lab_f(k as f64 / STEPS as f64))
@@ -115,12 +107,7 @@ pub fn lab_fast(rgb: [u8; 3]) -> [f64; 3] {
         let k = (x as usize).min(STEPS - 1);
         table[k] + (x - k as f64) * (table[k + 1] - table[k])
     };
-    let (r, g, b) = (
-        lin[usize::from(rgb[0])],
-        lin[usize::from(rgb[1])],
-        lin[usize::from(rgb[2])],
-    );
-    let (x, y, z) = xyz(r, g, b);
+    let (x, y, z) = xyz(linear(rgb[0]), linear(rgb[1]), linear(rgb[2]));
     let (fx, fy, fz) = (f(x), f(y), f(z));
     [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
 }
@@ -391,16 +378,11 @@ pub fn split(baked: &Baked, field: &[f64], contrast: f64) -> Split {
     let mut out = Split::default();
     if let Some((c0, c1, _, n0, n1)) = split_of(&ink, &ink_lab) {
         let darker_first = {
-            // The mean L* of the samples nearer each centre.
+            // The mean L* of the ink samples nearer each centre.
             let d2 = |p: &[f64; 2], c: &[f64; 2]| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
             let (mut l0, mut n0, mut l1, mut n1) = (0.0, 0usize, 0.0, 0usize);
-            for k in (0..w * h)
-                .step_by(step)
-                .filter(|&k| opaque(k) && field[at(k)] > 0.0)
-            {
-                let l = lab_fast(rgb(k));
-                let x = chromaticity(l);
-                if d2(&x, &c1) < d2(&x, &c0) {
+            for (x, l) in ink.iter().zip(&ink_lab) {
+                if d2(x, &c1) < d2(x, &c0) {
                     l1 += l[0];
                     n1 += 1;
                 } else {
